@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.22)
+project(parabench VERSION 0.1.0 LANGUAGES C CXX)
+
+# parabench: structural dynamics of parachutes (cable-reinforced membranes) and a
+# testbed of time integrators. All dependencies are Debian packages and required.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PARA_WERROR "Treat compiler warnings as errors" OFF)
+add_compile_options(-Wall -Wextra)
+if(PARA_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+# --- dependencies (all required) -------------------------------------------------------
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(MPI COMPONENTS C QUIET)   # Debian's SUNDIALS config names MPI::MPI_C in its PETSc target
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida kinsol sunlinsolklu sunmatrixsparse nvecserial)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+
+# SuiteSparse 5.x on Debian ships no CMake package: headers under include/suitesparse.
+find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(lib klu cholmod amd colamd btf suitesparseconfig)
+  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
+endforeach()
+add_library(para_suitesparse INTERFACE)
+target_include_directories(para_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(para_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
+add_library(SuiteSparse::klu_cholmod ALIAS para_suitesparse)
+
+# Source revision, recorded by every run.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE PARA_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT PARA_GIT_REVISION)
+  set(PARA_GIT_REVISION "unknown")
+endif()
+
+enable_testing()
+
+# --- libraries, in dependency order ----------------------------------------------------
+add_subdirectory(src)            # para::core
+if(EXISTS ${CMAKE_SOURCE_DIR}/integrators/CMakeLists.txt)
+  add_subdirectory(integrators)  # para::integrators (links para::core only)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/problems/CMakeLists.txt)
+  add_subdirectory(problems)     # para::problems (links para::core only)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/src/app/CMakeLists.txt)
+  add_subdirectory(src/app)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/studies/CMakeLists.txt)
+  add_subdirectory(studies)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/tests/CMakeLists.txt)
+  add_subdirectory(tests)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

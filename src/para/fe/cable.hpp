@@ -1,0 +1,92 @@
+#pragma once
+/// Two-node tension-only cable (formulation.md §4):
+///   d = x₂ − x₁, l = |d|, ε = (l² − L0²)/(2L0²), S = EA ε if ε > 0 else 0,
+///   R₂ = −R₁ = (S/L0) d,  K₂₂ = K₁₁ = −K₁₂ = −K₂₁ = (EA/L0³) d dᵀ + (S/L0) I  (taut only),
+///   Π = ½ EA L0 ε² (taut),  ∂Π/∂L0 = ½ EA ε² − EA ε l²/L0²  (energy put in by changing L0).
+/// Local DOFs: [x₁, x₂].
+#include "para/types.hpp"
+
+namespace para {
+
+using CableVec = Eigen::Matrix<double, 6, 1>;
+using CableMat = Eigen::Matrix<double, 6, 6>;
+
+struct CableResponse {
+  double strain = 0;   ///< Green strain ε
+  double tension = 0;  ///< S = EA ε⁺ (2nd P-K force, N); the true axial force is S l/L0
+  double energy = 0;   ///< Π (J)
+  double dPi_dL0 = 0;  ///< ∂Π/∂L0 at fixed x (N)
+  bool taut = false;
+};
+
+/// Internal force R and, if K != nullptr, the tangent (overwritten; zero while slack).
+inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, double L0, CableVec& R,
+                                    CableMat* K) {
+  const Vec3 d = x2 - x1;
+  const double l2 = d.squaredNorm(), L02 = L0 * L0;
+  CableResponse c;
+  c.strain = 0.5 * (l2 - L02) / L02;
+  c.taut = c.strain > 0;
+  if (!c.taut) {
+    R.setZero();
+    if (K) K->setZero();
+    return c;
+  }
+  c.tension = EA * c.strain;
+  c.energy = 0.5 * EA * L0 * c.strain * c.strain;
+  c.dPi_dL0 = 0.5 * EA * c.strain * c.strain - EA * c.strain * l2 / L02;
+  const Vec3 f = (c.tension / L0) * d;
+  R.head<3>() = -f;
+  R.tail<3>() = f;
+  if (K) {
+    Mat3 k = (EA / (L02 * L0)) * (d * d.transpose());
+    k.diagonal().array() += c.tension / L0;
+    K->topLeftCorner<3, 3>() = k;
+    K->bottomRightCorner<3, 3>() = k;
+    K->topRightCorner<3, 3>() = -k;
+    K->bottomLeftCorner<3, 3>() = -k;
+  }
+  return c;
+}
+
+/// Quadratic drag on a point body (formulation.md §5), w = v − wind, c = ½ ρ_air C_D S:
+///   F = −c |w| w,   ∂F/∂v = −c (|w| I + w wᵀ/|w|).
+inline Vec3 point_drag(double c, const Vec3& w, Mat3* dF_dv) {
+  const double s = w.norm();
+  if (dF_dv) {
+    *dF_dv = Mat3::Zero();
+    if (s > 0) {
+      *dF_dv = -c * (w * w.transpose()) / s;
+      dF_dv->diagonal().array() -= c * s;
+    }
+  }
+  return -c * s * w;
+}
+
+/// Normal-flow drag on a cable (formulation.md §5), c = ½ ρ_air C_D,n d_c, w the mean velocity of
+/// the two nodes relative to the air, e = d/l, w_n = (I − e eᵀ) w:
+///   F = −c l |w_n| w_n  (half to each node).
+/// Returns F and, if requested, ∂F/∂w and ∂F/∂d (the exact dependence on the cable direction and
+/// length; d = x₂ − x₁).
+inline Vec3 cable_drag(double c, const Vec3& d, const Vec3& w, Mat3* dF_dw, Mat3* dF_dd) {
+  const double l = d.norm();
+  const Vec3 e = d / l;
+  const Mat3 P = Mat3::Identity() - e * e.transpose();
+  const Vec3 wn = P * w;
+  const double s = wn.norm();
+  // T = ∂(|w_n| w_n)/∂w_n = |w_n| I + w_n w_nᵀ/|w_n| (zero at w_n = 0, where |w_n| w_n is C¹).
+  Mat3 T = Mat3::Zero();
+  if (s > 0) {
+    T = (wn * wn.transpose()) / s;
+    T.diagonal().array() += s;
+  }
+  if (dF_dw) *dF_dw = -c * l * T * P;
+  if (dF_dd) {
+    // dl = eᵀ dd,  de = P dd / l,  dw_n = −((e·w) I + e wᵀ) de.
+    Mat3 dwn_de = -(e.dot(w)) * Mat3::Identity() - e * w.transpose();
+    *dF_dd = -c * (s * wn * e.transpose() + T * dwn_de * P);
+  }
+  return -c * l * s * wn;
+}
+
+}  // namespace para

@@ -1,0 +1,176 @@
+#include "para/fe/membrane.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "para/status.hpp"
+
+namespace para {
+
+namespace {
+
+template <int NN>
+void base_vectors(const Eigen::Matrix<double, NN, 2>& dH, const std::array<Vec3, NN>& x, Vec3& g1, Vec3& g2) {
+  g1.setZero();
+  g2.setZero();
+  for (int N = 0; N < NN; ++N) {
+    g1 += dH(N, 0) * x[N];
+    g2 += dH(N, 1) * x[N];
+  }
+}
+
+}  // namespace
+
+template <int NN>
+MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, const std::string& where) {
+  MembraneGeometry g;
+  double h2 = 0;  // squared longest edge: the scale of the degeneracy test
+  for (int a = 0; a < NN; ++a) h2 = std::max(h2, (Y[(a + 1) % NN] - Y[a]).squaredNorm());
+  const double tol = 1e-10 * h2;
+  auto check = [&](double sqrtA, const char* at) {
+    if (!(sqrtA > tol))
+      throw InputError(where + ": degenerate membrane element (zero area at " + at + ")");
+  };
+  VecN H;
+  MatN2 dH;
+  Vec3 G1, G2;
+  for (int q = 0; q < Rule::kStiffness; ++q) {
+    const auto& pt = Rule::stiffness_points[q];
+    Rule::shape(pt[0], pt[1], H, dH);
+    base_vectors<NN>(dH, Y, G1, G2);
+    Mat2 A;
+    A << G1.dot(G1), G1.dot(G2), G1.dot(G2), G2.dot(G2);
+    const double sqrtA = G1.cross(G2).norm();
+    check(sqrtA, "a quadrature point");
+    g.stiffness[q] = {dH, A, A.inverse(), pt[2] * sqrtA};
+  }
+  for (int q = 0; q < Rule::kLoad; ++q) {
+    const auto& pt = Rule::load_points[q];
+    Rule::shape(pt[0], pt[1], H, dH);
+    base_vectors<NN>(dH, Y, G1, G2);
+    const double sqrtA = G1.cross(G2).norm();
+    check(sqrtA, "a quadrature point");
+    g.load[q] = {H, dH, pt[2], pt[2] * sqrtA};
+    g.area += pt[2] * sqrtA;
+  }
+  if constexpr (NN == 4) {
+    // A bow-tie or re-entrant quadrilateral has a corner where the surface normal flips.
+    const Vec3 n0 = (Y[1] - Y[0]).cross(Y[3] - Y[0]);
+    for (int a = 0; a < 4; ++a) {
+      const Vec3 na = (Y[(a + 1) % 4] - Y[a]).cross(Y[(a + 3) % 4] - Y[a]);
+      if (!(na.norm() > tol) || !(na.dot(n0) > 0))
+        throw InputError(where + ": degenerate or inverted quadrilateral (corner " + std::to_string(a) + ")");
+    }
+  }
+  return g;
+}
+
+template <int NN>
+double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat, const std::array<Vec3, NN>& x,
+                         MembraneVec<NN>& R, MembraneMat<NN>* K) {
+  R.setZero();
+  if (K) K->setZero();
+  double energy = 0;
+  Eigen::Matrix<double, 3, 3 * NN> B;
+  Vec3 g1, g2, e, n;
+  Mat3 D;
+  for (const auto& p : g.stiffness) {
+    base_vectors<NN>(p.dH, x, g1, g2);
+    // Green strain in Voigt form [γ11, γ22, 2γ12]; the reference metric is A = (A^αβ)⁻¹.
+    const Mat2& A = p.A;
+    e << 0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g2.dot(g2) - A(1, 1)), g1.dot(g2) - A(0, 1);
+    energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
+    for (int N = 0; N < NN; ++N) {
+      B.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * g1.transpose();
+      B.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * g2.transpose();
+      B.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * g2 + p.dH(N, 1) * g1).transpose();
+    }
+    R.noalias() += p.w_sqrtA * (B.transpose() * n);
+    if (K) {
+      K->noalias() += p.w_sqrtA * (B.transpose() * D * B);
+      for (int N = 0; N < NN; ++N)
+        for (int M = 0; M < NN; ++M) {
+          const double s = n[0] * p.dH(N, 0) * p.dH(M, 0) + n[1] * p.dH(N, 1) * p.dH(M, 1) +
+                           n[2] * (p.dH(N, 0) * p.dH(M, 1) + p.dH(N, 1) * p.dH(M, 0));
+          K->template block<3, 3>(3 * N, 3 * M).diagonal().array() += p.w_sqrtA * s;
+        }
+    }
+  }
+  return energy;
+}
+
+template <int NN>
+double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat, const std::array<Vec3, NN>& x) {
+  double energy = 0;
+  Vec3 g1, g2, e, n;
+  Mat3 D;
+  for (const auto& p : g.stiffness) {
+    base_vectors<NN>(p.dH, x, g1, g2);
+    const Mat2& A = p.A;
+    e << 0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g2.dot(g2) - A(1, 1)), g1.dot(g2) - A(0, 1);
+    energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
+  }
+  return energy;
+}
+
+template <int NN>
+double membrane_max_green_strain(const MembraneGeometry<NN>& g, const std::array<Vec3, NN>& x) {
+  double emax = -std::numeric_limits<double>::infinity();
+  Vec3 g1, g2;
+  for (const auto& p : g.stiffness) {
+    base_vectors<NN>(p.dH, x, g1, g2);
+    const Mat2& A = p.A;
+    Mat2 gam;
+    gam << 0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g1.dot(g2) - A(0, 1)), 0.5 * (g1.dot(g2) - A(0, 1)),
+        0.5 * (g2.dot(g2) - A(1, 1));
+    const Mat2 mixed = p.A_contra * gam;  // γ^α_β: its eigenvalues are the principal strains
+    const double tr = mixed.trace(), det = mixed.determinant();
+    const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+    emax = std::max(emax, 0.5 * tr + disc);
+  }
+  return emax;
+}
+
+template <int NN>
+Eigen::Matrix<double, NN, NN> membrane_mass(const MembraneGeometry<NN>& g, double rho_h) {
+  Eigen::Matrix<double, NN, NN> m = Eigen::Matrix<double, NN, NN>::Zero();
+  for (const auto& p : g.load) m.noalias() += (rho_h * p.w_sqrtA) * (p.H * p.H.transpose());
+  return m;
+}
+
+template <int NN>
+void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std::array<Vec3, NN>& x,
+                       MembraneVec<NN>& F, MembraneMat<NN>* Kp) {
+  F.setZero();
+  if (Kp) Kp->setZero();
+  Vec3 g1, g2;
+  for (const auto& p : g.load) {
+    base_vectors<NN>(p.dH, x, g1, g2);
+    const Vec3 nrm = g1.cross(g2);
+    const double pw = pressure * p.w;
+    for (int N = 0; N < NN; ++N) F.template segment<3>(3 * N) += (pw * p.H[N]) * nrm;
+    if (Kp) {
+      const Mat3 s1 = skew(g1), s2 = skew(g2);
+      for (int N = 0; N < NN; ++N)
+        for (int M = 0; M < NN; ++M)
+          Kp->template block<3, 3>(3 * N, 3 * M) += (pw * p.H[N]) * (p.dH(M, 1) * s1 - p.dH(M, 0) * s2);
+    }
+  }
+}
+
+#define PARA_INSTANTIATE_MEMBRANE(NN)                                                                          \
+  template struct MembraneGeometry<NN>;                                                                        \
+  template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                 \
+                                        const std::array<Vec3, NN>&, MembraneVec<NN>&, MembraneMat<NN>*);      \
+  template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                   \
+                                      const std::array<Vec3, NN>&);                                            \
+  template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&);     \
+  template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);               \
+  template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,       \
+                                      MembraneVec<NN>&, MembraneMat<NN>*);
+
+PARA_INSTANTIATE_MEMBRANE(3)
+PARA_INSTANTIATE_MEMBRANE(4)
+
+}  // namespace para

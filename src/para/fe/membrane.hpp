@@ -1,0 +1,104 @@
+#pragma once
+/// Isoparametric membrane elements, total Lagrangian (formulation.md §2–3; paper Eqs. 5–15):
+///   g_α = H_N,α x_N,  γ_αβ = ½(g_α·g_β − G_α·G_β),  n^αβ = C^αβλμ γ_λμ,
+///   R_N = ∫ n^αβ H_N,α g_β √A dξ,
+///   K_NM = ∫ [ n^αβ H_N,α H_M,β I + (H_N,α g_β) C^αβλμ (H_M,λ g_μ)ᵀ ] √A dξ,
+///   M_NM = ρh ∫ H_N H_M √A dξ · I,
+///   follower pressure F_N = ∫ p H_N (g_1 × g_2) dξ,
+///   load stiffness ∂F_N/∂x_M = ∫ p H_N (H_M,2 [g_1]× − H_M,1 [g_2]×) dξ.
+/// NN = 3: linear triangle (1-point stiffness, exact for constant strain; 3-point Gauss–Hammer
+/// for mass and loads). NN = 4: bilinear quadrilateral, 2×2 Gauss for everything.
+/// Local DOF 3N + i is component i of node N.
+#include <array>
+#include <string>
+
+#include "para/fe/material.hpp"
+#include "para/types.hpp"
+
+namespace para {
+
+template <int NN>
+struct MembraneRule;
+
+template <>
+struct MembraneRule<3> {
+  static constexpr int kStiffness = 1, kLoad = 3;
+  static void shape(double s, double t, Eigen::Matrix<double, 3, 1>& H, Eigen::Matrix<double, 3, 2>& dH) {
+    H << 1 - s - t, s, t;
+    dH << -1, -1, 1, 0, 0, 1;
+  }
+  static constexpr std::array<std::array<double, 3>, 1> stiffness_points{{{1.0 / 3, 1.0 / 3, 0.5}}};
+  static constexpr std::array<std::array<double, 3>, 3> load_points{
+      {{1.0 / 6, 1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6, 1.0 / 6}, {1.0 / 6, 2.0 / 3, 1.0 / 6}}};
+};
+
+template <>
+struct MembraneRule<4> {
+  static constexpr int kStiffness = 4, kLoad = 4;
+  static void shape(double s, double t, Eigen::Matrix<double, 4, 1>& H, Eigen::Matrix<double, 4, 2>& dH) {
+    H << 0.25 * (1 - s) * (1 - t), 0.25 * (1 + s) * (1 - t), 0.25 * (1 + s) * (1 + t), 0.25 * (1 - s) * (1 + t);
+    dH << -0.25 * (1 - t), -0.25 * (1 - s), 0.25 * (1 - t), -0.25 * (1 + s), 0.25 * (1 + t), 0.25 * (1 + s),
+        -0.25 * (1 + t), 0.25 * (1 - s);
+  }
+  static constexpr double g = 0.57735026918962576451;  // 1/√3
+  static constexpr std::array<std::array<double, 3>, 4> stiffness_points{
+      {{-g, -g, 1.0}, {g, -g, 1.0}, {g, g, 1.0}, {-g, g, 1.0}}};
+  static constexpr std::array<std::array<double, 3>, 4> load_points = stiffness_points;
+};
+
+/// Reference-configuration data of one membrane element, computed once at set-up.
+template <int NN>
+struct MembraneGeometry {
+  using Rule = MembraneRule<NN>;
+  using VecN = Eigen::Matrix<double, NN, 1>;
+  using MatN2 = Eigen::Matrix<double, NN, 2>;
+  struct StiffnessPoint {
+    MatN2 dH;
+    Mat2 A;          ///< A_αβ
+    Mat2 A_contra;   ///< A^αβ
+    double w_sqrtA;  ///< quadrature weight × √A
+  };
+  struct LoadPoint {
+    VecN H;
+    MatN2 dH;
+    double w;        ///< quadrature weight (natural domain)
+    double w_sqrtA;  ///< quadrature weight × √A
+  };
+  std::array<StiffnessPoint, Rule::kStiffness> stiffness;
+  std::array<LoadPoint, Rule::kLoad> load;
+  double area = 0;  ///< reference area ∫ √A dξ
+
+  /// Throws InputError (naming `where`) if the element is degenerate or inverted in the
+  /// reference configuration (zero or negative √A at a quadrature point or a corner).
+  static MembraneGeometry make(const std::array<Vec3, NN>& Y, const std::string& where);
+};
+
+template <int NN>
+using MembraneVec = Eigen::Matrix<double, 3 * NN, 1>;
+template <int NN>
+using MembraneMat = Eigen::Matrix<double, 3 * NN, 3 * NN>;
+
+/// Internal force R (3NN) and strain energy; adds the tangent into K if K != nullptr (K is
+/// overwritten). x holds the current nodal positions.
+template <int NN>
+double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                         const std::array<Vec3, NN>& x, MembraneVec<NN>& R, MembraneMat<NN>* K);
+
+/// Strain energy only.
+template <int NN>
+double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat, const std::array<Vec3, NN>& x);
+
+/// Largest principal Green strain over the quadrature points (physical, not natural, components).
+template <int NN>
+double membrane_max_green_strain(const MembraneGeometry<NN>& g, const std::array<Vec3, NN>& x);
+
+/// Scalar consistent mass ρh ∫ H_N H_M √A dξ (NN × NN; multiply by I₃ per block).
+template <int NN>
+Eigen::Matrix<double, NN, NN> membrane_mass(const MembraneGeometry<NN>& g, double rho_h);
+
+/// Follower pressure force F (3NN) for net pressure p; writes ∂F/∂x into Kp if non-null.
+template <int NN>
+void membrane_pressure(const MembraneGeometry<NN>& g, double p, const std::array<Vec3, NN>& x,
+                       MembraneVec<NN>& F, MembraneMat<NN>* Kp);
+
+}  // namespace para

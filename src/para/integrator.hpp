@@ -1,0 +1,50 @@
+#pragma once
+/// What a time integrator is, and what an implicit step hands to a nonlinear solver.
+/// Implementations live in integrators/ and see only the Model interface.
+#include <map>
+#include <string>
+#include <string_view>
+
+#include "para/model.hpp"
+#include "para/state.hpp"
+#include "para/status.hpp"
+
+namespace para {
+
+/// Resolved parameters and properties of a run component, as strings (logs, HDF5 /run).
+using ParamSet = std::map<std::string, std::string, std::less<>>;
+
+/// Work done in one step (or accumulated over a run).
+struct StepStats {
+  int newton_iters = 0;
+  int residual_evals = 0;
+  int jacobian_evals = 0;
+  int factorizations = 0;
+  int linear_iters = 0;
+  int solves = 0;
+  int rejected = 0;  ///< step attempts cut back inside this step
+  double t_assembly = 0, t_factor = 0, t_solve = 0;  ///< seconds
+  StepStats& operator+=(const StepStats& o);
+};
+
+struct StepResult {
+  Status status = Status::Ok;
+  double dt_taken = 0;
+  StepStats stats;
+  std::string note;  ///< reason for a non-Ok status
+};
+
+/// Advances a State of a Model.
+class Integrator {
+public:
+  virtual ~Integrator() = default;
+  virtual std::string_view name() const = 0;
+  /// Bind to `model` and make `s` consistent (s.a from r(t0, u0, v0, a) = 0). Call again to restart.
+  virtual Status init(const Model& model, State& s) = 0;
+  /// One step from s.t to s.t + dt. On Ok, s is at s.t + dt_taken; otherwise s is unchanged.
+  virtual StepResult step(State& s, double dt) = 0;
+  /// Resolved parameters and properties (β, γ, order, stability), for logs and HDF5.
+  virtual ParamSet describe() const = 0;
+};
+
+}  // namespace para

@@ -1,0 +1,76 @@
+#pragma once
+/// The physics interface every integrator uses (formulation.md §7):
+///   r(t, u, v, a) = M a + R(u) + C(t, u) v − F_drag(u, v) − F_p(t, u) − F_g = 0,
+///   J = c_u ∂r/∂u + c_v ∂r/∂v + c_a ∂r/∂a,
+/// on one sparsity pattern fixed at set-up, plus the consistent and lumped mass. A Model knows
+/// elements, loads and assembly; it knows nothing about time stepping. Implementations list the
+/// terms they leave out of J. Models keep work buffers: one Model serves one caller at a time.
+#include <vector>
+
+#include "para/sparse/sparsity.hpp"
+#include "para/status.hpp"
+#include "para/types.hpp"
+
+namespace para {
+
+/// Coefficients of the combined Jacobian J = c_u ∂r/∂u + c_v ∂r/∂v + c_a ∂r/∂a.
+struct JacobianCoeffs {
+  double c_u = 1.0;
+  double c_v = 0.0;
+  double c_a = 0.0;
+  /// false leaves the (nonsymmetric) follower-pressure load stiffness out of ∂r/∂u: the
+  /// paper's symmetric solver, which then iterates on that load. The pattern is unchanged.
+  bool load_stiffness = true;
+};
+
+/// What the §9 energy ledger needs at one (t, u, v), all on the free DOFs.
+struct EnergyParts {
+  double kinetic = 0;          ///< ½ vᵀ M v
+  double strain_membrane = 0;  ///< Σ Π_membrane
+  double strain_cable = 0;     ///< Σ Π_cable
+  Vec f_ext;                   ///< pressure + gravity + nodal loads
+  Vec f_drag;                  ///< drag force (≤ 0 work)
+  Vec f_damp;                  ///< C v (Rayleigh)
+  Vec cut_length;              ///< L0(t) per cable element
+  Vec dPi_dL0;                 ///< ∂Π/∂L0 per cable element
+  double strain() const { return strain_membrane + strain_cable; }
+};
+
+/// Which terms a model has; integrators skip what is absent.
+struct ModelFeatures {
+  bool pressure = false;         ///< follower pressure (nonsymmetric load stiffness)
+  bool drag = false;             ///< velocity-dependent drag
+  bool mass_damping = false;     ///< η(t) M
+  bool stiffness_damping = false;///< λ K(u)
+  bool cut_length_schedule = false;
+};
+
+class Model {
+public:
+  virtual ~Model() = default;
+  virtual int n_dofs() const = 0;
+  /// Fixed for the Model's lifetime; shared by M, J and every integrator matrix.
+  virtual const SparsityPattern& pattern() const = 0;
+  /// Consistent (or, if the model is set up so, lumped) mass M used in r; constant in time.
+  virtual void mass(PatternMatrix& M) const = 0;
+  /// Row sums of the consistent mass (central difference).
+  virtual void lumped_mass(Vec& m) const = 0;
+  /// r(t, u, v, a). Recoverable on a non-finite value or a collapsed element.
+  virtual Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const = 0;
+  /// Writes J's values in one element pass; the pattern is untouched.
+  virtual Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                          PatternMatrix& J) const = 0;
+  /// r and J in one pass (default: the two calls).
+  virtual Status residual_and_jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                                       Vec& r, PatternMatrix& J) const {
+    const Status s = residual(t, u, v, a, r);
+    return s == Status::Ok ? jacobian(t, u, v, a, c, J) : s;
+  }
+  /// Energy parts at (t, u, v) for the §9 ledger (vectors are resized on first use only).
+  virtual void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const = 0;
+  virtual ModelFeatures features() const { return {}; }
+  /// Corners of the model's schedules (pressure, damping, cut lengths): stop times for IDA.
+  virtual std::vector<double> schedule_breakpoints() const { return {}; }
+};
+
+}  // namespace para

@@ -1,0 +1,93 @@
+#pragma once
+/// A cable–membrane model as plain data (SI units): what a problem generator or a scene file
+/// produces and StructuralModel validates and assembles. Indices are 0-based.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "para/fe/material.hpp"
+#include "para/time_function.hpp"
+#include "para/types.hpp"
+
+namespace para {
+
+struct MembraneProperties {
+  std::string name = "membrane";
+  double youngs_modulus = 0;  ///< E (Pa)
+  double poisson_ratio = 0;   ///< ν
+  double thickness = 0;       ///< h (m)
+  double density = 0;         ///< ρ (kg/m³)
+  /// Optional constitutive law; St Venant–Kirchhoff from (E, ν, h) when null.
+  std::shared_ptr<const MembraneMaterial> material;
+};
+
+struct CableProperties {
+  std::string name = "cable";
+  double axial_stiffness = 0;   ///< EA (N)
+  double linear_density = 0;    ///< ρ_c A_c (kg/m)
+  double diameter = 0;          ///< d_c (m), for drag
+  double drag_coefficient = 0;  ///< C_D,n of the normal flow (0: no drag)
+};
+
+struct MembraneElement {
+  std::vector<int> nodes;  ///< 3 (triangle) or 4 (quadrilateral), counter-clockwise about the normal
+  int property = 0;
+};
+
+struct CableElement {
+  std::array<int, 2> nodes{};
+  int property = 0;
+  double cut_length = 0;  ///< L0 (m) at t = 0 scale; may exceed the node distance (slack)
+  int schedule = -1;      ///< index into Scene::schedules: L0(t) = L0 · s(t); -1 = constant
+};
+
+struct PointMass {
+  int node = 0;
+  double mass = 0;        ///< kg
+  double drag_area = 0;   ///< C_D S (m²), 0 = no drag
+};
+
+struct NodalLoad {
+  int node = 0;
+  Vec3 force = Vec3::Zero();  ///< N
+  int schedule = -1;          ///< force · s(t); -1 = constant
+};
+
+struct PressureGroup {
+  std::string name = "pressure";
+  std::vector<int> membranes;  ///< membrane element indices
+  double pressure = 0;         ///< net pressure p (Pa) along g₁ × g₂
+  TimeFunction factor{1.0};    ///< ψ(t)
+};
+
+struct Air {
+  double density = 0;          ///< ρ_air (kg/m³); 0 = no drag anywhere
+  Vec3 wind = Vec3::Zero();    ///< m/s
+};
+
+/// Rayleigh damping C = η(t) M + λ K(u) (formulation.md §6).
+struct Damping {
+  TimeFunction eta{0.0};  ///< η(t) (1/s)
+  double lambda = 0;      ///< λ (s)
+};
+
+struct Scene {
+  std::vector<Vec3> nodes;                      ///< reference (cut-pattern) coordinates Y
+  std::vector<std::array<bool, 3>> fixed;       ///< per node (empty: all free)
+  std::vector<MembraneProperties> membrane_properties;
+  std::vector<CableProperties> cable_properties;
+  std::vector<MembraneElement> membranes;
+  std::vector<CableElement> cables;
+  std::vector<PointMass> point_masses;
+  std::vector<NodalLoad> nodal_loads;
+  std::vector<PressureGroup> pressure_groups;
+  std::vector<TimeFunction> schedules;
+  Vec3 gravity = Vec3::Zero();                  ///< m/s²
+  Air air;
+  Damping damping;
+  bool lumped_mass = false;                     ///< use the lumped mass in r (default consistent)
+  bool lumped_cable_mass = true;                ///< cable mass half to each node, else (1/3, 1/6)
+};
+
+}  // namespace para

@@ -1,0 +1,89 @@
+#pragma once
+/// Fixed compressed-column sparsity shared by M, K, C and every integrator's Jacobian.
+/// Built once from element connectivity and never changed afterwards: slack cables and
+/// zero load-stiffness blocks keep their slots (no allocation after set-up).
+#include <Eigen/SparseCore>
+#include <span>
+#include <vector>
+
+#include "para/types.hpp"
+
+namespace para {
+
+/// Global DOF indices of one element's local DOFs; -1 marks a constrained component.
+using ElementDofs = std::vector<int>;
+
+class SparsityPattern {
+public:
+  SparsityPattern() = default;
+  /// Union of the dense blocks element_dofs[e] x element_dofs[e] plus the full diagonal.
+  /// Entries equal to -1 are skipped. Rows within a column are sorted.
+  static SparsityPattern from_elements(int n_dofs, const std::vector<ElementDofs>& element_dofs);
+
+  int n() const { return n_; }
+  int nnz() const { return static_cast<int>(row_idx_.size()); }
+  std::span<const int> col_ptr() const { return col_ptr_; }  ///< n+1 entries
+  std::span<const int> row_idx() const { return row_idx_; }  ///< nnz entries
+  /// Index of (row, col) into the value array, -1 if absent. Binary search: set-up and tests only.
+  int slot(int row, int col) const;
+  bool operator==(const SparsityPattern& o) const = default;
+
+private:
+  int n_ = 0;
+  std::vector<int> col_ptr_{0};
+  std::vector<int> row_idx_;
+};
+
+/// Element-local (a, b) -> value slot, computed once (row-major n_e x n_e per element;
+/// -1 where a row or column is constrained).
+class ScatterMap {
+public:
+  ScatterMap() = default;
+  ScatterMap(const SparsityPattern& p, const std::vector<ElementDofs>& element_dofs);
+  std::span<const int> slots(int element) const {
+    return {slots_.data() + offset_[element], slots_.data() + offset_[element + 1]};
+  }
+  int n_elements() const { return static_cast<int>(offset_.size()) - 1; }
+
+private:
+  std::vector<int> offset_{0};
+  std::vector<int> slots_;
+};
+
+/// Values on a shared pattern; never allocates after construction.
+class PatternMatrix {
+public:
+  using EigenView = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>>;
+
+  PatternMatrix() = default;
+  explicit PatternMatrix(const SparsityPattern& p) : pattern_(&p), values_(p.nnz(), 0.0) {}
+
+  void set_zero() { std::fill(values_.begin(), values_.end(), 0.0); }
+  /// values[slots[i*n+j]] += scale * ke(i, j) for every unconstrained (i, j).
+  template <class Derived>
+  void scatter(std::span<const int> slots, const Eigen::MatrixBase<Derived>& ke, double scale = 1.0) {
+    const int n = static_cast<int>(ke.rows());
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const int s = slots[i * n + j];
+        if (s >= 0) values_[s] += scale * ke(i, j);
+      }
+  }
+  std::span<double> values() { return values_; }
+  std::span<const double> values() const { return values_; }
+  const SparsityPattern& pattern() const { return *pattern_; }
+  /// Zero-copy Eigen view of the matrix.
+  EigenView view() const;
+  /// y = A x.
+  void multiply(const Vec& x, Vec& y) const;
+  /// Dense copy (tests and small problems only).
+  MatX to_dense() const;
+  /// (row, col) value; 0 if outside the pattern (set-up and tests only).
+  double coeff(int row, int col) const;
+
+private:
+  const SparsityPattern* pattern_ = nullptr;
+  std::vector<double> values_;
+};
+
+}  // namespace para

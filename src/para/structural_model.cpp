@@ -1,0 +1,552 @@
+#include "para/structural_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "para/fe/cable.hpp"
+
+namespace para {
+
+namespace {
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(12);
+  s << x;
+  return s.str();
+}
+
+bool finite3(const Vec3& x) { return x.allFinite(); }
+
+template <int NN>
+std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<int, NN>& nodes) {
+  std::array<Vec3, NN> out;
+  for (int N = 0; N < NN; ++N) out[N] = x.col(nodes[N]);
+  return out;
+}
+
+/// r[dofs[k]] += scale · f[k] for the unconstrained local DOFs.
+template <std::size_t K, class Derived>
+void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<Derived>& f, double scale = 1.0) {
+  for (std::size_t k = 0; k < K; ++k)
+    if (dofs[k] >= 0) r[dofs[k]] += scale * f[static_cast<Eigen::Index>(k)];
+}
+
+}  // namespace
+
+StructuralModel::StructuralModel(Scene scene) : scene_(std::move(scene)) { validate_and_build(); }
+
+void StructuralModel::validate_and_build() {
+  const Scene& s = scene_;
+  const int n_nodes = static_cast<int>(s.nodes.size());
+  if (n_nodes == 0) throw InputError("scene: no nodes");
+  for (int N = 0; N < n_nodes; ++N)
+    if (!finite3(s.nodes[N])) throw InputError("node " + std::to_string(N) + ": coordinate is not finite");
+  if (!s.fixed.empty() && static_cast<int>(s.fixed.size()) != n_nodes)
+    throw InputError("scene: fixed flags given for " + std::to_string(s.fixed.size()) + " nodes, expected " +
+                     std::to_string(n_nodes));
+  dofs_ = DofMap(n_nodes, s.fixed);
+
+  auto check_node = [&](const std::string& what, int node) {
+    if (node < 0 || node >= n_nodes)
+      throw InputError(what + ": node " + std::to_string(node) + " out of range [0, " + std::to_string(n_nodes) +
+                       ")");
+  };
+  auto check_schedule = [&](const std::string& what, int k) {
+    if (k < -1 || k >= static_cast<int>(s.schedules.size()))
+      throw InputError(what + ": schedule " + std::to_string(k) + " out of range (" +
+                       std::to_string(s.schedules.size()) + " schedules)");
+  };
+  auto require = [](bool ok, const std::string& what, const std::string& rule, double value) {
+    if (!ok) throw InputError(what + ": " + rule + " (got " + num(value) + ")");
+  };
+
+  // Properties.
+  own_materials_.clear();
+  own_materials_.reserve(s.membrane_properties.size());
+  property_material_.clear();
+  for (std::size_t i = 0; i < s.membrane_properties.size(); ++i) {
+    const auto& p = s.membrane_properties[i];
+    const std::string what = "membrane property " + std::to_string(i) + " ('" + p.name + "')";
+    require(std::isfinite(p.thickness) && p.thickness > 0, what, "thickness h must be > 0", p.thickness);
+    require(std::isfinite(p.density) && p.density >= 0, what, "density must be >= 0", p.density);
+    if (p.material) {
+      property_material_.push_back(p.material.get());
+    } else {
+      own_materials_.emplace_back(p.youngs_modulus, p.poisson_ratio, p.thickness, what);
+      property_material_.push_back(&own_materials_.back());
+    }
+  }
+  for (std::size_t i = 0; i < s.cable_properties.size(); ++i) {
+    const auto& p = s.cable_properties[i];
+    const std::string what = "cable property " + std::to_string(i) + " ('" + p.name + "')";
+    require(std::isfinite(p.axial_stiffness) && p.axial_stiffness > 0, what, "axial stiffness EA must be > 0",
+            p.axial_stiffness);
+    require(std::isfinite(p.linear_density) && p.linear_density >= 0, what, "linear density must be >= 0",
+            p.linear_density);
+    require(std::isfinite(p.diameter) && p.diameter >= 0, what, "diameter must be >= 0", p.diameter);
+    require(std::isfinite(p.drag_coefficient) && p.drag_coefficient >= 0, what, "drag coefficient must be >= 0",
+            p.drag_coefficient);
+  }
+
+  // Membranes.
+  tri_ = {};
+  quad_ = {};
+  std::vector<int> membrane_slot(s.membranes.size());  // index within its set
+  for (std::size_t e = 0; e < s.membranes.size(); ++e) {
+    const auto& m = s.membranes[e];
+    const int nn = static_cast<int>(m.nodes.size());
+    const std::string what = "membrane element " + std::to_string(e);
+    if (nn != 3 && nn != 4)
+      throw InputError(what + ": needs 3 or 4 nodes (got " + std::to_string(nn) + ")");
+    for (int N = 0; N < nn; ++N) {
+      check_node(what, m.nodes[N]);
+      for (int M = 0; M < N; ++M)
+        if (m.nodes[M] == m.nodes[N])
+          throw InputError(what + ": repeated node " + std::to_string(m.nodes[N]) + " (degenerate element)");
+    }
+    if (m.property < 0 || m.property >= static_cast<int>(s.membrane_properties.size()))
+      throw InputError(what + ": membrane property " + std::to_string(m.property) + " out of range (" +
+                       std::to_string(s.membrane_properties.size()) + " properties)");
+    auto add = [&](auto& set, auto tag) {
+      constexpr int NN = decltype(tag)::value;
+      std::array<int, NN> nodes;
+      std::array<Vec3, NN> Y;
+      std::array<int, 3 * NN> dofs;
+      for (int N = 0; N < NN; ++N) {
+        nodes[N] = m.nodes[N];
+        Y[N] = s.nodes[nodes[N]];
+        for (int i = 0; i < 3; ++i) dofs[3 * N + i] = dofs_.dof(nodes[N], i);
+      }
+      membrane_slot[e] = static_cast<int>(set.geometry.size());
+      set.geometry.push_back(MembraneGeometry<NN>::make(Y, what));
+      set.nodes.push_back(nodes);
+      set.dofs.push_back(dofs);
+      set.material.push_back(property_material_[m.property]);
+      set.scene_index.push_back(static_cast<int>(e));
+    };
+    if (nn == 3)
+      add(tri_, std::integral_constant<int, 3>{});
+    else
+      add(quad_, std::integral_constant<int, 4>{});
+  }
+
+  // Cables.
+  cable_dofs_.clear();
+  for (std::size_t k = 0; k < s.cables.size(); ++k) {
+    const auto& c = s.cables[k];
+    const std::string what = "cable element " + std::to_string(k);
+    check_node(what, c.nodes[0]);
+    check_node(what, c.nodes[1]);
+    if (c.nodes[0] == c.nodes[1])
+      throw InputError(what + ": repeated node " + std::to_string(c.nodes[0]) + " (zero length)");
+    if (c.property < 0 || c.property >= static_cast<int>(s.cable_properties.size()))
+      throw InputError(what + ": cable property " + std::to_string(c.property) + " out of range (" +
+                       std::to_string(s.cable_properties.size()) + " properties)");
+    require(std::isfinite(c.cut_length) && c.cut_length > 0, what, "cut length L0 must be > 0", c.cut_length);
+    const double l_ref = (s.nodes[c.nodes[1]] - s.nodes[c.nodes[0]]).norm();
+    if (!(l_ref > 1e-12 * c.cut_length))
+      throw InputError(what + ": zero length in the reference configuration (nodes " +
+                       std::to_string(c.nodes[0]) + ", " + std::to_string(c.nodes[1]) + " coincide)");
+    check_schedule(what, c.schedule);
+    if (c.schedule >= 0 && !(s.schedules[c.schedule].min_value() > 0))
+      throw InputError(what + ": cut-length schedule " + std::to_string(c.schedule) +
+                       " must stay > 0 (minimum " + num(s.schedules[c.schedule].min_value()) + ")");
+    std::array<int, 6> d;
+    for (int i = 0; i < 3; ++i) {
+      d[i] = dofs_.dof(c.nodes[0], i);
+      d[3 + i] = dofs_.dof(c.nodes[1], i);
+    }
+    cable_dofs_.push_back(d);
+  }
+
+  // Point masses, nodal loads, pressure groups, air, damping, gravity.
+  mass_dofs_.clear();
+  for (std::size_t k = 0; k < s.point_masses.size(); ++k) {
+    const auto& pm = s.point_masses[k];
+    const std::string what = "point mass " + std::to_string(k);
+    check_node(what, pm.node);
+    require(std::isfinite(pm.mass) && pm.mass > 0, what, "mass must be > 0", pm.mass);
+    require(std::isfinite(pm.drag_area) && pm.drag_area >= 0, what, "drag area C_D S must be >= 0", pm.drag_area);
+    mass_dofs_.push_back(dofs_.node_dofs(pm.node));
+  }
+  for (std::size_t k = 0; k < s.nodal_loads.size(); ++k) {
+    const auto& f = s.nodal_loads[k];
+    const std::string what = "nodal load " + std::to_string(k);
+    check_node(what, f.node);
+    if (!finite3(f.force)) throw InputError(what + ": force is not finite");
+    check_schedule(what, f.schedule);
+  }
+  pressure_faces_.clear();
+  for (std::size_t g = 0; g < s.pressure_groups.size(); ++g) {
+    const auto& pg = s.pressure_groups[g];
+    const std::string what = "pressure group " + std::to_string(g) + " ('" + pg.name + "')";
+    require(std::isfinite(pg.pressure), what, "pressure must be finite", pg.pressure);
+    for (int m : pg.membranes) {
+      if (m < 0 || m >= static_cast<int>(s.membranes.size()))
+        throw InputError(what + ": membrane element " + std::to_string(m) + " out of range (" +
+                         std::to_string(s.membranes.size()) + " membranes)");
+      pressure_faces_.push_back({static_cast<int>(s.membranes[m].nodes.size()), membrane_slot[m],
+                                 static_cast<int>(g)});
+    }
+  }
+  require(std::isfinite(s.air.density) && s.air.density >= 0, "air", "density must be >= 0", s.air.density);
+  if (!finite3(s.air.wind)) throw InputError("air: wind is not finite");
+  if (!finite3(s.gravity)) throw InputError("gravity: not finite");
+  require(s.damping.eta.min_value() >= 0, "damping", "eta(t) must be >= 0", s.damping.eta.min_value());
+  require(std::isfinite(s.damping.lambda) && s.damping.lambda >= 0, "damping", "lambda must be >= 0",
+          s.damping.lambda);
+
+  // Sparsity: one pattern from every element block, fixed from here on.
+  std::vector<ElementDofs> tri_d, quad_d, cable_d, mass_d;
+  for (const auto& d : tri_.dofs) tri_d.emplace_back(d.begin(), d.end());
+  for (const auto& d : quad_.dofs) quad_d.emplace_back(d.begin(), d.end());
+  for (const auto& d : cable_dofs_) cable_d.emplace_back(d.begin(), d.end());
+  for (const auto& d : mass_dofs_) mass_d.emplace_back(d.begin(), d.end());
+  std::vector<ElementDofs> all;
+  for (auto* list : {&tri_d, &quad_d, &cable_d, &mass_d}) all.insert(all.end(), list->begin(), list->end());
+  const int n = dofs_.n_dofs();
+  pattern_ = SparsityPattern::from_elements(n, all);
+  tri_.scatter = ScatterMap(pattern_, tri_d);
+  quad_.scatter = ScatterMap(pattern_, quad_d);
+  cable_scatter_ = ScatterMap(pattern_, cable_d);
+  mass_scatter_ = ScatterMap(pattern_, mass_d);
+  diagonal_slots_.resize(n);
+  for (int i = 0; i < n; ++i) diagonal_slots_[i] = pattern_.slot(i, i);
+
+  // Mass (formulation.md §2, §4): consistent matrix and nodal (row-sum) masses.
+  mass_ = PatternMatrix(pattern_);
+  std::vector<double> nodal_mass(n_nodes, 0.0);
+  total_mass_ = 0;
+  auto membrane_mass_of = [&](auto& set) {
+    constexpr int NN = std::tuple_size_v<typename std::decay_t<decltype(set.nodes)>::value_type>;
+    for (std::size_t e = 0; e < set.geometry.size(); ++e) {
+      const auto& prop = s.membrane_properties[s.membranes[set.scene_index[e]].property];
+      const auto m = membrane_mass<NN>(set.geometry[e], prop.density * prop.thickness);
+      MembraneMat<NN> m3 = MembraneMat<NN>::Zero();
+      for (int N = 0; N < NN; ++N) {
+        for (int M = 0; M < NN; ++M) m3.template block<3, 3>(3 * N, 3 * M).diagonal().setConstant(m(N, M));
+        nodal_mass[set.nodes[e][N]] += m.row(N).sum();
+      }
+      mass_.scatter(set.scatter.slots(static_cast<int>(e)), m3);
+      total_mass_ += m.sum();
+    }
+  };
+  membrane_mass_of(tri_);
+  membrane_mass_of(quad_);
+  for (std::size_t k = 0; k < s.cables.size(); ++k) {
+    const auto& c = s.cables[k];
+    const double L0 = c.cut_length * (c.schedule >= 0 ? s.schedules[c.schedule](0.0) : 1.0);
+    const double m = s.cable_properties[c.property].linear_density * L0;  // from the cut length at t = 0
+    const double diag = s.lumped_cable_mass ? 0.5 * m : m / 3, off = s.lumped_cable_mass ? 0.0 : m / 6;
+    CableMat m6 = CableMat::Zero();
+    for (int i = 0; i < 3; ++i) {
+      m6(i, i) = m6(3 + i, 3 + i) = diag;
+      m6(i, 3 + i) = m6(3 + i, i) = off;
+    }
+    mass_.scatter(cable_scatter_.slots(static_cast<int>(k)), m6);
+    nodal_mass[c.nodes[0]] += 0.5 * m;
+    nodal_mass[c.nodes[1]] += 0.5 * m;
+    total_mass_ += m;
+  }
+  for (std::size_t k = 0; k < s.point_masses.size(); ++k) {
+    const auto& pm = s.point_masses[k];
+    mass_.scatter(mass_scatter_.slots(static_cast<int>(k)), pm.mass * Mat3::Identity());
+    nodal_mass[pm.node] += pm.mass;
+    total_mass_ += pm.mass;
+  }
+  lumped_.resize(n);
+  gravity_force_.resize(n);
+  for (int d = 0; d < n; ++d) {
+    const auto [node, comp] = dofs_.owner(d);
+    lumped_[d] = nodal_mass[node];
+    gravity_force_[d] = nodal_mass[node] * s.gravity[comp];
+    if (!(lumped_[d] > 0))
+      throw InputError("node " + std::to_string(node) + ": free component " + "xyz"[comp] +
+                       " carries no mass (the mass matrix would be singular)");
+  }
+  if (s.lumped_mass) {
+    mass_.set_zero();
+    for (int d = 0; d < n; ++d) mass_.values()[diagonal_slots_[d]] = lumped_[d];
+  }
+
+  features_ = {};
+  features_.pressure = !pressure_faces_.empty();
+  bool any_drag = false;
+  if (s.air.density > 0) {
+    for (const auto& pm : s.point_masses) any_drag |= pm.drag_area > 0;
+    for (const auto& c : s.cables) {
+      const auto& p = s.cable_properties[c.property];
+      any_drag |= p.drag_coefficient > 0 && p.diameter > 0;
+    }
+  }
+  features_.drag = any_drag;
+  features_.mass_damping = s.damping.eta.max_value() > 0;
+  features_.stiffness_damping = s.damping.lambda > 0;
+  for (const auto& c : s.cables) features_.cut_length_schedule |= c.schedule >= 0;
+
+  prescribed_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
+  x_.resize(3, n_nodes);
+  vel_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
+  work_.resize(n);
+  schedule_values_.resize(static_cast<Eigen::Index>(s.schedules.size()));
+  pressure_values_.resize(static_cast<Eigen::Index>(s.pressure_groups.size()));
+}
+
+void StructuralModel::mass(PatternMatrix& M) const {
+  std::copy(mass_.values().begin(), mass_.values().end(), M.values().begin());
+}
+
+void StructuralModel::positions(const Vec& u, Eigen::Matrix3Xd& x) const {
+  dofs_.scatter(u, x, &prescribed_);
+  for (int N = 0; N < n_nodes(); ++N) x.col(N) += scene_.nodes[N];
+}
+
+void StructuralModel::cut_lengths(double t, Vec& L0) const {
+  L0.resize(static_cast<Eigen::Index>(scene_.cables.size()));
+  for (std::size_t k = 0; k < scene_.cables.size(); ++k) {
+    const auto& c = scene_.cables[k];
+    L0[k] = c.cut_length * (c.schedule >= 0 ? scene_.schedules[c.schedule](t) : 1.0);
+  }
+}
+
+double StructuralModel::max_green_strain(const Vec& u) const {
+  positions(u, x_);
+  double emax = -std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
+    emax = std::max(emax, membrane_max_green_strain<3>(tri_.geometry[e], gather_nodes<3>(x_, tri_.nodes[e])));
+  for (std::size_t e = 0; e < quad_.geometry.size(); ++e)
+    emax = std::max(emax, membrane_max_green_strain<4>(quad_.geometry[e], gather_nodes<4>(x_, quad_.nodes[e])));
+  Vec L0;
+  cut_lengths(0.0, L0);
+  for (std::size_t k = 0; k < scene_.cables.size(); ++k) {
+    const auto& c = scene_.cables[k];
+    const double l2 = (x_.col(c.nodes[1]) - x_.col(c.nodes[0])).squaredNorm();
+    emax = std::max(emax, 0.5 * (l2 - L0[k] * L0[k]) / (L0[k] * L0[k]));
+  }
+  return emax;
+}
+
+std::vector<double> StructuralModel::schedule_breakpoints() const {
+  std::set<double> t;
+  auto add = [&](const TimeFunction& f) {
+    if (!f.is_constant()) t.insert(f.breakpoints().begin(), f.breakpoints().end());
+  };
+  add(scene_.damping.eta);
+  for (const auto& g : scene_.pressure_groups) add(g.factor);
+  for (const auto& f : scene_.schedules) add(f);
+  return {t.begin(), t.end()};
+}
+
+Status StructuralModel::residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const {
+  Outputs out;
+  out.r = &r;
+  return assemble(t, u, v, a, out);
+}
+
+Status StructuralModel::jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                                 PatternMatrix& J) const {
+  Outputs out;
+  out.c = &c;
+  out.J = &J;
+  return assemble(t, u, v, a, out);
+}
+
+Status StructuralModel::residual_and_jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                                              Vec& r, PatternMatrix& J) const {
+  Outputs out;
+  out.r = &r;
+  out.c = &c;
+  out.J = &J;
+  return assemble(t, u, v, a, out);
+}
+
+void StructuralModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const {
+  Outputs out;
+  out.e = &e;
+  (void)assemble(t, u, v, v, out);
+}
+
+Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec& a, const Outputs& out) const {
+  const Scene& s = scene_;
+  const int n = n_dofs();
+  positions(u, x_);
+  const double eta = s.damping.eta(t);
+  const double lambda = s.damping.lambda;
+  const bool want_forces = out.r || out.e;
+  if (features_.drag || (lambda > 0 && want_forces)) dofs_.scatter(v, vel_);
+  for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
+  for (std::size_t g = 0; g < s.pressure_groups.size(); ++g)
+    pressure_values_[g] = s.pressure_groups[g].pressure * s.pressure_groups[g].factor(t);
+
+  // Mass, mass damping, gravity and nodal loads (no element loop: M is stored).
+  if (out.r) {
+    Vec& r = *out.r;
+    work_ = a + eta * v;
+    mass_.multiply(work_, r);
+    r -= gravity_force_;
+    for (const auto& f : s.nodal_loads) {
+      const double scale = f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0;
+      for (int i = 0; i < 3; ++i)
+        if (const int d = dofs_.dof(f.node, i); d >= 0) r[d] -= scale * f.force[i];
+    }
+  }
+  if (out.J) {
+    const double cm = out.c->c_a + out.c->c_v * eta;
+    auto Jv = out.J->values();
+    const auto Mv = mass_.values();
+    for (std::size_t k = 0; k < Jv.size(); ++k) Jv[k] = cm * Mv[k];
+  }
+  if (out.e) {
+    EnergyParts& e = *out.e;
+    mass_.multiply(v, e.f_damp);
+    e.kinetic = 0.5 * v.dot(e.f_damp);
+    e.f_damp *= eta;
+    e.f_ext = gravity_force_;
+    for (const auto& f : s.nodal_loads) {
+      const double scale = f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0;
+      for (int i = 0; i < 3; ++i)
+        if (const int d = dofs_.dof(f.node, i); d >= 0) e.f_ext[d] += scale * f.force[i];
+    }
+    e.f_drag.setZero(n);
+    e.strain_membrane = e.strain_cable = 0;
+    e.cut_length.resize(static_cast<Eigen::Index>(s.cables.size()));
+    e.dPi_dL0.resize(static_cast<Eigen::Index>(s.cables.size()));
+  }
+
+  Status status = Status::Ok;
+  status = worst(status, assemble_membranes(tri_, v, out));
+  status = worst(status, assemble_membranes(quad_, v, out));
+
+  // Cables: tension-only force, Rayleigh term, normal-flow drag.
+  const double stiff_coef = out.J ? out.c->c_u + out.c->c_v * lambda : 0.0;
+  const bool need_cable_K = (out.J && stiff_coef != 0) || (lambda > 0 && want_forces);
+  CableVec R, damp, drag;
+  CableMat K, Jd;
+  for (std::size_t k = 0; k < s.cables.size(); ++k) {
+    const auto& c = s.cables[k];
+    const auto& prop = s.cable_properties[c.property];
+    const auto& dofs = cable_dofs_[k];
+    const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+    const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
+    const CableResponse resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, need_cable_K ? &K : nullptr);
+    const bool damped = lambda > 0 && resp.taut && want_forces;
+    if (damped) {
+      CableVec ve;
+      ve << vel_.col(c.nodes[0]), vel_.col(c.nodes[1]);
+      damp.noalias() = lambda * (K * ve);
+    }
+    if (out.r) {
+      add_local(*out.r, dofs, R);
+      if (damped) add_local(*out.r, dofs, damp);
+    }
+    if (out.J && resp.taut && stiff_coef != 0) out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K, stiff_coef);
+    if (out.e) {
+      out.e->strain_cable += resp.energy;
+      out.e->cut_length[k] = L0;
+      out.e->dPi_dL0[k] = resp.dPi_dL0;
+      if (damped) add_local(out.e->f_damp, dofs, damp);
+    }
+    if (features_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
+      const Vec3 d = x2 - x1;
+      if (!(d.norm() > 1e-12 * L0)) {
+        status = worst(status, Status::Recoverable);  // collapsed cable: its direction is undefined
+        continue;
+      }
+      const double cd = 0.5 * s.air.density * prop.drag_coefficient * prop.diameter;
+      const Vec3 w = 0.5 * (vel_.col(c.nodes[0]) + vel_.col(c.nodes[1])) - s.air.wind;
+      Mat3 dF_dw, dF_dd;
+      const Vec3 F = cable_drag(cd, d, w, out.J ? &dF_dw : nullptr, out.J ? &dF_dd : nullptr);
+      drag << 0.5 * F, 0.5 * F;
+      if (out.r) add_local(*out.r, dofs, drag, -1.0);
+      if (out.e) add_local(out.e->f_drag, dofs, drag);
+      if (out.J) {
+        // −∂(F/2)/∂v_j = −¼ ∂F/∂w for both nodes; −∂(F/2)/∂x_j = ∓½ ∂F/∂d (x₁: −, x₂: +).
+        const Mat3 jv = -0.25 * out.c->c_v * dF_dw, ju = -0.5 * out.c->c_u * dF_dd;
+        Jd << jv - ju, jv + ju, jv - ju, jv + ju;
+        out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), Jd);
+      }
+    }
+  }
+
+  // Follower pressure per face group (formulation.md §3).
+  for (const auto& f : pressure_faces_) {
+    const double p = pressure_values_[f.group];
+    if (p == 0) continue;
+    if (f.corners == 3)
+      assemble_pressure_face(tri_, f.local, p, out);
+    else
+      assemble_pressure_face(quad_, f.local, p, out);
+  }
+
+  // Point-mass drag.
+  if (features_.drag) {
+    for (std::size_t k = 0; k < s.point_masses.size(); ++k) {
+      const auto& pm = s.point_masses[k];
+      if (pm.drag_area <= 0) continue;
+      const double cd = 0.5 * s.air.density * pm.drag_area;
+      Mat3 dF_dv;
+      const Vec3 F = point_drag(cd, vel_.col(pm.node) - s.air.wind, out.J ? &dF_dv : nullptr);
+      const auto& dofs = mass_dofs_[k];
+      if (out.r) add_local(*out.r, dofs, F, -1.0);
+      if (out.e) add_local(out.e->f_drag, dofs, F);
+      if (out.J && out.c->c_v != 0)
+        out.J->scatter(mass_scatter_.slots(static_cast<int>(k)), (-out.c->c_v) * dF_dv);
+    }
+  }
+
+  if (out.r && !out.r->allFinite()) status = worst(status, Status::Recoverable);
+  if (out.J) {
+    for (double x : out.J->values())
+      if (!std::isfinite(x)) return worst(status, Status::Recoverable);
+  }
+  return status;
+}
+
+template <int NN>
+Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec& v, const Outputs& out) const {
+  if (set.geometry.empty()) return Status::Ok;
+  const double lambda = scene_.damping.lambda;
+  const bool want_forces = out.r || out.e;
+  const double stiff_coef = out.J ? out.c->c_u + out.c->c_v * lambda : 0.0;
+  const bool need_K = (out.J && stiff_coef != 0) || (lambda > 0 && want_forces);
+  MembraneVec<NN> R, damp, ve;
+  MembraneMat<NN> K;
+  (void)v;
+  for (std::size_t e = 0; e < set.geometry.size(); ++e) {
+    const auto x = gather_nodes<NN>(x_, set.nodes[e]);
+    const double energy = membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
+    const bool damped = lambda > 0 && want_forces;
+    if (damped) {
+      for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(set.nodes[e][N]);
+      damp.noalias() = lambda * (K * ve);
+    }
+    if (out.r) {
+      add_local(*out.r, set.dofs[e], R);
+      if (damped) add_local(*out.r, set.dofs[e], damp);
+    }
+    if (out.J && stiff_coef != 0) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K, stiff_coef);
+    if (out.e) {
+      out.e->strain_membrane += energy;
+      if (damped) add_local(out.e->f_damp, set.dofs[e], damp);
+    }
+  }
+  return Status::Ok;
+}
+
+template <int NN>
+void StructuralModel::assemble_pressure_face(const MembraneSet<NN>& set, int local, double p,
+                                             const Outputs& out) const {
+  const auto x = gather_nodes<NN>(x_, set.nodes[local]);
+  MembraneVec<NN> F;
+  MembraneMat<NN> Kp;
+  const bool want_K = out.J && out.c->c_u != 0 && out.c->load_stiffness;
+  membrane_pressure<NN>(set.geometry[local], p, x, F, want_K ? &Kp : nullptr);
+  if (out.r) add_local(*out.r, set.dofs[local], F, -1.0);
+  if (out.e) add_local(out.e->f_ext, set.dofs[local], F);
+  if (want_K) out.J->scatter(set.scatter.slots(local), Kp, -out.c->c_u);
+}
+
+}  // namespace para

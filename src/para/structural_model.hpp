@@ -1,0 +1,102 @@
+#pragma once
+/// The cable–membrane model of formulation.md §§1–7 assembled from a Scene:
+///   r = M a + R(u) + (η(t) M + λ K(u)) v − F_drag(u, v) − ψ_g(t) F_p(u) − F_g − F_nodal(t).
+/// J = c_u ∂r/∂u + c_v ∂r/∂v + c_a M with these terms left out, as is customary:
+///   ∂(λ K(u) v)/∂u (the Rayleigh stiffness term is differentiated at frozen K).
+/// Everything else, including the follower-pressure load stiffness and the cable-drag dependence
+/// on the cable's direction and length, is exact. Terms a scene lacks cost nothing: no pressure
+/// groups, no pressure loop; no air, no drag; λ = 0, no K in the residual.
+#include <array>
+#include <vector>
+
+#include "para/fe/dof_map.hpp"
+#include "para/fe/membrane.hpp"
+#include "para/model.hpp"
+#include "para/scene.hpp"
+
+namespace para {
+
+class StructuralModel final : public Model {
+public:
+  /// Validates the scene; throws InputError naming the element, node or parameter at fault.
+  explicit StructuralModel(Scene scene);
+
+  int n_dofs() const override { return dofs_.n_dofs(); }
+  const SparsityPattern& pattern() const override { return pattern_; }
+  void mass(PatternMatrix& M) const override;
+  void lumped_mass(Vec& m) const override { m = lumped_; }
+  Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override;
+  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                  PatternMatrix& J) const override;
+  Status residual_and_jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c, Vec& r,
+                               PatternMatrix& J) const override;
+  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
+  ModelFeatures features() const override { return features_; }
+  std::vector<double> schedule_breakpoints() const override;
+
+  const Scene& scene() const { return scene_; }
+  const DofMap& dofs() const { return dofs_; }
+  int n_nodes() const { return static_cast<int>(scene_.nodes.size()); }
+  /// Current nodal positions x = Y + D(u) (3 × n_nodes).
+  void positions(const Vec& u, Eigen::Matrix3Xd& x) const;
+  /// Largest principal Green strain over all membrane quadrature points and cables.
+  double max_green_strain(const Vec& u) const;
+  /// Σ of all mass (membranes, cables, point masses), kg.
+  double total_mass() const { return total_mass_; }
+  /// Cut length of every cable element at time t.
+  void cut_lengths(double t, Vec& L0) const;
+
+private:
+  template <int NN>
+  struct MembraneSet {
+    std::vector<MembraneGeometry<NN>> geometry;
+    std::vector<std::array<int, NN>> nodes;
+    std::vector<std::array<int, 3 * NN>> dofs;
+    std::vector<const MembraneMaterial*> material;
+    std::vector<int> scene_index;
+    ScatterMap scatter;
+  };
+  struct PressureFace {
+    int corners;  ///< 3 or 4
+    int local;    ///< index within its MembraneSet
+    int group;
+  };
+  struct Outputs {
+    Vec* r = nullptr;
+    const JacobianCoeffs* c = nullptr;
+    PatternMatrix* J = nullptr;
+    EnergyParts* e = nullptr;
+  };
+
+  void validate_and_build();
+  Status assemble(double t, const Vec& u, const Vec& v, const Vec& a, const Outputs& out) const;
+  template <int NN>
+  Status assemble_membranes(const MembraneSet<NN>& set, const Vec& v, const Outputs& out) const;
+  template <int NN>
+  void assemble_pressure_face(const MembraneSet<NN>& set, int local, double p, const Outputs& out) const;
+
+  Scene scene_;
+  DofMap dofs_;
+  SparsityPattern pattern_;
+  MembraneSet<3> tri_;
+  MembraneSet<4> quad_;
+  std::vector<StVenantKirchhoff> own_materials_;  ///< default laws, one per property
+  std::vector<const MembraneMaterial*> property_material_;
+  std::vector<PressureFace> pressure_faces_;
+  std::vector<std::array<int, 6>> cable_dofs_;
+  ScatterMap cable_scatter_, mass_scatter_;
+  std::vector<std::array<int, 3>> mass_dofs_;
+  std::vector<int> diagonal_slots_;
+  PatternMatrix mass_;          ///< M used in r (consistent, or lumped on the diagonal)
+  Vec lumped_;                  ///< row sums of the consistent mass (free DOFs)
+  Vec gravity_force_;           ///< F_g on the free DOFs
+  double total_mass_ = 0;
+  ModelFeatures features_;
+  Eigen::Matrix3Xd prescribed_;  ///< displacement of constrained components (zero)
+
+  // Work buffers (sized at set-up; a model serves one caller at a time).
+  mutable Eigen::Matrix3Xd x_, vel_;
+  mutable Vec work_, schedule_values_, pressure_values_;
+};
+
+}  // namespace para
