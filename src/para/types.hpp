@@ -1,6 +1,6 @@
 #pragma once
 /// Basic linear-algebra types shared by every parabench library (SI units throughout).
-#include <Eigen/Core>
+#include <Eigen/Dense>
 
 namespace para {
 

@@ -1,0 +1,96 @@
+// Residual and Jacobian assembly: per element type and for an assembled model of a few
+// thousand elements. Counters: elements, DOFs, nonzeros, ns per element.
+#include <benchmark/benchmark.h>
+
+#include "demo_scene.hpp"
+#include "para/fe/cable.hpp"
+#include "para/fe/membrane.hpp"
+#include "para/structural_model.hpp"
+
+namespace para {
+namespace {
+
+template <int NN>
+std::array<Vec3, NN> element_nodes() {
+  if constexpr (NN == 3)
+    return {Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0.03, 0.09, 0)};
+  else
+    return {Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0.12, 0.1, 0), Vec3(-0.01, 0.09, 0)};
+}
+
+template <int NN>
+void BM_MembraneInternal(benchmark::State& st) {
+  const auto Y = element_nodes<NN>();
+  const auto g = MembraneGeometry<NN>::make(Y, "bench");
+  const StVenantKirchhoff mat(0.207e9, 0.3, 3.048e-5);
+  auto x = Y;
+  for (auto& p : x) p = 1.01 * p + Vec3(0, 0, 0.001 * p.x());
+  MembraneVec<NN> R;
+  MembraneMat<NN> K;
+  const bool with_K = st.range(0) != 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(membrane_internal<NN>(g, mat, x, R, with_K ? &K : nullptr));
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_MembraneInternal<3>)->Arg(0)->Arg(1)->ArgName("tangent");
+BENCHMARK(BM_MembraneInternal<4>)->Arg(0)->Arg(1)->ArgName("tangent");
+
+void BM_CableInternal(benchmark::State& st) {
+  CableVec R;
+  CableMat K;
+  const bool with_K = st.range(0) != 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(cable_internal(Vec3(0, 0, 0), Vec3(0.1, 0.01, 0.001), 1923.0, 0.099, R,
+                                            with_K ? &K : nullptr));
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_CableInternal)->Arg(0)->Arg(1)->ArgName("tangent");
+
+void BM_MembranePressure(benchmark::State& st) {
+  const auto Y = element_nodes<3>();
+  const auto g = MembraneGeometry<3>::make(Y, "bench");
+  MembraneVec<3> F;
+  MembraneMat<3> Kp;
+  for (auto _ : st) {
+    membrane_pressure<3>(g, 50.0, Y, F, &Kp);
+    benchmark::DoNotOptimize(F.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_MembranePressure);
+
+enum class What { Residual, Jacobian, Both };
+
+/// Whole-model assembly on the demo scene; state.range(0) = cells per side.
+template <What what>
+void BM_ModelAssembly(benchmark::State& st) {
+  const StructuralModel model(demo_scene({.cells = static_cast<int>(st.range(0)), .lambda = 0.0}));
+  const int n = model.n_dofs();
+  Vec u = Vec::Zero(n), v = Vec::Constant(n, 0.1), a = Vec::Zero(n), r(n);
+  for (int i = 0; i < n; ++i) u[i] = 1e-3 * std::sin(0.37 * i);
+  PatternMatrix J(model.pattern());
+  const JacobianCoeffs c{1.0, 200.0, 4e4};
+  for (auto _ : st) {
+    if constexpr (what == What::Residual) benchmark::DoNotOptimize(model.residual(0.4, u, v, a, r));
+    if constexpr (what == What::Jacobian) benchmark::DoNotOptimize(model.jacobian(0.4, u, v, a, c, J));
+    if constexpr (what == What::Both) benchmark::DoNotOptimize(model.residual_and_jacobian(0.4, u, v, a, c, r, J));
+    benchmark::ClobberMemory();
+  }
+  const double elements =
+      static_cast<double>(model.scene().membranes.size() + model.scene().cables.size());
+  st.counters["elements"] = elements;
+  st.counters["dofs"] = n;
+  st.counters["nnz"] = model.pattern().nnz();
+  st.counters["ns_per_element"] =
+      benchmark::Counter(elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ModelAssembly<What::Residual>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ModelAssembly<What::Jacobian>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ModelAssembly<What::Both>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace para

@@ -1,0 +1,49 @@
+#pragma once
+/// g(x) = 0 with its Jacobian on a fixed pattern: what an implicit step hands to a nonlinear
+/// solver (the in-house NewtonSolver, or KINSOL in integrators/sundials/).
+#include <string>
+#include <vector>
+
+#include "para/sparse/sparsity.hpp"
+#include "para/status.hpp"
+#include "para/types.hpp"
+
+namespace para {
+
+class NonlinearSystem {
+public:
+  virtual ~NonlinearSystem() = default;
+  virtual const SparsityPattern& pattern() const = 0;
+  /// g(x). Recoverable on a non-finite value or a collapsed element.
+  virtual Status eval(const Vec& x, Vec& g) = 0;
+  /// J = ∂g/∂x at x (values only; the pattern is fixed).
+  virtual Status eval_jacobian(const Vec& x, PatternMatrix& J) = 0;
+  /// Scale of x (a length) and of g (a force) for the convergence tests: the solver converges when
+  /// ‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale. Systems state how they choose them.
+  virtual double x_scale() const { return 1.0; }
+  virtual double g_scale() const { return 1.0; }
+};
+
+struct SolveReport {
+  Status status = Status::Ok;
+  int iterations = 0;
+  int residual_evals = 0;
+  int jacobian_evals = 0;
+  int factorizations = 0;
+  int linear_iters = 0;
+  double residual_norm = 0;   ///< ‖g‖∞ at exit
+  double increment_norm = 0;  ///< ‖Δx‖∞ of the last iteration
+  double t_assembly = 0, t_factor = 0, t_solve = 0;
+  std::vector<double> residual_history;  ///< ‖g‖∞ per iteration (first entry: the initial guess)
+  std::string note;                      ///< why it failed
+};
+
+class NonlinearSolver {
+public:
+  virtual ~NonlinearSolver() = default;
+  /// Solves in place from the initial guess x. Never silent: a non-converged solve returns
+  /// Recoverable with the reason in `note`.
+  virtual SolveReport solve(NonlinearSystem& sys, Vec& x) = 0;
+};
+
+}  // namespace para

@@ -1,0 +1,12 @@
+# One GoogleTest binary, every test_*.cpp in this folder, discovered by CTest.
+include(GoogleTest)
+file(GLOB PARA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(para_tests ${PARA_TEST_SOURCES})
+target_include_directories(para_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(para_tests PRIVATE para::core GTest::gtest GTest::gtest_main PkgConfig::GSL)
+foreach(lib para::integrators para::problems)
+  if(TARGET ${lib})
+    target_link_libraries(para_tests PRIVATE ${lib})
+  endif()
+endforeach()
+gtest_discover_tests(para_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

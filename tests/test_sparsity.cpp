@@ -1,0 +1,73 @@
+// The fixed sparsity pattern, its scatter map and the zero-copy view.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCore>
+#include <random>
+
+#include "demo_scene.hpp"
+#include "para/sparse/sparsity.hpp"
+#include "para/structural_model.hpp"
+
+namespace para {
+namespace {
+
+TEST(Sparsity, PatternEqualsTripletUnionOfElementBlocks) {
+  const std::vector<ElementDofs> elements = {{0, 1, 2}, {2, 3, -1, 4}, {5, 1}, {4, -1}};
+  const auto p = SparsityPattern::from_elements(7, elements);
+  std::vector<Eigen::Triplet<double, int>> trip;
+  for (int i = 0; i < 7; ++i) trip.emplace_back(i, i, 1.0);
+  for (const auto& e : elements)
+    for (int r : e)
+      for (int c : e)
+        if (r >= 0 && c >= 0) trip.emplace_back(r, c, 1.0);
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> ref(7, 7);
+  ref.setFromTriplets(trip.begin(), trip.end());
+  ref.makeCompressed();
+  ASSERT_EQ(p.nnz(), ref.nonZeros());
+  for (int c = 0; c <= 7; ++c) EXPECT_EQ(p.col_ptr()[c], ref.outerIndexPtr()[c]);
+  for (int k = 0; k < p.nnz(); ++k) EXPECT_EQ(p.row_idx()[k], ref.innerIndexPtr()[k]);
+  EXPECT_EQ(p.slot(6, 6), p.nnz() - 1);  // isolated DOF keeps its diagonal
+  EXPECT_EQ(p.slot(0, 3), -1);
+}
+
+TEST(Sparsity, ScatterAddsIntoTheRightSlotsAndSkipsConstrained) {
+  const std::vector<ElementDofs> elements = {{0, -1, 1}, {1, 2}};
+  const auto p = SparsityPattern::from_elements(3, elements);
+  const ScatterMap map(p, elements);
+  PatternMatrix A(p);
+  Eigen::Matrix3d ke;
+  ke << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  A.scatter(map.slots(0), ke);
+  Eigen::Matrix2d kb;
+  kb << 10, 20, 30, 40;
+  A.scatter(map.slots(1), kb, 0.5);
+  const MatX d = A.to_dense();
+  MatX expect(3, 3);
+  expect << 1, 3, 0, 7, 9 + 5, 10, 0, 15, 20;
+  EXPECT_EQ((d - expect).norm(), 0.0);
+  const MatX via_view = MatX(A.view());
+  EXPECT_EQ((via_view - expect).norm(), 0.0);
+  Vec x(3), y;
+  x << 1, -2, 3;
+  A.multiply(x, y);
+  EXPECT_NEAR((y - expect * x).norm(), 0.0, 1e-14);
+}
+
+TEST(Sparsity, JacobianStorageNeverMovesOverRepeatedAssembly) {
+  const StructuralModel model(demo_scene({.cells = 4}));
+  PatternMatrix J(model.pattern());
+  const double* data = J.values().data();
+  const int nnz = model.pattern().nnz();
+  std::mt19937 gen(3);
+  std::normal_distribution<double> noise(0.0, 1e-3);
+  Vec u(model.n_dofs()), v(model.n_dofs()), a(model.n_dofs()), r(model.n_dofs());
+  for (int it = 0; it < 10; ++it) {
+    for (int i = 0; i < model.n_dofs(); ++i) u[i] = noise(gen), v[i] = noise(gen), a[i] = noise(gen);
+    ASSERT_EQ(model.residual_and_jacobian(0.3, u, v, a, {1.0, 2.0, 3.0}, r, J), Status::Ok);
+    EXPECT_EQ(J.values().data(), data);
+    EXPECT_EQ(model.pattern().nnz(), nnz);
+  }
+}
+
+}  // namespace
+}  // namespace para
