@@ -43,7 +43,7 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
     A << G1.dot(G1), G1.dot(G2), G1.dot(G2), G2.dot(G2);
     const double sqrtA = G1.cross(G2).norm();
     check(sqrtA, "a quadrature point");
-    g.stiffness[q] = {dH, A, A.inverse(), pt[2] * sqrtA};
+    g.stiffness[q] = {dH, G1, G2, A, A.inverse(), pt[2] * sqrtA};
   }
   for (int q = 0; q < Rule::kLoad; ++q) {
     const auto& pt = Rule::load_points[q];
@@ -133,6 +133,24 @@ double membrane_max_green_strain(const MembraneGeometry<NN>& g, const std::array
 }
 
 template <int NN>
+std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress(const MembraneGeometry<NN>& g,
+                                                               const MembraneMaterial& mat,
+                                                               const std::array<Vec3, NN>& x) {
+  std::array<Mat3, MembraneRule<NN>::kStiffness> S;
+  Vec3 g1, g2, e, n;
+  Mat3 D;
+  for (int q = 0; q < MembraneRule<NN>::kStiffness; ++q) {
+    const auto& p = g.stiffness[q];
+    base_vectors<NN>(p.dH, x, g1, g2);
+    e << 0.5 * (g1.dot(g1) - p.A(0, 0)), 0.5 * (g2.dot(g2) - p.A(1, 1)), g1.dot(g2) - p.A(0, 1);
+    mat.evaluate(p.A_contra, e, n, D);
+    S[q] = n[0] * p.G1 * p.G1.transpose() + n[1] * p.G2 * p.G2.transpose() +
+           n[2] * (p.G1 * p.G2.transpose() + p.G2 * p.G1.transpose());
+  }
+  return S;
+}
+
+template <int NN>
 Eigen::Matrix<double, NN, NN> membrane_mass(const MembraneGeometry<NN>& g, double rho_h) {
   Eigen::Matrix<double, NN, NN> m = Eigen::Matrix<double, NN, NN>::Zero();
   for (const auto& p : g.load) m.noalias() += (rho_h * p.w_sqrtA) * (p.H * p.H.transpose());
@@ -166,6 +184,8 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
   template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                   \
                                       const std::array<Vec3, NN>&);                                            \
   template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&);     \
+  template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                               \
+      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                      \
   template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);               \
   template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,       \
                                       MembraneVec<NN>&, MembraneMat<NN>*);

@@ -54,6 +54,7 @@ struct MembraneGeometry {
   using MatN2 = Eigen::Matrix<double, NN, 2>;
   struct StiffnessPoint {
     MatN2 dH;
+    Vec3 G1, G2;     ///< reference base vectors G_α
     Mat2 A;          ///< A_αβ
     Mat2 A_contra;   ///< A^αβ
     double w_sqrtA;  ///< quadrature weight × √A
@@ -91,6 +92,13 @@ double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& ma
 /// Largest principal Green strain over the quadrature points (physical, not natural, components).
 template <int NN>
 double membrane_max_green_strain(const MembraneGeometry<NN>& g, const std::array<Vec3, NN>& x);
+
+/// Second Piola–Kirchhoff stress resultant (N/m) at each stiffness quadrature point as a
+/// Cartesian tensor on the reference surface, S = n^αβ G_α ⊗ G_β.
+template <int NN>
+std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress(const MembraneGeometry<NN>& g,
+                                                               const MembraneMaterial& mat,
+                                                               const std::array<Vec3, NN>& x);
 
 /// Scalar consistent mass ρh ∫ H_N H_M √A dξ (NN × NN; multiply by I₃ per block).
 template <int NN>

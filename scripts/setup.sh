@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian packages parabench needs (only those missing), then configures and builds
+# an optimized tree in build/. Idempotent: quick when everything is present and up to date.
+#   usage: scripts/setup.sh [build-dir]
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$here/build}"
+
+packages=(
+  cmake g++ make pkg-config git
+  libeigen3-dev          # Eigen 3.4
+  libsundials-dev        # SUNDIALS 6.4: IDA, KINSOL, SUNLinSol_KLU
+  libsuitesparse-dev     # KLU, CHOLMOD
+  libgsl-dev             # GSL: reference solutions, special functions
+  libhdf5-dev            # HDF5 run files
+  libgtest-dev googletest
+  libbenchmark-dev       # Google Benchmark
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "setup: root is needed to install Debian packages (run as root or with sudo)" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs="$(nproc 2>/dev/null || echo 2)"
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"

@@ -1,0 +1,238 @@
+// Central finite-difference checks of J = c_u ∂r/∂u + c_v ∂r/∂v + c_a ∂r/∂a for every element and
+// load term and for an assembled model mixing all of them (formulation.md §7), at random
+// non-trivial states: large rotations, stretched and compressed membranes, taut and slack cables.
+// FD step: h_j = 1e-6 (1 + |x_j|) in m for u and in m/s for v; r is linear in a, so for a the
+// step is 0.1 (1 + |a_j|) m/s², which only keeps round-off (ε |r| / h) small.
+// Pass: max |J_fd − J| ≤ 1e-6 max |J_fd|, and every FD entry above 1e-9 max |J_fd| has a slot.
+#include <gtest/gtest.h>
+
+#include "demo_scene.hpp"
+#include "para/jacobian_check.hpp"
+#include "scenes.hpp"
+
+namespace para {
+namespace {
+
+using verify::Wrt;
+
+constexpr double kTol = 1e-6;
+
+struct Probe {
+  Vec u, v, a;
+};
+
+/// Random state: every node rotated by `angle` about a random axis, stretched by F, moved and
+/// jittered; random velocities of size `speed`.
+Probe random_state(const StructuralModel& m, std::mt19937& gen, const Mat3& F, double angle, double speed,
+                   double jitter = 0.01) {
+  std::normal_distribution<double> nd;
+  const Mat3 Q = verify::random_rotation(gen, angle);
+  const Vec3 c(nd(gen), nd(gen), nd(gen));
+  Eigen::Matrix3Xd x(3, m.n_nodes());
+  for (int N = 0; N < m.n_nodes(); ++N)
+    x.col(N) = Q * (F * m.scene().nodes[N]) + c + jitter * Vec3(nd(gen), nd(gen), nd(gen));
+  Probe p;
+  p.u = verify::displacement_for(m, x);
+  p.v = Vec::NullaryExpr(m.n_dofs(), [&] { return speed * nd(gen); });
+  p.a = Vec::NullaryExpr(m.n_dofs(), [&] { return 10.0 * nd(gen); });
+  return p;
+}
+
+void expect_jacobian_ok(const StructuralModel& m, double t, const Probe& p, const std::string& what,
+                        bool load_stiffness = true) {
+  for (Wrt w : {Wrt::U, Wrt::V, Wrt::A}) {
+    const auto rep = verify::check_jacobian(m, t, p.u, p.v, p.a, w, w == Wrt::A ? 0.1 : 1e-6, 1e-9, load_stiffness);
+    const char* name = w == Wrt::U ? "c_u" : (w == Wrt::V ? "c_v" : "c_a");
+    EXPECT_LE(rep.rel_error, kTol) << what << " " << name << " worst " << rep.worst << " scale " << rep.scale;
+    EXPECT_EQ(rep.missing_slots, 0) << what << " " << name;
+  }
+  // The combined call is the linear combination of the three, and residual_and_jacobian agrees.
+  const JacobianCoeffs c{0.7, 13.0, 410.0, load_stiffness};
+  PatternMatrix J(m.pattern()), Ju(m.pattern()), Jv(m.pattern()), Ja(m.pattern());
+  Vec r1(m.n_dofs()), r2(m.n_dofs());
+  ASSERT_EQ(m.residual_and_jacobian(t, p.u, p.v, p.a, c, r1, J), Status::Ok);
+  m.jacobian(t, p.u, p.v, p.a, {1, 0, 0, load_stiffness}, Ju);
+  m.jacobian(t, p.u, p.v, p.a, {0, 1, 0, load_stiffness}, Jv);
+  m.jacobian(t, p.u, p.v, p.a, {0, 0, 1, load_stiffness}, Ja);
+  m.residual(t, p.u, p.v, p.a, r2);
+  const MatX comb = c.c_u * Ju.to_dense() + c.c_v * Jv.to_dense() + c.c_a * Ja.to_dense();
+  EXPECT_LE((J.to_dense() - comb).cwiseAbs().maxCoeff(), 1e-12 * comb.cwiseAbs().maxCoeff()) << what;
+  EXPECT_LE((r1 - r2).cwiseAbs().maxCoeff(), 1e-12 * (1 + r2.cwiseAbs().maxCoeff())) << what;
+}
+
+Mat3 stretch(double a, double b, double shear) {
+  Mat3 F = Mat3::Identity();
+  F(0, 0) = a;
+  F(1, 1) = b;
+  F(0, 1) = shear;
+  return F;
+}
+
+TEST(JacobianFd, Triangle) {
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.1, 0.25, 0.05)});
+  s.membranes.push_back({{0, 1, 2}, 0});
+  const StructuralModel m(s);
+  std::mt19937 gen(11);
+  expect_jacobian_ok(m, 0, random_state(m, gen, stretch(1.06, 0.97, 0.03), 2.1, 1.0), "stretched/compressed");
+  expect_jacobian_ok(m, 0, random_state(m, gen, stretch(0.93, 0.95, -0.02), 0.8, 1.0), "compressed");
+  expect_jacobian_ok(m, 0, random_state(m, gen, stretch(1.2, 1.1, 0.1), 3.0, 1.0, 0.03), "large strain");
+}
+
+TEST(JacobianFd, Quadrilateral) {
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, -0.02, 0.01), Vec3(0.35, 0.27, -0.03), Vec3(-0.03, 0.22, 0)});
+  s.membranes.push_back({{0, 1, 2, 3}, 0});
+  const StructuralModel m(s);
+  std::mt19937 gen(12);
+  expect_jacobian_ok(m, 0, random_state(m, gen, stretch(1.04, 0.98, 0.05), 1.7, 1.0), "stretched/compressed");
+  expect_jacobian_ok(m, 0, random_state(m, gen, stretch(0.96, 0.94, 0.0), 2.9, 1.0), "compressed");
+}
+
+TEST(JacobianFd, CablesTautAndSlack) {
+  // Chain of three cables: taut (L0 < l), slack (L0 > l), taut.
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.5, 0.1, 0), Vec3(1.0, 0.0, 0.2), Vec3(1.4, 0.3, 0.1)});
+  std::mt19937 gen(13);
+  Probe p;
+  {
+    // Positions first, then cut lengths relative to them so the slack/taut states are well away
+    // from the kink at ε = 0 (the FD steps never cross it).
+    s.cables.push_back({{0, 1}, 0, 1.0, -1});
+    s.cables.push_back({{1, 2}, 0, 1.0, -1});
+    s.cables.push_back({{2, 3}, 0, 1.0, -1});
+    const StructuralModel m0(s);
+    p = random_state(m0, gen, Mat3::Identity(), 2.4, 1.0, 0.05);
+    Eigen::Matrix3Xd x;
+    m0.positions(p.u, x);
+    const double factor[3] = {0.97, 1.05, 0.9};
+    for (int k = 0; k < 3; ++k)
+      s.cables[k].cut_length = factor[k] * (x.col(k + 1) - x.col(k)).norm();
+  }
+  const StructuralModel m(s);
+  expect_jacobian_ok(m, 0, p, "cables");
+  // All slack: J_u is exactly zero and must stay so.
+  for (auto& c : s.cables) c.cut_length *= 1.2;
+  const StructuralModel slack(s);
+  PatternMatrix J(slack.pattern());
+  slack.jacobian(0, p.u, p.v, p.a, {1, 0, 0}, J);
+  EXPECT_EQ(J.to_dense().cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.32, 0.3, 0.04), Vec3(0, 0.28, 0),
+                              Vec3(0.55, 0.12, 0.02)});
+  s.membranes.push_back({{0, 1, 2, 3}, 0});
+  s.membranes.push_back({{1, 4, 2}, 0});
+  s.pressure_groups.push_back({"canopy", {0, 1}, 120.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
+  const StructuralModel m(s);
+  std::mt19937 gen(14);
+  const Probe p = random_state(m, gen, stretch(1.02, 0.99, 0.04), 1.3, 1.0, 0.03);
+  expect_jacobian_ok(m, 0.6, p, "pressure");
+
+  // The load stiffness alone, with the membrane stiffness subtracted: the pressure part must be
+  // nonzero and nonsymmetric, and load_stiffness = false removes exactly it.
+  PatternMatrix with(m.pattern()), without(m.pattern());
+  m.jacobian(0.6, p.u, p.v, p.a, {1, 0, 0, true}, with);
+  m.jacobian(0.6, p.u, p.v, p.a, {1, 0, 0, false}, without);
+  const MatX Kp = without.to_dense() - with.to_dense();  // = ∂F_p/∂u
+  EXPECT_GT(Kp.cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_GT((Kp - Kp.transpose()).cwiseAbs().maxCoeff(), 1e-3 * Kp.cwiseAbs().maxCoeff());
+  Scene no_p = s;
+  no_p.pressure_groups.clear();
+  const StructuralModel m2(no_p);
+  PatternMatrix K(m2.pattern());
+  m2.jacobian(0.6, p.u, p.v, p.a, {1, 0, 0}, K);
+  EXPECT_LE((K.to_dense() - without.to_dense()).cwiseAbs().maxCoeff(), 1e-12 * K.to_dense().cwiseAbs().maxCoeff());
+}
+
+TEST(JacobianFd, DragOnPointMassAndCables) {
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.4, 0.1, -0.9), Vec3(0.1, -0.2, -2.0)});
+  s.cable_properties[0] = test::tape(0.004, 1.1);
+  s.cables.push_back({{0, 1}, 0, 0.95, -1});
+  s.cables.push_back({{1, 2}, 0, 1.3, -1});  // slack: drag still acts
+  s.point_masses.push_back({2, 8.0, 0.6});
+  s.air.density = 1.222;
+  s.air.wind = Vec3(2.0, -1.0, 0.5);
+  const StructuralModel m(s);
+  std::mt19937 gen(15);
+  expect_jacobian_ok(m, 0, random_state(m, gen, Mat3::Identity(), 1.9, 12.0, 0.02), "drag");
+  // The drag force is felt: the v-Jacobian is not zero.
+  const Probe p = random_state(m, gen, Mat3::Identity(), 0.4, 12.0, 0.02);
+  EXPECT_GT(verify::check_jacobian(m, 0, p.u, p.v, p.a, Wrt::V).scale, 1.0);
+}
+
+TEST(JacobianFd, RayleighMassDampingAndGravityAndNodalLoads) {
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.1, 0.25, 0.05), Vec3(0.3, 0.3, 0.1)});
+  s.membranes.push_back({{0, 1, 2}, 0});
+  s.cables.push_back({{2, 3}, 0, 0.2, -1});
+  s.point_masses.push_back({3, 0.5, 0.0});
+  s.schedules.push_back(TimeFunction::ramp(0, 1, 2, 3));
+  s.nodal_loads.push_back({1, Vec3(1, 2, 3), 0});
+  s.gravity = Vec3(0, 0, -9.81);
+  s.damping.eta = TimeFunction::ramp(0, 4.0, 1, 0.5);
+  const StructuralModel m(s);
+  std::mt19937 gen(16);
+  expect_jacobian_ok(m, 0.3, random_state(m, gen, stretch(1.03, 0.99, 0.01), 2.2, 2.0), "eta");
+}
+
+/// ∂(λ K(u) v)/∂u is left out of J (structural_model.hpp). Check that J_u differs from the FD
+/// derivative of r by exactly that term, computed independently as λ ∂(K(u) v)/∂u by FD of the
+/// stiffness of the same structure without damping.
+TEST(JacobianFd, RayleighStiffnessDampingOmitsOnlyDKv) {
+  Scene s = demo_scene({.cells = 3, .line_segments = 2, .lambda = 2e-3});
+  const StructuralModel m(s);
+  Scene plain = s;
+  plain.damping = {};
+  plain.pressure_groups.clear();
+  plain.air.density = 0;
+  plain.gravity.setZero();
+  const StructuralModel k_only(plain);
+  std::mt19937 gen(17);
+  const Probe p = random_state(m, gen, stretch(1.01, 1.005, 0.0), 0.7, 1.0, 0.002);
+  // c_v and c_a are exact (C = η M + λ K).
+  for (Wrt w : {Wrt::V, Wrt::A}) {
+    const auto rep = verify::check_jacobian(m, 0.7, p.u, p.v, p.a, w, w == Wrt::A ? 0.1 : 1e-6);
+    EXPECT_LE(rep.rel_error, kTol);
+    EXPECT_EQ(rep.missing_slots, 0);
+  }
+  const int n = m.n_dofs();
+  const MatX Jfd = verify::fd_jacobian(m, 0.7, p.u, p.v, p.a, Wrt::U, 1e-6);
+  MatX dKv(n, n);
+  PatternMatrix K(k_only.pattern());
+  Vec up = p.u, Kvp(n), Kvm(n);
+  for (int j = 0; j < n; ++j) {
+    const double hj = 1e-6 * (1 + std::abs(p.u[j]));
+    up[j] = p.u[j] + hj;
+    k_only.jacobian(0.7, up, p.v, p.a, {1, 0, 0}, K);
+    K.multiply(p.v, Kvp);
+    up[j] = p.u[j] - hj;
+    k_only.jacobian(0.7, up, p.v, p.a, {1, 0, 0}, K);
+    K.multiply(p.v, Kvm);
+    up[j] = p.u[j];
+    dKv.col(j) = (Kvp - Kvm) / (2 * hj);
+  }
+  PatternMatrix J(m.pattern());
+  m.jacobian(0.7, p.u, p.v, p.a, {1, 0, 0}, J);
+  const MatX expected = Jfd - s.damping.lambda * dKv;
+  EXPECT_LE((J.to_dense() - expected).cwiseAbs().maxCoeff(), kTol * expected.cwiseAbs().maxCoeff());
+  // The omitted term is not negligible here, so the check above has teeth.
+  EXPECT_GT((s.damping.lambda * dKv).cwiseAbs().maxCoeff(), 1e3 * kTol * expected.cwiseAbs().maxCoeff());
+}
+
+TEST(JacobianFd, AssembledModelMixingEveryTerm) {
+  // Quads, triangles, taut tapes, slack lines, pressure, drag with wind, gravity, η(t), a
+  // cut-length schedule and a constrained (symmetry-plane) node set.
+  Scene s = demo_scene({.cells = 4, .line_segments = 3});
+  s.air.wind = Vec3(1.5, 0.5, 0);
+  s.schedules.push_back(TimeFunction::ramp(0, 1.0, 1, 0.9));
+  s.cables.back().schedule = 0;
+  s.fixed.assign(s.nodes.size(), {false, false, false});
+  for (std::size_t N = 0; N < s.nodes.size(); ++N)
+    if (std::abs(s.nodes[N].y() + 1.0) < 1e-12) s.fixed[N][1] = true;  // one edge keeps u_y = 0
+  const StructuralModel m(s);
+  std::mt19937 gen(18);
+  // Keep the lines clear of the slack/taut kink: jitter small relative to the line slack.
+  Probe p = random_state(m, gen, stretch(1.004, 0.998, 0.001), 0.0, 3.0, 0.001);
+  expect_jacobian_ok(m, 0.35, p, "assembled");
+}
+
+}  // namespace
+}  // namespace para

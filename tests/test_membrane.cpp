@@ -1,0 +1,287 @@
+// Membrane and cable mechanics against closed forms (formulation.md §§2–4): internal force as the
+// gradient of the strain energy, rigid-motion invariance, patch tests, mass totals, cable law.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "demo_scene.hpp"
+#include "para/jacobian_check.hpp"
+#include "para/fe/cable.hpp"
+#include "scenes.hpp"
+
+namespace para {
+namespace {
+
+/// Unit square [0,1]² in a tilted plane, n × n cells, interior nodes jittered; quads or triangles.
+struct PlanarPatch {
+  Scene scene;
+  Mat3 frame;                    ///< columns: in-plane e1, e2 and the normal
+  std::vector<int> interior, right_edge;
+};
+
+PlanarPatch planar_patch(int n, bool quads, double jitter, unsigned seed) {
+  PlanarPatch p;
+  p.frame = Eigen::AngleAxisd(0.4, Vec3(1, 2, 0.5).normalized()).toRotationMatrix();
+  p.scene = test::bare_scene({});
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> ud(-jitter, jitter);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      double X = static_cast<double>(i) / n, Y = static_cast<double>(j) / n;
+      const bool inner = i > 0 && i < n && j > 0 && j < n;
+      if (inner) X += ud(gen) / n, Y += ud(gen) / n;
+      if (inner) p.interior.push_back(j * (n + 1) + i);
+      if (i == n) p.right_edge.push_back(j * (n + 1) + i);
+      p.scene.nodes.push_back(p.frame * Vec3(X, Y, 0));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+      if (quads) {
+        p.scene.membranes.push_back({{a, b, c, d}, 0});
+      } else if ((i + j) % 2 == 0) {
+        p.scene.membranes.push_back({{a, b, c}, 0});
+        p.scene.membranes.push_back({{a, c, d}, 0});
+      } else {
+        p.scene.membranes.push_back({{a, b, d}, 0});
+        p.scene.membranes.push_back({{b, c, d}, 0});
+      }
+    }
+  return p;
+}
+
+/// Positions after the in-plane deformation gradient F (2×2) and a rigid motion (Q, c).
+Eigen::Matrix3Xd deform(const PlanarPatch& p, const Mat2& F, const Mat3& Q, const Vec3& c) {
+  Eigen::Matrix3Xd x(3, p.scene.nodes.size());
+  for (std::size_t N = 0; N < p.scene.nodes.size(); ++N) {
+    const Vec3 local = p.frame.transpose() * p.scene.nodes[N];
+    const Vec2 xy = F * local.head<2>();
+    x.col(N) = Q * (p.frame * Vec3(xy.x(), xy.y(), 0)) + c;
+  }
+  return x;
+}
+
+class PatchTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PatchTest, UniformStretchGivesExactUniformStressResultant) {
+  const bool quads = GetParam();
+  const PlanarPatch p = planar_patch(4, quads, 0.3, 21);
+  const StructuralModel m(p.scene);
+  Mat2 F;
+  F << 1.04, 0.015, -0.01, 0.97;  // stretch, compression and shear
+  const Mat3 Q = Eigen::AngleAxisd(1.1, Vec3(0.3, -1, 0.2).normalized()).toRotationMatrix();
+  const Eigen::Matrix3Xd x = deform(p, F, Q, Vec3(0.5, -2, 3));
+
+  // Closed form (§2): E = ½(FᵀF − I); plane stress S = h E/(1−ν²) [(1−ν) E + ν tr(E) I].
+  const Mat2 E = 0.5 * (F.transpose() * F - Mat2::Identity());
+  const double k = test::kH * test::kE / (1 - test::kNu * test::kNu);
+  const Mat2 S = k * ((1 - test::kNu) * E + test::kNu * E.trace() * Mat2::Identity());
+  Mat3 S3 = Mat3::Zero();
+  S3.topLeftCorner<2, 2>() = S;
+  const Mat3 S_ref = p.frame * S3 * p.frame.transpose();  // on the reference surface
+
+  const StVenantKirchhoff mat(test::kE, test::kNu, test::kH);
+  for (const auto& el : p.scene.membranes) {
+    if (el.nodes.size() == 3) {
+      const std::array<Vec3, 3> Y{p.scene.nodes[el.nodes[0]], p.scene.nodes[el.nodes[1]], p.scene.nodes[el.nodes[2]]};
+      const std::array<Vec3, 3> xe{x.col(el.nodes[0]), x.col(el.nodes[1]), x.col(el.nodes[2])};
+      for (const Mat3& Sq : membrane_stress<3>(MembraneGeometry<3>::make(Y, "t"), mat, xe))
+        EXPECT_LE((Sq - S_ref).norm(), 1e-10 * S_ref.norm());
+    } else {
+      std::array<Vec3, 4> Y, xe;
+      for (int a = 0; a < 4; ++a) Y[a] = p.scene.nodes[el.nodes[a]], xe[a] = x.col(el.nodes[a]);
+      for (const Mat3& Sq : membrane_stress<4>(MembraneGeometry<4>::make(Y, "q"), mat, xe))
+        EXPECT_LE((Sq - S_ref).norm(), 1e-10 * S_ref.norm());
+    }
+  }
+
+  // Equilibrium: interior nodal forces vanish; the right edge carries the traction P·e1 (length 1)
+  // with P = F S the first Piola–Kirchhoff resultant, rotated into place.
+  const Vec u = verify::displacement_for(m, x);
+  const Vec zero = Vec::Zero(m.n_dofs());
+  Vec r(m.n_dofs());
+  ASSERT_EQ(m.residual(0, u, zero, zero, r), Status::Ok);
+  const double scale = r.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0);
+  for (int N : p.interior)
+    for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(r[m.dofs().dof(N, i)]), 1e-10 * scale) << "node " << N;
+  Vec3 edge_force = Vec3::Zero();
+  for (int N : p.right_edge)
+    for (int i = 0; i < 3; ++i) edge_force[i] += r[m.dofs().dof(N, i)];
+  const Vec2 P1 = F * S.col(0);
+  const Vec3 expected = Q * (p.frame * Vec3(P1.x(), P1.y(), 0));
+  EXPECT_LE((edge_force - expected).norm(), 1e-10 * expected.norm());
+}
+
+INSTANTIATE_TEST_SUITE_P(Membrane, PatchTest, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "DistortedQuads" : "DistortedTriangles"; });
+
+/// Scene with triangles, quads and cables cut at their node distance: strain-free at u = 0.
+Scene mixed_strain_free_scene() {
+  Scene s = demo_scene({.cells = 4, .line_segments = 2});
+  for (auto& c : s.cables) c.cut_length = (s.nodes[c.nodes[1]] - s.nodes[c.nodes[0]]).norm();
+  s.pressure_groups.clear();
+  s.gravity.setZero();
+  s.air.density = 0;
+  s.damping = {};
+  return s;
+}
+
+TEST(Membrane, RigidMotionGivesNoForceAndNoStrainEnergy) {
+  const StructuralModel m(mixed_strain_free_scene());
+  const Mat3 Q = Eigen::AngleAxisd(2.5, Vec3(1, -0.4, 0.7).normalized()).toRotationMatrix();
+  Eigen::Matrix3Xd x(3, m.n_nodes());
+  for (int N = 0; N < m.n_nodes(); ++N) x.col(N) = Q * m.scene().nodes[N] + Vec3(3, -7, 11);
+  const Vec u = verify::displacement_for(m, x);
+  const Vec zero = Vec::Zero(m.n_dofs());
+  Vec r(m.n_dofs());
+  ASSERT_EQ(m.residual(0, u, zero, zero, r), Status::Ok);
+  EnergyParts e;
+  m.energy_parts(0, u, zero, e);
+  // Scale: the force and energy of a 1 % stretch of the same model.
+  Vec r1(m.n_dofs());
+  EnergyParts e1;
+  m.residual(0, verify::displacement_for(m, 1.01 * x), zero, zero, r1);
+  m.energy_parts(0, verify::displacement_for(m, 1.01 * x), zero, e1);
+  EXPECT_LE(r.cwiseAbs().maxCoeff(), 1e-11 * r1.cwiseAbs().maxCoeff());
+  EXPECT_LE(std::abs(e.strain()), 1e-11 * e1.strain());
+  EXPECT_GT(e1.strain_membrane, 0);
+  EXPECT_GT(e1.strain_cable, 0);
+}
+
+TEST(Membrane, InternalForceIsTheGradientOfStrainEnergy) {
+  const StructuralModel m(mixed_strain_free_scene());
+  std::mt19937 gen(5);
+  std::normal_distribution<double> nd;
+  const Mat3 Q = verify::random_rotation(gen, 1.2);
+  Eigen::Matrix3Xd x(3, m.n_nodes());
+  for (int N = 0; N < m.n_nodes(); ++N)
+    x.col(N) = Q * (1.01 * m.scene().nodes[N]) + 0.003 * Vec3(nd(gen), nd(gen), nd(gen));
+  const Vec u = verify::displacement_for(m, x);
+  const Vec zero = Vec::Zero(m.n_dofs());
+  Vec r(m.n_dofs());
+  ASSERT_EQ(m.residual(0, u, zero, zero, r), Status::Ok);
+  // Central differences of Π with h = 1e-7 m.
+  const double h = 1e-7;
+  Vec up = u, grad(m.n_dofs());
+  EnergyParts ep, em;
+  for (int j = 0; j < m.n_dofs(); ++j) {
+    up[j] = u[j] + h;
+    m.energy_parts(0, up, zero, ep);
+    up[j] = u[j] - h;
+    m.energy_parts(0, up, zero, em);
+    up[j] = u[j];
+    grad[j] = (ep.strain() - em.strain()) / (2 * h);
+  }
+  EXPECT_LE((grad - r).cwiseAbs().maxCoeff(), 1e-6 * r.cwiseAbs().maxCoeff());
+}
+
+double polygon_area(const Scene& s, const MembraneElement& e) {
+  const Vec3 a = s.nodes[e.nodes[0]], b = s.nodes[e.nodes[1]], c = s.nodes[e.nodes[2]];
+  if (e.nodes.size() == 3) return 0.5 * (b - a).cross(c - a).norm();
+  const Vec3 d = s.nodes[e.nodes[3]];
+  return 0.5 * (c - a).cross(d - b).norm();  // planar quadrilateral
+}
+
+class MassTest : public ::testing::TestWithParam<std::pair<bool, bool>> {};
+
+TEST_P(MassTest, TotalsAndPositiveDefiniteness) {
+  Scene s = demo_scene({.cells = 4, .line_segments = 3});
+  s.lumped_cable_mass = GetParam().first;
+  s.lumped_mass = GetParam().second;
+  double expected = 0;
+  for (const auto& e : s.membranes) {
+    const auto& p = s.membrane_properties[e.property];
+    expected += p.density * p.thickness * polygon_area(s, e);
+  }
+  for (const auto& c : s.cables) expected += s.cable_properties[c.property].linear_density * c.cut_length;
+  for (const auto& pm : s.point_masses) expected += pm.mass;
+  const StructuralModel m(s);
+  EXPECT_NEAR(m.total_mass(), expected, 1e-12 * expected);
+  PatternMatrix M(m.pattern());
+  m.mass(M);
+  const MatX Md = M.to_dense();
+  Vec ones_x = Vec::Zero(m.n_dofs());
+  for (int N = 0; N < m.n_nodes(); ++N) ones_x[m.dofs().dof(N, 0)] = 1.0;
+  EXPECT_NEAR(ones_x.dot(Md * ones_x), expected, 1e-12 * expected);
+  Vec ml;
+  m.lumped_mass(ml);
+  EXPECT_NEAR(ml.dot(ones_x), expected, 1e-12 * expected);
+  EXPECT_LE((Md - Md.transpose()).cwiseAbs().maxCoeff(), 1e-14 * Md.cwiseAbs().maxCoeff());
+  Eigen::SelfAdjointEigenSolver<MatX> eig(Md);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+  // Gravity acts on all of it: the total external z-force is −m g (pressure off).
+  Scene no_p = s;
+  no_p.pressure_groups.clear();
+  const StructuralModel mg(no_p);
+  EnergyParts e;
+  const Vec zero = Vec::Zero(mg.n_dofs());
+  mg.energy_parts(0, zero, zero, e);
+  double fz = 0;
+  for (int d = 0; d < mg.n_dofs(); ++d)
+    if (mg.dofs().owner(d)[1] == 2) fz += e.f_ext[d];
+  EXPECT_NEAR(fz, expected * s.gravity.z(), 1e-12 * expected * 9.81);
+}
+
+INSTANTIATE_TEST_SUITE_P(Membrane, MassTest,
+                         ::testing::Values(std::pair{true, false}, std::pair{false, false}, std::pair{false, true}),
+                         [](const auto& info) {
+                           return std::string(info.param.first ? "LumpedCable" : "ConsistentCable") +
+                                  (info.param.second ? "LumpedModel" : "ConsistentModel");
+                         });
+
+TEST(Cable, SlackCarriesNothingTautFollowsTheLaw) {
+  const double EA = test::kE * test::kCableArea;
+  const Vec3 x1(0.1, -0.2, 0.3), x2(0.7, 0.2, -0.1);
+  const double l = (x2 - x1).norm();
+  CableVec R;
+  CableMat K;
+  for (double L0 : {l, 1.001 * l, 1.5 * l}) {  // l ≤ L0: slack
+    const auto c = cable_internal(x1, x2, EA, L0, R, &K);
+    EXPECT_FALSE(c.taut);
+    EXPECT_EQ(R.norm(), 0.0);
+    EXPECT_EQ(K.norm(), 0.0);
+    EXPECT_EQ(c.energy, 0.0);
+  }
+  const double L0 = 0.98 * l;
+  const auto c = cable_internal(x1, x2, EA, L0, R, &K);
+  ASSERT_TRUE(c.taut);
+  const double eps = (l * l - L0 * L0) / (2 * L0 * L0);
+  // True axial force N = EA ε l / L0 along the cable, equal and opposite at the ends.
+  EXPECT_NEAR(R.tail<3>().norm(), EA * eps * l / L0, 1e-12 * EA * eps);
+  EXPECT_LE((R.tail<3>().normalized() - (x2 - x1).normalized()).norm(), 1e-14);
+  EXPECT_LE((R.head<3>() + R.tail<3>()).norm(), 1e-12 * R.norm());
+  // Changing L0 changes the force as predicted, and ∂Π/∂L0 is the derivative of Π.
+  const double L0b = 0.97 * l, eps_b = (l * l - L0b * L0b) / (2 * L0b * L0b);
+  CableVec Rb;
+  cable_internal(x1, x2, EA, L0b, Rb, nullptr);
+  EXPECT_NEAR(Rb.tail<3>().norm(), EA * eps_b * l / L0b, 1e-12 * EA * eps_b);
+  CableVec tmp;
+  const double h = 1e-7 * L0;
+  const double dPi = (cable_internal(x1, x2, EA, L0 + h, tmp, nullptr).energy -
+                      cable_internal(x1, x2, EA, L0 - h, tmp, nullptr).energy) / (2 * h);
+  EXPECT_NEAR(c.dPi_dL0, dPi, 1e-6 * std::abs(dPi));
+  EXPECT_LT(c.dPi_dL0, 0);  // lengthening a taut cable releases energy
+}
+
+TEST(Cable, CutLengthScheduleChangesTheModelForce) {
+  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(1.0, 0, 0)});
+  s.cables.push_back({{0, 1}, 0, 0.99, 0});
+  s.schedules.push_back(TimeFunction({0, 10}, {1.0, 0.98}, "L0"));
+  s.fixed = {{true, true, true}, {false, false, false}};
+  const StructuralModel m(s);
+  const Vec zero = Vec::Zero(3);
+  Vec r(3);
+  const double EA = test::kE * test::kCableArea;
+  for (double t : {0.0, 5.0, 10.0, 20.0}) {
+    const double L0 = 0.99 * (t >= 10 ? 0.98 : 1.0 - 0.002 * t);
+    m.residual(t, zero, zero, zero, r);
+    const double eps = (1.0 - L0 * L0) / (2 * L0 * L0);
+    EXPECT_NEAR(r[0], EA * eps / L0, 1e-10 * EA * eps) << "t = " << t;
+  }
+  // Cable mass comes from the cut length at t = 0 (a reeled line keeps its mass).
+  EXPECT_NEAR(m.total_mass(), test::kRho * test::kCableArea * 0.99, 1e-15);
+}
+
+}  // namespace
+}  // namespace para
