@@ -92,5 +92,28 @@ BENCHMARK(BM_ModelAssembly<What::Residual>)->Arg(8)->Arg(40)->ArgName("cells")->
 BENCHMARK(BM_ModelAssembly<What::Jacobian>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ModelAssembly<What::Both>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
 
+/// Terms a scene lacks cost nothing: the same structure with pressure, air and damping removed
+/// (state.range(1) = 0) against the full demo (1). Compare with BM_ModelAssembly at equal cells.
+void BM_AbsentTerms(benchmark::State& st) {
+  Scene s = demo_scene({.cells = static_cast<int>(st.range(0))});
+  const bool full = st.range(1) != 0;
+  if (!full) {
+    s.pressure_groups.clear();
+    s.air.density = 0;
+    s.damping = {};
+  }
+  const StructuralModel model(s);
+  const int n = model.n_dofs();
+  Vec u = Vec::Zero(n), v = Vec::Constant(n, 0.1), a = Vec::Zero(n), r(n);
+  PatternMatrix J(model.pattern());
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(model.residual_and_jacobian(0.4, u, v, a, {1.0, 200.0, 4e4}, r, J));
+    benchmark::ClobberMemory();
+  }
+  st.counters["pressure"] = model.features().pressure;
+  st.counters["drag"] = model.features().drag;
+}
+BENCHMARK(BM_AbsentTerms)->ArgsProduct({{40}, {0, 1}})->ArgNames({"cells", "full"})->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 }  // namespace para

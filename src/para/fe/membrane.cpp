@@ -20,6 +20,11 @@ void base_vectors(const Eigen::Matrix<double, NN, 2>& dH, const std::array<Vec3,
   }
 }
 
+/// Green strain in Voigt form [γ11, γ22, 2γ12], γ_αβ = ½(g_α·g_β − A_αβ).
+Vec3 green_strain(const Mat2& A, const Vec3& g1, const Vec3& g2) {
+  return {0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g2.dot(g2) - A(1, 1)), g1.dot(g2) - A(0, 1)};
+}
+
 }  // namespace
 
 template <int NN>
@@ -77,9 +82,8 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
   Mat3 D;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
-    // Green strain in Voigt form [γ11, γ22, 2γ12]; the reference metric is A = (A^αβ)⁻¹.
-    const Mat2& A = p.A;
-    e << 0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g2.dot(g2) - A(1, 1)), g1.dot(g2) - A(0, 1);
+    // Green strain against the stored reference metric A_αβ.
+    e = green_strain(p.A, g1, g2);
     energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
     for (int N = 0; N < NN; ++N) {
       B.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * g1.transpose();
@@ -107,8 +111,7 @@ double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& ma
   Mat3 D;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
-    const Mat2& A = p.A;
-    e << 0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g2.dot(g2) - A(1, 1)), g1.dot(g2) - A(0, 1);
+    e = green_strain(p.A, g1, g2);
     energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
   }
   return energy;
@@ -142,7 +145,7 @@ std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress(const MembraneGeo
   for (int q = 0; q < MembraneRule<NN>::kStiffness; ++q) {
     const auto& p = g.stiffness[q];
     base_vectors<NN>(p.dH, x, g1, g2);
-    e << 0.5 * (g1.dot(g1) - p.A(0, 0)), 0.5 * (g2.dot(g2) - p.A(1, 1)), g1.dot(g2) - p.A(0, 1);
+    e = green_strain(p.A, g1, g2);
     mat.evaluate(p.A_contra, e, n, D);
     S[q] = n[0] * p.G1 * p.G1.transpose() + n[1] * p.G2 * p.G2.transpose() +
            n[2] * (p.G1 * p.G2.transpose() + p.G2 * p.G1.transpose());
