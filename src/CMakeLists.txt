@@ -7,9 +7,19 @@ add_library(para_core
   para/fe/material.cpp
   para/fe/membrane.cpp
   para/structural_model.cpp
+  para/solve/klu_solver.cpp
+  para/solve/symmetric_solver.cpp
+  para/solve/iterative_solver.cpp
+  para/solve/newton.cpp
+  para/solve/make_linear_solver.cpp
+  para/io/json.cpp
+  para/io/gmsh.cpp
+  para/io/scene_file.cpp
 )
 add_library(para::core ALIAS para_core)
 target_include_directories(para_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(para_core PUBLIC Eigen3::Eigen)
+# KLU and CHOLMOD stay behind the solver classes (pImpl): no SuiteSparse header is public.
+target_link_libraries(para_core PRIVATE SuiteSparse::klu_cholmod)
 target_compile_definitions(para_core PUBLIC PARA_GIT_REVISION="${PARA_GIT_REVISION}"
                                             PARA_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,23 @@
+#pragma once
+/// Run-time choice of the sparse linear solver by name (the implicit integrators' linear_solver
+/// parameter):
+///   "klu"       KluSolver: sparse LU, analyze once, refactor with pivot checks (nonsymmetric J);
+///   "symmetric" SymmetricSolver: CHOLMOD LDLᵀ on the lower triangle (the paper's first solver);
+///   "iterative" IterativeSolver: BiCGSTAB + ILUT (the paper's second solver).
+/// Each is built with its default options; construct the classes directly for others.
+#include <array>
+#include <memory>
+#include <string_view>
+
+#include "para/solve/linear_solver.hpp"
+
+namespace para {
+
+/// The names make_linear_solver() accepts.
+inline constexpr std::array<std::string_view, 3> linear_solver_names = {"klu", "symmetric", "iterative"};
+
+/// A new solver of that name with default options. Throws InputError naming the bad value and
+/// the valid choices.
+std::unique_ptr<LinearSolver> make_linear_solver(std::string_view name);
+
+}  // namespace para

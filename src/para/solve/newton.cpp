@@ -1,0 +1,177 @@
+#include "para/solve/newton.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace para {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", v);
+  return buf;
+}
+
+constexpr double armijo_c = 1e-4;
+
+}  // namespace
+
+NewtonSolver::NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear)
+    : opt_(o), linear_(std::move(linear)) {
+  if (!linear_) throw InputError("NewtonSolver: no linear solver given");
+  if (opt_.max_iters < 1)
+    throw InputError("NewtonSolver: max_iters = " + std::to_string(opt_.max_iters) + " < 1");
+  if (!(opt_.residual_tol > 0) || !(opt_.increment_tol > 0))
+    throw InputError("NewtonSolver: residual_tol = " + sci(opt_.residual_tol) +
+                     " and increment_tol = " + sci(opt_.increment_tol) + " must be positive");
+  if (opt_.max_backtracks < 0)
+    throw InputError("NewtonSolver: max_backtracks = " + std::to_string(opt_.max_backtracks) + " < 0");
+}
+
+Status NewtonSolver::bind(const SparsityPattern& p, std::string& note) {
+  pattern_ = nullptr;
+  const Status s = linear_->analyze(p);
+  if (s != Status::Ok) {
+    note = "Newton: analysis of the " + std::string(linear_->name()) +
+           " linear solver failed: " + linear_->last_error();
+    return s;
+  }
+  J_ = PatternMatrix(p);
+  g_.setZero(p.n());
+  dx_.setZero(p.n());
+  x_trial_.setZero(p.n());
+  g_trial_.setZero(p.n());
+  pattern_ = &p;
+  pattern_col_ptr_ = p.col_ptr().data();
+  pattern_row_idx_ = p.row_idx().data();
+  return Status::Ok;
+}
+
+SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
+  SolveReport rep;
+  const SparsityPattern& p = sys.pattern();
+  if (&p != pattern_ || p.col_ptr().data() != pattern_col_ptr_ || p.row_idx().data() != pattern_row_idx_ ||
+      g_.size() != p.n()) {
+    if (const Status s = bind(p, rep.note); s != Status::Ok) {
+      rep.status = s;
+      return rep;
+    }
+  }
+  if (x.size() != p.n()) {
+    rep.status = Status::Fatal;
+    rep.note = "Newton: x has " + std::to_string(x.size()) + " entries, the system " + std::to_string(p.n());
+    return rep;
+  }
+
+  const int linear_iters0 = linear_->stats().iterations;
+  const double g_scale = sys.g_scale(), x_scale = sys.x_scale();
+  const double g_tol = opt_.residual_tol * g_scale;
+  const double x_tol = opt_.increment_tol * x_scale;
+
+  auto finish = [&](Status s, std::string note) {
+    rep.status = s;
+    rep.note = std::move(note);
+    rep.linear_iters = linear_->stats().iterations - linear_iters0;
+    return rep;
+  };
+  auto eval = [&](const Vec& xx, Vec& gg) {
+    const auto t0 = Clock::now();
+    const Status s = sys.eval(xx, gg);
+    rep.t_assembly += seconds_since(t0);
+    ++rep.residual_evals;
+    return s;
+  };
+  auto at = [](int k) {
+    return k == 0 ? std::string("at the initial guess") : "in iteration " + std::to_string(k);
+  };
+
+  Status s = eval(x, g_);
+  if (s != Status::Ok)
+    return finish(s, "Newton: residual evaluation " + at(0) + " returned " + std::string(to_string(s)));
+  if (!g_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite residual " + at(0));
+  double g_norm = g_.lpNorm<Eigen::Infinity>();
+  rep.residual_history.push_back(g_norm);
+  rep.residual_norm = g_norm;
+
+  for (int k = 1; k <= opt_.max_iters; ++k) {
+    if (k == 1 || !opt_.reuse_jacobian) {
+      auto t0 = Clock::now();
+      s = sys.eval_jacobian(x, J_);
+      rep.t_assembly += seconds_since(t0);
+      ++rep.jacobian_evals;
+      if (s != Status::Ok)
+        return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
+      t0 = Clock::now();
+      s = linear_->factor(J_);
+      rep.t_factor += seconds_since(t0);
+      ++rep.factorizations;
+      if (s != Status::Ok)
+        return finish(worst(s, Status::Recoverable),
+                      "Newton: factorization failed " + at(k) + ": " + linear_->last_error());
+    }
+    const auto t0 = Clock::now();
+    s = linear_->solve(g_, dx_);
+    rep.t_solve += seconds_since(t0);
+    if (s != Status::Ok)
+      return finish(worst(s, Status::Recoverable),
+                    "Newton: linear solve failed " + at(k) + ": " + linear_->last_error());
+    dx_ *= -1.0;
+    if (!dx_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite step " + at(k));
+
+    double lambda = 1.0;
+    if (!opt_.line_search) {
+      x += dx_;
+      s = eval(x, g_);
+      if (s != Status::Ok)
+        return finish(s, "Newton: residual evaluation " + at(k) + " returned " + std::string(to_string(s)));
+      if (!g_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite residual " + at(k));
+    } else {
+      const double f0 = 0.5 * g_.squaredNorm();
+      bool accepted = false;
+      for (int b = 0; b <= opt_.max_backtracks; ++b) {
+        if (b > 0) lambda *= 0.5;
+        x_trial_ = x;
+        x_trial_.noalias() += lambda * dx_;
+        s = eval(x_trial_, g_trial_);
+        if (s == Status::Fatal)
+          return finish(s, "Newton: residual evaluation in the line search " + at(k) + " returned fatal");
+        if (s == Status::Ok && g_trial_.allFinite() &&
+            0.5 * g_trial_.squaredNorm() <= (1.0 - 2.0 * armijo_c * lambda) * f0) {
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted)
+        return finish(Status::Recoverable,
+                      "Newton: line search failed " + at(k) + ": no sufficient decrease of ½|g|² in " +
+                          std::to_string(opt_.max_backtracks) + " halvings (λ = " + sci(lambda) +
+                          ", |g| = " + sci(g_norm) + ")");
+      x = x_trial_;
+      g_.swap(g_trial_);
+    }
+
+    rep.iterations = k;
+    rep.increment_norm = lambda * dx_.lpNorm<Eigen::Infinity>();
+    g_norm = g_.lpNorm<Eigen::Infinity>();
+    rep.residual_history.push_back(g_norm);
+    rep.residual_norm = g_norm;
+    if (g_norm <= g_tol && rep.increment_norm <= x_tol) return finish(Status::Ok, {});
+  }
+
+  const double g_rel = g_norm / g_scale, x_rel = rep.increment_norm / x_scale;
+  return finish(Status::Recoverable,
+                "Newton: no convergence in " + std::to_string(opt_.max_iters) +
+                    " iterations, |g| = " + sci(g_rel) + (g_rel > opt_.residual_tol ? " > " : " <= ") +
+                    sci(opt_.residual_tol) + ", |dx| = " + sci(x_rel) +
+                    (x_rel > opt_.increment_tol ? " > " : " <= ") + sci(opt_.increment_tol) + " (scaled)");
+}
+
+}  // namespace para

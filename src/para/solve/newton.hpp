@@ -1,0 +1,67 @@
+#pragma once
+/// Newton's method for g(x) = 0 on a fixed sparsity pattern:
+///   J(x_k) Δx_k = −g(x_k),   x_{k+1} = x_k + λ_k Δx_k,
+/// with λ_k = 1 (plain Newton) or, with line search, the first λ ∈ {1, ½, ¼, …} (at most
+/// max_backtracks halvings) that satisfies Armijo's condition on the merit f = ½‖g‖₂²,
+///   f(x_k + λ Δx_k) ≤ (1 − 2 c λ) f(x_k),   c = 10⁻⁴
+/// (−2 f(x_k) is f's slope along the Newton direction, ∇fᵀΔx = gᵀ J Δx = −‖g‖²). A trial point whose
+/// evaluation is Recoverable (an inverted element, a non-finite value) is treated as a failed trial.
+/// With reuse_jacobian (modified Newton) J is evaluated and factored once per solve, at x_0.
+/// Ref: J. E. Dennis, R. B. Schnabel (1996), "Numerical Methods for Unconstrained Optimization and
+/// Nonlinear Equations", SIAM, §6.3 (backtracking line search, Alg. A6.3.1).
+///
+/// Convergence requires BOTH  ‖g(x_{k+1})‖∞ ≤ residual_tol · sys.g_scale()  AND
+/// ‖λ_k Δx_k‖∞ ≤ increment_tol · sys.x_scale(): the system supplies the scales (e.g. a force scale
+/// and a length scale), so the tolerances are relative and unit-free. Hence at least one iteration
+/// is always done, and a solve whose last step was large takes one more, cheap-to-check step.
+/// Anything else is reported, never silent: no convergence within max_iters, a non-finite g or Δx,
+/// a Recoverable evaluation, a failed factorization or linear solve, or a failed line search give
+/// SolveReport::status = Recoverable with a note; a Fatal evaluation gives Fatal. On failure x holds
+/// the last iterate (callers keep their own copy of the state).
+///
+/// The linear solver is analyzed on the system's pattern on first use and again whenever a system
+/// with another pattern object comes; J and the work vectors are allocated then, not per solve or
+/// per iteration. The pattern must outlive its use by the solver.
+#include <memory>
+
+#include "para/solve/linear_solver.hpp"
+#include "para/solve/nonlinear_solver.hpp"
+
+namespace para {
+
+struct NewtonOptions {
+  int max_iters = 25;
+  double residual_tol = 1e-8;    ///< on ‖g‖∞ / sys.g_scale()
+  double increment_tol = 1e-10;  ///< on ‖Δx‖∞ / sys.x_scale()
+  bool line_search = false;      ///< backtracking (Armijo, halving) on ½‖g‖²
+  int max_backtracks = 8;
+  bool reuse_jacobian = false;  ///< modified Newton: factor once per solve
+};
+
+class NewtonSolver final : public NonlinearSolver {
+ public:
+  /// Takes ownership of the linear solver; throws InputError on a null solver or bad options.
+  NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear);
+
+  /// Solves g(x) = 0 in place from the initial guess x (see the class comment for the outcomes).
+  SolveReport solve(NonlinearSystem& sys, Vec& x) override;
+
+  /// The options it was built with.
+  const NewtonOptions& options() const { return opt_; }
+  /// The linear solver (its stats accumulate over all solves).
+  const LinearSolver& linear_solver() const { return *linear_; }
+
+ private:
+  /// (Re)analyzes the linear solver and sizes J and the work vectors for pattern p.
+  Status bind(const SparsityPattern& p, std::string& note);
+
+  NewtonOptions opt_;
+  std::unique_ptr<LinearSolver> linear_;
+  const SparsityPattern* pattern_ = nullptr;
+  const int* pattern_col_ptr_ = nullptr;  ///< with pattern_: detects a new pattern at the same address
+  const int* pattern_row_idx_ = nullptr;
+  PatternMatrix J_;
+  Vec g_, dx_, x_trial_, g_trial_;
+};
+
+}  // namespace para

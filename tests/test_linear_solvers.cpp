@@ -1,0 +1,543 @@
+// The sparse linear solvers (KLU, CHOLMOD LDLᵀ/LLᵀ, BiCGSTAB/GMRES + ILUT) against dense Eigen
+// solves of the same matrices, plus the refactor, pivot-degradation and failure paths.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/IterativeLinearSolvers>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <unsupported/Eigen/IterativeSolvers>
+
+#include "para/solve/iterative_solver.hpp"
+#include "para/solve/klu_solver.hpp"
+#include "para/solve/make_linear_solver.hpp"
+#include "para/solve/symmetric_solver.hpp"
+
+namespace para {
+namespace {
+
+/// A random structural-like pattern: `nodes` nodes with 2 DOFs each, a chain of 2-node elements
+/// through all nodes (so every node is used and the graph is connected), then `n_elements`
+/// elements joining 2–4 random distinct nodes, a few with a constrained (-1) component. Both DOFs
+/// of a node always appear together, so the two rows of a node have the same pattern.
+struct RandomPattern {
+  std::vector<ElementDofs> elements;
+  SparsityPattern pattern;
+
+  RandomPattern(int nodes, int n_elements, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> node(0, nodes - 1), size(2, 4);
+    for (int a = 0; a + 1 < nodes; ++a) elements.push_back({2 * a, 2 * a + 1, 2 * a + 2, 2 * a + 3});
+    for (int e = 0; e < n_elements; ++e) {
+      std::vector<int> ns;
+      const int m = size(rng);
+      while (static_cast<int>(ns.size()) < m) {
+        const int a = node(rng);
+        if (std::find(ns.begin(), ns.end(), a) == ns.end()) ns.push_back(a);
+      }
+      ElementDofs d;
+      for (int a : ns) {
+        d.push_back(2 * a);
+        d.push_back(2 * a + 1);
+      }
+      if (e % 7 == 3) d.push_back(-1);  // a constrained component, skipped by the pattern
+      elements.push_back(d);
+    }
+    pattern = SparsityPattern::from_elements(2 * nodes, elements);
+  }
+};
+
+double max_rel_error(const Vec& x, const Vec& ref) {
+  return (x - ref).lpNorm<Eigen::Infinity>() / ref.lpNorm<Eigen::Infinity>();
+}
+
+Vec random_vector(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Vec b(n);
+  for (int i = 0; i < n; ++i) b[i] = u(rng);
+  return b;
+}
+
+/// Random values in [-1, 1], then every diagonal entry set to (row's off-diagonal |sum|)·dominance
+/// + 1, with a random sign if `signed_diagonal`: strictly diagonally dominant, nonsymmetric.
+void fill_nonsymmetric(PatternMatrix& A, unsigned seed, double dominance = 1.5,
+                       bool signed_diagonal = false) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto& p = A.pattern();
+  auto v = A.values();
+  Vec row_sum = Vec::Zero(p.n());
+  for (int c = 0; c < p.n(); ++c)
+    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k) {
+      v[k] = u(rng);
+      if (p.row_idx()[k] != c) row_sum[p.row_idx()[k]] += std::abs(v[k]);
+    }
+  for (int i = 0; i < p.n(); ++i) {
+    const double sign = signed_diagonal && u(rng) < 0 ? -1.0 : 1.0;
+    v[p.slot(i, i)] = sign * (dominance * row_sum[i] + 1.0);
+  }
+}
+
+/// Symmetric random values in [-1, 1] with diagonal = off-diagonal row |sum| + 1 (times ±1 per
+/// `sign(i)`): SPD if all signs are +1.
+template <class Sign>
+void fill_symmetric(PatternMatrix& A, unsigned seed, Sign sign) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto& p = A.pattern();
+  auto v = A.values();
+  Vec row_sum = Vec::Zero(p.n());
+  for (int c = 0; c < p.n(); ++c)
+    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k) {
+      const int r = p.row_idx()[k];
+      if (r <= c) continue;
+      const double a = u(rng);
+      v[k] = a;
+      v[p.slot(c, r)] = a;
+      row_sum[r] += std::abs(a);
+      row_sum[c] += std::abs(a);
+    }
+  for (int i = 0; i < p.n(); ++i) v[p.slot(i, i)] = sign(i) * (row_sum[i] + 1.0);
+}
+void fill_spd(PatternMatrix& A, unsigned seed) {
+  fill_symmetric(A, seed, [](int) { return 1.0; });
+}
+
+Vec dense_solve(const PatternMatrix& A, const Vec& b) {
+  return A.to_dense().fullPivLu().solve(b);
+}
+
+// ---------------------------------------------------------------------------------------------
+// KLU
+
+TEST(KluSolver, SolvesRandomNonsymmetricSystemsLikeDenseLU) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const RandomPattern rp(150, 200, seed);
+    PatternMatrix A(rp.pattern);
+    fill_nonsymmetric(A, 100 + seed, 1.2, /*signed_diagonal=*/true);
+    const Vec b = random_vector(rp.pattern.n(), 200 + seed);
+    KluSolver klu;
+    ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+    ASSERT_EQ(klu.factor(A), Status::Ok) << klu.last_error();
+    Vec x;
+    ASSERT_EQ(klu.solve(b, x), Status::Ok);
+    // Diagonally dominant: κ∞ ≤ ~10, so both solves agree to ~1e-14.
+    EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12) << "seed " << seed;
+    EXPECT_LT((A.to_dense() * x - b).lpNorm<Eigen::Infinity>(), 1e-12 * b.lpNorm<Eigen::Infinity>());
+  }
+}
+
+TEST(KluSolver, RefactorKeepsTheAnalysisAndStaysAccurate) {
+  const RandomPattern rp(120, 150, 7);
+  PatternMatrix A(rp.pattern);
+  KluSolver klu;
+  ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+  Vec x;
+  for (unsigned round = 0; round < 3; ++round) {
+    fill_nonsymmetric(A, 300 + round);
+    const Vec b = random_vector(rp.pattern.n(), 400 + round);
+    ASSERT_EQ(klu.factor(A), Status::Ok) << klu.last_error();
+    ASSERT_EQ(klu.solve(b, x), Status::Ok);
+    EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12) << "round " << round;
+  }
+  EXPECT_EQ(klu.stats().analyses, 1);
+  EXPECT_EQ(klu.stats().factorizations, 3);
+  EXPECT_EQ(klu.stats().full_factorizations, 1);  // the later two reused the pivot order
+  EXPECT_EQ(klu.stats().solves, 3);
+  EXPECT_EQ(klu.pivot_recoveries(), 0);
+}
+
+/// A1: diagonally dominant (KLU pivots on the diagonal). A2 = A1 with the two rows of every node
+/// swapped and the in-node coupling made tiny: as well conditioned as A1 (same singular values up
+/// to the tiny coupling), but the old diagonal pivots are now ~1e-12 of their column.
+void fill_swapped(PatternMatrix& A, unsigned seed, double tiny) {
+  fill_nonsymmetric(A, seed);
+  const auto& p = A.pattern();
+  auto v = A.values();
+  for (int k = 0; 2 * k + 1 < p.n(); ++k) {
+    v[p.slot(2 * k + 1, 2 * k)] = tiny;  // in-node off-diagonal, becomes the diagonal after the swap
+    v[p.slot(2 * k, 2 * k + 1)] = -tiny;
+  }
+  // Swap rows 2k and 2k+1 (same pattern: both DOFs of a node appear in the same elements).
+  for (int c = 0; c < p.n(); ++c)
+    for (int k = 0; 2 * k + 1 < p.n(); ++k)
+      if (const int s0 = p.slot(2 * k, c); s0 >= 0) std::swap(v[s0], v[p.slot(2 * k + 1, c)]);
+}
+
+TEST(KluSolver, DegradedPivotsAfterRefactorTriggerAFullFactorization) {
+  const RandomPattern rp(100, 130, 11);
+  PatternMatrix A1(rp.pattern), A2(rp.pattern);
+  fill_nonsymmetric(A1, 500);
+  fill_swapped(A2, 501, 1e-12);
+  const Vec b = random_vector(rp.pattern.n(), 502);
+  const Vec x_ref = dense_solve(A2, b);
+  {
+    const MatX d = A2.to_dense();
+    const double cond = d.lpNorm<Eigen::Infinity>() * d.inverse().lpNorm<Eigen::Infinity>();
+    ASSERT_LT(cond, 1e3);  // A2 itself is well conditioned: only the old pivot order is bad
+  }
+  KluSolver klu;
+  ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+  ASSERT_EQ(klu.factor(A1), Status::Ok);
+  ASSERT_EQ(klu.factor(A2), Status::Ok) << klu.last_error();
+  EXPECT_EQ(klu.stats().factorizations, 2);
+  EXPECT_EQ(klu.stats().full_factorizations, 2);
+  EXPECT_EQ(klu.pivot_recoveries(), 1);
+  EXPECT_EQ(klu.stats().analyses, 1);
+  Vec x;
+  ASSERT_EQ(klu.solve(b, x), Status::Ok);
+  EXPECT_LT(max_rel_error(x, x_ref), 1e-12);
+
+  // Controls: with the check off, and with SUNDIALS' rule alone (rcond, then condest; no pivot
+  // growth test), the refactor is kept and its solve has lost many digits. This is what makes the
+  // case above a real test of the check.
+  KluSolver::Options off, sundials;
+  off.rcond_tol = 0.0;
+  sundials.rgrowth_tol = 0.0;
+  for (const auto& o : {off, sundials}) {
+    KluSolver unchecked(o);
+    ASSERT_EQ(unchecked.analyze(rp.pattern), Status::Ok);
+    ASSERT_EQ(unchecked.factor(A1), Status::Ok);
+    ASSERT_EQ(unchecked.factor(A2), Status::Ok);
+    EXPECT_EQ(unchecked.stats().full_factorizations, 1);
+    EXPECT_LT(unchecked.last_rcond(), 1e-20);
+    ASSERT_EQ(unchecked.solve(b, x), Status::Ok);
+    EXPECT_GT(max_rel_error(x, x_ref), 1e-6);
+  }
+}
+
+TEST(KluSolver, ExactZeroOldPivotFallsBackToAFullFactorization) {
+  const RandomPattern rp(80, 100, 13);
+  PatternMatrix A1(rp.pattern), A2(rp.pattern);
+  fill_nonsymmetric(A1, 600);
+  fill_swapped(A2, 601, 0.0);  // the old pivots are exactly zero; A2 is still nonsingular
+  const Vec b = random_vector(rp.pattern.n(), 602);
+  KluSolver klu;
+  ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+  ASSERT_EQ(klu.factor(A1), Status::Ok);
+  ASSERT_EQ(klu.factor(A2), Status::Ok) << klu.last_error();
+  EXPECT_EQ(klu.stats().full_factorizations, 2);
+  Vec x;
+  ASSERT_EQ(klu.solve(b, x), Status::Ok);
+  EXPECT_LT(max_rel_error(x, dense_solve(A2, b)), 1e-12);
+}
+
+TEST(KluSolver, SingularMatrixIsRecoverableAndTheSolverRecovers) {
+  const RandomPattern rp(60, 80, 17);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 700);
+  const auto& p = rp.pattern;
+  for (int k = p.col_ptr()[5]; k < p.col_ptr()[6]; ++k) A.values()[k] = 0.0;  // column 5 is zero
+  KluSolver klu;
+  ASSERT_EQ(klu.analyze(p), Status::Ok);
+  EXPECT_EQ(klu.factor(A), Status::Recoverable);
+  EXPECT_NE(klu.last_error().find("singular"), std::string::npos) << klu.last_error();
+  Vec x;
+  EXPECT_NE(klu.solve(random_vector(p.n(), 1), x), Status::Ok);  // no stale factorization is used
+
+  fill_nonsymmetric(A, 701);
+  ASSERT_EQ(klu.factor(A), Status::Ok) << klu.last_error();
+  const Vec b = random_vector(p.n(), 702);
+  ASSERT_EQ(klu.solve(b, x), Status::Ok);
+  EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
+}
+
+TEST(KluSolver, NumericallySingularMatrixIsRecoverable) {
+  // Row 2k+1 = row 2k / 3 for one node (identical patterns): rank deficient, but elimination leaves
+  // a round-off pivot rather than an exact zero.
+  const RandomPattern rp(60, 80, 19);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 800);
+  const auto& p = rp.pattern;
+  for (int c = 0; c < p.n(); ++c) {
+    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
+    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0;
+  }
+  ASSERT_LT(A.to_dense().jacobiSvd().singularValues().minCoeff(), 1e-13);
+  KluSolver klu;
+  ASSERT_EQ(klu.analyze(p), Status::Ok);
+  EXPECT_EQ(klu.factor(A), Status::Recoverable);
+  EXPECT_NE(klu.last_error().find("singular"), std::string::npos) << klu.last_error();
+}
+
+TEST(KluSolver, NonFiniteEntryIsRecoverable) {
+  const RandomPattern rp(20, 20, 23);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 900);
+  A.values()[3] = std::numeric_limits<double>::quiet_NaN();
+  KluSolver klu;
+  ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+  EXPECT_EQ(klu.factor(A), Status::Recoverable);
+  EXPECT_NE(klu.last_error().find("non-finite"), std::string::npos) << klu.last_error();
+}
+
+// ---------------------------------------------------------------------------------------------
+// CHOLMOD
+
+TEST(SymmetricSolver, SolvesRandomSpdSystemsLikeDenseCholesky) {
+  for (auto kind : {SymmetricSolver::Kind::Ldlt, SymmetricSolver::Kind::Llt})
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+      const RandomPattern rp(150, 200, 30 + seed);
+      PatternMatrix A(rp.pattern);
+      fill_spd(A, 1000 + seed);
+      const Vec b = random_vector(rp.pattern.n(), 1100 + seed);
+      SymmetricSolver chol({.kind = kind});
+      ASSERT_TRUE(chol.symmetric());
+      ASSERT_EQ(chol.analyze(rp.pattern), Status::Ok);
+      ASSERT_EQ(chol.factor(A), Status::Ok) << chol.last_error();
+      Vec x;
+      ASSERT_EQ(chol.solve(b, x), Status::Ok);
+      const Vec x_ref = A.to_dense().llt().solve(b);
+      EXPECT_LT(max_rel_error(x, x_ref), 1e-12) << "seed " << seed;
+      EXPECT_EQ(chol.last_negative_pivots(), 0);
+    }
+}
+
+TEST(SymmetricSolver, ReadsOnlyTheLowerTriangle) {
+  const RandomPattern rp(100, 130, 41);
+  PatternMatrix A(rp.pattern);
+  fill_spd(A, 1200);
+  const MatX lower = A.to_dense().triangularView<Eigen::Lower>();
+  const MatX S = lower + lower.transpose() - MatX(lower.diagonal().asDiagonal());  // symmetric from the lower
+  // Overwrite the strict upper triangle with garbage the solver must ignore.
+  const auto& p = rp.pattern;
+  for (int c = 0; c < p.n(); ++c)
+    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k)
+      if (p.row_idx()[k] < c) A.values()[k] = 1e3 * std::sin(1.0 + k);
+  const Vec b = random_vector(p.n(), 1201);
+  SymmetricSolver chol;
+  ASSERT_EQ(chol.analyze(p), Status::Ok);
+  ASSERT_EQ(chol.factor(A), Status::Ok) << chol.last_error();
+  Vec x;
+  ASSERT_EQ(chol.solve(b, x), Status::Ok);
+  EXPECT_LT(max_rel_error(x, S.llt().solve(b)), 1e-12);
+}
+
+TEST(SymmetricSolver, IndefiniteMatrixLdltSolvesLltIsRecoverable) {
+  const RandomPattern rp(100, 130, 43);
+  PatternMatrix A(rp.pattern);
+  fill_symmetric(A, 1300, [](int i) { return i % 3 == 0 ? -1.0 : 1.0; });  // dominant, mixed-sign diagonal
+  const MatX d = A.to_dense();
+  const Eigen::SelfAdjointEigenSolver<MatX> eig(d);
+  const int negative = static_cast<int>((eig.eigenvalues().array() < 0).count());
+  ASSERT_GT(negative, 0);
+  const Vec b = random_vector(rp.pattern.n(), 1301);
+
+  SymmetricSolver ldlt;
+  ASSERT_EQ(ldlt.analyze(rp.pattern), Status::Ok);
+  ASSERT_EQ(ldlt.factor(A), Status::Ok) << ldlt.last_error();
+  EXPECT_EQ(ldlt.last_negative_pivots(), negative);  // Sylvester's law of inertia
+  Vec x;
+  ASSERT_EQ(ldlt.solve(b, x), Status::Ok);
+  EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
+
+  SymmetricSolver llt({.kind = SymmetricSolver::Kind::Llt});
+  ASSERT_EQ(llt.analyze(rp.pattern), Status::Ok);
+  EXPECT_EQ(llt.factor(A), Status::Recoverable);
+  EXPECT_NE(llt.last_error().find("not positive definite"), std::string::npos) << llt.last_error();
+}
+
+TEST(SymmetricSolver, SingularMatrixIsRecoverable) {
+  // A weighted graph Laplacian of the element graph: symmetric positive semidefinite, singular
+  // (constant vectors per connected component are in its null space).
+  const RandomPattern rp(80, 120, 47);
+  const auto& p = rp.pattern;
+  PatternMatrix A(p);
+  std::mt19937 rng(1400);
+  std::uniform_real_distribution<double> w(0.5, 2.0);
+  for (int c = 0; c < p.n(); ++c)
+    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k) {
+      const int r = p.row_idx()[k];
+      if (r <= c) continue;
+      const double a = w(rng);
+      A.values()[k] -= a;
+      A.values()[p.slot(c, r)] -= a;
+      A.values()[p.slot(r, r)] += a;
+      A.values()[p.slot(c, c)] += a;
+    }
+  for (auto kind : {SymmetricSolver::Kind::Ldlt, SymmetricSolver::Kind::Llt}) {
+    SymmetricSolver chol({.kind = kind});
+    ASSERT_EQ(chol.analyze(p), Status::Ok);
+    EXPECT_EQ(chol.factor(A), Status::Recoverable);
+    EXPECT_FALSE(chol.last_error().empty());
+    Vec x;
+    EXPECT_NE(chol.solve(random_vector(p.n(), 2), x), Status::Ok);
+  }
+  // An exactly zero row and column 3: the LDLᵀ pivot is exactly zero; the message names column 3
+  // of A (not of the permuted matrix).
+  PatternMatrix Z(p);
+  fill_spd(Z, 1401);
+  for (int c = 0; c < p.n(); ++c)
+    if (const int s = p.slot(3, c); s >= 0) Z.values()[s] = Z.values()[p.slot(c, 3)] = 0.0;
+  SymmetricSolver ldlt;
+  ASSERT_EQ(ldlt.analyze(p), Status::Ok);
+  EXPECT_EQ(ldlt.factor(Z), Status::Recoverable);
+  EXPECT_NE(ldlt.last_error().find("column 3 "), std::string::npos) << ldlt.last_error();
+}
+
+TEST(SymmetricSolver, RefactorKeepsTheAnalysis) {
+  const RandomPattern rp(100, 130, 53);
+  PatternMatrix A(rp.pattern);
+  SymmetricSolver chol;
+  ASSERT_EQ(chol.analyze(rp.pattern), Status::Ok);
+  Vec x;
+  for (unsigned round = 0; round < 3; ++round) {
+    fill_spd(A, 1500 + round);
+    const Vec b = random_vector(rp.pattern.n(), 1600 + round);
+    ASSERT_EQ(chol.factor(A), Status::Ok) << chol.last_error();
+    ASSERT_EQ(chol.solve(b, x), Status::Ok);
+    EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
+  }
+  EXPECT_EQ(chol.stats().analyses, 1);
+  EXPECT_EQ(chol.stats().factorizations, 3);
+  EXPECT_EQ(chol.stats().solves, 3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Krylov + ILUT
+
+TEST(IterativeSolver, BiCGStabAndGmresMatchDenseLU) {
+  for (auto method : {IterativeSolver::Method::BiCGSTAB, IterativeSolver::Method::GMRES}) {
+    const RandomPattern rp(150, 200, 61);
+    PatternMatrix A(rp.pattern);
+    fill_nonsymmetric(A, 1700, 1.2, /*signed_diagonal=*/true);
+    const Vec b = random_vector(rp.pattern.n(), 1701);
+    IterativeSolver it({.method = method, .rel_tol = 1e-12});
+    ASSERT_EQ(it.analyze(rp.pattern), Status::Ok);
+    ASSERT_EQ(it.factor(A), Status::Ok) << it.last_error();
+    Vec x;
+    ASSERT_EQ(it.solve(b, x), Status::Ok) << it.last_error();
+    const MatX d = A.to_dense();
+    EXPECT_LT((b - d * x).norm(), 1e-12 * b.norm());        // the stated tolerance, checked independently
+    EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-10);  // κ ≲ 10 times the tolerance, with margin
+    EXPECT_GT(it.stats().iterations, 0);
+    EXPECT_EQ(it.stats().iterations, it.last_iterations());
+  }
+}
+
+TEST(IterativeSolver, SolvesWithTheMatrixOfTheLastFactor) {
+  const RandomPattern rp(100, 130, 67);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 1800);
+  const PatternMatrix A0 = A;
+  IterativeSolver it;
+  ASSERT_EQ(it.analyze(rp.pattern), Status::Ok);
+  ASSERT_EQ(it.factor(A), Status::Ok);
+  fill_nonsymmetric(A, 1801);  // changing A after factor() must not change the operator
+  const Vec b = random_vector(rp.pattern.n(), 1802);
+  Vec x;
+  ASSERT_EQ(it.solve(b, x), Status::Ok) << it.last_error();
+  EXPECT_LT(max_rel_error(x, dense_solve(A0, b)), 1e-8);
+}
+
+/// Rows of A scaled by 10^(span·(2i/n − 1)): the ILUT factors inherit the scaling, so a
+/// left-preconditioned residual ‖M⁻¹ r‖ says little about ‖r‖.
+PatternMatrix row_scaled(const PatternMatrix& A, double span) {
+  PatternMatrix B = A;
+  const auto& p = A.pattern();
+  for (int c = 0; c < p.n(); ++c)
+    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k)
+      B.values()[k] *= std::pow(10.0, span * (2.0 * p.row_idx()[k] / p.n() - 1.0));
+  return B;
+}
+
+TEST(IterativeSolver, ConvergesOnTheTrueResidualNotOnEigensEstimate) {
+  const RandomPattern rp(150, 200, 61);
+  PatternMatrix A0(rp.pattern);
+  fill_nonsymmetric(A0, 1700, 1.2, /*signed_diagonal=*/true);
+  const PatternMatrix A = row_scaled(A0, 3.0);  // rows from 1e-3 to 1e3
+  const Vec b = random_vector(rp.pattern.n(), 5);
+  const MatX d = A.to_dense();
+  const IterativeSolver::Options o{
+      .method = IterativeSolver::Method::GMRES, .rel_tol = 1e-10, .fill_factor = 20, .drop_tol = 1e-2};
+  // Control: Eigen's GMRES alone reports success on its preconditioned residual, far from 1e-10.
+  const Eigen::SparseMatrix<double> S = A.view();
+  Eigen::GMRES<Eigen::SparseMatrix<double>, Eigen::IncompleteLUT<double>> raw;
+  raw.preconditioner().setDroptol(o.drop_tol);
+  raw.preconditioner().setFillfactor(o.fill_factor);
+  raw.setTolerance(o.rel_tol);
+  raw.set_restart(o.restart);
+  raw.compute(S);
+  const Vec x_raw = raw.solve(b);
+  ASSERT_EQ(raw.info(), Eigen::Success);
+  ASSERT_GT((b - d * x_raw).norm() / b.norm(), 1e-8);
+
+  IterativeSolver it(o);
+  ASSERT_EQ(it.analyze(rp.pattern), Status::Ok);
+  ASSERT_EQ(it.factor(A), Status::Ok);
+  Vec x;
+  ASSERT_EQ(it.solve(b, x), Status::Ok) << it.last_error();
+  EXPECT_LE((b - d * x).norm() / b.norm(), 1e-10);
+
+  // Rows from 1e-6 to 1e6: the tolerance is out of reach, and that is reported, not hidden.
+  const PatternMatrix A6 = row_scaled(A0, 6.0);
+  ASSERT_EQ(it.factor(A6), Status::Ok);
+  EXPECT_EQ(it.solve(b, x), Status::Recoverable);
+  EXPECT_GT((b - A6.to_dense() * x).norm() / b.norm(), 1e-10);
+}
+
+TEST(IterativeSolver, NoConvergenceInOneIterationIsRecoverable) {
+  const RandomPattern rp(150, 250, 71);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 1900, 0.3, /*signed_diagonal=*/true);  // weakly dominant
+  const Vec b = random_vector(rp.pattern.n(), 1901);
+  for (auto method : {IterativeSolver::Method::BiCGSTAB, IterativeSolver::Method::GMRES}) {
+    // A crude preconditioner (most fill dropped) and a single iteration.
+    IterativeSolver it(
+        {.method = method, .rel_tol = 1e-10, .max_iters = 1, .fill_factor = 1, .drop_tol = 0.5});
+    ASSERT_EQ(it.analyze(rp.pattern), Status::Ok);
+    ASSERT_EQ(it.factor(A), Status::Ok);
+    Vec x;
+    EXPECT_EQ(it.solve(b, x), Status::Recoverable);
+    EXPECT_NE(it.last_error().find("residual"), std::string::npos) << it.last_error();
+    EXPECT_GT(it.last_residual(), 1e-10);
+    EXPECT_NEAR(it.last_residual(), (b - A.to_dense() * x).norm() / b.norm(), 1e-12);
+    EXPECT_LE(it.stats().iterations, 1);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// All solvers through the factory
+
+class LinearSolverConformance : public ::testing::TestWithParam<std::string_view> {};
+
+TEST_P(LinearSolverConformance, SolvesSpdSystemAndCounts) {
+  const RandomPattern rp(120, 160, 79);
+  PatternMatrix A(rp.pattern);
+  fill_spd(A, 2000);
+  const Vec b = random_vector(rp.pattern.n(), 2001);
+  auto s = make_linear_solver(GetParam());
+  EXPECT_EQ(s->name(), GetParam());
+  Vec x;
+  EXPECT_NE(s->solve(b, x), Status::Ok);  // nothing factored yet
+  ASSERT_EQ(s->analyze(rp.pattern), Status::Ok);
+  ASSERT_EQ(s->factor(A), Status::Ok) << s->last_error();
+  ASSERT_EQ(s->solve(b, x), Status::Ok) << s->last_error();
+  ASSERT_EQ(s->solve(2.0 * b, x), Status::Ok) << s->last_error();
+  EXPECT_LT(max_rel_error(x, 2.0 * dense_solve(A, b)), 1e-8);
+  EXPECT_EQ(s->stats().analyses, 1);
+  EXPECT_EQ(s->stats().factorizations, 1);
+  EXPECT_EQ(s->stats().solves, 2);
+  EXPECT_EQ(s->symmetric(), GetParam() == "symmetric");
+}
+
+INSTANTIATE_TEST_SUITE_P(LinearSolvers, LinearSolverConformance, ::testing::ValuesIn(linear_solver_names),
+                         [](const auto& info) { return std::string(info.param); });
+
+TEST(LinearSolverFactory, RejectsAnUnknownNameNamingTheChoices) {
+  try {
+    make_linear_solver("umfpack");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'umfpack'"), std::string::npos) << what;
+    for (auto n : linear_solver_names) EXPECT_NE(what.find(n), std::string::npos) << what;
+  }
+  EXPECT_THROW(make_linear_solver(""), InputError);
+  EXPECT_THROW(make_linear_solver("KLU"), InputError);  // names are case-sensitive
+}
+
+}  // namespace
+}  // namespace para

@@ -1,0 +1,337 @@
+// NewtonSolver on small nonlinear systems with known roots: convergence and its rate, the line
+// search, modified Newton, the failure reports, and the three linear solvers inside it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "para/solve/iterative_solver.hpp"
+#include "para/solve/klu_solver.hpp"
+#include "para/solve/make_linear_solver.hpp"
+#include "para/solve/newton.hpp"
+#include "para/solve/symmetric_solver.hpp"
+
+namespace para {
+namespace {
+
+/// g_i(x) = x_i³ + x_i + k (2 x_i − x_{i−1} − x_{i+1}) − b_i (x_0 = x_{n+1} = 0): a nonlinear
+/// spring chain, symmetric positive definite Jacobian diag(3x² + 1) + k·tridiag(−1, 2, −1).
+/// b is built from a chosen root x*, so the root is known exactly. Can be told to fail an
+/// evaluation (eval number `fail_at`, counted from 1) with `fail_status`.
+class CubicChain final : public NonlinearSystem {
+ public:
+  CubicChain(int n, double k) : n_(n), k_(k), root_(n), b_(n) {
+    std::vector<ElementDofs> springs;
+    for (int i = 0; i + 1 < n; ++i) springs.push_back({i, i + 1});
+    pattern_ = SparsityPattern::from_elements(n, springs);
+    for (int i = 0; i < n; ++i) root_[i] = 1.0 + 0.5 * std::sin(0.7 * i);
+    b_.setZero();
+    raw(root_, b_);
+  }
+  const SparsityPattern& pattern() const override { return pattern_; }
+  Status eval(const Vec& x, Vec& g) override {
+    if (++evals_ == fail_at) return fail_status;
+    g.resize(n_);
+    raw(x, g);
+    g -= b_;
+    return Status::Ok;
+  }
+  Status eval_jacobian(const Vec& x, PatternMatrix& J) override {
+    if (jacobian_fail) return Status::Recoverable;
+    J.set_zero();
+    auto v = J.values();
+    for (int i = 0; i < n_; ++i) {
+      v[pattern_.slot(i, i)] = 3 * x[i] * x[i] + 1 + 2 * k_;
+      if (i > 0) v[pattern_.slot(i, i - 1)] = -k_;
+      if (i + 1 < n_) v[pattern_.slot(i, i + 1)] = -k_;
+    }
+    return Status::Ok;
+  }
+  const Vec& root() const { return root_; }
+  int fail_at = -1;
+  Status fail_status = Status::Recoverable;
+  bool jacobian_fail = false;
+
+ private:
+  void raw(const Vec& x, Vec& g) const {
+    for (int i = 0; i < n_; ++i) {
+      const double left = i > 0 ? x[i - 1] : 0.0, right = i + 1 < n_ ? x[i + 1] : 0.0;
+      g[i] = x[i] * x[i] * x[i] + x[i] + k_ * (2 * x[i] - left - right);
+    }
+  }
+  int n_;
+  double k_;
+  SparsityPattern pattern_;
+  Vec root_, b_;
+  int evals_ = 0;
+};
+
+/// g(x) = atan(x) − c, root tan(c). From |x0 − root| large enough, plain Newton overshoots
+/// further each step (for c = 0 it diverges from |x0| > 1.3917452).
+class Atan final : public NonlinearSystem {
+ public:
+  explicit Atan(double c = 0.0) : c_(c), pattern_(SparsityPattern::from_elements(1, {{0}})) {}
+  const SparsityPattern& pattern() const override { return pattern_; }
+  Status eval(const Vec& x, Vec& g) override {
+    g.resize(1);
+    g[0] = std::atan(x[0]) - c_;
+    return Status::Ok;
+  }
+  Status eval_jacobian(const Vec& x, PatternMatrix& J) override {
+    J.values()[0] = 1.0 / (1.0 + x[0] * x[0]);
+    return Status::Ok;
+  }
+
+ private:
+  double c_;
+  SparsityPattern pattern_;
+};
+
+/// g(x) = ε (x − 1) with a tiny ε: the residual is below tolerance everywhere near the start,
+/// but only x = 1 is the root. A residual-only test would stop at x0.
+class TinyLinear final : public NonlinearSystem {
+ public:
+  const SparsityPattern& pattern() const override { return pattern_; }
+  Status eval(const Vec& x, Vec& g) override {
+    g.resize(1);
+    g[0] = 1e-12 * (x[0] - 1.0);
+    return Status::Ok;
+  }
+  Status eval_jacobian(const Vec&, PatternMatrix& J) override {
+    J.values()[0] = 1e-12;
+    return Status::Ok;
+  }
+
+ private:
+  SparsityPattern pattern_ = SparsityPattern::from_elements(1, {{0}});
+};
+
+NewtonSolver make_newton(NewtonOptions o = {}, std::string_view linear = "klu") {
+  return NewtonSolver(o, make_linear_solver(linear));
+}
+
+TEST(Newton, ConvergesQuadraticallyToTheKnownRoot) {
+  CubicChain sys(40, 2.0);
+  auto newton = make_newton();
+  Vec x = Vec::Zero(40);
+  const SolveReport r = newton.solve(sys, x);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_LT((x - sys.root()).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_TRUE(r.note.empty());
+  ASSERT_EQ(static_cast<int>(r.residual_history.size()), r.iterations + 1);
+  EXPECT_LE(r.residual_history.back(), 1e-8);
+  EXPECT_DOUBLE_EQ(r.residual_norm, r.residual_history.back());
+  // Quadratic convergence: ‖g_{k+1}‖ ≤ C ‖g_k‖² on the iterations in the asymptotic range and above
+  // round-off, with C ≲ |g''| / (2|g'|²) ≲ 1 here, and at least two such iterations (a linear rate
+  // ρ passes only if ρ ≤ ‖g_k‖, about 1e-5 on the last pair).
+  int checked = 0;
+  for (std::size_t k = 0; k + 1 < r.residual_history.size(); ++k) {
+    const double gk = r.residual_history[k], gk1 = r.residual_history[k + 1];
+    if (gk > 1e-1 || gk1 < 1e-13) continue;
+    EXPECT_LE(gk1, 1.0 * gk * gk) << "iteration " << k + 1;
+    ++checked;
+  }
+  EXPECT_GE(checked, 2);
+  EXPECT_EQ(r.residual_evals, r.iterations + 1);
+  EXPECT_EQ(r.jacobian_evals, r.iterations);
+  EXPECT_EQ(r.factorizations, r.iterations);
+  EXPECT_EQ(r.linear_iters, 0);  // a direct solver
+  EXPECT_GT(r.t_assembly, 0.0);
+  EXPECT_GT(r.t_factor, 0.0);
+  EXPECT_GT(r.t_solve, 0.0);
+}
+
+TEST(Newton, LineSearchConvergesWherePlainNewtonDiverges) {
+  Atan sys;
+  Vec x(1);
+  x[0] = 2.0;
+  auto plain = make_newton();
+  const SolveReport r0 = plain.solve(sys, x);
+  EXPECT_EQ(r0.status, Status::Recoverable);
+  EXPECT_FALSE(r0.note.empty());
+  EXPECT_GT(std::abs(x[0]), 1e3);  // it ran away from the root
+
+  x[0] = 2.0;
+  auto damped = make_newton({.line_search = true});
+  const SolveReport r1 = damped.solve(sys, x);
+  ASSERT_EQ(r1.status, Status::Ok) << r1.note;
+  EXPECT_LT(std::abs(x[0]), 1e-10);
+  EXPECT_GT(r1.residual_evals, r1.iterations + 1);  // it did backtrack
+}
+
+TEST(Newton, LineSearchThatCannotDecreaseIsRecoverable) {
+  Atan sys;
+  Vec x(1);
+  x[0] = 2.0;
+  auto damped = make_newton({.line_search = true, .max_backtracks = 0});  // full steps only
+  const SolveReport r = damped.solve(sys, x);
+  EXPECT_EQ(r.status, Status::Recoverable);
+  EXPECT_NE(r.note.find("line search"), std::string::npos) << r.note;
+}
+
+TEST(Newton, UnconvergedSolveIsRecoverableWithANote) {
+  CubicChain sys(40, 2.0);
+  auto newton = make_newton({.max_iters = 2});
+  Vec x = Vec::Constant(40, 30.0);
+  const SolveReport r = newton.solve(sys, x);
+  EXPECT_EQ(r.status, Status::Recoverable);
+  EXPECT_EQ(r.iterations, 2);
+  EXPECT_EQ(r.residual_history.size(), 3u);
+  EXPECT_NE(r.note.find("no convergence in 2 iterations"), std::string::npos) << r.note;
+  EXPECT_GT(r.residual_norm, 1e-8);
+}
+
+TEST(Newton, ConvergenceNeedsBothTheResidualAndTheIncrement) {
+  TinyLinear sys;
+  auto newton = make_newton();
+  Vec x = Vec::Zero(1);
+  const SolveReport r = newton.solve(sys, x);  // ‖g(x0)‖ = 1e-12 is already below residual_tol
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_NEAR(x[0], 1.0, 1e-10);
+  EXPECT_EQ(r.iterations, 2);  // the step to x = 1, then a zero step that confirms it
+  EXPECT_LE(r.increment_norm, 1e-10);
+}
+
+TEST(Newton, RecoverableEvaluationMakesTheSolveRecoverable) {
+  {
+    CubicChain sys(20, 1.0);
+    sys.fail_at = 3;  // the residual after the second Newton step
+    auto newton = make_newton();
+    Vec x = Vec::Zero(20);
+    const SolveReport r = newton.solve(sys, x);
+    EXPECT_EQ(r.status, Status::Recoverable);
+    EXPECT_NE(r.note.find("residual evaluation in iteration 2"), std::string::npos) << r.note;
+  }
+  {
+    CubicChain sys(20, 1.0);
+    sys.fail_at = 1;  // the initial guess
+    auto newton = make_newton();
+    Vec x = Vec::Zero(20);
+    const SolveReport r = newton.solve(sys, x);
+    EXPECT_EQ(r.status, Status::Recoverable);
+    EXPECT_NE(r.note.find("initial guess"), std::string::npos) << r.note;
+  }
+  {
+    CubicChain sys(20, 1.0);
+    sys.jacobian_fail = true;
+    auto newton = make_newton();
+    Vec x = Vec::Zero(20);
+    const SolveReport r = newton.solve(sys, x);
+    EXPECT_EQ(r.status, Status::Recoverable);
+    EXPECT_NE(r.note.find("Jacobian"), std::string::npos) << r.note;
+  }
+}
+
+TEST(Newton, FatalEvaluationMakesTheSolveFatal) {
+  for (bool line_search : {false, true}) {
+    CubicChain sys(20, 1.0);
+    sys.fail_at = 2;
+    sys.fail_status = Status::Fatal;
+    auto newton = make_newton({.line_search = line_search});
+    Vec x = Vec::Zero(20);
+    EXPECT_EQ(newton.solve(sys, x).status, Status::Fatal);
+  }
+}
+
+TEST(Newton, NonFiniteResidualIsRecoverable) {
+  Atan sys;
+  Vec x(1);
+  x[0] = std::numeric_limits<double>::quiet_NaN();
+  auto newton = make_newton();
+  const SolveReport r = newton.solve(sys, x);
+  EXPECT_EQ(r.status, Status::Recoverable);
+  EXPECT_NE(r.note.find("non-finite"), std::string::npos) << r.note;
+}
+
+TEST(Newton, SingularJacobianIsRecoverable) {
+  // g = x² − 1 from x = 0, where J = 2x is exactly zero.
+  class Parabola final : public NonlinearSystem {
+   public:
+    const SparsityPattern& pattern() const override { return p_; }
+    Status eval(const Vec& x, Vec& g) override {
+      g.resize(1);
+      g[0] = x[0] * x[0] - 1.0;
+      return Status::Ok;
+    }
+    Status eval_jacobian(const Vec& x, PatternMatrix& J) override {
+      J.values()[0] = 2.0 * x[0];
+      return Status::Ok;
+    }
+    SparsityPattern p_ = SparsityPattern::from_elements(1, {{0}});
+  } sys;
+  Vec x = Vec::Zero(1);
+  auto newton = make_newton();
+  const SolveReport r = newton.solve(sys, x);
+  EXPECT_EQ(r.status, Status::Recoverable);
+  EXPECT_NE(r.note.find("factorization failed in iteration 1"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("singular"), std::string::npos) << r.note;
+}
+
+TEST(Newton, ModifiedNewtonFactorsOncePerSolve) {
+  CubicChain sys(40, 2.0);
+  // Start near the root, where modified Newton contracts (its rate is ~‖I − J(x0)⁻¹J(x*)‖).
+  Vec x0 = sys.root();
+  for (int i = 0; i < 40; ++i) x0[i] += 0.1 * std::cos(1.3 * i);
+  auto full = make_newton();
+  Vec x_full = x0;
+  const SolveReport rf = full.solve(sys, x_full);
+  ASSERT_EQ(rf.status, Status::Ok) << rf.note;
+
+  auto modified = make_newton({.max_iters = 100, .reuse_jacobian = true});
+  Vec x = x0;
+  const SolveReport r = modified.solve(sys, x);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_LT((x - sys.root()).lpNorm<Eigen::Infinity>(), 1e-10);
+  EXPECT_EQ(r.factorizations, 1);
+  EXPECT_EQ(r.jacobian_evals, 1);
+  EXPECT_EQ(modified.linear_solver().stats().factorizations, 1);
+  EXPECT_GT(r.iterations, rf.iterations);  // linear instead of quadratic convergence
+}
+
+TEST(Newton, AnalyzesOncePerPatternAndAgainForANewOne) {
+  CubicChain a(30, 1.0), b(50, 1.0);
+  auto newton = make_newton();
+  for (int rep = 0; rep < 3; ++rep) {
+    Vec x = Vec::Zero(30);
+    ASSERT_EQ(newton.solve(a, x).status, Status::Ok);
+  }
+  EXPECT_EQ(newton.linear_solver().stats().analyses, 1);
+  Vec y = Vec::Zero(50);
+  const SolveReport r = newton.solve(b, y);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_LT((y - b.root()).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ(newton.linear_solver().stats().analyses, 2);
+  Vec z(7);
+  EXPECT_EQ(newton.solve(a, z).status, Status::Fatal);  // wrong size: a programming error
+  EXPECT_EQ(newton.linear_solver().stats().analyses, 3);
+}
+
+TEST(Newton, SymmetricAndIterativeSolversReachTheKluRoot) {
+  CubicChain sys(60, 3.0);
+  auto klu = make_newton({}, "klu");
+  Vec x_klu = Vec::Zero(60);
+  const SolveReport rk = klu.solve(sys, x_klu);
+  ASSERT_EQ(rk.status, Status::Ok) << rk.note;
+  EXPECT_LT((x_klu - sys.root()).lpNorm<Eigen::Infinity>(), 1e-12);
+  for (std::string_view name : {"symmetric", "iterative"}) {
+    auto newton = make_newton({}, name);
+    Vec x = Vec::Zero(60);
+    const SolveReport r = newton.solve(sys, x);
+    ASSERT_EQ(r.status, Status::Ok) << name << ": " << r.note;
+    EXPECT_LT((x - x_klu).lpNorm<Eigen::Infinity>(), 1e-11) << name;
+    EXPECT_LT((x - sys.root()).lpNorm<Eigen::Infinity>(), 1e-11) << name;
+    if (name == "iterative") {
+      EXPECT_GT(r.linear_iters, 0);
+    }
+    EXPECT_EQ(r.linear_iters, newton.linear_solver().stats().iterations);
+  }
+}
+
+TEST(Newton, RejectsBadOptions) {
+  EXPECT_THROW(NewtonSolver({.max_iters = 0}, make_linear_solver("klu")), InputError);
+  EXPECT_THROW(NewtonSolver({.residual_tol = -1}, make_linear_solver("klu")), InputError);
+  EXPECT_THROW(NewtonSolver({}, nullptr), InputError);
+}
+
+}  // namespace
+}  // namespace para
