@@ -50,6 +50,8 @@ TEST(Validation, NodeIndicesOutOfRange) {
   expect_error([](Scene& s) { s.nodal_loads.push_back({9, Vec3(1, 0, 0), -1}); }, {"nodal load 0", "node 9"});
   expect_error([](Scene& s) { s.pressure_groups.push_back({"top", {0, 3}, 10, TimeFunction(1)}); },
                {"pressure group 0", "membrane element 3"});
+  expect_error([](Scene& s) { s.pressure_groups.push_back({"top", {1, 0, 1}, 10, TimeFunction(1)}); },
+               {"pressure group 0", "membrane element 1", "listed twice"});
 }
 
 TEST(Validation, MaterialParameters) {
@@ -61,6 +63,7 @@ TEST(Validation, MaterialParameters) {
   expect_error([](Scene& s) { s.membrane_properties[0].thickness = -1e-5; }, {"thickness h must be > 0"});
   expect_error([](Scene& s) { s.membrane_properties[0].density = -1; }, {"density"});
   expect_error([](Scene& s) { s.cable_properties[0].axial_stiffness = 0; }, {"cable property 0", "EA"});
+  expect_error([](Scene& s) { s.cable_properties[0].drag_coefficient = 1.0; }, {"cable property 0", "diameter"});
   expect_error([](Scene& s) { s.membranes[0].property = 3; }, {"membrane element 0", "property 3"});
   expect_error([](Scene& s) { s.cables[0].property = 1; }, {"cable element 0", "property 1"});
 }

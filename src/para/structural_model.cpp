@@ -89,6 +89,9 @@ void StructuralModel::validate_and_build() {
     require(std::isfinite(p.diameter) && p.diameter >= 0, what, "diameter must be >= 0", p.diameter);
     require(std::isfinite(p.drag_coefficient) && p.drag_coefficient >= 0, what, "drag coefficient must be >= 0",
             p.drag_coefficient);
+    if (p.drag_coefficient > 0 && !(p.diameter > 0))
+      throw InputError(what + ": drag coefficient " + num(p.drag_coefficient) +
+                       " given but diameter is 0 (drag needs both)");
   }
 
   // Membranes.
@@ -184,10 +187,13 @@ void StructuralModel::validate_and_build() {
     const auto& pg = s.pressure_groups[g];
     const std::string what = "pressure group " + std::to_string(g) + " ('" + pg.name + "')";
     require(std::isfinite(pg.pressure), what, "pressure must be finite", pg.pressure);
+    std::vector<char> seen(s.membranes.size(), 0);
     for (int m : pg.membranes) {
       if (m < 0 || m >= static_cast<int>(s.membranes.size()))
         throw InputError(what + ": membrane element " + std::to_string(m) + " out of range (" +
                          std::to_string(s.membranes.size()) + " membranes)");
+      if (seen[m]++)
+        throw InputError(what + ": membrane element " + std::to_string(m) + " listed twice (double load)");
       pressure_faces_.push_back({static_cast<int>(s.membranes[m].nodes.size()), membrane_slot[m],
                                  static_cast<int>(g)});
     }

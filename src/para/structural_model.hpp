@@ -20,6 +20,9 @@ class StructuralModel final : public Model {
 public:
   /// Validates the scene; throws InputError naming the element, node or parameter at fault.
   explicit StructuralModel(Scene scene);
+  /// Pinned in memory: its matrices refer to its own pattern (hold it by pointer to move it).
+  StructuralModel(const StructuralModel&) = delete;
+  StructuralModel& operator=(const StructuralModel&) = delete;
 
   int n_dofs() const override { return dofs_.n_dofs(); }
   const SparsityPattern& pattern() const override { return pattern_; }
