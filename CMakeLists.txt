@@ -50,21 +50,9 @@ enable_testing()
 
 # --- libraries, in dependency order ----------------------------------------------------
 add_subdirectory(src)            # para::core
-if(EXISTS ${CMAKE_SOURCE_DIR}/integrators/CMakeLists.txt)
-  add_subdirectory(integrators)  # para::integrators (links para::core only)
-endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/problems/CMakeLists.txt)
-  add_subdirectory(problems)     # para::problems (links para::core only)
-endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/src/app/CMakeLists.txt)
-  add_subdirectory(src/app)
-endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/studies/CMakeLists.txt)
-  add_subdirectory(studies)
-endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/tests/CMakeLists.txt)
-  add_subdirectory(tests)
-endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
-endif()
+add_subdirectory(integrators)    # para::integrators (links para::core only)
+add_subdirectory(problems)       # para::problems    (links para::core only)
+add_subdirectory(src/app)        # thin executables
+add_subdirectory(tests)          # para_tests
+add_subdirectory(bench)          # para_bench
+# studies/ holds scripts run with Debian's /usr/bin/python3 on run files; nothing to build.

@@ -12,7 +12,7 @@ struct DemoSceneOptions {
   double side = 2.0;          ///< m
   double line_length = 3.0;   ///< cut length of each suspension line (m)
   int line_segments = 4;      ///< cable elements per line
-  double pressure = 50.0;     ///< Pa
+  double pressure = 10.0;     ///< Pa (p·A ≈ 40 N against a 49 N payload: the canopy holds the payload)
   double payload_mass = 5.0;  ///< kg
   double eta = 0.5;           ///< mass damping (1/s)
   double lambda = 0.0;        ///< stiffness damping (s)

@@ -15,6 +15,7 @@ packages=(
   libhdf5-dev            # HDF5 run files
   libgtest-dev googletest
   libbenchmark-dev       # Google Benchmark
+  python3-numpy python3-matplotlib python3-h5py   # studies/ plots (run with /usr/bin/python3)
 )
 
 missing=()

@@ -7,6 +7,11 @@ add_library(para_core
   para/fe/material.cpp
   para/fe/membrane.cpp
   para/structural_model.cpp
+  para/linear_model.cpp
+  para/integrator.cpp
+  para/energy_ledger.cpp
+  para/run.cpp
+  para/cli/params.cpp
   para/solve/klu_solver.cpp
   para/solve/symmetric_solver.cpp
   para/solve/iterative_solver.cpp
@@ -15,6 +20,9 @@ add_library(para_core
   para/io/json.cpp
   para/io/gmsh.cpp
   para/io/scene_file.cpp
+  para/io/hdf5_writer.cpp
+  para/io/hdf5_reader.cpp
+  para/io/xdmf.cpp
 )
 add_library(para::core ALIAS para_core)
 target_include_directories(para_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -23,3 +31,5 @@ target_link_libraries(para_core PUBLIC Eigen3::Eigen)
 target_link_libraries(para_core PRIVATE SuiteSparse::klu_cholmod)
 target_compile_definitions(para_core PUBLIC PARA_GIT_REVISION="${PARA_GIT_REVISION}"
                                             PARA_VERSION="${PROJECT_VERSION}")
+# The HDF5 run file (writer, reader): HDF5 stays behind para/io/hdf5_*.cpp (no public header includes it).
+target_link_libraries(para_core PRIVATE PkgConfig::HDF5)

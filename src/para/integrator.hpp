@@ -1,11 +1,16 @@
 #pragma once
 /// What a time integrator is, and what an implicit step hands to a nonlinear solver.
 /// Implementations live in integrators/ and see only the Model interface.
+///
+/// Contract of a step (architecture.md §2.5): `step(s, dt)` either advances `s` to s.t + dt_taken
+/// and returns Ok, or returns Recoverable / Fatal with `s` unchanged and the reason in `note`.
+/// An unconverged implicit step is never returned as Ok.
 #include <map>
 #include <string>
 #include <string_view>
 
 #include "para/model.hpp"
+#include "para/solve/nonlinear_solver.hpp"
 #include "para/state.hpp"
 #include "para/status.hpp"
 
@@ -24,14 +29,19 @@ struct StepStats {
   int solves = 0;
   int rejected = 0;  ///< step attempts cut back inside this step
   double t_assembly = 0, t_factor = 0, t_solve = 0;  ///< seconds
+  /// Field-by-field sum.
   StepStats& operator+=(const StepStats& o);
 };
+
+/// Adds the work reported by one nonlinear solve (iterations, evaluations, factorizations,
+/// linear iterations, phase times) to `s`; each Newton iteration counts as one linear solve.
+void add_solve_report(StepStats& s, const SolveReport& r);
 
 struct StepResult {
   Status status = Status::Ok;
   double dt_taken = 0;
   StepStats stats;
-  std::string note;  ///< reason for a non-Ok status
+  std::string note;  ///< reason for a non-Ok status, or a warning on an Ok step
 };
 
 /// Advances a State of a Model.

@@ -1,0 +1,45 @@
+#pragma once
+#include <memory>
+
+#include "newmark_system.hpp"
+#include "para/integrator.hpp"
+
+namespace para {
+
+/// Newmark family for r(t, u, v, a) = 0 (formulation.md §7–8), Newton on u_{n+1}:
+///   ũ = u + Δt v + Δt²(½ − β) a,   ṽ = v + Δt(1 − γ) a,
+///   a₊ = (u₊ − ũ)/(βΔt²),          v₊ = ṽ + γΔt a₊,     J = K + γ/(βΔt) C + 1/(βΔt²) M.
+/// Second order iff γ = ½; unconditionally stable (linear) iff 2β ≥ γ ≥ ½, otherwise stable for
+/// Ω = ωΔt < 1/√(γ/2 − β). β = ¼(½ + γ)² (the default for a given γ) gives the largest
+/// high-frequency damping, ρ∞ = (3 − 2γ)/(1 + 2γ). The paper's α is Newmark's γ.
+/// Ref: N. M. Newmark (1959), J. Eng. Mech. Div. ASCE 85(EM3) 67–94.
+class Newmark final : public Integrator {
+public:
+  struct Params {
+    double gamma = 0.5;
+    double beta = 0.25;
+    bool load_stiffness = true;  ///< false: follower-pressure load stiffness left out of J
+    double length_floor = 1e-3;  ///< NewmarkSystem::Options::length_floor (m)
+  };
+  /// `settings` are echoed by describe() (linear solver, Newton options, where β came from).
+  /// Throws InputError if γ < ½ or β ≤ 0.
+  Newmark(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet settings = {});
+  std::string_view name() const override { return "newmark"; }
+  Status init(const Model& model, State& s) override;
+  StepResult step(State& s, double dt) override;
+  ParamSet describe() const override;
+  const Params& params() const { return p_; }
+  /// The shared implicit step (its NewmarkSystem and solver), for tests and benchmarks.
+  NewmarkStepper& stepper() { return stepper_; }
+
+private:
+  Params p_;
+  NewmarkStepper stepper_;
+  ParamSet settings_;
+};
+
+/// Spectral radius at Ω → ∞ of the Newmark family: the larger root modulus of
+/// βλ² + (γ + ½ − 2β)λ + (½ − γ + β) = 0 (the limit of the undamped amplification matrix).
+double newmark_rho_infinity(double gamma, double beta);
+
+}  // namespace para

@@ -1,0 +1,208 @@
+#include "newmark_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace para {
+
+void NewmarkSystem::bind(const Model& model, const State& s, Coefficients c, Options o) {
+  if (!(std::isfinite(o.length_floor) && o.length_floor > 0))
+    throw InputError("Newmark system: length_floor must be > 0");
+  model_ = &model;
+  c_ = c;
+  o_ = o;
+  jc_ = {};
+  jc_.load_stiffness = o.load_stiffness;
+  const int n = model.n_dofs();
+  model.lumped_mass(m_);
+  m_max_ = m_.size() ? m_.maxCoeff() : 0.0;
+  EnergyParts e;
+  model.energy_parts(s.t, s.u, s.v, e);
+  f_ref_ = e.f_ext.size() ? e.f_ext.lpNorm<Eigen::Infinity>() : 0.0;
+  for (Vec* w : {&u_n_, &v_n_, &a_n_, &u_tilde_, &v_tilde_, &u_al_, &v_al_, &a_al_, &x0_, &g0_}) w->setZero(n);
+  g0_fresh_ = false;
+}
+
+Status NewmarkSystem::begin_step(const State& s, double h) {
+  const double g = c_.gamma, b = c_.beta;
+  h_ = h;
+  t_eval_ = s.t + (1 - c_.alpha_f) * h;
+  u_n_ = s.u;
+  v_n_ = s.v;
+  a_n_ = s.a;
+  u_tilde_ = s.u + h * s.v + (h * h * (0.5 - b)) * s.a;
+  v_tilde_ = s.v + (h * (1 - g)) * s.a;
+  jc_.c_u = 1 - c_.alpha_f;
+  jc_.c_v = (1 - c_.alpha_f) * g / (b * h);
+  jc_.c_a = (1 - c_.alpha_m) / (b * h * h);
+  x_scale_ = std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
+                       h * h * s.a.lpNorm<Eigen::Infinity>(), o_.length_floor});
+  x0_ = u_n_ + h * v_n_ + (0.5 * h * h) * a_n_;
+  g0_fresh_ = false;
+  g0_status_ = eval(x0_, g0_);
+  const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;
+  g_scale_ = std::max({jc_.c_a * m_max_ * x_scale_, g0, f_ref_});
+  g0_fresh_ = true;
+  return g0_status_;
+}
+
+void NewmarkSystem::levels(const Vec& x) {
+  const double g = c_.gamma, b = c_.beta, af = c_.alpha_f, am = c_.alpha_m;
+  const double ia = 1.0 / (b * h_ * h_);
+  // a(x) into a_al_, v(x) into v_al_, then blend with the start of the step.
+  a_al_ = ia * (x - u_tilde_);
+  v_al_ = v_tilde_ + (g * h_) * a_al_;
+  if (af != 0) {
+    u_al_ = (1 - af) * x + af * u_n_;
+    v_al_ = (1 - af) * v_al_ + af * v_n_;
+  } else {
+    u_al_ = x;
+  }
+  if (am != 0) a_al_ = (1 - am) * a_al_ + am * a_n_;
+}
+
+Status NewmarkSystem::eval(const Vec& x, Vec& g) {
+  if (g0_fresh_) {
+    g0_fresh_ = false;
+    if (x.size() == x0_.size() && x == x0_) {
+      g = g0_;
+      return g0_status_;
+    }
+  }
+  levels(x);
+  return model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+}
+
+Status NewmarkSystem::eval_jacobian(const Vec& x, PatternMatrix& J) {
+  g0_fresh_ = false;
+  levels(x);
+  return model_->jacobian(t_eval_, u_al_, v_al_, a_al_, jc_, J);
+}
+
+void NewmarkSystem::finish(const Vec& x, State& s) const {
+  const double ia = 1.0 / (c_.beta * h_ * h_);
+  s.a = ia * (x - u_tilde_);
+  s.v = v_tilde_ + (c_.gamma * h_) * s.a;
+  s.u = x;
+  s.t = s.t + h_;
+}
+
+}  // namespace para
+
+namespace para {
+
+namespace {
+
+class ConsistentAcceleration final : public NonlinearSystem {
+public:
+  ConsistentAcceleration(const Model& m, const State& s) : model_(m), M_(m.pattern()) {
+    Vec m_l, zero = Vec::Zero(m.n_dofs());
+    m.lumped_mass(m_l);
+    m.mass(M_);
+    status_ = m.residual(s.t, s.u, s.v, zero, r0_);
+    constexpr double tiny = std::numeric_limits<double>::min();
+    g_scale_ = std::max(r0_.lpNorm<Eigen::Infinity>(), tiny);
+    x_scale_ = std::max(r0_.cwiseQuotient(m_l).lpNorm<Eigen::Infinity>(), tiny);
+  }
+  const SparsityPattern& pattern() const override { return model_.pattern(); }
+  /// g(a) = M a + r₀ = r(t0, u0, v0, a).
+  Status eval(const Vec& x, Vec& g) override {
+    M_.multiply(x, g);
+    g += r0_;
+    return g.allFinite() ? Status::Ok : Status::Recoverable;
+  }
+  /// ∂g/∂a = M.
+  Status eval_jacobian(const Vec&, PatternMatrix& J) override {
+    std::copy(M_.values().begin(), M_.values().end(), J.values().begin());
+    return Status::Ok;
+  }
+  double x_scale() const override { return x_scale_; }
+  double g_scale() const override { return g_scale_; }
+  Status initial_status() const { return status_; }
+
+private:
+  const Model& model_;
+  PatternMatrix M_;
+  Vec r0_;
+  Status status_ = Status::Ok;
+  double x_scale_ = 1, g_scale_ = 1;
+};
+
+}  // namespace
+
+Status consistent_acceleration(const Model& model, NonlinearSolver& solver, State& s, StepStats& stats,
+                               std::string& note) {
+  ConsistentAcceleration sys(model, s);
+  if (sys.initial_status() != Status::Ok) {
+    note = "r(t0, u0, v0, 0) could not be evaluated";
+    return sys.initial_status();
+  }
+  Vec a = Vec::Zero(model.n_dofs());
+  const SolveReport rep = solver.solve(sys, a);
+  add_solve_report(stats, rep);
+  if (rep.status != Status::Ok) {
+    note = "consistent initial acceleration: " + rep.note;
+    return rep.status;
+  }
+  s.a = a;
+  return Status::Ok;
+}
+
+}  // namespace para
+
+namespace para {
+
+Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coefficients c, NewmarkSystem::Options o) {
+  const int n = model.n_dofs();
+  if (s.u.size() != n || s.v.size() != n)
+    throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
+                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) + " DOFs");
+  if (s.a.size() != n) s.a = Vec::Zero(n);
+  if (!solver_) throw InputError("implicit integrator constructed without a nonlinear solver");
+  system_.bind(model, s, c, o);
+  x_.setZero(n);
+  init_note_.clear();
+  StepStats stats;
+  const Status st = consistent_acceleration(model, *solver_, s, stats, init_note_);
+  bound_ = st == Status::Ok;
+  return st;
+}
+
+StepResult NewmarkStepper::step(State& s, double h) {
+  StepResult r;
+  if (!bound_) {
+    r.status = Status::Fatal;
+    r.note = "step() before a successful init()";
+    return r;
+  }
+  if (!(std::isfinite(h) && h > 0)) {
+    r.status = Status::Fatal;
+    r.note = "step size must be finite and > 0";
+    return r;
+  }
+  if (const Status st = system_.begin_step(s, h); st != Status::Ok) {
+    r.status = st;
+    r.note = "residual could not be evaluated at the predictor";
+    r.stats.residual_evals = 1;
+    return r;
+  }
+  system_.initial_guess(x_);
+  const SolveReport rep = solver_->solve(system_, x_);
+  add_solve_report(r.stats, rep);
+  if (rep.status != Status::Ok) {
+    r.status = rep.status;
+    r.note = rep.note.empty() ? std::string("nonlinear solve failed") : rep.note;
+    return r;
+  }
+  if (!x_.allFinite()) {  // a solver must not report Ok on this; never accept it
+    r.status = Status::Recoverable;
+    r.note = "nonlinear solve returned a non-finite solution";
+    return r;
+  }
+  system_.finish(x_, s);
+  r.dt_taken = h;
+  return r;
+}
+
+}  // namespace para

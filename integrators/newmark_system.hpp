@@ -1,0 +1,138 @@
+#pragma once
+/// One implicit step of the Newmark family in the Chung–Hulbert form (formulation.md §8), as the
+/// nonlinear system g(x) = 0 in x = u_{n+1} that a NonlinearSolver (Newton, KINSOL) solves:
+///   ũ = u_n + h v_n + h²(½ − β) a_n,        ṽ = v_n + h (1 − γ) a_n,
+///   a(x) = (x − ũ)/(β h²),                  v(x) = ṽ + γ h a(x),
+///   g(x) = r(t_n + (1 − α_f) h,  (1 − α_f) x + α_f u_n,  (1 − α_f) v(x) + α_f v_n,
+///            (1 − α_m) a(x) + α_m a_n),
+///   ∂g/∂x = J(c_u = 1 − α_f, c_v = (1 − α_f) γ/(β h), c_a = (1 − α_m)/(β h²)).
+/// Newmark is α_m = α_f = 0; HHT-α is α_m = 0. The initial guess keeps the acceleration,
+/// a(x₀) = a_n, i.e. x₀ = u_n + h v_n + ½ h² a_n.
+///
+/// Scales for the convergence tests (‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale), fixed
+/// for the step in begin_step():
+///   x_scale = max(‖u_n‖∞, h ‖v_n‖∞, h² ‖a_n‖∞, ℓ_floor)                       (m)
+///   g_scale = max(c_a m_max x_scale, ‖g(x₀)‖∞, f_ref)                         (N)
+/// with m_max the largest lumped (row-sum) mass, f_ref = ‖F_ext(t0, u0, v0)‖∞ from the Model's
+/// energy parts at bind time (gravity, nodal loads, pressure at t0) and ℓ_floor a length below
+/// which displacements are not resolved (Options::length_floor, default 1e-3 m).
+///  * x_scale is the size of the state: tol_x is a relative precision of u. The floor keeps the
+///    increment test above the round-off of the positions when u is still ≈ 0.
+///  * c_a m_max x_scale = m_max x_scale (1 − α_m)/(βh²) is the inertial force that moves the
+///    heaviest DOF by x_scale within the step. It must be in g_scale: g contains
+///    m (x − ũ)/(βh²), whose round-off is ≈ ε c_a m ‖u‖ (integrators-notes.md §2.5), so a force
+///    scale without it makes small steps unconvergeable. With it, the residual test reads "the
+///    residual moves the heaviest DOF by less than tol_g · x_scale" (KINSOL's fscale = βh²/m).
+///  * ‖g(x₀)‖∞, the residual at the initial guess, is the force level of stiffness-dominated
+///    (large-h) steps, where c_a is small; f_ref keeps loaded states at rest resolvable.
+/// A scale that is too loose is harmless (both tests must pass and the increment test is
+/// tight); one below round-off would reject every step. begin_step() evaluates g(x₀) once and
+/// the solver's first evaluation at x₀ reuses it. For KINSOL: uscale = 1/x_scale,
+/// fscale = 1/g_scale.
+/// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; formulation.md §8.
+#include <memory>
+#include <string>
+
+#include "para/integrator.hpp"
+#include "para/solve/nonlinear_solver.hpp"
+
+namespace para {
+
+class NewmarkSystem final : public NonlinearSystem {
+public:
+  struct Coefficients {
+    double gamma = 0.5;
+    double beta = 0.25;
+    double alpha_m = 0.0;
+    double alpha_f = 0.0;
+  };
+  struct Options {
+    /// false leaves the follower-pressure load stiffness out of J (symmetric linear solvers;
+    /// Newton then iterates on that load).
+    bool load_stiffness = true;
+    double length_floor = 1e-3;  ///< ℓ_floor (m), > 0
+  };
+
+  /// Binds to `model` at the initial state `s` (f_ref from the energy parts there) and sizes
+  /// every work vector.
+  void bind(const Model& model, const State& s, Coefficients c, Options o);
+  /// Predictors, the initial guess x₀, g(x₀) and the scales for a step of size h from s.
+  /// Returns the status of the evaluation of g(x₀). No allocation.
+  Status begin_step(const State& s, double h);
+  /// x₀ = u_n + h v_n + ½ h² a_n (the acceleration kept).
+  void initial_guess(Vec& x) const { x = x0_; }
+  /// Writes the step's end state for the solution x: u = x, a = a(x), v = v(x), t = t_n + h.
+  void finish(const Vec& x, State& s) const;
+
+  const SparsityPattern& pattern() const override { return model_->pattern(); }
+  Status eval(const Vec& x, Vec& g) override;
+  Status eval_jacobian(const Vec& x, PatternMatrix& J) override;
+  double x_scale() const override { return x_scale_; }
+  double g_scale() const override { return g_scale_; }
+
+  /// The coefficients of J for the current step.
+  JacobianCoeffs coeffs() const { return jc_; }
+  /// γ, β, α_m, α_f as bound.
+  const Coefficients& coefficients() const { return c_; }
+  /// Load-stiffness flag and length floor as bound.
+  const Options& options() const { return o_; }
+  /// Force scale f_ref (N) found at bind().
+  double force_reference() const { return f_ref_; }
+
+private:
+  /// u_α, v_α, a_α of x into the work vectors.
+  void levels(const Vec& x);
+
+  const Model* model_ = nullptr;
+  Coefficients c_;
+  JacobianCoeffs jc_;
+  Options o_;
+  double h_ = 0, t_eval_ = 0, x_scale_ = 1, g_scale_ = 1, f_ref_ = 0, m_max_ = 0;
+  Vec x0_, g0_;                    ///< initial guess and g(x₀), reused by the first eval()
+  Status g0_status_ = Status::Ok;
+  bool g0_fresh_ = false;
+  Vec m_;                          ///< lumped mass
+  Vec u_n_, v_n_, a_n_;            ///< start of the step
+  Vec u_tilde_, v_tilde_;          ///< predictors
+  Vec u_al_, v_al_, a_al_;         ///< the α-levels at which r is evaluated
+};
+
+/// The consistent start of an implicit integrator: a₀ from r(t0, u0, v0, a₀) = 0, i.e.
+///   M a₀ = −r(t0, u0, v0, 0),
+/// solved by the integrator's own NonlinearSolver (r is linear in a with ∂r/∂a = M, so Newton
+/// converges in one iteration and confirms in the second). The system evaluates
+/// g(a) = M a + r₀ with r₀ = r(t0, u0, v0, 0) computed once and M from Model::mass (exactly the
+/// model's residual, since r is affine in a), so the round-off of g is relative to ‖r₀‖ and not to
+/// the internal forces. Scales: g_scale = ‖r₀‖∞ (N), x_scale = ‖r₀ / m‖∞ (m/s², m the lumped
+/// mass), both floored at the smallest normal double. Its Jacobian is M itself.
+/// On Ok, s.a holds a₀; otherwise s is unchanged and `note` says why.
+Status consistent_acceleration(const Model& model, NonlinearSolver& solver, State& s, StepStats& stats,
+                               std::string& note);
+
+/// The step shared by Newmark and generalized-α: predictors, one nonlinear solve of the
+/// NewmarkSystem, the update on success, the state untouched and the reason on failure.
+class NewmarkStepper {
+public:
+  explicit NewmarkStepper(std::unique_ptr<NonlinearSolver> solver) : solver_(std::move(solver)) {}
+  /// Binds the system and computes the consistent a₀ (consistent_acceleration).
+  Status init(const Model& model, State& s, NewmarkSystem::Coefficients c, NewmarkSystem::Options o);
+  /// One step of size h (> 0, finite), or Recoverable / Fatal with s unchanged.
+  StepResult step(State& s, double h);
+  /// Why init() failed (empty after a successful init()).
+  const std::string& init_note() const { return init_note_; }
+  /// True after a successful init().
+  bool bound() const { return bound_; }
+  /// The step's nonlinear system (tests, benchmarks, a KINSOL solver's scaling).
+  NewmarkSystem& system() { return system_; }
+  /// The nonlinear solver the step uses.
+  NonlinearSolver& solver() { return *solver_; }
+
+private:
+  std::unique_ptr<NonlinearSolver> solver_;
+  NewmarkSystem system_;
+  Vec x_;
+  std::string init_note_;
+  bool bound_ = false;
+};
+
+}  // namespace para

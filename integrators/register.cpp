@@ -1,0 +1,218 @@
+#include "register.hpp"
+
+#include "central_difference.hpp"
+#include "generalized_alpha.hpp"
+#include "newmark.hpp"
+#include "newmark_system.hpp"
+#include "para/solve/make_linear_solver.hpp"
+#include "para/solve/newton.hpp"
+#include "gsl_reference.hpp"
+#include "sundials/ida_integrator.hpp"
+#include "sundials/kinsol_solver.hpp"
+
+namespace para {
+
+namespace {
+
+/// Parameters shared by the implicit integrators: linear solver and Newton options.
+std::vector<ParamSpec> implicit_specs() {
+  const NewtonOptions d;
+  return {
+      ParamSpec::choice("nonlinear", {"newton", "kinsol"}, "newton",
+                        "nonlinear solver of each step: the in-house Newton, or SUNDIALS KINSOL (KLU, full "
+                        "Newton, residual scaled by g_scale)"),
+      ParamSpec::choice("linear_solver", {"klu", "symmetric", "iterative"}, "klu",
+                        "linear solver of each Newton iteration: KLU (sparse LU); symmetric (drops the "
+                        "follower-pressure load stiffness, Newton iterates on that load); iterative "
+                        "(nonsymmetric Krylov with ILU)"),
+      ParamSpec::integer("max_iters", d.max_iters, 2, 1000,
+                         "Newton iteration limit per step (>= 2: the increment test needs a confirming iteration, "
+                         "even on a linear system)"),
+      ParamSpec::real("residual_tol", d.residual_tol, 0, 1, "Newton: ||g||_inf <= residual_tol * g_scale (force)")
+          .open_min()
+          .open_max(),
+      ParamSpec::real("increment_tol", d.increment_tol, 0, 1,
+                      "Newton: ||dx||_inf <= increment_tol * x_scale (length)")
+          .open_min()
+          .open_max(),
+      ParamSpec::boolean("line_search", d.line_search, "backtracking line search in Newton"),
+      ParamSpec::integer("max_backtracks", d.max_backtracks, 1, 60, "line-search halvings per iteration"),
+      ParamSpec::real("length_floor", NewmarkSystem::Options{}.length_floor, 0, 1e6,
+                      "floor of the Newton length scale x_scale = max(|u|, dt|v|, dt^2|a|, length_floor) (m)")
+          .open_min(),
+  };
+}
+
+std::vector<ParamSpec> with_implicit(std::vector<ParamSpec> own) {
+  for (auto& p : implicit_specs()) own.push_back(std::move(p));
+  return own;
+}
+
+struct ImplicitParts {
+  std::unique_ptr<NonlinearSolver> solver;
+  bool load_stiffness = true;
+  double length_floor = 1e-3;
+  ParamSet settings;
+};
+
+ImplicitParts implicit_parts(const ResolvedParams& r) {
+  NewtonOptions o;
+  o.max_iters = r.integer("max_iters");
+  o.residual_tol = r.real("residual_tol");
+  o.increment_tol = r.real("increment_tol");
+  o.line_search = r.boolean("line_search");
+  o.max_backtracks = r.integer("max_backtracks");
+  const std::string& ls = r.choice("linear_solver");
+  ImplicitParts parts;
+  parts.length_floor = r.real("length_floor");
+  const ParamSet all = r.as_param_set();
+  for (const char* k : {"linear_solver", "max_iters", "residual_tol", "increment_tol", "line_search",
+                        "max_backtracks", "length_floor"})
+    parts.settings[k] = all.at(k);
+  if (r.choice("nonlinear") == "kinsol") {
+    if (ls != "klu")
+      throw InputError(r.component() + ": nonlinear=kinsol solves with KLU; linear_solver=" + ls +
+                       " cannot be combined with it");
+    parts.solver = std::make_unique<KinsolSolver>(KinsolOptions{
+        o.max_iters, o.residual_tol, o.increment_tol, o.line_search, /*modified_newton=*/false});
+    parts.settings["nonlinear_solver"] = "kinsol";
+    return parts;
+  }
+  auto linear = make_linear_solver(ls);
+  parts.load_stiffness = !linear->symmetric();
+  parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));
+  parts.settings["nonlinear_solver"] = "newton";
+  return parts;
+}
+
+}  // namespace
+
+void register_integrators(Registry<Integrator>& reg) {
+  reg.add(
+      "newmark",
+      with_implicit({
+          ParamSpec::real("gamma", 0.5, 0.5, 1.0,
+                          "Newmark's gamma; the paper's alpha (numerical damping for gamma > 1/2, first order)")
+              .alias("alpha"),
+          ParamSpec::real("beta", 0.25, 0.0, 1.0, "Newmark's beta")
+              .open_min()
+              .derived_default(
+                  [](const ResolvedParams& p) {
+                    const double s = 0.5 + p.real("gamma");
+                    return 0.25 * s * s;
+                  },
+                  "(1/2 + gamma)^2 / 4"),
+      }),
+      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+        ImplicitParts parts = implicit_parts(r);
+        Newmark::Params p;
+        p.gamma = r.real("gamma");
+        p.beta = r.real("beta");
+        p.load_stiffness = parts.load_stiffness;
+        p.length_floor = parts.length_floor;
+        parts.settings["beta_from"] = r.given("beta") ? "given" : "default (1/2 + gamma)^2 / 4";
+        if (r.given("gamma")) parts.settings["gamma_from"] = "given as " + r.given_as("gamma");
+        return std::make_unique<Newmark>(p, std::move(parts.solver), std::move(parts.settings));
+      },
+      "Newmark family (formulation.md 8); --alpha is an alias of --gamma");
+
+  reg.add(
+      "generalized_alpha",
+      with_implicit({ParamSpec::real("rho_inf", 0.8, 0.0, 1.0,
+                                     "spectral radius at infinite frequency (1: trapezoidal, 0: annihilation)")}),
+      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+        ImplicitParts parts = implicit_parts(r);
+        GeneralizedAlpha::Params p;
+        p.rho_inf = r.real("rho_inf");
+        p.variant = GeneralizedAlpha::Variant::ChungHulbert;
+        p.load_stiffness = parts.load_stiffness;
+        p.length_floor = parts.length_floor;
+        return std::make_unique<GeneralizedAlpha>(p, std::move(parts.solver), std::move(parts.settings));
+      },
+      "generalized-alpha, Chung-Hulbert convention (formulation.md 8)");
+
+  reg.add(
+      "hht",
+      with_implicit({ParamSpec::real(
+          "rho_inf", 0.8, 0.5, 1.0,
+          "spectral radius at infinite frequency; alpha_f = (1 - rho_inf)/(1 + rho_inf) = -alpha_HHT in [0, 1/3]")}),
+      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+        ImplicitParts parts = implicit_parts(r);
+        GeneralizedAlpha::Params p;
+        p.rho_inf = r.real("rho_inf");
+        p.variant = GeneralizedAlpha::Variant::Hht;
+        p.load_stiffness = parts.load_stiffness;
+        p.length_floor = parts.length_floor;
+        return std::make_unique<GeneralizedAlpha>(p, std::move(parts.solver), std::move(parts.settings));
+      },
+      "HHT-alpha: the alpha_m = 0 preset of generalized-alpha, parameterised by rho_inf");
+
+  reg.add(
+      "central_difference",
+      {
+          ParamSpec::real("safety", 0.0, 0.0, 1.0,
+                          "0: run at the requested dt (warn above dt_crit); else dt = min(dt, safety * dt_crit)"),
+          ParamSpec::integer("power_iters", 50, 1, 100000, "power iterations per critical-step estimate"),
+          ParamSpec::integer("estimate_every", 0, 0, 1000000000,
+                             "steps between critical-step estimates (0: at init only)"),
+      },
+      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+        CentralDifference::Params p;
+        p.safety = r.real("safety");
+        p.power_iters = r.integer("power_iters");
+        p.estimate_every = r.integer("estimate_every");
+        return std::make_unique<CentralDifference>(p);
+      },
+      "explicit central difference, lumped mass, lagged velocity terms (formulation.md 8)");
+  {
+    const IdaIntegrator::Params d;
+    reg.add("ida",
+            {ParamSpec::real("rtol", d.rtol, 0, 1, "IDA relative tolerance").open_min().open_max(),
+             ParamSpec::real("atol_u", d.atol_u, 0, 1e6, "absolute tolerance on displacements (m)").open_min(),
+             ParamSpec::real("atol_v", d.atol_v, 0, 1e6, "absolute tolerance on velocities (m/s)").open_min(),
+             ParamSpec::integer("max_order", d.max_order, 1, 5,
+                                "largest BDF order (orders 3-4 add energy to undamped modes; 2 is A-stable)"),
+             ParamSpec::real("max_step", 0, 0, 1e9, "largest internal step (s); 0 = no limit"),
+             ParamSpec::real("init_step", 0, 0, 1e9, "first internal step (s); 0 = IDA's estimate")},
+            [](const ResolvedParams& p) {
+              IdaIntegrator::Params q;
+              q.rtol = p.real("rtol");
+              q.atol_u = p.real("atol_u");
+              q.atol_v = p.real("atol_v");
+              q.max_order = p.integer("max_order");
+              q.max_step = p.real("max_step");
+              q.init_step = p.real("init_step");
+              return std::make_unique<IdaIntegrator>(q);
+            },
+            "SUNDIALS IDA (variable-order BDF) on y = (u, v) with the analytic Jacobian and KLU");
+  }
+  {
+    const GslReference::Params d;
+    reg.add("gsl",
+            {ParamSpec::real("rtol", d.rtol, 0, 1, "relative tolerance").open_min().open_max(),
+             ParamSpec::real("atol", d.atol, 0, 1e6, "absolute tolerance (m, m/s)").open_min(),
+             ParamSpec::choice("method", {"rk8pd", "rkf45", "rkck"}, "rk8pd", "GSL odeiv2 stepper")},
+            [](const ResolvedParams& p) {
+              GslReference::Params q;
+              q.rtol = p.real("rtol");
+              q.atol = p.real("atol");
+              const std::string& m = p.choice("method");
+              q.method = m == "rk8pd" ? GslReference::Params::Method::Rk8pd
+                         : m == "rkf45" ? GslReference::Params::Method::Rkf45
+                                        : GslReference::Params::Method::Rkck;
+              return std::make_unique<GslReference>(q);
+            },
+            "GSL odeiv2 explicit Runge-Kutta reference (small, non-stiff problems; tight tolerances)");
+  }
+}
+
+Registry<Integrator>& integrators() {
+  static Registry<Integrator> reg = [] {
+    Registry<Integrator> r("integrator");
+    register_integrators(r);
+    return r;
+  }();
+  return reg;
+}
+
+}  // namespace para

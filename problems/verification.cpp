@@ -1,0 +1,354 @@
+#include "verification.hpp"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+#include <gsl/gsl_sf_ellint.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "para/linear_model.hpp"
+#include "para/structural_model.hpp"
+
+namespace para {
+
+namespace closed_form {
+
+double pendulum_period(double L, double g, double theta0) {
+  return 4.0 * std::sqrt(L / g) * gsl_sf_ellint_Kcomp(std::sin(0.5 * theta0), GSL_PREC_DOUBLE);
+}
+
+Catenary elastic_catenary(double span, double L0, double w, double EA) {
+  if (!(L0 > span)) throw InputError("elastic catenary: cut length must exceed the span");
+  // f(H) = H L0/EA + (2H/w) asinh(w L0/(2H)) − span is increasing in H; bracket and bisect (Brent).
+  struct P {
+    double span, L0, w, EA;
+  } p{span, L0, w, EA};
+  gsl_function F;
+  F.function = [](double H, void* v) {
+    const P& q = *static_cast<P*>(v);
+    return H * q.L0 / q.EA + (2 * H / q.w) * std::asinh(q.w * q.L0 / (2 * H)) - q.span;
+  };
+  F.params = &p;
+  double lo = 1e-12 * w * L0, hi = w * L0;
+  while (F.function(hi, &p) < 0) hi *= 2;
+  gsl_root_fsolver* s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  gsl_root_fsolver_set(s, &F, lo, hi);
+  double H = hi;
+  for (int it = 0; it < 200; ++it) {
+    gsl_root_fsolver_iterate(s);
+    H = gsl_root_fsolver_root(s);
+    lo = gsl_root_fsolver_x_lower(s), hi = gsl_root_fsolver_x_upper(s);
+    if (gsl_root_test_interval(lo, hi, 0, 1e-15) == GSL_SUCCESS) break;
+  }
+  gsl_root_fsolver_free(s);
+  const double r = w * L0 / (2 * H);
+  return {H, (H / w) * (std::sqrt(1 + r * r) - 1) + w * L0 * L0 / (8 * EA)};
+}
+
+}  // namespace closed_form
+
+namespace {
+
+constexpr double kG = 9.81;
+
+/// Cut length L0 of a cable of current length l carrying the true tension T:
+/// T = EA ε l/L0 with ε = (l² − L0²)/(2 L0²), by Newton from L0 = l (T ≥ 0).
+double cut_length_for_tension(double l, double EA, double T) {
+  double L0 = l;
+  for (int it = 0; it < 100; ++it) {
+    const double f = EA * (l * l - L0 * L0) / (2 * L0 * L0) * l / L0 - T;
+    const double df = EA * l * (-1.5 * l * l / (L0 * L0 * L0 * L0) + 0.5 / (L0 * L0));
+    const double step = f / df;
+    L0 -= step;
+    if (std::abs(step) < 1e-15 * l) break;
+  }
+  return L0;
+}
+
+/// Common base: keeps the resolved parameters for describe().
+class VerificationProblem : public Problem {
+public:
+  VerificationProblem(std::string name, const ResolvedParams& p) : name_(std::move(name)), params_(p.as_param_set()) {}
+  std::string_view name() const override { return name_; }
+  ParamSet describe() const override {
+    ParamSet d = params_;
+    d["problem"] = name_;
+    return d;
+  }
+
+protected:
+  std::string name_;
+  ParamSet params_;
+};
+
+// --- sdof ------------------------------------------------------------------------------------
+class Sdof final : public VerificationProblem {
+public:
+  explicit Sdof(const ResolvedParams& p)
+      : VerificationProblem("sdof", p),
+        m_(p.real("mass")), k_(p.real("stiffness")), xi_(p.real("damping_ratio")), u0_(p.real("u0")),
+        v0_(p.real("v0")), periods_(p.real("periods")), steps_(p.integer("steps_per_period")) {}
+  std::unique_ptr<Model> make_model() const override {
+    MatX M(1, 1), C(1, 1), K(1, 1);
+    M << m_;
+    K << k_;
+    C << 2 * xi_ * std::sqrt(k_ * m_);
+    return std::make_unique<LinearModel>(M, C, K);
+  }
+  State initial_state(const Model&) const override {
+    State s;
+    s.u = Vec::Constant(1, u0_);
+    s.v = Vec::Constant(1, v0_);
+    return s;
+  }
+  double period() const { return 2 * std::numbers::pi / (omega() * std::sqrt(1 - xi_ * xi_)); }
+  double omega() const { return std::sqrt(k_ / m_); }
+  TimeSpan time_span() const override {
+    return {0.0, periods_ * period(), period() / steps_, period() / steps_, {}};
+  }
+  std::vector<Probe> probes() const override { return {}; }
+  std::vector<Reference> references() const override {
+    // Free response u(t) = e^{−ξωt}(u0 cos ω_d t + (v0 + ξω u0)/ω_d sin ω_d t).
+    const double w = omega(), wd = w * std::sqrt(1 - xi_ * xi_), t = time_span().t_end;
+    const double u = std::exp(-xi_ * w * t) * (u0_ * std::cos(wd * t) + (v0_ + xi_ * w * u0_) / wd * std::sin(wd * t));
+    return {{"period", period(), 1e-3, "s", "2π/(ω√(1−ξ²)), ω = √(k/m)"},
+            {"u(t_end)", u, 0.0, "m", "exact free response (compare against the amplitude)"}};
+  }
+
+private:
+  double m_, k_, xi_, u0_, v0_, periods_;
+  int steps_;
+};
+
+// --- terminal velocity -----------------------------------------------------------------------
+class TerminalVelocity final : public VerificationProblem {
+public:
+  explicit TerminalVelocity(const ResolvedParams& p)
+      : VerificationProblem("terminal_velocity", p),
+        m_(p.real("mass")), cds_(p.real("drag_area")), rho_(p.real("air_density")) {}
+  double terminal_velocity() const { return std::sqrt(2 * m_ * kG / (rho_ * cds_)); }
+  std::unique_ptr<Model> make_model() const override {
+    Scene s;
+    s.nodes = {Vec3::Zero()};
+    s.point_masses = {{0, m_, cds_}};
+    s.gravity = Vec3(0, 0, -kG);
+    s.air.density = rho_;
+    return std::make_unique<StructuralModel>(std::move(s));
+  }
+  State initial_state(const Model& m) const override {
+    State s;
+    s.u = Vec::Zero(m.n_dofs());
+    s.v = Vec::Zero(m.n_dofs());
+    return s;
+  }
+  TimeSpan time_span() const override {
+    // v(t) = v_t tanh(g t / v_t): after 8 time constants v_t/g it is within 2e-7 of v_t.
+    const double tau = terminal_velocity() / kG;
+    return {0.0, 8 * tau, tau / 100, tau / 10, {}};
+  }
+  std::vector<Probe> probes() const override { return {{"payload", 0}}; }
+  std::vector<Reference> references() const override {
+    return {{"payload vertical velocity at t_end", -terminal_velocity(), 1e-3, "m/s", "−√(2mg/(ρ C_D S))"}};
+  }
+
+private:
+  double m_, cds_, rho_;
+};
+
+// --- taut string ------------------------------------------------------------------------------
+class TautString final : public VerificationProblem {
+public:
+  explicit TautString(const ResolvedParams& p)
+      : VerificationProblem("taut_string", p),
+        L_(p.real("length")), T_(p.real("tension")), mu_(p.real("linear_density")), EA_(p.real("axial_stiffness")),
+        n_(p.integer("segments")), mode_(p.integer("mode")), amp_(p.real("amplitude")) {
+    if (!(T_ < 0.1 * EA_))
+      throw InputError("problem 'taut_string': tension must be below 0.1 EA (got T = " + format_param(T_) +
+                       " N, EA = " + format_param(EA_) + " N)");
+  }
+  double segment_cut_length() const { return cut_length_for_tension(L_ / n_, EA_, T_); }
+  double frequency(int k) const { return k / (2 * L_) * std::sqrt(T_ / mu_); }
+  std::unique_ptr<Model> make_model() const override {
+    Scene s;
+    const double L0 = segment_cut_length();
+    for (int i = 0; i <= n_; ++i) s.nodes.emplace_back(L_ * i / n_, 0.0, 0.0);
+    // Linear density per unstretched length so that the total mass is μ L.
+    s.cable_properties.push_back({"string", EA_, mu_ * (L_ / n_) / L0, 0.0, 0.0});
+    for (int i = 0; i < n_; ++i) s.cables.push_back({{i, i + 1}, 0, L0, -1});
+    s.fixed.assign(n_ + 1, {false, false, false});
+    s.fixed.front() = s.fixed.back() = {true, true, true};
+    return std::make_unique<StructuralModel>(std::move(s));
+  }
+  State initial_state(const Model& model) const override {
+    const auto& m = dynamic_cast<const StructuralModel&>(model);
+    Eigen::Matrix3Xd D = Eigen::Matrix3Xd::Zero(3, m.n_nodes());
+    for (int i = 0; i <= n_; ++i) D(1, i) = amp_ * L_ * std::sin(mode_ * std::numbers::pi * i / n_);
+    State s;
+    m.dofs().gather(D, s.u);
+    s.v = Vec::Zero(m.n_dofs());
+    return s;
+  }
+  TimeSpan time_span() const override {
+    const double T1 = 1 / frequency(mode_);
+    return {0.0, 5 * T1, T1 / 200, T1 / 100, {}};
+  }
+  std::vector<Probe> probes() const override { return {{"midspan", n_ / 2}, {"quarter", n_ / 4}}; }
+  std::vector<Reference> references() const override {
+    return {{"frequency of mode " + std::to_string(mode_), frequency(mode_), 5e-3, "Hz", "n/(2L) √(T/μ)"}};
+  }
+
+private:
+  double L_, T_, mu_, EA_;
+  int n_, mode_;
+  double amp_;
+};
+
+// --- pendulum ---------------------------------------------------------------------------------
+class Pendulum final : public VerificationProblem {
+public:
+  explicit Pendulum(const ResolvedParams& p)
+      : VerificationProblem("pendulum", p), L_(p.real("length")), m_(p.real("mass")), EA_(p.real("axial_stiffness")),
+        theta_(p.real("angle") * std::numbers::pi / 180) {}
+  double period() const { return closed_form::pendulum_period(L_, kG, theta_); }
+  std::unique_ptr<Model> make_model() const override {
+    Scene s;
+    s.nodes = {Vec3::Zero(), Vec3(L_ * std::sin(theta_), 0, -L_ * std::cos(theta_))};
+    s.fixed = {{true, true, true}, {false, false, false}};
+    s.cable_properties.push_back({"rod", EA_, 0.0, 0.0, 0.0});
+    // Cut so that at release the cable already carries m g cos θ₀, the tension of the rigid
+    // pendulum at rest there: no radial jolt at the start.
+    s.cables.push_back({{0, 1}, 0, cut_length_for_tension(L_, EA_, m_ * kG * std::cos(theta_)), -1});
+    s.point_masses.push_back({1, m_, 0.0});
+    s.gravity = Vec3(0, 0, -kG);
+    return std::make_unique<StructuralModel>(std::move(s));
+  }
+  State initial_state(const Model& m) const override {
+    State s;
+    s.u = Vec::Zero(m.n_dofs());
+    s.v = Vec::Zero(m.n_dofs());
+    return s;
+  }
+  TimeSpan time_span() const override { return {0.0, 3 * period(), period() / 400, period() / 100, {}}; }
+  std::vector<Probe> probes() const override { return {{"bob", 1}}; }
+  std::vector<Reference> references() const override {
+    // The cable stretches by at most ~3mg/EA; with the default EA (1e6 N) its effect on T is
+    // about 2e-5, far below the tolerance. The default release is 60°, where the cable stays
+    // taut: released from 90° its tension vanishes at every turning point, and the trapezoidal
+    // rule gains energy at each crossing of the slack/taut kink (integrators-notes §1.8, §4.2;
+    // seen here: the swing energy doubles within three periods at T/400).
+    return {{"period", period(), 1e-3, "s", "4 √(L/g) K(sin(θ₀/2)), rigid pendulum"}};
+  }
+
+private:
+  double L_, m_, EA_, theta_;
+};
+
+// --- elastic catenary -------------------------------------------------------------------------
+class Catenary final : public VerificationProblem {
+public:
+  explicit Catenary(const ResolvedParams& p)
+      : VerificationProblem("catenary", p), span_(p.real("span")), L0_(p.real("cut_length")), n_(p.integer("segments")),
+        EA_(p.real("axial_stiffness")), rhoA_(p.real("linear_density")), eta_(p.real("eta")) {
+    if (!(L0_ > span_))
+      throw InputError("problem 'catenary': cut_length (" + format_param(L0_) + " m) must exceed span (" +
+                       format_param(span_) + " m)");
+    if (n_ % 2) throw InputError("problem 'catenary': segments must be even (a node at midspan)");
+  }
+  closed_form::Catenary answer() const { return closed_form::elastic_catenary(span_, L0_, rhoA_ * kG, EA_); }
+  std::unique_ptr<Model> make_model() const override {
+    // Reference configuration: the nodes evenly on a circular arc of the cable's length through
+    // both supports (slack-free start close to the hanging shape); each segment cut at L0/N.
+    Scene s;
+    const double half = 0.5 * span_;
+    const double theta = arc_half_angle();
+    const double R = half / std::sin(theta);
+    for (int i = 0; i <= n_; ++i) {
+      const double a = -theta + 2 * theta * i / n_;
+      s.nodes.emplace_back(half + R * std::sin(a), 0.0, R * (std::cos(theta) - std::cos(a)));
+    }
+    s.cable_properties.push_back({"cable", EA_, rhoA_, 0.0, 0.0});
+    for (int i = 0; i < n_; ++i) s.cables.push_back({{i, i + 1}, 0, L0_ / n_, -1});
+    s.fixed.assign(n_ + 1, {false, true, false});  // planar
+    s.fixed.front() = s.fixed.back() = {true, true, true};
+    s.gravity = Vec3(0, 0, -kG);
+    s.damping.eta = TimeFunction(eta_);
+    return std::make_unique<StructuralModel>(std::move(s));
+  }
+  State initial_state(const Model& m) const override {
+    State s;
+    s.u = Vec::Zero(m.n_dofs());
+    s.v = Vec::Zero(m.n_dofs());
+    return s;
+  }
+  TimeSpan time_span() const override { return {0.0, 40.0 / eta_, 0.01, 0.5, {}}; }
+  std::vector<Probe> probes() const override { return {{"midspan", n_ / 2}}; }
+  std::vector<Reference> references() const override {
+    const auto c = answer();
+    return {{"midspan sag at rest", c.sag, 5e-3, "m", "Irvine's elastic catenary (level supports)"},
+            {"horizontal tension", c.horizontal_tension, 5e-3, "N", "Irvine's elastic catenary"}};
+  }
+
+private:
+  /// Half angle θ of the circular arc of length L0 through the supports: R·2θ = L0, R sin θ = span/2.
+  double arc_half_angle() const {
+    const double ratio = span_ / L0_;  // sin θ / θ
+    double th = std::sqrt(6 * (1 - ratio));
+    for (int it = 0; it < 100; ++it) th -= (std::sin(th) / th - ratio) / ((th * std::cos(th) - std::sin(th)) / (th * th));
+    return th;
+  }
+  double span_, L0_;
+  int n_;
+  double EA_, rhoA_, eta_;
+};
+
+}  // namespace
+
+void register_verification_problems(Registry<Problem>& r) {
+  using S = ParamSpec;
+  const double inf = std::numeric_limits<double>::infinity();
+  r.add("sdof",
+        {S::real("mass", 1.0, 0, inf, "mass m (kg)").open_min(),
+         S::real("stiffness", 4 * std::numbers::pi * std::numbers::pi, 0, inf, "stiffness k (N/m)").open_min(),
+         S::real("damping_ratio", 0.0, 0, 1, "viscous damping ratio ξ").open_max(),
+         S::real("u0", 0.01, -inf, inf, "initial displacement (m)"),
+         S::real("v0", 0.0, -inf, inf, "initial velocity (m/s)"),
+         S::real("periods", 10, 0, 1e6, "end time in damped periods").open_min(),
+         S::integer("steps_per_period", 100, 2, 1000000, "suggested step: period / this")},
+        [](const ResolvedParams& p) { return std::make_unique<Sdof>(p); },
+        "linear spring-mass-damper; known period and free response");
+  r.add("terminal_velocity",
+        {S::real("mass", 10.0, 0, inf, "payload mass (kg)").open_min(),
+         S::real("drag_area", 0.5, 0, inf, "C_D S (m^2)").open_min(),
+         S::real("air_density", 1.222, 0, inf, "air density (kg/m^3)").open_min()},
+        [](const ResolvedParams& p) { return std::make_unique<TerminalVelocity>(p); },
+        "a payload falling under gravity and quadratic drag; v_t = sqrt(2mg/(rho C_D S))");
+  r.add("taut_string",
+        {S::real("length", 1.0, 0, inf, "span L (m)").open_min(),
+         S::real("tension", 100.0, 0, inf, "true tension T (N)").open_min(),
+         S::real("linear_density", 0.01, 0, inf, "mass per length mu (kg/m)").open_min(),
+         S::real("axial_stiffness", 1e5, 0, inf, "EA (N)").open_min(),
+         S::integer("segments", 40, 2, 100000, "cable elements"),
+         S::integer("mode", 1, 1, 1000, "mode excited by the initial shape"),
+         S::real("amplitude", 1e-3, 0, 0.1, "initial amplitude / L").open_min()},
+        [](const ResolvedParams& p) { return std::make_unique<TautString>(p); },
+        "a chain of cables under tension between fixed ends; f_n = n/(2L) sqrt(T/mu)");
+  r.add("pendulum",
+        {S::real("length", 1.0, 0, inf, "cable length L (m)").open_min(),
+         S::real("mass", 1.0, 0, inf, "bob mass (kg)").open_min(),
+         S::real("axial_stiffness", 1e6, 0, inf, "EA of the cable (N); stiff makes it nearly a rigid rod").open_min(),
+         S::real("angle", 60.0, 0, 179, "release angle from the vertical (degrees)").open_min()},
+        [](const ResolvedParams& p) { return std::make_unique<Pendulum>(p); },
+        "a mass on one stiff cable released from rest at 60 deg; T = 4 sqrt(L/g) K(sin(theta0/2))");
+  r.add("catenary",
+        {S::real("span", 10.0, 0, inf, "distance between the level supports (m)").open_min(),
+         S::real("cut_length", 11.0, 0, inf, "unstretched cable length (m)").open_min(),
+         S::integer("segments", 40, 2, 100000, "cable elements (even)"),
+         S::real("axial_stiffness", 1000.0, 0, inf, "EA (N)").open_min(),
+         S::real("linear_density", 0.1, 0, inf, "mass per unstretched length (kg/m)").open_min(),
+         S::real("eta", 1.0, 0, inf, "mass damping that settles the cable (1/s)").open_min()},
+        [](const ResolvedParams& p) { return std::make_unique<Catenary>(p); },
+        "a cable hanging under its own weight, settled by damping; Irvine's elastic-catenary sag");
+}
+
+}  // namespace para

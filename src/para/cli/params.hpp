@@ -1,0 +1,176 @@
+#pragma once
+/// Declared parameters of run components (integrators, problems) and the registry that makes a
+/// component from user-given strings (architecture.md §2.8):
+///   given {key: text}  →  resolve against the specs  →  ResolvedParams  →  factory.
+/// Rules: keys match a spec's name or one of its aliases ('-' and '_' are the same character);
+/// an unknown key, an unparsable or non-finite value, a value out of range, a key given twice
+/// (e.g. an alias and its name) all throw InputError naming the parameter and the component.
+/// Values are never clamped. A parameter that is not given takes its default, or its derived
+/// default computed from the parameters declared before it (e.g. Newmark β = ¼(½ + γ)²); a
+/// derived default out of range is an error too. The resolved values are what the factory
+/// receives and, formatted by format_param(), what the component's describe() echoes.
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "para/integrator.hpp"  // ParamSet
+#include "para/status.hpp"
+
+namespace para {
+
+class ResolvedParams;
+
+/// One declared parameter.
+struct ParamSpec {
+  enum class Kind { Real, Integer, Boolean, Choice };
+  using Derived = std::function<double(const ResolvedParams&)>;
+
+  std::string name;
+  Kind kind = Kind::Real;
+  double default_value = 0;  ///< Real, Integer, Boolean (0/1)
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_open = false, max_open = false;  ///< exclusive bounds
+  std::string doc;
+  std::vector<std::string> aliases;
+  std::vector<std::string> choices;  ///< Choice: the allowed values
+  std::string default_choice;        ///< Choice: the default
+  Derived derived;                   ///< default from earlier parameters (Real only)
+  std::string derived_doc;           ///< the rule, for help() and describe()
+
+  /// A real parameter in [min, max] (use open_min()/open_max() for exclusive bounds).
+  static ParamSpec real(std::string name, double def, double min, double max, std::string doc);
+  /// An integer parameter in [min, max].
+  static ParamSpec integer(std::string name, int def, int min, int max, std::string doc);
+  /// true/false (also 1/0, yes/no, on/off).
+  static ParamSpec boolean(std::string name, bool def, std::string doc);
+  /// One of `choices`.
+  static ParamSpec choice(std::string name, std::vector<std::string> choices, std::string def, std::string doc);
+  /// Adds an alias (another key meaning this parameter).
+  ParamSpec& alias(std::string a);
+  /// Makes the lower / upper bound exclusive.
+  ParamSpec& open_min();
+  ParamSpec& open_max();
+  /// Default computed from the parameters declared before this one; `rule` documents it.
+  ParamSpec& derived_default(Derived f, std::string rule);
+  /// "[0.5, 1]", "(0, 1]", "{klu, symmetric}", "true|false".
+  std::string range_text() const;
+};
+
+/// Shortest clear text of a resolved real: 15 significant digits ("0.3025", "1e-08").
+std::string format_param(double x);
+
+/// Parameters after resolution: every declared one has a value.
+class ResolvedParams {
+public:
+  /// The component these belong to, e.g. "integrator 'newmark'".
+  const std::string& component() const { return component_; }
+  /// The value of a Real (or Integer) parameter. Throws std::logic_error if not declared.
+  double real(std::string_view name) const;
+  int integer(std::string_view name) const;
+  bool boolean(std::string_view name) const;
+  const std::string& choice(std::string_view name) const;
+  /// Whether the user gave it (by its name or an alias).
+  bool given(std::string_view name) const;
+  /// The key the user used ("alpha" for γ given as alpha); empty if not given.
+  const std::string& given_as(std::string_view name) const;
+  /// name → canonical text of every parameter (format_param for numbers).
+  ParamSet as_param_set() const;
+  /// Names in declaration order.
+  std::vector<std::string> names() const;
+
+private:
+  friend ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs,
+                                       const ParamSet& given);
+  struct Entry {
+    std::string name;
+    ParamSpec::Kind kind;
+    double value = 0;
+    std::string text;
+    bool given = false;
+    std::string given_as;
+  };
+  const Entry& entry(std::string_view name) const;
+  std::string component_;
+  std::vector<Entry> entries_;
+};
+
+/// Resolves `given` against `specs` for `component` (see the rules at the top of this file).
+ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs, const ParamSet& given);
+
+/// Checks a spec list at registration: unique names and aliases, defaults inside their ranges.
+/// Throws std::logic_error (a programming error, not user input).
+void check_specs(const std::string& component, const std::vector<ParamSpec>& specs);
+
+/// Help text of one component: its doc, then one line per parameter.
+std::string params_help(const std::string& name, const std::string& doc, const std::vector<ParamSpec>& specs);
+
+/// Named factories of T with declared parameters (integrators(), problems()).
+template <class T>
+class Registry {
+public:
+  using Factory = std::function<std::unique_ptr<T>(const ResolvedParams&)>;
+
+  /// `kind` names the family in messages ("integrator", "problem").
+  explicit Registry(std::string kind) : kind_(std::move(kind)) {}
+
+  /// Registers `name`. Throws std::logic_error on a duplicate name or inconsistent specs.
+  void add(std::string name, std::vector<ParamSpec> specs, Factory make, std::string doc) {
+    if (entries_.count(name)) throw std::logic_error(kind_ + " '" + name + "' registered twice");
+    check_specs(label(name), specs);
+    entries_.emplace(std::move(name), Entry{std::move(specs), std::move(make), std::move(doc)});
+  }
+  /// Resolves `given` for `name` without making anything (the CLI's --help and dry runs).
+  ResolvedParams resolve(std::string_view name, const ParamSet& given) const {
+    const Entry& e = find(name);
+    return resolve_params(label(name), e.specs, given);
+  }
+  /// Resolves `given` and calls the factory. Throws InputError on an unknown name or bad input.
+  std::unique_ptr<T> make(std::string_view name, const ParamSet& given) const {
+    const Entry& e = find(name);
+    return e.make(resolve_params(label(name), e.specs, given));
+  }
+  bool contains(std::string_view name) const { return entries_.find(name) != entries_.end(); }
+  std::vector<std::string> names() const {
+    std::vector<std::string> n;
+    for (const auto& [k, v] : entries_) n.push_back(k);
+    return n;
+  }
+  const std::vector<ParamSpec>& specs(std::string_view name) const { return find(name).specs; }
+  /// Every registered name with its doc and parameters.
+  std::string help() const {
+    std::string out;
+    for (const auto& [k, v] : entries_) out += params_help(k, v.doc, v.specs) + "\n";
+    return out;
+  }
+  /// One registered name.
+  std::string help(std::string_view name) const {
+    const Entry& e = find(name);
+    return params_help(std::string(name), e.doc, e.specs);
+  }
+
+private:
+  struct Entry {
+    std::vector<ParamSpec> specs;
+    Factory make;
+    std::string doc;
+  };
+  std::string label(std::string_view name) const { return kind_ + " '" + std::string(name) + "'"; }
+  const Entry& find(std::string_view name) const {
+    const auto it = entries_.find(name);
+    if (it == entries_.end()) {
+      std::string known;
+      for (const auto& [k, v] : entries_) known += (known.empty() ? "" : ", ") + k;
+      throw InputError("unknown " + kind_ + " '" + std::string(name) + "' (known: " + known + ")");
+    }
+    return it->second;
+  }
+  std::string kind_;
+  std::map<std::string, Entry, std::less<>> entries_;
+};
+
+}  // namespace para

@@ -1,0 +1,39 @@
+#include "para/energy_ledger.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace para {
+
+void EnergyLedger::start(const Model& model, const State& s) {
+  model.energy_parts(s.t, s.u, s.v, now_);
+  prev_ = now_;  // sizes every vector once
+  u_prev_ = s.u;
+  e0_ = now_.kinetic + now_.strain();
+  w_ext_ = w_drag_ = w_damp_ = w_act_ = 0;
+  started_ = true;
+}
+
+void EnergyLedger::update(const Model& model, const State& s) {
+  std::swap(prev_, now_);
+  model.energy_parts(s.t, s.u, s.v, now_);
+  const auto du = s.u - u_prev_;
+  w_ext_ += 0.5 * (prev_.f_ext + now_.f_ext).dot(du);
+  w_drag_ += 0.5 * (prev_.f_drag + now_.f_drag).dot(du);
+  w_damp_ += 0.5 * (prev_.f_damp + now_.f_damp).dot(du);
+  if (now_.cut_length.size() > 0 && now_.cut_length.size() == prev_.cut_length.size())
+    w_act_ += 0.5 * (prev_.dPi_dL0 + now_.dPi_dL0).dot(now_.cut_length - prev_.cut_length);
+  u_prev_ = s.u;
+}
+
+double EnergyLedger::balance() const {
+  return now_.kinetic + now_.strain() - e0_ - w_ext_ - w_drag_ + w_damp_ - w_act_;
+}
+
+double EnergyLedger::energy_error() const {
+  const double scale = std::max({now_.kinetic, now_.strain(), std::abs(w_ext_), std::abs(w_drag_), w_damp_});
+  return scale > 0 ? std::abs(balance()) / scale : 0.0;
+}
+
+}  // namespace para

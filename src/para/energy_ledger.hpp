@@ -1,0 +1,47 @@
+#pragma once
+/// Energy bookkeeping of formulation.md §9, trapezoidal in time between accepted states:
+///   KE = ½ vᵀ M v,   SE = Σ Π_membrane + Σ Π_cable,
+///   W_ext  += ½ (F_ext,n + F_ext,n+1) · (u_{n+1} − u_n)        (pressure + gravity + nodal loads)
+///   W_drag += ½ (F_drag,n + F_drag,n+1) · (u_{n+1} − u_n)      (≤ 0)
+///   W_damp += ½ ((C v)_n + (C v)_{n+1}) · (u_{n+1} − u_n)      (≥ 0)
+///   W_act  += Σ_cables ½ (∂Π/∂L0_n + ∂Π/∂L0_{n+1}) (L0_{n+1} − L0_n)
+///   balance = KE + SE − (KE + SE)_0 − W_ext − W_drag + W_damp − W_act,
+///   energy error = |balance| / max(KE, SE, |W_ext|, |W_drag|, W_damp)   (0 while all are 0).
+/// The balance measures what an integrator adds (> 0) or removes (< 0) that the physics does
+/// not: zero to round-off for the trapezoidal rule on a linear undamped model. The energy
+/// parts come from Model::energy_parts at each accepted (t, u, v).
+#include "para/model.hpp"
+#include "para/state.hpp"
+
+namespace para {
+
+class EnergyLedger {
+public:
+  /// Starts the ledger at the initial state (all works zero). Sizes the work vectors.
+  void start(const Model& model, const State& s);
+  /// Adds the works of the step from the previous accepted state to `s`. No allocation.
+  void update(const Model& model, const State& s);
+
+  double kinetic() const { return now_.kinetic; }  ///< KE (J)
+  double strain() const { return now_.strain(); }  ///< SE (J)
+  double initial_total() const { return e0_; }     ///< (KE + SE)_0 (J)
+  double w_ext() const { return w_ext_; }          ///< work of external loads (J)
+  double w_drag() const { return w_drag_; }        ///< work of drag (J, ≤ 0)
+  double w_damp() const { return w_damp_; }        ///< energy dissipated by C v (J, ≥ 0)
+  double w_act() const { return w_act_; }          ///< energy put in by changing cut lengths (J)
+  /// KE + SE − (KE + SE)_0 − W_ext − W_drag + W_damp − W_act (J).
+  double balance() const;
+  /// |balance| / max(KE, SE, |W_ext|, |W_drag|, W_damp); 0 when that maximum is 0.
+  double energy_error() const;
+  /// Energy parts at the latest accepted state.
+  const EnergyParts& parts() const { return now_; }
+  bool started() const { return started_; }
+
+private:
+  EnergyParts prev_, now_;
+  Vec u_prev_;
+  double e0_ = 0, w_ext_ = 0, w_drag_ = 0, w_damp_ = 0, w_act_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace para

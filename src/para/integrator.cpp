@@ -1,0 +1,31 @@
+#include "para/integrator.hpp"
+
+namespace para {
+
+StepStats& StepStats::operator+=(const StepStats& o) {
+  newton_iters += o.newton_iters;
+  residual_evals += o.residual_evals;
+  jacobian_evals += o.jacobian_evals;
+  factorizations += o.factorizations;
+  linear_iters += o.linear_iters;
+  solves += o.solves;
+  rejected += o.rejected;
+  t_assembly += o.t_assembly;
+  t_factor += o.t_factor;
+  t_solve += o.t_solve;
+  return *this;
+}
+
+void add_solve_report(StepStats& s, const SolveReport& r) {
+  s.newton_iters += r.iterations;
+  s.residual_evals += r.residual_evals;
+  s.jacobian_evals += r.jacobian_evals;
+  s.factorizations += r.factorizations;
+  s.linear_iters += r.linear_iters;
+  s.solves += r.iterations;
+  s.t_assembly += r.t_assembly;
+  s.t_factor += r.t_factor;
+  s.t_solve += r.t_solve;
+}
+
+}  // namespace para

@@ -1,0 +1,82 @@
+#pragma once
+/// RAII ownership of HDF5 identifiers and the text of HDF5's error stack, shared by the run-file
+/// writer and reader. Internal to para_core: it includes <hdf5.h>, which no public header does.
+#include <hdf5.h>
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace para::h5 {
+
+/// Owns one HDF5 identifier and closes it with the matching H5?close.
+class Handle {
+public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  ~Handle() { reset(); }
+
+  /// Closes the identifier (if any); returns whether the close succeeded.
+  bool reset() noexcept {
+    bool ok = true;
+    if (id_ >= 0 && close_) ok = close_(id_) >= 0;
+    id_ = H5I_INVALID_HID;
+    return ok;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+/// Turns off HDF5's automatic printing of errors to stderr (process-wide): the callers report
+/// errors themselves, with the stack text below.
+inline void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+/// The current default error stack as text ("H5Dcreate2: unable to create dataset; …"),
+/// outermost call first; clears the stack. Empty if nothing was recorded.
+inline std::string error_stack() {
+  std::string text;
+  auto walk = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+    auto& out = *static_cast<std::string*>(data);
+    if (!out.empty()) out += "; ";
+    out += std::string(e->func_name ? e->func_name : "?") + ": " + (e->desc ? e->desc : "");
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &text);
+  H5Eclear2(H5E_DEFAULT);
+  return text;
+}
+
+/// An HDF5 call that failed after set-up (mid-run, or reading a file that opened).
+class Error : public std::runtime_error {
+public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+/// `id` if valid; otherwise throws Error("`what`: <HDF5 error stack>").
+inline hid_t check_id(hid_t id, const std::string& what) {
+  if (id < 0) throw Error(what + ": " + error_stack());
+  return id;
+}
+
+/// Throws Error("`what`: <HDF5 error stack>") if `status` < 0.
+inline void check_ok(herr_t status, const std::string& what) {
+  if (status < 0) throw Error(what + ": " + error_stack());
+}
+
+}  // namespace para::h5

@@ -1,0 +1,625 @@
+#include "para/io/hdf5_writer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <ctime>
+#include <limits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#if __has_include(<sundials/sundials_config.h>)
+#include <sundials/sundials_config.h>
+#endif
+
+#include "para/cli/params.hpp"
+#include "para/io/hdf5_handle.hpp"
+#include "para/io/xdmf.hpp"
+#include "para/status.hpp"
+
+namespace para {
+
+namespace {
+
+constexpr hsize_t series_chunk_rows = 256;
+
+/// Attributes of /run that the writer owns; a parameter may not use these names.
+constexpr std::array<std::string_view, 11> reserved_attributes = {
+    "status", "reason", "steps", "rejected", "max_energy_error", "t_final", "min_dt", "outputs", "snapshots",
+    "created", "energy"};
+constexpr std::string_view totals_prefix = "total.";
+
+h5::Handle make_string_type() {
+  h5::Handle t(h5::check_id(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose);
+  h5::check_ok(H5Tset_size(t.get(), H5T_VARIABLE), "H5Tset_size");
+  h5::check_ok(H5Tset_cset(t.get(), H5T_CSET_UTF8), "H5Tset_cset");
+  return t;
+}
+
+/// Writes the scalar attribute `name` of `obj`: in place if it exists with the same type,
+/// otherwise created (replacing one of another type).
+void put_attribute(hid_t obj, const std::string& name, hid_t type, const void* value) {
+  const htri_t exists = H5Aexists(obj, name.c_str());
+  h5::check_ok(static_cast<herr_t>(exists), "H5Aexists '" + name + "'");
+  if (exists > 0) {
+    {
+      h5::Handle attr(h5::check_id(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "cannot open attribute '" + name + "'"),
+                      H5Aclose);
+      h5::Handle old_type(h5::check_id(H5Aget_type(attr.get()), "H5Aget_type '" + name + "'"), H5Tclose);
+      if (H5Tequal(old_type.get(), type) > 0) {
+        h5::check_ok(H5Awrite(attr.get(), type, value), "cannot write attribute '" + name + "'");
+        return;
+      }
+    }
+    h5::check_ok(H5Adelete(obj, name.c_str()), "H5Adelete '" + name + "'");
+  }
+  h5::Handle space(h5::check_id(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+  h5::Handle attr(h5::check_id(H5Acreate2(obj, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                               "cannot create attribute '" + name + "'"),
+                  H5Aclose);
+  h5::check_ok(H5Awrite(attr.get(), type, value), "cannot write attribute '" + name + "'");
+}
+
+void put_string(hid_t obj, const std::string& name, const std::string& value) {
+  const h5::Handle type = make_string_type();
+  const char* p = value.c_str();
+  put_attribute(obj, name, type.get(), &p);
+}
+
+void put_int(hid_t obj, const std::string& name, long long value) {
+  const std::int64_t v = value;
+  put_attribute(obj, name, H5T_NATIVE_INT64, &v);
+}
+
+void put_real(hid_t obj, const std::string& name, double value) {
+  put_attribute(obj, name, H5T_NATIVE_DOUBLE, &value);
+}
+
+h5::Handle make_group(hid_t loc, const std::string& name) {
+  return h5::Handle(h5::check_id(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                 "cannot create group '" + name + "'"),
+                    H5Gclose);
+}
+
+/// A fixed-size dataset `dims` of `file_type`, written from `data` (row-major, `mem_type`).
+void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+                 const void* data) {
+  h5::Handle space(h5::check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                                "H5Screate_simple '" + name + "'"),
+                   H5Sclose);
+  h5::Handle d(h5::check_id(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                                       H5P_DEFAULT),
+                            "cannot create dataset '" + name + "'"),
+               H5Dclose);
+  hsize_t count = 1;
+  for (const hsize_t n : dims) count *= n;
+  if (count > 0) h5::check_ok(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot write '" + name + "'");
+}
+
+/// A chunked dataset of rows × inner (rows extendible without limit), appended one row at a time.
+class Series {
+public:
+  Series() = default;
+  Series(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, std::vector<hsize_t> inner)
+      : mem_type_(mem_type), inner_(std::move(inner)), name_(name) {
+    std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{series_chunk_rows};
+    hsize_t row_size = 1;
+    for (const hsize_t n : inner_) {
+      dims.push_back(n);
+      maxdims.push_back(n);
+      chunk.push_back(std::max<hsize_t>(n, 1));
+      row_size *= std::max<hsize_t>(n, 1);
+    }
+    if (!inner_.empty()) chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(series_chunk_rows, 4096 / row_size));
+    h5::Handle space(h5::check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
+                                  "H5Screate_simple '" + name + "'"),
+                     H5Sclose);
+    h5::Handle dcpl(h5::check_id(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+    h5::check_ok(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk '" + name + "'");
+    dset_ = h5::Handle(h5::check_id(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                                               H5P_DEFAULT),
+                                    "cannot create dataset '" + name + "'"),
+                       H5Dclose);
+  }
+
+  /// Appends one row (row-major, inner dims) from `data`.
+  void append(const void* data) {
+    std::vector<hsize_t> dims{rows_ + 1}, start{rows_}, count{1};
+    for (const hsize_t n : inner_) {
+      dims.push_back(n);
+      start.push_back(0);
+      count.push_back(n);
+    }
+    h5::check_ok(H5Dset_extent(dset_.get(), dims.data()), "cannot extend '" + name_ + "'");
+    h5::Handle file_space(h5::check_id(H5Dget_space(dset_.get()), "H5Dget_space '" + name_ + "'"), H5Sclose);
+    h5::check_ok(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+                 "H5Sselect_hyperslab '" + name_ + "'");
+    h5::Handle mem_space(h5::check_id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                                      "H5Screate_simple '" + name_ + "'"),
+                         H5Sclose);
+    h5::check_ok(H5Dwrite(dset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
+                 "cannot append to '" + name_ + "'");
+    ++rows_;
+  }
+  void append(double x) { append(static_cast<const void*>(&x)); }
+  void append(int x) { append(static_cast<const void*>(&x)); }
+  void append(long long x) { append(static_cast<const void*>(&x)); }
+  hsize_t rows() const { return rows_; }
+  void close() { dset_.reset(); }
+
+private:
+  h5::Handle dset_;
+  hid_t mem_type_ = H5I_INVALID_HID;
+  std::vector<hsize_t> inner_;
+  hsize_t rows_ = 0;
+  std::string name_;
+};
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+bool reserved(std::string_view key) {
+  if (key.substr(0, totals_prefix.size()) == totals_prefix) return true;
+  return std::find(reserved_attributes.begin(), reserved_attributes.end(), key) != reserved_attributes.end();
+}
+
+}  // namespace
+
+ParamSet software_versions() {
+  ParamSet v;
+  v["software.parabench"] = PARA_VERSION;
+  v["software.git_revision"] = PARA_GIT_REVISION;
+  unsigned maj = 0, min = 0, rel = 0;
+  if (H5get_libversion(&maj, &min, &rel) >= 0)
+    v["software.hdf5"] = std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
+  else
+    v["software.hdf5"] = "unknown";
+  v["software.hdf5_headers"] = H5_VERSION;
+  v["software.eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                        std::to_string(EIGEN_MINOR_VERSION);
+#ifdef SUNDIALS_VERSION
+  v["software.sundials"] = SUNDIALS_VERSION;
+#else
+  v["software.sundials"] = "unknown";
+#endif
+  return v;
+}
+
+ParamSet describe_run_control(const RunControl& c) {
+  return {{"run.t_end", format_param(c.t_end)},
+          {"run.dt", format_param(c.dt)},
+          {"run.output_every", format_param(c.output_every)},
+          {"run.max_cuts", std::to_string(c.max_cuts)},
+          {"run.grow_after", std::to_string(c.grow_after)},
+          {"run.max_steps", std::to_string(c.max_steps)},
+          {"run.energy", c.energy ? "true" : "false"}};
+}
+
+void add_params(ParamSet& to, std::string_view prefix, const ParamSet& from) {
+  for (const auto& [k, v] : from) {
+    if (k == prefix) continue;
+    to[std::string(prefix) + "." + k] = v;
+  }
+}
+
+RunInfo make_run_info(std::string_view problem, const ParamSet& problem_params, const Integrator& integ,
+                      const RunControl& control) {
+  RunInfo info;
+  info.parameters["problem"] = std::string(problem);
+  add_params(info.parameters, "problem", problem_params);
+  info.parameters["integrator"] = std::string(integ.name());
+  add_params(info.parameters, "integrator", integ.describe());
+  for (auto& [k, v] : describe_run_control(control)) info.parameters[k] = v;
+  for (auto& [k, v] : software_versions()) info.parameters[k] = v;
+  return info;
+}
+
+std::filesystem::path xdmf_path_for(const std::filesystem::path& h5) {
+  std::filesystem::path p = h5;
+  p.replace_extension(".xdmf");
+  return p;
+}
+
+struct Hdf5Writer::Impl {
+  struct Probe {
+    std::string name;
+    int node = 0;
+    h5::Handle group;
+    Series t, x, v;
+  };
+  struct PendingSnapshot {
+    bool valid = false;
+    double t = 0;
+    long long output = 0;
+    Eigen::Matrix3Xd u, v, x;
+  };
+
+  std::filesystem::path path, sidecar;
+  const StructuralModel& model;
+  SnapshotOptions snap;
+
+  h5::Handle file;  // declared first: closed last
+  h5::Handle run, mesh, probes_group, snapshots_group, stats_group, energy_group;
+  std::vector<Probe> probes;
+  Series snap_t, snap_output, snap_u, snap_v, snap_x;
+  Series st_t, st_newton, st_residual, st_jacobian, st_factor, st_linear, st_solves, st_rejected, st_dt, st_assembly,
+      st_tfactor, st_tsolve;
+  Series en_t, en_ke, en_se, en_ext, en_drag, en_damp, en_act, en_balance, en_error;
+
+  Eigen::Matrix3Xd x0, u, v, x;
+  XdmfLayout layout;
+  std::vector<double> snapshot_times;
+  std::size_t next_time = 0;
+  PendingSnapshot pending;
+  long long outputs = 0;
+  double max_energy_error = 0;
+  bool closed = false;
+
+  Impl(std::filesystem::path p, const StructuralModel& m, SnapshotOptions s)
+      : path(std::move(p)), sidecar(xdmf_path_for(path)), model(m), snap(std::move(s)) {}
+
+  std::string where() const { return "run file '" + path.string() + "'"; }
+
+  void create(const RunInfo& info, const std::map<std::string, int>& probe_nodes);
+  void write_mesh();
+  void write_snapshot(double t, long long output, const Eigen::Matrix3Xd& U, const Eigen::Matrix3Xd& V,
+                      const Eigen::Matrix3Xd& X);
+  void flush() { h5::check_ok(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "H5Fflush"); }
+  void write_pending_snapshot() {
+    if (!pending.valid) return;
+    write_snapshot(pending.t, pending.output, pending.u, pending.v, pending.x);
+    pending.valid = false;
+  }
+  /// Closes every handle, the file last. Returns whether the file closed cleanly.
+  bool close_all() noexcept {
+    for (auto& p : probes) {
+      p.t.close(), p.x.close(), p.v.close();
+      p.group.reset();
+    }
+    for (Series* s : {&snap_t, &snap_output, &snap_u, &snap_v, &snap_x, &st_t, &st_newton, &st_residual, &st_jacobian,
+                      &st_factor, &st_linear, &st_solves, &st_rejected, &st_dt, &st_assembly, &st_tfactor,
+                      &st_tsolve, &en_t, &en_ke, &en_se, &en_ext, &en_drag, &en_damp, &en_act, &en_balance,
+                      &en_error})
+      s->close();
+    for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group}) g->reset();
+    closed = true;
+    return file.reset();
+  }
+};
+
+void Hdf5Writer::Impl::create(const RunInfo& info, const std::map<std::string, int>& probe_nodes) {
+  h5::silence_errors();
+  const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot create the run file '" + path.string() + "': " + h5::error_stack());
+  file = h5::Handle(f, H5Fclose);
+
+  run = make_group(file.get(), "/run");
+  ParamSet params = info.parameters;
+  for (const auto& [k, val] : software_versions())
+    if (!params.count(k)) params[k] = val;
+  for (const auto& [k, val] : params) put_string(run.get(), k, val);
+  put_string(run.get(), "status", "running");
+  put_string(run.get(), "reason", "");
+  put_int(run.get(), "steps", -1);
+  put_int(run.get(), "rejected", -1);
+  put_real(run.get(), "max_energy_error", 0.0);
+  put_real(run.get(), "t_final", std::numeric_limits<double>::quiet_NaN());
+  put_real(run.get(), "min_dt", std::numeric_limits<double>::quiet_NaN());
+  put_int(run.get(), "outputs", 0);
+  put_int(run.get(), "snapshots", 0);
+  put_string(run.get(), "created", utc_now());
+
+  write_mesh();
+
+  const hsize_t n = static_cast<hsize_t>(model.n_nodes());
+  probes_group = make_group(file.get(), "/probes");
+  for (const auto& [name, node] : probe_nodes) {
+    Probe p;
+    p.name = name;
+    p.node = node;
+    p.group = make_group(probes_group.get(), name);
+    put_int(p.group.get(), "node", node);
+    p.t = Series(p.group.get(), "t", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {});
+    p.x = Series(p.group.get(), "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3});
+    p.v = Series(p.group.get(), "v", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3});
+    probes.push_back(std::move(p));
+  }
+
+  snapshots_group = make_group(file.get(), "/snapshots");
+  const hid_t sg = snapshots_group.get();
+  snap_t = Series(sg, "t", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {});
+  snap_output = Series(sg, "output", H5T_STD_I64LE, H5T_NATIVE_LLONG, {});
+  snap_u = Series(sg, "u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3});
+  snap_v = Series(sg, "v", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3});
+  snap_x = Series(sg, "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3});
+
+  stats_group = make_group(file.get(), "/stats");
+  const hid_t g = stats_group.get();
+  auto real_series = [](hid_t loc, const char* name) { return Series(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}); };
+  auto int_series = [](hid_t loc, const char* name) { return Series(loc, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}); };
+  st_t = real_series(g, "t");
+  st_newton = int_series(g, "newton_iters");
+  st_residual = int_series(g, "residual_evals");
+  st_jacobian = int_series(g, "jacobian_evals");
+  st_factor = int_series(g, "factorizations");
+  st_linear = int_series(g, "linear_iters");
+  st_solves = int_series(g, "solves");
+  st_rejected = int_series(g, "rejected");
+  st_dt = real_series(g, "dt");
+  st_assembly = real_series(g, "t_assembly");
+  st_tfactor = real_series(g, "t_factor");
+  st_tsolve = real_series(g, "t_solve");
+
+  energy_group = make_group(file.get(), "/energy");
+  const hid_t e = energy_group.get();
+  en_t = real_series(e, "t");
+  en_ke = real_series(e, "KE");
+  en_se = real_series(e, "SE");
+  en_ext = real_series(e, "W_ext");
+  en_drag = real_series(e, "W_drag");
+  en_damp = real_series(e, "W_damp");
+  en_act = real_series(e, "W_act");
+  en_balance = real_series(e, "balance");
+  en_error = real_series(e, "error");
+
+  write_xdmf(sidecar, layout, snapshot_times);
+  flush();
+}
+
+void Hdf5Writer::Impl::write_mesh() {
+  const Scene& sc = model.scene();
+  const int n = model.n_nodes();
+  mesh = make_group(file.get(), "/mesh");
+  x0.resize(3, n);
+  for (int i = 0; i < n; ++i) x0.col(i) = sc.nodes[static_cast<std::size_t>(i)];
+  write_fixed(mesh.get(), "x0", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {static_cast<hsize_t>(n), 3}, x0.data());
+
+  std::vector<int> tri, quad, cable, topology, kind, fixed;
+  std::vector<char> used(static_cast<std::size_t>(n), 0);
+  for (const MembraneElement& m : sc.membranes) {
+    auto& dst = m.nodes.size() == 3 ? tri : quad;
+    for (const int a : m.nodes) {
+      dst.push_back(a);
+      used[static_cast<std::size_t>(a)] = 1;
+    }
+  }
+  for (const CableElement& c : sc.cables) {
+    cable.push_back(c.nodes[0]);
+    cable.push_back(c.nodes[1]);
+    used[static_cast<std::size_t>(c.nodes[0])] = used[static_cast<std::size_t>(c.nodes[1])] = 1;
+  }
+  auto cells = [&](const std::vector<int>& conn, int per, int code, std::initializer_list<int> prefix) {
+    for (std::size_t e = 0; e < conn.size(); e += static_cast<std::size_t>(per)) {
+      topology.push_back(code);
+      topology.insert(topology.end(), prefix);
+      topology.insert(topology.end(), conn.begin() + static_cast<std::ptrdiff_t>(e),
+                      conn.begin() + static_cast<std::ptrdiff_t>(e) + per);
+      kind.push_back(per);  // 3 triangle, 4 quadrilateral, 2 cable
+    }
+  };
+  cells(tri, 3, 4, {});
+  cells(quad, 4, 5, {});
+  cells(cable, 2, 2, {2});
+  for (int i = 0; i < n; ++i)
+    if (!used[static_cast<std::size_t>(i)]) {
+      topology.insert(topology.end(), {1, 1, i});
+      kind.push_back(1);
+    }
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) fixed.push_back(model.dofs().dof(i, c) < 0 ? 1 : 0);
+
+  const hid_t g = mesh.get();
+  write_fixed(g, "tri", H5T_STD_I32LE, H5T_NATIVE_INT, {tri.size() / 3, 3}, tri.data());
+  write_fixed(g, "quad", H5T_STD_I32LE, H5T_NATIVE_INT, {quad.size() / 4, 4}, quad.data());
+  write_fixed(g, "cable", H5T_STD_I32LE, H5T_NATIVE_INT, {cable.size() / 2, 2}, cable.data());
+  write_fixed(g, "fixed", H5T_STD_I32LE, H5T_NATIVE_INT, {static_cast<hsize_t>(n), 3}, fixed.data());
+  write_fixed(g, "topology", H5T_STD_I32LE, H5T_NATIVE_INT, {topology.size()}, topology.data());
+  write_fixed(g, "cell_kind", H5T_STD_I32LE, H5T_NATIVE_INT, {kind.size()}, kind.data());
+
+  layout.h5_name = path.filename().string();
+  layout.n_nodes = n;
+  layout.n_cells = static_cast<long>(kind.size());
+  layout.topology_size = static_cast<long>(topology.size());
+  u.setZero(3, n);
+  v.setZero(3, n);
+  x = x0;
+}
+
+void Hdf5Writer::Impl::write_snapshot(double t, long long output, const Eigen::Matrix3Xd& U,
+                                      const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xd& X) {
+  // Column-major 3 × n is row-major n × 3: the rows of the k × n × 3 datasets.
+  snap_u.append(static_cast<const void*>(U.data()));
+  snap_v.append(static_cast<const void*>(V.data()));
+  snap_x.append(static_cast<const void*>(X.data()));
+  snap_output.append(output);
+  snap_t.append(t);
+  snapshot_times.push_back(t);
+  put_int(run.get(), "snapshots", static_cast<long long>(snapshot_times.size()));
+  flush();
+  write_xdmf(sidecar, layout, snapshot_times);
+}
+
+Hdf5Writer::Hdf5Writer(std::filesystem::path path, RunInfo info, const StructuralModel& model,
+                       std::map<std::string, int> probes, SnapshotOptions snapshots) {
+  for (const auto& [name, node] : probes) {
+    if (name.empty() || name == "." || name.find('/') != std::string::npos)
+      throw InputError("run file '" + path.string() + "': bad probe name '" + name +
+                       "' (must be non-empty, without '/')");
+    if (node < 0 || node >= model.n_nodes())
+      throw InputError("run file '" + path.string() + "': probe '" + name + "' refers to node " +
+                       std::to_string(node) + " (the model has " + std::to_string(model.n_nodes()) + " nodes)");
+  }
+  for (const auto& [key, val] : info.parameters) {
+    if (key.empty() || reserved(key))
+      throw InputError("run file '" + path.string() + "': parameter name '" + key +
+                       "' is reserved for the run status attributes of /run");
+  }
+  if (snapshots.every < 0)
+    throw InputError("run file '" + path.string() + "': snapshot every must be >= 0 (got " +
+                     std::to_string(snapshots.every) + ")");
+  for (const double t : snapshots.times)
+    if (!std::isfinite(t))
+      throw InputError("run file '" + path.string() + "': snapshot times must be finite");
+  std::sort(snapshots.times.begin(), snapshots.times.end());
+  impl_ = std::make_unique<Impl>(std::move(path), model, std::move(snapshots));
+  try {
+    impl_->create(info, probes);
+  } catch (const InputError&) {
+    impl_->close_all();
+    throw;
+  } catch (const std::exception& e) {
+    impl_->close_all();
+    throw InputError("cannot set up the " + impl_->where() + ": " + e.what());
+  }
+}
+
+Hdf5Writer::~Hdf5Writer() {
+  if (impl_ && !impl_->closed)
+    interrupt("the run file was closed before the run ended (an exception or an interruption)");
+}
+
+void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats& since, const EnergyLedger& energy) {
+  Impl& m = *impl_;
+  if (m.closed) throw std::logic_error(m.where() + ": output() after the file was closed");
+  try {
+    const DofMap& dofs = m.model.dofs();
+    dofs.scatter(s.u, m.u);  // constrained components: their prescribed displacement 0
+    dofs.scatter(s.v, m.v);  // constrained components: velocity 0
+    m.x = m.x0 + m.u;
+    const double t = s.t;
+    const long long index = m.outputs;
+
+    for (auto& p : m.probes) {
+      p.t.append(t);
+      const Vec3 xp = m.x.col(p.node), vp = m.v.col(p.node);
+      p.x.append(static_cast<const void*>(xp.data()));
+      p.v.append(static_cast<const void*>(vp.data()));
+    }
+
+    m.st_t.append(t);
+    m.st_newton.append(since.newton_iters);
+    m.st_residual.append(since.residual_evals);
+    m.st_jacobian.append(since.jacobian_evals);
+    m.st_factor.append(since.factorizations);
+    m.st_linear.append(since.linear_iters);
+    m.st_solves.append(since.solves);
+    m.st_rejected.append(since.rejected);
+    m.st_dt.append(last.dt_taken);
+    m.st_assembly.append(since.t_assembly);
+    m.st_tfactor.append(since.t_factor);
+    m.st_tsolve.append(since.t_solve);
+
+    const bool on = energy.started();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    m.en_t.append(t);
+    m.en_ke.append(on ? energy.kinetic() : nan);
+    m.en_se.append(on ? energy.strain() : nan);
+    m.en_ext.append(on ? energy.w_ext() : nan);
+    m.en_drag.append(on ? energy.w_drag() : nan);
+    m.en_damp.append(on ? energy.w_damp() : nan);
+    m.en_act.append(on ? energy.w_act() : nan);
+    m.en_balance.append(on ? energy.balance() : nan);
+    m.en_error.append(on ? energy.energy_error() : nan);
+    if (on) m.max_energy_error = std::max(m.max_energy_error, energy.energy_error());
+
+    ++m.outputs;
+    put_real(m.run.get(), "t_final", t);
+    put_int(m.run.get(), "outputs", m.outputs);
+    put_real(m.run.get(), "max_energy_error", m.max_energy_error);
+    if (index == 0) put_string(m.run.get(), "energy", on ? "on" : "off");
+
+    bool take = m.snap.every > 0 && index % m.snap.every == 0;
+    const double tol = 1e-12 + 1e-9 * std::abs(t);
+    while (m.next_time < m.snap.times.size() && m.snap.times[m.next_time] <= t + tol) {
+      take = true;
+      ++m.next_time;
+    }
+    if (take) {
+      m.pending.valid = false;
+      m.write_snapshot(t, index, m.u, m.v, m.x);  // flushes
+    } else {
+      if (m.snap.last) {
+        m.pending.valid = true;
+        m.pending.t = t;
+        m.pending.output = index;
+        m.pending.u = m.u;
+        m.pending.v = m.v;
+        m.pending.x = m.x;
+      }
+      m.flush();
+    }
+  } catch (const h5::Error& e) {
+    throw h5::Error(m.where() + ": " + e.what());
+  } catch (const std::runtime_error& e) {  // the sidecar
+    throw std::runtime_error(m.where() + ": " + e.what());
+  }
+}
+
+void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& energy) {
+  (void)s, (void)energy;
+  Impl& m = *impl_;
+  if (m.closed) return;
+  try {
+    m.write_pending_snapshot();
+    const hid_t r = m.run.get();
+    put_string(r, "status", std::string(to_string(sum.status)));
+    put_string(r, "reason", sum.reason);
+    put_int(r, "steps", sum.steps);
+    put_int(r, "rejected", sum.rejected);
+    put_real(r, "max_energy_error", sum.max_energy_error);
+    put_real(r, "t_final", sum.t_final);
+    put_real(r, "min_dt", sum.min_dt);
+    put_int(r, "outputs", m.outputs);
+    const StepStats& t = sum.totals;
+    put_int(r, "total.newton_iters", t.newton_iters);
+    put_int(r, "total.residual_evals", t.residual_evals);
+    put_int(r, "total.jacobian_evals", t.jacobian_evals);
+    put_int(r, "total.factorizations", t.factorizations);
+    put_int(r, "total.linear_iters", t.linear_iters);
+    put_int(r, "total.solves", t.solves);
+    put_int(r, "total.rejected", t.rejected);
+    put_real(r, "total.t_assembly", t.t_assembly);
+    put_real(r, "total.t_factor", t.t_factor);
+    put_real(r, "total.t_solve", t.t_solve);
+    m.flush();
+  } catch (const std::exception& e) {
+    m.close_all();
+    throw h5::Error(m.where() + ": cannot write the run summary: " + e.what());
+  }
+  if (!m.close_all()) throw h5::Error(m.where() + ": cannot close the file: " + h5::error_stack());
+}
+
+bool Hdf5Writer::interrupt(std::string_view reason) noexcept {
+  if (!impl_ || impl_->closed) return false;
+  Impl& m = *impl_;
+  bool ok = true;
+  try {
+    m.write_pending_snapshot();
+  } catch (...) {
+    ok = false;  // keep going: the status matters more than the last snapshot
+  }
+  try {
+    put_string(m.run.get(), "status", "interrupted");
+    put_string(m.run.get(), "reason", std::string(reason));
+    m.flush();
+  } catch (...) {
+    ok = false;
+  }
+  return m.close_all() && ok;
+}
+
+const std::filesystem::path& Hdf5Writer::path() const { return impl_->path; }
+std::filesystem::path Hdf5Writer::xdmf_path() const { return impl_->sidecar; }
+long Hdf5Writer::outputs() const { return static_cast<long>(impl_->outputs); }
+long Hdf5Writer::snapshots() const { return static_cast<long>(impl_->snapshot_times.size()); }
+bool Hdf5Writer::closed() const { return impl_->closed; }
+
+}  // namespace para

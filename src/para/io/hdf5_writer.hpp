@@ -1,0 +1,101 @@
+#pragma once
+/// The HDF5 run file (architecture.md §2.7; layout in docs/run-file.md): a RunObserver that
+/// writes the resolved parameters and software versions, the mesh, probe histories, snapshots,
+/// per-output work statistics and the energy ledger, appending at every output and flushing,
+/// so that a run that fails, is interrupted or is killed leaves a readable file with
+/// everything up to its last output. An XDMF sidecar (RUN.xdmf, see xdmf.hpp) is rewritten
+/// after every snapshot.
+///
+/// /run status: "running" from construction; at end() the RunSummary's status ("ok",
+/// "recoverable", "fatal"); "interrupted" (with the given reason) when interrupt() is called
+/// or the writer is destroyed without end() (an exception unwinding the run).
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "para/integrator.hpp"
+#include "para/run.hpp"
+#include "para/structural_model.hpp"
+
+namespace para {
+
+/// Everything resolved about a run, written as string attributes of /run.
+struct RunInfo {
+  /// Keys are attribute names ("problem", "problem.cells", "integrator", "integrator.gamma",
+  /// "run.dt", "software.hdf5", …). The writer adds software_versions() for keys not given.
+  ParamSet parameters;
+};
+
+/// Which outputs also store a full-field snapshot.
+struct SnapshotOptions {
+  int every = 1;               ///< every k-th output (outputs 0, k, 2k, …); 0 = none by count
+  std::vector<double> times;   ///< and the first output at or after each of these times (s)
+  bool last = true;            ///< and the last output of the run (at end() or interruption)
+};
+
+/// Versions of the software the run used: software.parabench (PARA_VERSION),
+/// software.git_revision (PARA_GIT_REVISION), software.hdf5, software.eigen, software.sundials.
+ParamSet software_versions();
+
+/// Resolved control of the run loop as "run.*" entries (t_end, dt, output_every, max_cuts,
+/// grow_after, max_steps, energy).
+ParamSet describe_run_control(const RunControl& c);
+
+/// Adds every entry of `from` to `to` as "<prefix>.<key>" (an entry whose key equals `prefix`,
+/// such as describe()'s own "integrator", is skipped). Existing keys are overwritten.
+void add_params(ParamSet& to, std::string_view prefix, const ParamSet& from);
+
+/// The RunInfo of a run: problem name and parameters, the integrator's name and describe(),
+/// the run control and software_versions().
+RunInfo make_run_info(std::string_view problem, const ParamSet& problem_params, const Integrator& integ,
+                      const RunControl& control);
+
+class Hdf5Writer final : public RunObserver {
+public:
+  /// Creates (truncates) `path` and writes /run (status "running"), /mesh and the empty,
+  /// extendible series. `model` must outlive the writer. `probes` maps a probe name (a valid
+  /// HDF5 link name, no '/') to a node index. Throws InputError naming the path when the file
+  /// cannot be created, naming the probe when a probe is bad, or naming the key when a
+  /// parameter collides with a status attribute (status, reason, steps, …).
+  Hdf5Writer(std::filesystem::path path, RunInfo info, const StructuralModel& model,
+             std::map<std::string, int> probes = {}, SnapshotOptions snapshots = {});
+  /// Without end(): marks /run "interrupted" if the file is still open, then closes. Never throws.
+  ~Hdf5Writer() override;
+  Hdf5Writer(const Hdf5Writer&) = delete;
+  Hdf5Writer& operator=(const Hdf5Writer&) = delete;
+
+  /// Appends one row to every series (and a snapshot if selected), updates /run's t_final,
+  /// outputs and max_energy_error, and flushes the file. Throws std::runtime_error with the
+  /// HDF5 error stack text on a write failure.
+  void output(const State& s, const StepResult& last, const StepStats& since_output,
+              const EnergyLedger& energy) override;
+  /// Writes the summary into /run (status, reason, steps, rejected, max_energy_error, t_final,
+  /// min_dt, totals) and closes the file. Later calls do nothing.
+  void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override;
+  /// Marks /run status "interrupted" with `reason` (a signal, an exception) and closes the file.
+  /// Does nothing once closed. Never throws; returns whether the file was marked.
+  bool interrupt(std::string_view reason) noexcept;
+
+  /// The run file.
+  const std::filesystem::path& path() const;
+  /// The XDMF sidecar (the run file's path with extension .xdmf).
+  std::filesystem::path xdmf_path() const;
+  /// Rows written so far to the per-output series.
+  long outputs() const;
+  /// Snapshots written so far.
+  long snapshots() const;
+  /// Whether end() or interrupt() has closed the file.
+  bool closed() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The sidecar path of a run file: `h5` with its extension replaced by .xdmf.
+std::filesystem::path xdmf_path_for(const std::filesystem::path& h5);
+
+}  // namespace para

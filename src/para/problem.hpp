@@ -1,0 +1,59 @@
+#pragma once
+/// A named, reproducible scenario (problems.md): model, initial state, time span, probes and,
+/// for verification problems, the known answers. Problems live in problems/ and never see an
+/// integrator; the command line makes them by name from the same kind of Registry as the
+/// integrators, so their parameters are declared, documented and range-checked.
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "para/integrator.hpp"  // ParamSet
+#include "para/model.hpp"
+#include "para/state.hpp"
+
+namespace para {
+
+class StructuralModel;
+
+/// When and how often a problem wants to be run.
+struct TimeSpan {
+  double t0 = 0;
+  double t_end = 0;         ///< s
+  double dt = 0;            ///< suggested step (s) for the default implicit integrator
+  double output_every = 0;  ///< s
+  std::vector<double> snapshot_times;
+};
+
+/// A node whose position and velocity are recorded at every output ("payload", "node_A").
+struct Probe {
+  std::string name;
+  int node = 0;
+};
+
+/// A known answer: `value` of `quantity`, to be met within relative `tolerance` on the default
+/// mesh. `source` names the closed form or reference.
+struct Reference {
+  std::string quantity;
+  double value = 0;
+  double tolerance = 0;
+  std::string unit;
+  std::string source;
+};
+
+class Problem {
+public:
+  virtual ~Problem() = default;
+  virtual std::string_view name() const = 0;
+  /// The model (a StructuralModel for scenes; a LinearModel for the SDOF).
+  virtual std::unique_ptr<Model> make_model() const = 0;
+  /// Initial state on the model's free DOFs (t, u, v; a is made consistent by the integrator).
+  virtual State initial_state(const Model& model) const = 0;
+  virtual TimeSpan time_span() const = 0;
+  virtual std::vector<Probe> probes() const { return {}; }
+  virtual std::vector<Reference> references() const { return {}; }
+  /// Resolved parameters (for /run and the log).
+  virtual ParamSet describe() const = 0;
+};
+
+}  // namespace para

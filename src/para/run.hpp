@@ -1,0 +1,65 @@
+#pragma once
+/// The one time loop for every integrator: output schedule, step cutback, stop on a fatal status.
+///
+///   t_{k+1} = t_k + h_k,  h_k = min(h, next output time − t_k)   (h the current step)
+///   Recoverable step → h ← h/2 and retry from the same state (at most max_cuts in a row);
+///   after grow_after accepted steps in a row at a reduced h → h ← min(2h, dt);
+///   Fatal, or more than max_cuts cuts in a row → stop with the reason.
+/// Output times are t0 + k·output_every (computed from k, not accumulated) and t_end; a step is
+/// stretched by at most 1e-6·h to land on one instead of leaving a sliver step behind.
+/// An unconverged step is never accepted; a step that reports Ok but leaves a non-finite state
+/// is treated as Recoverable (the state is restored from a copy taken before the step).
+/// The §9 energy ledger is updated after every accepted step.
+#include <string>
+
+#include "para/energy_ledger.hpp"
+#include "para/integrator.hpp"
+#include "para/model.hpp"
+#include "para/state.hpp"
+
+namespace para {
+
+struct RunControl {
+  double t_end = 0;          ///< end time (s), > s.t
+  double dt = 0;             ///< requested (and largest) step (s), > 0
+  double output_every = 0;   ///< output interval (s); 0 = after every accepted step
+  int max_cuts = 10;         ///< halvings of the step in a row before the run stops
+  int grow_after = 4;        ///< accepted steps in a row at a reduced step before it doubles
+  long max_steps = 0;        ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
+  bool energy = true;        ///< keep the §9 ledger
+};
+
+struct RunSummary {
+  /// Ok; Fatal (a step returned Fatal, or the step limit); Recoverable (more than max_cuts cuts
+  /// in a row: the run stopped at the last accepted state).
+  Status status = Status::Ok;
+  std::string reason;        ///< why the run stopped early (empty on success)
+  long steps = 0;            ///< accepted steps
+  long rejected = 0;         ///< step attempts that returned Recoverable (cut back)
+  long outputs = 0;          ///< observer calls at output times (including t0 and t_end)
+  StepStats totals;          ///< work of all attempts, accepted and rejected
+  double max_energy_error = 0;
+  double min_dt = 0;         ///< smallest step accepted (s)
+  double t_final = 0;        ///< time of the last accepted state (s)
+};
+
+/// Receives the state at output times (t0, every output_every, t_end) and at the end.
+class RunObserver {
+public:
+  virtual ~RunObserver() = default;
+  /// At an output time. `last` is the result of the step that reached it (default at t0);
+  /// `since_output` the work since the previous output; `energy` the ledger (not started if
+  /// RunControl::energy is false).
+  virtual void output(const State& s, const StepResult& last, const StepStats& since_output,
+                      const EnergyLedger& energy) = 0;
+  /// Once, after the loop ends (successfully or not), with the final state.
+  virtual void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) {
+    (void)s, (void)summary, (void)energy;
+  }
+};
+
+/// Runs `integ` (already init()-ed on `model` and `s`) from s.t to c.t_end. Throws InputError on
+/// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1).
+RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c, RunObserver* observer = nullptr);
+
+}  // namespace para

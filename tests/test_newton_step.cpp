@@ -1,0 +1,170 @@
+// Newton on one implicit step of a StructuralModel (the demo canopy: membranes of both kinds,
+// follower pressure, cables with drag, a payload with drag, gravity): the NewmarkSystem's
+// Jacobian J = c_u ∂r/∂u + c_v ∂r/∂v + c_a M must be the exact derivative of its g for
+// Newton to converge quadratically — for Newmark and at the α-levels of generalized-α and HHT —
+// and the three linear solvers must reach the same step solution. The residual sequences are
+// printed and recorded as test properties.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "demo_scene.hpp"
+#include "generalized_alpha.hpp"
+#include "newmark_system.hpp"
+#include "para/solve/make_linear_solver.hpp"
+#include "para/solve/newton.hpp"
+#include "para/structural_model.hpp"
+#include "register.hpp"
+
+namespace para {
+namespace {
+
+/// The step under test: from rest at t = 0 with Δt = 0.02 s the predictor is far off (the
+/// pressure-driven canopy moves ≈ 2.5 cm in the step), so Newton takes several iterations.
+constexpr double dt = 0.02;
+
+StructuralModel demo() { return StructuralModel(demo_scene({.cells = 4, .pressure = 50.0})); }
+
+State at_rest(const Model& m) {
+  const int n = m.n_dofs();
+  return {0.0, Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+}
+
+struct StepSolve {
+  SolveReport report;
+  Vec x;
+  double x_scale = 0, g_scale = 0;
+};
+
+/// Binds a NewmarkSystem at the consistent start (a₀ from r = 0, by KLU Newton) and solves the
+/// step with a Newton solver on `linear`.
+StepSolve solve_step(const StructuralModel& model, NewmarkSystem::Coefficients c, const std::string& linear,
+                     int max_iters = 50) {
+  State s = at_rest(model);
+  {  // consistent a₀
+    NewtonSolver init({}, make_linear_solver("klu"));
+    StepStats st;
+    std::string note;
+    EXPECT_EQ(consistent_acceleration(model, init, s, st, note), Status::Ok) << note;
+  }
+  NewmarkSystem sys;
+  auto ls = make_linear_solver(linear);
+  sys.bind(model, s, c, {!ls->symmetric(), 1e-3});
+  NewtonOptions o;
+  o.max_iters = max_iters;
+  NewtonSolver newton(o, std::move(ls));
+  EXPECT_EQ(sys.begin_step(s, dt), Status::Ok);
+  StepSolve out;
+  out.x.resize(model.n_dofs());
+  sys.initial_guess(out.x);
+  out.report = newton.solve(sys, out.x);
+  out.x_scale = sys.x_scale();
+  out.g_scale = sys.g_scale();
+  return out;
+}
+
+std::string history(const SolveReport& r) {
+  std::ostringstream s;
+  s.precision(3);
+  for (double v : r.residual_history) s << std::scientific << v << " ";
+  return s.str();
+}
+
+/// The ratios r_{k+1}/r_k² over the asymptotic range: residuals below a tenth of the initial one
+/// and above `floor` (clear of round-off). Quadratic convergence keeps them bounded; linear
+/// convergence makes them grow like 1/r_k.
+std::vector<double> quadratic_ratios(const SolveReport& r, double floor) {
+  std::vector<double> tail;
+  const double r0 = r.residual_history.front();
+  for (double v : r.residual_history)
+    if (v < 0.1 * r0 && v > floor) tail.push_back(v);
+  std::vector<double> ratios;
+  for (std::size_t i = 0; i + 1 < tail.size(); ++i) ratios.push_back(tail[i + 1] / (tail[i] * tail[i]));
+  return ratios;
+}
+
+/// At least two ratios r_{k+1}/r_k², all ≤ 10 (N⁻¹): quadratic convergence.
+void expect_quadratic(const SolveReport& r, double floor, const std::string& what) {
+  const auto q = quadratic_ratios(r, floor);
+  ASSERT_GE(q.size(), 2u) << what << ": too few iterations in the asymptotic range: " << history(r);
+  for (double c : q) EXPECT_LE(c, 10.0) << what << ": " << history(r);
+}
+
+TEST(NewtonStep, ConvergesQuadraticallyOnANonlinearStructuralStep) {
+  const StructuralModel model = demo();
+  struct Case {
+    std::string what;
+    NewmarkSystem::Coefficients c;
+  };
+  const std::vector<Case> cases = {
+      {"newmark trapezoidal", {0.5, 0.25, 0.0, 0.0}},
+      {"newmark gamma 0.6", {0.6, 0.3025, 0.0, 0.0}},
+      {"generalized-alpha rho 0.8", GeneralizedAlpha::coefficients(GeneralizedAlpha::Variant::ChungHulbert, 0.8)},
+      {"hht rho 0.8", GeneralizedAlpha::coefficients(GeneralizedAlpha::Variant::Hht, 0.8)},
+  };
+  for (const auto& c : cases) {
+    const StepSolve s = solve_step(model, c.c, "klu");
+    std::cout << "[ residuals ] " << c.what << ": " << history(s.report) << "\n";
+    ::testing::Test::RecordProperty("residuals " + c.what, history(s.report));
+    ASSERT_EQ(s.report.status, Status::Ok) << c.what << ": " << s.report.note;
+    EXPECT_GE(s.report.iterations, 4) << c.what;  // a genuinely nonlinear step
+    // Round-off of g here is ≈ 2e-12 N (seen as the last entries); judge above 1e-11 N.
+    expect_quadratic(s.report, 1e-11, c.what);
+    EXPECT_LE(s.report.residual_norm, 1e-8 * s.g_scale);
+    EXPECT_LE(s.report.increment_norm, 1e-10 * s.x_scale);
+  }
+}
+
+TEST(NewtonStep, SymmetricAndIterativeSolversReachTheKluSolution) {
+  const StructuralModel model = demo();
+  const NewmarkSystem::Coefficients c{0.5, 0.25, 0.0, 0.0};
+  const StepSolve klu = solve_step(model, c, "klu");
+  ASSERT_EQ(klu.report.status, Status::Ok) << klu.report.note;
+  for (const std::string name : {"symmetric", "iterative"}) {
+    const StepSolve other = solve_step(model, c, name, 200);
+    std::cout << "[ residuals ] " << name << ": " << history(other.report) << "\n";
+    ::testing::Test::RecordProperty("residuals " + name, history(other.report));
+    ASSERT_EQ(other.report.status, Status::Ok) << name << ": " << other.report.note;
+    EXPECT_LE((other.x - klu.x).lpNorm<Eigen::Infinity>(), 1e-9 * klu.x_scale)
+        << name << ": |x - x_klu| = " << (other.x - klu.x).lpNorm<Eigen::Infinity>() << " m";
+    EXPECT_GE(other.report.iterations, klu.report.iterations) << name;
+  }
+  // The symmetric variant drops the follower-pressure load stiffness: its convergence is linear
+  // (the same criterion that passes for KLU fails), and it needs more iterations.
+  const StepSolve sym = solve_step(model, c, "symmetric", 200);
+  EXPECT_GT(sym.report.iterations, klu.report.iterations);
+  const auto q = quadratic_ratios(sym.report, 1e-11);
+  ASSERT_FALSE(q.empty());
+  EXPECT_GT(*std::max_element(q.begin(), q.end()), 10.0) << history(sym.report);
+}
+
+TEST(NewtonStep, RegistryPathUsesTheChosenSolverForTheSameStep) {
+  // The same step through integrators().make(...): the state after one step agrees between the
+  // three linear_solver choices, and the symmetric one reports the load stiffness as dropped.
+  const StructuralModel model = demo();
+  std::vector<State> ends;
+  for (const std::string ls : {"klu", "symmetric", "iterative"}) {
+    auto integ = integrators().make("newmark", {{"linear_solver", ls}, {"max_iters", "200"}});
+    State s = at_rest(model);
+    ASSERT_EQ(integ->init(model, s), Status::Ok) << ls;
+    const StepResult r = integ->step(s, dt);
+    ASSERT_EQ(r.status, Status::Ok) << ls << ": " << r.note;
+    EXPECT_GE(r.stats.factorizations, r.stats.newton_iters) << ls;
+    EXPECT_EQ(integ->describe().at("linear_solver"), ls);
+    EXPECT_EQ(integ->describe().at("load_stiffness").substr(0, 4), ls == "symmetric" ? "fals" : "true");
+    ends.push_back(s);
+  }
+  const double scale = ends[0].u.lpNorm<Eigen::Infinity>();
+  for (std::size_t i = 1; i < ends.size(); ++i) {
+    EXPECT_LE((ends[i].u - ends[0].u).lpNorm<Eigen::Infinity>(), 1e-8 * scale) << i;
+    EXPECT_EQ(ends[i].t, dt);
+  }
+}
+
+}  // namespace
+}  // namespace para

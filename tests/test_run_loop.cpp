@@ -1,0 +1,344 @@
+// The shared time loop run(): step cutback on Recoverable (halve, bounded, grow back), stop on
+// Fatal with the reason, output times hit exactly, an unconverged step never accepted, and the
+// energy ledger fed from accepted states only.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "para/linear_model.hpp"
+#include "para/run.hpp"
+#include "register.hpp"
+
+namespace para {
+namespace {
+
+/// u'' + u = 0 that misbehaves on purpose: the residual returns `status` when evaluated at a
+/// time t > t_bad — once (`once`), or every time.
+class FlakyModel final : public Model {
+public:
+  FlakyModel(double t_bad, Status status, bool once)
+      : inner_(MatX::Ones(1, 1), MatX(), MatX::Ones(1, 1)), t_bad_(t_bad), status_(status), once_(once) {}
+  int n_dofs() const override { return inner_.n_dofs(); }
+  const SparsityPattern& pattern() const override { return inner_.pattern(); }
+  void mass(PatternMatrix& M) const override { inner_.mass(M); }
+  void lumped_mass(Vec& m) const override { inner_.lumped_mass(m); }
+  Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
+    if (t > t_bad_ && !(once_ && fired_)) {
+      fired_ = true;
+      ++failures;
+      return status_;
+    }
+    return inner_.residual(t, u, v, a, r);
+  }
+  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                  PatternMatrix& J) const override {
+    return inner_.jacobian(t, u, v, a, c, J);
+  }
+  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
+    inner_.energy_parts(t, u, v, e);
+  }
+  mutable int failures = 0;
+
+private:
+  LinearModel inner_;
+  double t_bad_;
+  Status status_;
+  bool once_;
+  mutable bool fired_ = false;
+};
+
+State start() { return {0.0, Vec::Ones(1), Vec::Zero(1), Vec::Zero(1)}; }
+
+/// Records every output (here: every accepted step) with the step size that reached it.
+class Recorder final : public RunObserver {
+public:
+  void output(const State& s, const StepResult& r, const StepStats&, const EnergyLedger& e) override {
+    t.push_back(s.t);
+    dt.push_back(r.dt_taken);
+    energy_error.push_back(e.energy_error());
+  }
+  void end(const State& s, const RunSummary& sum, const EnergyLedger&) override {
+    ended = true;
+    t_end = s.t;
+    status = sum.status;
+  }
+  std::vector<double> t, dt, energy_error;
+  bool ended = false;
+  double t_end = 0;
+  Status status = Status::Ok;
+};
+
+TEST(RunLoop, RecoverableStepIsCutAndTheRunSucceeds) {
+  for (const std::string name : {"newmark", "generalized_alpha", "central_difference"}) {
+    const FlakyModel model(0.55, Status::Recoverable, true);  // the attempt 0.5 → 0.6 fails once
+    auto integ = integrators().make(name, {});
+    State s = start();
+    ASSERT_EQ(integ->init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 2.0;
+    c.dt = 0.1;
+    c.grow_after = 3;
+    Recorder rec;
+    const RunSummary sum = run(model, *integ, s, c, &rec);
+    ASSERT_EQ(sum.status, Status::Ok) << name << ": " << sum.reason;
+    EXPECT_EQ(model.failures, 1) << name;
+    EXPECT_EQ(sum.rejected, 1) << name;
+    EXPECT_EQ(s.t, 2.0) << name;
+    EXPECT_TRUE(rec.ended);
+    // Step sizes: 0.1 up to t = 0.5, the failed attempt to 0.6 is retried with 0.05, three good
+    // steps of 0.05 (grow_after = 3), then 0.1 again; never above the requested dt.
+    std::vector<double> expected_dt(5, 0.1);
+    for (int k = 0; k < 3; ++k) expected_dt.push_back(0.05);
+    ASSERT_GE(rec.dt.size(), 10u);
+    for (std::size_t k = 0; k < expected_dt.size(); ++k)
+      EXPECT_NEAR(rec.dt[k + 1], expected_dt[k], 1e-12) << name << " step " << k;  // rec.dt[0] is t0
+    for (std::size_t k = expected_dt.size() + 1; k < rec.dt.size(); ++k) EXPECT_LE(rec.dt[k], 0.1 + 1e-12);
+    EXPECT_NEAR(rec.dt[expected_dt.size() + 1], 0.1, 1e-12) << name << ": grown back";
+    EXPECT_NEAR(sum.min_dt, 0.05, 1e-12);
+    // The cut did not spoil the solution: u = cos t within the scheme's error at h = 0.1.
+    EXPECT_NEAR(s.u[0], std::cos(2.0), 0.01) << name;
+  }
+}
+
+/// Forwards to an integrator and records the size of every attempted and accepted step.
+class RecordingIntegrator final : public Integrator {
+public:
+  explicit RecordingIntegrator(std::unique_ptr<Integrator> inner) : inner_(std::move(inner)) {}
+  std::string_view name() const override { return inner_->name(); }
+  Status init(const Model& m, State& s) override { return inner_->init(m, s); }
+  StepResult step(State& s, double dt) override {
+    StepResult r = inner_->step(s, dt);
+    (r.status == Status::Ok ? accepted : rejected).push_back(dt);
+    return r;
+  }
+  ParamSet describe() const override { return inner_->describe(); }
+  std::vector<double> accepted, rejected;
+
+private:
+  std::unique_ptr<Integrator> inner_;
+};
+
+TEST(RunLoop, GrowBackAfterACutLandingStepNeverExceedsTheRequestedDt) {
+  // The failing attempt is the shortened step 0.2 → 0.25 that lands on an output time: it is
+  // halved to 0.025, then doubled back after grow_after good steps, 0.05, 0.1, never to 0.2.
+  const FlakyModel model(0.22, Status::Recoverable, true);
+  RecordingIntegrator integ(integrators().make("newmark", {}));
+  State s = start();
+  ASSERT_EQ(integ.init(model, s), Status::Ok);
+  RunControl c;
+  c.t_end = 2.0;
+  c.dt = 0.1;
+  c.output_every = 0.25;
+  c.grow_after = 2;
+  Recorder rec;
+  const RunSummary sum = run(model, integ, s, c, &rec);
+  ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
+  ASSERT_EQ(integ.rejected.size(), 1u);
+  EXPECT_NEAR(integ.rejected[0], 0.05, 1e-12);  // the landing step 0.2 → 0.25
+  const std::vector<double> expected = {0.1, 0.1, 0.025, 0.025, 0.05, 0.05, 0.1};
+  ASSERT_GE(integ.accepted.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_NEAR(integ.accepted[k], expected[k], 1e-12) << k;
+  for (double h : integ.accepted) EXPECT_LE(h, 0.1 + 1e-12);
+  EXPECT_EQ(rec.t.size(), 9u);  // t0 and 0.25 k, k = 1 … 8
+  for (std::size_t k = 0; k < rec.t.size(); ++k) EXPECT_EQ(rec.t[k], 0.25 * static_cast<double>(k));
+}
+
+TEST(RunLoop, TooManyCutsStopsWithTheReason) {
+  const FlakyModel model(0.5 + 1e-9, Status::Recoverable, false);  // fails for every t > 0.5
+  auto integ = integrators().make("newmark", {});
+  State s = start();
+  ASSERT_EQ(integ->init(model, s), Status::Ok);
+  RunControl c;
+  c.t_end = 2.0;
+  c.dt = 0.1;
+  c.max_cuts = 6;
+  const RunSummary sum = run(model, *integ, s, c);
+  EXPECT_EQ(sum.status, Status::Recoverable);
+  EXPECT_EQ(sum.rejected, 7);  // 6 cuts, then the 7th failure stops
+  EXPECT_NE(sum.reason.find("6 cuts"), std::string::npos) << sum.reason;
+  EXPECT_NE(sum.reason.find("residual could not be evaluated"), std::string::npos) << sum.reason;  // the step's note
+  EXPECT_NEAR(s.t, 0.5, 1e-12);  // the last accepted state
+  EXPECT_EQ(sum.t_final, s.t);
+}
+
+TEST(RunLoop, FatalStopsWithTheReason) {
+  const FlakyModel model(0.35, Status::Fatal, false);
+  for (const std::string name : {"newmark", "central_difference"}) {
+    auto integ = integrators().make(name, {});
+    State s = start();
+    ASSERT_EQ(integ->init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 1.0;
+    c.dt = 0.1;
+    Recorder rec;
+    const RunSummary sum = run(model, *integ, s, c, &rec);
+    EXPECT_EQ(sum.status, Status::Fatal) << name;
+    EXPECT_EQ(sum.rejected, 0) << name;  // no cutback on Fatal
+    EXPECT_NE(sum.reason.find("fatal at t = 0.3"), std::string::npos) << sum.reason;
+    EXPECT_NEAR(s.t, 0.3, 1e-12) << name;
+    EXPECT_EQ(sum.steps, 3) << name;
+    EXPECT_TRUE(rec.ended);
+    EXPECT_EQ(rec.status, Status::Fatal);
+  }
+}
+
+TEST(RunLoop, OutputTimesAreHitExactly) {
+  MatX one = MatX::Ones(1, 1);
+  const LinearModel model(one, MatX(), one);
+  for (double dt : {0.03, 0.025, 0.1, 0.7}) {
+    auto integ = integrators().make("newmark", {});  // trapezoidal: energy conserved for any step
+    State s = start();
+    ASSERT_EQ(integ->init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 1.05;
+    c.dt = dt;
+    c.output_every = 0.1;
+    Recorder rec;
+    const RunSummary sum = run(model, *integ, s, c, &rec);
+    ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
+    ASSERT_EQ(rec.t.size(), 12u) << "dt " << dt;  // t0, 0.1 … 1.0, t_end
+    for (int k = 0; k <= 10; ++k) EXPECT_EQ(rec.t[k], k * 0.1) << "dt " << dt << " output " << k;
+    EXPECT_EQ(rec.t.back(), 1.05);
+    EXPECT_EQ(s.t, 1.05);
+    EXPECT_EQ(sum.outputs, 12);
+    for (double e : rec.energy_error) EXPECT_LE(e, 1e-12);  // also across the shortened landing steps
+  }
+  // A step that divides the interval in exact arithmetic does not leave a sliver step behind.
+  auto integ = integrators().make("newmark", {});
+  State s = start();
+  ASSERT_EQ(integ->init(model, s), Status::Ok);
+  RunControl c;
+  c.t_end = 1.0;
+  c.dt = 0.1;
+  const RunSummary sum = run(model, *integ, s, c);
+  EXPECT_EQ(sum.steps, 10);
+  EXPECT_EQ(s.t, 1.0);
+}
+
+/// u'' + k u = 0 whose Jacobian has twice the true stiffness: Newton converges only linearly
+/// (error factor ≈ ½ per iteration when k dominates J), the consistent start (J = M) is exact.
+class WrongJacobianModel final : public Model {
+public:
+  explicit WrongJacobianModel(double k) : inner_(MatX::Ones(1, 1), MatX(), k * MatX::Ones(1, 1)) {}
+  int n_dofs() const override { return inner_.n_dofs(); }
+  const SparsityPattern& pattern() const override { return inner_.pattern(); }
+  void mass(PatternMatrix& M) const override { inner_.mass(M); }
+  void lumped_mass(Vec& m) const override { inner_.lumped_mass(m); }
+  Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
+    return inner_.residual(t, u, v, a, r);
+  }
+  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                  PatternMatrix& J) const override {
+    c.c_u *= 2;
+    return inner_.jacobian(t, u, v, a, c, J);
+  }
+  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
+    inner_.energy_parts(t, u, v, e);
+  }
+
+private:
+  LinearModel inner_;
+};
+
+TEST(RunLoop, UnconvergedStepIsNeverAccepted) {
+  // With max_iters = 2 and a Jacobian off by a factor 2 in k (k = 1e7 ≫ the mass term even after
+  // three cuts), Newton never meets its tolerances: every attempt is Recoverable, nothing is
+  // accepted, and the state stays the initial one.
+  const WrongJacobianModel model(1e7);
+  auto integ = integrators().make("newmark", {{"max_iters", "2"}});
+  State s = start();
+  ASSERT_EQ(integ->init(model, s), Status::Ok) << integ->describe()["init_note"];
+  const State s0 = s;
+  RunControl c;
+  c.t_end = 1.0;
+  c.dt = 0.1;
+  c.max_cuts = 3;
+  const RunSummary sum = run(model, *integ, s, c);
+  EXPECT_EQ(sum.status, Status::Recoverable);
+  EXPECT_EQ(sum.steps, 0);
+  EXPECT_EQ(sum.rejected, 4);
+  EXPECT_NE(sum.reason.find("no convergence"), std::string::npos) << sum.reason;
+  EXPECT_EQ(s.t, s0.t);
+  EXPECT_EQ(s.u, s0.u);
+  EXPECT_EQ(s.v, s0.v);
+  EXPECT_EQ(s.a, s0.a);
+  EXPECT_EQ(sum.totals.newton_iters, 8);  // the work of rejected attempts is counted
+  // The same with the true Jacobian converges at once.
+  MatX one = MatX::Ones(1, 1);
+  const LinearModel good(one, MatX(), 1e7 * one);
+  auto ok = integrators().make("newmark", {{"max_iters", "2"}});
+  State g = start();
+  ASSERT_EQ(ok->init(good, g), Status::Ok);
+  EXPECT_EQ(run(good, *ok, g, c).status, Status::Ok);
+}
+
+/// An integrator that violates its contract: reports Ok but leaves NaN (once).
+class BrokenIntegrator final : public Integrator {
+public:
+  std::string_view name() const override { return "broken"; }
+  Status init(const Model&, State&) override { return Status::Ok; }
+  StepResult step(State& s, double dt) override {
+    StepResult r;
+    s.t += dt;
+    s.u[0] = calls++ == 0 ? std::numeric_limits<double>::quiet_NaN() : s.u[0] + dt;
+    r.dt_taken = dt;
+    return r;
+  }
+  ParamSet describe() const override { return {}; }
+  int calls = 0;
+};
+
+TEST(RunLoop, NonFiniteStateAfterOkIsTreatedAsRecoverable) {
+  MatX one = MatX::Ones(1, 1);
+  const LinearModel model(one, MatX(), one);
+  BrokenIntegrator integ;
+  State s = start();
+  RunControl c;
+  c.t_end = 0.4;
+  c.dt = 0.2;
+  const RunSummary sum = run(model, integ, s, c);
+  ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
+  EXPECT_EQ(sum.rejected, 1);
+  EXPECT_EQ(s.t, 0.4);
+  EXPECT_NEAR(s.u[0], 1.4, 1e-12);  // restored, then 0.1 + 0.1 + 0.2 added
+}
+
+TEST(RunLoop, ExplicitBlowUpStopsWithTheReason) {
+  MatX one = MatX::Ones(1, 1);
+  const LinearModel model(one, MatX(), 1e4 * one);  // ω = 100, dt_crit = 0.02
+  auto integ = integrators().make("central_difference", {});
+  State s = start();
+  ASSERT_EQ(integ->init(model, s), Status::Ok);
+  RunControl c;
+  c.t_end = 1000.0;
+  c.dt = 0.05;
+  const RunSummary sum = run(model, *integ, s, c);
+  EXPECT_EQ(sum.status, Status::Fatal);
+  EXPECT_NE(sum.reason.find("non-finite"), std::string::npos) << sum.reason;
+  EXPECT_TRUE(s.u.allFinite());  // the last accepted (finite) state
+}
+
+TEST(RunLoop, BadControlIsAnInputError) {
+  MatX one = MatX::Ones(1, 1);
+  const LinearModel model(one, MatX(), one);
+  auto integ = integrators().make("newmark", {});
+  State s = start();
+  ASSERT_EQ(integ->init(model, s), Status::Ok);
+  RunControl c;
+  c.t_end = 1.0;
+  c.dt = 0.0;
+  EXPECT_THROW(run(model, *integ, s, c), InputError);
+  c.dt = 0.1;
+  c.t_end = 0.0;
+  EXPECT_THROW(run(model, *integ, s, c), InputError);
+  c.t_end = 1.0;
+  c.output_every = -1;
+  EXPECT_THROW(run(model, *integ, s, c), InputError);
+}
+
+}  // namespace
+}  // namespace para
