@@ -12,6 +12,7 @@ add_library(para_core
   para/energy_ledger.cpp
   para/run.cpp
   para/cli/params.cpp
+  para/cli/command_line.cpp
   para/solve/klu_solver.cpp
   para/solve/symmetric_solver.cpp
   para/solve/iterative_solver.cpp

@@ -61,6 +61,77 @@ TEST(Ida, ErrorFallsWithToleranceAndStaysWithinAMultipleOfRtol) {
   for (double rtol : {1e-4, 1e-6, 1e-8}) EXPECT_LT(ida_error(rtol, 5), 500 * rtol) << "rtol " << rtol;
 }
 
+TEST(Ida, ReportsItsOwnCountersAsSuch) {
+  const LinearModel m = oscillator();
+  IdaIntegrator ida({.rtol = 1e-6, .max_order = 4});
+  State s = start(1.0, 0.0);
+  ASSERT_EQ(ida.init(m, s), Status::Ok);
+  StepStats total;
+  for (int k = 0; k < 10; ++k) {
+    const StepResult r = ida.step(s, 0.1);
+    ASSERT_EQ(r.status, Status::Ok);
+    EXPECT_GE(r.stats.order, 1);
+    EXPECT_LE(r.stats.order, 4);
+    total += r.stats;
+  }
+  const auto c = ida.counters();
+  EXPECT_EQ(total.internal_steps, c.steps);
+  EXPECT_EQ(total.error_test_fails, c.error_test_fails);
+  EXPECT_EQ(total.nonlinear_fails, c.nonlinear_fails);
+  EXPECT_EQ(total.factorizations, c.setups);
+  EXPECT_EQ(total.order, c.last_order);
+  EXPECT_GT(c.steps, 10);           // IDA's own steps, not the 10 output calls
+  EXPECT_LT(c.setups, c.steps);     // modified Newton: fewer factorizations than steps
+}
+
+/// A linear oscillator under a ramp load F·min(t/t1, 1) whose corner at t1 is a schedule breakpoint.
+class RampLoaded final : public Model {
+public:
+  RampLoaded(double F, double t1)
+      : inner_(make(F, t1)), t1_(t1) {}
+  int n_dofs() const override { return 1; }
+  const SparsityPattern& pattern() const override { return inner_.pattern(); }
+  void mass(PatternMatrix& M) const override { inner_.mass(M); }
+  void lumped_mass(Vec& m) const override { inner_.lumped_mass(m); }
+  Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
+    return inner_.residual(t, u, v, a, r);
+  }
+  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
+                  PatternMatrix& J) const override {
+    return inner_.jacobian(t, u, v, a, c, J);
+  }
+  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
+    inner_.energy_parts(t, u, v, e);
+  }
+  std::vector<double> schedule_breakpoints() const override { return {t1_}; }
+
+private:
+  static LinearModel make(double F, double t1) {
+    MatX M(1, 1), K(1, 1);
+    M << 1.0;
+    K << kOmega * kOmega;
+    return LinearModel(M, MatX(), K, [F, t1](double t, Vec& f) { f[0] = F * std::min(t / t1, 1.0); });
+  }
+  LinearModel inner_;
+  double t1_;
+};
+
+TEST(Ida, ScheduleCornerIsAStopTimeAndTheForcedResponseIsExact) {
+  // u'' + ω²u = F min(t/t1, 1), u(0) = u'(0) = 0. For t ≤ t1: u = F/(ω² t1) (t − sin ωt/ω);
+  // after t1: u = F/ω² + A cos ω(t−t1) + B sin ω(t−t1), continuous in u and u' at t1.
+  const double F = 3.0, t1 = 0.37, w = kOmega;
+  const RampLoaded m(F, t1);
+  IdaIntegrator ida({.rtol = 1e-9, .atol_u = 1e-12, .atol_v = 1e-11});
+  State s = start(0.0, 0.0);
+  ASSERT_EQ(ida.init(m, s), Status::Ok);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(ida.step(s, 0.1).status, Status::Ok);
+  const double k1 = F / (w * w * t1);
+  const double u1 = k1 * (t1 - std::sin(w * t1) / w), v1 = k1 * (1 - std::cos(w * t1));
+  const double A = u1 - F / (w * w), B = v1 / w, t = s.t;
+  const double exact = F / (w * w) + A * std::cos(w * (t - t1)) + B * std::sin(w * (t - t1));
+  EXPECT_NEAR(s.u[0], exact, 1e-7 * F / (w * w));
+}
+
 TEST(Ida, ConsistentInitialAcceleration) {
   const LinearModel m = oscillator();
   IdaIntegrator ida({});

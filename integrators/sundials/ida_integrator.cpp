@@ -236,8 +236,11 @@ StepResult IdaIntegrator::step(State& s, double dt) {
   res.stats.jacobian_evals = static_cast<int>(c.jacobian_evals - last_.jacobian_evals);
   res.stats.factorizations = static_cast<int>(c.setups - last_.setups);
   res.stats.solves = res.stats.newton_iters;
-  res.stats.rejected = static_cast<int>((c.error_test_fails - last_.error_test_fails) +
-                                        (c.nonlinear_fails - last_.nonlinear_fails));
+  res.stats.error_test_fails = static_cast<int>(c.error_test_fails - last_.error_test_fails);
+  res.stats.nonlinear_fails = static_cast<int>(c.nonlinear_fails - last_.nonlinear_fails);
+  res.stats.rejected = res.stats.error_test_fails + res.stats.nonlinear_fails;
+  res.stats.internal_steps = static_cast<int>(c.steps - last_.steps);
+  res.stats.order = c.last_order;
   last_ = c;
   if (flag < 0) {
     res.status = Status::Fatal;

@@ -28,6 +28,11 @@ struct StepStats {
   int linear_iters = 0;
   int solves = 0;
   int rejected = 0;  ///< step attempts cut back inside this step
+  // Integrators with their own step control (IDA) report these as such:
+  int internal_steps = 0;    ///< internal steps taken
+  int error_test_fails = 0;  ///< local error-test failures
+  int nonlinear_fails = 0;   ///< nonlinear (Newton) convergence failures
+  int order = 0;             ///< method order of the last internal step (0: fixed-order scheme)
   double t_assembly = 0, t_factor = 0, t_solve = 0;  ///< seconds
   /// Field-by-field sum.
   StepStats& operator+=(const StepStats& o);

@@ -250,6 +250,7 @@ struct Hdf5Writer::Impl {
   h5::Handle run, mesh, probes_group, snapshots_group, stats_group, energy_group;
   std::vector<Probe> probes;
   Series snap_t, snap_output, snap_u, snap_v, snap_x;
+  Series st_internal, st_errtest, st_nlfail, st_order;
   Series st_t, st_newton, st_residual, st_jacobian, st_factor, st_linear, st_solves, st_rejected, st_dt, st_assembly,
       st_tfactor, st_tsolve;
   Series en_t, en_ke, en_se, en_ext, en_drag, en_damp, en_act, en_balance, en_error;
@@ -286,7 +287,7 @@ struct Hdf5Writer::Impl {
     }
     for (Series* s : {&snap_t, &snap_output, &snap_u, &snap_v, &snap_x, &st_t, &st_newton, &st_residual, &st_jacobian,
                       &st_factor, &st_linear, &st_solves, &st_rejected, &st_dt, &st_assembly, &st_tfactor,
-                      &st_tsolve, &en_t, &en_ke, &en_se, &en_ext, &en_drag, &en_damp, &en_act, &en_balance,
+                      &st_tsolve, &st_internal, &st_errtest, &st_nlfail, &st_order, &en_t, &en_ke, &en_se, &en_ext, &en_drag, &en_damp, &en_act, &en_balance,
                       &en_error})
       s->close();
     for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group}) g->reset();
@@ -353,6 +354,10 @@ void Hdf5Writer::Impl::create(const RunInfo& info, const std::map<std::string, i
   st_linear = int_series(g, "linear_iters");
   st_solves = int_series(g, "solves");
   st_rejected = int_series(g, "rejected");
+  st_internal = int_series(g, "internal_steps");
+  st_errtest = int_series(g, "error_test_fails");
+  st_nlfail = int_series(g, "nonlinear_fails");
+  st_order = int_series(g, "order");
   st_dt = real_series(g, "dt");
   st_assembly = real_series(g, "t_assembly");
   st_tfactor = real_series(g, "t_factor");
@@ -512,6 +517,10 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
     m.st_linear.append(since.linear_iters);
     m.st_solves.append(since.solves);
     m.st_rejected.append(since.rejected);
+    m.st_internal.append(since.internal_steps);
+    m.st_errtest.append(since.error_test_fails);
+    m.st_nlfail.append(since.nonlinear_fails);
+    m.st_order.append(last.stats.order);
     m.st_dt.append(last.dt_taken);
     m.st_assembly.append(since.t_assembly);
     m.st_tfactor.append(since.t_factor);
@@ -586,6 +595,9 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
     put_int(r, "total.linear_iters", t.linear_iters);
     put_int(r, "total.solves", t.solves);
     put_int(r, "total.rejected", t.rejected);
+    put_int(r, "total.internal_steps", t.internal_steps);
+    put_int(r, "total.error_test_fails", t.error_test_fails);
+    put_int(r, "total.nonlinear_fails", t.nonlinear_fails);
     put_real(r, "total.t_assembly", t.t_assembly);
     put_real(r, "total.t_factor", t.t_factor);
     put_real(r, "total.t_solve", t.t_solve);

@@ -20,16 +20,11 @@
 #include <vector>
 
 #include "para/fe/dof_map.hpp"
+#include "para/problem.hpp"  // Probe (node = Scene node index)
 #include "para/scene.hpp"
 #include "para/state.hpp"
 
 namespace para {
-
-/// A named node whose motion a run records.
-struct Probe {
-  std::string name;
-  int node = 0;  ///< Scene node index
-};
 
 /// A scene file, read and checked.
 struct SceneFile {

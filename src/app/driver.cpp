@@ -1,0 +1,404 @@
+#include "driver.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdarg>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "para/cli/command_line.hpp"
+#include "para/io/hdf5_writer.hpp"
+#include "para/io/scene_file.hpp"
+#include "para/problem.hpp"
+#include "para/run.hpp"
+#include "para/structural_model.hpp"
+#include "problem_registry.hpp"
+#include "register.hpp"
+
+namespace para::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The signal received during a run (0: none). Set by the handler only.
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+/// Thrown by the observer at an output after SIGINT/SIGTERM.
+struct Interrupted {
+  int signal;
+};
+
+const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal"; }
+
+/// Installs the SIGINT/SIGTERM handlers for its lifetime and restores the previous ones after.
+class SignalGuard {
+public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* f, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, f);
+  std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return buf;
+}
+
+/// Forwards to an integrator and counts the accepted steps (for the progress line).
+class CountingIntegrator final : public Integrator {
+public:
+  explicit CountingIntegrator(Integrator& inner) : inner_(inner) {}
+  std::string_view name() const override { return inner_.name(); }
+  Status init(const Model& model, State& s) override { return inner_.init(model, s); }
+  StepResult step(State& s, double dt) override {
+    StepResult r = inner_.step(s, dt);
+    if (r.status == Status::Ok) ++steps;
+    return r;
+  }
+  ParamSet describe() const override { return inner_.describe(); }
+  long steps = 0;
+
+private:
+  Integrator& inner_;
+};
+
+/// Progress line on a terminal, the run file, and the interruption check at every output.
+class DriverObserver final : public RunObserver {
+public:
+  DriverObserver(std::ostream& err, bool progress, const CountingIntegrator& counter, double t0, double t_end,
+                 Hdf5Writer* writer)
+      : err_(err), progress_(progress), counter_(counter), t0_(t0), t_end_(t_end), writer_(writer) {}
+
+  void output(const State& s, const StepResult& last, const StepStats& since_output,
+              const EnergyLedger& energy) override {
+    if (g_signal != 0) throw Interrupted{static_cast<int>(g_signal)};
+    if (writer_) writer_->output(s, last, since_output, energy);
+    t_last = s.t;
+    if (!progress_) return;
+    const auto now = Clock::now();
+    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    last_draw_ = now;
+    drawn_ = true;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    const double frac = t_end_ > t0_ ? (s.t - t0_) / (t_end_ - t0_) : 1.0;
+    const double rate = wall > 0 ? counter_.steps / wall : 0.0;
+    const double eta = frac > 0 ? wall * (1 - frac) / frac : 0.0;
+    err_ << fmt("\r  t = %-10.5g / %-10.5g s  %5.1f %%  %9.0f steps/s  ETA %7.1f s ", s.t, t_end_, 100 * frac,
+                rate, eta)
+         << std::flush;
+  }
+  void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
+    if (writer_) writer_->end(s, summary, energy);
+    if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
+  }
+  /// Clears the progress line (after an interruption).
+  void clear() {
+    if (progress_ && drawn_) err_ << "\n" << std::flush;
+  }
+  double t_last = 0;
+
+private:
+  std::ostream& err_;
+  bool progress_;
+  const CountingIntegrator& counter_;
+  double t0_, t_end_;
+  Hdf5Writer* writer_;
+  Clock::time_point start_ = Clock::now(), last_draw_{};
+  bool drawn_ = false;
+};
+
+/// What is run: from a registered problem or a scene file.
+struct Setup {
+  std::string name;                  ///< problem name, or "scene"
+  ParamSet params;                   ///< the problem's describe(), or the scene file
+  std::unique_ptr<Problem> problem;  ///< null for a scene
+  std::unique_ptr<Model> model;
+  State state;
+  TimeSpan span;
+  std::vector<Probe> probes;
+  std::vector<Reference> references;
+  SnapshotOptions snapshots;
+  std::string echo;                  ///< the line printed for this component
+};
+
+/// "name = value (given | given as X | default ...)" for every resolved parameter.
+std::string describe_resolved(const ResolvedParams& r, const std::vector<ParamSpec>& specs) {
+  const ParamSet text = r.as_param_set();
+  std::string line;
+  for (const ParamSpec& p : specs) {
+    if (!line.empty()) line += ", ";
+    const auto it = text.find(p.name);
+    line += p.name + " = " + (it != text.end() ? it->second : "?");
+    if (r.given(p.name)) {
+      const std::string& as = r.given_as(p.name);
+      line += normalize_key(as) == p.name ? " (given)" : " (given as " + as + ")";
+    } else if (!p.derived_doc.empty()) {
+      line += " (default " + p.derived_doc + ")";
+    } else {
+      line += " (default)";
+    }
+  }
+  return line.empty() ? "(no parameters)" : line;
+}
+
+/// Prefixes an InputError's message with the option it came from.
+template <class F>
+auto with_option(const std::string& opt, F&& f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw InputError(opt + ": " + e.what());
+  }
+}
+
+Setup setup_problem(const CommandLine& cl) {
+  Setup s;
+  s.name = cl.problem;
+  const ResolvedParams r = with_option("--problem " + cl.problem,
+                                       [&] { return problems().resolve(cl.problem, cl.problem_params); });
+  s.problem = with_option("--problem " + cl.problem, [&] { return problems().make(cl.problem, cl.problem_params); });
+  s.echo = "problem " + cl.problem + ": " + describe_resolved(r, problems().specs(cl.problem));
+  s.params = s.problem->describe();
+  s.model = s.problem->make_model();
+  s.state = s.problem->initial_state(*s.model);
+  s.span = s.problem->time_span();
+  s.probes = s.problem->probes();
+  s.references = s.problem->references();
+  s.snapshots.every = cl.snapshot_every.value_or(1);
+  s.snapshots.times = s.span.snapshot_times;
+  return s;
+}
+
+Setup setup_scene(const CommandLine& cl) {
+  if (!cl.problem_params.empty()) throw InputError("--set: a scene file has no problem parameters");
+  const SceneFile f = with_option("--scene", [&] { return load_scene_file(cl.scene); });
+  Setup s;
+  s.name = "scene";
+  s.params = {{"file", f.path}};
+  if (!f.description.empty()) s.params["description"] = f.description;
+  if (!f.mesh_file.empty()) s.params["mesh_file"] = f.mesh_file;
+  auto model = std::make_unique<StructuralModel>(f.scene);
+  s.state = initial_state(f, model->dofs());
+  s.echo = fmt("scene %s: %d nodes, %zu membranes, %zu cables, %d DOFs, t_end = %s s", f.path.c_str(),
+               model->n_nodes(), model->scene().membranes.size(), model->scene().cables.size(), model->n_dofs(),
+               format_param(f.t_end).c_str());
+  s.model = std::move(model);
+  s.span.t0 = s.state.t;
+  s.span.t_end = f.t_end;
+  s.span.dt = f.dt.value_or(0.0);
+  s.span.output_every = f.output_every;
+  s.probes = f.probes;
+  if (cl.snapshot_every) {
+    s.snapshots.every = *cl.snapshot_every;
+  } else if (f.snapshot_every > 0 || !f.snapshot_times.empty()) {
+    s.snapshots.every = 0;
+    s.snapshots.times = f.snapshot_times;
+    if (f.snapshot_every > 0)
+      for (long k = 0; k * f.snapshot_every <= f.t_end * (1 + 1e-12); ++k)
+        s.snapshots.times.push_back(k * f.snapshot_every);
+  }
+  return s;
+}
+
+/// Velocity of every probe at the final state ("payload (0, 0, -3.2)"), or of the DOFs of a
+/// small model without probes.
+std::string final_velocities(const Setup& su, const State& s) {
+  std::string out;
+  if (const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get()); sm && !su.probes.empty()) {
+    Eigen::Matrix3Xd v;
+    sm->dofs().scatter(s.v, v);
+    for (const Probe& p : su.probes) {
+      if (!out.empty()) out += "; ";
+      out += fmt("%s (%.6g, %.6g, %.6g)", p.name.c_str(), v(0, p.node), v(1, p.node), v(2, p.node));
+    }
+    return out + " m/s";
+  }
+  if (s.v.size() > 0 && s.v.size() <= 3) {
+    for (Eigen::Index i = 0; i < s.v.size(); ++i) out += (i ? ", " : "v = (") + fmt("%.6g", s.v[i]);
+    return out + ")";
+  }
+  return "-";
+}
+
+/// A reference value measured simply at the final state, if it can be.
+std::optional<double> measure(const Setup& su, const State& s, const Reference& ref) {
+  const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());
+  for (const Probe& p : su.probes) {
+    if (sm && ref.quantity == p.name + " vertical velocity at t_end") {
+      Eigen::Matrix3Xd v;
+      sm->dofs().scatter(s.v, v);
+      return v(2, p.node);
+    }
+  }
+  if (ref.quantity == "u(t_end)" && s.u.size() == 1) return s.u[0];
+  return std::nullopt;
+}
+
+void print_summary(std::ostream& out, const std::string& integrator, const RunSummary& r, double wall,
+                   const std::string& velocities) {
+  out << fmt("%-20s %8s %8s %8s %8s %9s %10s %10s %10s %10s %10s  %s\n", "integrator", "steps", "rejected", "newton",
+             "factor", "residuals", "t_asm [s]", "t_fac [s]", "t_sol [s]", "total [s]", "max E err",
+             "final probe velocity");
+  const StepStats& t = r.totals;
+  out << fmt("%-20s %8ld %8ld %8d %8d %9d %10.3g %10.3g %10.3g %10.3g %10.3g  %s\n", integrator.c_str(), r.steps,
+             r.rejected, t.newton_iters, t.factorizations, t.residual_evals, t.t_assembly, t.t_factor, t.t_solve, wall,
+             r.max_energy_error, velocities.c_str());
+}
+
+int run_checked(const CommandLine& cl, const Io& io) {
+  if (cl.help) {
+    io.out << command_line_usage() << "\nproblems (--problem NAME, parameters with --set NAME=VALUE):\n\n"
+           << problems().help() << "integrators (--integrator NAME, parameters with --NAME VALUE):\n\n"
+           << integrators().help();
+    return 0;
+  }
+  if (!cl.help_integrator.empty()) {
+    io.out << with_option("--help-integrator", [&] { return integrators().help(cl.help_integrator); });
+    return 0;
+  }
+
+  // The integrator: every extra option must be one of its declared parameters.
+  if (!integrators().contains(cl.integrator))
+    with_option("--integrator", [&] { return integrators().resolve(cl.integrator, {}); });
+  const std::vector<ParamSpec>& specs = integrators().specs(cl.integrator);
+  for (const auto& [key, value] : cl.integrator_params) {
+    bool known = false;
+    for (const ParamSpec& p : specs) {
+      known = known || normalize_key(p.name) == normalize_key(key);
+      for (const std::string& a : p.aliases) known = known || normalize_key(a) == normalize_key(key);
+    }
+    if (!known)
+      throw InputError("unknown option '--" + key + "' (neither a run option nor a parameter of integrator '" +
+                       cl.integrator + "'; try --help)");
+  }
+  const ResolvedParams ir = integrators().resolve(cl.integrator, cl.integrator_params);
+  std::unique_ptr<Integrator> integ = integrators().make(cl.integrator, cl.integrator_params);
+
+  Setup su = cl.scene.empty() ? setup_problem(cl) : setup_scene(cl);
+
+  RunControl c;
+  c.t_end = cl.t_end.value_or(su.span.t_end);
+  c.dt = cl.dt.value_or(su.span.dt);
+  c.output_every = cl.output_every.value_or(su.span.output_every);
+  if (!(c.dt > 0)) throw InputError("--dt: required (the scene file gives no time.dt)");
+  if (!(c.t_end > su.state.t))
+    throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
+                     format_param(su.state.t) + " s");
+
+  std::unique_ptr<Hdf5Writer> writer;
+  if (!cl.out.empty()) {
+    const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());
+    if (!sm) throw InputError("--out: problem '" + su.name + "' has no structural model to write");
+    RunInfo info = make_run_info(su.name, su.params, *integ, c);
+    info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
+    std::map<std::string, int> probes;
+    for (const Probe& p : su.probes) probes[p.name] = p.node;
+    writer = with_option("--out", [&] { return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots); });
+  }
+
+  io.out << "parabench " << PARA_VERSION << " (" << PARA_GIT_REVISION << ")\n"
+         << su.echo << "\n"
+         << "integrator " << cl.integrator << ": " << describe_resolved(ir, specs) << "\n"
+         << "run: t0 = " << format_param(su.state.t) << " s, t_end = " << format_param(c.t_end)
+         << " s, dt = " << format_param(c.dt) << " s, output_every = " << format_param(c.output_every)
+         << " s, snapshot_every = " << su.snapshots.every << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
+         << "\n";
+
+  CountingIntegrator counter(*integ);
+  if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
+    io.err << "parabench: integrator " << cl.integrator << ": init failed (" << to_string(st) << ")\n";
+    if (writer) writer->interrupt("init failed");
+    return 1;
+  }
+  DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get());
+  RunSummary summary;
+  const auto t_start = Clock::now();
+  try {
+    SignalGuard guard;
+    summary = run(*su.model, counter, su.state, c, &obs);
+  } catch (const Interrupted& e) {
+    obs.clear();
+    if (writer) writer->interrupt(signal_name(e.signal));
+    io.err << "parabench: run interrupted by " << signal_name(e.signal) << " at t = " << format_param(obs.t_last)
+           << " s" << (writer ? "; " + cl.out + " holds everything up to that output" : std::string()) << "\n";
+    return 128 + e.signal;
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  io.out << "\n";
+  print_summary(io.out, cl.integrator, summary, wall, final_velocities(su, su.state));
+  if (!su.references.empty()) {
+    io.out << "\nreferences (" << su.name << "):\n";
+    for (const Reference& ref : su.references) {
+      io.out << "  " << ref.quantity << ": " << format_param(ref.value) << " " << ref.unit << " (" << ref.source
+             << ")";
+      const bool comparable = summary.status == Status::Ok && c.t_end == su.span.t_end;
+      const std::optional<double> m = comparable ? measure(su, su.state, ref) : std::nullopt;
+      if (!comparable) {
+        io.out << "; not compared (the run did not reach the problem's own t_end)";
+      } else if (m) {
+        const double rel = ref.value != 0 ? std::abs(*m - ref.value) / std::abs(ref.value) : std::abs(*m);
+        io.out << fmt("; measured %.10g, relative error %.3g", *m, rel);
+        if (ref.tolerance > 0) io.out << (rel <= ref.tolerance ? " (within " : " (OUTSIDE ") << format_param(ref.tolerance) << ")";
+      } else {
+        io.out << "; see tests";
+      }
+      io.out << "\n";
+    }
+  }
+  if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";
+  if (summary.status != Status::Ok) {
+    io.err << "parabench: the run stopped early at t = " << format_param(summary.t_final) << " s ("
+           << to_string(summary.status) << "): " << summary.reason << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_command(const std::vector<std::string>& args, const Io& io) {
+  try {
+    return run_checked(parse_command_line(args), io);
+  } catch (const InputError& e) {
+    io.err << "parabench: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    io.err << "parabench: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  return run_command(args, Io{std::cout, std::cerr, isatty(STDERR_FILENO) != 0});
+}
+
+}  // namespace para::app

@@ -1,0 +1,140 @@
+#include "para/cli/command_line.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+namespace para {
+
+namespace {
+
+double parse_real(const std::string& opt, const std::string& text) {
+  const char* p = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(p, &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(x))
+    throw InputError(opt + ": '" + text + "' is not a finite number");
+  return x;
+}
+
+double parse_positive(const std::string& opt, const std::string& text) {
+  const double x = parse_real(opt, text);
+  if (!(x > 0)) throw InputError(opt + ": " + text + " is out of range (expected > 0)");
+  return x;
+}
+
+int parse_count(const std::string& opt, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE) throw InputError(opt + ": '" + text + "' is not an integer");
+  if (v < 0 || v > 1000000000) throw InputError(opt + ": " + text + " is out of range (expected 0 .. 1e9)");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+std::string normalize_key(std::string key) {
+  for (char& c : key)
+    if (c == '-') c = '_';
+  return key;
+}
+
+std::string command_line_usage() {
+  return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
+         "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
+         "                 [--snapshot-every K] [--out FILE.h5] [--quiet]\n"
+         "       parabench --help | --help-integrator NAME\n"
+         "\n"
+         "run options:\n"
+         "  --problem NAME        registered problem (default pendulum)\n"
+         "  --scene FILE.json     a scene file instead of a registered problem\n"
+         "  --integrator NAME     time integrator (default newmark)\n"
+         "  --<param> VALUE       a parameter of the chosen integrator (see below; '-' = '_')\n"
+         "  --set NAME=VALUE      a parameter of the problem (repeatable)\n"
+         "  --dt S                step (s, > 0); default from the problem or scene\n"
+         "  --t-end S             end time (s, > 0); default from the problem or scene\n"
+         "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
+         "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
+         "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file\n"
+         "  --quiet               no progress line\n"
+         "  --help                this text, every problem and integrator with its parameters\n"
+         "  --help-integrator N   the parameters of integrator N\n"
+         "exit codes: 0 success, 1 run stopped early, 2 bad input, 130/143 interrupted (SIGINT/SIGTERM)\n";
+}
+
+CommandLine parse_command_line(const std::vector<std::string>& args) {
+  CommandLine c;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
+      if (arg == "-h") {
+        c.help = true;
+        continue;
+      }
+      throw InputError("unexpected argument '" + arg + "' (options start with --; try --help)");
+    }
+    std::string key = arg.substr(2);
+    std::optional<std::string> inline_value;
+    if (const auto eq = key.find('='); eq != std::string::npos) {
+      inline_value = key.substr(eq + 1);
+      key.resize(eq);
+    }
+    const std::string opt = "--" + key;
+    const std::string k = normalize_key(key);
+    const bool flag = k == "quiet" || k == "help";
+    if (flag) {
+      if (inline_value) throw InputError(opt + ": takes no value");
+      (k == "quiet" ? c.quiet : c.help) = true;
+      continue;
+    }
+    std::string value;
+    if (inline_value) {
+      value = *inline_value;
+    } else {
+      if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0) throw InputError(opt + ": missing value");
+      value = args[++i];
+    }
+    if (k == "set") {
+      const auto eq = value.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw InputError("--set: expected NAME=VALUE, got '" + value + "'");
+      const std::string name = value.substr(0, eq);
+      if (!c.problem_params.emplace(name, value.substr(eq + 1)).second)
+        throw InputError("--set: problem parameter '" + name + "' given twice");
+      continue;
+    }
+    if (!seen.insert(k).second) throw InputError(opt + ": given twice");
+    if (k == "problem") {
+      c.problem = value;
+      c.problem_given = true;
+    } else if (k == "scene") {
+      c.scene = value;
+    } else if (k == "integrator") {
+      c.integrator = value;
+    } else if (k == "dt") {
+      c.dt = parse_positive(opt, value);
+    } else if (k == "t_end") {
+      c.t_end = parse_positive(opt, value);
+    } else if (k == "output_every") {
+      c.output_every = parse_positive(opt, value);
+    } else if (k == "snapshot_every") {
+      c.snapshot_every = parse_count(opt, value);
+    } else if (k == "out") {
+      if (value.empty()) throw InputError("--out: empty file name");
+      c.out = value;
+    } else if (k == "help_integrator") {
+      c.help_integrator = value;
+    } else {
+      c.integrator_params.emplace(key, value);
+    }
+  }
+  if (c.problem_given && !c.scene.empty()) throw InputError("--problem and --scene: give one of them, not both");
+  if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");
+  return c;
+}
+
+}  // namespace para

@@ -1,0 +1,42 @@
+#pragma once
+/// The parabench command line, parsed into plain settings (no registry needed): the run options
+/// are checked here; every other `--key VALUE` is kept as an integrator parameter, to be checked
+/// against the chosen integrator's declared parameters by the driver. Every error is an
+/// InputError whose message names the option.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "para/integrator.hpp"  // ParamSet
+#include "para/status.hpp"
+
+namespace para {
+
+/// What the user asked for.
+struct CommandLine {
+  std::string problem = "pendulum";  ///< --problem (default when neither it nor --scene is given)
+  bool problem_given = false;
+  std::string scene;                 ///< --scene FILE.json (empty: a registered problem)
+  std::string integrator = "newmark";
+  ParamSet integrator_params;        ///< key as typed without "--" → value text
+  ParamSet problem_params;           ///< from --set NAME=VALUE
+  std::optional<double> dt, t_end, output_every;  ///< s
+  std::optional<int> snapshot_every;               ///< every K-th output
+  std::string out;                   ///< --out FILE.h5 (empty: no run file)
+  bool quiet = false;
+  bool help = false;
+  std::string help_integrator;       ///< --help-integrator NAME
+};
+
+/// The usage line and the run options, for --help.
+std::string command_line_usage();
+
+/// Parses `args` (without the program name). `--key=VALUE` equals `--key VALUE`; '-' and '_'
+/// are the same in option names. Throws InputError naming the option on a missing, unparsable
+/// or out-of-range value, an option given twice, or both --problem and --scene.
+CommandLine parse_command_line(const std::vector<std::string>& args);
+
+/// Option key with '_' in place of '-' ("rho-inf" → "rho_inf").
+std::string normalize_key(std::string key);
+
+}  // namespace para

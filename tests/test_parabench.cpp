@@ -1,0 +1,131 @@
+// The parabench driver (src/app/driver.hpp) called in-process: help, parameter echo, the exit
+// codes of bad input, a run file written and read back, and a scene file run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "driver.hpp"
+#include "para/io/hdf5_reader.hpp"
+#include "para/io/hdf5_writer.hpp"
+#include "problem_registry.hpp"
+#include "register.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result run_parabench(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  const int code = para::app::run_command(args, para::app::Io{out, err, false});
+  return {code, out.str(), err.str()};
+}
+
+std::string data_path(const std::string& name) { return (fs::path(__FILE__).parent_path() / "data" / name).string(); }
+
+}  // namespace
+
+TEST(Parabench, HelpListsEveryProblemAndIntegrator) {
+  const Result r = run_parabench({"--help"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const std::string& n : para::problems().names()) EXPECT_NE(r.out.find(n), std::string::npos) << n;
+  for (const std::string& n : para::integrators().names()) EXPECT_NE(r.out.find(n), std::string::npos) << n;
+  EXPECT_NE(r.out.find("rho_inf"), std::string::npos);
+}
+
+TEST(Parabench, HelpIntegrator) {
+  const Result r = run_parabench({"--help-integrator", "hht"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("rho_inf"), std::string::npos);
+  EXPECT_EQ(run_parabench({"--help-integrator", "nope"}).code, 2);
+}
+
+TEST(Parabench, AlphaIsGammaAndBetaFollows) {
+  const Result r =
+      run_parabench({"--integrator", "newmark", "--alpha", "0.6", "--problem", "sdof", "--t-end", "0.2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gamma = 0.6 (given as alpha)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("beta = 0.3025"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("problem sdof:"), std::string::npos);
+  EXPECT_NE(r.out.find("steps"), std::string::npos);  // the summary table
+  EXPECT_TRUE(r.err.empty()) << r.err;                // no progress line off a terminal
+}
+
+TEST(Parabench, BadInputExitsTwoNamingTheOption) {
+  const std::vector<std::vector<std::string>> cases = {
+      {"--alpha", "0.6", "--gamma", "0.7"},
+      {"--no-such-option", "1"},
+      {"--dt", "-1"},
+      {"--dt", "abc"},
+      {"--dt"},
+      {"--problem", "nope"},
+      {"--integrator", "nope"},
+      {"--alpha", "2"},
+      {"--problem", "sdof", "--scene", "x.json"},
+      {"--set", "length"},
+      {"--set", "length=-1"},
+      {"--t-end", "0.1", "--t-end", "0.2"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> args = c;
+    args.insert(args.end(), {"--t-end", "0.01", "--quiet"});
+    if (c.size() >= 2 && c[0] == "--t-end") args = c;
+    const Result r = run_parabench(args);
+    EXPECT_EQ(r.code, 2) << c[0];
+    EXPECT_EQ(r.err.rfind("parabench: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_NE(run_parabench({"--no-such-option", "1"}).err.find("--no-such-option"), std::string::npos);
+  EXPECT_NE(run_parabench({"--dt", "abc"}).err.find("--dt"), std::string::npos);
+  EXPECT_NE(run_parabench({"--alpha", "0.6", "--gamma", "0.7"}).err.find("alpha"), std::string::npos);
+}
+
+TEST(Parabench, RunFileIsReadable) {
+  const fs::path path = fs::temp_directory_path() / "parabench_test_run.h5";
+  fs::remove(path);
+  const Result r = run_parabench({"--problem", "terminal_velocity", "--alpha", "0.6", "--t-end", "0.5", "--quiet",
+                                  "--snapshot-every", "2", "--out", path.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const para::Hdf5Reader file(path);
+  EXPECT_EQ(file.attribute("/run", "status"), "ok");
+  EXPECT_EQ(file.attribute("/run", "problem"), "terminal_velocity");
+  EXPECT_DOUBLE_EQ(file.attribute_real("/run", "integrator.gamma"), 0.6);
+  EXPECT_TRUE(file.is_dataset("/probes/payload/v"));
+  EXPECT_GT(file.attribute_real("/run", "steps"), 0);
+  fs::remove(path);
+  fs::remove(para::xdmf_path_for(path));
+}
+
+TEST(Parabench, OutNeedsStructuralModel) {
+  const fs::path path = fs::temp_directory_path() / "parabench_test_sdof.h5";
+  EXPECT_EQ(run_parabench({"--problem", "sdof", "--t-end", "0.1", "--quiet", "--out", path.string()}).code, 2);
+}
+
+TEST(Parabench, TerminalVelocityReference) {
+  const Result r = run_parabench({"--problem", "terminal_velocity", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("measured -17.9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(within"), std::string::npos) << r.out;
+}
+
+TEST(Parabench, SceneFileRuns) {
+  const fs::path path = fs::temp_directory_path() / "parabench_test_scene.h5";
+  const Result r = run_parabench({"--scene", data_path("inline_scene.json"), "--t-end", "0.02", "--dt", "0.001",
+                                  "--quiet", "--out", path.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("scene "), std::string::npos);
+  const para::Hdf5Reader file(path);
+  EXPECT_EQ(file.attribute("/run", "status"), "ok");
+  EXPECT_EQ(file.attribute("/run", "problem"), "scene");
+  fs::remove(path);
+  fs::remove(para::xdmf_path_for(path));
+  EXPECT_EQ(run_parabench({"--scene", data_path("no_such_scene.json"), "--quiet"}).code, 2);
+}
