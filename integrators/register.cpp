@@ -36,6 +36,9 @@ std::vector<ParamSpec> implicit_specs() {
           .open_min()
           .open_max(),
       ParamSpec::boolean("line_search", d.line_search, "backtracking line search in Newton"),
+      ParamSpec::boolean("modified_newton", false,
+                         "nonlinear=kinsol only: keep the Jacobian and its factorization for up to 10 "
+                         "iterations (KINSOL's modified Newton); the default is full Newton"),
       ParamSpec::integer("max_backtracks", d.max_backtracks, 1, 60, "line-search halvings per iteration"),
       ParamSpec::real("length_floor", NewmarkSystem::Options{}.length_floor, 0, 1e6,
                       "floor of the Newton length scale x_scale = max(|u|, dt|v|, dt^2|a|, length_floor) (m)")
@@ -73,11 +76,14 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
     if (ls != "klu")
       throw InputError(r.component() + ": nonlinear=kinsol solves with KLU; linear_solver=" + ls +
                        " cannot be combined with it");
-    parts.solver = std::make_unique<KinsolSolver>(KinsolOptions{
-        o.max_iters, o.residual_tol, o.increment_tol, o.line_search, /*modified_newton=*/false});
+    parts.solver = std::make_unique<KinsolSolver>(KinsolOptions{o.max_iters, o.residual_tol, o.increment_tol,
+                                                                o.line_search, r.boolean("modified_newton")});
+    parts.settings["modified_newton"] = all.at("modified_newton");
     parts.settings["nonlinear_solver"] = "kinsol";
     return parts;
   }
+  if (r.boolean("modified_newton"))
+    throw InputError(r.component() + ": modified_newton applies to nonlinear=kinsol only");
   auto linear = make_linear_solver(ls);
   parts.load_stiffness = !linear->symmetric();
   parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));

@@ -153,6 +153,28 @@ void expect_kinsol_matches_newton(const std::string& name) {
 TEST(Kinsol, NewmarkStepAgreesWithInHouseNewton) { expect_kinsol_matches_newton("newmark"); }
 TEST(Kinsol, GeneralizedAlphaStepAgreesWithInHouseNewton) { expect_kinsol_matches_newton("generalized_alpha"); }
 
+TEST(Kinsol, ModifiedNewtonFactorsLessAndReachesTheSameStep) {
+  const StructuralModel m(demo_scene({.cells = 4, .pressure = 50.0}));
+  auto step_with = [&](const char* modified, StepResult& r) {
+    auto integ = integrators().make("newmark", {{"nonlinear", "kinsol"}, {"modified_newton", modified},
+                                                {"residual_tol", "1e-11"}, {"max_iters", "60"}});
+    State s{0.0, Vec::Zero(m.n_dofs()), Vec::Zero(m.n_dofs()), Vec()};
+    EXPECT_EQ(integ->init(m, s), Status::Ok);
+    r = integ->step(s, 0.002);
+    EXPECT_EQ(r.status, Status::Ok) << r.note;
+    return s;
+  };
+  StepResult full, modified;
+  const State a = step_with("false", full), b = step_with("true", modified);
+  // Both stop on the scaled residual test (1e-11): the steps agree to that level, not to round-off.
+  // (At Δt = 0.02 s on this pressure-loaded canopy modified Newton diverges where full Newton
+  // converges in 5 iterations: it is an option, not the default.)
+  EXPECT_LE((a.u - b.u).cwiseAbs().maxCoeff(), 1e-6 * a.u.cwiseAbs().maxCoeff());
+  EXPECT_LT(modified.stats.factorizations, modified.stats.newton_iters);
+  EXPECT_EQ(full.stats.factorizations, full.stats.newton_iters);
+  EXPECT_THROW(integrators().make("newmark", {{"modified_newton", "true"}}), InputError);
+}
+
 TEST(Kinsol, OnlyWithKlu) {
   EXPECT_THROW(integrators().make("newmark", {{"nonlinear", "kinsol"}, {"linear_solver", "symmetric"}}), InputError);
 }
