@@ -1,0 +1,69 @@
+// The verification problems run through the parabench command (the driver behind the
+// executable) with their default settings, the run file read back, and the measured quantity
+// compared with the problem's known answer within its stated tolerance (problems.md).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "driver.hpp"
+#include "para/io/hdf5_reader.hpp"
+#include "problem_registry.hpp"
+
+namespace para {
+namespace {
+
+/// Runs `parabench --problem NAME --out FILE --quiet [extra]` and returns the open run file.
+Hdf5Reader run_cli(const std::string& name, const std::vector<std::string>& extra = {}) {
+  const auto path = std::filesystem::temp_directory_path() / ("parabench_verify_" + name + ".h5");
+  std::vector<std::string> args = {"--problem", name, "--out", path.string(), "--quiet"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::ostringstream out, err;
+  const int code = app::run_command(args, app::Io{out, err, false});
+  EXPECT_EQ(code, 0) << err.str();
+  Hdf5Reader r(path);
+  EXPECT_EQ(r.attribute("/run", "status"), "ok");
+  return r;
+}
+
+/// Mean period from upward zero crossings of column `c` of an (k × 3) probe series.
+double mean_period(const std::vector<double>& t, const MatX& x, int c) {
+  std::vector<double> up;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    const double a = x(k - 1, c), b = x(k, c);
+    if (a < 0 && b >= 0) up.push_back(t[k - 1] + (t[k] - t[k - 1]) * (-a) / (b - a));
+  }
+  return up.size() < 2 ? NAN : (up.back() - up.front()) / static_cast<double>(up.size() - 1);
+}
+
+Reference reference(const std::string& name, int k = 0) { return problems().make(name, {})->references()[k]; }
+
+TEST(VerificationCli, TerminalVelocity) {
+  const Hdf5Reader r = run_cli("terminal_velocity");
+  const MatX v = r.matrix("/probes/payload/v");
+  const Reference ref = reference("terminal_velocity");
+  EXPECT_NEAR(v(v.rows() - 1, 2), ref.value, ref.tolerance * std::abs(ref.value));
+}
+
+TEST(VerificationCli, TautStringFrequency) {
+  const Hdf5Reader r = run_cli("taut_string");
+  const Reference ref = reference("taut_string");
+  const double f = 1.0 / mean_period(r.read("/probes/midspan/t"), r.matrix("/probes/midspan/x"), 1);
+  EXPECT_NEAR(f, ref.value, ref.tolerance * ref.value);
+}
+
+TEST(VerificationCli, PendulumPeriod) {
+  const Hdf5Reader r = run_cli("pendulum");
+  const Reference ref = reference("pendulum");
+  EXPECT_NEAR(mean_period(r.read("/probes/bob/t"), r.matrix("/probes/bob/x"), 0), ref.value, ref.tolerance * ref.value);
+}
+
+TEST(VerificationCli, CatenarySag) {
+  const Hdf5Reader r = run_cli("catenary");
+  const Reference ref = reference("catenary");
+  const MatX x = r.matrix("/probes/midspan/x");
+  EXPECT_NEAR(-x(x.rows() - 1, 2), ref.value, ref.tolerance * ref.value);
+}
+
+}  // namespace
+}  // namespace para
