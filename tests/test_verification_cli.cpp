@@ -65,5 +65,32 @@ TEST(VerificationCli, CatenarySag) {
   EXPECT_NEAR(-x(x.rows() - 1, 2), ref.value, ref.tolerance * ref.value);
 }
 
+TEST(VerificationCli, SteadyStateModeConvergesToTheCatenary) {
+  // Dynamic relaxation with generalized-α (ρ∞ = 0.8): stops when KE and the static residual are
+  // small, before the problem's t_end, at Irvine's sag.
+  const auto path = std::filesystem::temp_directory_path() / "parabench_steady_catenary.h5";
+  std::ostringstream out, err;
+  const int code = app::run_command({"--problem", "catenary", "--integrator", "generalized_alpha", "--steady",
+                                     "--out", path.string(), "--quiet"},
+                                    app::Io{out, err, false});
+  ASSERT_EQ(code, 0) << err.str();
+  EXPECT_NE(out.str().find("steady state: converged"), std::string::npos) << out.str();
+  const Hdf5Reader r(path);
+  const std::vector<double> t = r.read("/probes/midspan/t");
+  EXPECT_LT(t.back(), problems().make("catenary", {})->time_span().t_end);
+  const MatX x = r.matrix("/probes/midspan/x");
+  const Reference ref = reference("catenary");
+  EXPECT_NEAR(-x(x.rows() - 1, 2), ref.value, ref.tolerance * ref.value);
+}
+
+TEST(VerificationCli, SteadyStateNotReachedIsReportedAndNonZero) {
+  std::ostringstream out, err;
+  const int code = app::run_command({"--problem", "catenary", "--steady", "--t-end", "2", "--quiet"},
+                                    app::Io{out, err, false});
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.str().find("steady state: NOT reached"), std::string::npos) << out.str();
+  EXPECT_NE(err.str().find("steady state not reached"), std::string::npos) << err.str();
+}
+
 }  // namespace
 }  // namespace para

@@ -101,6 +101,15 @@ public:
     if (g_signal != 0) throw Interrupted{static_cast<int>(g_signal)};
     if (writer_) writer_->output(s, last, since_output, energy);
     t_last = s.t;
+    if (steady_model_ && energy.started() && s.t > t0_) {
+      const double e_scale = std::max({energy.strain(), std::abs(energy.w_ext()), 1e-300});
+      ke_ratio = energy.kinetic() / e_scale;
+      const double f_scale = std::max(energy.parts().f_ext.size() ? energy.parts().f_ext.cwiseAbs().maxCoeff() : 0.0, 1.0);
+      const Status st = steady_model_->residual(s.t, s.u, zero_, zero_, r_);
+      residual_ratio = st == Status::Ok ? r_.cwiseAbs().maxCoeff() / f_scale : NAN;
+      if (ke_ratio <= ke_tol_ && residual_ratio <= residual_tol_)
+        stop_ = "steady state reached at t = " + format_param(s.t) + " s";
+    }
     if (!progress_) return;
     const auto now = Clock::now();
     if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
@@ -114,6 +123,18 @@ public:
                 rate, eta)
          << std::flush;
   }
+  /// Steady-state mode (dynamic relaxation): stop once KE ≤ ke_tol·max(SE, |W_ext|) and the static
+  /// residual ‖r(t, u, 0, 0)‖∞ ≤ residual_tol·‖F_ext‖∞ (a floor of 1 N if there is no load).
+  void set_steady(const Model& model, double ke_tol, double residual_tol) {
+    steady_model_ = &model;
+    ke_tol_ = ke_tol;
+    residual_tol_ = residual_tol;
+    zero_ = Vec::Zero(model.n_dofs());
+    r_.resize(model.n_dofs());
+  }
+  std::string stop_reason() const override { return stop_; }
+  double ke_ratio = NAN, residual_ratio = NAN;  ///< at the last output (steady mode)
+
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
     if (writer_) writer_->end(s, summary, energy);
     if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
@@ -130,6 +151,10 @@ private:
   const CountingIntegrator& counter_;
   double t0_, t_end_;
   Hdf5Writer* writer_;
+  const Model* steady_model_ = nullptr;
+  double ke_tol_ = 0, residual_tol_ = 0;
+  Vec zero_, r_;
+  std::string stop_;
   Clock::time_point start_ = Clock::now(), last_draw_{};
   bool drawn_ = false;
 };
@@ -338,6 +363,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
     return 1;
   }
   DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get());
+  if (cl.steady) obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
   RunSummary summary;
   const auto t_start = Clock::now();
   try {
@@ -371,6 +397,19 @@ int run_checked(const CommandLine& cl, const Io& io) {
         io.out << "; see tests";
       }
       io.out << "\n";
+    }
+  }
+  if (cl.steady) {
+    if (summary.stopped) {
+      io.out << "steady state: converged at t = " << format_param(summary.t_final)
+             << fmt(" s (KE/max(SE, |W_ext|) = %.3g <= %.3g, |r(u, 0, 0)|/|F_ext| = %.3g <= %.3g)\n", obs.ke_ratio,
+                    cl.steady_ke_tol, obs.residual_ratio, cl.steady_residual_tol);
+    } else if (summary.status == Status::Ok) {
+      io.out << fmt("steady state: NOT reached by t_end (KE/max(SE, |W_ext|) = %.3g, |r(u, 0, 0)|/|F_ext| = %.3g)\n",
+                    obs.ke_ratio, obs.residual_ratio);
+      if (writer) io.out << "run file: " << cl.out << "\n";
+      io.err << "parabench: steady state not reached by t_end = " << format_param(c.t_end) << " s\n";
+      return 1;
     }
   }
   if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";

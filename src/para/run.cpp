@@ -46,6 +46,12 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     ++sum.outputs;
     if (observer) observer->output(s, r, since_output, ledger);
     since_output = {};
+    if (observer) {
+      if (std::string why = observer->stop_reason(); !why.empty()) {
+        sum.stopped = true;
+        sum.reason = std::move(why);
+      }
+    }
   };
   emit(StepResult{});
 
@@ -62,7 +68,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   double h = c.dt;  // current step size
   int cuts_in_row = 0, good_in_row = 0;
   sum.min_dt = c.dt;
-  while (s.t < c.t_end) {
+  while (s.t < c.t_end && !sum.stopped) {
     if (c.max_steps > 0 && sum.steps >= c.max_steps) {
       sum.status = Status::Fatal;
       sum.reason = "step limit " + std::to_string(c.max_steps) + " reached at t = " + fmt(s.t);

@@ -41,6 +41,7 @@ struct RunSummary {
   double max_energy_error = 0;
   double min_dt = 0;         ///< smallest step accepted (s)
   double t_final = 0;        ///< time of the last accepted state (s)
+  bool stopped = false;      ///< ended by the observer's stop_reason() before t_end
 };
 
 /// Receives the state at output times (t0, every output_every, t_end) and at the end.
@@ -52,6 +53,9 @@ public:
   /// RunControl::energy is false).
   virtual void output(const State& s, const StepResult& last, const StepStats& since_output,
                       const EnergyLedger& energy) = 0;
+  /// Asked after every output: a non-empty reason ends the run there (status Ok, the reason in
+  /// RunSummary::reason, RunSummary::stopped set), e.g. a steady state reached.
+  virtual std::string stop_reason() const { return {}; }
   /// Once, after the loop ends (successfully or not), with the final state.
   virtual void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) {
     (void)s, (void)summary, (void)energy;

@@ -60,6 +60,10 @@ std::string command_line_usage() {
          "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
          "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file\n"
          "  --quiet               no progress line\n"
+         "  --steady              steady-state mode: run the (damped) dynamics until KE and the static\n"
+         "                        residual are small (dynamic relaxation), and report whether it converged\n"
+         "  --steady-ke-tol X     KE <= X * max(SE, |W_ext|) (default 1e-10)\n"
+         "  --steady-residual-tol X  |r(t, u, 0, 0)|_inf <= X * |F_ext|_inf (default 1e-6)\n"
          "  --help                this text, every problem and integrator with its parameters\n"
          "  --help-integrator N   the parameters of integrator N\n"
          "exit codes: 0 success, 1 run stopped early, 2 bad input, 130/143 interrupted (SIGINT/SIGTERM)\n";
@@ -85,10 +89,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
     const std::string opt = "--" + key;
     const std::string k = normalize_key(key);
-    const bool flag = k == "quiet" || k == "help";
+    const bool flag = k == "quiet" || k == "help" || k == "steady";
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
-      (k == "quiet" ? c.quiet : c.help) = true;
+      (k == "quiet" ? c.quiet : (k == "help" ? c.help : c.steady)) = true;
       continue;
     }
     std::string value;
@@ -119,6 +123,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.dt = parse_positive(opt, value);
     } else if (k == "t_end") {
       c.t_end = parse_positive(opt, value);
+    } else if (k == "steady_ke_tol") {
+      c.steady_ke_tol = parse_positive(opt, value);
+    } else if (k == "steady_residual_tol") {
+      c.steady_residual_tol = parse_positive(opt, value);
     } else if (k == "output_every") {
       c.output_every = parse_positive(opt, value);
     } else if (k == "snapshot_every") {

@@ -24,6 +24,9 @@ struct CommandLine {
   std::optional<int> snapshot_every;               ///< every K-th output
   std::string out;                   ///< --out FILE.h5 (empty: no run file)
   bool quiet = false;
+  bool steady = false;               ///< --steady: stop at the steady state (dynamic relaxation)
+  double steady_ke_tol = 1e-10;      ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
+  double steady_residual_tol = 1e-6; ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞
   bool help = false;
   std::string help_integrator;       ///< --help-integrator NAME
 };
