@@ -66,6 +66,14 @@ double cut_length_for_tension(double l, double EA, double T) {
   return L0;
 }
 
+/// The undeformed reference state at rest.
+State at_rest(const Model& m) {
+  State s;
+  s.u = Vec::Zero(m.n_dofs());
+  s.v = Vec::Zero(m.n_dofs());
+  return s;
+}
+
 /// Common base: keeps the resolved parameters for describe().
 class VerificationProblem : public Problem {
 public:
@@ -136,12 +144,7 @@ public:
     s.air.density = rho_;
     return std::make_unique<StructuralModel>(std::move(s));
   }
-  State initial_state(const Model& m) const override {
-    State s;
-    s.u = Vec::Zero(m.n_dofs());
-    s.v = Vec::Zero(m.n_dofs());
-    return s;
-  }
+  State initial_state(const Model& m) const override { return at_rest(m); }
   TimeSpan time_span() const override {
     // v(t) = v_t tanh(g t / v_t): after 8 time constants v_t/g it is within 2e-7 of v_t.
     const double tau = terminal_velocity() / kG;
@@ -223,12 +226,7 @@ public:
     s.gravity = Vec3(0, 0, -kG);
     return std::make_unique<StructuralModel>(std::move(s));
   }
-  State initial_state(const Model& m) const override {
-    State s;
-    s.u = Vec::Zero(m.n_dofs());
-    s.v = Vec::Zero(m.n_dofs());
-    return s;
-  }
+  State initial_state(const Model& m) const override { return at_rest(m); }
   TimeSpan time_span() const override { return {0.0, 3 * period(), period() / 400, period() / 100, {}}; }
   std::vector<Probe> probes() const override { return {{"bob", 1}}; }
   std::vector<Reference> references() const override {
@@ -275,12 +273,7 @@ public:
     s.damping.eta = TimeFunction(eta_);
     return std::make_unique<StructuralModel>(std::move(s));
   }
-  State initial_state(const Model& m) const override {
-    State s;
-    s.u = Vec::Zero(m.n_dofs());
-    s.v = Vec::Zero(m.n_dofs());
-    return s;
-  }
+  State initial_state(const Model& m) const override { return at_rest(m); }
   TimeSpan time_span() const override { return {0.0, 40.0 / eta_, 0.01, 0.5, {}}; }
   std::vector<Probe> probes() const override { return {{"midspan", n_ / 2}}; }
   std::vector<Reference> references() const override {

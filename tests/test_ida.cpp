@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "delegating_model.hpp"
 #include "demo_scene.hpp"
 #include "para/linear_model.hpp"
 #include "para/structural_model.hpp"
@@ -202,14 +203,10 @@ TEST(Ida, IterationMatrixMatchesFiniteDifferences) {
 }
 
 /// Wraps a model and injects failures into its residual.
-class FlakyModel final : public Model {
+class FlakyModel final : public test::DelegatingModel {
 public:
   enum class Mode { RecoverableOnce, FatalAfter, ThrowAfter };
-  FlakyModel(const Model& inner, Mode mode, int after) : inner_(inner), mode_(mode), after_(after) {}
-  int n_dofs() const override { return inner_.n_dofs(); }
-  const SparsityPattern& pattern() const override { return inner_.pattern(); }
-  void mass(PatternMatrix& M) const override { inner_.mass(M); }
-  void lumped_mass(Vec& m) const override { inner_.lumped_mass(m); }
+  FlakyModel(const Model& inner, Mode mode, int after) : DelegatingModel(inner), mode_(mode), after_(after) {}
   Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
     const Status s = inner_.residual(t, u, v, a, r);
     if (++calls_ <= after_) return s;
@@ -225,17 +222,9 @@ public:
     }
     return s;
   }
-  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
-                  PatternMatrix& J) const override {
-    return inner_.jacobian(t, u, v, a, c, J);
-  }
-  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
-    inner_.energy_parts(t, u, v, e);
-  }
   bool fired() const { return fired_; }
 
 private:
-  const Model& inner_;
   Mode mode_;
   int after_;
   mutable int calls_ = 0;

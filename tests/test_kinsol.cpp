@@ -182,6 +182,7 @@ TEST(Kinsol, OnlyWithKlu) {
 }  // namespace
 }  // namespace para
 
+#include "delegating_model.hpp"
 #include "para/linear_model.hpp"
 #include "para/run.hpp"
 
@@ -189,13 +190,9 @@ namespace para {
 namespace {
 
 /// A linear oscillator whose residual is Recoverable once, at the first evaluation past t_fail.
-class OnceRecoverable final : public Model {
+class OnceRecoverable final : public test::DelegatingModel {
 public:
-  OnceRecoverable(const Model& inner, double t_fail) : inner_(inner), t_fail_(t_fail) {}
-  int n_dofs() const override { return inner_.n_dofs(); }
-  const SparsityPattern& pattern() const override { return inner_.pattern(); }
-  void mass(PatternMatrix& M) const override { inner_.mass(M); }
-  void lumped_mass(Vec& m) const override { inner_.lumped_mass(m); }
+  OnceRecoverable(const Model& inner, double t_fail) : DelegatingModel(inner), t_fail_(t_fail) {}
   Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
     const Status s = inner_.residual(t, u, v, a, r);
     if (t > t_fail_ && !fired_) {
@@ -204,17 +201,9 @@ public:
     }
     return s;
   }
-  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
-                  PatternMatrix& J) const override {
-    return inner_.jacobian(t, u, v, a, c, J);
-  }
-  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
-    inner_.energy_parts(t, u, v, e);
-  }
   bool fired() const { return fired_; }
 
 private:
-  const Model& inner_;
   double t_fail_;
   mutable bool fired_ = false;
 };
