@@ -24,7 +24,8 @@ std::vector<ParamSpec> implicit_specs() {
       ParamSpec::choice("linear_solver", {"klu", "symmetric", "iterative"}, "klu",
                         "linear solver of each Newton iteration: KLU (sparse LU); symmetric (drops the "
                         "follower-pressure load stiffness, Newton iterates on that load); iterative "
-                        "(nonsymmetric Krylov with ILU)"),
+                        "(nonsymmetric Krylov with ILU)")
+          .alias("linear"),
       ParamSpec::integer("max_iters", d.max_iters, 2, 1000,
                          "Newton iteration limit per step (>= 2: the increment test needs a confirming iteration, "
                          "even on a linear system)"),

@@ -226,5 +226,10 @@ TEST(Params, RegistryRejectsInconsistentSpecs) {
   EXPECT_NO_THROW(d.make("a", {{"g", "3"}, {"b", "0.2"}}));
 }
 
+TEST(Params, LinearIsAnAliasOfLinearSolver) {
+  EXPECT_EQ(integrators().make("newmark", {{"linear", "symmetric"}})->describe().at("linear_solver"), "symmetric");
+  EXPECT_THROW(integrators().make("newmark", {{"linear", "klu"}, {"linear_solver", "klu"}}), InputError);
+}
+
 }  // namespace
 }  // namespace para
