@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 
+#include "para/cli/params.hpp"  // format_param
 #include "para/solve/make_linear_solver.hpp"
 
 namespace para {
@@ -107,13 +108,8 @@ StepResult GslReference::step(State& s, double dt) {
 }
 
 ParamSet GslReference::describe() const {
-  auto num = [](double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.17g", x);
-    return std::string(b);
-  };
   const char* m = p_.method == Params::Method::Rk8pd ? "rk8pd" : (p_.method == Params::Method::Rkf45 ? "rkf45" : "rkck");
-  return {{"integrator", "gsl"}, {"method", m}, {"rtol", num(p_.rtol)}, {"atol", num(p_.atol)},
+  return {{"integrator", "gsl"}, {"method", m}, {"rtol", format_param(p_.rtol)}, {"atol", format_param(p_.atol)},
           {"order", p_.method == Params::Method::Rk8pd ? "8 (embedded 7)" : "4-5"},
           {"stability", "conditional (explicit)"}};
 }

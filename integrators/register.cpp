@@ -92,6 +92,17 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   return parts;
 }
 
+/// Generalized-α or its HHT preset from resolved parameters.
+std::unique_ptr<Integrator> make_generalized_alpha(const ResolvedParams& r, GeneralizedAlpha::Variant variant) {
+  ImplicitParts parts = implicit_parts(r);
+  GeneralizedAlpha::Params p;
+  p.rho_inf = r.real("rho_inf");
+  p.variant = variant;
+  p.load_stiffness = parts.load_stiffness;
+  p.length_floor = parts.length_floor;
+  return std::make_unique<GeneralizedAlpha>(p, std::move(parts.solver), std::move(parts.settings));
+}
+
 }  // namespace
 
 void register_integrators(Registry<Integrator>& reg) {
@@ -127,15 +138,7 @@ void register_integrators(Registry<Integrator>& reg) {
       "generalized_alpha",
       with_implicit({ParamSpec::real("rho_inf", 0.8, 0.0, 1.0,
                                      "spectral radius at infinite frequency (1: trapezoidal, 0: annihilation)")}),
-      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
-        ImplicitParts parts = implicit_parts(r);
-        GeneralizedAlpha::Params p;
-        p.rho_inf = r.real("rho_inf");
-        p.variant = GeneralizedAlpha::Variant::ChungHulbert;
-        p.load_stiffness = parts.load_stiffness;
-        p.length_floor = parts.length_floor;
-        return std::make_unique<GeneralizedAlpha>(p, std::move(parts.solver), std::move(parts.settings));
-      },
+      [](const ResolvedParams& r) { return make_generalized_alpha(r, GeneralizedAlpha::Variant::ChungHulbert); },
       "generalized-alpha, Chung-Hulbert convention (formulation.md 8)");
 
   reg.add(
@@ -143,15 +146,7 @@ void register_integrators(Registry<Integrator>& reg) {
       with_implicit({ParamSpec::real(
           "rho_inf", 0.8, 0.5, 1.0,
           "spectral radius at infinite frequency; alpha_f = (1 - rho_inf)/(1 + rho_inf) = -alpha_HHT in [0, 1/3]")}),
-      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
-        ImplicitParts parts = implicit_parts(r);
-        GeneralizedAlpha::Params p;
-        p.rho_inf = r.real("rho_inf");
-        p.variant = GeneralizedAlpha::Variant::Hht;
-        p.load_stiffness = parts.load_stiffness;
-        p.length_floor = parts.length_floor;
-        return std::make_unique<GeneralizedAlpha>(p, std::move(parts.solver), std::move(parts.settings));
-      },
+      [](const ResolvedParams& r) { return make_generalized_alpha(r, GeneralizedAlpha::Variant::Hht); },
       "HHT-alpha: the alpha_m = 0 preset of generalized-alpha, parameterised by rho_inf");
 
   reg.add(

@@ -86,34 +86,19 @@ TEST(Ida, ReportsItsOwnCountersAsSuch) {
 }
 
 /// A linear oscillator under a ramp load F·min(t/t1, 1) whose corner at t1 is a schedule breakpoint.
-class RampLoaded final : public Model {
+LinearModel ramp_loaded(double F, double t1) {
+  MatX M(1, 1), K(1, 1);
+  M << 1.0;
+  K << kOmega * kOmega;
+  return LinearModel(M, MatX(), K, [F, t1](double t, Vec& f) { f[0] = F * std::min(t / t1, 1.0); });
+}
+
+class WithCorner final : public test::DelegatingModel {
 public:
-  RampLoaded(double F, double t1)
-      : inner_(make(F, t1)), t1_(t1) {}
-  int n_dofs() const override { return 1; }
-  const SparsityPattern& pattern() const override { return inner_.pattern(); }
-  void mass(PatternMatrix& M) const override { inner_.mass(M); }
-  void lumped_mass(Vec& m) const override { inner_.lumped_mass(m); }
-  Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
-    return inner_.residual(t, u, v, a, r);
-  }
-  Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
-                  PatternMatrix& J) const override {
-    return inner_.jacobian(t, u, v, a, c, J);
-  }
-  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
-    inner_.energy_parts(t, u, v, e);
-  }
+  WithCorner(const Model& inner, double t1) : DelegatingModel(inner), t1_(t1) {}
   std::vector<double> schedule_breakpoints() const override { return {t1_}; }
 
 private:
-  static LinearModel make(double F, double t1) {
-    MatX M(1, 1), K(1, 1);
-    M << 1.0;
-    K << kOmega * kOmega;
-    return LinearModel(M, MatX(), K, [F, t1](double t, Vec& f) { f[0] = F * std::min(t / t1, 1.0); });
-  }
-  LinearModel inner_;
   double t1_;
 };
 
@@ -121,7 +106,8 @@ TEST(Ida, ScheduleCornerIsAStopTimeAndTheForcedResponseIsExact) {
   // u'' + ω²u = F min(t/t1, 1), u(0) = u'(0) = 0. For t ≤ t1: u = F/(ω² t1) (t − sin ωt/ω);
   // after t1: u = F/ω² + A cos ω(t−t1) + B sin ω(t−t1), continuous in u and u' at t1.
   const double F = 3.0, t1 = 0.37, w = kOmega;
-  const RampLoaded m(F, t1);
+  const LinearModel loaded = ramp_loaded(F, t1);
+  const WithCorner m(loaded, t1);
   IdaIntegrator ida({.rtol = 1e-9, .atol_u = 1e-12, .atol_v = 1e-11});
   State s = start(0.0, 0.0);
   ASSERT_EQ(ida.init(m, s), Status::Ok);

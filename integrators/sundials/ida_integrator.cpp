@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "para/cli/params.hpp"  // format_param
 #include "para/solve/make_linear_solver.hpp"
 
 namespace para {
@@ -261,18 +262,13 @@ StepResult IdaIntegrator::step(State& s, double dt) {
 }
 
 ParamSet IdaIntegrator::describe() const {
-  auto num = [](double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.17g", x);
-    return std::string(b);
-  };
   return {{"integrator", "ida"},
-          {"rtol", num(p_.rtol)},
-          {"atol_u", num(p_.atol_u)},
-          {"atol_v", num(p_.atol_v)},
+          {"rtol", format_param(p_.rtol)},
+          {"atol_u", format_param(p_.atol_u)},
+          {"atol_v", format_param(p_.atol_v)},
           {"max_order", std::to_string(p_.max_order)},
-          {"max_step", num(p_.max_step)},
-          {"init_step", num(p_.init_step)},
+          {"max_step", format_param(p_.max_step)},
+          {"init_step", format_param(p_.init_step)},
           {"linear_solver", "klu (SUNLinSol_KLU)"},
           {"nonlinear_solver", "modified Newton (IDA)"},
           {"order", "variable, 1.." + std::to_string(p_.max_order)},
