@@ -2,6 +2,9 @@
 add_library(para_problems
   demo_scene.cpp
   verification.cpp
+  cross.cpp
+  parafoil.cpp
+  ringslot.cpp
   problem_registry.cpp
 )
 add_library(para::problems ALIAS para_problems)

@@ -41,6 +41,13 @@ struct Reference {
   std::string source;
 };
 
+/// An integrator and parameters a problem is meant to be run with when the user names none.
+struct IntegratorChoice {
+  std::string name;
+  ParamSet params;  ///< key → value text, as on the command line
+  std::string why;  ///< printed with the run
+};
+
 class Problem {
 public:
   virtual ~Problem() = default;
@@ -52,6 +59,8 @@ public:
   virtual TimeSpan time_span() const = 0;
   virtual std::vector<Probe> probes() const { return {}; }
   virtual std::vector<Reference> references() const { return {}; }
+  /// The integrator used when --integrator is not given (empty name: the global default).
+  virtual IntegratorChoice default_integrator() const { return {}; }
   /// Resolved parameters (for /run and the log).
   virtual ParamSet describe() const = 0;
 };

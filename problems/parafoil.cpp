@@ -1,0 +1,7 @@
+#include "parafoil.hpp"
+
+namespace para {
+
+void register_parafoil_problem(Registry<Problem>&) {}
+
+}  // namespace para

@@ -1,0 +1,11 @@
+#pragma once
+/// Problem 'parafoil' (problems.md B. ram-air parafoil: inflation from the cut pattern, glide, flare).
+#include "para/cli/params.hpp"
+#include "para/problem.hpp"
+
+namespace para {
+
+/// Adds problem 'parafoil' to `r`.
+void register_parafoil_problem(Registry<Problem>& r);
+
+}  // namespace para

@@ -1,0 +1,11 @@
+#pragma once
+/// Problem 'ringslot' (problems.md C. ring-slot round canopy: inflation from a folded bundle).
+#include "para/cli/params.hpp"
+#include "para/problem.hpp"
+
+namespace para {
+
+/// Adds problem 'ringslot' to `r`.
+void register_ringslot_problem(Registry<Problem>& r);
+
+}  // namespace para
