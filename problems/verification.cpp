@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <vector>
 
 #include "para/linear_model.hpp"
 #include "para/structural_model.hpp"
@@ -44,6 +46,66 @@ Catenary elastic_catenary(double span, double L0, double w, double EA) {
   gsl_root_fsolver_free(s);
   const double r = w * L0 / (2 * H);
   return {H, (H / w) * (std::sqrt(1 + r * r) - 1) + w * L0 * L0 / (8 * EA)};
+}
+
+Hencky hencky_membrane(double radius, double thickness, double E, double nu, double pressure) {
+  // Föppl membrane, axisymmetric: with ρ = r/a and σ_r = S s(ρ), S = (E q² a²/h²)^{1/3},
+  //   s'' + 3 s'/ρ = −1/(8 s²),   (1 − ν) s(1) + s'(1) = 0   (u_r(a) = 0),
+  //   dw/dρ = −(a/2) (q a/(E h))^{1/3} ρ / s(ρ).
+  // Hencky's series s = Σ b_n ρ^{2n}: b_n = −c_{n−1} / (32 n (n + 1)) with 1/s² = Σ c_k ρ^{2k};
+  // b_0 is the root of the boundary condition. 1/s² by series division (s² = Σ d_k ρ^{2k}).
+  constexpr int kTerms = 60;
+  auto series = [](double b0, std::vector<double>& b) {
+    b.assign(kTerms, 0.0);
+    b[0] = b0;
+    std::vector<double> d(kTerms, 0.0), c(kTerms, 0.0);  // s², 1/s²
+    for (int n = 1; n < kTerms; ++n) {
+      // c_{n−1} needs d_0..d_{n−1}, which need b_0..b_{n−1}.
+      const int k = n - 1;
+      d[k] = 0;
+      for (int i = 0; i <= k; ++i) d[k] += b[i] * b[k - i];
+      c[k] = (k == 0 ? 1.0 : 0.0);
+      for (int i = 1; i <= k; ++i) c[k] -= d[i] * c[k - i];
+      c[k] /= d[0];
+      b[n] = -c[k] / (32.0 * n * (n + 1));
+    }
+  };
+  auto boundary = [&](double b0) {
+    std::vector<double> b;
+    series(b0, b);
+    double s1 = 0, ds1 = 0;
+    for (int n = 0; n < kTerms; ++n) s1 += b[n], ds1 += 2 * n * b[n];
+    return (1 - nu) * s1 + ds1;
+  };
+  // The boundary function increases with b0; bracket and bisect.
+  double lo = 0.05, hi = 5.0;
+  if (!(boundary(lo) < 0 && boundary(hi) > 0)) throw std::logic_error("Hencky series: no root bracketed");
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (boundary(mid) < 0 ? lo : hi) = mid;
+  }
+  std::vector<double> b;
+  series(0.5 * (lo + hi), b);
+  // w0 = (a/2) (qa/Eh)^{1/3} ∫₀¹ ρ / s(ρ) dρ, by composite Simpson on 2000 panels.
+  auto s_of = [&](double rho) {
+    double v = 0, p = 1;
+    for (int n = 0; n < kTerms; ++n, p *= rho * rho) v += b[n] * p;
+    return v;
+  };
+  const int N = 2000;
+  double integral = 0;
+  for (int i = 0; i <= N; ++i) {
+    const double rho = static_cast<double>(i) / N;
+    const double w = (i == 0 || i == N) ? 1 : (i % 2 ? 4 : 2);
+    integral += w * rho / s_of(rho);
+  }
+  integral /= 3.0 * N;
+  const double load = std::cbrt(pressure * radius / (E * thickness));
+  Hencky out;
+  out.b0 = b[0];
+  out.centre_deflection = 0.5 * radius * load * integral;
+  out.centre_stress = b[0] * std::cbrt(E * pressure * pressure * radius * radius / (thickness * thickness));
+  return out;
 }
 
 }  // namespace closed_form
@@ -295,6 +357,68 @@ private:
   double EA_, rhoA_, eta_;
 };
 
+// --- Hencky membrane --------------------------------------------------------------------------
+class HenckyMembrane final : public VerificationProblem {
+public:
+  explicit HenckyMembrane(const ResolvedParams& p)
+      : VerificationProblem("hencky", p), a_(p.real("radius")), q_(p.real("pressure")), E_(p.real("youngs_modulus")),
+        nu_(p.real("poisson_ratio")), h_(p.real("thickness")), rho_(p.real("density")), eta_(p.real("eta")),
+        rings_(p.integer("rings")) {
+    if (!(load() <= 1e-2))
+      throw InputError("problem 'hencky': q a/(E h) = " + format_param(load()) +
+                       " is beyond the moderate-rotation range of Föppl-Hencky theory (expected <= 0.01)");
+  }
+  double load() const { return q_ * a_ / (E_ * h_); }
+  closed_form::Hencky answer() const { return closed_form::hencky_membrane(a_, h_, E_, nu_, q_); }
+  /// Concentric rings of 6k nodes at radius k a/N, 6(2k − 1) triangles between rings k−1 and k,
+  /// counter-clockwise about +z (the pressure side); the outer ring is clamped.
+  std::unique_ptr<Model> make_model() const override {
+    Scene s;
+    s.membrane_properties.push_back({"membrane", E_, nu_, h_, rho_, nullptr});
+    const int N = rings_;
+    auto ring_start = [](int k) { return k == 0 ? 0 : 1 + 3 * k * (k - 1); };  // 1 + Σ_{i<k} 6i
+    auto node = [&](int k, int j) { return k == 0 ? 0 : ring_start(k) + (j % (6 * k)); };
+    s.nodes.emplace_back(0.0, 0.0, 0.0);
+    for (int k = 1; k <= N; ++k)
+      for (int j = 0; j < 6 * k; ++j) {
+        const double th = 2 * std::numbers::pi * j / (6 * k), r = a_ * k / N;
+        s.nodes.emplace_back(r * std::cos(th), r * std::sin(th), 0.0);
+      }
+    for (int k = 1; k <= N; ++k)
+      for (int sector = 0; sector < 6; ++sector)
+        for (int j = 0; j < k; ++j) {
+          const int o = sector * k + j, i = sector * (k - 1) + j;
+          s.membranes.push_back({{node(k, o), node(k, o + 1), node(k - 1, i)}, 0});
+          if (j < k - 1) s.membranes.push_back({{node(k - 1, i), node(k, o + 1), node(k - 1, i + 1)}, 0});
+        }
+    PressureGroup g;
+    g.name = "pressure";
+    for (int e = 0; e < static_cast<int>(s.membranes.size()); ++e) g.membranes.push_back(e);
+    g.pressure = q_;
+    s.pressure_groups.push_back(std::move(g));
+    s.fixed.assign(s.nodes.size(), {false, false, false});
+    for (int j = 0; j < 6 * N; ++j) s.fixed[node(N, j)] = {true, true, true};
+    s.damping.eta = TimeFunction(eta_);
+    return std::make_unique<StructuralModel>(std::move(s));
+  }
+  State initial_state(const Model& m) const override { return at_rest(m); }
+  TimeSpan time_span() const override {
+    // Mass damping η settles the membrane in a few 1/η; the response time scale is the
+    // fundamental period of the inflated membrane, 2π a / (2.405 √(σ_r(0)/ρ)).
+    const double period = 2 * std::numbers::pi * a_ / (2.405 * std::sqrt(answer().centre_stress / rho_));
+    return {0.0, 30.0 / eta_, period / 20, 1.0 / eta_, {}};
+  }
+  std::vector<Probe> probes() const override { return {{"centre", 0}}; }
+  std::vector<Reference> references() const override {
+    return {{"centre vertical displacement at t_end", answer().centre_deflection, 2e-2, "m",
+             "Hencky's series (Föppl membrane, clamped edge)"}};
+  }
+
+private:
+  double a_, q_, E_, nu_, h_, rho_, eta_;
+  int rings_;
+};
+
 }  // namespace
 
 void register_verification_problems(Registry<Problem>& r) {
@@ -342,6 +466,17 @@ void register_verification_problems(Registry<Problem>& r) {
          S::real("eta", 1.0, 0, inf, "mass damping that settles the cable (1/s)").open_min()},
         [](const ResolvedParams& p) { return std::make_unique<Catenary>(p); },
         "a cable hanging under its own weight, settled by damping; Irvine's elastic-catenary sag");
+  r.add("hencky",
+        {S::real("radius", 0.5, 0, inf, "membrane radius a (m)").open_min(),
+         S::real("pressure", 3.0, 0, inf, "uniform follower pressure q (Pa)").open_min(),
+         S::real("youngs_modulus", 0.207e9, 0, inf, "E (Pa)").open_min(),
+         S::real("poisson_ratio", 0.3, 0, 0.5, "nu").open_max(),
+         S::real("thickness", 3.048e-5, 0, inf, "h (m)").open_min(),
+         S::real("density", 309.3, 0, inf, "rho (kg/m^3)").open_min(),
+         S::real("eta", 150.0, 0, inf, "mass damping that settles the membrane (1/s)").open_min(),
+         S::integer("rings", 16, 2, 1000, "rings of triangles from the centre to the clamped edge")},
+        [](const ResolvedParams& p) { return std::make_unique<HenckyMembrane>(p); },
+        "a clamped circular membrane inflated by uniform pressure; Hencky's centre deflection");
 }
 
 }  // namespace para

@@ -13,3 +13,8 @@ if(TARGET para_app)
   target_link_libraries(para_tests PRIVATE para_app)
 endif()
 gtest_discover_tests(para_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# The interrupted-run test starts the real executable.
+if(TARGET parabench)
+  add_dependencies(para_tests parabench)
+  target_compile_definitions(para_tests PRIVATE PARABENCH_EXE="$<TARGET_FILE:parabench>")
+endif()

@@ -65,6 +65,15 @@ TEST(VerificationCli, CatenarySag) {
   EXPECT_NEAR(-x(x.rows() - 1, 2), ref.value, ref.tolerance * ref.value);
 }
 
+TEST(VerificationCli, HenckyCentreDeflection) {
+  // Default mesh (16 rings), q a/(E h) = 2.4e-4: w0/a ≈ 0.04, where follower pressure and the
+  // Green strain differ from Föppl's theory by far less than the 2 % tolerance.
+  const Hdf5Reader r = run_cli("hencky");
+  const Reference ref = reference("hencky");
+  const MatX x = r.matrix("/probes/centre/x");
+  EXPECT_NEAR(x(x.rows() - 1, 2), ref.value, ref.tolerance * ref.value) << ref.source;
+}
+
 TEST(VerificationCli, SteadyStateModeConvergesToTheCatenary) {
   // Dynamic relaxation with generalized-α (ρ∞ = 0.8): stops when KE and the static residual are
   // small, before the problem's t_end, at Irvine's sag.

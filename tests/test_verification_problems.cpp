@@ -3,6 +3,9 @@
 // Tolerances are the problems' own (Reference::tolerance), stated in problems/verification.cpp.
 #include <gtest/gtest.h>
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+
 #include <cmath>
 
 #include "para/run.hpp"
@@ -148,6 +151,37 @@ TEST(Verification, ClosedFormsAgainstLimits) {
   const auto c = closed_form::elastic_catenary(100.0, 100.01, 1.0, 1e12);
   EXPECT_NEAR(c.sag, std::sqrt(3 * 100.0 * 0.01 / 8), 2e-3 * c.sag);
   EXPECT_THROW(closed_form::elastic_catenary(10, 9, 1, 1), InputError);
+}
+
+TEST(Verification, HenckySeriesAgainstShooting) {
+  // The series against an independent solution of the same boundary-value problem: integrate
+  // s'' = −3 s'/ρ − 1/(8 s²) from ρ = 0 (s = b0, s' = 0; the first two series terms start it off
+  // the singular point) with GSL's rk8pd, check the boundary condition (1 − ν) s(1) + s'(1) = 0 and
+  // the centre deflection w0 = (a/2) (qa/Eh)^{1/3} ∫ ρ/s dρ carried as a third state.
+  const double a = 0.5, h = 3e-5, E = 2e8, nu = 0.3, q = 3.0;
+  const auto c = closed_form::hencky_membrane(a, h, E, nu, q);
+  struct Sys {
+    static int f(double rho, const double y[], double dy[], void*) {
+      dy[0] = y[1];
+      dy[1] = -3 * y[1] / rho - 1 / (8 * y[0] * y[0]);
+      dy[2] = rho / y[0];
+      return GSL_SUCCESS;
+    }
+  };
+  gsl_odeiv2_system sys{Sys::f, nullptr, 3, nullptr};
+  gsl_odeiv2_driver* d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6, 1e-13, 1e-13);
+  const double b0 = c.b0, b1 = -1 / (64 * b0 * b0), r0 = 1e-3;
+  double rho = r0, y[3] = {b0 + b1 * r0 * r0, 2 * b1 * r0, r0 * r0 / (2 * b0)};
+  ASSERT_EQ(gsl_odeiv2_driver_apply(d, &rho, 1.0, y), GSL_SUCCESS);
+  gsl_odeiv2_driver_free(d);
+  EXPECT_NEAR((1 - nu) * y[0] + y[1], 0.0, 1e-9);
+  const double w0 = 0.5 * a * std::cbrt(q * a / (E * h)) * y[2];
+  EXPECT_NEAR(c.centre_deflection, w0, 1e-7 * w0);
+  // Hencky's coefficient for ν = 0.3 (Chien's correction, as tabulated by Fichter, NASA TP-3658):
+  // w0 = 0.653 a (q a / E h)^{1/3}.
+  EXPECT_NEAR(c.centre_deflection / (a * std::cbrt(q * a / (E * h))), 0.653, 1e-3);
+  // The problem refuses loads outside the theory's range.
+  EXPECT_THROW(problems().make("hencky", {{"pressure", "1000"}}), InputError);
 }
 
 TEST(Verification, ProblemParametersAreCheckedNotClamped) {

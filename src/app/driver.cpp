@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdarg>
@@ -203,14 +204,53 @@ auto with_option(const std::string& opt, F&& f) {
   }
 }
 
-Setup setup_problem(const CommandLine& cl) {
+/// The problem parameters: the problem file's, overridden by --set, overridden by the shorthands
+/// --eta, --lambda, --mesh-size, --smoke (each checked to be a parameter of the problem).
+ParamSet problem_parameters(const CommandLine& cl, const std::string& name, const ProblemFile* file) {
+  const std::vector<ParamSpec>& specs = problems().specs(name);
+  ParamSet params;
+  auto put = [&](const std::string& key, const std::string& value) {
+    std::erase_if(params, [&](const auto& kv) { return normalize_key(kv.first) == normalize_key(key); });
+    params[key] = value;
+  };
+  if (file) {
+    for (const auto& [key, value] : file->parameters) {
+      try {  // one at a time, so that the message can point at the line
+        problems().resolve(name, {{key, value}});
+      } catch (const InputError& e) {
+        throw InputError(file->where.at(key) + ": parameters." + key + ": " + e.what());
+      }
+      put(key, value);
+    }
+  }
+  for (const auto& [key, value] : cl.problem_params) put(key, value);
+  auto shorthand = [&](const char* option, const std::string& key, const std::string& value) {
+    const bool declared = std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
+    if (!declared)
+      throw InputError(std::string(option) + ": problem '" + name + "' has no parameter '" + key +
+                       "' (see --help for its parameters)");
+    put(key, value);
+  };
+  if (cl.eta) shorthand("--eta", "eta", format_param(*cl.eta));
+  if (cl.lambda) shorthand("--lambda", "lambda", format_param(*cl.lambda));
+  if (cl.mesh_size) shorthand("--mesh-size", "mesh_size", format_param(*cl.mesh_size));
+  if (cl.smoke) shorthand("--smoke", "smoke", "true");
+  return params;
+}
+
+Setup setup_problem(const CommandLine& cl, const ProblemFile* file) {
   Setup s;
-  s.name = cl.problem;
-  const ResolvedParams r = with_option("--problem " + cl.problem,
-                                       [&] { return problems().resolve(cl.problem, cl.problem_params); });
-  s.problem = with_option("--problem " + cl.problem, [&] { return problems().make(cl.problem, cl.problem_params); });
-  s.echo = "problem " + cl.problem + ": " + describe_resolved(r, problems().specs(cl.problem));
+  s.name = file ? file->problem : cl.problem;
+  const std::string opt = file ? "--scene " + file->path + ": problem " + s.name : "--problem " + s.name;
+  if (!problems().contains(s.name))
+    with_option(opt, [&] { return problems().resolve(s.name, {}); });  // names the known problems
+  const ParamSet params = problem_parameters(cl, s.name, file);
+  const ResolvedParams r = with_option(opt, [&] { return problems().resolve(s.name, params); });
+  s.problem = with_option(opt, [&] { return problems().make(s.name, params); });
+  s.echo = "problem " + s.name + (file ? " (from " + file->path + ")" : std::string()) + ": " +
+           describe_resolved(r, problems().specs(s.name));
   s.params = s.problem->describe();
+  if (file) s.params["problem_file"] = file->path;
   s.model = s.problem->make_model();
   s.state = s.problem->initial_state(*s.model);
   s.span = s.problem->time_span();
@@ -223,12 +263,18 @@ Setup setup_problem(const CommandLine& cl) {
 
 Setup setup_scene(const CommandLine& cl) {
   if (!cl.problem_params.empty()) throw InputError("--set: a scene file has no problem parameters");
-  const SceneFile f = with_option("--scene", [&] { return load_scene_file(cl.scene); });
+  if (cl.mesh_size) throw InputError("--mesh-size: a scene file's mesh is its own (only for registered problems)");
+  if (cl.smoke) throw InputError("--smoke: only for registered problems, not for a scene file");
+  SceneFile f = with_option("--scene", [&] { return load_scene_file(cl.scene); });
+  if (cl.eta) f.scene.damping.eta = TimeFunction(*cl.eta);
+  if (cl.lambda) f.scene.damping.lambda = *cl.lambda;
   Setup s;
   s.name = "scene";
   s.params = {{"file", f.path}};
   if (!f.description.empty()) s.params["description"] = f.description;
   if (!f.mesh_file.empty()) s.params["mesh_file"] = f.mesh_file;
+  if (cl.eta) s.params["eta"] = format_param(*cl.eta) + " (--eta)";
+  if (cl.lambda) s.params["lambda"] = format_param(*cl.lambda) + " (--lambda)";
   auto model = std::make_unique<StructuralModel>(f.scene);
   s.state = initial_state(f, model->dofs());
   s.echo = fmt("scene %s: %d nodes, %zu membranes, %zu cables, %d DOFs, t_end = %s s", f.path.c_str(),
@@ -281,6 +327,11 @@ std::optional<double> measure(const Setup& su, const State& s, const Reference& 
       sm->dofs().scatter(s.v, v);
       return v(2, p.node);
     }
+    if (sm && ref.quantity == p.name + " vertical displacement at t_end") {
+      Eigen::Matrix3Xd u;
+      sm->dofs().scatter(s.u, u);
+      return u(2, p.node);
+    }
   }
   if (ref.quantity == "u(t_end)" && s.u.size() == 1) return s.u[0];
   return std::nullopt;
@@ -309,10 +360,29 @@ int run_checked(const CommandLine& cl, const Io& io) {
     return 0;
   }
 
-  // The integrator: every extra option must be one of its declared parameters.
-  if (!integrators().contains(cl.integrator))
-    with_option("--integrator", [&] { return integrators().resolve(cl.integrator, {}); });
-  const std::vector<ParamSpec>& specs = integrators().specs(cl.integrator);
+  std::optional<ProblemFile> problem_file;
+  if (!cl.scene.empty()) problem_file = with_option("--scene", [&] { return read_problem_file(cl.scene); });
+  Setup su = cl.scene.empty() || problem_file ? setup_problem(cl, problem_file ? &*problem_file : nullptr)
+                                              : setup_scene(cl);
+
+  // The integrator: --integrator, else the problem's default (its parameters overridden by the
+  // command line's), else newmark. Every extra option must be one of its declared parameters.
+  std::string integrator = cl.integrator;
+  ParamSet iparams = cl.integrator_params;
+  std::string integrator_origin;
+  if (const IntegratorChoice choice = su.problem ? su.problem->default_integrator() : IntegratorChoice{};
+      !cl.integrator_given && !choice.name.empty()) {
+    integrator = choice.name;
+    for (const auto& [key, value] : choice.params) {
+      const bool overridden = std::any_of(iparams.begin(), iparams.end(),
+                                          [&](const auto& kv) { return normalize_key(kv.first) == normalize_key(key); });
+      if (!overridden) iparams[key] = value;
+    }
+    integrator_origin = " [problem " + su.name + "'s default: " + choice.why + "]";
+  }
+  if (!integrators().contains(integrator))
+    with_option("--integrator", [&] { return integrators().resolve(integrator, {}); });
+  const std::vector<ParamSpec>& specs = integrators().specs(integrator);
   for (const auto& [key, value] : cl.integrator_params) {
     bool known = false;
     for (const ParamSpec& p : specs) {
@@ -321,12 +391,10 @@ int run_checked(const CommandLine& cl, const Io& io) {
     }
     if (!known)
       throw InputError("unknown option '--" + key + "' (neither a run option nor a parameter of integrator '" +
-                       cl.integrator + "'; try --help)");
+                       integrator + "'; try --help)");
   }
-  const ResolvedParams ir = integrators().resolve(cl.integrator, cl.integrator_params);
-  std::unique_ptr<Integrator> integ = integrators().make(cl.integrator, cl.integrator_params);
-
-  Setup su = cl.scene.empty() ? setup_problem(cl) : setup_scene(cl);
+  const ResolvedParams ir = with_option("--integrator " + integrator, [&] { return integrators().resolve(integrator, iparams); });
+  std::unique_ptr<Integrator> integ = integrators().make(integrator, iparams);
 
   RunControl c;
   c.t_end = cl.t_end.value_or(su.span.t_end);
@@ -350,15 +418,16 @@ int run_checked(const CommandLine& cl, const Io& io) {
 
   io.out << "parabench " << PARA_VERSION << " (" << PARA_GIT_REVISION << ")\n"
          << su.echo << "\n"
-         << "integrator " << cl.integrator << ": " << describe_resolved(ir, specs) << "\n"
+         << "integrator " << integrator << ": " << describe_resolved(ir, specs) << integrator_origin << "\n"
          << "run: t0 = " << format_param(su.state.t) << " s, t_end = " << format_param(c.t_end)
          << " s, dt = " << format_param(c.dt) << " s, output_every = " << format_param(c.output_every)
          << " s, snapshot_every = " << su.snapshots.every << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
-         << "\n";
+         << "\n"
+         << std::flush;  // a log shows the run header before the run starts
 
   CountingIntegrator counter(*integ);
   if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
-    io.err << "parabench: integrator " << cl.integrator << ": init failed (" << to_string(st) << ")\n";
+    io.err << "parabench: integrator " << integrator << ": init failed (" << to_string(st) << ")\n";
     if (writer) writer->interrupt("init failed");
     return 1;
   }
@@ -379,7 +448,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
 
   io.out << "\n";
-  print_summary(io.out, cl.integrator, summary, wall, final_velocities(su, su.state));
+  print_summary(io.out, integrator, summary, wall, final_velocities(su, su.state));
   if (!su.references.empty()) {
     io.out << "\nreferences (" << su.name << "):\n";
     for (const Reference& ref : su.references) {

@@ -25,6 +25,12 @@ double parse_positive(const std::string& opt, const std::string& text) {
   return x;
 }
 
+double parse_nonnegative(const std::string& opt, const std::string& text) {
+  const double x = parse_real(opt, text);
+  if (!(x >= 0)) throw InputError(opt + ": " + text + " is out of range (expected >= 0)");
+  return x;
+}
+
 int parse_count(const std::string& opt, const std::string& text) {
   char* end = nullptr;
   errno = 0;
@@ -54,6 +60,12 @@ std::string command_line_usage() {
          "  --integrator NAME     time integrator (default newmark)\n"
          "  --<param> VALUE       a parameter of the chosen integrator (see below; '-' = '_')\n"
          "  --set NAME=VALUE      a parameter of the problem (repeatable)\n"
+         "  --eta X               mass-proportional damping eta (1/s): problem parameter eta (its peak for\n"
+         "                        problems with a damping ramp); for a scene, a constant eta(t) = X\n"
+         "  --lambda X            stiffness-proportional damping lambda (s): problem parameter lambda; for\n"
+         "                        a scene, its lambda\n"
+         "  --mesh-size H         element size (m): problem parameter mesh_size\n"
+         "  --smoke               the problem's smoke variant (coarse, short): problem parameter smoke\n"
          "  --dt S                step (s, > 0); default from the problem or scene\n"
          "  --t-end S             end time (s, > 0); default from the problem or scene\n"
          "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
@@ -89,10 +101,11 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
     const std::string opt = "--" + key;
     const std::string k = normalize_key(key);
-    const bool flag = k == "quiet" || k == "help" || k == "steady";
+    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke";
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
-      (k == "quiet" ? c.quiet : (k == "help" ? c.help : c.steady)) = true;
+      if (!seen.insert(k).second) throw InputError(opt + ": given twice");
+      (k == "quiet" ? c.quiet : k == "help" ? c.help : k == "steady" ? c.steady : c.smoke) = true;
       continue;
     }
     std::string value;
@@ -119,6 +132,13 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.scene = value;
     } else if (k == "integrator") {
       c.integrator = value;
+      c.integrator_given = true;
+    } else if (k == "eta") {
+      c.eta = parse_nonnegative(opt, value);
+    } else if (k == "lambda") {
+      c.lambda = parse_nonnegative(opt, value);
+    } else if (k == "mesh_size") {
+      c.mesh_size = parse_positive(opt, value);
     } else if (k == "dt") {
       c.dt = parse_positive(opt, value);
     } else if (k == "t_end") {
@@ -139,6 +159,14 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     } else {
       c.integrator_params.emplace(key, value);
     }
+  }
+  // The shorthands are problem parameters too: one name, one value.
+  for (const auto& [name, value] : c.problem_params) {
+    const std::string n = normalize_key(name);
+    if ((n == "eta" && c.eta) || (n == "lambda" && c.lambda) || (n == "mesh_size" && c.mesh_size) ||
+        (n == "smoke" && c.smoke))
+      throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " + name +
+                       "=...: the same problem parameter given twice");
   }
   if (c.problem_given && !c.scene.empty()) throw InputError("--problem and --scene: give one of them, not both");
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");

@@ -18,8 +18,13 @@ struct CommandLine {
   bool problem_given = false;
   std::string scene;                 ///< --scene FILE.json (empty: a registered problem)
   std::string integrator = "newmark";
+  bool integrator_given = false;     ///< else the problem's default_integrator() (if any) applies
   ParamSet integrator_params;        ///< key as typed without "--" → value text
-  ParamSet problem_params;           ///< from --set NAME=VALUE
+  ParamSet problem_params;           ///< from --set NAME=VALUE and the shorthands below
+  /// --eta, --lambda, --mesh-size, --smoke: shorthands of the problem parameters eta, lambda,
+  /// mesh_size, smoke (for a scene file: --eta, --lambda replace its damping).
+  std::optional<double> eta, lambda, mesh_size;
+  bool smoke = false;
   std::optional<double> dt, t_end, output_every;  ///< s
   std::optional<int> snapshot_every;               ///< every K-th output
   std::string out;                   ///< --out FILE.h5 (empty: no run file)

@@ -1086,6 +1086,41 @@ SceneFile parse_scene_file(std::string_view text, const std::string& path) {
   return SceneBuilder(root, path).build();
 }
 
+std::optional<ProblemFile> read_problem_file(const std::string& path) {
+  const Value root = json::parse_file(path);
+  if (!root.is_object() || !root.find("problem")) return std::nullopt;
+  const Reader r(path);
+  r.keys(root, "", {"problem", "description", "parameters"});
+  ProblemFile f;
+  f.path = path;
+  f.problem = r.string(*root.find("problem"), "problem", "a registered problem name");
+  if (f.problem.empty()) r.expected(*root.find("problem"), "problem", "a registered problem name");
+  if (const Value* d = root.find("description")) f.description = r.string(*d, "description", "a string");
+  if (const Value* ps = root.find("parameters")) {
+    r.object(*ps, "parameters", "an object of parameter values");
+    for (std::size_t i = 0; i < ps->size(); ++i) {
+      const Value& v = ps->items()[i];
+      const std::string& key = ps->key(i);
+      std::string text;
+      if (v.is_number()) {
+        std::ostringstream o;  // full precision: the problem's spec parses the text again
+        o.precision(17);
+        o << v.as_number();
+        text = o.str();
+      } else if (v.is_bool()) {
+        text = v.as_bool() ? "true" : "false";
+      } else if (v.is_string()) {
+        text = v.as_string();
+      } else {
+        r.expected(v, "parameters." + key, "a number, a boolean or a string");
+      }
+      f.parameters[key] = text;
+      f.where[key] = path + ":" + std::to_string(v.location().line) + ":" + std::to_string(v.location().column);
+    }
+  }
+  return f;
+}
+
 SceneFile load_scene_file(const std::string& path) { return parse_scene_file(json::read_text_file(path), path); }
 
 State initial_state(const SceneFile& file, const DofMap& dofs) {

@@ -14,6 +14,7 @@
 /// scene's place. The finished Scene is handed to StructuralModel, whose own checks (degenerate
 /// elements, massless nodes, ...) are rethrown as "FILE: ...".
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -45,6 +46,22 @@ struct SceneFile {
   std::string mesh_file;                ///< the mesh file read (resolved path), empty for inline nodes
   std::vector<std::int64_t> node_tags;  ///< Gmsh tag of each Scene node; empty for inline nodes
 };
+
+/// A problem file: a registered problem with parameter overrides, written as
+///   {"problem": "cross", "description": "...", "parameters": {"mesh_size": 0.2, "smoke": true}}
+/// Parameter values are numbers, booleans or strings; they are checked by the problem's own
+/// declared specs when the problem is made (command-line --set values override them).
+struct ProblemFile {
+  std::string path;
+  std::string problem;
+  std::string description;
+  ParamSet parameters;                          ///< key → value text
+  std::map<std::string, std::string> where;     ///< key → "FILE:LINE:COL", for messages
+};
+
+/// The problem file at `path`, or nullopt if the file is a scene (its top level has no "problem"
+/// key). Throws InputError naming the file, line and key on malformed JSON or a bad key/value.
+std::optional<ProblemFile> read_problem_file(const std::string& path);
 
 /// Reads, checks and validates the scene file at `path` (a StructuralModel is built from it and
 /// discarded). Throws InputError naming the file, key path, line and expectation.
