@@ -1,0 +1,323 @@
+#!/usr/bin/python3
+"""Runs the three parachute problems at their defaults and draws the paper's figures from them.
+
+    /usr/bin/python3 studies/parachute_figures.py [--parabench build/src/app/parabench]
+        [--runs studies/out] [--figures docs/figures] [--only cross,parafoil,ringslot] [--reuse]
+
+For each problem: `parabench --problem NAME --out RUNS/NAME.h5` with the problem's default
+integrator (its log in RUNS/NAME.log), then the figures (PNG, in FIGURES) that correspond to the
+paper's Figs. 2-5 (cross), 7-9 (parafoil) and 11-14 (ring-slot), and the observed numbers in
+RUNS/parachutes.json (the numbers of the README's problems section).
+--reuse skips a run whose run file exists with status "ok". Exits non-zero if a run fails.
+Uses Debian's python3-numpy, python3-matplotlib and python3-h5py.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import render_snapshots  # noqa: E402
+
+plt = None
+
+
+def pyplot():
+    global plt
+    if plt is None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot
+
+        plt = matplotlib.pyplot
+    return plt
+
+
+def text(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+class Run:
+    def __init__(self, path):
+        with h5py.File(path, "r") as f:
+            self.attrs = {k: text(v) for k, v in f["/run"].attrs.items()}
+            self.probes = {}
+            for name in f["/probes"]:
+                g = f["/probes"][name]
+                self.probes[name] = (np.asarray(g["t"][...]), np.asarray(g["x"][...]), np.asarray(g["v"][...]))
+            self.snap_t = np.asarray(f["/snapshots/t"][...])
+            self.snap_x = np.asarray(f["/snapshots/x"][...]) if len(self.snap_t) else None
+            self.cable = np.asarray(f["/mesh/cable"][...], dtype=int)
+            self.x0 = np.asarray(f["/mesh/x0"][...])
+            self.stats = {k: np.asarray(f["/stats"][k][...]) for k in f["/stats"]}
+            self.energy = {k: np.asarray(f["/energy"][k][...]) for k in f["/energy"]}
+
+    def probe(self, name):
+        return self.probes[name]
+
+    def mean_velocity(self, name, t0, t1):
+        t, _, v = self.probe(name)
+        sel = (t >= t0) & (t <= t1)
+        return v[sel].mean(axis=0)
+
+    def position_at(self, name, time):
+        t, x, _ = self.probe(name)
+        return x[int(np.argmin(np.abs(t - time)))]
+
+
+def run_problem(parabench, name, runs, reuse):
+    out = os.path.join(runs, name + ".h5")
+    log = os.path.join(runs, name + ".log")
+    if reuse and os.path.exists(out):
+        try:
+            with h5py.File(out, "r") as f:
+                if text(f["/run"].attrs["status"]) == "ok":
+                    print("%s: reusing %s" % (name, out))
+                    return out, open(log).read() if os.path.exists(log) else ""
+        except (OSError, KeyError):
+            pass
+    print("%s: running parabench --problem %s ..." % (name, name), flush=True)
+    start = time.time()
+    with open(log, "w") as lf:
+        code = subprocess.call([parabench, "--problem", name, "--out", out, "--quiet"], stdout=lf,
+                               stderr=subprocess.STDOUT)
+    print("%s: done in %.0f s (exit %d)" % (name, time.time() - start, code), flush=True)
+    if code != 0:
+        sys.exit("parachute_figures.py: parabench --problem %s failed (exit %d); see %s" % (name, code, log))
+    return out, open(log).read()
+
+
+def summary_row(log):
+    """The summary table's row of a parabench log: steps, rejected, newton, factor, residuals, times."""
+    lines = log.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith("integrator ") and "steps" in line and i + 1 < len(lines):
+            f = lines[i + 1].split()
+            return {"integrator": f[0], "steps": int(f[1]), "rejected": int(f[2]), "newton": int(f[3]),
+                    "factorizations": int(f[4]), "residuals": int(f[5]), "t_assembly": float(f[6]),
+                    "t_factor": float(f[7]), "t_solve": float(f[8]), "wall": float(f[9]),
+                    "max_energy_error": float(f[10])}
+    return {}
+
+
+def velocity_figure(run, names, out, title, components=(0, 1, 2), marks=()):
+    p = pyplot()
+    fig, axes = p.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        t, _, v = run.probe(name)
+        for c in components:
+            ax.plot(t, v[:, c], label="v_" + "xyz"[c])
+        for m in marks:
+            ax.axvline(m, color="0.7", lw=0.8, ls="--")
+        ax.set_ylabel(name + " velocity (m/s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    p.close(fig)
+
+
+def position_figure(run, names, out, title, components=(0, 2), marks=()):
+    p = pyplot()
+    fig, axes = p.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        t, x, _ = run.probe(name)
+        for c in components:
+            ax.plot(t, x[:, c], label="xyz"[c])
+        for m in marks:
+            ax.axvline(m, color="0.7", lw=0.8, ls="--")
+        ax.set_ylabel(name + " position (m)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    p.close(fig)
+
+
+# --- cross ---------------------------------------------------------------------------------
+def cross(run, figs):
+    a = run.attrs
+    t_control = float(a.get("problem.control_start", 20))
+    op = float(a.get("problem.control_ramp", 10))
+    t, x, v = run.probe("payload")
+    t_end = t[-1]
+    vz_terminal = run.mean_velocity("payload", t_control - 5, t_control)
+    ops = []
+    for k in range(4):
+        t0 = t_control + 2 * op * k
+        vm = run.mean_velocity("payload", t0 + 0.5 * op, t0 + 2 * op)
+        ops.append({"operation": k + 1, "t": [t0, t0 + 2 * op], "v_horizontal": [float(vm[0]), float(vm[1])],
+                    "speed": float(math.hypot(vm[0], vm[1])),
+                    "direction_deg": float(math.degrees(math.atan2(vm[1], vm[0])))})
+    corners = [run.position_at("payload", t_control + 2 * op * k).tolist() for k in range(5)]
+    numbers = {"terminal_velocity": float(vz_terminal[2]),
+               "horizontal_velocity_before_control": float(math.hypot(vz_terminal[0], vz_terminal[1])),
+               "operations": ops, "box_corners_xy": [[c[0], c[1]] for c in corners], "t_end": float(t_end)}
+    # Fig. 2: opening; Fig. 5: during the first control operation.
+    opening = [0.0] + [float(s) for s in a.get("problem.figure_opening_times", "1,2,4").split(",")]
+    render_snapshots.render(RUNPATH["cross"], opening, figs["cross_fig2"], columns=4,
+                            title="Cross canopy: opening (cf. paper Fig. 2)")
+    render_snapshots.render(RUNPATH["cross"], [t_control + 0.5 * op, t_control + op, t_control + 1.5 * op],
+                            figs["cross_fig5"], columns=3,
+                            title="Cross canopy: first control operation (cf. paper Fig. 5)")
+    velocity_figure(run, ["payload"], figs["cross_fig3"], "Cross canopy: payload velocity (cf. paper Fig. 3)",
+                    marks=[t_control + 2 * op * k for k in range(5)])
+    p = pyplot()
+    fig = p.figure(figsize=(10, 4.5))
+    ax = fig.add_subplot(1, 2, 1)
+    ax.plot(x[:, 0], x[:, 1])
+    for k, c in enumerate(corners):
+        ax.plot(c[0], c[1], "o", color="C%d" % (k + 1))
+        ax.annotate("t = %.0f s" % (t_control + 2 * op * k), (c[0], c[1]), fontsize=7)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.set_title("payload track (top view)", fontsize=9)
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    ax3.plot(x[:, 0], x[:, 1], x[:, 2])
+    ax3.set_xlabel("x (m)")
+    ax3.set_ylabel("y (m)")
+    ax3.set_zlabel("z (m)")
+    ax3.set_title("payload trajectory", fontsize=9)
+    fig.suptitle("Cross canopy: payload trajectory (cf. paper Fig. 4)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(figs["cross_fig4"], dpi=110)
+    p.close(fig)
+    return numbers
+
+
+# --- parafoil -------------------------------------------------------------------------------
+def parafoil(run, figs):
+    a = run.attrs
+    t_flare = float(a.get("problem.flare_start", 45))
+    flare = float(a.get("problem.flare_duration", 5))
+    t, _, _ = run.probe("payload")
+    glide = run.mean_velocity("payload", t_flare - 5, t_flare)
+    after = run.mean_velocity("payload", t_flare + flare, t[-1])
+    node_a_glide = run.mean_velocity("node_A", t_flare - 5, t_flare)
+    node_a_after = run.mean_velocity("node_A", t_flare + flare, t[-1])
+    steady_early = run.mean_velocity("payload", t_flare - 10, t_flare - 5)
+
+    def describe(vm):
+        return {"forward": float(vm[0]), "vertical": float(vm[2]), "speed": float(np.linalg.norm(vm)),
+                "glide_ratio": float(vm[0] / -vm[2]) if vm[2] < 0 else float("inf")}
+
+    numbers = {"glide": describe(glide), "glide_5s_earlier": describe(steady_early), "after_flare": describe(after),
+               "node_A_glide": describe(node_a_glide), "node_A_after_flare": describe(node_a_after)}
+    times = [float(s) for s in a.get("problem.figure_inflation_times", "0,0.5,1,2,3,5").split(",")]
+    render_snapshots.render(RUNPATH["parafoil"], times, figs["parafoil_fig7"], columns=3, mirror_y=True,
+                            title="Parafoil: inflation from the cut pattern (cf. paper Fig. 7)")
+    marks = [t_flare, t_flare + flare]
+    position_figure(run, ["payload", "node_A"], figs["parafoil_fig8"],
+                    "Parafoil: positions (cf. paper Fig. 8)", marks=marks)
+    velocity_figure(run, ["payload", "node_A"], figs["parafoil_fig9"],
+                    "Parafoil: velocities (cf. paper Fig. 9)", components=(0, 2), marks=marks)
+    return numbers
+
+
+# --- ring-slot ------------------------------------------------------------------------------
+def ringslot(run, figs):
+    t, x, v = run.probe("payload")
+    angle = np.degrees(np.arctan2(-v[:, 2], np.abs(v[:, 0])))
+
+    def first(cond):
+        idx = np.nonzero(cond)[0]
+        return float(t[idx[0]]) if len(idx) else None
+
+    # Inflation: the canopy's width across the axis (payload → apex), from the snapshots.
+    widths = []
+    if run.snap_x is not None and "node_A" in run.probes:
+        apex = int(h5py.File(RUNPATH["ringslot"], "r")["/probes/node_A"].attrs["node"])
+        payload = int(h5py.File(RUNPATH["ringslot"], "r")["/probes/payload"].attrs["node"])
+        canopy = np.unique(np.asarray(h5py.File(RUNPATH["ringslot"], "r")["/mesh/quad"][...]).ravel())
+        if len(canopy) == 0:
+            canopy = np.unique(np.asarray(h5py.File(RUNPATH["ringslot"], "r")["/mesh/tri"][...]).ravel())
+        for xs in run.snap_x:
+            axis = xs[apex] - xs[payload]
+            axis /= np.linalg.norm(axis)
+            rel = xs[canopy] - xs[apex]
+            radial = rel - np.outer(rel @ axis, axis)
+            widths.append(2 * np.linalg.norm(radial, axis=1).max())
+    widths = np.asarray(widths)
+    inflation = None
+    if len(widths):
+        wmax = widths.max()
+        idx = np.nonzero(widths >= 0.9 * wmax)[0]
+        inflation = float(run.snap_t[idx[0]]) if len(idx) else None
+    numbers = {"inflation_time_90pct_width": inflation,
+               "max_width": float(widths.max()) if len(widths) else None,
+               "path_angle_45deg_at": first(angle >= 45), "path_angle_80deg_at": first(angle >= 80),
+               "final_velocity": v[-1].tolist(), "final_descent_speed": float(-v[-1, 2]),
+               "initial_velocity": v[0].tolist()}
+    seq1 = [0.03 * k for k in range(1, 17)]
+    seq2 = [0.51 + 0.03 * k for k in range(16)]
+    render_snapshots.render(RUNPATH["ringslot"], seq1, figs["ringslot_fig11"], columns=8, payload_fixed=True,
+                            follow=False, title="Ring-slot: inflation 0.03-0.48 s, payload fixed (cf. paper Fig. 11)")
+    render_snapshots.render(RUNPATH["ringslot"], seq2, figs["ringslot_fig12"], columns=8, payload_fixed=True,
+                            follow=False, title="Ring-slot: inflation 0.51-0.96 s, payload fixed (cf. paper Fig. 12)")
+    velocity_figure(run, ["payload", "node_A"], figs["ringslot_fig13"],
+                    "Ring-slot: velocities (cf. paper Fig. 13)", components=(0, 2))
+    render_snapshots.render(RUNPATH["ringslot"], [float(run.snap_t[-1])], figs["ringslot_fig14"], columns=1,
+                            title="Ring-slot: final shape (cf. paper Fig. 14)")
+    return numbers
+
+
+PROBLEMS = {"cross": (cross, ["fig2", "fig3", "fig4", "fig5"]),
+            "parafoil": (parafoil, ["fig7", "fig8", "fig9"]),
+            "ringslot": (ringslot, ["fig11", "fig12", "fig13", "fig14"])}
+RUNPATH = {}
+
+
+def main():
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--parabench", default=os.path.join(root, "build", "src", "app", "parabench"))
+    ap.add_argument("--runs", default=os.path.join(root, "studies", "out"))
+    ap.add_argument("--figures", default=os.path.join(root, "docs", "figures"))
+    ap.add_argument("--only", default=",".join(PROBLEMS))
+    ap.add_argument("--reuse", action="store_true")
+    a = ap.parse_args()
+    names = [n for n in a.only.split(",") if n]
+    for n in names:
+        if n not in PROBLEMS:
+            sys.exit("parachute_figures.py: --only: unknown problem '%s' (expected %s)" % (n, ", ".join(PROBLEMS)))
+    if not os.access(a.parabench, os.X_OK):
+        sys.exit("parachute_figures.py: %s is not an executable (run scripts/setup.sh first)" % a.parabench)
+    os.makedirs(a.runs, exist_ok=True)
+    os.makedirs(a.figures, exist_ok=True)
+    results_path = os.path.join(a.runs, "parachutes.json")
+    results = json.load(open(results_path)) if os.path.exists(results_path) else {}
+    for n in names:
+        path, log = run_problem(a.parabench, n, a.runs, a.reuse)
+        RUNPATH[n] = path
+        run = Run(path)
+        fn, fig_names = PROBLEMS[n]
+        figs = {"%s_%s" % (n, f): os.path.join(a.figures, "%s_%s.png" % (n, f)) for f in fig_names}
+        numbers = fn(run, figs)
+        numbers["run"] = summary_row(log)
+        numbers["parameters"] = {k: v for k, v in run.attrs.items() if k.startswith("problem.")
+                                 or k.startswith("integrator.") or k.startswith("run.")}
+        results[n] = numbers
+        print("%s: %s" % (n, json.dumps({k: v for k, v in numbers.items() if k != "parameters"})), flush=True)
+        for f in figs.values():
+            print("  wrote " + os.path.relpath(f, root))
+    with open(results_path, "w") as f:
+        json.dump(results, f, indent=2)
+    print("wrote " + os.path.relpath(results_path, root))
+
+
+if __name__ == "__main__":
+    main()
