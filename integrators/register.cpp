@@ -206,6 +206,8 @@ void register_integrators(Registry<Integrator>& reg) {
             },
             "GSL odeiv2 explicit Runge-Kutta reference (small, non-stiff problems; tight tolerances)");
   }
+  reg.alias("genalpha", "generalized_alpha");
+  reg.alias("central", "central_difference");
 }
 
 Registry<Integrator>& integrators() {

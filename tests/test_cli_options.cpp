@@ -144,6 +144,18 @@ TEST(CliOptions, ProblemDefaultIntegratorAndOverrides) {
   EXPECT_EQ(run_parabench({"--problem", "test_knobs", "--alpha", "0.6", "--quiet"}).code, 2);
 }
 
+TEST(CliOptions, IntegratorNameAliases) {
+  Result r = run_parabench({"--problem", "sdof", "--integrator", "genalpha", "--rho-inf", "0.9", "--t-end", "0.1",
+                            "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "integrator generalized_alpha: rho_inf = 0.9")) << r.out;
+  r = run_parabench({"--problem", "sdof", "--integrator", "central", "--t-end", "0.1", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "integrator central_difference:")) << r.out;
+  EXPECT_TRUE(contains(run_parabench({"--help"}).out, "generalized_alpha (also: genalpha)"));
+  EXPECT_EQ(run_parabench({"--problem", "sdof", "--integrator", "genalfa", "--quiet"}).code, 2);
+}
+
 TEST(CliOptions, ProblemFileOverridesAndErrors) {
   register_knob_problem();
   const fs::path ok = write_file("parabench_problem_file.json",

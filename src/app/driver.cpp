@@ -382,6 +382,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   }
   if (!integrators().contains(integrator))
     with_option("--integrator", [&] { return integrators().resolve(integrator, {}); });
+  integrator = integrators().canonical(integrator);  // "genalpha" → "generalized_alpha"
   const std::vector<ParamSpec>& specs = integrators().specs(integrator);
   for (const auto& [key, value] : cl.integrator_params) {
     bool known = false;

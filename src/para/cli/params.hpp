@@ -124,6 +124,18 @@ public:
     check_specs(label(name), specs);
     entries_.emplace(std::move(name), Entry{std::move(specs), std::move(make), std::move(doc)});
   }
+  /// Registers `alias` as another name of the registered `name` ("genalpha" for
+  /// "generalized_alpha"). Throws std::logic_error on a clash or an unknown name.
+  void alias(std::string alias, const std::string& name) {
+    if (entries_.count(alias) || aliases_.count(alias)) throw std::logic_error(kind_ + " alias '" + alias + "' clashes");
+    if (!entries_.count(name)) throw std::logic_error(kind_ + " alias '" + alias + "' of unknown '" + name + "'");
+    aliases_.emplace(std::move(alias), name);
+  }
+  /// The registered name of `name` or of one of its aliases (unchanged if neither).
+  std::string canonical(std::string_view name) const {
+    const auto it = aliases_.find(name);
+    return it == aliases_.end() ? std::string(name) : it->second;
+  }
   /// Resolves `given` for `name` without making anything (the CLI's --help and dry runs).
   ResolvedParams resolve(std::string_view name, const ParamSet& given) const {
     const Entry& e = find(name);
@@ -134,7 +146,7 @@ public:
     const Entry& e = find(name);
     return e.make(resolve_params(label(name), e.specs, given));
   }
-  bool contains(std::string_view name) const { return entries_.find(name) != entries_.end(); }
+  bool contains(std::string_view name) const { return entries_.count(canonical(name)) > 0; }
   std::vector<std::string> names() const {
     std::vector<std::string> n;
     for (const auto& [k, v] : entries_) n.push_back(k);
@@ -144,13 +156,13 @@ public:
   /// Every registered name with its doc and parameters.
   std::string help() const {
     std::string out;
-    for (const auto& [k, v] : entries_) out += params_help(k, v.doc, v.specs) + "\n";
+    for (const auto& [k, v] : entries_) out += params_help(k + also(k), v.doc, v.specs) + "\n";
     return out;
   }
   /// One registered name.
   std::string help(std::string_view name) const {
     const Entry& e = find(name);
-    return params_help(std::string(name), e.doc, e.specs);
+    return params_help(canonical(name) + also(canonical(name)), e.doc, e.specs);
   }
 
 private:
@@ -159,9 +171,16 @@ private:
     Factory make;
     std::string doc;
   };
-  std::string label(std::string_view name) const { return kind_ + " '" + std::string(name) + "'"; }
+  std::string label(std::string_view name) const { return kind_ + " '" + canonical(name) + "'"; }
+  /// " (also: a, b)" for a name with aliases.
+  std::string also(const std::string& name) const {
+    std::string a;
+    for (const auto& [k, v] : aliases_)
+      if (v == name) a += (a.empty() ? "" : ", ") + k;
+    return a.empty() ? a : " (also: " + a + ")";
+  }
   const Entry& find(std::string_view name) const {
-    const auto it = entries_.find(name);
+    const auto it = entries_.find(canonical(name));
     if (it == entries_.end()) {
       std::string known;
       for (const auto& [k, v] : entries_) known += (known.empty() ? "" : ", ") + k;
@@ -171,6 +190,7 @@ private:
   }
   std::string kind_;
   std::map<std::string, Entry, std::less<>> entries_;
+  std::map<std::string, std::string, std::less<>> aliases_;  ///< alias → registered name
 };
 
 }  // namespace para
