@@ -1,3 +1,45 @@
+/// Problem 'cross' (problems.md A; paper Sec. V.A, Figs. 1-5). Values problems.md and the paper
+/// leave open, and why they are what they are (measured on the default mesh, 0.1 m):
+///
+/// Fold. Each arm is turned 180° about its shared edge onto the INNER face of the centre square
+/// (the side of the lines and of the pressure source), arm k (+x, +y, −x, −y) at depth k · fold_gap.
+/// The turned arm's normal points down, away from the centre square, so the follower pressure
+/// (formulation.md §3, along g₁ × g₂) swings each arm down and out: it opens the fold. Folded onto
+/// the outer face instead, the same pressure would drive every arm through the centre square (no
+/// contact in the model). While folded, the four arm layers outweigh the centre: the net pressure
+/// force points down (projected area −4.0 m²) until the arms pass the vertical.
+///
+/// Pressure p = 24.3 Pa, constant (paper). The open canopy projects A_z ≈ 3.72 m² of its 7.2 m²,
+/// so p A_z ≈ 90 N of the 100 N weight; drag of payload, tapes and lines carries the rest at the
+/// terminal speed, ≈ 7 m/s (q = ½ρv² ≈ 30 Pa: p ≈ 0.8 q, a plausible net pressure coefficient).
+/// The pressure does not depend on the velocity, so the descent speed follows from the small
+/// remainder W − p A_z = D(v): about 1 m/s less per Pa more (23 Pa gave 8.1 m/s at 20 s).
+///
+/// Drag (formulation.md §5). Payload C_D S = 0.2 m² (a bluff 10 kg box of about 0.4 m × 0.4 m,
+/// C_D ≈ 1.2). Lines: round, d = √(4A/π) = 3.44 mm, C_D,n = 1.0 (cylinder, Re ≈ 1500). Tapes: the
+/// cable area 9.29e-6 m² is a 25 mm × 0.37 mm tape, and its 25 mm width is its drag diameter. The
+/// prescribed pressure neither resists nor rights a sideways motion of the canopy; the tapes are
+/// the velocity-dependent load at the canopy, and their drag sets how fast a control operation
+/// moves the system sideways and how quickly it rights itself afterwards (with the 3.44 mm round
+/// diameter and 23 Pa, the smoke mesh glided at 9.6 m/s and the four legs did not form a box).
+///
+/// Damping η(t) (formulation.md §6): 300 1/s for 1 s, then linearly to 0 at 3 s. The fabric
+/// (9.4 g/m²) under 24 Pa would accelerate at 2600 m/s²; η = 300 limits the free fabric speed to
+/// p/(η ρ h) ≈ 9 m/s, so the arms swing open over about 0.8 s, while the payload sinks at most
+/// g/η ≈ 3 cm/s. Afterwards it is removed: η M v acts on the absolute velocity, a drag the air
+/// does not exert (η = 0.02 1/s would already be 1.4 N of the ≈ 10 N drag at terminal speed).
+/// λ = 0.
+///
+/// Lines: 8 elements (0.45 m) per suspension line, 2 (0.3 m) per control line: enough for the
+/// slack lines to drape during the opening and to bow under their normal drag, few enough that
+/// the ~100 line nodes stay small next to the canopy's. All start straight at 95 % of their cut
+/// length (slack) below the folded canopy.
+///
+/// Integrator, step: see kWhyIntegrator. dt = 0.05 s: 100 s runs of the smoke mesh at dt = 0.005,
+/// 0.01, 0.02 and 0.05 s agree in the payload velocities to 0.01 m/s and in its track to 0.5 m up
+/// to the third control operation; the last legs differ by up to 5 m (of a 75 m box) with no trend
+/// in dt, as the heading of the canopy is neutrally stable and drifts with small differences.
+/// During the opening the run loop cuts the step (to 0.4 ms at the least) by itself.
 #include "cross.hpp"
 
 #include <algorithm>
@@ -5,6 +47,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "para/structural_model.hpp"
 
@@ -25,18 +69,15 @@ constexpr double kSide = 1.2;  // side of each of the five squares (m), problems
 constexpr double kHalf = 0.5 * kSide;
 constexpr double kPi = std::numbers::pi;
 
-// The fold of each arm is a strip of kFoldRows element rows bent into a polygonal half tube
-// (each row a rigid flat strip, creases along element edges): exactly strain-free, where one
-// row spanning the 180° turn would be crushed to a fraction of its cut width. Two rows (creases
-// of 45°, 90°, 45°) are the fewest that keep the layers a gap apart with the fold line on the
-// shared edge.
+// The fold of each arm: kFoldRows element rows bent into a polygonal half tube, each row a flat
+// strip moved rigidly (creases on element edges), so the folded state is exactly strain-free.
+// Two rows (creases of 45°, 90°, 45°) make a rounder fold than one vertical row (two 90° creases).
 constexpr int kFoldRows = 2;
 // Initial (straight) length of every line as a fraction of its cut length: slack from the
-// start, as problems.md asks, yet close enough to taut that the payload falls only ~0.2 m
-// before the lines take load.
+// start, as problems.md asks, yet close to taut, so the lines take load soon after the opening.
 constexpr double kLineFraction = 0.95;
-// Cable diameter from the cable area, d = √(4A/π) = 3.44 mm (drag, formulation.md §5).
-const double kCableDiameter = std::sqrt(4 * kCableArea / kPi);
+// Round line diameter from the cable area, d = √(4A/π) = 3.44 mm.
+const double kLineDiameter = std::sqrt(4 * kCableArea / kPi);
 
 /// Resolved parameters of the problem.
 struct Options {
@@ -44,7 +85,7 @@ struct Options {
   bool smoke = false;
   double eta = 0, eta_final = 0, eta_hold = 0, eta_ramp = 0, lambda = 0;
   double pressure = 0;
-  double payload_mass = 0, payload_drag_area = 0, cable_drag_coefficient = 0;
+  double payload_mass = 0, payload_drag_area = 0, cable_drag_coefficient = 0, tape_width = 0;
   double suspension_line_length = 0, control_line_length = 0;
   int line_segments = 0;
   double control_extension = 0, control_start = 0, control_duration = 0;
@@ -87,6 +128,9 @@ LinePlacement place_lines(const std::array<std::array<Vec3, 2>, 4>& corners, dou
       for (const Vec3& c : corners[k]) l = std::max(l, (c - p.confluence[k]).norm());
     return l;
   };
+  if (!(longest(place(0.0)) < kLineFraction * Ls))
+    throw InputError("problem 'cross': suspension_line_length (" + format_param(Ls) +
+                     " m) is too short to reach from the canopy corners to the confluences");
   // The longest suspension line grows with the depth of P: bisect for kLineFraction · L_s.
   double lo = 0, hi = Ls + Lc;
   for (int it = 0; it < 200; ++it) {
@@ -102,8 +146,8 @@ Layout build_layout(const Options& o) {
   s.membrane_properties.push_back({"fabric", kYoungs, kPoisson, kThickness, kDensity, nullptr});
   // Edge tapes and lines: same cable (paper Sec. V); drag on both (formulation.md §5).
   const double EA = kYoungs * kCableArea, rhoA = kDensity * kCableArea;
-  s.cable_properties.push_back({"tape", EA, rhoA, kCableDiameter, o.cable_drag_coefficient});
-  s.cable_properties.push_back({"line", EA, rhoA, kCableDiameter, o.cable_drag_coefficient});
+  s.cable_properties.push_back({"tape", EA, rhoA, o.tape_width, o.cable_drag_coefficient});
+  s.cable_properties.push_back({"line", EA, rhoA, kLineDiameter, o.cable_drag_coefficient});
 
   // Centre square: n × n cells, n even so that the apex (node A) is a node.
   const int n = 2 * std::max(1, static_cast<int>(std::lround(kHalf / o.mesh_size)));
@@ -115,7 +159,8 @@ Layout build_layout(const Options& o) {
   L.apex = centre_node(n / 2, n / 2);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
-      s.membranes.push_back({{centre_node(i, j), centre_node(i + 1, j), centre_node(i + 1, j + 1), centre_node(i, j + 1)}, 0});
+      s.membranes.push_back(
+          {{centre_node(i, j), centre_node(i + 1, j), centre_node(i + 1, j + 1), centre_node(i, j + 1)}, 0});
 
   auto tape = [&](int p, int q) { s.cables.push_back({{p, q}, 0, (s.nodes[q] - s.nodes[p]).norm(), -1}); };
   const Vec3 up(0, 0, 1);
@@ -173,7 +218,7 @@ Layout build_layout(const Options& o) {
   const double Ls = o.suspension_line_length, Lc = o.control_line_length;
   const LinePlacement ref = place_lines(ref_corners, Ls, Lc), fold = place_lines(fold_corners, Ls, Lc);
   const int ns = o.line_segments;
-  const int nc = std::max(1, static_cast<int>(std::lround(Lc / (Ls / ns))));
+  const int nc = std::max(1, static_cast<int>(std::ceil(Lc / (Ls / ns) - 1e-9)));
   auto add_node = [&](const Vec3& y, const Vec3& x) {
     s.nodes.push_back(y);
     L.folded.push_back(x);
@@ -217,7 +262,8 @@ Layout build_layout(const Options& o) {
   s.air.density = kAirDensity;
   // η(t): eta up to eta_hold, then linearly to eta_final over eta_ramp (formulation.md §6).
   if (o.eta_hold > 0)
-    s.damping.eta = TimeFunction({0.0, o.eta_hold, o.eta_hold + o.eta_ramp}, {o.eta, o.eta, o.eta_final}, "eta(t)");
+    s.damping.eta =
+        TimeFunction({0.0, o.eta_hold, o.eta_hold + o.eta_ramp}, {o.eta, o.eta, o.eta_final}, "eta(t)");
   else
     s.damping.eta = TimeFunction({0.0, o.eta_ramp}, {o.eta, o.eta_final}, "eta(t)");
   s.damping.lambda = o.lambda;
@@ -239,6 +285,7 @@ public:
     o_.payload_mass = p.real("payload_mass");
     o_.payload_drag_area = p.real("payload_drag_area");
     o_.cable_drag_coefficient = p.real("cable_drag_coefficient");
+    o_.tape_width = p.real("tape_width");
     o_.suspension_line_length = p.real("suspension_line_length");
     o_.control_line_length = p.real("control_line_length");
     o_.line_segments = p.integer("line_segments");
@@ -252,7 +299,9 @@ public:
   }
 
   std::string_view name() const override { return "cross"; }
-  std::unique_ptr<Model> make_model() const override { return std::make_unique<StructuralModel>(layout_.scene); }
+  std::unique_ptr<Model> make_model() const override {
+    return std::make_unique<StructuralModel>(layout_.scene);
+  }
 
   State initial_state(const Model& model) const override {
     const auto& m = dynamic_cast<const StructuralModel&>(model);
@@ -283,15 +332,18 @@ public:
     span.output_every = 0.1;
     // Fig. 2: initial and three opening configurations; Fig. 5: the first control operation at
     // its largest extension (and half way there).
-    span.snapshot_times = {0.0, 0.5, 1.0, 2.0, o_.control_start + 0.5 * o_.control_duration,
+    span.snapshot_times = {0.0, 0.3, 0.5, 0.7, o_.control_start + 0.5 * o_.control_duration,
                            o_.control_start + o_.control_duration};
+    span.snapshot_every = 10;  // and one per second (outputs every 0.1 s) for the animation
     return span;
   }
 
-  std::vector<Probe> probes() const override { return {{"payload", layout_.payload}, {"node_A", layout_.apex}}; }
+  std::vector<Probe> probes() const override {
+    return {{"payload", layout_.payload}, {"node_A", layout_.apex}};
+  }
 
   IntegratorChoice default_integrator() const override {
-    return {"newmark", {{"gamma", "0.6"}}, kWhyIntegrator};
+    return {"generalized_alpha", {{"rho_inf", "0"}}, kWhyIntegrator};
   }
 
   ParamSet describe() const override {
@@ -302,10 +354,15 @@ public:
 
   static constexpr double kSmokeMeshSize = 0.3;
   static constexpr double kSmokeEnd = 2.0;
-  static constexpr double kDt = 0.01;
+  static constexpr double kDt = 0.05;
+  // Smoke variant, 2 s (opening): Newmark gamma = 0.5 and 0.6 and generalized-alpha rho_inf = 0.5
+  // cut the step thousands of times and end with node speeds of 15 to 2000 m/s (energy error 2 to
+  // 3) or not within 300 s; rho_inf = 0 takes about 90 steps, energy error 0.05; Newmark gamma = 0.9
+  // and rho_inf = 0.2 also run, with 3 to 4 times that error.
   static constexpr const char* kWhyIntegrator =
-      "Newmark gamma = 0.6 (the paper's alpha > 0.5): the lines and tapes go slack and taut while the "
-      "canopy opens, and the trapezoidal rule (gamma = 0.5) gains energy at every such kink";
+      "generalized-alpha with rho_inf = 0 (second order, high frequencies annihilated): the membrane "
+      "has no bending stiffness, wrinkles at the mesh scale where it is compressed while it opens, "
+      "and these modes grow without bound under Newmark gamma = 0.5 or 0.6 and rho_inf = 0.5";
 
 private:
   ParamSet params_;
@@ -317,33 +374,36 @@ private:
 
 void register_cross_problem(Registry<Problem>& r) {
   using S = ParamSpec;
-  r.add("cross",
-        {
-            S::real("mesh_size", 0.1, 0.005, 0.6, "element size (m); cells per square side = 2 round(0.6/mesh_size)")
-                .open_min(),
-            S::boolean("smoke", false, "coarse (mesh_size 0.3 unless given), short (2 s) variant for tests"),
-            S::real("eta", 50.0, 0, 1e5, "peak of the mass-proportional damping eta(t) during opening (1/s)"),
-            S::real("eta_final", 0.02, 0, 1e5, "eta after the ramp (1/s)"),
-            S::real("eta_hold", 0.5, 0, 1e4, "time eta(t) stays at its peak (s)"),
-            S::real("eta_ramp", 4.0, 0, 1e4, "duration of the linear ramp of eta(t) to eta_final (s)").open_min(),
-            S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
-            S::real("pressure", 20.0, 0, 1e4, "constant net canopy pressure (Pa)").open_min(),
-            S::real("payload_mass", 10.0, 0, 1e4, "payload point mass (kg)").open_min(),
-            S::real("payload_drag_area", 0.2, 0, 100, "payload drag area C_D S (m^2)"),
-            S::real("cable_drag_coefficient", 1.0, 0, 10, "normal-flow drag coefficient of lines and tapes"),
-            S::real("suspension_line_length", 3.6, 0, 100, "cut length of each suspension line (m)").open_min(),
-            S::real("control_line_length", 0.6, 0, 100, "cut length of each control line (m)").open_min(),
-            S::integer("line_segments", 8, 1, 1000, "cable elements per suspension line"),
-            S::real("control_extension", 0.3, 0, 10, "lengthening of a control line in a control operation (m)"),
-            S::real("control_start", 20.0, 0, 1e4, "start of the first control operation (s)"),
-            S::real("control_duration", 10.0, 0, 1e4, "time to lengthen (and again to retract) a control line (s)")
-                .open_min(),
-            S::real("initial_speed", 0.0, 0, 100, "initial descent speed of every node (m/s)"),
-            S::real("fold_gap", 0.02, 0, 0.1, "gap between the folded layers (m); arm k lies k gaps under the centre")
-                .open_min(),
-        },
-        [](const ResolvedParams& p) { return std::make_unique<CrossProblem>(p); },
-        "cross canopy (problems.md A): opening from the folded state, descent, box-pattern control");
+  r.add(
+      "cross",
+      {
+          S::real("mesh_size", 0.1, 0.01, 0.6,
+                  "element size (m); cells per square side = 2 round(0.6/mesh_size)"),
+          S::boolean("smoke", false, "coarse (mesh_size 0.3 unless given), short (2 s) variant for tests"),
+          S::real("eta", 300.0, 0, 1e5, "peak of the mass-proportional damping eta(t), while opening (1/s)"),
+          S::real("eta_final", 0.0, 0, 1e5, "eta after the ramp (1/s)"),
+          S::real("eta_hold", 1.0, 0, 1e4, "time eta(t) stays at its peak (s)"),
+          S::real("eta_ramp", 2.0, 0, 1e4, "duration of the linear ramp of eta(t) to eta_final (s)")
+              .open_min(),
+          S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
+          S::real("pressure", 24.3, 0, 1e4, "constant net canopy pressure (Pa)").open_min(),
+          S::real("payload_mass", 10.0, 0, 1e4, "payload point mass (kg)").open_min(),
+          S::real("payload_drag_area", 0.2, 0, 100, "payload drag area C_D S (m^2)"),
+          S::real("cable_drag_coefficient", 1.0, 0, 10, "normal-flow drag coefficient of lines and tapes"),
+          S::real("tape_width", 0.025, 0, 1, "width of the edge tapes, their drag diameter (m)"),
+          S::real("suspension_line_length", 3.6, 0, 100, "cut length of each suspension line (m)").open_min(),
+          S::real("control_line_length", 0.6, 0, 100, "cut length of each control line (m)").open_min(),
+          S::integer("line_segments", 8, 1, 1000, "cable elements per suspension line"),
+          S::real("control_extension", 0.3, 0, 10, "lengthening of a control line in its operation (m)"),
+          S::real("control_start", 20.0, 0, 1e4, "start of the first control operation (s)"),
+          S::real("control_duration", 10.0, 0, 1e4, "time to lengthen, then to retract, a control line (s)")
+              .open_min(),
+          S::real("initial_speed", 0.0, 0, 100, "initial descent speed of every node (m/s); eta(t) damps it"),
+          S::real("fold_gap", 0.02, 0, 0.1, "gap between folded layers (m); arm k is k gaps below the centre")
+              .open_min(),
+      },
+      [](const ResolvedParams& p) { return std::make_unique<CrossProblem>(p); },
+      "cross canopy (problems.md A): opening from the folded state, descent, box-pattern control");
 }
 
 }  // namespace para

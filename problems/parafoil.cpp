@@ -16,13 +16,16 @@
 // F_p is fixed in the wing. The line fan hangs from the confluence C, a pin; the payload hangs below
 // it on the riser. In a steady state F_p + W + D = 0 (W weight, D drag of lines and payload along −v):
 // the velocity points along F_p + W, forward and down when F_p leans forward and |F_p| < W. The
-// attitude follows from the moments about C, where the payload's weight and drag have none: the
-// forward-pitching moment of F_p (its line of action passes a distance e ahead of C) is balanced by
-// the drag of the lines (about half of D, acting about H/2 above C):
-//   |F_p| e ≈ ½ D_lines H   →   D ≈ 90 N for |F_p| ≈ 0.95 W, e = 0.3 m, H = 5 m,
-// and |D|² = |F_p|² + W² − 2 |F_p| W cos θ gives the forward tilt θ ≈ 13° of F_p, so a glide ratio
-// |F_p| sin θ / (W − |F_p| cos θ) ≈ 3 at V = √(D / (½ ρ C_D S)) ≈ 11–12 m/s. More line drag when the
-// system pitches forward restores the attitude (line drag grows with D), so the glide is stable.
+// moment of F_p about C does not depend on the attitude (F_p turns with the wing), so the rigging
+// sets it: its line of action passes a distance e (pitch_arm) ahead of C, and that forward-pitching
+// moment is balanced only by the drag of the lines (about half of D, acting about H/2 above C):
+//   |F_p| e ≈ ½ D_lines H.
+// The rigid-section design (design_confluence) is only the starting point of the rigging: the
+// inflated membrane wing (arc, billowed cells) flies steeper. Measured on the default run: steady
+// from ~25 s at 10.5 m/s forward, 11.8 m/s down (glide ratio ≈ 0.9); the start from rest, with e
+// trimmed from 0, still pitches the wing once round C in the first ~5 s before the glide settles:
+// at rest nothing but the damping resists a pitching moment, and the inflated wing's resultant
+// passes 0–0.15 m ahead of C (start_arm = −0.15 m and −0.3 m loop the other way, backwards).
 
 namespace para {
 
@@ -65,7 +68,7 @@ struct Config {
   double glide_speed = 0, cp_internal = 0, cp_top_le = 0, cp_top_te = 0, cp_bottom = 0, cp_side = 0;
   double line_length = 0, pitch_arm = 0, start_arm = 0, riser_length = 0, riser_stiffness = 0, line_drag = 0;
   int line_segments = 0;
-  double trim_start = 0, trim_end = 0;
+  double trim_start = 0, trim_end = 0, initial_speed = 0, initial_glide_ratio = 0;
   double initial_slack = 0, brake_slack = 0, brake_pull = 0, flare_start = 0, flare_duration = 0;
   double t_end = 0, dt = 0, output_every = 0;
 };
@@ -346,7 +349,11 @@ Layout build(const Config& c) {
   }
   L.confluence = add_node({d.cx, 0.0, -depth});
   L.payload = add_node({d.cx, 0.0, -depth - c.riser_length});
-  // Flare: the brake lines (all of one length) shorten by brake_pull over flare_duration.
+  // Flare: the brake lines (all of one length) shorten by brake_pull over flare_duration. In the glide
+  // they hang ~0.14 m slack (brake_slack and the arc), so 0.2 m pulls the trailing edge down ~0.06 m:
+  // measured, forward speed 10.5 → 5.3 m/s, sink 11.8 → 12.5 m/s. The pitch response is steep (the
+  // pressures stay fixed in the wing, so the pulled-down trailing edge tilts F_p back): 0.25 m
+  // leaves 1.3 m/s forward, 0.5 m makes the system fly backwards.
   const double brake_length = lines.back().length;
   L.brake_factor = 1 - c.brake_pull / brake_length;
   if (!(L.brake_factor > 0.1))
@@ -395,10 +402,17 @@ public:
   Parafoil(const Config& c, const ResolvedParams& p) : c_(c), layout_(build(c)), params_(p.as_param_set()) {}
   std::string_view name() const override { return "parafoil"; }
   std::unique_ptr<Model> make_model() const override { return std::make_unique<StructuralModel>(layout_.scene); }
-  State initial_state(const Model& m) const override {
+  State initial_state(const Model& model) const override {
+    // The cut pattern (u0 = 0), every node moving at initial_speed along the design glide path
+    // (glide ratio initial_glide_ratio). Default 0: the mass damping η(0) = eta of the ramp removes
+    // any initial velocity within ~1/η (the velocity is absolute), so it only matters with a low eta.
+    const auto& m = dynamic_cast<const StructuralModel&>(model);
     State s;
     s.u = Vec::Zero(m.n_dofs());
-    s.v = Vec::Zero(m.n_dofs());
+    const double gamma = std::atan(1 / c_.initial_glide_ratio);
+    Eigen::Matrix3Xd v(3, m.n_nodes());
+    v.colwise() = Vec3(c_.initial_speed * std::cos(gamma), 0.0, -c_.initial_speed * std::sin(gamma));
+    m.dofs().gather(v, s.v);
     return s;
   }
   TimeSpan time_span() const override {
@@ -407,6 +421,7 @@ public:
     for (double x : {0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 47.5, 50.0,
                      55.0, 60.0})
       if (x <= c_.t_end) t.snapshot_times.push_back(x);
+    t.snapshot_every = std::max(1, static_cast<int>(std::lround(1.0 / c_.output_every)));  // and one per second
     return t;
   }
   std::vector<Probe> probes() const override { return {{"payload", layout_.payload}, {"node_A", layout_.node_a}}; }
@@ -453,8 +468,8 @@ void register_parafoil_problem(Registry<Problem>& r) {
   r.add(
       "parafoil",
       {
-          S::real("mesh_size", 0.1, 0.02, 1.0, "element size (m); smoke: 0.4 unless given"),
-          S::boolean("smoke", false, "coarse, short variant (mesh 0.4 m, 2 elements a line, 1 s)"),
+          S::real("mesh_size", 0.3, 0.02, 1.0, "element size (m)"),
+          S::boolean("smoke", false, "short variant (t_end = 1 s unless given) for tests"),
           S::real("eta", 500.0, 0, 1e5, "peak mass damping eta at t = 0 (1/s)").open_min(),
           S::real("eta_end", 0.01, 0, 1e5, "mass damping after the ramp (1/s)").open_min(),
           S::real("eta_ramp", 5.0, 0, 1e4, "duration of the geometric damping ramp (s)").open_min(),
@@ -470,15 +485,17 @@ void register_parafoil_problem(Registry<Problem>& r) {
           S::real("line_length", 5.0, 1, 50, "distance from the confluence to the centre of pressure (m)"),
           S::real("pitch_arm", 0.3, -2, 2, "forward offset of the pressure resultant ahead of the confluence (m)"),
           S::real("start_arm", 0.0, -2, 2, "pitch_arm of the rigging at the start, before the trim (m)"),
-          S::integer("line_segments", 4, 1, 50, "cable elements per line; smoke: 2 unless given"),
+          S::integer("line_segments", 2, 1, 50, "cable elements per line"),
           S::real("riser_length", 0.5, 0.05, 10, "riser from the confluence to the payload (m)"),
           S::real("riser_stiffness", 1e5, 0, inf, "EA of the riser (N)").open_min(),
           S::real("line_drag", 1.0, 0, 10, "normal drag coefficient of the lines"),
+          S::real("initial_speed", 0.0, 0, 100, "initial speed of every node along the design glide path (m/s)"),
+          S::real("initial_glide_ratio", 3.0, 0, 100, "direction of the initial velocity: forward / down").open_min(),
           S::real("trim_start", 5.0, 0, inf, "start of the rigging change from e = 0 to pitch_arm (s)"),
           S::real("trim_end", 20.0, 0, inf, "end of the rigging change (s), > trim_start"),
           S::real("initial_slack", 0.02, 0, 0.5, "slack of the tightest line at the start (fraction)").open_min(),
           S::real("brake_slack", 0.03, 0, 0.5, "brake lines: extra length over the trailing edge's distance"),
-          S::real("brake_pull", 0.5, 0, 3, "flare: shortening of each brake line (m)"),
+          S::real("brake_pull", 0.2, 0, 3, "flare: shortening of each brake line (m)"),
           S::real("flare_start", 45.0, 0, inf, "flare start (s)"),
           S::real("flare_duration", 5.0, 0, 100, "time over which the brakes shorten (s)").open_min(),
           S::real("t_end", 60.0, 0, inf, "end time (s); smoke: 1 unless given").open_min(),
@@ -488,7 +505,7 @@ void register_parafoil_problem(Registry<Problem>& r) {
       [](const ResolvedParams& p) -> std::unique_ptr<Problem> {
         Config c;
         c.smoke = p.boolean("smoke");
-        c.mesh_size = c.smoke && !p.given("mesh_size") ? 0.4 : p.real("mesh_size");
+        c.mesh_size = p.real("mesh_size");
         c.eta = p.real("eta"), c.eta_end = p.real("eta_end"), c.eta_ramp = p.real("eta_ramp");
         c.lambda = p.real("lambda");
         c.payload_mass = p.real("payload_mass"), c.payload_drag_area = p.real("payload_drag_area");
@@ -497,10 +514,11 @@ void register_parafoil_problem(Registry<Problem>& r) {
         c.cp_bottom = p.real("cp_bottom"), c.cp_side = p.real("cp_side");
         c.line_length = p.real("line_length"), c.pitch_arm = p.real("pitch_arm");
         c.start_arm = p.real("start_arm");
-        c.line_segments = c.smoke && !p.given("line_segments") ? 2 : p.integer("line_segments");
+        c.line_segments = p.integer("line_segments");
         c.riser_length = p.real("riser_length"), c.riser_stiffness = p.real("riser_stiffness");
         c.line_drag = p.real("line_drag");
         c.trim_start = p.real("trim_start"), c.trim_end = p.real("trim_end");
+        c.initial_speed = p.real("initial_speed"), c.initial_glide_ratio = p.real("initial_glide_ratio");
         if (!(c.trim_end > c.trim_start))
           throw InputError("problem 'parafoil': trim_end (" + format_param(c.trim_end) + " s) must exceed trim_start (" +
                            format_param(c.trim_start) + " s)");

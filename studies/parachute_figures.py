@@ -150,7 +150,7 @@ def position_figure(run, names, out, title, components=(0, 2), marks=()):
 def cross(run, figs):
     a = run.attrs
     t_control = float(a.get("problem.control_start", 20))
-    op = float(a.get("problem.control_ramp", 10))
+    op = float(a.get("problem.control_duration", 10))
     t, x, v = run.probe("payload")
     t_end = t[-1]
     vz_terminal = run.mean_velocity("payload", t_control - 5, t_control)
@@ -166,7 +166,7 @@ def cross(run, figs):
                "horizontal_velocity_before_control": float(math.hypot(vz_terminal[0], vz_terminal[1])),
                "operations": ops, "box_corners_xy": [[c[0], c[1]] for c in corners], "t_end": float(t_end)}
     # Fig. 2: opening; Fig. 5: during the first control operation.
-    opening = [0.0] + [float(s) for s in a.get("problem.figure_opening_times", "1,2,4").split(",")]
+    opening = [0.0] + [float(s) for s in a.get("problem.figure_opening_times", "0.3,0.5,0.7").split(",")]
     render_snapshots.render(RUNPATH["cross"], opening, figs["cross_fig2"], columns=4,
                             title="Cross canopy: opening (cf. paper Fig. 2)")
     render_snapshots.render(RUNPATH["cross"], [t_control + 0.5 * op, t_control + op, t_control + 1.5 * op],

@@ -53,7 +53,8 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 /// once in the process-wide registry under a name no real problem uses.
 class KnobProblem final : public Problem {
 public:
-  explicit KnobProblem(const ResolvedParams& p) : params_(p.as_param_set()), eta_(p.real("eta")) {}
+  KnobProblem(const ResolvedParams& p, IntegratorChoice choice)
+      : params_(p.as_param_set()), eta_(p.real("eta")), choice_(std::move(choice)) {}
   std::string_view name() const override { return "test_knobs"; }
   std::unique_ptr<Model> make_model() const override {
     Scene s;
@@ -71,24 +72,35 @@ public:
   }
   TimeSpan time_span() const override { return {0.0, 0.1, 0.01, 0.05, {}}; }
   std::vector<Probe> probes() const override { return {{"payload", 0}}; }
-  IntegratorChoice default_integrator() const override {
-    return {"generalized_alpha", {{"rho_inf", "0.7"}}, "dissipation for the test"};
-  }
+  IntegratorChoice default_integrator() const override { return choice_; }
   ParamSet describe() const override { return params_; }
 
 private:
   ParamSet params_;
   double eta_;
+  IntegratorChoice choice_;
 };
 
 void register_knob_problem() {
   static const bool done = [] {
     using S = ParamSpec;
-    problems().add("test_knobs",
-                   {S::real("mesh_size", 0.1, 0, 1, "element size (m)").open_min(),
-                    S::boolean("smoke", false, "smoke variant"), S::real("eta", 0.5, 0, 10, "mass damping (1/s)"),
-                    S::real("lambda", 0.0, 0, 1, "stiffness damping (s)")},
-                   [](const ResolvedParams& p) { return std::make_unique<KnobProblem>(p); }, "test problem");
+    const std::vector<ParamSpec> specs = {S::real("mesh_size", 0.1, 0, 1, "element size (m)").open_min(),
+                                          S::boolean("smoke", false, "smoke variant"),
+                                          S::real("eta", 0.5, 0, 10, "mass damping (1/s)"),
+                                          S::real("lambda", 0.0, 0, 1, "stiffness damping (s)")};
+    problems().add(
+        "test_knobs", specs,
+        [](const ResolvedParams& p) {
+          return std::make_unique<KnobProblem>(
+              p, IntegratorChoice{"generalized_alpha", {{"rho_inf", "0.7"}}, "dissipation for the test"});
+        },
+        "test problem");
+    problems().add(
+        "test_knobs_newmark", specs,
+        [](const ResolvedParams& p) {
+          return std::make_unique<KnobProblem>(p, IntegratorChoice{"newmark", {{"gamma", "0.6"}}, "gamma 0.6"});
+        },
+        "test problem with a Newmark default");
     return true;
   }();
   (void)done;
@@ -140,6 +152,13 @@ TEST(CliOptions, ProblemDefaultIntegratorAndOverrides) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "integrator newmark: gamma = 0.5")) << r.out;
   EXPECT_FALSE(contains(r.out, "problem test_knobs's default")) << r.out;
+  // The user's alias of a parameter the problem sets replaces it (gamma given as alpha).
+  r = run_parabench({"--problem", "test_knobs_newmark", "--alpha", "0.9", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "gamma = 0.9 (given as alpha)")) << r.out;
+  r = run_parabench({"--problem", "test_knobs_newmark", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "gamma = 0.6 (given)")) << r.out;
   // A parameter of neither the problem's default nor --integrator's integrator.
   EXPECT_EQ(run_parabench({"--problem", "test_knobs", "--alpha", "0.6", "--quiet"}).code, 2);
 }
@@ -230,6 +249,14 @@ TEST(CliOptions, SigintLeavesAReadableRunFile) {
   pid_t pid = 0;
   ASSERT_EQ(posix_spawn(&pid, PARABENCH_EXE, &actions, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&actions);
+  // Whatever fails below, the child does not outlive the test.
+  struct Reaper {
+    pid_t pid;
+    bool reaped = false;
+    ~Reaper() {
+      if (!reaped) kill(pid, SIGKILL), waitpid(pid, nullptr, 0);
+    }
+  } reaper{pid};
 
   // Wait for the run header ("run: ...", printed just before the run loop starts), then a little.
   bool started = false;
@@ -245,6 +272,7 @@ TEST(CliOptions, SigintLeavesAReadableRunFile) {
   ASSERT_EQ(kill(pid, SIGINT), 0);
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  reaper.reaped = true;
   ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping cleanly";
   EXPECT_EQ(WEXITSTATUS(status), 130);
 

@@ -256,7 +256,7 @@ Setup setup_problem(const CommandLine& cl, const ProblemFile* file) {
   s.span = s.problem->time_span();
   s.probes = s.problem->probes();
   s.references = s.problem->references();
-  s.snapshots.every = cl.snapshot_every.value_or(1);
+  s.snapshots.every = cl.snapshot_every.value_or(s.span.snapshot_every);
   s.snapshots.times = s.span.snapshot_times;
   return s;
 }
@@ -373,9 +373,18 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (const IntegratorChoice choice = su.problem ? su.problem->default_integrator() : IntegratorChoice{};
       !cl.integrator_given && !choice.name.empty()) {
     integrator = choice.name;
+    // A parameter the user gave, by its name or any alias, replaces the problem's value of it.
+    const std::vector<ParamSpec>& choice_specs = integrators().specs(integrators().canonical(integrator));
     for (const auto& [key, value] : choice.params) {
-      const bool overridden = std::any_of(iparams.begin(), iparams.end(),
-                                          [&](const auto& kv) { return normalize_key(kv.first) == normalize_key(key); });
+      std::vector<std::string> names = {normalize_key(key)};
+      for (const ParamSpec& p : choice_specs) {
+        std::vector<std::string> all = {normalize_key(p.name)};
+        for (const std::string& a : p.aliases) all.push_back(normalize_key(a));
+        if (std::find(all.begin(), all.end(), normalize_key(key)) != all.end()) names = all;
+      }
+      const bool overridden = std::any_of(iparams.begin(), iparams.end(), [&](const auto& kv) {
+        return std::find(names.begin(), names.end(), normalize_key(kv.first)) != names.end();
+      });
       if (!overridden) iparams[key] = value;
     }
     integrator_origin = " [problem " + su.name + "'s default: " + choice.why + "]";
