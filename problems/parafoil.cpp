@@ -22,10 +22,12 @@
 //   |F_p| e ≈ ½ D_lines H.
 // The rigid-section design (design_confluence) is only the starting point of the rigging: the
 // inflated membrane wing (arc, billowed cells) flies steeper. Measured on the default run: steady
-// from ~25 s at 10.5 m/s forward, 11.8 m/s down (glide ratio ≈ 0.9); the start from rest, with e
-// trimmed from 0, still pitches the wing once round C in the first ~5 s before the glide settles:
-// at rest nothing but the damping resists a pitching moment, and the inflated wing's resultant
-// passes 0–0.15 m ahead of C (start_arm = −0.15 m and −0.3 m loop the other way, backwards).
+// from ~25 s at 10.5 m/s forward, 11.8 m/s down (glide ratio ≈ 0.9). The start from rest, with e
+// trimmed from 0, pitches the wing forward until the leading edge is level with the payload (93°
+// at 3.9 s) and back (−29° at 5.6 s) before the glide settles by ~7 s: at rest nothing but the
+// damping resists a pitching moment. The start is chaotic, not tunable: start_arm = −0.05 m makes
+// a full forward loop, −0.1 m a backward swing to −70°; a longer damping ramp (15 s) two loops;
+// starting at 15.8 m/s along the glide path (η 5 or 50) a backward loop.
 
 namespace para {
 

@@ -121,6 +121,9 @@ public:
     // Figs. 11–12: every 0.03 s over the first second; then every 0.25 s (descent, Fig. 14).
     for (int k = 0; k <= 33 && 0.03 * k <= t_end_; ++k) s.snapshot_times.push_back(0.03 * k);
     for (int k = 5; 0.25 * k <= t_end_ + 1e-9; ++k) s.snapshot_times.push_back(0.25 * k);
+    // and at every output (0.01 s) over the first 0.3 s, when the lines take load (which first).
+    for (int k = 1; k < 30 && 0.01 * k <= t_end_; ++k) s.snapshot_times.push_back(0.01 * k);
+    s.snapshot_every = 0;  // only these (every output would make the file ~140 MB)
     return s;
   }
 
@@ -307,6 +310,11 @@ private:
   ///   p(t) = c_p ψ(t) ½ ρ |v(t)|²,
   /// S0 = π D0²/4. The model's own drag (pressure on its inflated shape, tape, line and payload
   /// drag) then decides the trajectory. RK4 at 1e-4 s, sampled every 0.01 s to 3 s, then 0.1 s.
+  /// c_p = 1.2: the net pressure across an inflated round canopy is about q (stagnation inside)
+  /// plus 0.2–0.5 q (wake suction outside). On the inflated shape (projected area ≈ 2.3 m², a third
+  /// of S0 with the slots and the vent) the pressure then carries about 70 % of the weight in the
+  /// steady descent, the payload (C_D S = 0.25 m², a 20 kg store about 0.5 m across) and the lines
+  /// the rest: measured 8.5 m/s, against 9.2 m/s for C_D0 = 0.55 on S0 (c_p = 0.5 gave 21 m/s).
   void make_pressure_schedule() {
     const double S0 = 0.25 * pi * kDiameter * kDiameter;
     const double k = kAirDensity * drag_coefficient_ * S0 / (2 * total_mass_);
@@ -360,13 +368,13 @@ void register_ringslot_problem(Registry<Problem>& r) {
          S::real("eta", 0.05, 0, 100, "mass-proportional damping (1/s), held to 3 s, ramped to 0 at 4 s"),
          S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
          S::real("payload_mass", 20.0, 0, 1e4, "payload mass (kg)").open_min(),
-         S::real("payload_drag_area", 0.1, 0, 100, "payload C_D S (m^2)"),
+         S::real("payload_drag_area", 0.25, 0, 100, "payload C_D S (m^2)"),
          S::real("speed", 30.0, 0, 200, "initial speed of every node along -x (m/s)"),
          S::real("vent_diameter", 0.3, 0, 1.0, "vent diameter (m)").open_min(),
          S::real("line_length", 3.0, 0, 100, "cut length of each suspension line (m)").open_min(),
          S::real("riser_length", 1.0, 0, 100, "cut length of the riser, confluence to payload (m)").open_min(),
          S::integer("line_segments", 4, 1, 100, "cable elements per suspension line"),
-         S::real("pressure_coefficient", 0.5, 0, 10,
+         S::real("pressure_coefficient", 1.2, 0, 10,
                  "c_p: canopy pressure = c_p x fill fraction x dynamic pressure of the reference flight"),
          S::real("drag_coefficient", 0.55, 0, 10, "C_D0 on S0 = pi D0^2/4 of the reference flight").open_min(),
          S::real("fill_time", 0.6, 0, 10, "the reference canopy fills (drag area and pressure) over this time (s)")

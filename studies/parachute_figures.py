@@ -229,6 +229,68 @@ def parafoil(run, figs):
 
 
 # --- ring-slot ------------------------------------------------------------------------------
+def line_loading(run, ea=0.207e9 * 9.29e-6, weight=20 * 9.81):
+    """Which suspension lines load first: each line's tension impulse (the integral of its largest
+    element tension over the snapshots) until the lines' total tension first reaches the payload's
+    weight, averaged over the lines whose skirt end starts above / below the bundle axis. A line is
+    the cable chain from the confluence (the node with 29 cables) to the canopy; its elements start
+    at their cut length (their distance in /mesh/x0 is the cut length)."""
+    f = h5py.File(RUNPATH["ringslot"], "r")
+    quad = np.asarray(f["/mesh/quad"][...])
+    apex = int(f["/probes/node_A"].attrs["node"])
+    canopy = set(np.unique(quad.ravel()).tolist())
+    cab = run.cable
+    degree = np.bincount(cab.ravel(), minlength=run.x0.shape[0])
+    conf = int(np.nonzero(degree == 29)[0][0])
+    adjacent = {}
+    for k, (a, b) in enumerate(cab):
+        adjacent.setdefault(int(a), []).append((int(b), k))
+        adjacent.setdefault(int(b), []).append((int(a), k))
+    lines = []
+    for nxt, k in adjacent[conf]:
+        chain, prev, cur = [k], conf, nxt
+        while cur not in canopy and len(adjacent[cur]) == 2:
+            cur2, k2 = [(q, kk) for q, kk in adjacent[cur] if q != prev][0]
+            prev, cur = cur, cur2
+            chain.append(k2)
+        if cur in canopy:
+            lines.append((cur, chain))
+    length0 = {k: np.linalg.norm(run.x0[cab[k][1]] - run.x0[cab[k][0]]) for _, ch in lines for k in ch}
+    xs0 = run.snap_x[0]
+    z = np.array([xs0[n][2] - xs0[apex][2] for n, _ in lines])
+    impulse = np.zeros(len(lines))
+    loaded_at, t_prev = None, 0.0
+    for ts, xs in zip(run.snap_t, run.snap_x):
+        tension = np.zeros(len(lines))
+        for i, (_, chain) in enumerate(lines):
+            for k in chain:
+                l0 = length0[k]
+                l = np.linalg.norm(xs[cab[k][1]] - xs[cab[k][0]])
+                if l > l0:  # Green strain, St Venant-Kirchhoff: N = EA E l / l0
+                    tension[i] = max(tension[i], ea * (l * l - l0 * l0) / (2 * l0 * l0) * l / l0)
+        impulse += tension * (ts - t_prev)
+        t_prev = ts
+        if tension.sum() >= weight:
+            loaded_at = float(ts)
+            break
+    return {"lines": len(lines), "loaded_at": loaded_at,
+            "upper_mean_impulse": float(impulse[z > 1e-9].mean()),
+            "lower_mean_impulse": float(impulse[z < -1e-9].mean())}
+
+
+def pressure_share(run):
+    """The canopy's projected area at the last snapshot (|sum of the quadrilaterals' vector areas|)
+    and the share of the weight its pressure carries there (problem.descent_pressure: the pressure
+    once the reference flight has reached its terminal speed)."""
+    quad = np.asarray(h5py.File(RUNPATH["ringslot"], "r")["/mesh/quad"][...])
+    xs = run.snap_x[-1]
+    a, b, c, d = (xs[quad[:, i]] for i in range(4))
+    area = float(np.linalg.norm(0.5 * np.cross(c - a, d - b).sum(axis=0)))
+    weight = float(run.attrs["problem.total_mass"]) * 9.81
+    return {"final_projected_area": area,
+            "pressure_share_of_weight": float(run.attrs["problem.descent_pressure"]) * area / weight}
+
+
 def ringslot(run, figs):
     t, x, v = run.probe("payload")
     angle = np.degrees(np.arctan2(-v[:, 2], np.abs(v[:, 0])))
@@ -258,9 +320,11 @@ def ringslot(run, figs):
         idx = np.nonzero(widths >= 0.9 * wmax)[0]
         inflation = float(run.snap_t[idx[0]]) if len(idx) else None
     numbers = {"inflation_time_90pct_width": inflation,
+               "line_loading": line_loading(run),
                "max_width": float(widths.max()) if len(widths) else None,
                "path_angle_45deg_at": first(angle >= 45), "path_angle_80deg_at": first(angle >= 80),
                "final_velocity": v[-1].tolist(), "final_descent_speed": float(-v[-1, 2]),
+               **pressure_share(run),
                "initial_velocity": v[0].tolist()}
     seq1 = [0.03 * k for k in range(1, 17)]
     seq2 = [0.51 + 0.03 * k for k in range(16)]

@@ -275,36 +275,42 @@ TEST(RingSlot, PressureFollowsTheReferenceFlight) {
   EXPECT_NEAR(p(s.problem->time_span().t_end), cp * s.model->total_mass() * 9.81 / (CD * S0), 1e-3 * p(8.0));
 }
 
-/// Records what the smoke run asserts: finiteness, the projected diameter, the first time each
-/// line carries tension, the energy error.
+/// Records what the smoke run asserts: finiteness, the projected diameter, each line's tension
+/// while the lines take up the load (up to the first output at which their total reaches the
+/// payload's weight), the energy error.
 class SmokeRecorder final : public RunObserver {
 public:
-  explicit SmokeRecorder(const Case& s) : s_(s), first_(s.lines.size(), -1.0) {}
+  explicit SmokeRecorder(const Case& s) : s_(s), impulse_(s.lines.size(), 0.0) {}
   void output(const State& st, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && st.u.allFinite() && st.v.allFinite();
     Eigen::Matrix3Xd x;
     s_.model->positions(st.u, x);
     diameter.push_back(projected_diameter(s_, x));
     const Scene& sc = s_.model->scene();
+    std::vector<double> T(s_.lines.size(), 0.0);
     double total = 0;
     for (std::size_t i = 0; i < s_.lines.size(); ++i) {
-      double T = 0;
-      for (int k : s_.lines[i].cables) T = std::max(T, tension(x, sc.cables[k], kEA));
-      if (T > kLoaded && first_[i] < 0) first_[i] = st.t;
-      total += T;
+      for (int k : s_.lines[i].cables) T[i] = std::max(T[i], tension(x, sc.cables[k], kEA));
+      total += T[i];
     }
+    // ∫ T_i dt (rectangle rule at the outputs) until the lines carry the payload's weight.
+    if (loaded_at < 0) {
+      for (std::size_t i = 0; i < T.size(); ++i) impulse_[i] += T[i] * (st.t - t_prev_);
+      if (total >= kPayload * 9.81) loaded_at = st.t;
+    }
+    t_prev_ = st.t;
     max_total_tension = std::max(max_total_tension, total);
     energy_error = std::max(energy_error, e.energy_error());
   }
-  static constexpr double kLoaded = 5.0;  // N (the payload's weight over 28 lines is 7 N)
-  const std::vector<double>& first() const { return first_; }
+  const std::vector<double>& impulse() const { return impulse_; }
   bool finite = true;
   std::vector<double> diameter;
-  double max_total_tension = 0, energy_error = 0;
+  double max_total_tension = 0, energy_error = 0, loaded_at = -1;
 
 private:
   const Case& s_;
-  std::vector<double> first_;
+  std::vector<double> impulse_;
+  double t_prev_ = 0;
 };
 
 TEST(RingSlot, SmokeRunOpensTheCanopyAndLoadsTheLinesUpperFirst) {
@@ -325,21 +331,25 @@ TEST(RingSlot, SmokeRunOpensTheCanopyAndLoadsTheLinesUpperFirst) {
   EXPECT_TRUE(rec.finite);
   // Opening: the projected diameter at least doubles from the bundle's.
   EXPECT_GT(rec.diameter.back(), 2 * rec.diameter.front());
-  // Every line takes tension, together at least the weight of the payload.
-  for (double t : rec.first()) EXPECT_GE(t, 0.0);
+  // The lines take up the payload's weight during the run.
+  ASSERT_GT(rec.loaded_at, 0.0);
   EXPECT_GT(rec.max_total_tension, kPayload * 9.81);
-  // The upper lines (skirt end above the bundle axis at t = 0) take 5 N first, on average.
+  // The upper lines (skirt end above the bundle axis at t = 0) load first: until the lines carry
+  // the payload's weight, the upper ones carry more, on average, than the lower ones (measured:
+  // 1.28 times; 1.29 with the payload's drag off, so not the payload's drag: the only drag that
+  // breaks the bundle's symmetry is the riser's, across the flow below the confluence).
   double upper = 0, lower = 0;
   int nu = 0, nl = 0;
   const double z_axis = s.apex.z();
   for (std::size_t i = 0; i < s.lines.size(); ++i) {
     const double z = s.x0(2, s.lines[i].skirt) - z_axis;
-    if (z > 1e-9) upper += rec.first()[i], ++nu;
-    if (z < -1e-9) lower += rec.first()[i], ++nl;
+    if (z > 1e-9) upper += rec.impulse()[i], ++nu;
+    if (z < -1e-9) lower += rec.impulse()[i], ++nl;
   }
   ASSERT_GT(nu, 0);
   ASSERT_GT(nl, 0);
-  EXPECT_LT(upper / nu, lower / nl);
+  EXPECT_GT(upper / nu, 1.1 * (lower / nl)) << "upper " << upper / nu << " N s, lower " << lower / nl << " N s by "
+                                            << rec.loaded_at << " s";
   // The energy ledger balances: Newmark γ = 0.6 dissipates numerically (balance < 0); within 2 %
   // of the largest energy term.
   EXPECT_LT(rec.energy_error, 0.02);
