@@ -55,4 +55,10 @@ add_subdirectory(problems)       # para::problems    (links para::core only)
 add_subdirectory(src/app)        # thin executables
 add_subdirectory(tests)          # para_tests
 add_subdirectory(bench)          # para_bench
+
+# The sources follow .clang-format (a test, so CI checks it).
+find_program(PARA_CLANG_FORMAT NAMES clang-format clang-format-14)
+add_test(NAME format.clang_format
+         COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${PARA_CLANG_FORMAT} -DROOT=${CMAKE_SOURCE_DIR}
+                 -P ${CMAKE_SOURCE_DIR}/scripts/check_format.cmake)
 # studies/ holds scripts run with Debian's /usr/bin/python3 on run files; nothing to build.

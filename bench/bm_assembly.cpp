@@ -42,8 +42,8 @@ void BM_CableInternal(benchmark::State& st) {
   CableMat K;
   const bool with_K = st.range(0) != 0;
   for (auto _ : st) {
-    benchmark::DoNotOptimize(cable_internal(Vec3(0, 0, 0), Vec3(0.1, 0.01, 0.001), 1923.0, 0.099, R,
-                                            with_K ? &K : nullptr));
+    benchmark::DoNotOptimize(
+        cable_internal(Vec3(0, 0, 0), Vec3(0.1, 0.01, 0.001), 1923.0, 0.099, R, with_K ? &K : nullptr));
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations());
@@ -77,16 +77,16 @@ void BM_ModelAssembly(benchmark::State& st) {
   for (auto _ : st) {
     if constexpr (what == What::Residual) benchmark::DoNotOptimize(model.residual(0.4, u, v, a, r));
     if constexpr (what == What::Jacobian) benchmark::DoNotOptimize(model.jacobian(0.4, u, v, a, c, J));
-    if constexpr (what == What::Both) benchmark::DoNotOptimize(model.residual_and_jacobian(0.4, u, v, a, c, r, J));
+    if constexpr (what == What::Both)
+      benchmark::DoNotOptimize(model.residual_and_jacobian(0.4, u, v, a, c, r, J));
     benchmark::ClobberMemory();
   }
-  const double elements =
-      static_cast<double>(model.scene().membranes.size() + model.scene().cables.size());
+  const double elements = static_cast<double>(model.scene().membranes.size() + model.scene().cables.size());
   st.counters["elements"] = elements;
   st.counters["dofs"] = n;
   st.counters["nnz"] = model.pattern().nnz();
-  st.counters["ns_per_element"] =
-      benchmark::Counter(elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  st.counters["ns_per_element"] = benchmark::Counter(
+      elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ModelAssembly<What::Residual>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ModelAssembly<What::Jacobian>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
@@ -113,7 +113,10 @@ void BM_AbsentTerms(benchmark::State& st) {
   st.counters["pressure"] = model.features().pressure;
   st.counters["drag"] = model.features().drag;
 }
-BENCHMARK(BM_AbsentTerms)->ArgsProduct({{40}, {0, 1}})->ArgNames({"cells", "full"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AbsentTerms)
+    ->ArgsProduct({{40}, {0, 1}})
+    ->ArgNames({"cells", "full"})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace para

@@ -62,8 +62,9 @@ struct Registration {
   Registration() {
     const double dt = 1e-3;
     auto add = [](const std::string& name, const std::string& integrator, ParamSet p, double step) {
-      benchmark::RegisterBenchmark(("BM_Step/" + name + "/demo" + std::to_string(cells)).c_str(),
-                                   [integrator, p, step](benchmark::State& st) { BM_Step(st, integrator, p, step); })
+      benchmark::RegisterBenchmark(
+          ("BM_Step/" + name + "/demo" + std::to_string(cells)).c_str(),
+          [integrator, p, step](benchmark::State& st) { BM_Step(st, integrator, p, step); })
           ->Unit(benchmark::kMillisecond);
     };
     add("newmark", "newmark", {}, dt);

@@ -9,8 +9,8 @@ namespace para {
 
 CentralDifference::CentralDifference(Params p) : p_(p) {
   if (!(std::isfinite(p_.safety) && p_.safety >= 0 && p_.safety <= 1))
-    throw InputError("integrator 'central_difference': safety must be in [0, 1] (got " + format_param(p_.safety) +
-                     ")");
+    throw InputError("integrator 'central_difference': safety must be in [0, 1] (got " +
+                     format_param(p_.safety) + ")");
   if (p_.power_iters < 1) throw InputError("integrator 'central_difference': power_iters must be >= 1");
   if (p_.estimate_every < 0) throw InputError("integrator 'central_difference': estimate_every must be >= 0");
 }
@@ -19,7 +19,8 @@ Status CentralDifference::init(const Model& model, State& s) {
   const int n = model.n_dofs();
   if (s.u.size() != n || s.v.size() != n)
     throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
-                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) + " DOFs");
+                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
+                     " DOFs");
   model_ = &model;
   Vec m;
   model.lumped_mass(m);
@@ -79,7 +80,8 @@ Status CentralDifference::estimate(const State& s, int iters) {
   const auto kv = K_.values();
   y_.setZero();
   for (int c = 0; c < p.n(); ++c)
-    for (int q = cp[c]; q < cp[c + 1]; ++q) y_[ri[q]] += std::abs(kv[q]) * sqrt_inv_m_[ri[q]] * sqrt_inv_m_[c];
+    for (int q = cp[c]; q < cp[c + 1]; ++q)
+      y_[ri[q]] += std::abs(kv[q]) * sqrt_inv_m_[ri[q]] * sqrt_inv_m_[c];
   omega_bound_ = std::sqrt(y_.size() ? y_.maxCoeff() : 0.0);
   dt_crit_ = omega_max_ > 0 ? (2.0 / omega_max_) * (std::sqrt(1 + xi_max_ * xi_max_) - xi_max_)
                             : std::numeric_limits<double>::infinity();
@@ -112,8 +114,8 @@ StepResult CentralDifference::step(State& s, double dt) {
   if (h > dt_crit_ && h != warned_dt_) {
     std::ostringstream w;
     w.precision(6);
-    w << "dt = " << h << " s exceeds the critical step estimate " << dt_crit_ << " s (omega_max = " << omega_max_
-      << " rad/s): central difference is unstable there";
+    w << "dt = " << h << " s exceeds the critical step estimate " << dt_crit_
+      << " s (omega_max = " << omega_max_ << " rad/s): central difference is unstable there";
     r.note = w.str();
     warned_dt_ = h;
   }

@@ -8,7 +8,8 @@ namespace para {
 /// Central difference (leapfrog, Störmer–Verlet) with the lumped mass M_L and the velocity
 /// terms lagged half a step (formulation.md §8):
 ///   v_{n+½} = v_n + ½Δt a_n,   u_{n+1} = u_n + Δt v_{n+½},
-///   a_{n+1} = −M_L⁻¹ r(t_{n+1}, u_{n+1}, v_{n+½}, 0) = M_L⁻¹ (F(t_{n+1}, u_{n+1}, v_{n+½}) − R(u_{n+1}) − C v_{n+½}),
+///   a_{n+1} = −M_L⁻¹ r(t_{n+1}, u_{n+1}, v_{n+½}, 0)
+///           = M_L⁻¹ (F(t_{n+1}, u_{n+1}, v_{n+½}) − R(u_{n+1}) − C v_{n+½}),
 ///   v_{n+1} = v_{n+½} + ½Δt a_{n+1},
 /// i.e. v_{n+½} = v_{n−½} + Δt a_n with v_½ = v_0 + ½Δt a_0. The state carries full-step
 /// velocities, so a step needs nothing but (u, v, a) and the step size may change freely.
@@ -24,11 +25,11 @@ namespace para {
 /// carries a warning in StepResult::note (once per step size).
 /// Ref: T. Belytschko, W. K. Liu & B. Moran (2000), Nonlinear Finite Elements, §6.2–6.3.
 class CentralDifference final : public Integrator {
-public:
+ public:
   struct Params {
-    double safety = 0;        ///< 0: the requested Δt; (0, 1]: Δt = min(requested, safety·Δt_crit)
-    int power_iters = 50;     ///< power iterations per estimate (≥ 1)
-    int estimate_every = 0;   ///< steps between estimates (0: only at init)
+    double safety = 0;       ///< 0: the requested Δt; (0, 1]: Δt = min(requested, safety·Δt_crit)
+    int power_iters = 50;    ///< power iterations per estimate (≥ 1)
+    int estimate_every = 0;  ///< steps between estimates (0: only at init)
   };
   /// Throws InputError on safety outside [0, 1], power_iters < 1 or estimate_every < 0.
   explicit CentralDifference(Params p);
@@ -48,7 +49,7 @@ public:
   /// Damping ratio of the highest mode estimated with ω_max.
   double xi_max() const { return xi_max_; }
 
-private:
+ private:
   Status estimate(const State& s, int iters);
 
   Params p_;

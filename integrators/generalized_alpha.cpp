@@ -17,7 +17,8 @@ NewmarkSystem::Coefficients GeneralizedAlpha::coefficients(Variant v, double rho
     c.beta = 0.25 * (1 + c.alpha_f) * (1 + c.alpha_f);
   } else {
     if (!(std::isfinite(rho) && rho >= 0 && rho <= 1))
-      throw InputError("integrator 'generalized_alpha': rho_inf must be in [0, 1] (got " + format_param(rho) + ")");
+      throw InputError("integrator 'generalized_alpha': rho_inf must be in [0, 1] (got " + format_param(rho) +
+                       ")");
     c.alpha_m = (2 * rho - 1) / (rho + 1);
     c.alpha_f = rho / (rho + 1);
     c.gamma = 0.5 - c.alpha_m + c.alpha_f;
@@ -28,13 +29,18 @@ NewmarkSystem::Coefficients GeneralizedAlpha::coefficients(Variant v, double rho
 }
 
 GeneralizedAlpha::GeneralizedAlpha(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet settings)
-    : p_(p), c_(coefficients(p.variant, p.rho_inf)), stepper_(std::move(solver)), settings_(std::move(settings)) {}
+    : p_(p),
+      c_(coefficients(p.variant, p.rho_inf)),
+      stepper_(std::move(solver)),
+      settings_(std::move(settings)) {}
 
 Status GeneralizedAlpha::init(const Model& model, State& s) {
   return stepper_.init(model, s, c_, {p_.load_stiffness, p_.length_floor});
 }
 
-StepResult GeneralizedAlpha::step(State& s, double dt) { return stepper_.step(s, dt); }
+StepResult GeneralizedAlpha::step(State& s, double dt) {
+  return stepper_.step(s, dt);
+}
 
 ParamSet GeneralizedAlpha::describe() const {
   ParamSet d = settings_;
@@ -51,7 +57,8 @@ ParamSet GeneralizedAlpha::describe() const {
   d["stability"] = "unconditional (linear)";
   d["load_stiffness"] = std::string(p_.load_stiffness ? "true" : "false (load iterated)");
   d["length_floor"] = format_param(p_.length_floor);
-  d["newton_scales"] = "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(c_a m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
+  d["newton_scales"] =
+      "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(c_a m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
   if (!stepper_.init_note().empty()) d["init_note"] = stepper_.init_note();
   return d;
 }

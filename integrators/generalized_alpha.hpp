@@ -22,7 +22,7 @@ namespace para {
 /// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375;
 ///      H. M. Hilber, T. J. R. Hughes & R. L. Taylor (1977), Earthq. Eng. Struct. Dyn. 5, 283–292.
 class GeneralizedAlpha final : public Integrator {
-public:
+ public:
   enum class Variant { ChungHulbert, Hht };
   struct Params {
     double rho_inf = 0.8;
@@ -43,7 +43,7 @@ public:
   const NewmarkSystem::Coefficients& coefficients() const { return c_; }
   NewmarkStepper& stepper() { return stepper_; }
 
-private:
+ private:
   Params p_;
   NewmarkSystem::Coefficients c_;
   NewmarkStepper stepper_;

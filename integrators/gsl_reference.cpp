@@ -94,8 +94,9 @@ StepResult GslReference::step(State& s, double dt) {
   res.stats.residual_evals = static_cast<int>(rhs_evals_ - before);
   if (status != GSL_SUCCESS) {
     res.status = Status::Fatal;
-    res.note = std::string("gsl: odeiv2 driver failed at t = ") + std::to_string(t) + ": " + gsl_strerror(status) +
-               (rhs_status_ != Status::Ok ? " (model returned " + std::string(to_string(rhs_status_)) + ")" : "");
+    res.note =
+        std::string("gsl: odeiv2 driver failed at t = ") + std::to_string(t) + ": " + gsl_strerror(status) +
+        (rhs_status_ != Status::Ok ? " (model returned " + std::string(to_string(rhs_status_)) + ")" : "");
     return res;
   }
   s.u = y.head(n);
@@ -108,8 +109,12 @@ StepResult GslReference::step(State& s, double dt) {
 }
 
 ParamSet GslReference::describe() const {
-  const char* m = p_.method == Params::Method::Rk8pd ? "rk8pd" : (p_.method == Params::Method::Rkf45 ? "rkf45" : "rkck");
-  return {{"integrator", "gsl"}, {"method", m}, {"rtol", format_param(p_.rtol)}, {"atol", format_param(p_.atol)},
+  const char* m =
+      p_.method == Params::Method::Rk8pd ? "rk8pd" : (p_.method == Params::Method::Rkf45 ? "rkf45" : "rkck");
+  return {{"integrator", "gsl"},
+          {"method", m},
+          {"rtol", format_param(p_.rtol)},
+          {"atol", format_param(p_.atol)},
           {"order", p_.method == Params::Method::Rk8pd ? "8 (embedded 7)" : "4-5"},
           {"stability", "conditional (explicit)"}};
 }

@@ -13,7 +13,7 @@
 namespace para {
 
 class GslReference final : public Integrator {
-public:
+ public:
   struct Params {
     double rtol = 1e-10;
     double atol = 1e-12;  ///< on u (m) and v (m/s) alike
@@ -36,7 +36,7 @@ public:
   /// ẏ = f(t, y), the GSL callback (public for the C trampoline).
   int rhs(double t, const double* y, double* dydt);
 
-private:
+ private:
   Params p_;
   const Model* model_ = nullptr;
   int n_ = 0;

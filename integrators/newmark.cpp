@@ -25,7 +25,9 @@ Status Newmark::init(const Model& model, State& s) {
   return stepper_.init(model, s, {p_.gamma, p_.beta, 0.0, 0.0}, {p_.load_stiffness, p_.length_floor});
 }
 
-StepResult Newmark::step(State& s, double dt) { return stepper_.step(s, dt); }
+StepResult Newmark::step(State& s, double dt) {
+  return stepper_.step(s, dt);
+}
 
 ParamSet Newmark::describe() const {
   ParamSet d = settings_;
@@ -37,12 +39,13 @@ ParamSet Newmark::describe() const {
     d["stability"] = "unconditional (linear)";
     d["rho_inf"] = format_param(newmark_rho_infinity(p_.gamma, p_.beta));
   } else {
-    d["stability"] = "conditional (linear): Omega = omega*dt < " +
-                     format_param(1.0 / std::sqrt(p_.gamma / 2 - p_.beta));
+    d["stability"] =
+        "conditional (linear): Omega = omega*dt < " + format_param(1.0 / std::sqrt(p_.gamma / 2 - p_.beta));
   }
   d["load_stiffness"] = std::string(p_.load_stiffness ? "true" : "false (load iterated)");
   d["length_floor"] = format_param(p_.length_floor);
-  d["newton_scales"] = "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(c_a m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
+  d["newton_scales"] =
+      "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(c_a m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
   if (!stepper_.init_note().empty()) d["init_note"] = stepper_.init_note();
   return d;
 }

@@ -14,7 +14,7 @@ namespace para {
 /// high-frequency damping, ρ∞ = (3 − 2γ)/(1 + 2γ). The paper's α is Newmark's γ.
 /// Ref: N. M. Newmark (1959), J. Eng. Mech. Div. ASCE 85(EM3) 67–94.
 class Newmark final : public Integrator {
-public:
+ public:
   struct Params {
     double gamma = 0.5;
     double beta = 0.25;
@@ -32,7 +32,7 @@ public:
   /// The shared implicit step (its NewmarkSystem and solver), for tests and benchmarks.
   NewmarkStepper& stepper() { return stepper_; }
 
-private:
+ private:
   Params p_;
   NewmarkStepper stepper_;
   ParamSet settings_;

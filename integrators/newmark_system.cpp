@@ -20,7 +20,8 @@ void NewmarkSystem::bind(const Model& model, const State& s, Coefficients c, Opt
   EnergyParts e;
   model.energy_parts(s.t, s.u, s.v, e);
   f_ref_ = e.f_ext.size() ? e.f_ext.lpNorm<Eigen::Infinity>() : 0.0;
-  for (Vec* w : {&u_n_, &v_n_, &a_n_, &u_tilde_, &v_tilde_, &u_al_, &v_al_, &a_al_, &x0_, &g0_}) w->setZero(n);
+  for (Vec* w : {&u_n_, &v_n_, &a_n_, &u_tilde_, &v_tilde_, &u_al_, &v_al_, &a_al_, &x0_, &g0_})
+    w->setZero(n);
   g0_fresh_ = false;
 }
 
@@ -95,7 +96,7 @@ namespace para {
 namespace {
 
 class ConsistentAcceleration final : public NonlinearSystem {
-public:
+ public:
   ConsistentAcceleration(const Model& m, const State& s) : model_(m), M_(m.pattern()) {
     Vec m_l, zero = Vec::Zero(m.n_dofs());
     m.lumped_mass(m_l);
@@ -121,7 +122,7 @@ public:
   double g_scale() const override { return g_scale_; }
   Status initial_status() const { return status_; }
 
-private:
+ private:
   const Model& model_;
   PatternMatrix M_;
   Vec r0_;
@@ -153,11 +154,13 @@ Status consistent_acceleration(const Model& model, NonlinearSolver& solver, Stat
 
 namespace para {
 
-Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coefficients c, NewmarkSystem::Options o) {
+Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coefficients c,
+                            NewmarkSystem::Options o) {
   const int n = model.n_dofs();
   if (s.u.size() != n || s.v.size() != n)
     throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
-                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) + " DOFs");
+                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
+                     " DOFs");
   if (s.a.size() != n) s.a = Vec::Zero(n);
   if (!solver_) throw InputError("implicit integrator constructed without a nonlinear solver");
   system_.bind(model, s, c, o);

@@ -39,7 +39,7 @@
 namespace para {
 
 class NewmarkSystem final : public NonlinearSystem {
-public:
+ public:
   struct Coefficients {
     double gamma = 0.5;
     double beta = 0.25;
@@ -79,7 +79,7 @@ public:
   /// Force scale f_ref (N) found at bind().
   double force_reference() const { return f_ref_; }
 
-private:
+ private:
   /// u_α, v_α, a_α of x into the work vectors.
   void levels(const Vec& x);
 
@@ -88,13 +88,13 @@ private:
   JacobianCoeffs jc_;
   Options o_;
   double h_ = 0, t_eval_ = 0, x_scale_ = 1, g_scale_ = 1, f_ref_ = 0, m_max_ = 0;
-  Vec x0_, g0_;                    ///< initial guess and g(x₀), reused by the first eval()
+  Vec x0_, g0_;  ///< initial guess and g(x₀), reused by the first eval()
   Status g0_status_ = Status::Ok;
   bool g0_fresh_ = false;
-  Vec m_;                          ///< lumped mass
-  Vec u_n_, v_n_, a_n_;            ///< start of the step
-  Vec u_tilde_, v_tilde_;          ///< predictors
-  Vec u_al_, v_al_, a_al_;         ///< the α-levels at which r is evaluated
+  Vec m_;                   ///< lumped mass
+  Vec u_n_, v_n_, a_n_;     ///< start of the step
+  Vec u_tilde_, v_tilde_;   ///< predictors
+  Vec u_al_, v_al_, a_al_;  ///< the α-levels at which r is evaluated
 };
 
 /// The consistent start of an implicit integrator: a₀ from r(t0, u0, v0, a₀) = 0, i.e.
@@ -112,7 +112,7 @@ Status consistent_acceleration(const Model& model, NonlinearSolver& solver, Stat
 /// The step shared by Newmark and generalized-α: predictors, one nonlinear solve of the
 /// NewmarkSystem, the update on success, the state untouched and the reason on failure.
 class NewmarkStepper {
-public:
+ public:
   explicit NewmarkStepper(std::unique_ptr<NonlinearSolver> solver) : solver_(std::move(solver)) {}
   /// Binds the system and computes the consistent a₀ (consistent_acceleration).
   Status init(const Model& model, State& s, NewmarkSystem::Coefficients c, NewmarkSystem::Options o);
@@ -127,7 +127,7 @@ public:
   /// The nonlinear solver the step uses.
   NonlinearSolver& solver() { return *solver_; }
 
-private:
+ private:
   std::unique_ptr<NonlinearSolver> solver_;
   NewmarkSystem system_;
   Vec x_;

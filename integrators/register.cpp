@@ -2,11 +2,11 @@
 
 #include "central_difference.hpp"
 #include "generalized_alpha.hpp"
+#include "gsl_reference.hpp"
 #include "newmark.hpp"
 #include "newmark_system.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
-#include "gsl_reference.hpp"
 #include "sundials/ida_integrator.hpp"
 #include "sundials/kinsol_solver.hpp"
 
@@ -26,10 +26,12 @@ std::vector<ParamSpec> implicit_specs() {
                         "follower-pressure load stiffness, Newton iterates on that load); iterative "
                         "(nonsymmetric Krylov with ILU)")
           .alias("linear"),
-      ParamSpec::integer("max_iters", d.max_iters, 2, 1000,
-                         "Newton iteration limit per step (>= 2: the increment test needs a confirming iteration, "
-                         "even on a linear system)"),
-      ParamSpec::real("residual_tol", d.residual_tol, 0, 1, "Newton: ||g||_inf <= residual_tol * g_scale (force)")
+      ParamSpec::integer(
+          "max_iters", d.max_iters, 2, 1000,
+          "Newton iteration limit per step (>= 2: the increment test needs a confirming iteration, "
+          "even on a linear system)"),
+      ParamSpec::real("residual_tol", d.residual_tol, 0, 1,
+                      "Newton: ||g||_inf <= residual_tol * g_scale (force)")
           .open_min()
           .open_max(),
       ParamSpec::real("increment_tol", d.increment_tol, 0, 1,
@@ -93,7 +95,8 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
 }
 
 /// Generalized-α or its HHT preset from resolved parameters.
-std::unique_ptr<Integrator> make_generalized_alpha(const ResolvedParams& r, GeneralizedAlpha::Variant variant) {
+std::unique_ptr<Integrator> make_generalized_alpha(const ResolvedParams& r,
+                                                   GeneralizedAlpha::Variant variant) {
   ImplicitParts parts = implicit_parts(r);
   GeneralizedAlpha::Params p;
   p.rho_inf = r.real("rho_inf");
@@ -109,8 +112,9 @@ void register_integrators(Registry<Integrator>& reg) {
   reg.add(
       "newmark",
       with_implicit({
-          ParamSpec::real("gamma", 0.5, 0.5, 1.0,
-                          "Newmark's gamma; the paper's alpha (numerical damping for gamma > 1/2, first order)")
+          ParamSpec::real(
+              "gamma", 0.5, 0.5, 1.0,
+              "Newmark's gamma; the paper's alpha (numerical damping for gamma > 1/2, first order)")
               .alias("alpha"),
           ParamSpec::real("beta", 0.25, 0.0, 1.0, "Newmark's beta")
               .open_min()
@@ -136,24 +140,28 @@ void register_integrators(Registry<Integrator>& reg) {
 
   reg.add(
       "generalized_alpha",
-      with_implicit({ParamSpec::real("rho_inf", 0.8, 0.0, 1.0,
-                                     "spectral radius at infinite frequency (1: trapezoidal, 0: annihilation)")}),
-      [](const ResolvedParams& r) { return make_generalized_alpha(r, GeneralizedAlpha::Variant::ChungHulbert); },
+      with_implicit(
+          {ParamSpec::real("rho_inf", 0.8, 0.0, 1.0,
+                           "spectral radius at infinite frequency (1: trapezoidal, 0: annihilation)")}),
+      [](const ResolvedParams& r) {
+        return make_generalized_alpha(r, GeneralizedAlpha::Variant::ChungHulbert);
+      },
       "generalized-alpha, Chung-Hulbert convention (formulation.md 8)");
 
   reg.add(
       "hht",
-      with_implicit({ParamSpec::real(
-          "rho_inf", 0.8, 0.5, 1.0,
-          "spectral radius at infinite frequency; alpha_f = (1 - rho_inf)/(1 + rho_inf) = -alpha_HHT in [0, 1/3]")}),
+      with_implicit({ParamSpec::real("rho_inf", 0.8, 0.5, 1.0,
+                                     "spectral radius at infinite frequency; alpha_f = (1 - rho_inf)/(1 + "
+                                     "rho_inf) = -alpha_HHT in [0, 1/3]")}),
       [](const ResolvedParams& r) { return make_generalized_alpha(r, GeneralizedAlpha::Variant::Hht); },
       "HHT-alpha: the alpha_m = 0 preset of generalized-alpha, parameterised by rho_inf");
 
   reg.add(
       "central_difference",
       {
-          ParamSpec::real("safety", 0.0, 0.0, 1.0,
-                          "0: run at the requested dt (warn above dt_crit); else dt = min(dt, safety * dt_crit)"),
+          ParamSpec::real(
+              "safety", 0.0, 0.0, 1.0,
+              "0: run at the requested dt (warn above dt_crit); else dt = min(dt, safety * dt_crit)"),
           ParamSpec::integer("power_iters", 50, 1, 100000, "power iterations per critical-step estimate"),
           ParamSpec::integer("estimate_every", 0, 0, 1000000000,
                              "steps between critical-step estimates (0: at init only)"),
@@ -168,43 +176,45 @@ void register_integrators(Registry<Integrator>& reg) {
       "explicit central difference, lumped mass, lagged velocity terms (formulation.md 8)");
   {
     const IdaIntegrator::Params d;
-    reg.add("ida",
-            {ParamSpec::real("rtol", d.rtol, 0, 1, "IDA relative tolerance").open_min().open_max(),
-             ParamSpec::real("atol_u", d.atol_u, 0, 1e6, "absolute tolerance on displacements (m)").open_min(),
-             ParamSpec::real("atol_v", d.atol_v, 0, 1e6, "absolute tolerance on velocities (m/s)").open_min(),
-             ParamSpec::integer("max_order", d.max_order, 1, 5,
-                                "largest BDF order (orders 3-4 add energy to undamped modes; 2 is A-stable)"),
-             ParamSpec::real("max_step", 0, 0, 1e9, "largest internal step (s); 0 = no limit"),
-             ParamSpec::real("init_step", 0, 0, 1e9, "first internal step (s); 0 = IDA's estimate")},
-            [](const ResolvedParams& p) {
-              IdaIntegrator::Params q;
-              q.rtol = p.real("rtol");
-              q.atol_u = p.real("atol_u");
-              q.atol_v = p.real("atol_v");
-              q.max_order = p.integer("max_order");
-              q.max_step = p.real("max_step");
-              q.init_step = p.real("init_step");
-              return std::make_unique<IdaIntegrator>(q);
-            },
-            "SUNDIALS IDA (variable-order BDF) on y = (u, v) with the analytic Jacobian and KLU");
+    reg.add(
+        "ida",
+        {ParamSpec::real("rtol", d.rtol, 0, 1, "IDA relative tolerance").open_min().open_max(),
+         ParamSpec::real("atol_u", d.atol_u, 0, 1e6, "absolute tolerance on displacements (m)").open_min(),
+         ParamSpec::real("atol_v", d.atol_v, 0, 1e6, "absolute tolerance on velocities (m/s)").open_min(),
+         ParamSpec::integer("max_order", d.max_order, 1, 5,
+                            "largest BDF order (orders 3-4 add energy to undamped modes; 2 is A-stable)"),
+         ParamSpec::real("max_step", 0, 0, 1e9, "largest internal step (s); 0 = no limit"),
+         ParamSpec::real("init_step", 0, 0, 1e9, "first internal step (s); 0 = IDA's estimate")},
+        [](const ResolvedParams& p) {
+          IdaIntegrator::Params q;
+          q.rtol = p.real("rtol");
+          q.atol_u = p.real("atol_u");
+          q.atol_v = p.real("atol_v");
+          q.max_order = p.integer("max_order");
+          q.max_step = p.real("max_step");
+          q.init_step = p.real("init_step");
+          return std::make_unique<IdaIntegrator>(q);
+        },
+        "SUNDIALS IDA (variable-order BDF) on y = (u, v) with the analytic Jacobian and KLU");
   }
   {
     const GslReference::Params d;
-    reg.add("gsl",
-            {ParamSpec::real("rtol", d.rtol, 0, 1, "relative tolerance").open_min().open_max(),
-             ParamSpec::real("atol", d.atol, 0, 1e6, "absolute tolerance (m, m/s)").open_min(),
-             ParamSpec::choice("method", {"rk8pd", "rkf45", "rkck"}, "rk8pd", "GSL odeiv2 stepper")},
-            [](const ResolvedParams& p) {
-              GslReference::Params q;
-              q.rtol = p.real("rtol");
-              q.atol = p.real("atol");
-              const std::string& m = p.choice("method");
-              q.method = m == "rk8pd" ? GslReference::Params::Method::Rk8pd
-                         : m == "rkf45" ? GslReference::Params::Method::Rkf45
-                                        : GslReference::Params::Method::Rkck;
-              return std::make_unique<GslReference>(q);
-            },
-            "GSL odeiv2 explicit Runge-Kutta reference (small, non-stiff problems; tight tolerances)");
+    reg.add(
+        "gsl",
+        {ParamSpec::real("rtol", d.rtol, 0, 1, "relative tolerance").open_min().open_max(),
+         ParamSpec::real("atol", d.atol, 0, 1e6, "absolute tolerance (m, m/s)").open_min(),
+         ParamSpec::choice("method", {"rk8pd", "rkf45", "rkck"}, "rk8pd", "GSL odeiv2 stepper")},
+        [](const ResolvedParams& p) {
+          GslReference::Params q;
+          q.rtol = p.real("rtol");
+          q.atol = p.real("atol");
+          const std::string& m = p.choice("method");
+          q.method = m == "rk8pd"   ? GslReference::Params::Method::Rk8pd
+                     : m == "rkf45" ? GslReference::Params::Method::Rkf45
+                                    : GslReference::Params::Method::Rkck;
+          return std::make_unique<GslReference>(q);
+        },
+        "GSL odeiv2 explicit Runge-Kutta reference (small, non-stiff problems; tight tolerances)");
   }
   reg.alias("genalpha", "generalized_alpha");
   reg.alias("central", "central_difference");

@@ -271,7 +271,7 @@ Layout build_layout(const Options& o) {
 }
 
 class CrossProblem final : public Problem {
-public:
+ public:
   explicit CrossProblem(const ResolvedParams& p) : params_(p.as_param_set()) {
     o_.smoke = p.boolean("smoke");
     // The smoke variant is coarse unless a mesh size is given with it.
@@ -332,7 +332,11 @@ public:
     span.output_every = 0.1;
     // Fig. 2: initial and three opening configurations; Fig. 5: the first control operation at
     // its largest extension (and half way there).
-    span.snapshot_times = {0.0, 0.3, 0.5, 0.7, o_.control_start + 0.5 * o_.control_duration,
+    span.snapshot_times = {0.0,
+                           0.3,
+                           0.5,
+                           0.7,
+                           o_.control_start + 0.5 * o_.control_duration,
                            o_.control_start + o_.control_duration};
     span.snapshot_every = 10;  // and one per second (outputs every 0.1 s) for the animation
     return span;
@@ -364,7 +368,7 @@ public:
       "has no bending stiffness, wrinkles at the mesh scale where it is compressed while it opens, "
       "and these modes grow without bound under Newmark gamma = 0.5 or 0.6 and rho_inf = 0.5";
 
-private:
+ private:
   ParamSet params_;
   Options o_;
   Layout layout_;

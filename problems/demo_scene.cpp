@@ -29,9 +29,7 @@ Scene demo_scene(const DemoSceneOptions& o) {
       }
     }
   // Edge tapes along the boundary, cut at the node distance.
-  auto tape = [&](int p, int q) {
-    s.cables.push_back({{p, q}, 0, (s.nodes[q] - s.nodes[p]).norm(), -1});
-  };
+  auto tape = [&](int p, int q) { s.cables.push_back({{p, q}, 0, (s.nodes[q] - s.nodes[p]).norm(), -1}); };
   for (int i = 0; i < n; ++i) {
     tape(node_id(i, 0), node_id(i + 1, 0));
     tape(node_id(i, n), node_id(i + 1, n));

@@ -51,10 +51,13 @@ constexpr double kDeg = std::numbers::pi / 180;
 struct Airfoil {
   double m = 0.02, p = 0.4, t = 0.15;
   double camber(double xi) const {
-    return xi < p ? m / (p * p) * (2 * p * xi - xi * xi) : m / ((1 - p) * (1 - p)) * (1 - 2 * p + 2 * p * xi - xi * xi);
+    return xi < p ? m / (p * p) * (2 * p * xi - xi * xi)
+                  : m / ((1 - p) * (1 - p)) * (1 - 2 * p + 2 * p * xi - xi * xi);
   }
   double half_thickness(double xi) const {
-    return 5 * t * (0.2969 * std::sqrt(xi) - 0.1260 * xi - 0.3516 * xi * xi + 0.2843 * xi * xi * xi - 0.1036 * xi * xi * xi * xi);
+    return 5 * t *
+           (0.2969 * std::sqrt(xi) - 0.1260 * xi - 0.3516 * xi * xi + 0.2843 * xi * xi * xi -
+            0.1036 * xi * xi * xi * xi);
   }
   /// Foil-frame points (x, z) in metres: leading edge at the origin, trailing edge at x = −c.
   double x(double xi) const { return -xi * kChord; }
@@ -78,24 +81,32 @@ struct Config {
 /// The resultant of the design pressures on the rigid section, per metre of span (foil frame), and
 /// where the confluence goes (see design_confluence).
 struct Design {
-  double q = 0;                  ///< dynamic pressure ½ ρ V² (Pa)
-  double fx = 0, fz = 0;         ///< resultant per span (N/m), foil frame
-  double moment_le = 0;          ///< its moment about the leading edge, τ_y = z F_x − x F_z (N)
-  double arc_factor = 0;         ///< κ = mean cos φ over the span of the arc about C
-  double cx = 0, cz = 0;         ///< confluence C, foil frame (m)
-  double lift = 0;               ///< |F_p| of the half wing, arc included (N)
-  double rigging_angle = 0;      ///< chord vs the normal to C → centre of pressure (deg)
-  double rigging_quarter = 0;    ///< chord vs the normal to C → quarter chord (deg)
-  double centre_of_pressure = 0; ///< chord fraction where the resultant crosses the chord line
+  double q = 0;                   ///< dynamic pressure ½ ρ V² (Pa)
+  double fx = 0, fz = 0;          ///< resultant per span (N/m), foil frame
+  double moment_le = 0;           ///< its moment about the leading edge, τ_y = z F_x − x F_z (N)
+  double arc_factor = 0;          ///< κ = mean cos φ over the span of the arc about C
+  double cx = 0, cz = 0;          ///< confluence C, foil frame (m)
+  double lift = 0;                ///< |F_p| of the half wing, arc included (N)
+  double rigging_angle = 0;       ///< chord vs the normal to C → centre of pressure (deg)
+  double rigging_quarter = 0;     ///< chord vs the normal to C → quarter chord (deg)
+  double centre_of_pressure = 0;  ///< chord fraction where the resultant crosses the chord line
 };
 
 /// Top-skin external pressure coefficient, linear in chord fraction.
-double cp_top(const Config& c, double xi) { return c.cp_top_le + (c.cp_top_te - c.cp_top_le) * xi; }
+double cp_top(const Config& c, double xi) {
+  return c.cp_top_le + (c.cp_top_te - c.cp_top_le) * xi;
+}
 
 /// Net (internal − external) pressures, positive outward: p = q (Cp_in − Cp_ext).
-double p_top(const Config& c, double q, double xi) { return q * (c.cp_internal - cp_top(c, xi)); }
-double p_bottom(const Config& c, double q) { return q * (c.cp_internal - c.cp_bottom); }
-double p_side(const Config& c, double q) { return q * (c.cp_internal - c.cp_side); }
+double p_top(const Config& c, double q, double xi) {
+  return q * (c.cp_internal - cp_top(c, xi));
+}
+double p_bottom(const Config& c, double q) {
+  return q * (c.cp_internal - c.cp_bottom);
+}
+double p_side(const Config& c, double q) {
+  return q * (c.cp_internal - c.cp_side);
+}
 
 /// Places the confluence from the pressure resultant on the rigid section (the inflated shape differs
 /// little from it): C at distance H (line_length) from the centre of pressure, on the side of the
@@ -152,7 +163,9 @@ std::vector<double> chord_stations(const Airfoil& foil, double h) {
     std::vector<double> s(fine + 1, 0.0), x(fine + 1);
     for (int k = 0; k <= fine; ++k) {
       x[k] = breaks[z] + (breaks[z + 1] - breaks[z]) * k / fine;
-      if (k > 0) s[k] = s[k - 1] + std::hypot(foil.x(x[k]) - foil.x(x[k - 1]), foil.upper(x[k]) - foil.upper(x[k - 1]));
+      if (k > 0)
+        s[k] =
+            s[k - 1] + std::hypot(foil.x(x[k]) - foil.x(x[k - 1]), foil.upper(x[k]) - foil.upper(x[k - 1]));
     }
     const int parts = std::max(1, static_cast<int>(std::lround(s[fine] / h)));
     for (int j = 1; j < parts; ++j) {
@@ -170,12 +183,12 @@ std::vector<double> chord_stations(const Airfoil& foil, double h) {
 /// Everything the problem builds: the scene and the indices the probes and tests need.
 struct Layout {
   Scene scene;
-  Design start, design;            ///< rigging at the start (e = 0) and for the glide (e = pitch_arm)
+  Design start, design;  ///< rigging at the start (e = 0) and for the glide (e = pitch_arm)
   int node_a = 0, payload = 0, confluence = 0;
   int n_ribs = kCells + 1, n_lines = 0, n_brakes = 0;
-  std::vector<int> line_cables;   ///< first cable element of each suspension line, then of each brake
+  std::vector<int> line_cables;     ///< first cable element of each suspension line, then of each brake
   std::vector<double> line_length;  ///< cut length of each line (suspension lines, then brakes), m
-  double brake_factor = 1;        ///< cut-length factor of the brake lines after the flare
+  double brake_factor = 1;          ///< cut-length factor of the brake lines after the flare
 };
 
 /// Adds a membrane with its nodes ordered counter-clockwise about `normal` (the pressure direction).
@@ -209,9 +222,10 @@ Layout build(const Config& c) {
   const std::vector<double> xi = chord_stations(foil, c.mesh_size);
   const int N = static_cast<int>(xi.size()) - 1;  // trailing edge station
   auto station = [&](double v) {
-    return static_cast<int>(std::min_element(xi.begin(), xi.end(), [v](double a, double b) {
-                              return std::abs(a - v) < std::abs(b - v);
-                            }) - xi.begin());
+    return static_cast<int>(
+        std::min_element(xi.begin(), xi.end(),
+                         [v](double a, double b) { return std::abs(a - v) < std::abs(b - v); }) -
+        xi.begin());
   };
   const int i_in = station(kInlet);
   const int per_cell = std::max(1, static_cast<int>(std::lround(kHalfSpan / kCells / c.mesh_size)));
@@ -235,9 +249,11 @@ Layout build(const Config& c) {
 
   PressureGroup bottom{"bottom", {}, p_bottom(c, d.q), TimeFunction(1.0)};
   for (int i = 0; i < N; ++i) {
-    PressureGroup top{"top_" + std::to_string(i), {}, p_top(c, d.q, 0.5 * (xi[i] + xi[i + 1])), TimeFunction(1.0)};
+    PressureGroup top{
+        "top_" + std::to_string(i), {}, p_top(c, d.q, 0.5 * (xi[i] + xi[i + 1])), TimeFunction(1.0)};
     for (int k = 0; k < K; ++k) {
-      top.membranes.push_back(add_membrane(s, {T[i][k], T[i + 1][k], T[i + 1][k + 1], T[i][k + 1]}, 0, Vec3::UnitZ()));
+      top.membranes.push_back(
+          add_membrane(s, {T[i][k], T[i + 1][k], T[i + 1][k + 1], T[i][k + 1]}, 0, Vec3::UnitZ()));
       if (i >= i_in)
         bottom.membranes.push_back(
             add_membrane(s, {B[i][k], B[i + 1][k], B[i + 1][k + 1], B[i][k + 1]}, 0, -Vec3::UnitZ()));
@@ -324,8 +340,8 @@ Layout build(const Config& c) {
   s.schedules.assign(5, TimeFunction(1.0));  // 0: brakes, 1–4: rows
   for (int r = 0; r < 4; ++r) {
     const Vec3 X = foil_point(B[station(kRows[r])][0]);
-    s.schedules[r + 1] = TimeFunction({c.trim_start, c.trim_end}, {1.0, (X - C1).norm() / (X - C0).norm()},
-                                      "trim schedule");
+    s.schedules[r + 1] =
+        TimeFunction({c.trim_start, c.trim_end}, {1.0, (X - C1).norm() / (X - C0).norm()}, "trim schedule");
   }
   std::vector<LineSpec> lines;
   for (int j = 0; j <= kCells; ++j)
@@ -360,7 +376,8 @@ Layout build(const Config& c) {
   L.brake_factor = 1 - c.brake_pull / brake_length;
   if (!(L.brake_factor > 0.1))
     throw InputError("problem 'parafoil': brake_pull (" + format_param(c.brake_pull) +
-                     " m) must stay below 90 % of the brake-line length (" + format_param(brake_length) + " m)");
+                     " m) must stay below 90 % of the brake-line length (" + format_param(brake_length) +
+                     " m)");
   s.schedules[0] = TimeFunction({c.flare_start, c.flare_start + c.flare_duration}, {1.0, L.brake_factor},
                                 "brake cut-length schedule");
   const int segs = c.line_segments;
@@ -400,10 +417,12 @@ Layout build(const Config& c) {
 }
 
 class Parafoil final : public Problem {
-public:
+ public:
   Parafoil(const Config& c, const ResolvedParams& p) : c_(c), layout_(build(c)), params_(p.as_param_set()) {}
   std::string_view name() const override { return "parafoil"; }
-  std::unique_ptr<Model> make_model() const override { return std::make_unique<StructuralModel>(layout_.scene); }
+  std::unique_ptr<Model> make_model() const override {
+    return std::make_unique<StructuralModel>(layout_.scene);
+  }
   State initial_state(const Model& model) const override {
     // The cut pattern (u0 = 0), every node moving at initial_speed along the design glide path
     // (glide ratio initial_glide_ratio). Default 0: the mass damping η(0) = eta of the ramp removes
@@ -423,14 +442,19 @@ public:
     for (double x : {0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 47.5, 50.0,
                      55.0, 60.0})
       if (x <= c_.t_end) t.snapshot_times.push_back(x);
-    t.snapshot_every = std::max(1, static_cast<int>(std::lround(1.0 / c_.output_every)));  // and one per second
+    t.snapshot_every =
+        std::max(1, static_cast<int>(std::lround(1.0 / c_.output_every)));  // and one per second
     return t;
   }
-  std::vector<Probe> probes() const override { return {{"payload", layout_.payload}, {"node_A", layout_.node_a}}; }
+  std::vector<Probe> probes() const override {
+    return {{"payload", layout_.payload}, {"node_A", layout_.node_a}};
+  }
   IntegratorChoice default_integrator() const override {
     // The paper's choice: Newmark with α (= γ) > ½. Slack↔taut kinks of the lines gain energy under
     // the trapezoidal rule, and the light line nodes ring after each snap; γ = 0.6 damps both.
-    return {"newmark", {{"gamma", "0.6"}}, "lines go slack and taut: Newmark gamma = 0.6 damps the snaps (paper)"};
+    return {"newmark",
+            {{"gamma", "0.6"}},
+            "lines go slack and taut: Newmark gamma = 0.6 damps the snaps (paper)"};
   }
   ParamSet describe() const override {
     ParamSet d = params_;
@@ -456,7 +480,7 @@ public:
   }
   const Layout& layout() const { return layout_; }
 
-private:
+ private:
   Config c_;
   Layout layout_;
   ParamSet params_;
@@ -478,24 +502,30 @@ void register_parafoil_problem(Registry<Problem>& r) {
           S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
           S::real("payload_mass", 40.0, 0, inf, "payload in the half model (kg)").open_min(),
           S::real("payload_drag_area", 0.6, 0, inf, "payload C_D S in the half model (m^2)"),
-          S::real("glide_speed", 12.0, 0, 100, "design speed of the pressures, q = rho V^2 / 2 (m/s)").open_min(),
+          S::real("glide_speed", 12.0, 0, 100, "design speed of the pressures, q = rho V^2 / 2 (m/s)")
+              .open_min(),
           S::real("cp_internal", 0.9, -5, 5, "ram-air internal pressure coefficient"),
-          S::real("cp_top_le", -0.2, -10, 10, "external Cp of the top skin at the leading edge (linear to TE)"),
+          S::real("cp_top_le", -0.2, -10, 10,
+                  "external Cp of the top skin at the leading edge (linear to TE)"),
           S::real("cp_top_te", -0.6, -10, 10, "external Cp of the top skin at the trailing edge"),
           S::real("cp_bottom", 0.2, -10, 10, "external Cp of the bottom skin"),
           S::real("cp_side", -0.3, -10, 10, "external Cp of the outer rib (side face)"),
           S::real("line_length", 5.0, 1, 50, "distance from the confluence to the centre of pressure (m)"),
-          S::real("pitch_arm", 0.3, -2, 2, "forward offset of the pressure resultant ahead of the confluence (m)"),
+          S::real("pitch_arm", 0.3, -2, 2,
+                  "forward offset of the pressure resultant ahead of the confluence (m)"),
           S::real("start_arm", 0.0, -2, 2, "pitch_arm of the rigging at the start, before the trim (m)"),
           S::integer("line_segments", 2, 1, 50, "cable elements per line"),
           S::real("riser_length", 0.5, 0.05, 10, "riser from the confluence to the payload (m)"),
           S::real("riser_stiffness", 1e5, 0, inf, "EA of the riser (N)").open_min(),
           S::real("line_drag", 1.0, 0, 10, "normal drag coefficient of the lines"),
-          S::real("initial_speed", 0.0, 0, 100, "initial speed of every node along the design glide path (m/s)"),
-          S::real("initial_glide_ratio", 3.0, 0, 100, "direction of the initial velocity: forward / down").open_min(),
+          S::real("initial_speed", 0.0, 0, 100,
+                  "initial speed of every node along the design glide path (m/s)"),
+          S::real("initial_glide_ratio", 3.0, 0, 100, "direction of the initial velocity: forward / down")
+              .open_min(),
           S::real("trim_start", 5.0, 0, inf, "start of the rigging change from e = 0 to pitch_arm (s)"),
           S::real("trim_end", 20.0, 0, inf, "end of the rigging change (s), > trim_start"),
-          S::real("initial_slack", 0.02, 0, 0.5, "slack of the tightest line at the start (fraction)").open_min(),
+          S::real("initial_slack", 0.02, 0, 0.5, "slack of the tightest line at the start (fraction)")
+              .open_min(),
           S::real("brake_slack", 0.03, 0, 0.5, "brake lines: extra length over the trailing edge's distance"),
           S::real("brake_pull", 0.2, 0, 3, "flare: shortening of each brake line (m)"),
           S::real("flare_start", 45.0, 0, inf, "flare start (s)"),
@@ -522,8 +552,8 @@ void register_parafoil_problem(Registry<Problem>& r) {
         c.trim_start = p.real("trim_start"), c.trim_end = p.real("trim_end");
         c.initial_speed = p.real("initial_speed"), c.initial_glide_ratio = p.real("initial_glide_ratio");
         if (!(c.trim_end > c.trim_start))
-          throw InputError("problem 'parafoil': trim_end (" + format_param(c.trim_end) + " s) must exceed trim_start (" +
-                           format_param(c.trim_start) + " s)");
+          throw InputError("problem 'parafoil': trim_end (" + format_param(c.trim_end) +
+                           " s) must exceed trim_start (" + format_param(c.trim_start) + " s)");
         c.initial_slack = p.real("initial_slack"), c.brake_slack = p.real("brake_slack");
         c.brake_pull = p.real("brake_pull"), c.flare_start = p.real("flare_start");
         c.flare_duration = p.real("flare_duration");
@@ -531,7 +561,8 @@ void register_parafoil_problem(Registry<Problem>& r) {
         c.dt = p.real("dt"), c.output_every = p.real("output_every");
         return std::make_unique<Parafoil>(c, p);
       },
-      "ram-air parafoil, half model: inflation from the flat cut pattern, glide, flare at 45 s (problems.md B)");
+      "ram-air parafoil, half model: inflation from the flat cut pattern, glide, flare at 45 s (problems.md "
+      "B)");
 }
 
 }  // namespace para

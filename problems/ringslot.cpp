@@ -13,7 +13,7 @@ namespace {
 using std::numbers::pi;
 
 // Common material (problems.md; paper Sec. V).
-constexpr double kE = 0.207e9;           // Pa
+constexpr double kE = 0.207e9;  // Pa
 constexpr double kNu = 0.3;
 constexpr double kThickness = 3.048e-5;  // m
 constexpr double kDensity = 309.3;       // kg/m³, fabric and cables
@@ -56,17 +56,25 @@ double seam_cone_angle(double kappa, double phi) {
 }
 
 class RingSlot final : public Problem {
-public:
+ public:
   explicit RingSlot(const ResolvedParams& p)
       : params_(p.as_param_set()),
-        mesh_size_(p.real("mesh_size")), line_segments_(p.integer("line_segments")), t_end_(p.real("t_end")),
+        mesh_size_(p.real("mesh_size")),
+        line_segments_(p.integer("line_segments")),
+        t_end_(p.real("t_end")),
         eta_(p.real("eta")),
-        lambda_(p.real("lambda")), payload_mass_(p.real("payload_mass")),
-        payload_drag_area_(p.real("payload_drag_area")), speed_(p.real("speed")),
-        vent_diameter_(p.real("vent_diameter")), line_length_(p.real("line_length")),
-        riser_length_(p.real("riser_length")), pressure_coefficient_(p.real("pressure_coefficient")),
-        drag_coefficient_(p.real("drag_coefficient")), fill_time_(p.real("fill_time")),
-        fold_ratio_(p.real("fold_ratio")), edge_tapes_(p.boolean("edge_tapes")) {
+        lambda_(p.real("lambda")),
+        payload_mass_(p.real("payload_mass")),
+        payload_drag_area_(p.real("payload_drag_area")),
+        speed_(p.real("speed")),
+        vent_diameter_(p.real("vent_diameter")),
+        line_length_(p.real("line_length")),
+        riser_length_(p.real("riser_length")),
+        pressure_coefficient_(p.real("pressure_coefficient")),
+        drag_coefficient_(p.real("drag_coefficient")),
+        fill_time_(p.real("fill_time")),
+        fold_ratio_(p.real("fold_ratio")),
+        edge_tapes_(p.boolean("edge_tapes")) {
     // Mesh: n_r elements across each ring (width w), n_g around each gore, even so that the gore
     // centreline (the fold) is a mesh line: n_r = round(w/h), n_g = 2 round(π D0/(56 h)), h the
     // mesh size; the default 0.08 m gives 2 × 4, the smoke 0.16 m 1 × 2.
@@ -80,7 +88,8 @@ public:
     const double skirt_radius = 0.5 * kDiameter * std::sin(alpha_s_);
     if (!(line_length_ > skirt_radius))
       throw InputError("problem 'ringslot': line_length (" + format_param(line_length_) +
-                       " m) must exceed the radius of the folded skirt (" + format_param(skirt_radius) + " m)");
+                       " m) must exceed the radius of the folded skirt (" + format_param(skirt_radius) +
+                       " m)");
     total_mass_ = mass_of(structure());
     make_pressure_schedule();
   }
@@ -133,7 +142,8 @@ public:
   }
 
   IntegratorChoice default_integrator() const override {
-    return {"newmark", {{"gamma", "0.6"}}, "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks"};
+    return {
+        "newmark", {{"gamma", "0.6"}}, "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks"};
   }
 
   ParamSet describe() const override {
@@ -155,7 +165,7 @@ public:
     return d;
   }
 
-private:
+ private:
   static constexpr double kDt = 1e-3;  // s
 
   /// Node positions (flat reference and folded start) and the special nodes. Canopy nodes come
@@ -247,7 +257,8 @@ private:
     s.cable_properties.push_back({"radial", EA, rhoA, kRadialTapeWidth, kFlatStripDrag});
     s.cable_properties.push_back({"band", EA, rhoA, cord, kCordDrag});
     s.cable_properties.push_back({"line", EA, rhoA, cord, kCordDrag});
-    s.cable_properties.push_back({"riser", kGores * EA, kGores * rhoA, std::sqrt(double{kGores}) * cord, kCordDrag});
+    s.cable_properties.push_back(
+        {"riser", kGores * EA, kGores * rhoA, std::sqrt(double{kGores}) * cord, kCordDrag});
     const int rows = static_cast<int>(L.row_radius.size());
     auto tape = [&](int a, int b, int prop) {
       s.cables.push_back({{a, b}, prop, (L.flat[b] - L.flat[a]).norm(), -1});
@@ -257,11 +268,13 @@ private:
       for (int i = 0; i < n_r_; ++i) {
         const int row = j * (n_r_ + 1) + i;
         for (int k = 0; k < L.around; ++k)
-          s.membranes.push_back({{L.node(row, k), L.node(row + 1, k), L.node(row + 1, k + 1), L.node(row, k + 1)}, 0});
+          s.membranes.push_back(
+              {{L.node(row, k), L.node(row + 1, k), L.node(row + 1, k + 1), L.node(row, k + 1)}, 0});
       }
     // Radial tapes along the 28 seams, vent to skirt, crossing the slots.
     for (int g = 0; g < kGores; ++g)
-      for (int row = 0; row + 1 < rows; ++row) tape(L.node(row, g * n_g_), L.node(row + 1, g * n_g_), kRadial);
+      for (int row = 0; row + 1 < rows; ++row)
+        tape(L.node(row, g * n_g_), L.node(row + 1, g * n_g_), kRadial);
     // Vent band (inner edge of ring 1), skirt band (outer edge of ring 7) and, with edge_tapes,
     // the tapes along the ten ring edges that face a slot.
     for (int row = 0; row < rows; ++row) {
@@ -295,7 +308,8 @@ private:
   static double mass_of(const Scene& s) {
     double m = 0;
     for (const auto& e : s.membranes) {
-      const Vec3 &a = s.nodes[e.nodes[0]], &b = s.nodes[e.nodes[1]], &c = s.nodes[e.nodes[2]], &d = s.nodes[e.nodes[3]];
+      const Vec3 &a = s.nodes[e.nodes[0]], &b = s.nodes[e.nodes[1]], &c = s.nodes[e.nodes[2]],
+                 &d = s.nodes[e.nodes[3]];
       m += kDensity * kThickness * 0.5 * (c - a).cross(d - b).norm();  // planar quadrilateral
     }
     for (const auto& c : s.cables) m += s.cable_properties[c.property].linear_density * c.cut_length;
@@ -358,35 +372,42 @@ private:
 
 void register_ringslot_problem(Registry<Problem>& r) {
   using S = ParamSpec;
-  r.add("ringslot",
-        {S::boolean("smoke", false, "coarse, short variant: mesh_size and t_end default to 0.16 m and 0.25 s"),
-         S::real("mesh_size", 0.08, 0.01, 0.5,
-                 "element size h (m): round(w/h) elements across each ring (w = 0.159 m), 2 round(pi D0/(56 h)) "
-                 "around each gore; 0.08 gives 2 x 4, 0.16 gives 1 x 2")
-             .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeMeshSize : 0.08; },
-                              "0.16 if smoke, else 0.08"),
-         S::real("eta", 0.05, 0, 100, "mass-proportional damping (1/s), held to 3 s, ramped to 0 at 4 s"),
-         S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
-         S::real("payload_mass", 20.0, 0, 1e4, "payload mass (kg)").open_min(),
-         S::real("payload_drag_area", 0.25, 0, 100, "payload C_D S (m^2)"),
-         S::real("speed", 30.0, 0, 200, "initial speed of every node along -x (m/s)"),
-         S::real("vent_diameter", 0.3, 0, 1.0, "vent diameter (m)").open_min(),
-         S::real("line_length", 3.0, 0, 100, "cut length of each suspension line (m)").open_min(),
-         S::real("riser_length", 1.0, 0, 100, "cut length of the riser, confluence to payload (m)").open_min(),
-         S::integer("line_segments", 4, 1, 100, "cable elements per suspension line"),
-         S::real("pressure_coefficient", 1.2, 0, 10,
-                 "c_p: canopy pressure = c_p x fill fraction x dynamic pressure of the reference flight"),
-         S::real("drag_coefficient", 0.55, 0, 10, "C_D0 on S0 = pi D0^2/4 of the reference flight").open_min(),
-         S::real("fill_time", 0.6, 0, 10, "the reference canopy fills (drag area and pressure) over this time (s)")
-             .open_min(),
-         S::real("fold_ratio", 0.35, 0, 1, "folded bundle: centreline cone angle / seam cone angle").open_min().open_max(),
-         S::boolean("edge_tapes", true, "tapes along the ring edges facing the slots (the vent and skirt bands always)"),
-         S::real("t_end", 8.0, 0, 1000, "end time (s)")
-             .open_min()
-             .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeEnd : 8.0; },
-                              "0.25 if smoke, else 8")},
-        [](const ResolvedParams& p) { return std::make_unique<RingSlot>(p); },
-        "ring-slot round canopy (28 gores, 7 rings) inflating from a folded bundle at 30 m/s (problems.md C)");
+  r.add(
+      "ringslot",
+      {S::boolean("smoke", false, "coarse, short variant: mesh_size and t_end default to 0.16 m and 0.25 s"),
+       S::real(
+           "mesh_size", 0.08, 0.01, 0.5,
+           "element size h (m): round(w/h) elements across each ring (w = 0.159 m), 2 round(pi D0/(56 h)) "
+           "around each gore; 0.08 gives 2 x 4, 0.16 gives 1 x 2")
+           .derived_default(
+               [](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeMeshSize : 0.08; },
+               "0.16 if smoke, else 0.08"),
+       S::real("eta", 0.05, 0, 100, "mass-proportional damping (1/s), held to 3 s, ramped to 0 at 4 s"),
+       S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
+       S::real("payload_mass", 20.0, 0, 1e4, "payload mass (kg)").open_min(),
+       S::real("payload_drag_area", 0.25, 0, 100, "payload C_D S (m^2)"),
+       S::real("speed", 30.0, 0, 200, "initial speed of every node along -x (m/s)"),
+       S::real("vent_diameter", 0.3, 0, 1.0, "vent diameter (m)").open_min(),
+       S::real("line_length", 3.0, 0, 100, "cut length of each suspension line (m)").open_min(),
+       S::real("riser_length", 1.0, 0, 100, "cut length of the riser, confluence to payload (m)").open_min(),
+       S::integer("line_segments", 4, 1, 100, "cable elements per suspension line"),
+       S::real("pressure_coefficient", 1.2, 0, 10,
+               "c_p: canopy pressure = c_p x fill fraction x dynamic pressure of the reference flight"),
+       S::real("drag_coefficient", 0.55, 0, 10, "C_D0 on S0 = pi D0^2/4 of the reference flight").open_min(),
+       S::real("fill_time", 0.6, 0, 10,
+               "the reference canopy fills (drag area and pressure) over this time (s)")
+           .open_min(),
+       S::real("fold_ratio", 0.35, 0, 1, "folded bundle: centreline cone angle / seam cone angle")
+           .open_min()
+           .open_max(),
+       S::boolean("edge_tapes", true,
+                  "tapes along the ring edges facing the slots (the vent and skirt bands always)"),
+       S::real("t_end", 8.0, 0, 1000, "end time (s)")
+           .open_min()
+           .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeEnd : 8.0; },
+                            "0.25 if smoke, else 8")},
+      [](const ResolvedParams& p) { return std::make_unique<RingSlot>(p); },
+      "ring-slot round canopy (28 gores, 7 rings) inflating from a folded bundle at 30 m/s (problems.md C)");
 }
 
 }  // namespace para

@@ -138,8 +138,9 @@ State at_rest(const Model& m) {
 
 /// Common base: keeps the resolved parameters for describe().
 class VerificationProblem : public Problem {
-public:
-  VerificationProblem(std::string name, const ResolvedParams& p) : name_(std::move(name)), params_(p.as_param_set()) {}
+ public:
+  VerificationProblem(std::string name, const ResolvedParams& p)
+      : name_(std::move(name)), params_(p.as_param_set()) {}
   std::string_view name() const override { return name_; }
   ParamSet describe() const override {
     ParamSet d = params_;
@@ -147,18 +148,23 @@ public:
     return d;
   }
 
-protected:
+ protected:
   std::string name_;
   ParamSet params_;
 };
 
 // --- sdof ------------------------------------------------------------------------------------
 class Sdof final : public VerificationProblem {
-public:
+ public:
   explicit Sdof(const ResolvedParams& p)
       : VerificationProblem("sdof", p),
-        m_(p.real("mass")), k_(p.real("stiffness")), xi_(p.real("damping_ratio")), u0_(p.real("u0")),
-        v0_(p.real("v0")), periods_(p.real("periods")), steps_(p.integer("steps_per_period")) {}
+        m_(p.real("mass")),
+        k_(p.real("stiffness")),
+        xi_(p.real("damping_ratio")),
+        u0_(p.real("u0")),
+        v0_(p.real("v0")),
+        periods_(p.real("periods")),
+        steps_(p.integer("steps_per_period")) {}
   std::unique_ptr<Model> make_model() const override {
     MatX M(1, 1), C(1, 1), K(1, 1);
     M << m_;
@@ -181,22 +187,25 @@ public:
   std::vector<Reference> references() const override {
     // Free response u(t) = e^{−ξωt}(u0 cos ω_d t + (v0 + ξω u0)/ω_d sin ω_d t).
     const double w = omega(), wd = w * std::sqrt(1 - xi_ * xi_), t = time_span().t_end;
-    const double u = std::exp(-xi_ * w * t) * (u0_ * std::cos(wd * t) + (v0_ + xi_ * w * u0_) / wd * std::sin(wd * t));
+    const double u =
+        std::exp(-xi_ * w * t) * (u0_ * std::cos(wd * t) + (v0_ + xi_ * w * u0_) / wd * std::sin(wd * t));
     return {{"period", period(), 1e-3, "s", "2π/(ω√(1−ξ²)), ω = √(k/m)"},
             {"u(t_end)", u, 0.0, "m", "exact free response (compare against the amplitude)"}};
   }
 
-private:
+ private:
   double m_, k_, xi_, u0_, v0_, periods_;
   int steps_;
 };
 
 // --- terminal velocity -----------------------------------------------------------------------
 class TerminalVelocity final : public VerificationProblem {
-public:
+ public:
   explicit TerminalVelocity(const ResolvedParams& p)
       : VerificationProblem("terminal_velocity", p),
-        m_(p.real("mass")), cds_(p.real("drag_area")), rho_(p.real("air_density")) {}
+        m_(p.real("mass")),
+        cds_(p.real("drag_area")),
+        rho_(p.real("air_density")) {}
   double terminal_velocity() const { return std::sqrt(2 * m_ * kG / (rho_ * cds_)); }
   std::unique_ptr<Model> make_model() const override {
     Scene s;
@@ -217,17 +226,22 @@ public:
     return {{"payload vertical velocity at t_end", -terminal_velocity(), 1e-3, "m/s", "−√(2mg/(ρ C_D S))"}};
   }
 
-private:
+ private:
   double m_, cds_, rho_;
 };
 
 // --- taut string ------------------------------------------------------------------------------
 class TautString final : public VerificationProblem {
-public:
+ public:
   explicit TautString(const ResolvedParams& p)
       : VerificationProblem("taut_string", p),
-        L_(p.real("length")), T_(p.real("tension")), mu_(p.real("linear_density")), EA_(p.real("axial_stiffness")),
-        n_(p.integer("segments")), mode_(p.integer("mode")), amp_(p.real("amplitude")) {
+        L_(p.real("length")),
+        T_(p.real("tension")),
+        mu_(p.real("linear_density")),
+        EA_(p.real("axial_stiffness")),
+        n_(p.integer("segments")),
+        mode_(p.integer("mode")),
+        amp_(p.real("amplitude")) {
     if (!(T_ < 0.1 * EA_))
       throw InputError("problem 'taut_string': tension must be below 0.1 EA (got T = " + format_param(T_) +
                        " N, EA = " + format_param(EA_) + " N)");
@@ -263,7 +277,7 @@ public:
     return {{"frequency of mode " + std::to_string(mode_), frequency(mode_), 5e-3, "Hz", "n/(2L) √(T/μ)"}};
   }
 
-private:
+ private:
   double L_, T_, mu_, EA_;
   int n_, mode_;
   double amp_;
@@ -271,9 +285,12 @@ private:
 
 // --- pendulum ---------------------------------------------------------------------------------
 class Pendulum final : public VerificationProblem {
-public:
+ public:
   explicit Pendulum(const ResolvedParams& p)
-      : VerificationProblem("pendulum", p), L_(p.real("length")), m_(p.real("mass")), EA_(p.real("axial_stiffness")),
+      : VerificationProblem("pendulum", p),
+        L_(p.real("length")),
+        m_(p.real("mass")),
+        EA_(p.real("axial_stiffness")),
         theta_(p.real("angle") * std::numbers::pi / 180) {}
   double period() const { return closed_form::pendulum_period(L_, kG, theta_); }
   std::unique_ptr<Model> make_model() const override {
@@ -300,16 +317,21 @@ public:
     return {{"period", period(), 1e-3, "s", "4 √(L/g) K(sin(θ₀/2)), rigid pendulum"}};
   }
 
-private:
+ private:
   double L_, m_, EA_, theta_;
 };
 
 // --- elastic catenary -------------------------------------------------------------------------
 class Catenary final : public VerificationProblem {
-public:
+ public:
   explicit Catenary(const ResolvedParams& p)
-      : VerificationProblem("catenary", p), span_(p.real("span")), L0_(p.real("cut_length")), n_(p.integer("segments")),
-        EA_(p.real("axial_stiffness")), rhoA_(p.real("linear_density")), eta_(p.real("eta")) {
+      : VerificationProblem("catenary", p),
+        span_(p.real("span")),
+        L0_(p.real("cut_length")),
+        n_(p.integer("segments")),
+        EA_(p.real("axial_stiffness")),
+        rhoA_(p.real("linear_density")),
+        eta_(p.real("eta")) {
     if (!(L0_ > span_))
       throw InputError("problem 'catenary': cut_length (" + format_param(L0_) + " m) must exceed span (" +
                        format_param(span_) + " m)");
@@ -344,12 +366,13 @@ public:
             {"horizontal tension", c.horizontal_tension, 5e-3, "N", "Irvine's elastic catenary"}};
   }
 
-private:
+ private:
   /// Half angle θ of the circular arc of length L0 through the supports: R·2θ = L0, R sin θ = span/2.
   double arc_half_angle() const {
     const double ratio = span_ / L0_;  // sin θ / θ
     double th = std::sqrt(6 * (1 - ratio));
-    for (int it = 0; it < 100; ++it) th -= (std::sin(th) / th - ratio) / ((th * std::cos(th) - std::sin(th)) / (th * th));
+    for (int it = 0; it < 100; ++it)
+      th -= (std::sin(th) / th - ratio) / ((th * std::cos(th) - std::sin(th)) / (th * th));
     return th;
   }
   double span_, L0_;
@@ -359,10 +382,16 @@ private:
 
 // --- Hencky membrane --------------------------------------------------------------------------
 class HenckyMembrane final : public VerificationProblem {
-public:
+ public:
   explicit HenckyMembrane(const ResolvedParams& p)
-      : VerificationProblem("hencky", p), a_(p.real("radius")), q_(p.real("pressure")), E_(p.real("youngs_modulus")),
-        nu_(p.real("poisson_ratio")), h_(p.real("thickness")), rho_(p.real("density")), eta_(p.real("eta")),
+      : VerificationProblem("hencky", p),
+        a_(p.real("radius")),
+        q_(p.real("pressure")),
+        E_(p.real("youngs_modulus")),
+        nu_(p.real("poisson_ratio")),
+        h_(p.real("thickness")),
+        rho_(p.real("density")),
+        eta_(p.real("eta")),
         rings_(p.integer("rings")) {
     if (!(load() <= 1e-2))
       throw InputError("problem 'hencky': q a/(E h) = " + format_param(load()) +
@@ -414,7 +443,7 @@ public:
              "Hencky's series (Föppl membrane, clamped edge)"}};
   }
 
-private:
+ private:
   double a_, q_, E_, nu_, h_, rho_, eta_;
   int rings_;
 };
@@ -424,59 +453,66 @@ private:
 void register_verification_problems(Registry<Problem>& r) {
   using S = ParamSpec;
   const double inf = std::numeric_limits<double>::infinity();
-  r.add("sdof",
-        {S::real("mass", 1.0, 0, inf, "mass m (kg)").open_min(),
-         S::real("stiffness", 4 * std::numbers::pi * std::numbers::pi, 0, inf, "stiffness k (N/m)").open_min(),
-         S::real("damping_ratio", 0.0, 0, 1, "viscous damping ratio ξ").open_max(),
-         S::real("u0", 0.01, -inf, inf, "initial displacement (m)"),
-         S::real("v0", 0.0, -inf, inf, "initial velocity (m/s)"),
-         S::real("periods", 10, 0, 1e6, "end time in damped periods").open_min(),
-         S::integer("steps_per_period", 100, 2, 1000000, "suggested step: period / this")},
-        [](const ResolvedParams& p) { return std::make_unique<Sdof>(p); },
-        "linear spring-mass-damper; known period and free response");
-  r.add("terminal_velocity",
-        {S::real("mass", 10.0, 0, inf, "payload mass (kg)").open_min(),
-         S::real("drag_area", 0.5, 0, inf, "C_D S (m^2)").open_min(),
-         S::real("air_density", 1.222, 0, inf, "air density (kg/m^3)").open_min()},
-        [](const ResolvedParams& p) { return std::make_unique<TerminalVelocity>(p); },
-        "a payload falling under gravity and quadratic drag; v_t = sqrt(2mg/(rho C_D S))");
-  r.add("taut_string",
-        {S::real("length", 1.0, 0, inf, "span L (m)").open_min(),
-         S::real("tension", 100.0, 0, inf, "true tension T (N)").open_min(),
-         S::real("linear_density", 0.01, 0, inf, "mass per length mu (kg/m)").open_min(),
-         S::real("axial_stiffness", 1e5, 0, inf, "EA (N)").open_min(),
-         S::integer("segments", 40, 2, 100000, "cable elements"),
-         S::integer("mode", 1, 1, 1000, "mode excited by the initial shape"),
-         S::real("amplitude", 1e-3, 0, 0.1, "initial amplitude / L").open_min()},
-        [](const ResolvedParams& p) { return std::make_unique<TautString>(p); },
-        "a chain of cables under tension between fixed ends; f_n = n/(2L) sqrt(T/mu)");
-  r.add("pendulum",
-        {S::real("length", 1.0, 0, inf, "cable length L (m)").open_min(),
-         S::real("mass", 1.0, 0, inf, "bob mass (kg)").open_min(),
-         S::real("axial_stiffness", 1e6, 0, inf, "EA of the cable (N); stiff makes it nearly a rigid rod").open_min(),
-         S::real("angle", 60.0, 0, 179, "release angle from the vertical (degrees)").open_min()},
-        [](const ResolvedParams& p) { return std::make_unique<Pendulum>(p); },
-        "a mass on one stiff cable released from rest at 60 deg; T = 4 sqrt(L/g) K(sin(theta0/2))");
-  r.add("catenary",
-        {S::real("span", 10.0, 0, inf, "distance between the level supports (m)").open_min(),
-         S::real("cut_length", 11.0, 0, inf, "unstretched cable length (m)").open_min(),
-         S::integer("segments", 40, 2, 100000, "cable elements (even)"),
-         S::real("axial_stiffness", 1000.0, 0, inf, "EA (N)").open_min(),
-         S::real("linear_density", 0.1, 0, inf, "mass per unstretched length (kg/m)").open_min(),
-         S::real("eta", 1.0, 0, inf, "mass damping that settles the cable (1/s)").open_min()},
-        [](const ResolvedParams& p) { return std::make_unique<Catenary>(p); },
-        "a cable hanging under its own weight, settled by damping; Irvine's elastic-catenary sag");
-  r.add("hencky",
-        {S::real("radius", 0.5, 0, inf, "membrane radius a (m)").open_min(),
-         S::real("pressure", 3.0, 0, inf, "uniform follower pressure q (Pa)").open_min(),
-         S::real("youngs_modulus", 0.207e9, 0, inf, "E (Pa)").open_min(),
-         S::real("poisson_ratio", 0.3, 0, 0.5, "nu").open_max(),
-         S::real("thickness", 3.048e-5, 0, inf, "h (m)").open_min(),
-         S::real("density", 309.3, 0, inf, "rho (kg/m^3)").open_min(),
-         S::real("eta", 150.0, 0, inf, "mass damping that settles the membrane (1/s)").open_min(),
-         S::integer("rings", 16, 2, 1000, "rings of triangles from the centre to the clamped edge")},
-        [](const ResolvedParams& p) { return std::make_unique<HenckyMembrane>(p); },
-        "a clamped circular membrane inflated by uniform pressure; Hencky's centre deflection");
+  r.add(
+      "sdof",
+      {S::real("mass", 1.0, 0, inf, "mass m (kg)").open_min(),
+       S::real("stiffness", 4 * std::numbers::pi * std::numbers::pi, 0, inf, "stiffness k (N/m)").open_min(),
+       S::real("damping_ratio", 0.0, 0, 1, "viscous damping ratio ξ").open_max(),
+       S::real("u0", 0.01, -inf, inf, "initial displacement (m)"),
+       S::real("v0", 0.0, -inf, inf, "initial velocity (m/s)"),
+       S::real("periods", 10, 0, 1e6, "end time in damped periods").open_min(),
+       S::integer("steps_per_period", 100, 2, 1000000, "suggested step: period / this")},
+      [](const ResolvedParams& p) { return std::make_unique<Sdof>(p); },
+      "linear spring-mass-damper; known period and free response");
+  r.add(
+      "terminal_velocity",
+      {S::real("mass", 10.0, 0, inf, "payload mass (kg)").open_min(),
+       S::real("drag_area", 0.5, 0, inf, "C_D S (m^2)").open_min(),
+       S::real("air_density", 1.222, 0, inf, "air density (kg/m^3)").open_min()},
+      [](const ResolvedParams& p) { return std::make_unique<TerminalVelocity>(p); },
+      "a payload falling under gravity and quadratic drag; v_t = sqrt(2mg/(rho C_D S))");
+  r.add(
+      "taut_string",
+      {S::real("length", 1.0, 0, inf, "span L (m)").open_min(),
+       S::real("tension", 100.0, 0, inf, "true tension T (N)").open_min(),
+       S::real("linear_density", 0.01, 0, inf, "mass per length mu (kg/m)").open_min(),
+       S::real("axial_stiffness", 1e5, 0, inf, "EA (N)").open_min(),
+       S::integer("segments", 40, 2, 100000, "cable elements"),
+       S::integer("mode", 1, 1, 1000, "mode excited by the initial shape"),
+       S::real("amplitude", 1e-3, 0, 0.1, "initial amplitude / L").open_min()},
+      [](const ResolvedParams& p) { return std::make_unique<TautString>(p); },
+      "a chain of cables under tension between fixed ends; f_n = n/(2L) sqrt(T/mu)");
+  r.add(
+      "pendulum",
+      {S::real("length", 1.0, 0, inf, "cable length L (m)").open_min(),
+       S::real("mass", 1.0, 0, inf, "bob mass (kg)").open_min(),
+       S::real("axial_stiffness", 1e6, 0, inf, "EA of the cable (N); stiff makes it nearly a rigid rod")
+           .open_min(),
+       S::real("angle", 60.0, 0, 179, "release angle from the vertical (degrees)").open_min()},
+      [](const ResolvedParams& p) { return std::make_unique<Pendulum>(p); },
+      "a mass on one stiff cable released from rest at 60 deg; T = 4 sqrt(L/g) K(sin(theta0/2))");
+  r.add(
+      "catenary",
+      {S::real("span", 10.0, 0, inf, "distance between the level supports (m)").open_min(),
+       S::real("cut_length", 11.0, 0, inf, "unstretched cable length (m)").open_min(),
+       S::integer("segments", 40, 2, 100000, "cable elements (even)"),
+       S::real("axial_stiffness", 1000.0, 0, inf, "EA (N)").open_min(),
+       S::real("linear_density", 0.1, 0, inf, "mass per unstretched length (kg/m)").open_min(),
+       S::real("eta", 1.0, 0, inf, "mass damping that settles the cable (1/s)").open_min()},
+      [](const ResolvedParams& p) { return std::make_unique<Catenary>(p); },
+      "a cable hanging under its own weight, settled by damping; Irvine's elastic-catenary sag");
+  r.add(
+      "hencky",
+      {S::real("radius", 0.5, 0, inf, "membrane radius a (m)").open_min(),
+       S::real("pressure", 3.0, 0, inf, "uniform follower pressure q (Pa)").open_min(),
+       S::real("youngs_modulus", 0.207e9, 0, inf, "E (Pa)").open_min(),
+       S::real("poisson_ratio", 0.3, 0, 0.5, "nu").open_max(),
+       S::real("thickness", 3.048e-5, 0, inf, "h (m)").open_min(),
+       S::real("density", 309.3, 0, inf, "rho (kg/m^3)").open_min(),
+       S::real("eta", 150.0, 0, inf, "mass damping that settles the membrane (1/s)").open_min(),
+       S::integer("rings", 16, 2, 1000, "rings of triangles from the centre to the clamped edge")},
+      [](const ResolvedParams& p) { return std::make_unique<HenckyMembrane>(p); },
+      "a clamped circular membrane inflated by uniform pressure; Hencky's centre deflection");
 }
 
 }  // namespace para

@@ -5,7 +5,7 @@
 namespace para::test {
 
 class DelegatingModel : public Model {
-public:
+ public:
   explicit DelegatingModel(const Model& inner) : inner_(inner) {}
   int n_dofs() const override { return inner_.n_dofs(); }
   const SparsityPattern& pattern() const override { return inner_.pattern(); }
@@ -23,7 +23,7 @@ public:
   }
   std::vector<double> schedule_breakpoints() const override { return inner_.schedule_breakpoints(); }
 
-protected:
+ protected:
   const Model& inner_;
 };
 

@@ -6,7 +6,9 @@ namespace para::test {
 
 constexpr double kE = 0.207e9, kNu = 0.3, kH = 3.048e-5, kRho = 309.3, kCableArea = 9.29e-6;
 
-inline MembraneProperties fabric() { return {"fabric", kE, kNu, kH, kRho, nullptr}; }
+inline MembraneProperties fabric() {
+  return {"fabric", kE, kNu, kH, kRho, nullptr};
+}
 inline CableProperties tape(double diameter = 0.0, double cd = 0.0) {
   return {"tape", kE * kCableArea, kRho * kCableArea, diameter, cd};
 }

@@ -47,12 +47,14 @@ fs::path write_file(const std::string& name, const std::string& text) {
   return p;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 /// A falling drag body with the four shorthand parameters and a default integrator, registered
 /// once in the process-wide registry under a name no real problem uses.
 class KnobProblem final : public Problem {
-public:
+ public:
   KnobProblem(const ResolvedParams& p, IntegratorChoice choice)
       : params_(p.as_param_set()), eta_(p.real("eta")), choice_(std::move(choice)) {}
   std::string_view name() const override { return "test_knobs"; }
@@ -75,7 +77,7 @@ public:
   IntegratorChoice default_integrator() const override { return choice_; }
   ParamSet describe() const override { return params_; }
 
-private:
+ private:
   ParamSet params_;
   double eta_;
   IntegratorChoice choice_;
@@ -98,7 +100,8 @@ void register_knob_problem() {
     problems().add(
         "test_knobs_newmark", specs,
         [](const ResolvedParams& p) {
-          return std::make_unique<KnobProblem>(p, IntegratorChoice{"newmark", {{"gamma", "0.6"}}, "gamma 0.6"});
+          return std::make_unique<KnobProblem>(p,
+                                               IntegratorChoice{"newmark", {{"gamma", "0.6"}}, "gamma 0.6"});
         },
         "test problem with a Newmark default");
     return true;
@@ -108,8 +111,8 @@ void register_knob_problem() {
 
 TEST(CliOptions, ShorthandsReachTheProblemParameters) {
   register_knob_problem();
-  const Result r = run_parabench(
-      {"--problem", "test_knobs", "--eta", "2", "--lambda", "0.01", "--mesh-size", "0.25", "--smoke", "--quiet"});
+  const Result r = run_parabench({"--problem", "test_knobs", "--eta", "2", "--lambda", "0.01", "--mesh-size",
+                                  "0.25", "--smoke", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "mesh_size = 0.25 (given)")) << r.out;
   EXPECT_TRUE(contains(r.out, "smoke = true (given)")) << r.out;
@@ -164,8 +167,8 @@ TEST(CliOptions, ProblemDefaultIntegratorAndOverrides) {
 }
 
 TEST(CliOptions, IntegratorNameAliases) {
-  Result r = run_parabench({"--problem", "sdof", "--integrator", "genalpha", "--rho-inf", "0.9", "--t-end", "0.1",
-                            "--quiet"});
+  Result r = run_parabench(
+      {"--problem", "sdof", "--integrator", "genalpha", "--rho-inf", "0.9", "--t-end", "0.1", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "integrator generalized_alpha: rho_inf = 0.9")) << r.out;
   r = run_parabench({"--problem", "sdof", "--integrator", "central", "--t-end", "0.1", "--quiet"});
@@ -177,9 +180,10 @@ TEST(CliOptions, IntegratorNameAliases) {
 
 TEST(CliOptions, ProblemFileOverridesAndErrors) {
   register_knob_problem();
-  const fs::path ok = write_file("parabench_problem_file.json",
-                                 "{\n  \"problem\": \"test_knobs\",\n  \"description\": \"overrides\",\n"
-                                 "  \"parameters\": {\"eta\": 1.5, \"smoke\": true, \"mesh_size\": 0.2}\n}\n");
+  const fs::path ok =
+      write_file("parabench_problem_file.json",
+                 "{\n  \"problem\": \"test_knobs\",\n  \"description\": \"overrides\",\n"
+                 "  \"parameters\": {\"eta\": 1.5, \"smoke\": true, \"mesh_size\": 0.2}\n}\n");
   Result r = run_parabench({"--scene", ok.string(), "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "problem test_knobs (from " + ok.string() + ")")) << r.out;
@@ -192,19 +196,21 @@ TEST(CliOptions, ProblemFileOverridesAndErrors) {
   EXPECT_TRUE(contains(r.out, "mesh_size = 0.3 (given)")) << r.out;
 
   // An out-of-range value names the file, its line and the key.
-  const fs::path bad = write_file("parabench_problem_bad.json",
-                                  "{\n  \"problem\": \"test_knobs\",\n  \"parameters\": {\n    \"eta\": 99\n  }\n}\n");
+  const fs::path bad =
+      write_file("parabench_problem_bad.json",
+                 "{\n  \"problem\": \"test_knobs\",\n  \"parameters\": {\n    \"eta\": 99\n  }\n}\n");
   r = run_parabench({"--scene", bad.string(), "--quiet"});
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, bad.string() + ":4:")) << r.err;
   EXPECT_TRUE(contains(r.err, "parameters.eta")) << r.err;
   // An unknown top-level key, a parameter that is an array, an unknown problem.
-  const fs::path extra = write_file("parabench_problem_extra.json", "{\"problem\": \"test_knobs\", \"nodes\": []}");
+  const fs::path extra =
+      write_file("parabench_problem_extra.json", "{\"problem\": \"test_knobs\", \"nodes\": []}");
   r = run_parabench({"--scene", extra.string(), "--quiet"});
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "nodes")) << r.err;
-  const fs::path array =
-      write_file("parabench_problem_array.json", "{\"problem\": \"test_knobs\", \"parameters\": {\"eta\": [1]}}");
+  const fs::path array = write_file("parabench_problem_array.json",
+                                    "{\"problem\": \"test_knobs\", \"parameters\": {\"eta\": [1]}}");
   r = run_parabench({"--scene", array.string(), "--quiet"});
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "parameters.eta")) << r.err;
@@ -217,12 +223,12 @@ TEST(CliOptions, ProblemFileOverridesAndErrors) {
 
 TEST(CliOptions, SceneFileDampingFromTheCommandLine) {
   const fs::path scene = fs::path(__FILE__).parent_path() / "data" / "inline_scene.json";
-  Result r = run_parabench({"--scene", scene.string(), "--eta", "0.25", "--lambda", "0.001", "--t-end", "0.01",
-                            "--dt", "0.001", "--quiet"});
+  Result r = run_parabench({"--scene", scene.string(), "--eta", "0.25", "--lambda", "0.001", "--t-end",
+                            "0.01", "--dt", "0.001", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path path = fs::temp_directory_path() / "parabench_scene_eta.h5";
-  r = run_parabench({"--scene", scene.string(), "--eta", "0.25", "--t-end", "0.01", "--dt", "0.001", "--quiet",
-                     "--out", path.string()});
+  r = run_parabench({"--scene", scene.string(), "--eta", "0.25", "--t-end", "0.01", "--dt", "0.001",
+                     "--quiet", "--out", path.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(Hdf5Reader(path).attribute("/run", "problem.eta"), "0.25 (--eta)");
   fs::remove(path);
@@ -237,8 +243,9 @@ TEST(CliOptions, SigintLeavesAReadableRunFile) {
   const fs::path path = fs::temp_directory_path() / ("parabench_sigint_" + std::to_string(getpid()) + ".h5");
   const fs::path log = fs::temp_directory_path() / ("parabench_sigint_" + std::to_string(getpid()) + ".log");
   fs::remove(path);
-  std::vector<std::string> args = {PARABENCH_EXE, "--problem", "taut_string", "--t-end", "1e6",
-                                   "--output-every", "1e-3", "--snapshot-every", "100", "--out", path.string()};
+  std::vector<std::string> args = {PARABENCH_EXE, "--problem",      "taut_string", "--t-end",
+                                   "1e6",         "--output-every", "1e-3",        "--snapshot-every",
+                                   "100",         "--out",          path.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

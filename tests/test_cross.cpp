@@ -360,7 +360,7 @@ TEST(Cross, BoxPatternLengthensEachControlLineOnceInTurn) {
 
 /// Records, at every output, what the smoke test checks.
 class SmokeObserver final : public RunObserver {
-public:
+ public:
   SmokeObserver(const StructuralModel& m, const Topology& T) : m_(m), T_(T) {}
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && s.u.allFinite() && s.v.allFinite();
@@ -390,7 +390,7 @@ public:
   std::vector<double> t, area, control_tension;
   double vertical_pull = 0, balance = 0, error = 0, scale = 0;
 
-private:
+ private:
   const StructuralModel& m_;
   const Topology& T_;
 };

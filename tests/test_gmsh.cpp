@@ -25,13 +25,16 @@ std::string data_path(const std::string& name) {
   return (std::filesystem::path(__FILE__).parent_path() / "data" / name).string();
 }
 
-std::string square_text() { return json::read_text_file(data_path("square.msh")); }
+std::string square_text() {
+  return json::read_text_file(data_path("square.msh"));
+}
 
 /// 1-based line of the first occurrence of `needle` in `text`.
 int line_of(const std::string& text, const std::string& needle) {
   const auto pos = text.find(needle);
   EXPECT_NE(pos, std::string::npos) << "test text lacks: " << needle;
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+  return 1 +
+         static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
 }
 
 /// `text` with the first `from` replaced by `to` (which must be present).
@@ -50,7 +53,8 @@ void expect_mesh_error(const std::string& text, int line, const std::vector<std:
     const std::string msg = e.what();
     const std::string prefix = "broken.msh:" + std::to_string(line) + ": ";
     EXPECT_EQ(msg.rfind(prefix, 0), 0u) << "message: " << msg << "\nwanted prefix: " << prefix;
-    for (const auto& w : words) EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
+    for (const auto& w : words)
+      EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
   }
 }
 
@@ -97,7 +101,8 @@ TEST(Gmsh, ReadsElementsOfTheSupportedTypes) {
   EXPECT_EQ(tri.nodes, (std::vector<int>{m.node_index(1), m.node_index(7), m.node_index(4)}));
   const GmshElement& quad = find(13);
   EXPECT_EQ(quad.type, 3);
-  EXPECT_EQ(quad.nodes, (std::vector<int>{m.node_index(5), m.node_index(2), m.node_index(3), m.node_index(7)}));
+  EXPECT_EQ(quad.nodes,
+            (std::vector<int>{m.node_index(5), m.node_index(2), m.node_index(3), m.node_index(7)}));
   EXPECT_EQ(quad.entity_dim, 2);
   EXPECT_EQ(quad.entity_tag, 2);
   EXPECT_EQ(quad.line, line_of(square_text(), "13 5 2 3 7"));
@@ -134,7 +139,8 @@ TEST(Gmsh, PhysicalGroupsFromEntities) {
 }
 
 TEST(Gmsh, SkipsUnknownSectionsAndParametricCoordinates) {
-  std::string text = replaced(square_text(), "$Nodes\n", "$Comments\nmade by hand $Nodes is not a header here\n$EndComments\n$Nodes\n");
+  std::string text = replaced(square_text(), "$Nodes\n",
+                              "$Comments\nmade by hand $Nodes is not a header here\n$EndComments\n$Nodes\n");
   // The payload block becomes a parametric node on curve 5 (one extra coordinate u).
   text = replaced(text, "0 5 0 1\n10\n1 0.5 -2\n", "1 5 1 1\n10\n1 0.5 -2 0.25\n");
   const GmshMesh m = GmshMesh::parse(text, "t.msh");
@@ -184,7 +190,8 @@ TEST(Gmsh, TruncatedFile) {
   // Cut after the first coordinate line of the first node block (node tag 1 at the origin).
   const std::string cut = "7\n0 0 0\n";
   const std::string text = base.substr(0, base.find(cut) + cut.size());
-  expect_mesh_error(text, line_of(base, cut) + 1, {"end of file", "$Nodes", "x coordinate of node 2", "truncated"});
+  expect_mesh_error(text, line_of(base, cut) + 1,
+                    {"end of file", "$Nodes", "x coordinate of node 2", "truncated"});
   const std::string no_end = base.substr(0, base.find("$EndElements"));
   expect_mesh_error(no_end, line_of(base, "13 5 2 3 7"), {"end of file", "$EndElements"});
 }
@@ -199,7 +206,8 @@ TEST(Gmsh, DanglingAndRepeatedNodeTags) {
 
 TEST(Gmsh, CountsMustMatchTheHeaders) {
   const std::string base = square_text();
-  expect_mesh_error(replaced(base, "2 7 1 10", "2 8 1 10"), line_of(base, "10\n1 0.5 -2") + 1, {"expected 8 nodes", "found 7"});
+  expect_mesh_error(replaced(base, "2 7 1 10", "2 8 1 10"), line_of(base, "10\n1 0.5 -2") + 1,
+                    {"expected 8 nodes", "found 7"});
   expect_mesh_error(replaced(base, "8 14 1 30", "8 15 1 30"), line_of(base, "13 5 2 3 7"),
                     {"expected 15 elements", "found 14"});
   // One block fewer than the elements present: the leftover block is not $EndElements.

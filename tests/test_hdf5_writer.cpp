@@ -36,12 +36,12 @@ namespace fs = std::filesystem;
 
 /// A fresh directory under the system temporary directory, removed with everything in it.
 class TempDir {
-public:
+ public:
   TempDir() {
     static std::atomic<int> counter{0};
     std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("parabench-h5-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + std::to_string(rd()));
+    path_ = fs::temp_directory_path() / ("parabench-h5-" + std::to_string(::getpid()) + "-" +
+                                         std::to_string(counter++) + "-" + std::to_string(rd()));
     fs::create_directories(path_);
   }
   ~TempDir() {
@@ -51,12 +51,12 @@ public:
   const fs::path& path() const { return path_; }
   fs::path operator/(const std::string& name) const { return path_ / name; }
 
-private:
+ private:
   fs::path path_;
 };
 
 constexpr int cells = 2;
-constexpr int payload_node = (cells + 1) * (cells + 1);  // demo scene: the node after the canopy grid
+constexpr int payload_node = (cells + 1) * (cells + 1);        // demo scene: the node after the canopy grid
 constexpr int node_a = (cells / 2) * (cells + 1) + cells / 2;  // canopy centre
 constexpr double t_end = 0.2, dt = 0.01, output_every = 0.02;
 constexpr long n_outputs = 11;  // t_end / output_every + 1
@@ -82,19 +82,22 @@ State at_rest(const Model& m) {
   return {0.0, Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
 }
 
-std::map<std::string, int> probes() { return {{"payload", payload_node}, {"node_A", node_a}}; }
+std::map<std::string, int> probes() {
+  return {{"payload", payload_node}, {"node_A", node_a}};
+}
 
 /// The ledger's values at one output.
 struct LedgerRow {
   double t = 0, ke = 0, se = 0, ext = 0, drag = 0, damp = 0, act = 0, balance = 0, error = 0;
   static LedgerRow of(double t, const EnergyLedger& e) {
-    return {t, e.kinetic(), e.strain(), e.w_ext(), e.w_drag(), e.w_damp(), e.w_act(), e.balance(), e.energy_error()};
+    return {t,          e.kinetic(), e.strain(),  e.w_ext(),       e.w_drag(),
+            e.w_damp(), e.w_act(),   e.balance(), e.energy_error()};
   }
 };
 
 /// Forwards to the writer and records, independently of it, what the run loop handed out.
 class Tee final : public RunObserver {
-public:
+ public:
   explicit Tee(Hdf5Writer* w, int throw_after = -1) : w_(w), throw_after_(throw_after) {}
   void output(const State& s, const StepResult& r, const StepStats& st, const EnergyLedger& e) override {
     if (w_) w_->output(s, r, st, e);
@@ -114,14 +117,14 @@ public:
   LedgerRow final_row;
   RunSummary summary;
 
-private:
+ private:
   Hdf5Writer* w_;
   int throw_after_;
 };
 
 /// Delegates to a model but returns Fatal from every residual evaluated after t_bad.
 class FailingModel final : public Model {
-public:
+ public:
   FailingModel(const Model& inner, double t_bad) : inner_(inner), t_bad_(t_bad) {}
   int n_dofs() const override { return inner_.n_dofs(); }
   const SparsityPattern& pattern() const override { return inner_.pattern(); }
@@ -144,7 +147,7 @@ public:
   ModelFeatures features() const override { return inner_.features(); }
   std::vector<double> schedule_breakpoints() const override { return inner_.schedule_breakpoints(); }
 
-private:
+ private:
   const Model& inner_;
   double t_bad_;
 };
@@ -163,8 +166,8 @@ Completed run_to_file(const StructuralModel& model, const fs::path& file, Snapsh
   State s = at_rest(model);
   EXPECT_EQ(integ->init(run_model ? *run_model : model, s), Status::Ok);
   const RunControl c = control();
-  Hdf5Writer writer(file, make_run_info("demo", {{"cells", std::to_string(cells)}}, *integ, c), model, probes(),
-                    snaps);
+  Hdf5Writer writer(file, make_run_info("demo", {{"cells", std::to_string(cells)}}, *integ, c), model,
+                    probes(), snaps);
   out.tee = Tee(&writer);
   run(run_model ? *run_model : model, *integ, s, c, &out.tee);
   EXPECT_TRUE(writer.closed());
@@ -172,7 +175,9 @@ Completed run_to_file(const StructuralModel& model, const fs::path& file, Snapsh
   return out;
 }
 
-std::vector<std::size_t> dims(std::initializer_list<std::size_t> d) { return d; }
+std::vector<std::size_t> dims(std::initializer_list<std::size_t> d) {
+  return d;
+}
 
 // --- the run file --------------------------------------------------------------------------
 
@@ -188,7 +193,7 @@ TEST(Hdf5Writer, RunAttributesHoldParametersVersionsAndTheSummary) {
   EXPECT_EQ(a.at("problem"), "demo");
   EXPECT_EQ(a.at("problem.cells"), "2");
   EXPECT_EQ(a.at("integrator"), "newmark");
-  EXPECT_EQ(a.at("integrator.gamma"), "0.5");   // Newmark defaults: γ = ½, β = ¼(½ + γ)² = ¼
+  EXPECT_EQ(a.at("integrator.gamma"), "0.5");  // Newmark defaults: γ = ½, β = ¼(½ + γ)² = ¼
   EXPECT_EQ(a.at("integrator.beta"), "0.25");
   EXPECT_EQ(a.at("integrator.linear_solver"), "klu");
   EXPECT_EQ(a.at("run.dt"), "0.01");
@@ -230,16 +235,18 @@ TEST(Hdf5Writer, DatasetShapesFollowTheOutputScheduleAndTheMesh) {
     EXPECT_EQ(h5.shape(std::string(p) + "/v"), dims({k, 3}));
   }
   EXPECT_EQ(h5.shape("/snapshots/t"), dims({k}));
-  for (const char* d : {"/snapshots/u", "/snapshots/v", "/snapshots/x"}) EXPECT_EQ(h5.shape(d), dims({k, n, 3}));
-  for (const char* d : {"t", "newton_iters", "residual_evals", "jacobian_evals", "factorizations", "linear_iters",
-                        "rejected", "t_assembly", "t_factor", "t_solve"})
+  for (const char* d : {"/snapshots/u", "/snapshots/v", "/snapshots/x"})
+    EXPECT_EQ(h5.shape(d), dims({k, n, 3}));
+  for (const char* d : {"t", "newton_iters", "residual_evals", "jacobian_evals", "factorizations",
+                        "linear_iters", "rejected", "t_assembly", "t_factor", "t_solve"})
     EXPECT_EQ(h5.shape(std::string("/stats/") + d), dims({k})) << d;
   for (const char* d : {"t", "KE", "SE", "W_ext", "W_drag", "W_damp", "W_act", "balance", "error"})
     EXPECT_EQ(h5.shape(std::string("/energy/") + d), dims({k})) << d;
 
   // Mesh content against the scene, 0-based.
   const MatX x0 = h5.matrix("/mesh/x0");
-  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ((x0.row(static_cast<Eigen::Index>(i)).transpose() - sc.nodes[i]).norm(), 0);
+  for (std::size_t i = 0; i < n; ++i)
+    EXPECT_EQ((x0.row(static_cast<Eigen::Index>(i)).transpose() - sc.nodes[i]).norm(), 0);
   const MatX cable = h5.matrix("/mesh/cable");
   for (std::size_t e = 0; e < sc.cables.size(); ++e) {
     EXPECT_EQ(cable(static_cast<Eigen::Index>(e), 0), sc.cables[e].nodes[0]);
@@ -273,7 +280,8 @@ TEST(Hdf5Writer, ProbesEqualSnapshotsAndTheModelsPositions) {
     for (std::size_t i = 0; i < st.size(); ++i) {
       const auto row = static_cast<Eigen::Index>(so[i]);
       EXPECT_EQ(pt[static_cast<std::size_t>(row)], st[i]);
-      const MatX u = h5.slice("/snapshots/u", i), v = h5.slice("/snapshots/v", i), x = h5.slice("/snapshots/x", i);
+      const MatX u = h5.slice("/snapshots/u", i), v = h5.slice("/snapshots/v", i),
+                 x = h5.slice("/snapshots/x", i);
       EXPECT_LE((x0.row(node) + u.row(node) - px.row(row)).norm(), 1e-14) << name << " " << i;
       EXPECT_LE((x.row(node) - px.row(row)).norm(), 1e-14) << name << " " << i;
       EXPECT_LE((v.row(node) - pv.row(row)).norm(), 0) << name << " " << i;
@@ -315,16 +323,17 @@ TEST(Hdf5Writer, EnergyColumnsMatchTheLedger) {
   const Completed r = run_to_file(model, dir / "run.h5");
   const Hdf5Reader h5(dir / "run.h5");
   const LedgerRow& e = r.tee.final_row;
-  const std::map<std::string, double> expect = {{"t", e.t},         {"KE", e.ke},         {"SE", e.se},
-                                                {"W_ext", e.ext},   {"W_drag", e.drag},   {"W_damp", e.damp},
-                                                {"W_act", e.act},   {"balance", e.balance}, {"error", e.error}};
+  const std::map<std::string, double> expect = {{"t", e.t},       {"KE", e.ke},           {"SE", e.se},
+                                                {"W_ext", e.ext}, {"W_drag", e.drag},     {"W_damp", e.damp},
+                                                {"W_act", e.act}, {"balance", e.balance}, {"error", e.error}};
   for (const auto& [name, value] : expect) {
     const std::vector<double> col = h5.read("/energy/" + name);
     ASSERT_EQ(col.size(), static_cast<std::size_t>(n_outputs)) << name;
     EXPECT_EQ(col.back(), value) << name;
   }
   // Every row against the ledger at that output, and KE against ½ vᵀ M v of the final state.
-  const std::vector<double> ke = h5.read("/energy/KE"), se = h5.read("/energy/SE"), w = h5.read("/energy/W_ext");
+  const std::vector<double> ke = h5.read("/energy/KE"), se = h5.read("/energy/SE"),
+                            w = h5.read("/energy/W_ext");
   for (std::size_t i = 0; i < ke.size(); ++i) {
     EXPECT_EQ(ke[i], r.tee.rows[i].ke) << i;
     EXPECT_EQ(se[i], r.tee.rows[i].se) << i;
@@ -426,14 +435,15 @@ TEST(Hdf5Writer, ProcessKilledAfterAnOutputLeavesAReadableFile) {
       if (integ->init(model, s) != Status::Ok) ::_exit(1);
       Hdf5Writer writer(file, make_run_info("demo", {}, *integ, control()), model, probes());
       class Killer final : public RunObserver {
-      public:
+       public:
         explicit Killer(Hdf5Writer& w) : w_(w) {}
-        void output(const State& s, const StepResult& r, const StepStats& st, const EnergyLedger& e) override {
+        void output(const State& s, const StepResult& r, const StepStats& st,
+                    const EnergyLedger& e) override {
           w_.output(s, r, st, e);
           if (w_.outputs() == 3) ::_exit(42);
         }
 
-      private:
+       private:
         Hdf5Writer& w_;
       } killer(writer);
       run(model, *integ, s, control(), &killer);
@@ -469,9 +479,7 @@ TEST(Hdf5Writer, BadSetUpThrowsInputErrorNamingTheCause) {
   EXPECT_THROW((Hdf5Writer(dir / "p.h5", {}, model, {{"a/b", 0}})), InputError);
   EXPECT_THROW((Hdf5Writer(dir / "p.h5", RunInfo{{{"status", "x"}}}, model)), InputError);
   EXPECT_THROW(Hdf5Reader(dir / "missing.h5"), InputError);
-  {
-    std::ofstream(dir / "not.h5") << "not an HDF5 file\n";
-  }
+  { std::ofstream(dir / "not.h5") << "not an HDF5 file\n"; }
   EXPECT_THROW(Hdf5Reader(dir / "not.h5"), InputError);
 }
 
@@ -489,7 +497,9 @@ std::pair<int, std::string> shell(const std::string& cmd) {
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
-bool have_python() { return fs::exists("/usr/bin/python3"); }
+bool have_python() {
+  return fs::exists("/usr/bin/python3");
+}
 
 /// Parses the sidecar with xml.etree and lists what it refers to, one item a line:
 ///   GRIDS n | TIME value | TOPO n_elements | HDF dims<TAB>file<TAB>path | SLAB dims<TAB>selection.
@@ -631,7 +641,8 @@ TEST(Xdmf, MeshTopologyDescribesEveryElement) {
   EXPECT_EQ(cable, h5.read_int("/mesh/cable"));
   const std::string doc = xdmf_document({"r.h5", 5, 2, 8}, {0.0, 0.5, 1.0});
   std::size_t grids = 0;
-  for (std::size_t p = doc.find("<Time Value="); p != std::string::npos; p = doc.find("<Time Value=", p + 1)) ++grids;
+  for (std::size_t p = doc.find("<Time Value="); p != std::string::npos; p = doc.find("<Time Value=", p + 1))
+    ++grids;
   EXPECT_EQ(grids, 3u);
 }
 
@@ -648,11 +659,11 @@ TEST(Hdf5Writer, PlotScriptDrawsEveryFigure) {
   const StructuralModel model(test_scene());
   run_to_file(model, dir / "run.h5");
   const std::string env;  // matplotlib keeps its font cache in the user's cache folder
-  const auto [rc, out] = shell(env + "/usr/bin/python3 '" + script.string() + "' '" + (dir / "run.h5").string() +
-                               "' --out '" + (dir / "png").string() + "' 2>&1");
+  const auto [rc, out] = shell(env + "/usr/bin/python3 '" + script.string() + "' '" +
+                               (dir / "run.h5").string() + "' --out '" + (dir / "png").string() + "' 2>&1");
   ASSERT_EQ(rc, 0) << out;
-  for (const char* name : {"run_position.png", "run_velocity.png", "run_trajectory.png", "run_energy.png",
-                           "run_newton.png"}) {
+  for (const char* name :
+       {"run_position.png", "run_velocity.png", "run_trajectory.png", "run_energy.png", "run_newton.png"}) {
     const fs::path png = dir / "png" / name;
     ASSERT_TRUE(fs::exists(png)) << png << "\n" << out;
     EXPECT_GT(fs::file_size(png), 1000u) << png;
@@ -667,11 +678,12 @@ TEST(Hdf5Writer, PlotScriptDrawsEveryFigure) {
   EXPECT_NE(rc_missing, 0);
   EXPECT_NE(msg_missing.find("nope.h5"), std::string::npos) << msg_missing;
   const fs::path empty = dir / "empty.h5";
-  ASSERT_EQ(shell("/usr/bin/python3 -c \"import h5py; h5py.File('" + empty.string() + "', 'w').create_group('run')\"")
+  ASSERT_EQ(shell("/usr/bin/python3 -c \"import h5py; h5py.File('" + empty.string() +
+                  "', 'w').create_group('run')\"")
                 .first,
             0);
-  const auto [rc_empty, msg_empty] = shell(env + "/usr/bin/python3 '" + script.string() + "' '" + empty.string() +
-                                           "' --out '" + (dir / "png2").string() + "' 2>&1");
+  const auto [rc_empty, msg_empty] = shell(env + "/usr/bin/python3 '" + script.string() + "' '" +
+                                           empty.string() + "' --out '" + (dir / "png2").string() + "' 2>&1");
   EXPECT_NE(rc_empty, 0);
   EXPECT_NE(msg_empty.find("/probes"), std::string::npos) << msg_empty;
 }

@@ -11,9 +11,9 @@
 
 #include "delegating_model.hpp"
 #include "demo_scene.hpp"
+#include "gsl_reference.hpp"
 #include "para/linear_model.hpp"
 #include "para/structural_model.hpp"
-#include "gsl_reference.hpp"
 #include "sundials/ida_integrator.hpp"
 
 namespace para {
@@ -38,7 +38,8 @@ State start(double u0, double v0) {
 /// |u − cos ωt| at t = 10 periods.
 double ida_error(double rtol, int max_order) {
   const LinearModel m = oscillator();
-  IdaIntegrator ida({.rtol = rtol, .atol_u = 1e-3 * rtol, .atol_v = 1e-3 * rtol * kOmega, .max_order = max_order});
+  IdaIntegrator ida(
+      {.rtol = rtol, .atol_u = 1e-3 * rtol, .atol_v = 1e-3 * rtol * kOmega, .max_order = max_order});
   State s = start(1.0, 0.0);
   EXPECT_EQ(ida.init(m, s), Status::Ok);
   for (int k = 0; k < 100; ++k) EXPECT_EQ(ida.step(s, 0.1).status, Status::Ok);
@@ -81,8 +82,8 @@ TEST(Ida, ReportsItsOwnCountersAsSuch) {
   EXPECT_EQ(total.nonlinear_fails, c.nonlinear_fails);
   EXPECT_EQ(total.factorizations, c.setups);
   EXPECT_EQ(total.order, c.last_order);
-  EXPECT_GT(c.steps, 10);           // IDA's own steps, not the 10 output calls
-  EXPECT_LT(c.setups, c.steps);     // modified Newton: fewer factorizations than steps
+  EXPECT_GT(c.steps, 10);        // IDA's own steps, not the 10 output calls
+  EXPECT_LT(c.setups, c.steps);  // modified Newton: fewer factorizations than steps
 }
 
 /// A linear oscillator under a ramp load F·min(t/t1, 1) whose corner at t1 is a schedule breakpoint.
@@ -94,11 +95,11 @@ LinearModel ramp_loaded(double F, double t1) {
 }
 
 class WithCorner final : public test::DelegatingModel {
-public:
+ public:
   WithCorner(const Model& inner, double t1) : DelegatingModel(inner), t1_(t1) {}
   std::vector<double> schedule_breakpoints() const override { return {t1_}; }
 
-private:
+ private:
   double t1_;
 };
 
@@ -190,7 +191,7 @@ TEST(Ida, IterationMatrixMatchesFiniteDifferences) {
 
 /// Wraps a model and injects failures into its residual.
 class FlakyModel final : public test::DelegatingModel {
-public:
+ public:
   enum class Mode { RecoverableOnce, FatalAfter, ThrowAfter };
   FlakyModel(const Model& inner, Mode mode, int after) : DelegatingModel(inner), mode_(mode), after_(after) {}
   Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
@@ -203,14 +204,16 @@ public:
           return Status::Recoverable;
         }
         return s;
-      case Mode::FatalAfter: return Status::Fatal;
-      case Mode::ThrowAfter: throw std::runtime_error("model exploded");
+      case Mode::FatalAfter:
+        return Status::Fatal;
+      case Mode::ThrowAfter:
+        throw std::runtime_error("model exploded");
     }
     return s;
   }
   bool fired() const { return fired_; }
 
-private:
+ private:
   Mode mode_;
   int after_;
   mutable int calls_ = 0;

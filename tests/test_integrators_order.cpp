@@ -26,7 +26,9 @@
 namespace para {
 namespace {
 
-std::string str(double x) { return format_param(x); }
+std::string str(double x) {
+  return format_param(x);
+}
 
 // --- closed forms ---------------------------------------------------------------------------
 
@@ -55,7 +57,8 @@ struct ForcedSdof {
 };
 
 /// Global error |u − u_ex| + |v − v_ex|/ω at t_end after run() with step h.
-double global_error(const std::string& name, const ParamSet& p, const ForcedSdof& sd, double h, double t_end) {
+double global_error(const std::string& name, const ParamSet& p, const ForcedSdof& sd, double h,
+                    double t_end) {
   const LinearModel model = sd.model();
   auto integ = integrators().make(name, p);
   State s{0.0, Vec::Constant(1, sd.u0), Vec::Constant(1, sd.v0), Vec::Zero(1)};
@@ -175,7 +178,9 @@ struct Chain {
     }
     return s;
   }
-  double energy(const MatX& mass, const State& s) const { return 0.5 * s.v.dot(mass * s.v) + 0.5 * s.u.dot(K * s.u); }
+  double energy(const MatX& mass, const State& s) const {
+    return 0.5 * s.v.dot(mass * s.v) + 0.5 * s.u.dot(K * s.u);
+  }
 };
 
 /// Newmark (consistent start) amplification of one undamped mode in (q, h q̇), closed form.
@@ -203,7 +208,7 @@ double predicted_energy(const Chain& ch, const State& s0, double h, int N, doubl
 }
 
 class EnergyObserver final : public RunObserver {
-public:
+ public:
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     max_abs_balance = std::max(max_abs_balance, std::abs(e.balance()));
     last_balance = e.balance();
@@ -280,9 +285,10 @@ TEST(NewmarkEnergy, LedgerClosesForTrapezoidalOnForcedDampedMultiDof) {
   c.t_end = 10.0;
   c.output_every = 0.5;
   class Keep final : public RunObserver {
-  public:
+   public:
     void output(const State&, const StepResult&, const StepStats&, const EnergyLedger& e) override {
-      worst = std::max(worst, std::abs(e.balance()) / std::max({e.kinetic(), e.strain(), std::abs(e.w_ext()), e.w_damp()}));
+      worst = std::max(worst, std::abs(e.balance()) /
+                                  std::max({e.kinetic(), e.strain(), std::abs(e.w_ext()), e.w_damp()}));
       w_ext = e.w_ext(), w_damp = e.w_damp(), w_drag = e.w_drag(), w_act = e.w_act();
     }
     double worst = 0, w_ext = 0, w_damp = 0, w_drag = 0, w_act = 0;
@@ -291,8 +297,8 @@ TEST(NewmarkEnergy, LedgerClosesForTrapezoidalOnForcedDampedMultiDof) {
   ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
   EXPECT_LE(keep.worst, 1e-12);
   EXPECT_LE(sum.max_energy_error, 1e-12);
-  EXPECT_GT(keep.w_damp, 0.1);              // damping really dissipated energy
-  EXPECT_GT(std::abs(keep.w_ext), 0.1);     // and the load really worked
+  EXPECT_GT(keep.w_damp, 0.1);           // damping really dissipated energy
+  EXPECT_GT(std::abs(keep.w_ext), 0.1);  // and the load really worked
   EXPECT_EQ(keep.w_drag, 0.0);
   EXPECT_EQ(keep.w_act, 0.0);
   // The same run with γ = 0.6 removes energy the physics does not: a negative balance.
@@ -335,7 +341,8 @@ double true_omega_max(const Chain& ch) {
 }
 
 /// Largest energy (with M_L) over steps [from, to) of a central-difference run at step h.
-std::vector<double> cd_energies(const Chain& ch, const LinearModel& model, double h, int steps, std::string* note) {
+std::vector<double> cd_energies(const Chain& ch, const LinearModel& model, double h, int steps,
+                                std::string* note) {
   CentralDifference integ({});
   State s = ch.initial();
   EXPECT_EQ(integ.init(model, s), Status::Ok);
@@ -404,7 +411,8 @@ TEST(CentralDifferenceStability, SafetyFactorRunsAtAFractionOfTheCriticalStep) {
   ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
   EXPECT_EQ(s.t, c.t_end);
   EXPECT_LE(sum.min_dt, 0.9 * dt_crit * (1 + 1e-12));
-  EXPECT_NEAR(static_cast<double>(sum.steps), 2000 / 0.9, 1.5);  // every step 0.9 dt_crit, the last one shorter
+  EXPECT_NEAR(static_cast<double>(sum.steps), 2000 / 0.9,
+              1.5);  // every step 0.9 dt_crit, the last one shorter
   EXPECT_LE(ch.energy(ch.lumped(), s), 100 * ch.energy(ch.lumped(), ch.initial()));
 }
 
@@ -413,7 +421,7 @@ TEST(CentralDifferenceStability, SafetyFactorRunsAtAFractionOfTheCriticalStep) {
 /// ξ measured from the logarithmic decrement of the displacement peaks of w = u − u_eq:
 /// δ = ln(w_1/w_{1+k})/k, ξ = δ/√(4π² + δ²). Peaks are refined by a parabola through 3 samples.
 class PeakObserver final : public RunObserver {
-public:
+ public:
   explicit PeakObserver(double u_eq) : u_eq_(u_eq) {}
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger&) override {
     w_.push_back(s.u[0] - u_eq_);
@@ -431,7 +439,7 @@ public:
     return delta / std::sqrt(4 * M_PI * M_PI + delta * delta);
   }
 
-private:
+ private:
   double u_eq_;
   std::vector<double> w_;
 };
@@ -461,8 +469,8 @@ TEST(IntegratorRayleigh, LinearSdofDecayMatchesDampingRatio) {
     const LinearModel model = LinearModel::rayleigh(M, K, c.eta, c.lambda);
     const double xi = c.eta / (2 * omega) + c.lambda * omega / 2;  // = 0.02 in every case
     State s{0.0, Vec::Ones(1), Vec::Zero(1), Vec::Zero(1)};
-    EXPECT_NEAR(measured_xi(model, s, 0.0, 2 * M_PI / omega) / xi, 1.0, 0.01) << "eta " << c.eta << " lambda "
-                                                                             << c.lambda;
+    EXPECT_NEAR(measured_xi(model, s, 0.0, 2 * M_PI / omega) / xi, 1.0, 0.01)
+        << "eta " << c.eta << " lambda " << c.lambda;
   }
 }
 
@@ -496,8 +504,8 @@ TEST(IntegratorRayleigh, CableMassDecayMatchesDampingRatio) {
     const double u_eq = l - L0, amplitude = 1e-4;
     State s{0.0, Vec::Constant(1, u_eq + amplitude), Vec::Zero(1), Vec::Zero(1)};
     const double xi = c.eta / (2 * omega) + c.lambda * omega / 2;
-    EXPECT_NEAR(measured_xi(model, s, u_eq, 2 * M_PI / omega) / xi, 1.0, 0.01) << "eta " << c.eta << " lambda "
-                                                                              << c.lambda;
+    EXPECT_NEAR(measured_xi(model, s, u_eq, 2 * M_PI / omega) / xi, 1.0, 0.01)
+        << "eta " << c.eta << " lambda " << c.lambda;
   }
 }
 

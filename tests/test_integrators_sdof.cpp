@@ -102,14 +102,15 @@ Poly gen_alpha_poly(double O, double xi, double am, double af, double g, double 
                     12 * O * af * g * xi + 4 * O * af * xi + 8 * O * g * xi - 4 * O * xi - 6 * am + 4;
   const double c1 = 6 * O2 * af * b - 4 * O2 * af * g - 2 * O2 * b + 2 * O2 * g - O2 + 12 * O * af * g * xi -
                     8 * O * af * xi - 4 * O * g * xi + 4 * O * xi + 6 * am - 2;
-  const double c0 = -2 * O2 * af * b + 2 * O2 * af * g - O2 * af - 4 * O * af * g * xi + 4 * O * af * xi - 2 * am;
+  const double c0 =
+      -2 * O2 * af * b + 2 * O2 * af * g - O2 * af - 4 * O * af * g * xi + 4 * O * af * xi - 2 * am;
   return {c3, c2, c1, c0};
 }
 
 /// Its Ω → ∞ limit (the Ω² terms; α_m drops out): for generalized-α and HHT a triple root at −ρ∞.
 Poly gen_alpha_poly_infinity(double af, double g, double b) {
-  return {2 * (af * b - b), -6 * af * b + 2 * af * g + af + 4 * b - 2 * g - 1, 6 * af * b - 4 * af * g - 2 * b + 2 * g - 1,
-          -2 * af * b + 2 * af * g - af};
+  return {2 * (af * b - b), -6 * af * b + 2 * af * g + af + 4 * b - 2 * g - 1,
+          6 * af * b - 4 * af * g - 2 * b + 2 * g - 1, -2 * af * b + 2 * af * g - af};
 }
 
 /// Newmark, undamped: λ² − tr λ + det = 0 written out (an independent second form).
@@ -120,7 +121,9 @@ std::vector<cd> newmark_undamped_roots(double O, double g, double b) {
   return {0.5 * (tr + disc), 0.5 * (tr - disc), 0.0};
 }
 
-Poly central_difference_poly(double O, double xi) { return {1.0, O * O + 2 * xi * O - 2, 1 - 2 * xi * O, 0.0}; }
+Poly central_difference_poly(double O, double xi) {
+  return {1.0, O * O + 2 * xi * O - 2, 1 - 2 * xi * O, 0.0};
+}
 
 struct Props {
   double rho = 0;     ///< spectral radius
@@ -148,7 +151,8 @@ Props props(const std::vector<cd>& ev, double O) {
 /// Every closed-form root is matched by a measured eigenvalue (|Δλ| ≤ tol) and vice versa.
 /// Roots that nearly coincide (Ω → ∞) are ill-conditioned: a perturbation δ of A moves a
 /// k-fold root by ~δ^{1/k}; the invariants below are the well-conditioned comparison.
-void expect_same_roots(std::vector<cd> measured, std::vector<cd> expected, double tol, const std::string& what) {
+void expect_same_roots(std::vector<cd> measured, std::vector<cd> expected, double tol,
+                       const std::string& what) {
   ASSERT_EQ(measured.size(), expected.size());
   for (const cd& e : expected) {
     auto it = std::min_element(measured.begin(), measured.end(),
@@ -160,16 +164,21 @@ void expect_same_roots(std::vector<cd> measured, std::vector<cd> expected, doubl
 
 /// The measured A has the closed-form characteristic polynomial (invariants to 1e-12) and the
 /// same roots (to root_tol).
-void expect_matches(const Eigen::Matrix3d& A, const Poly& p, const std::string& what, double root_tol = 1e-8) {
+void expect_matches(const Eigen::Matrix3d& A, const Poly& p, const std::string& what,
+                    double root_tol = 1e-8) {
   const Eigen::Vector3d mi = invariants(A), ci = p.invariants();
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(mi[k], ci[k], 1e-12 * std::max(1.0, std::abs(ci[k]))) << what << ": invariant " << k;
   expect_same_roots(eigenvalues(A), p.roots(), root_tol, what);
 }
 
-std::string str(double x) { return format_param(x); }
+std::string str(double x) {
+  return format_param(x);
+}
 
-std::unique_ptr<Integrator> make(const std::string& name, ParamSet p) { return integrators().make(name, p); }
+std::unique_ptr<Integrator> make(const std::string& name, ParamSet p) {
+  return integrators().make(name, p);
+}
 
 Props measured_props(const std::string& name, const ParamSet& p, double O, double xi = 0) {
   const LinearModel m = sdof(1.0, xi);
@@ -212,8 +221,10 @@ TEST(SdofNewmark, TrapezoidalAndLinearAccelerationMatchClosedForm) {
   }
   // Linear acceleration: Ω_crit = 1/√(γ/2 − β) = √12; measured ρ crosses 1 there.
   const double O_crit = 1.0 / std::sqrt(0.25 - 1.0 / 6.0);
-  EXPECT_LE(measured_props("newmark", {{"gamma", "0.5"}, {"beta", str(1.0 / 6.0)}}, 0.999 * O_crit).rho, 1 + 1e-9);
-  EXPECT_GT(measured_props("newmark", {{"gamma", "0.5"}, {"beta", str(1.0 / 6.0)}}, 1.001 * O_crit).rho, 1 + 1e-3);
+  EXPECT_LE(measured_props("newmark", {{"gamma", "0.5"}, {"beta", str(1.0 / 6.0)}}, 0.999 * O_crit).rho,
+            1 + 1e-9);
+  EXPECT_GT(measured_props("newmark", {{"gamma", "0.5"}, {"beta", str(1.0 / 6.0)}}, 1.001 * O_crit).rho,
+            1 + 1e-3);
 }
 
 TEST(SdofNewmark, AsymptoticClosedForms) {
@@ -262,9 +273,10 @@ TEST(SdofNewmark, CrossCheckReferenceTable) {
 /// spectral radius is within 3 Ω^{−2/3} of ρ∞.
 void expect_infinity_limit(const std::string& name, double rho, double am, double af, double g, double b) {
   std::vector<cd> lim = gen_alpha_poly_infinity(af, g, b).roots();
-  std::sort(lim.begin(), lim.end(), [&](const cd& x, const cd& y) { return std::abs(x + rho) < std::abs(y + rho); });
-  EXPECT_NEAR(std::abs(lim[1] + rho), 0.0, 2e-5) << name << " rho_inf " << rho << ": limit roots " << lim[0] << ", "
-                                                 << lim[1] << ", " << lim[2];
+  std::sort(lim.begin(), lim.end(),
+            [&](const cd& x, const cd& y) { return std::abs(x + rho) < std::abs(y + rho); });
+  EXPECT_NEAR(std::abs(lim[1] + rho), 0.0, 2e-5)
+      << name << " rho_inf " << rho << ": limit roots " << lim[0] << ", " << lim[1] << ", " << lim[2];
   EXPECT_LE(std::abs(lim[2]), rho + 2e-5) << name << " rho_inf " << rho;
   if (name == "generalized_alpha") {
     EXPECT_NEAR(std::abs(lim[2] + rho), 0.0, 2e-5) << "triple root";
@@ -272,7 +284,8 @@ void expect_infinity_limit(const std::string& name, double rho, double am, doubl
   const double O = 1e7;
   const Eigen::Matrix3d A = measured_amplification(*make(name, {{"rho_inf", str(rho)}}), sdof(1, 0), O);
   const Eigen::Vector3d mi = invariants(A), ci = gen_alpha_poly(O, 0, am, af, g, b).invariants();
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(mi[k], ci[k], 1e-12) << name << " rho_inf " << rho << " invariant " << k;
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(mi[k], ci[k], 1e-12) << name << " rho_inf " << rho << " invariant " << k;
   EXPECT_NEAR(props(eigenvalues(A), O).rho, rho, 3 * std::pow(O, -2.0 / 3.0)) << name << " rho_inf " << rho;
 }
 
@@ -330,7 +343,8 @@ TEST(SdofGeneralizedAlpha, AmplificationMatchesClosedForm) {
 TEST(SdofGeneralizedAlpha, RhoInfOneIsTheTrapezoidalRule) {
   for (double O : omegas) {
     // Same characteristic polynomial as Newmark γ = ½, β = ¼ (whose A has the extra root 0).
-    const Eigen::Matrix3d A = measured_amplification(*make("generalized_alpha", {{"rho_inf", "1"}}), sdof(1, 0), O);
+    const Eigen::Matrix3d A =
+        measured_amplification(*make("generalized_alpha", {{"rho_inf", "1"}}), sdof(1, 0), O);
     expect_matches(A, gen_alpha_poly(O, 0, 0.5, 0.5, 0.5, 0.25), "rho_inf 1 Omega " + str(O));
     const Poly trap = gen_alpha_poly(O, 0, 0, 0, 0.5, 0.25);
     const Props p = props(eigenvalues(A), O), t = props(trap.roots(), O);

@@ -41,7 +41,8 @@ Probe random_state(const StructuralModel& m, std::mt19937& gen, const Mat3& F, d
 void expect_jacobian_ok(const StructuralModel& m, double t, const Probe& p, const std::string& what,
                         bool load_stiffness = true) {
   for (Wrt w : {Wrt::U, Wrt::V, Wrt::A}) {
-    const auto rep = verify::check_jacobian(m, t, p.u, p.v, p.a, w, w == Wrt::A ? 0.1 : 1e-6, 1e-9, load_stiffness);
+    const auto rep =
+        verify::check_jacobian(m, t, p.u, p.v, p.a, w, w == Wrt::A ? 0.1 : 1e-6, 1e-9, load_stiffness);
     const char* name = w == Wrt::U ? "c_u" : (w == Wrt::V ? "c_v" : "c_a");
     EXPECT_LE(rep.rel_error, kTol) << what << " " << name << " worst " << rep.worst << " scale " << rep.scale;
     EXPECT_EQ(rep.missing_slots, 0) << what << " " << name;
@@ -79,7 +80,8 @@ TEST(JacobianFd, Triangle) {
 }
 
 TEST(JacobianFd, Quadrilateral) {
-  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, -0.02, 0.01), Vec3(0.35, 0.27, -0.03), Vec3(-0.03, 0.22, 0)});
+  Scene s = test::bare_scene(
+      {Vec3(0, 0, 0), Vec3(0.3, -0.02, 0.01), Vec3(0.35, 0.27, -0.03), Vec3(-0.03, 0.22, 0)});
   s.membranes.push_back({{0, 1, 2, 3}, 0});
   const StructuralModel m(s);
   std::mt19937 gen(12);
@@ -103,8 +105,7 @@ TEST(JacobianFd, CablesTautAndSlack) {
     Eigen::Matrix3Xd x;
     m0.positions(p.u, x);
     const double factor[3] = {0.97, 1.05, 0.9};
-    for (int k = 0; k < 3; ++k)
-      s.cables[k].cut_length = factor[k] * (x.col(k + 1) - x.col(k)).norm();
+    for (int k = 0; k < 3; ++k) s.cables[k].cut_length = factor[k] * (x.col(k + 1) - x.col(k)).norm();
   }
   const StructuralModel m(s);
   expect_jacobian_ok(m, 0, p, "cables");
@@ -117,8 +118,8 @@ TEST(JacobianFd, CablesTautAndSlack) {
 }
 
 TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
-  Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.32, 0.3, 0.04), Vec3(0, 0.28, 0),
-                              Vec3(0.55, 0.12, 0.02)});
+  Scene s = test::bare_scene(
+      {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.32, 0.3, 0.04), Vec3(0, 0.28, 0), Vec3(0.55, 0.12, 0.02)});
   s.membranes.push_back({{0, 1, 2, 3}, 0});
   s.membranes.push_back({{1, 4, 2}, 0});
   s.pressure_groups.push_back({"canopy", {0, 1}, 120.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
@@ -140,7 +141,8 @@ TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
   const StructuralModel m2(no_p);
   PatternMatrix K(m2.pattern());
   m2.jacobian(0.6, p.u, p.v, p.a, {1, 0, 0}, K);
-  EXPECT_LE((K.to_dense() - without.to_dense()).cwiseAbs().maxCoeff(), 1e-12 * K.to_dense().cwiseAbs().maxCoeff());
+  EXPECT_LE((K.to_dense() - without.to_dense()).cwiseAbs().maxCoeff(),
+            1e-12 * K.to_dense().cwiseAbs().maxCoeff());
 }
 
 TEST(JacobianFd, DragOnPointMassAndCables) {

@@ -15,17 +15,20 @@ using json::Type;
 using json::Value;
 
 /// Parses text that must be rejected; checks "SRC:LINE:COL: expected" and the given words.
-void expect_parse_error(const std::string& text, int line, int column, const std::vector<std::string>& words = {}) {
+void expect_parse_error(const std::string& text, int line, int column,
+                        const std::vector<std::string>& words = {}) {
   try {
     json::parse(text, "src.json");
     ADD_FAILURE() << "accepted: " << text;
   } catch (const json::ParseError& e) {
     const std::string msg = e.what();
-    const std::string prefix = "src.json:" + std::to_string(line) + ":" + std::to_string(column) + ": expected";
+    const std::string prefix =
+        "src.json:" + std::to_string(line) + ":" + std::to_string(column) + ": expected";
     EXPECT_EQ(msg.rfind(prefix, 0), 0u) << "message: " << msg << "\nwanted prefix: " << prefix;
     EXPECT_EQ(e.location().line, line) << msg;
     EXPECT_EQ(e.location().column, column) << msg;
-    for (const auto& w : words) EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
+    for (const auto& w : words)
+      EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
   }
 }
 
@@ -68,11 +71,12 @@ TEST(Json, Numbers) {
 }
 
 TEST(Json, StringEscapesDecodeToUtf8) {
-  const Value v = json::parse(R"(["a\"b\\c\/d\b\f\n\r\t", "\u00e9\u20AC", "\ud83d\ude00", "\u0041", "h\u00e9"])", "t");
+  const Value v =
+      json::parse(R"(["a\"b\\c\/d\b\f\n\r\t", "\u00e9\u20AC", "\ud83d\ude00", "\u0041", "h\u00e9"])", "t");
   const auto& s = v.items();
   EXPECT_EQ(s[0].as_string(), "a\"b\\c/d\b\f\n\r\t");
-  EXPECT_EQ(s[1].as_string(), "\xC3\xA9\xE2\x82\xAC");      // é €
-  EXPECT_EQ(s[2].as_string(), "\xF0\x9F\x98\x80");          // U+1F600 from a surrogate pair
+  EXPECT_EQ(s[1].as_string(), "\xC3\xA9\xE2\x82\xAC");  // é €
+  EXPECT_EQ(s[2].as_string(), "\xF0\x9F\x98\x80");      // U+1F600 from a surrogate pair
   EXPECT_EQ(s[3].as_string(), "A");
   EXPECT_EQ(s[4].as_string(), "h\xC3\xA9");
   // Raw UTF-8 passes through.
@@ -111,7 +115,9 @@ TEST(Json, ColumnsCountCharactersNotBytes) {
   EXPECT_EQ(v.items()[1].location().column, 7);
 }
 
-TEST(Json, ByteOrderMarkIsSkipped) { EXPECT_EQ(json::parse("\xEF\xBB\xBF[1]", "t").size(), 1u); }
+TEST(Json, ByteOrderMarkIsSkipped) {
+  EXPECT_EQ(json::parse("\xEF\xBB\xBF[1]", "t").size(), 1u);
+}
 
 TEST(Json, StructuralErrors) {
   expect_parse_error(R"({"a": 1,})", 1, 9, {"string key", "trailing commas"});

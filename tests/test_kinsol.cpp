@@ -13,7 +13,7 @@ namespace {
 
 /// g_i(x) = x_i³ + x_i + 0.1 (x_{i−1} + x_{i+1}) − b_i with b from a chosen root x*.
 class CubicChain final : public NonlinearSystem {
-public:
+ public:
   enum class Fail { None, RecoverableAlways, FatalAfter, ThrowAfter };
   explicit CubicChain(int n, Fail f = Fail::None) : n_(n), fail_(f) {
     std::vector<ElementDofs> blocks;
@@ -47,7 +47,7 @@ public:
   }
   const Vec& root() const { return root_; }
 
-private:
+ private:
   void raw(const Vec& x, Vec& g) const {
     for (int i = 0; i < n_; ++i)
       g[i] = x[i] * x[i] * x[i] + x[i] + 0.1 * ((i > 0 ? x[i - 1] : 0) + (i + 1 < n_ ? x[i + 1] : 0));
@@ -70,7 +70,8 @@ TEST(Kinsol, FindsTheKnownRootLikeTheInHouseNewton) {
   ASSERT_EQ(rn.status, Status::Ok) << rn.note;
   EXPECT_LE((xk - sys.root()).cwiseAbs().maxCoeff(), 1e-10);
   EXPECT_LE((xk - xn).cwiseAbs().maxCoeff(), 1e-10);
-  EXPECT_LE(std::abs(rk.iterations - rn.iterations), 2) << "kinsol " << rk.iterations << " newton " << rn.iterations;
+  EXPECT_LE(std::abs(rk.iterations - rn.iterations), 2)
+      << "kinsol " << rk.iterations << " newton " << rn.iterations;
   EXPECT_EQ(rk.factorizations, rk.jacobian_evals);  // full Newton: one factorization per Jacobian
   // A second solve from the answer reports its own (small) counts: counters are per call.
   const SolveReport again = kin.solve(sys, xk);
@@ -130,8 +131,10 @@ namespace {
 void expect_kinsol_matches_newton(const std::string& name) {
   const StructuralModel m(demo_scene({.cells = 4, .pressure = 50.0}));
   auto run_step = [&](const std::string& nonlinear, StepResult& res) {
-    auto integ = integrators().make(name, {{"nonlinear", nonlinear}, {"residual_tol", "1e-11"},
-                                           {"increment_tol", "1e-11"}, {"max_iters", "40"}});
+    auto integ = integrators().make(name, {{"nonlinear", nonlinear},
+                                           {"residual_tol", "1e-11"},
+                                           {"increment_tol", "1e-11"},
+                                           {"max_iters", "40"}});
     State s;
     s.u = Vec::Zero(m.n_dofs());
     s.v = Vec::Zero(m.n_dofs());
@@ -150,14 +153,20 @@ void expect_kinsol_matches_newton(const std::string& name) {
       << name << ": kinsol " << rk.stats.newton_iters << ", newton " << rn.stats.newton_iters;
 }
 
-TEST(Kinsol, NewmarkStepAgreesWithInHouseNewton) { expect_kinsol_matches_newton("newmark"); }
-TEST(Kinsol, GeneralizedAlphaStepAgreesWithInHouseNewton) { expect_kinsol_matches_newton("generalized_alpha"); }
+TEST(Kinsol, NewmarkStepAgreesWithInHouseNewton) {
+  expect_kinsol_matches_newton("newmark");
+}
+TEST(Kinsol, GeneralizedAlphaStepAgreesWithInHouseNewton) {
+  expect_kinsol_matches_newton("generalized_alpha");
+}
 
 TEST(Kinsol, ModifiedNewtonFactorsLessAndReachesTheSameStep) {
   const StructuralModel m(demo_scene({.cells = 4, .pressure = 50.0}));
   auto step_with = [&](const char* modified, StepResult& r) {
-    auto integ = integrators().make("newmark", {{"nonlinear", "kinsol"}, {"modified_newton", modified},
-                                                {"residual_tol", "1e-11"}, {"max_iters", "60"}});
+    auto integ = integrators().make("newmark", {{"nonlinear", "kinsol"},
+                                                {"modified_newton", modified},
+                                                {"residual_tol", "1e-11"},
+                                                {"max_iters", "60"}});
     State s{0.0, Vec::Zero(m.n_dofs()), Vec::Zero(m.n_dofs()), Vec()};
     EXPECT_EQ(integ->init(m, s), Status::Ok);
     r = integ->step(s, 0.002);
@@ -176,7 +185,8 @@ TEST(Kinsol, ModifiedNewtonFactorsLessAndReachesTheSameStep) {
 }
 
 TEST(Kinsol, OnlyWithKlu) {
-  EXPECT_THROW(integrators().make("newmark", {{"nonlinear", "kinsol"}, {"linear_solver", "symmetric"}}), InputError);
+  EXPECT_THROW(integrators().make("newmark", {{"nonlinear", "kinsol"}, {"linear_solver", "symmetric"}}),
+               InputError);
 }
 
 }  // namespace
@@ -191,7 +201,7 @@ namespace {
 
 /// A linear oscillator whose residual is Recoverable once, at the first evaluation past t_fail.
 class OnceRecoverable final : public test::DelegatingModel {
-public:
+ public:
   OnceRecoverable(const Model& inner, double t_fail) : DelegatingModel(inner), t_fail_(t_fail) {}
   Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
     const Status s = inner_.residual(t, u, v, a, r);
@@ -203,7 +213,7 @@ public:
   }
   bool fired() const { return fired_; }
 
-private:
+ private:
   double t_fail_;
   mutable bool fired_ = false;
 };

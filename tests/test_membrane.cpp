@@ -5,8 +5,8 @@
 #include <map>
 
 #include "demo_scene.hpp"
-#include "para/jacobian_check.hpp"
 #include "para/fe/cable.hpp"
+#include "para/jacobian_check.hpp"
 #include "scenes.hpp"
 
 namespace para {
@@ -15,7 +15,7 @@ namespace {
 /// Unit square [0,1]² in a tilted plane, n × n cells, interior nodes jittered; quads or triangles.
 struct PlanarPatch {
   Scene scene;
-  Mat3 frame;                    ///< columns: in-plane e1, e2 and the normal
+  Mat3 frame;  ///< columns: in-plane e1, e2 and the normal
   std::vector<int> interior, right_edge;
 };
 
@@ -83,7 +83,8 @@ TEST_P(PatchTest, UniformStretchGivesExactUniformStressResultant) {
   const StVenantKirchhoff mat(test::kE, test::kNu, test::kH);
   for (const auto& el : p.scene.membranes) {
     if (el.nodes.size() == 3) {
-      const std::array<Vec3, 3> Y{p.scene.nodes[el.nodes[0]], p.scene.nodes[el.nodes[1]], p.scene.nodes[el.nodes[2]]};
+      const std::array<Vec3, 3> Y{p.scene.nodes[el.nodes[0]], p.scene.nodes[el.nodes[1]],
+                                  p.scene.nodes[el.nodes[2]]};
       const std::array<Vec3, 3> xe{x.col(el.nodes[0]), x.col(el.nodes[1]), x.col(el.nodes[2])};
       for (const Mat3& Sq : membrane_stress<3>(MembraneGeometry<3>::make(Y, "t"), mat, xe))
         EXPECT_LE((Sq - S_ref).norm(), 1e-10 * S_ref.norm());
@@ -113,8 +114,9 @@ TEST_P(PatchTest, UniformStretchGivesExactUniformStressResultant) {
   EXPECT_LE((edge_force - expected).norm(), 1e-10 * expected.norm());
 }
 
-INSTANTIATE_TEST_SUITE_P(Membrane, PatchTest, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "DistortedQuads" : "DistortedTriangles"; });
+INSTANTIATE_TEST_SUITE_P(Membrane, PatchTest, ::testing::Values(false, true), [](const auto& info) {
+  return info.param ? "DistortedQuads" : "DistortedTriangles";
+});
 
 /// Scene with triangles, quads and cables cut at their node distance: strain-free at u = 0.
 Scene mixed_strain_free_scene() {
@@ -224,7 +226,8 @@ TEST_P(MassTest, TotalsAndPositiveDefiniteness) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Membrane, MassTest,
-                         ::testing::Values(std::pair{true, false}, std::pair{false, false}, std::pair{false, true}),
+                         ::testing::Values(std::pair{true, false}, std::pair{false, false},
+                                           std::pair{false, true}),
                          [](const auto& info) {
                            return std::string(info.param.first ? "LumpedCable" : "ConsistentCable") +
                                   (info.param.second ? "LumpedModel" : "ConsistentModel");
@@ -259,7 +262,8 @@ TEST(Cable, SlackCarriesNothingTautFollowsTheLaw) {
   CableVec tmp;
   const double h = 1e-7 * L0;
   const double dPi = (cable_internal(x1, x2, EA, L0 + h, tmp, nullptr).energy -
-                      cable_internal(x1, x2, EA, L0 - h, tmp, nullptr).energy) / (2 * h);
+                      cable_internal(x1, x2, EA, L0 - h, tmp, nullptr).energy) /
+                     (2 * h);
   EXPECT_NEAR(c.dPi_dL0, dPi, 1e-6 * std::abs(dPi));
   EXPECT_LT(c.dPi_dL0, 0);  // lengthening a taut cable releases energy
 }

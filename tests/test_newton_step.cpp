@@ -28,7 +28,9 @@ namespace {
 /// pressure-driven canopy moves ≈ 2.5 cm in the step), so Newton takes several iterations.
 constexpr double dt = 0.02;
 
-StructuralModel demo() { return StructuralModel(demo_scene({.cells = 4, .pressure = 50.0})); }
+StructuralModel demo() {
+  return StructuralModel(demo_scene({.cells = 4, .pressure = 50.0}));
+}
 
 State at_rest(const Model& m) {
   const int n = m.n_dofs();
@@ -104,7 +106,8 @@ TEST(NewtonStep, ConvergesQuadraticallyOnANonlinearStructuralStep) {
   const std::vector<Case> cases = {
       {"newmark trapezoidal", {0.5, 0.25, 0.0, 0.0}},
       {"newmark gamma 0.6", {0.6, 0.3025, 0.0, 0.0}},
-      {"generalized-alpha rho 0.8", GeneralizedAlpha::coefficients(GeneralizedAlpha::Variant::ChungHulbert, 0.8)},
+      {"generalized-alpha rho 0.8",
+       GeneralizedAlpha::coefficients(GeneralizedAlpha::Variant::ChungHulbert, 0.8)},
       {"hht rho 0.8", GeneralizedAlpha::coefficients(GeneralizedAlpha::Variant::Hht, 0.8)},
   };
   for (const auto& c : cases) {

@@ -29,7 +29,9 @@ Result run_parabench(const std::vector<std::string>& args) {
   return {code, out.str(), err.str()};
 }
 
-std::string data_path(const std::string& name) { return (fs::path(__FILE__).parent_path() / "data" / name).string(); }
+std::string data_path(const std::string& name) {
+  return (fs::path(__FILE__).parent_path() / "data" / name).string();
+}
 
 }  // namespace
 
@@ -49,8 +51,8 @@ TEST(Parabench, HelpIntegrator) {
 }
 
 TEST(Parabench, AlphaIsGammaAndBetaFollows) {
-  const Result r =
-      run_parabench({"--integrator", "newmark", "--alpha", "0.6", "--problem", "sdof", "--t-end", "0.2", "--quiet"});
+  const Result r = run_parabench(
+      {"--integrator", "newmark", "--alpha", "0.6", "--problem", "sdof", "--t-end", "0.2", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("gamma = 0.6 (given as alpha)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("beta = 0.3025"), std::string::npos) << r.out;
@@ -91,8 +93,8 @@ TEST(Parabench, BadInputExitsTwoNamingTheOption) {
 TEST(Parabench, RunFileIsReadable) {
   const fs::path path = fs::temp_directory_path() / "parabench_test_run.h5";
   fs::remove(path);
-  const Result r = run_parabench({"--problem", "terminal_velocity", "--alpha", "0.6", "--t-end", "0.5", "--quiet",
-                                  "--snapshot-every", "2", "--out", path.string()});
+  const Result r = run_parabench({"--problem", "terminal_velocity", "--alpha", "0.6", "--t-end", "0.5",
+                                  "--quiet", "--snapshot-every", "2", "--out", path.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const para::Hdf5Reader file(path);
   EXPECT_EQ(file.attribute("/run", "status"), "ok");
@@ -106,7 +108,8 @@ TEST(Parabench, RunFileIsReadable) {
 
 TEST(Parabench, OutNeedsStructuralModel) {
   const fs::path path = fs::temp_directory_path() / "parabench_test_sdof.h5";
-  EXPECT_EQ(run_parabench({"--problem", "sdof", "--t-end", "0.1", "--quiet", "--out", path.string()}).code, 2);
+  EXPECT_EQ(run_parabench({"--problem", "sdof", "--t-end", "0.1", "--quiet", "--out", path.string()}).code,
+            2);
 }
 
 TEST(Parabench, TerminalVelocityReference) {
@@ -118,8 +121,8 @@ TEST(Parabench, TerminalVelocityReference) {
 
 TEST(Parabench, SceneFileRuns) {
   const fs::path path = fs::temp_directory_path() / "parabench_test_scene.h5";
-  const Result r = run_parabench({"--scene", data_path("inline_scene.json"), "--t-end", "0.02", "--dt", "0.001",
-                                  "--quiet", "--out", path.string()});
+  const Result r = run_parabench({"--scene", data_path("inline_scene.json"), "--t-end", "0.02", "--dt",
+                                  "0.001", "--quiet", "--out", path.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("scene "), std::string::npos);
   const para::Hdf5Reader file(path);

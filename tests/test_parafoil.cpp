@@ -37,8 +37,11 @@ int probe(const Problem& p, const std::string& name) {
 double naca2415_upper_arc() {
   auto z = [](double x) {
     const double m = 0.02, p = 0.4, t = 0.15;
-    const double yc = x < p ? m / (p * p) * (2 * p * x - x * x) : m / ((1 - p) * (1 - p)) * (1 - 2 * p + 2 * p * x - x * x);
-    const double yt = 5 * t * (0.2969 * std::sqrt(x) - 0.126 * x - 0.3516 * x * x + 0.2843 * x * x * x - 0.1036 * std::pow(x, 4));
+    const double yc =
+        x < p ? m / (p * p) * (2 * p * x - x * x) : m / ((1 - p) * (1 - p)) * (1 - 2 * p + 2 * p * x - x * x);
+    const double yt =
+        5 * t *
+        (0.2969 * std::sqrt(x) - 0.126 * x - 0.3516 * x * x + 0.2843 * x * x * x - 0.1036 * std::pow(x, 4));
     return 2.0 * (yc + yt);
   };
   double s = 0;
@@ -139,7 +142,7 @@ TEST(Parafoil, GeometryMatchesTheDimensions) {
 
 /// Records what the smoke test checks at every output.
 class Watch final : public RunObserver {
-public:
+ public:
   Watch(const StructuralModel& m, int tip_le, int centre_le) : m_(m), tip_(tip_le), centre_(centre_le) {}
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && s.u.allFinite() && s.v.allFinite();
@@ -170,7 +173,7 @@ public:
   double arc0 = 0, arc = 0, max_tension = 0, energy_error = 0, relative_balance = 0, max_gain = 0, t = 0;
   int taut = 0;
 
-private:
+ private:
   const StructuralModel& m_;
   int tip_, centre_;
 };

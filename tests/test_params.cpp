@@ -30,7 +30,9 @@ std::string error_of(const std::string& name, const ParamSet& given) {
   return {};
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 /// Spectral radius of the step on u'' + u = 0 at Ω = h = 1e6 (the three unit states (u, hv, h²a)).
 double rho_high(Integrator& integ) {
@@ -87,7 +89,8 @@ TEST(Params, BothGivenAreUsedAsGiven) {
   const double b = 0.3, g = 0.6, B = g + 0.5 - 2 * b, C = 0.5 - g + b;
   const double disc = B * B - 4 * b * C;
   ASSERT_GE(disc, 0);
-  const double rho = std::max(std::abs((-B + std::sqrt(disc)) / (2 * b)), std::abs((-B - std::sqrt(disc)) / (2 * b)));
+  const double rho =
+      std::max(std::abs((-B + std::sqrt(disc)) / (2 * b)), std::abs((-B - std::sqrt(disc)) / (2 * b)));
   EXPECT_NEAR(rho_high(*integ), rho, 1e-9);
   // β given below 2β ≥ γ: allowed, and reported as conditionally stable (Ω < 1/√(γ/2 − β)).
   const ParamSet c = integrators().make("newmark", {{"gamma", "0.6"}, {"beta", "0.25"}})->describe();
@@ -197,7 +200,8 @@ TEST(Params, DescribeEchoesResolvedSolverAndNewtonSettings) {
 
 TEST(Params, HelpListsEveryIntegratorAndAlias) {
   const std::string h = integrators().help();
-  for (const auto& n : {"newmark", "generalized_alpha", "hht", "central_difference"}) EXPECT_TRUE(contains(h, n)) << n;
+  for (const auto& n : {"newmark", "generalized_alpha", "hht", "central_difference"})
+    EXPECT_TRUE(contains(h, n)) << n;
   EXPECT_TRUE(contains(h, "--gamma (alias --alpha)")) << h;
   EXPECT_TRUE(contains(h, "(1/2 + gamma)^2 / 4")) << h;
   EXPECT_TRUE(contains(h, "{klu, symmetric, iterative}")) << h;
@@ -205,29 +209,32 @@ TEST(Params, HelpListsEveryIntegratorAndAlias) {
 
 TEST(Params, RegistryRejectsInconsistentSpecs) {
   Registry<int> r("thing");
-  r.add("a", {ParamSpec::real("x", 0.5, 0, 1, "")}, [](const ResolvedParams& p) {
-    return std::make_unique<int>(static_cast<int>(10 * p.real("x")));
-  }, "");
+  r.add(
+      "a", {ParamSpec::real("x", 0.5, 0, 1, "")},
+      [](const ResolvedParams& p) { return std::make_unique<int>(static_cast<int>(10 * p.real("x"))); }, "");
   EXPECT_EQ(*r.make("a", {{"x", "0.3"}}), 3);
-  EXPECT_THROW(r.add("a", {}, nullptr, ""), std::logic_error);                                   // duplicate name
-  EXPECT_THROW(r.add("b", {ParamSpec::real("x", 2, 0, 1, "")}, nullptr, ""), std::logic_error);  // default outside
-  EXPECT_THROW(r.add("c", {ParamSpec::real("x", 0, 0, 1, ""), ParamSpec::real("y", 0, 0, 1, "").alias("x")}, nullptr,
-                     ""),
+  EXPECT_THROW(r.add("a", {}, nullptr, ""), std::logic_error);  // duplicate name
+  EXPECT_THROW(r.add("b", {ParamSpec::real("x", 2, 0, 1, "")}, nullptr, ""),
+               std::logic_error);  // default outside
+  EXPECT_THROW(r.add("c", {ParamSpec::real("x", 0, 0, 1, ""), ParamSpec::real("y", 0, 0, 1, "").alias("x")},
+                     nullptr, ""),
                std::logic_error);  // alias clashes with a name
   // A derived default outside the range is an input error, not a clamp.
   Registry<int> d("thing");
-  d.add("a",
-        {ParamSpec::real("g", 0.5, 0, 10, ""),
-         ParamSpec::real("b", 0.5, 0, 1, "").derived_default([](const ResolvedParams& p) { return p.real("g") / 2; },
-                                                              "g/2")},
-        [](const ResolvedParams&) { return std::make_unique<int>(0); }, "");
+  d.add(
+      "a",
+      {ParamSpec::real("g", 0.5, 0, 10, ""),
+       ParamSpec::real("b", 0.5, 0, 1, "")
+           .derived_default([](const ResolvedParams& p) { return p.real("g") / 2; }, "g/2")},
+      [](const ResolvedParams&) { return std::make_unique<int>(0); }, "");
   EXPECT_NO_THROW(d.make("a", {{"g", "2"}}));
   EXPECT_THROW(d.make("a", {{"g", "3"}}), InputError);
   EXPECT_NO_THROW(d.make("a", {{"g", "3"}, {"b", "0.2"}}));
 }
 
 TEST(Params, LinearIsAnAliasOfLinearSolver) {
-  EXPECT_EQ(integrators().make("newmark", {{"linear", "symmetric"}})->describe().at("linear_solver"), "symmetric");
+  EXPECT_EQ(integrators().make("newmark", {{"linear", "symmetric"}})->describe().at("linear_solver"),
+            "symmetric");
   EXPECT_THROW(integrators().make("newmark", {{"linear", "klu"}, {"linear_solver", "klu"}}), InputError);
 }
 

@@ -12,8 +12,9 @@
 // second-order schemes), and independent of Δt. The observed order is measured from differences
 // of periods at successive step halvings, (T(h) − T(h/2)) / (T(h/2) − T(h/4)) = 2^p, in which
 // this fixed offset cancels; the Richardson extrapolations of the second-order schemes agree on
-// the discrete model's own period, which lies between T and T(1 + 3 m g/EA) (measured: +1.7e-5). The axial mode (ω_a = √(EA/(mL)) = 1000 rad/s) is left unresolved by the
-// implicit steps; the tension rises slowly from zero, so it is barely excited.
+// the discrete model's own period, which lies between T and T(1 + 3 m g/EA) (measured: +1.7e-5). The axial
+// mode (ω_a = √(EA/(mL)) = 1000 rad/s) is left unresolved by the implicit steps; the tension rises slowly
+// from zero, so it is barely excited.
 //
 // The period is measured between the first two downward crossings of x = 0 (t = T/4 and 5T/4),
 // located by cubic Hermite interpolation of (x, ẋ) over the step that contains them (error
@@ -35,7 +36,9 @@ namespace {
 
 constexpr double L = 1.0, m = 1.0, g = 9.81, EA = 1e6;
 
-double rigid_period() { return 4 * std::sqrt(L / g) * gsl_sf_ellint_Kcomp(std::sin(M_PI / 4), GSL_PREC_DOUBLE); }
+double rigid_period() {
+  return 4 * std::sqrt(L / g) * gsl_sf_ellint_Kcomp(std::sin(M_PI / 4), GSL_PREC_DOUBLE);
+}
 
 Scene pendulum_scene() {
   Scene s;
@@ -50,7 +53,7 @@ Scene pendulum_scene() {
 
 /// Records x and ẋ of the mass after every step and finds the downward crossings of x = 0.
 class CrossingObserver final : public RunObserver {
-public:
+ public:
   explicit CrossingObserver(int dof_x) : dof_(dof_x) {}
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     const double x = L + s.u[dof_], v = s.v[dof_];
@@ -62,12 +65,13 @@ public:
   std::vector<double> crossings;
   double balance = 0, energy_scale = 0;
 
-private:
+ private:
   static double crossing(double t0, double x0, double v0, double t1, double x1, double v1) {
     const double h = t1 - t0;
     auto p = [&](double s) {
       const double s2 = s * s, s3 = s2 * s;
-      return (2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * x1 + (s3 - s2) * h * v1;
+      return (2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * x1 +
+             (s3 - s2) * h * v1;
     };
     double lo = 0, hi = 1;  // p(lo) > 0 ≥ p(hi)
     for (int k = 0; k < 60; ++k) {
@@ -147,7 +151,8 @@ TEST(Pendulum, PeriodMatchesTheEllipticIntegralAndConvergesAtTheSchemesOrder) {
     EXPECT_LE(err_small, 1e-3) << what << ": T(h) = " << Th[2] << " vs " << T;
     EXPECT_LE(err_small, c.tol_small) << what << ": T(h) = " << Th[2] << " vs " << T;
     const double d1 = Th[0] - Th[1], d2 = Th[1] - Th[2];
-    EXPECT_NEAR(std::log2(d1 / d2), c.order, 0.15) << what << ": periods " << Th[0] << " " << Th[1] << " " << Th[2];
+    EXPECT_NEAR(std::log2(d1 / d2), c.order, 0.15)
+        << what << ": periods " << Th[0] << " " << Th[1] << " " << Th[2];
     if (c.order == 2.0) extrapolated.push_back((4 * Th[2] - Th[1]) / 3);  // Richardson: the h → 0 period
   }
   // The second-order schemes extrapolate to one period of the discrete (elastic) model, a little

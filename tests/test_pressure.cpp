@@ -16,7 +16,8 @@ Scene closed_cube(int n, bool quads, unsigned seed) {
   Scene s = test::bare_scene({});
   std::map<std::array<long, 3>, int> index;
   auto node = [&](const Vec3& p) {
-    const std::array<long, 3> key{std::lround(p.x() * 1e6), std::lround(p.y() * 1e6), std::lround(p.z() * 1e6)};
+    const std::array<long, 3> key{std::lround(p.x() * 1e6), std::lround(p.y() * 1e6),
+                                  std::lround(p.z() * 1e6)};
     auto [it, fresh] = index.try_emplace(key, static_cast<int>(s.nodes.size()));
     if (fresh) s.nodes.push_back(p);
     return it->second;
@@ -28,7 +29,9 @@ Scene closed_cube(int n, bool quads, unsigned seed) {
       e1[(axis + 1) % 3] = 1;
       const Vec3 e2 = nrm.cross(e1);
       const Vec3 origin = 0.5 * nrm - 0.5 * e1 - 0.5 * e2;
-      auto at = [&](int i, int j) { return node(origin + (static_cast<double>(i) / n) * e1 + (static_cast<double>(j) / n) * e2); };
+      auto at = [&](int i, int j) {
+        return node(origin + (static_cast<double>(i) / n) * e1 + (static_cast<double>(j) / n) * e2);
+      };
       for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
           const int a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
@@ -93,7 +96,8 @@ TEST_P(ClosedSurface, LoadStiffnessSymmetricAndForceIsGradientOfPV) {
   std::normal_distribution<double> nd;
   const Mat3 Q = verify::random_rotation(gen, 1.3);
   Eigen::Matrix3Xd x(3, m.n_nodes());
-  for (int N = 0; N < m.n_nodes(); ++N) x.col(N) = Q * (1.2 * s.nodes[N]) + 0.02 * Vec3(nd(gen), nd(gen), nd(gen));
+  for (int N = 0; N < m.n_nodes(); ++N)
+    x.col(N) = Q * (1.2 * s.nodes[N]) + 0.02 * Vec3(nd(gen), nd(gen), nd(gen));
   const Vec u = verify::displacement_for(m, x);
   const Vec zero = Vec::Zero(m.n_dofs());
   ASSERT_GT(enclosed_volume(s, x), 1.0);  // outward orientation
@@ -127,8 +131,8 @@ INSTANTIATE_TEST_SUITE_P(Pressure, ClosedSurface, ::testing::Values(false, true)
 TEST(Pressure, FlatPatchTotalLoadIsPAn) {
   // Tilted flat patch of two quads and two triangles, area computed by hand.
   const Mat3 R = Eigen::AngleAxisd(0.8, Vec3(0.2, 1, -0.3).normalized()).toRotationMatrix();
-  std::vector<Vec3> local = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(0, 1, 0), Vec3(1.1, 0.9, 0),
-                             Vec3(2, 1, 0), Vec3(1, 2, 0)};
+  std::vector<Vec3> local = {Vec3(0, 0, 0),     Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(0, 1, 0),
+                             Vec3(1.1, 0.9, 0), Vec3(2, 1, 0), Vec3(1, 2, 0)};
   std::vector<Vec3> nodes;
   for (const auto& p : local) nodes.push_back(R * p);
   Scene s = test::bare_scene(nodes);

@@ -112,7 +112,9 @@ double projected_diameter(const Case& s, const Eigen::Matrix3Xd& x) {
 }
 
 /// Area of a regular N-gon annulus between radii a and b.
-double polygon_annulus(int N, double a, double b) { return 0.5 * N * std::sin(2 * pi / N) * (b * b - a * a); }
+double polygon_annulus(int N, double a, double b) {
+  return 0.5 * N * std::sin(2 * pi / N) * (b * b - a * a);
+}
 
 class RingSlotMesh : public ::testing::TestWithParam<bool> {};
 
@@ -157,13 +159,14 @@ TEST_P(RingSlotMesh, FoldGeometryIsTheTwoCones) {
   int seams = 0, centrelines = 0;
   for (int n : s.canopy) {
     if (std::abs(s.flat_radius(n) - kR) > 1e-9) continue;  // the skirt row
-    const double k = angle(n) / (pi / kGores);               // in half-gore angles
+    const double k = angle(n) / (pi / kGores);             // in half-gore angles
     if (std::abs(k - std::round(k)) > 1e-9) continue;
     // The neighbouring generator (flat angle + π/28), seen from the apex: the half-gore angle.
     for (int q : s.canopy) {
       if (std::abs(s.flat_radius(q) - kR) > 1e-9) continue;
       if (std::abs(std::remainder(angle(q) - angle(n) - pi / kGores, 2 * pi)) > 1e-9) continue;
-      const double a = std::acos((s.x0.col(n) - s.apex).normalized().dot((s.x0.col(q) - s.apex).normalized()));
+      const double a =
+          std::acos((s.x0.col(n) - s.apex).normalized().dot((s.x0.col(q) - s.apex).normalized()));
       EXPECT_NEAR(a, pi / kGores, 1e-9);
     }
     if (std::lround(k) % 2 == 0) {
@@ -182,9 +185,10 @@ TEST_P(RingSlotMesh, FoldGeometryIsTheTwoCones) {
   // The bundle along the flight path behind the confluence, the lines straight at line stretch,
   // the payload a riser length below the confluence.
   const Vec3 c = s.x0.col(s.lines[0].confluence), P = s.x0.col(s.probe.at("payload"));
-  EXPECT_NEAR((s.apex - c).norm(),
-              std::sqrt(kR * kR - seam_radius * seam_radius) + std::sqrt(kLine * kLine - seam_radius * seam_radius),
-              1e-12);
+  EXPECT_NEAR(
+      (s.apex - c).norm(),
+      std::sqrt(kR * kR - seam_radius * seam_radius) + std::sqrt(kLine * kLine - seam_radius * seam_radius),
+      1e-12);
   EXPECT_NEAR(s.axis.x(), 1.0, 1e-15);
   EXPECT_NEAR((c - P).norm(), kRiser, 1e-12);
   EXPECT_NEAR((c - P).normalized().z(), 1.0, 1e-15);
@@ -202,13 +206,14 @@ INSTANTIATE_TEST_SUITE_P(DefaultAndSmoke, RingSlotMesh, ::testing::Values(false,
 TEST(RingSlot, CutPatternDimensionsAndMasses) {
   const Case s;
   const Scene& sc = s.model->scene();
-  const int N = kGores * 4;                        // 4 elements around each gore
+  const int N = kGores * 4;                                             // 4 elements around each gore
   const double w = (kR - kVentRadius) / (kRings + (kRings - 1) / 4.0);  // ring = 4 slots
-  EXPECT_EQ(sc.membranes.size(), std::size_t(kRings * 2 * N));            // 2 across each ring
+  EXPECT_EQ(sc.membranes.size(), std::size_t(kRings * 2 * N));          // 2 across each ring
   // Fabric area: 7 polygonal annuli.
   double area = 0, expected_area = 0, hoops = 0;
   for (const auto& e : sc.membranes) {
-    const Vec3 &a = sc.nodes[e.nodes[0]], &b = sc.nodes[e.nodes[1]], &c = sc.nodes[e.nodes[2]], &d = sc.nodes[e.nodes[3]];
+    const Vec3 &a = sc.nodes[e.nodes[0]], &b = sc.nodes[e.nodes[1]], &c = sc.nodes[e.nodes[2]],
+               &d = sc.nodes[e.nodes[3]];
     area += 0.5 * (c - a).cross(d - b).norm();
   }
   for (int j = 0; j < kRings; ++j) {
@@ -252,7 +257,8 @@ TEST(RingSlot, CutPatternDimensionsAndMasses) {
   // The cut pattern's normals (the pressure direction) point away from the payload, and every
   // node starts at 30 m/s along −x.
   for (const auto& e : sc.membranes) {
-    const Vec3 n = (sc.nodes[e.nodes[1]] - sc.nodes[e.nodes[0]]).cross(sc.nodes[e.nodes[3]] - sc.nodes[e.nodes[0]]);
+    const Vec3 n =
+        (sc.nodes[e.nodes[1]] - sc.nodes[e.nodes[0]]).cross(sc.nodes[e.nodes[3]] - sc.nodes[e.nodes[0]]);
     EXPECT_GT(n.x(), 0.0);
   }
   Eigen::Matrix3Xd v;
@@ -279,7 +285,7 @@ TEST(RingSlot, PressureFollowsTheReferenceFlight) {
 /// while the lines take up the load (up to the first output at which their total reaches the
 /// payload's weight), the energy error.
 class SmokeRecorder final : public RunObserver {
-public:
+ public:
   explicit SmokeRecorder(const Case& s) : s_(s), impulse_(s.lines.size(), 0.0) {}
   void output(const State& st, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && st.u.allFinite() && st.v.allFinite();
@@ -307,7 +313,7 @@ public:
   std::vector<double> diameter;
   double max_total_tension = 0, energy_error = 0, loaded_at = -1;
 
-private:
+ private:
   const Case& s_;
   std::vector<double> impulse_;
   double t_prev_ = 0;
@@ -348,8 +354,8 @@ TEST(RingSlot, SmokeRunOpensTheCanopyAndLoadsTheLinesUpperFirst) {
   }
   ASSERT_GT(nu, 0);
   ASSERT_GT(nl, 0);
-  EXPECT_GT(upper / nu, 1.1 * (lower / nl)) << "upper " << upper / nu << " N s, lower " << lower / nl << " N s by "
-                                            << rec.loaded_at << " s";
+  EXPECT_GT(upper / nu, 1.1 * (lower / nl))
+      << "upper " << upper / nu << " N s, lower " << lower / nl << " N s by " << rec.loaded_at << " s";
   // The energy ledger balances: Newmark γ = 0.6 dissipates numerically (balance < 0); within 2 %
   // of the largest energy term.
   EXPECT_LT(rec.energy_error, 0.02);
@@ -357,16 +363,17 @@ TEST(RingSlot, SmokeRunOpensTheCanopyAndLoadsTheLinesUpperFirst) {
 }
 
 TEST(RingSlot, ParametersAreCheckedNotClamped) {
-  for (const ParamSet& bad : std::vector<ParamSet>{{{"mesh_size", "0.005"}},
-                                                   {{"mesh_size", "0.6"}},
-                                                   {{"payload_mass", "0"}},
-                                                   {{"speed", "-1"}},
-                                                   {{"fold_ratio", "1"}},
-                                                   {{"eta", "-0.1"}},
-                                                   {{"line_length", "0.1"}},  // shorter than the bundle radius
-                                                   {{"line_segments", "0"}},
-                                                   {{"smoke", "maybe"}},
-                                                   {{"no_such_parameter", "1"}}})
+  for (const ParamSet& bad :
+       std::vector<ParamSet>{{{"mesh_size", "0.005"}},
+                             {{"mesh_size", "0.6"}},
+                             {{"payload_mass", "0"}},
+                             {{"speed", "-1"}},
+                             {{"fold_ratio", "1"}},
+                             {{"eta", "-0.1"}},
+                             {{"line_length", "0.1"}},  // shorter than the bundle radius
+                             {{"line_segments", "0"}},
+                             {{"smoke", "maybe"}},
+                             {{"no_such_parameter", "1"}}})
     EXPECT_THROW(problems().make("ringslot", bad), InputError) << bad.begin()->first;
   // Smoke: mesh 1 × 2, a quarter second; a given mesh size wins.
   const auto smoke = problems().make("ringslot", {{"smoke", "true"}})->describe();

@@ -19,7 +19,7 @@ namespace {
 /// u'' + u = 0 that misbehaves on purpose: the residual returns `status` when evaluated at a
 /// time t > t_bad — once (`once`), or every time.
 class FlakyModel final : public Model {
-public:
+ public:
   FlakyModel(double t_bad, Status status, bool once)
       : inner_(MatX::Ones(1, 1), MatX(), MatX::Ones(1, 1)), t_bad_(t_bad), status_(status), once_(once) {}
   int n_dofs() const override { return inner_.n_dofs(); }
@@ -43,7 +43,7 @@ public:
   }
   mutable int failures = 0;
 
-private:
+ private:
   LinearModel inner_;
   double t_bad_;
   Status status_;
@@ -51,11 +51,13 @@ private:
   mutable bool fired_ = false;
 };
 
-State start() { return {0.0, Vec::Ones(1), Vec::Zero(1), Vec::Zero(1)}; }
+State start() {
+  return {0.0, Vec::Ones(1), Vec::Zero(1), Vec::Zero(1)};
+}
 
 /// Records every output (here: every accepted step) with the step size that reached it.
 class Recorder final : public RunObserver {
-public:
+ public:
   void output(const State& s, const StepResult& r, const StepStats&, const EnergyLedger& e) override {
     t.push_back(s.t);
     dt.push_back(r.dt_taken);
@@ -106,7 +108,7 @@ TEST(RunLoop, RecoverableStepIsCutAndTheRunSucceeds) {
 
 /// Forwards to an integrator and records the size of every attempted and accepted step.
 class RecordingIntegrator final : public Integrator {
-public:
+ public:
   explicit RecordingIntegrator(std::unique_ptr<Integrator> inner) : inner_(std::move(inner)) {}
   std::string_view name() const override { return inner_->name(); }
   Status init(const Model& m, State& s) override { return inner_->init(m, s); }
@@ -118,7 +120,7 @@ public:
   ParamSet describe() const override { return inner_->describe(); }
   std::vector<double> accepted, rejected;
 
-private:
+ private:
   std::unique_ptr<Integrator> inner_;
 };
 
@@ -160,7 +162,8 @@ TEST(RunLoop, TooManyCutsStopsWithTheReason) {
   EXPECT_EQ(sum.status, Status::Recoverable);
   EXPECT_EQ(sum.rejected, 7);  // 6 cuts, then the 7th failure stops
   EXPECT_NE(sum.reason.find("6 cuts"), std::string::npos) << sum.reason;
-  EXPECT_NE(sum.reason.find("residual could not be evaluated"), std::string::npos) << sum.reason;  // the step's note
+  EXPECT_NE(sum.reason.find("residual could not be evaluated"), std::string::npos)
+      << sum.reason;             // the step's note
   EXPECT_NEAR(s.t, 0.5, 1e-12);  // the last accepted state
   EXPECT_EQ(sum.t_final, s.t);
 }
@@ -222,7 +225,7 @@ TEST(RunLoop, OutputTimesAreHitExactly) {
 /// u'' + k u = 0 whose Jacobian has twice the true stiffness: Newton converges only linearly
 /// (error factor ≈ ½ per iteration when k dominates J), the consistent start (J = M) is exact.
 class WrongJacobianModel final : public Model {
-public:
+ public:
   explicit WrongJacobianModel(double k) : inner_(MatX::Ones(1, 1), MatX(), k * MatX::Ones(1, 1)) {}
   int n_dofs() const override { return inner_.n_dofs(); }
   const SparsityPattern& pattern() const override { return inner_.pattern(); }
@@ -240,7 +243,7 @@ public:
     inner_.energy_parts(t, u, v, e);
   }
 
-private:
+ private:
   LinearModel inner_;
 };
 
@@ -278,7 +281,7 @@ TEST(RunLoop, UnconvergedStepIsNeverAccepted) {
 
 /// An integrator that violates its contract: reports Ok but leaves NaN (once).
 class BrokenIntegrator final : public Integrator {
-public:
+ public:
   std::string_view name() const override { return "broken"; }
   Status init(const Model&, State&) override { return Status::Ok; }
   StepResult step(State& s, double dt) override {

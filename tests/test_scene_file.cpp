@@ -20,7 +20,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string data_path(const std::string& name) { return (fs::path(__FILE__).parent_path() / "data" / name).string(); }
+std::string data_path(const std::string& name) {
+  return (fs::path(__FILE__).parent_path() / "data" / name).string();
+}
 
 /// A folder for the scenes written by these tests, removed at exit.
 const fs::path& scratch() {
@@ -76,9 +78,11 @@ void expect_scene_error(const std::string& text, const std::string& anchor, cons
     ADD_FAILURE() << "accepted a bad scene (" << key_path << ")";
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    const std::string where = file + ":" + place_of(text, anchor) + ": " + (key_path.empty() ? "" : key_path + ": ");
+    const std::string where =
+        file + ":" + place_of(text, anchor) + ": " + (key_path.empty() ? "" : key_path + ": ");
     EXPECT_EQ(msg.rfind(where, 0), 0u) << "message: " << msg << "\nwanted prefix: " << where;
-    for (const auto& w : words) EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
+    for (const auto& w : words)
+      EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
   }
 }
 
@@ -162,7 +166,8 @@ TEST(SceneFile, MeshSceneLoads) {
   // Fixed: tag 1 entirely, the other edge nodes in z, the payload free.
   ASSERT_EQ(s.fixed.size(), 7u);
   EXPECT_EQ(s.fixed[0], (std::array<bool, 3>{true, true, true}));
-  for (int N = 1; N <= 5; ++N) EXPECT_EQ(s.fixed[static_cast<std::size_t>(N)], (std::array<bool, 3>{false, false, true})) << N;
+  for (int N = 1; N <= 5; ++N)
+    EXPECT_EQ(s.fixed[static_cast<std::size_t>(N)], (std::array<bool, 3>{false, false, true})) << N;
   EXPECT_EQ(s.fixed[6], (std::array<bool, 3>{false, false, false}));
   // Run settings, initial state, probes.
   EXPECT_EQ(f.t_end, 10.0);
@@ -187,7 +192,8 @@ TEST(SceneFile, MeshSceneGivesTheExpectedModel) {
   // 7 nodes × 3 − (3 at tag 1 + z at the 5 other edge nodes).
   EXPECT_EQ(m.n_dofs(), 7 * 3 - (3 + 5));
   // ρ h A (A = 2 m²) + tapes ρ a · 6 m + lines μ · 4 · 1.02 √5.25 + payload.
-  const double expected = kRho * kH * 2.0 + kRho * kTapeArea * 6.0 + 0.004 * 4 * 1.02 * std::sqrt(5.25) + 10.0;
+  const double expected =
+      kRho * kH * 2.0 + kRho * kTapeArea * 6.0 + 0.004 * 4 * 1.02 * std::sqrt(5.25) + 10.0;
   EXPECT_NEAR(m.total_mass(), expected, 1e-12 * expected);
   EXPECT_TRUE(m.features().pressure);
   EXPECT_TRUE(m.features().drag);
@@ -281,8 +287,8 @@ TEST(SceneFile, MissingRequiredKeys) {
              {"missing required key 'thickness'"});
   bad_inline({{",\n  \"time\": {\"t_end\": 2, \"dt\": 0.01}", ""}}, "{\n  \"units\"", "(top level)",
              {"missing required key 'time'"});
-  bad_inline({{"{\"EA\": 1000, \"linear_density\": 0.01}", "{\"E\": 1e9, \"linear_density\": 0.01}"}}, "{\"E\": 1e9",
-             "cable_properties.line", {"missing required key 'area'"});
+  bad_inline({{"{\"EA\": 1000, \"linear_density\": 0.01}", "{\"E\": 1e9, \"linear_density\": 0.01}"}},
+             "{\"E\": 1e9", "cable_properties.line", {"missing required key 'area'"});
   bad_inline({{"{\"node\": 4, \"mass\": 2}", "{\"node\": 4}"}}, "{\"node\": 4}", "point_masses[0]",
              {"missing required key 'mass'"});
 }
@@ -290,11 +296,13 @@ TEST(SceneFile, MissingRequiredKeys) {
 TEST(SceneFile, WrongTypes) {
   bad_inline({{"\"nu\": 0.3", "\"nu\": \"0.3\""}}, "\"0.3\"", "membrane_properties.fabric.nu",
              {"expected Poisson's ratio nu in (-1, 0.5)", "got \"0.3\""});
-  bad_inline({{"\"dt\": 0.01", "\"dt\": \"small\""}}, "\"small\"", "time.dt", {"a time step (s) > 0", "got \"small\""});
+  bad_inline({{"\"dt\": 0.01", "\"dt\": \"small\""}}, "\"small\"", "time.dt",
+             {"a time step (s) > 0", "got \"small\""});
   bad_inline({{"{\"tip\": 4}", "[4]"}}, "[4]", "probes", {"an object {name: node}", "got an array of 1"});
-  bad_inline({{"\"units\": \"SI\",", "\"units\": \"SI\",\n  \"gravity\": [0, -9.81],"}}, "[0, -9.81]", "gravity",
-             {"[x, y, z]", "got an array of 2"});
-  bad_inline({{"\"nodes\": [0, 4]", "\"nodes\": [0, 4.0]"}}, "4.0]", "cables[0].nodes[1]", {"an index in [0, 5)"});
+  bad_inline({{"\"units\": \"SI\",", "\"units\": \"SI\",\n  \"gravity\": [0, -9.81],"}}, "[0, -9.81]",
+             "gravity", {"[x, y, z]", "got an array of 2"});
+  bad_inline({{"\"nodes\": [0, 4]", "\"nodes\": [0, 4.0]"}}, "4.0]", "cables[0].nodes[1]",
+             {"an index in [0, 5)"});
   bad_inline({{"[0, 1, 2, 3]", "[0, 1, 2, 3, 4]"}}, "[0, 1, 2, 3, 4]", "membranes[0].nodes",
              {"3 (triangle) or 4 (quadrilateral) nodes"});
 }
@@ -302,7 +310,8 @@ TEST(SceneFile, WrongTypes) {
 TEST(SceneFile, UnknownKeysSuggestTheNearest) {
   bad_inline({{"\"thickness\"", "\"thicknes\""}}, "\"thicknes\"", "membrane_properties.fabric.thicknes",
              {"unknown key", "did you mean 'thickness'?"});
-  bad_inline({{"\"units\": \"SI\"", "\"unit\": \"SI\""}}, "\"unit\"", "unit", {"unknown key", "did you mean 'units'?"});
+  bad_inline({{"\"units\": \"SI\"", "\"unit\": \"SI\""}}, "\"unit\"", "unit",
+             {"unknown key", "did you mean 'units'?"});
   bad_inline({{"\"cut_length\": 1.3", "\"cut_lenght\": 1.3"}}, "\"cut_lenght\"", "cables[0].cut_lenght",
              {"did you mean 'cut_length'?", "expected one of: nodes, property, cut_length, schedule"});
 }
@@ -310,18 +319,20 @@ TEST(SceneFile, UnknownKeysSuggestTheNearest) {
 TEST(SceneFile, OutOfRangeValues) {
   bad_inline({{"\"E\": 2.07e8", "\"E\": 0"}}, "0, \"nu\"", "membrane_properties.fabric.E",
              {"expected Young's modulus E (Pa) > 0", "got 0"});
-  bad_inline({{"\"nu\": 0.3", "\"nu\": 0.5"}}, "0.5, \"thickness\"", "membrane_properties.fabric.nu", {"(-1, 0.5)", "got 0.5"});
-  bad_inline({{"\"nu\": 0.3", "\"nu\": -1"}}, "-1,", "membrane_properties.fabric.nu", {"(-1, 0.5)", "got -1"});
-  bad_inline({{"\"thickness\": 3e-5", "\"thickness\": -3e-5"}}, "-3e-5", "membrane_properties.fabric.thickness",
-             {"a thickness (m) > 0", "got -3e-05"});
+  bad_inline({{"\"nu\": 0.3", "\"nu\": 0.5"}}, "0.5, \"thickness\"", "membrane_properties.fabric.nu",
+             {"(-1, 0.5)", "got 0.5"});
+  bad_inline({{"\"nu\": 0.3", "\"nu\": -1"}}, "-1,", "membrane_properties.fabric.nu",
+             {"(-1, 0.5)", "got -1"});
+  bad_inline({{"\"thickness\": 3e-5", "\"thickness\": -3e-5"}}, "-3e-5",
+             "membrane_properties.fabric.thickness", {"a thickness (m) > 0", "got -3e-05"});
   bad_inline({{"\"density\": 300", "\"density\": -300"}}, "-300", "membrane_properties.fabric.density",
              {"a density (kg/m^3) >= 0", "got -300"});
   bad_inline({{"\"cut_length\": 1.3", "\"cut_length\": -1.3"}}, "-1.3", "cables[0].cut_length",
              {"a cut length (m) > 0", "got -1.3"});
-  bad_inline({{"\"cut_length\": \"distance\"", "\"cut_length\": \"dist\""}}, "\"dist\"", "cables[1].cut_length",
-             {"\"distance\" or {\"factor\": f}", "got \"dist\""});
-  bad_inline({{"\"cut_length\": \"distance\"", "\"cut_length\": {\"factor\": 0}"}}, "0}}", "cables[1].cut_length.factor",
-             {"a factor > 0"});
+  bad_inline({{"\"cut_length\": \"distance\"", "\"cut_length\": \"dist\""}}, "\"dist\"",
+             "cables[1].cut_length", {"\"distance\" or {\"factor\": f}", "got \"dist\""});
+  bad_inline({{"\"cut_length\": \"distance\"", "\"cut_length\": {\"factor\": 0}"}}, "0}}",
+             "cables[1].cut_length.factor", {"a factor > 0"});
   bad_inline({{"\"t_end\": 2", "\"t_end\": 0"}}, "0, \"dt\"", "time.t_end", {"an end time (s) > 0", "got 0"});
   bad_inline({{"\"mass\": 2", "\"mass\": -2"}}, "-2}", "point_masses[0].mass", {"a mass (kg) > 0"});
   bad_inline({{"\"units\": \"SI\"", "\"units\": \"imperial\""}}, "\"imperial\"", "units", {"\"SI\""});
@@ -331,45 +342,53 @@ TEST(SceneFile, OutOfRangeValues) {
              {"increase strictly"});
   bad_inline({{"\"values\": [0, 1]", "\"values\": [0]"}}, "[0]}", "schedules.ramp.values",
              {"expected 2 values", "got 1"});
-  bad_inline({{"\"units\": \"SI\",", "\"units\": \"SI\",\n  \"damping\": {\"eta\": {\"times\": [0, 1], \"values\": [1, -1]}},"}},
+  bad_inline({{"\"units\": \"SI\",",
+               "\"units\": \"SI\",\n  \"damping\": {\"eta\": {\"times\": [0, 1], \"values\": [1, -1]}},"}},
              "{\"times\": [0, 1], \"values\": [1, -1]}", "damping.eta", {">= 0", "minimum of -1"});
-  bad_inline({{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"schedule\": {\"times\": [0, 1], \"values\": [1, 0]}}"}},
+  bad_inline({{"\"cut_length\": 1.3}",
+               "\"cut_length\": 1.3, \"schedule\": {\"times\": [0, 1], \"values\": [1, 0]}}"}},
              "{\"times\": [0, 1], \"values\": [1, 0]}}", "cables[0].schedule", {"stays > 0", "minimum of 0"});
-  bad_inline({{"\"dt\": 0.01}", "\"dt\": 0.01, \"snapshot_times\": [0, 3]}"}}, "3]}", "time.snapshot_times[1]",
-             {"a time in [0, t_end = 2]"});
+  bad_inline({{"\"dt\": 0.01}", "\"dt\": 0.01, \"snapshot_times\": [0, 3]}"}}, "3]}",
+             "time.snapshot_times[1]", {"a time in [0, t_end = 2]"});
 }
 
 TEST(SceneFile, ConflictingKeys) {
-  bad_inline({{"\"units\": \"SI\",", "\"units\": \"SI\",\n  \"mesh\": {\"file\": \"x.msh\"},"}}, "{\"file\": \"x.msh\"}",
-             "mesh", {"either \"nodes\" or \"mesh\""});
-  bad_inline({{"{\"EA\": 1000, \"linear_density\": 0.01}", "{\"EA\": 1000, \"E\": 1e9, \"linear_density\": 0.01}"}},
-             "\"E\": 1e9", "cable_properties.line.E", {"either \"EA\" or \"E\""});
+  bad_inline({{"\"units\": \"SI\",", "\"units\": \"SI\",\n  \"mesh\": {\"file\": \"x.msh\"},"}},
+             "{\"file\": \"x.msh\"}", "mesh", {"either \"nodes\" or \"mesh\""});
+  bad_inline(
+      {{"{\"EA\": 1000, \"linear_density\": 0.01}", "{\"EA\": 1000, \"E\": 1e9, \"linear_density\": 0.01}"}},
+      "\"E\": 1e9", "cable_properties.line.E", {"either \"EA\" or \"E\""});
   bad_inline({{"\"linear_density\": 0.01}", "\"linear_density\": 0.01, \"drag_coefficient\": 1.2}"}}, "1.2}",
              "cable_properties.line.drag_coefficient", {"\"diameter\" > 0"});
   bad_inline({{"{\"group\": \"corners\"}", "{\"group\": \"corners\", \"nodes\": [0]}"}},
-             "{\"group\": \"corners\", \"nodes\"", "fixed[0]", {"exactly one of 'node', 'nodes', 'group' or 'all'", "got 2"});
+             "{\"group\": \"corners\", \"nodes\"", "fixed[0]",
+             {"exactly one of 'node', 'nodes', 'group' or 'all'", "got 2"});
   bad_inline({{"\"dt\": 0.01}", "\"dt\": 0.01, \"snapshot_every\": 1, \"snapshot_times\": [0]}"}}, "[0]}",
              "time.snapshot_times", {"either \"snapshot_every\" or \"snapshot_times\""});
-  bad_inline({{"\"probes\"", "\"initial\": {\"velocity\": [{\"all\": true, \"value\": [2, 0, 0]}]},\n  \"probes\""}},
-             "[2, 0, 0]", "initial.velocity[0].value", {"expected 0 in component x of node 0, which is fixed", "got 2"});
+  bad_inline(
+      {{"\"probes\"", "\"initial\": {\"velocity\": [{\"all\": true, \"value\": [2, 0, 0]}]},\n  \"probes\""}},
+      "[2, 0, 0]", "initial.velocity[0].value",
+      {"expected 0 in component x of node 0, which is fixed", "got 2"});
 }
 
 TEST(SceneFile, DanglingNodeReferences) {
   bad_inline({{"\"nodes\": [0, 4]", "\"nodes\": [0, 9]"}}, "9]", "cables[0].nodes[1]",
              {"an index in [0, 5) into \"nodes\"", "got 9"});
-  bad_inline({{"[0, 1, 2, 3]", "[0, 1, 2, 7]"}}, "7]", "membranes[0].nodes[3]", {"an index in [0, 5)", "got 7"});
-  bad_inline({{"{\"node\": 4, \"mass\": 2}", "{\"node\": 5, \"mass\": 2}"}}, "5, \"mass\"", "point_masses[0].node",
-             {"got 5"});
+  bad_inline({{"[0, 1, 2, 3]", "[0, 1, 2, 7]"}}, "7]", "membranes[0].nodes[3]",
+             {"an index in [0, 5)", "got 7"});
+  bad_inline({{"{\"node\": 4, \"mass\": 2}", "{\"node\": 5, \"mass\": 2}"}}, "5, \"mass\"",
+             "point_masses[0].node", {"got 5"});
   bad_inline({{"\"tip\": 4", "\"tip\": -1"}}, "-1}", "probes.tip", {"got -1"});
   bad_inline({{"\"corners\": [0, 1]", "\"corners\": [0, 11]"}}, "11]", "node_sets.corners[1]", {"got 11"});
-  bad_inline({{"\"elements\": [0]", "\"elements\": [1]"}}, "1], \"pressure\"", "pressure_groups[0].elements[0]",
-             {"an index in [0, 1) into \"membranes\"", "got 1"});
-  bad_inline({{"[0, 1, 2, 3]", "[0, 1, 2, 1]"}}, "1], \"property\"", "membranes[0].nodes[3]", {"distinct nodes"});
+  bad_inline({{"\"elements\": [0]", "\"elements\": [1]"}}, "1], \"pressure\"",
+             "pressure_groups[0].elements[0]", {"an index in [0, 1) into \"membranes\"", "got 1"});
+  bad_inline({{"[0, 1, 2, 3]", "[0, 1, 2, 1]"}}, "1], \"property\"", "membranes[0].nodes[3]",
+             {"distinct nodes"});
 }
 
 TEST(SceneFile, UnknownNames) {
-  bad_inline({{"\"property\": \"fabric\"", "\"property\": \"fabirc\""}}, "\"fabirc\"", "membranes[0].property",
-             {"unknown membrane property \"fabirc\"", "did you mean 'fabric'?"});
+  bad_inline({{"\"property\": \"fabric\"", "\"property\": \"fabirc\""}}, "\"fabirc\"",
+             "membranes[0].property", {"unknown membrane property \"fabirc\"", "did you mean 'fabric'?"});
   bad_inline({{"\"property\": \"line\"", "\"property\": \"rope\""}}, "\"rope\"", "cables[0].property",
              {"unknown cable property \"rope\"", "expected one of: line"});
   bad_inline({{"\"factor\": \"ramp\"", "\"factor\": \"rmap\""}}, "\"rmap\"", "pressure_groups[0].factor",
@@ -397,7 +416,8 @@ TEST(SceneFile, ModelChecksAreRethrownWithTheFileName) {
 std::string mesh_scene(const std::string& mesh_path) {
   return R"({
   "mesh": {
-    "file": ")" + mesh_path + R"(",
+    "file": ")" +
+         mesh_path + R"(",
     "membranes": {"canopy": "fabric"},
     "cables": {"lines": "line"}
   },
@@ -426,30 +446,35 @@ TEST(SceneFile, MeshBaseIsGood) {
 TEST(SceneFile, BadMeshFile) {
   // Missing.
   const std::string missing = mesh_scene("/nonexistent/none.msh");
-  expect_scene_error(missing, "\"/nonexistent/none.msh\"", "mesh.file", {"/nonexistent/none.msh", "cannot open"});
+  expect_scene_error(missing, "\"/nonexistent/none.msh\"", "mesh.file",
+                     {"/nonexistent/none.msh", "cannot open"});
   // Version 2.2: the scene's place first, then the mesh file's line.
   const std::string square = json::read_text_file(data_path("square.msh"));
   const std::string v22 = write("v22.msh", edited(square, {{"4.1 0 8", "2.2 0 8"}}));
-  expect_scene_error(mesh_scene(v22), "\"" + v22 + "\"", "mesh.file", {v22 + ":2: ", "version 2.2", "4.1 ASCII"});
+  expect_scene_error(mesh_scene(v22), "\"" + v22 + "\"", "mesh.file",
+                     {v22 + ":2: ", "version 2.2", "4.1 ASCII"});
   // A used group holding second-order quadrangles.
   const std::string q8_text = edited(square, {{"2 2 3 1\n13 5 2 3 7\n", "2 2 16 1\n13 5 2 3 7 1 2 3 4\n"}});
   const std::string q8 = write("q8.msh", q8_text);
-  const auto block_line = 1 + std::count(q8_text.begin(), q8_text.begin() + static_cast<std::ptrdiff_t>(q8_text.find("2 2 16 1")), '\n');
+  const auto block_line =
+      1 + std::count(q8_text.begin(), q8_text.begin() + static_cast<std::ptrdiff_t>(q8_text.find("2 2 16 1")),
+                     '\n');
   expect_scene_error(mesh_scene(q8), "\"canopy\": \"fabric\"", "mesh.membranes.canopy",
                      {q8 + ":" + std::to_string(block_line) + ": ", "type 16"});
 }
 
 TEST(SceneFile, BadMeshReferences) {
-  bad_mesh_scene({{"{\"canopy\": \"fabric\"}", "{\"canopi\": \"fabric\"}"}}, "\"canopi\"", "mesh.membranes.canopi",
-                 {"unknown surface group \"canopi\"", "did you mean 'canopy'?"});
-  bad_mesh_scene({{"{\"lines\": \"line\"}", "{\"canopy\": \"line\"}"}}, "\"canopy\": \"line\"", "mesh.cables.canopy",
-                 {"a curve group (dimension 1)", "of dimension 2"});
-  bad_mesh_scene({{"{\"node\": 10, \"mass\": 2}", "{\"node\": 6, \"mass\": 2}"}}, "6, \"mass\"", "point_masses[0].node",
-                 {"a node tag of", "got 6 (no such node)"});
+  bad_mesh_scene({{"{\"canopy\": \"fabric\"}", "{\"canopi\": \"fabric\"}"}}, "\"canopi\"",
+                 "mesh.membranes.canopi", {"unknown surface group \"canopi\"", "did you mean 'canopy'?"});
+  bad_mesh_scene({{"{\"lines\": \"line\"}", "{\"canopy\": \"line\"}"}}, "\"canopy\": \"line\"",
+                 "mesh.cables.canopy", {"a curve group (dimension 1)", "of dimension 2"});
+  bad_mesh_scene({{"{\"node\": 10, \"mass\": 2}", "{\"node\": 6, \"mass\": 2}"}}, "6, \"mass\"",
+                 "point_masses[0].node", {"a node tag of", "got 6 (no such node)"});
   bad_mesh_scene({{"{\"group\": \"canopy\", \"pressure\": 10}", "{\"group\": \"edge\", \"pressure\": 10}"}},
                  "\"edge\", \"pressure\"", "pressure_groups[0].group", {"a surface group (dimension 2)"});
-  bad_mesh_scene({{"{\"group\": \"edge\", \"components\": \"z\"}", "{\"group\": \"edges\", \"components\": \"z\"}"}},
-                 "\"edges\"", "fixed[0].group", {"unknown group \"edges\"", "did you mean 'edge'?"});
+  bad_mesh_scene(
+      {{"{\"group\": \"edge\", \"components\": \"z\"}", "{\"group\": \"edges\", \"components\": \"z\"}"}},
+      "\"edges\"", "fixed[0].group", {"unknown group \"edges\"", "did you mean 'edge'?"});
   // Without lines and payload, tag 10 is in no element: it is left out, and a probe on it is an error.
   bad_mesh_scene({{"\"lines\": \"line\"", ""},
                   {"\"point_masses\": [{\"node\": 10, \"mass\": 2}],", "\"probes\": {\"p\": 10},"}},

@@ -36,7 +36,9 @@ double mean_period(const std::vector<double>& t, const MatX& x, int c) {
   return up.size() < 2 ? NAN : (up.back() - up.front()) / static_cast<double>(up.size() - 1);
 }
 
-Reference reference(const std::string& name, int k = 0) { return problems().make(name, {})->references()[k]; }
+Reference reference(const std::string& name, int k = 0) {
+  return problems().make(name, {})->references()[k];
+}
 
 TEST(VerificationCli, TerminalVelocity) {
   const Hdf5Reader r = run_cli("terminal_velocity");
@@ -55,7 +57,8 @@ TEST(VerificationCli, TautStringFrequency) {
 TEST(VerificationCli, PendulumPeriod) {
   const Hdf5Reader r = run_cli("pendulum");
   const Reference ref = reference("pendulum");
-  EXPECT_NEAR(mean_period(r.read("/probes/bob/t"), r.matrix("/probes/bob/x"), 0), ref.value, ref.tolerance * ref.value);
+  EXPECT_NEAR(mean_period(r.read("/probes/bob/t"), r.matrix("/probes/bob/x"), 0), ref.value,
+              ref.tolerance * ref.value);
 }
 
 TEST(VerificationCli, CatenarySag) {

@@ -19,7 +19,7 @@ namespace {
 
 /// Records probe positions and velocities (StructuralModel) or u (other models) at every output.
 class Recorder final : public RunObserver {
-public:
+ public:
   Recorder(const Model& m, std::vector<Probe> probes) : model_(m), probes_(std::move(probes)) {}
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger&) override {
     t.push_back(s.t);
@@ -37,7 +37,7 @@ public:
   std::vector<double> t, u0;
   std::vector<std::vector<Vec3>> pos, vel;
 
-private:
+ private:
   const Model& model_;
   std::vector<Probe> probes_;
 };
@@ -52,7 +52,8 @@ struct Outcome {
 };
 
 std::unique_ptr<Outcome> run_problem(const std::string& name, const ParamSet& params = {},
-                                     const std::string& integrator = "newmark", const ParamSet& iparams = {}) {
+                                     const std::string& integrator = "newmark",
+                                     const ParamSet& iparams = {}) {
   auto problem = problems().make(name, params);
   auto model = problem->make_model();
   auto out = std::make_unique<Outcome>(std::move(problem), std::move(model));
@@ -73,7 +74,8 @@ std::unique_ptr<Outcome> run_problem(const std::string& name, const ParamSet& pa
 double mean_period(const std::vector<double>& t, const std::vector<double>& y) {
   std::vector<double> up;
   for (std::size_t k = 1; k < y.size(); ++k)
-    if (y[k - 1] < 0 && y[k] >= 0) up.push_back(t[k - 1] + (t[k] - t[k - 1]) * (-y[k - 1]) / (y[k] - y[k - 1]));
+    if (y[k - 1] < 0 && y[k] >= 0)
+      up.push_back(t[k - 1] + (t[k] - t[k - 1]) * (-y[k - 1]) / (y[k] - y[k - 1]));
   if (up.size() < 2) return NAN;
   return (up.back() - up.front()) / static_cast<double>(up.size() - 1);
 }
@@ -122,7 +124,8 @@ TEST(Verification, PendulumWithIdaErrorFallsWithTolerance) {
   // within the problem's tolerance at rtol = 1e-6.
   double prev = 1.0;
   for (const char* rtol : {"1e-4", "1e-6", "1e-8"}) {
-    const auto o = run_problem("pendulum", {}, "ida", {{"rtol", rtol}, {"atol_u", "1e-10"}, {"atol_v", "1e-9"}});
+    const auto o =
+        run_problem("pendulum", {}, "ida", {{"rtol", rtol}, {"atol_u", "1e-10"}, {"atol_v", "1e-9"}});
     const Reference ref = o->problem->references()[0];
     std::vector<double> x;
     for (const auto& p : o->rec.pos) x.push_back(p[0].x());

@@ -25,7 +25,8 @@ int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector F, void* user)
 
 int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* user,
                  N_Vector, N_Vector, N_Vector) {
-  return static_cast<IdaIntegrator*>(user)->jacobian_cb(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), J);
+  return static_cast<IdaIntegrator*>(user)->jacobian_cb(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp),
+                                                        J);
 }
 
 std::string flag_name(int flag) {
@@ -46,7 +47,8 @@ IdaIntegrator::IdaIntegrator(Params p) : p_(p) {
   if (!(p_.rtol > 0 && p_.rtol < 1)) bad("rtol must lie in (0, 1) (got " + std::to_string(p_.rtol) + ")");
   if (!(p_.atol_u > 0)) bad("atol_u must be > 0");
   if (!(p_.atol_v > 0)) bad("atol_v must be > 0");
-  if (p_.max_order < 1 || p_.max_order > 5) bad("max_order must lie in [1, 5] (got " + std::to_string(p_.max_order) + ")");
+  if (p_.max_order < 1 || p_.max_order > 5)
+    bad("max_order must lie in [1, 5] (got " + std::to_string(p_.max_order) + ")");
   if (!(p_.max_step >= 0)) bad("max_step must be >= 0");
   if (!(p_.init_step >= 0)) bad("init_step must be >= 0");
   if (p_.max_steps < 1) bad("max_steps must be >= 1");
@@ -252,7 +254,8 @@ StepResult IdaIntegrator::step(State& s, double dt) {
     return res;
   }
   const int n = n_;
-  const Eigen::Map<const Vec> y(N_VGetArrayPointer(y_.get()), 2 * n), yp(N_VGetArrayPointer(yp_.get()), 2 * n);
+  const Eigen::Map<const Vec> y(N_VGetArrayPointer(y_.get()), 2 * n),
+      yp(N_VGetArrayPointer(yp_.get()), 2 * n);
   s.u = y.head(n);
   s.v = y.tail(n);
   s.a = yp.tail(n);

@@ -20,14 +20,14 @@
 namespace para {
 
 class IdaIntegrator final : public Integrator {
-public:
+ public:
   struct Params {
     double rtol = 1e-6;
-    double atol_u = 1e-8;  ///< m
-    double atol_v = 1e-6;  ///< m/s
-    int max_order = 5;     ///< 1..5; orders 3–4 add energy to undamped modes (integrators-notes §1.11)
-    double max_step = 0;   ///< s, 0 = no limit
-    double init_step = 0;  ///< s, 0 = IDA's choice
+    double atol_u = 1e-8;      ///< m
+    double atol_v = 1e-6;      ///< m/s
+    int max_order = 5;         ///< 1..5; orders 3–4 add energy to undamped modes (integrators-notes §1.11)
+    double max_step = 0;       ///< s, 0 = no limit
+    double init_step = 0;      ///< s, 0 = IDA's choice
     long max_steps = 1000000;  ///< internal steps per step() call
   };
   /// Throws InputError on an out-of-range parameter (never clamps).
@@ -60,7 +60,7 @@ public:
   int residual_cb(double t, const double* y, const double* yp, double* F);
   int jacobian_cb(double t, double cj, const double* y, const double* yp, SUNMatrix J);
 
-private:
+ private:
   Params p_;
   const Model* model_ = nullptr;
   int n_ = 0;

@@ -130,8 +130,8 @@ SolveReport KinsolSolver::solve(NonlinearSystem& sys, Vec& x) {
   N_VConst(1.0 / sys.x_scale(), uscale_.get());
   N_VConst(1.0 / sys.g_scale(), fscale_.get());
   // KINSOL resets its counters at every KINSol call.
-  const int flag = KINSol(mem_, x_.get(), opt_.line_search ? KIN_LINESEARCH : KIN_NONE, uscale_.get(),
-                          fscale_.get());
+  const int flag =
+      KINSol(mem_, x_.get(), opt_.line_search ? KIN_LINESEARCH : KIN_NONE, uscale_.get(), fscale_.get());
   sundials::rethrow_parked(parked_);
   const double t_total = seconds_since(t0);
   long iters = 0, fevals = 0, jevals = 0;

@@ -27,7 +27,7 @@ struct KinsolOptions {
 };
 
 class KinsolSolver final : public NonlinearSolver {
-public:
+ public:
   /// Throws InputError on out-of-range options.
   explicit KinsolSolver(KinsolOptions o);
   ~KinsolSolver() override;
@@ -41,7 +41,7 @@ public:
   int eval_cb(const double* x, double* g);
   int jacobian_cb(const double* x, SUNMatrix J);
 
-private:
+ private:
   void bind(NonlinearSystem& sys);
 
   KinsolOptions opt_;

@@ -47,7 +47,9 @@ inline void keep_message(int, const char* module, const char* function, char* ms
 }
 
 /// Status → SUNDIALS callback return value.
-constexpr int to_sundials(Status s) { return s == Status::Ok ? 0 : (s == Status::Recoverable ? 1 : -1); }
+constexpr int to_sundials(Status s) {
+  return s == Status::Ok ? 0 : (s == Status::Recoverable ? 1 : -1);
+}
 
 /// Runs `f` (returning Status) inside a SUNDIALS callback: exceptions are parked in `slot` and
 /// reported to SUNDIALS as an unrecoverable failure.

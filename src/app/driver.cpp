@@ -31,18 +31,22 @@ using Clock = std::chrono::steady_clock;
 /// The signal received during a run (0: none). Set by the handler only.
 volatile std::sig_atomic_t g_signal = 0;
 
-extern "C" void on_signal(int sig) { g_signal = sig; }
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
+}
 
 /// Thrown by the observer at an output after SIGINT/SIGTERM.
 struct Interrupted {
   int signal;
 };
 
-const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal"; }
+const char* signal_name(int sig) {
+  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal";
+}
 
 /// Installs the SIGINT/SIGTERM handlers for its lifetime and restores the previous ones after.
 class SignalGuard {
-public:
+ public:
   SignalGuard() {
     g_signal = 0;
     struct sigaction sa {};
@@ -58,8 +62,9 @@ public:
   SignalGuard(const SignalGuard&) = delete;
   SignalGuard& operator=(const SignalGuard&) = delete;
 
-private:
-  struct sigaction old_int_ {}, old_term_ {};
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
@@ -74,7 +79,7 @@ std::string fmt(const char* f, ...) {
 
 /// Forwards to an integrator and counts the accepted steps (for the progress line).
 class CountingIntegrator final : public Integrator {
-public:
+ public:
   explicit CountingIntegrator(Integrator& inner) : inner_(inner) {}
   std::string_view name() const override { return inner_.name(); }
   Status init(const Model& model, State& s) override { return inner_.init(model, s); }
@@ -86,13 +91,13 @@ public:
   ParamSet describe() const override { return inner_.describe(); }
   long steps = 0;
 
-private:
+ private:
   Integrator& inner_;
 };
 
 /// Progress line on a terminal, the run file, and the interruption check at every output.
 class DriverObserver final : public RunObserver {
-public:
+ public:
   DriverObserver(std::ostream& err, bool progress, const CountingIntegrator& counter, double t0, double t_end,
                  Hdf5Writer* writer)
       : err_(err), progress_(progress), counter_(counter), t0_(t0), t_end_(t_end), writer_(writer) {}
@@ -105,7 +110,8 @@ public:
     if (steady_model_ && energy.started() && s.t > t0_) {
       const double e_scale = std::max({energy.strain(), std::abs(energy.w_ext()), 1e-300});
       ke_ratio = energy.kinetic() / e_scale;
-      const double f_scale = std::max(energy.parts().f_ext.size() ? energy.parts().f_ext.cwiseAbs().maxCoeff() : 0.0, 1.0);
+      const double f_scale =
+          std::max(energy.parts().f_ext.size() ? energy.parts().f_ext.cwiseAbs().maxCoeff() : 0.0, 1.0);
       const Status st = steady_model_->residual(s.t, s.u, zero_, zero_, r_);
       residual_ratio = st == Status::Ok ? r_.cwiseAbs().maxCoeff() / f_scale : NAN;
       if (ke_ratio <= ke_tol_ && residual_ratio <= residual_tol_)
@@ -146,7 +152,7 @@ public:
   }
   double t_last = 0;
 
-private:
+ private:
   std::ostream& err_;
   bool progress_;
   const CountingIntegrator& counter_;
@@ -171,7 +177,7 @@ struct Setup {
   std::vector<Probe> probes;
   std::vector<Reference> references;
   SnapshotOptions snapshots;
-  std::string echo;                  ///< the line printed for this component
+  std::string echo;  ///< the line printed for this component
 };
 
 /// "name = value (given | given as X | default ...)" for every resolved parameter.
@@ -225,7 +231,8 @@ ParamSet problem_parameters(const CommandLine& cl, const std::string& name, cons
   }
   for (const auto& [key, value] : cl.problem_params) put(key, value);
   auto shorthand = [&](const char* option, const std::string& key, const std::string& value) {
-    const bool declared = std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
+    const bool declared =
+        std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
     if (!declared)
       throw InputError(std::string(option) + ": problem '" + name + "' has no parameter '" + key +
                        "' (see --help for its parameters)");
@@ -263,7 +270,8 @@ Setup setup_problem(const CommandLine& cl, const ProblemFile* file) {
 
 Setup setup_scene(const CommandLine& cl) {
   if (!cl.problem_params.empty()) throw InputError("--set: a scene file has no problem parameters");
-  if (cl.mesh_size) throw InputError("--mesh-size: a scene file's mesh is its own (only for registered problems)");
+  if (cl.mesh_size)
+    throw InputError("--mesh-size: a scene file's mesh is its own (only for registered problems)");
   if (cl.smoke) throw InputError("--smoke: only for registered problems, not for a scene file");
   SceneFile f = with_option("--scene", [&] { return load_scene_file(cl.scene); });
   if (cl.eta) f.scene.damping.eta = TimeFunction(*cl.eta);
@@ -278,8 +286,8 @@ Setup setup_scene(const CommandLine& cl) {
   auto model = std::make_unique<StructuralModel>(f.scene);
   s.state = initial_state(f, model->dofs());
   s.echo = fmt("scene %s: %d nodes, %zu membranes, %zu cables, %d DOFs, t_end = %s s", f.path.c_str(),
-               model->n_nodes(), model->scene().membranes.size(), model->scene().cables.size(), model->n_dofs(),
-               format_param(f.t_end).c_str());
+               model->n_nodes(), model->scene().membranes.size(), model->scene().cables.size(),
+               model->n_dofs(), format_param(f.t_end).c_str());
   s.model = std::move(model);
   s.span.t0 = s.state.t;
   s.span.t_end = f.t_end;
@@ -339,13 +347,13 @@ std::optional<double> measure(const Setup& su, const State& s, const Reference& 
 
 void print_summary(std::ostream& out, const std::string& integrator, const RunSummary& r, double wall,
                    const std::string& velocities) {
-  out << fmt("%-20s %8s %8s %8s %8s %9s %10s %10s %10s %10s %10s  %s\n", "integrator", "steps", "rejected", "newton",
-             "factor", "residuals", "t_asm [s]", "t_fac [s]", "t_sol [s]", "total [s]", "max E err",
+  out << fmt("%-20s %8s %8s %8s %8s %9s %10s %10s %10s %10s %10s  %s\n", "integrator", "steps", "rejected",
+             "newton", "factor", "residuals", "t_asm [s]", "t_fac [s]", "t_sol [s]", "total [s]", "max E err",
              "final probe velocity");
   const StepStats& t = r.totals;
-  out << fmt("%-20s %8ld %8ld %8d %8d %9d %10.3g %10.3g %10.3g %10.3g %10.3g  %s\n", integrator.c_str(), r.steps,
-             r.rejected, t.newton_iters, t.factorizations, t.residual_evals, t.t_assembly, t.t_factor, t.t_solve, wall,
-             r.max_energy_error, velocities.c_str());
+  out << fmt("%-20s %8ld %8ld %8d %8d %9d %10.3g %10.3g %10.3g %10.3g %10.3g  %s\n", integrator.c_str(),
+             r.steps, r.rejected, t.newton_iters, t.factorizations, t.residual_evals, t.t_assembly,
+             t.t_factor, t.t_solve, wall, r.max_energy_error, velocities.c_str());
 }
 
 int run_checked(const CommandLine& cl, const Io& io) {
@@ -400,10 +408,12 @@ int run_checked(const CommandLine& cl, const Io& io) {
       for (const std::string& a : p.aliases) known = known || normalize_key(a) == normalize_key(key);
     }
     if (!known)
-      throw InputError("unknown option '--" + key + "' (neither a run option nor a parameter of integrator '" +
-                       integrator + "'; try --help)");
+      throw InputError("unknown option '--" + key +
+                       "' (neither a run option nor a parameter of integrator '" + integrator +
+                       "'; try --help)");
   }
-  const ResolvedParams ir = with_option("--integrator " + integrator, [&] { return integrators().resolve(integrator, iparams); });
+  const ResolvedParams ir =
+      with_option("--integrator " + integrator, [&] { return integrators().resolve(integrator, iparams); });
   std::unique_ptr<Integrator> integ = integrators().make(integrator, iparams);
 
   RunControl c;
@@ -423,7 +433,8 @@ int run_checked(const CommandLine& cl, const Io& io) {
     info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
     std::map<std::string, int> probes;
     for (const Probe& p : su.probes) probes[p.name] = p.node;
-    writer = with_option("--out", [&] { return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots); });
+    writer = with_option(
+        "--out", [&] { return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots); });
   }
 
   io.out << "parabench " << PARA_VERSION << " (" << PARA_GIT_REVISION << ")\n"
@@ -431,8 +442,8 @@ int run_checked(const CommandLine& cl, const Io& io) {
          << "integrator " << integrator << ": " << describe_resolved(ir, specs) << integrator_origin << "\n"
          << "run: t0 = " << format_param(su.state.t) << " s, t_end = " << format_param(c.t_end)
          << " s, dt = " << format_param(c.dt) << " s, output_every = " << format_param(c.output_every)
-         << " s, snapshot_every = " << su.snapshots.every << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
-         << "\n"
+         << " s, snapshot_every = " << su.snapshots.every
+         << ", out = " << (cl.out.empty() ? "(none)" : cl.out) << "\n"
          << std::flush;  // a log shows the run header before the run starts
 
   CountingIntegrator counter(*integ);
@@ -451,8 +462,9 @@ int run_checked(const CommandLine& cl, const Io& io) {
   } catch (const Interrupted& e) {
     obs.clear();
     if (writer) writer->interrupt(signal_name(e.signal));
-    io.err << "parabench: run interrupted by " << signal_name(e.signal) << " at t = " << format_param(obs.t_last)
-           << " s" << (writer ? "; " + cl.out + " holds everything up to that output" : std::string()) << "\n";
+    io.err << "parabench: run interrupted by " << signal_name(e.signal)
+           << " at t = " << format_param(obs.t_last) << " s"
+           << (writer ? "; " + cl.out + " holds everything up to that output" : std::string()) << "\n";
     return 128 + e.signal;
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -462,8 +474,8 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (!su.references.empty()) {
     io.out << "\nreferences (" << su.name << "):\n";
     for (const Reference& ref : su.references) {
-      io.out << "  " << ref.quantity << ": " << format_param(ref.value) << " " << ref.unit << " (" << ref.source
-             << ")";
+      io.out << "  " << ref.quantity << ": " << format_param(ref.value) << " " << ref.unit << " ("
+             << ref.source << ")";
       const bool comparable = summary.status == Status::Ok && c.t_end == su.span.t_end;
       const std::optional<double> m = comparable ? measure(su, su.state, ref) : std::nullopt;
       if (!comparable) {
@@ -471,7 +483,8 @@ int run_checked(const CommandLine& cl, const Io& io) {
       } else if (m) {
         const double rel = ref.value != 0 ? std::abs(*m - ref.value) / std::abs(ref.value) : std::abs(*m);
         io.out << fmt("; measured %.10g, relative error %.3g", *m, rel);
-        if (ref.tolerance > 0) io.out << (rel <= ref.tolerance ? " (within " : " (OUTSIDE ") << format_param(ref.tolerance) << ")";
+        if (ref.tolerance > 0)
+          io.out << (rel <= ref.tolerance ? " (within " : " (OUTSIDE ") << format_param(ref.tolerance) << ")";
       } else {
         io.out << "; see tests";
       }
@@ -481,11 +494,12 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (cl.steady) {
     if (summary.stopped) {
       io.out << "steady state: converged at t = " << format_param(summary.t_final)
-             << fmt(" s (KE/max(SE, |W_ext|) = %.3g <= %.3g, |r(u, 0, 0)|/|F_ext| = %.3g <= %.3g)\n", obs.ke_ratio,
-                    cl.steady_ke_tol, obs.residual_ratio, cl.steady_residual_tol);
+             << fmt(" s (KE/max(SE, |W_ext|) = %.3g <= %.3g, |r(u, 0, 0)|/|F_ext| = %.3g <= %.3g)\n",
+                    obs.ke_ratio, cl.steady_ke_tol, obs.residual_ratio, cl.steady_residual_tol);
     } else if (summary.status == Status::Ok) {
-      io.out << fmt("steady state: NOT reached by t_end (KE/max(SE, |W_ext|) = %.3g, |r(u, 0, 0)|/|F_ext| = %.3g)\n",
-                    obs.ke_ratio, obs.residual_ratio);
+      io.out << fmt(
+          "steady state: NOT reached by t_end (KE/max(SE, |W_ext|) = %.3g, |r(u, 0, 0)|/|F_ext| = %.3g)\n",
+          obs.ke_ratio, obs.residual_ratio);
       if (writer) io.out << "run file: " << cl.out << "\n";
       io.err << "parabench: steady state not reached by t_end = " << format_param(c.t_end) << " s\n";
       return 1;

@@ -20,7 +20,8 @@ int parse_int(const std::string& opt, const char* value, int lo, int hi) {
   const long v = std::strtol(value, &end, 10);
   if (*value == '\0' || *end != '\0') throw para::InputError(opt + ": '" + value + "' is not an integer");
   if (v < lo || v > hi)
-    throw para::InputError(opt + ": " + value + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw para::InputError(opt + ": " + value + " is outside [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "]");
   return static_cast<int>(v);
 }
 
@@ -94,11 +95,17 @@ int main(int argc, char** argv) {
   for (int k = 0; k < columns; ++k) {
     const int j = pick(gen);
     const double h = 1e-6;
-    up[j] += h * c.c_u; vp[j] += h * c.c_v; ap[j] += h * c.c_a;
+    up[j] += h * c.c_u;
+    vp[j] += h * c.c_v;
+    ap[j] += h * c.c_a;
     model.residual(t, up, vp, ap, rp);
-    up[j] -= 2 * h * c.c_u; vp[j] -= 2 * h * c.c_v; ap[j] -= 2 * h * c.c_a;
+    up[j] -= 2 * h * c.c_u;
+    vp[j] -= 2 * h * c.c_v;
+    ap[j] -= 2 * h * c.c_a;
     model.residual(t, up, vp, ap, rm);
-    up[j] = u[j]; vp[j] = v[j]; ap[j] = a[j];
+    up[j] = u[j];
+    vp[j] = v[j];
+    ap[j] = a[j];
     col = (rp - rm) / (2 * h);
     ej.setZero();
     ej[j] = 1;

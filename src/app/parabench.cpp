@@ -2,4 +2,6 @@
 // (usage: parabench --help). The work is in the para_app library (driver.hpp).
 #include "driver.hpp"
 
-int main(int argc, char** argv) { return para::app::main(argc, argv); }
+int main(int argc, char** argv) {
+  return para::app::main(argc, argv);
+}

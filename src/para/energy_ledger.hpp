@@ -16,7 +16,7 @@
 namespace para {
 
 class EnergyLedger {
-public:
+ public:
   /// Starts the ledger at the initial state (all works zero). Sizes the work vectors.
   void start(const Model& model, const State& s);
   /// Adds the works of the step from the previous accepted state to `s`. No allocation.
@@ -37,7 +37,7 @@ public:
   const EnergyParts& parts() const { return now_; }
   bool started() const { return started_; }
 
-private:
+ private:
   EnergyParts prev_, now_;
   Vec u_prev_;
   double e0_ = 0, w_ext_ = 0, w_drag_ = 0, w_damp_ = 0, w_act_ = 0;

@@ -51,7 +51,7 @@ struct StepResult {
 
 /// Advances a State of a Model.
 class Integrator {
-public:
+ public:
   virtual ~Integrator() = default;
   virtual std::string_view name() const = 0;
   /// Bind to `model` and make `s` consistent (s.a from r(t0, u0, v0, a) = 0). Call again to restart.

@@ -35,10 +35,10 @@ inline MatX fd_jacobian(const Model& m, double t, const Vec& u, const Vec& v, co
 }
 
 struct FdReport {
-  double rel_error = 0;    ///< max |J_fd − J| / max |J_fd|
-  double scale = 0;        ///< max |J_fd|
-  int missing_slots = 0;   ///< FD entries above tolerance with no slot in the pattern
-  std::string worst;       ///< where the largest error is
+  double rel_error = 0;   ///< max |J_fd − J| / max |J_fd|
+  double scale = 0;       ///< max |J_fd|
+  int missing_slots = 0;  ///< FD entries above tolerance with no slot in the pattern
+  std::string worst;      ///< where the largest error is
 };
 
 /// Compares the analytic J for unit coefficient on `w` against finite differences.

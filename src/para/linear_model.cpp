@@ -11,7 +11,8 @@ std::vector<LinearModel::Triplet> dense_triplets(const MatX& A, const char* what
   if (A.size() == 0) return {};
   if (A.rows() != n || A.cols() != n)
     throw InputError(std::string("linear model: ") + what + " is " + std::to_string(A.rows()) + " x " +
-                     std::to_string(A.cols()) + ", expected " + std::to_string(n) + " x " + std::to_string(n));
+                     std::to_string(A.cols()) + ", expected " + std::to_string(n) + " x " +
+                     std::to_string(n));
   std::vector<LinearModel::Triplet> t;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
@@ -46,7 +47,8 @@ void LinearModel::build(int n, const std::vector<Triplet>& M, const std::vector<
     for (const auto& t : list) {
       if (t.row() < 0 || t.row() >= n || t.col() < 0 || t.col() >= n)
         throw InputError(std::string("linear model: ") + what + " entry (" + std::to_string(t.row()) + ", " +
-                         std::to_string(t.col()) + ") outside " + std::to_string(n) + " x " + std::to_string(n));
+                         std::to_string(t.col()) + ") outside " + std::to_string(n) + " x " +
+                         std::to_string(n));
       if (!std::isfinite(t.value()))
         throw InputError(std::string("linear model: ") + what + " entry (" + std::to_string(t.row()) + ", " +
                          std::to_string(t.col()) + ") is not finite");
@@ -98,7 +100,8 @@ Status LinearModel::residual(double t, const Vec& u, const Vec& v, const Vec& a,
   return r.allFinite() ? Status::Ok : Status::Recoverable;
 }
 
-Status LinearModel::jacobian(double, const Vec&, const Vec&, const Vec&, JacobianCoeffs c, PatternMatrix& J) const {
+Status LinearModel::jacobian(double, const Vec&, const Vec&, const Vec&, JacobianCoeffs c,
+                             PatternMatrix& J) const {
   auto out = J.values();
   const auto m = M_.values(), d = C_.values(), k = K_.values();
   for (std::size_t s = 0; s < out.size(); ++s) out[s] = c.c_u * k[s] + c.c_v * d[s] + c.c_a * m[s];

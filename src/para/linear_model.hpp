@@ -15,7 +15,7 @@
 namespace para {
 
 class LinearModel final : public Model {
-public:
+ public:
   /// f(t) written into `f` (already sized n; the callee must not resize it).
   using Load = std::function<void(double t, Vec& f)>;
   using Triplet = Eigen::Triplet<double, int>;
@@ -25,8 +25,8 @@ public:
   /// non-finite entry or a non-positive lumped mass.
   LinearModel(const MatX& M, const MatX& C, const MatX& K, Load f = {});
   /// Triplets (duplicates are summed) on an n × n pattern.
-  LinearModel(int n, const std::vector<Triplet>& M, const std::vector<Triplet>& C, const std::vector<Triplet>& K,
-              Load f = {});
+  LinearModel(int n, const std::vector<Triplet>& M, const std::vector<Triplet>& C,
+              const std::vector<Triplet>& K, Load f = {});
   /// Rayleigh damping C = η M + λ K (formulation.md §6) from dense M and K.
   static LinearModel rayleigh(const MatX& M, const MatX& K, double eta, double lambda, Load f = {});
 
@@ -46,8 +46,9 @@ public:
   MatX damping_dense() const { return C_.to_dense(); }
   MatX stiffness_dense() const { return K_.to_dense(); }
 
-private:
-  void build(int n, const std::vector<Triplet>& M, const std::vector<Triplet>& C, const std::vector<Triplet>& K);
+ private:
+  void build(int n, const std::vector<Triplet>& M, const std::vector<Triplet>& C,
+             const std::vector<Triplet>& K);
 
   SparsityPattern pattern_;
   PatternMatrix M_, C_, K_;

@@ -38,15 +38,15 @@ struct EnergyParts {
 
 /// Which terms a model has; integrators skip what is absent.
 struct ModelFeatures {
-  bool pressure = false;         ///< follower pressure (nonsymmetric load stiffness)
-  bool drag = false;             ///< velocity-dependent drag
-  bool mass_damping = false;     ///< η(t) M
-  bool stiffness_damping = false;///< λ K(u)
+  bool pressure = false;           ///< follower pressure (nonsymmetric load stiffness)
+  bool drag = false;               ///< velocity-dependent drag
+  bool mass_damping = false;       ///< η(t) M
+  bool stiffness_damping = false;  ///< λ K(u)
   bool cut_length_schedule = false;
 };
 
 class Model {
-public:
+ public:
   virtual ~Model() = default;
   virtual int n_dofs() const = 0;
   /// Fixed for the Model's lifetime; shared by M, J and every integrator matrix.

@@ -23,7 +23,7 @@ struct TimeSpan {
   double dt = 0;            ///< suggested step (s) for the default implicit integrator
   double output_every = 0;  ///< s
   std::vector<double> snapshot_times;
-  int snapshot_every = 1;   ///< also a snapshot at every K-th output (0: only snapshot_times)
+  int snapshot_every = 1;  ///< also a snapshot at every K-th output (0: only snapshot_times)
 };
 
 /// A node whose position and velocity are recorded at every output ("payload", "node_A").
@@ -50,7 +50,7 @@ struct IntegratorChoice {
 };
 
 class Problem {
-public:
+ public:
   virtual ~Problem() = default;
   virtual std::string_view name() const = 0;
   /// The model (a StructuralModel for scenes; a LinearModel for the SDOF).

@@ -15,7 +15,9 @@ std::string fmt(double x) {
   return s.str();
 }
 
-bool finite_state(const State& s) { return s.u.allFinite() && s.v.allFinite() && s.a.allFinite(); }
+bool finite_state(const State& s) {
+  return s.u.allFinite() && s.v.allFinite() && s.a.allFinite();
+}
 
 void copy_state(const State& from, State& to) {
   to.t = from.t;

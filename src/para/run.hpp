@@ -20,33 +20,33 @@
 namespace para {
 
 struct RunControl {
-  double t_end = 0;          ///< end time (s), > s.t
-  double dt = 0;             ///< requested (and largest) step (s), > 0
-  double output_every = 0;   ///< output interval (s); 0 = after every accepted step
-  int max_cuts = 10;         ///< halvings of the step in a row before the run stops
-  int grow_after = 4;        ///< accepted steps in a row at a reduced step before it doubles
-  long max_steps = 0;        ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
-  bool energy = true;        ///< keep the §9 ledger
+  double t_end = 0;         ///< end time (s), > s.t
+  double dt = 0;            ///< requested (and largest) step (s), > 0
+  double output_every = 0;  ///< output interval (s); 0 = after every accepted step
+  int max_cuts = 10;        ///< halvings of the step in a row before the run stops
+  int grow_after = 4;       ///< accepted steps in a row at a reduced step before it doubles
+  long max_steps = 0;       ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
+  bool energy = true;       ///< keep the §9 ledger
 };
 
 struct RunSummary {
   /// Ok; Fatal (a step returned Fatal, or the step limit); Recoverable (more than max_cuts cuts
   /// in a row: the run stopped at the last accepted state).
   Status status = Status::Ok;
-  std::string reason;        ///< why the run stopped early (empty on success)
-  long steps = 0;            ///< accepted steps
-  long rejected = 0;         ///< step attempts that returned Recoverable (cut back)
-  long outputs = 0;          ///< observer calls at output times (including t0 and t_end)
-  StepStats totals;          ///< work of all attempts, accepted and rejected
+  std::string reason;  ///< why the run stopped early (empty on success)
+  long steps = 0;      ///< accepted steps
+  long rejected = 0;   ///< step attempts that returned Recoverable (cut back)
+  long outputs = 0;    ///< observer calls at output times (including t0 and t_end)
+  StepStats totals;    ///< work of all attempts, accepted and rejected
   double max_energy_error = 0;
-  double min_dt = 0;         ///< smallest step accepted (s)
-  double t_final = 0;        ///< time of the last accepted state (s)
-  bool stopped = false;      ///< ended by the observer's stop_reason() before t_end
+  double min_dt = 0;     ///< smallest step accepted (s)
+  double t_final = 0;    ///< time of the last accepted state (s)
+  bool stopped = false;  ///< ended by the observer's stop_reason() before t_end
 };
 
 /// Receives the state at output times (t0, every output_every, t_end) and at the end.
 class RunObserver {
-public:
+ public:
   virtual ~RunObserver() = default;
   /// At an output time. `last` is the result of the step that reached it (default at t0);
   /// `since_output` the work since the previous output; `energy` the ledger (not started if
@@ -64,6 +64,7 @@ public:
 
 /// Runs `integ` (already init()-ed on `model` and `s`) from s.t to c.t_end. Throws InputError on
 /// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1).
-RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c, RunObserver* observer = nullptr);
+RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c,
+               RunObserver* observer = nullptr);
 
 }  // namespace para

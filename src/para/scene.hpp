@@ -44,8 +44,8 @@ struct CableElement {
 
 struct PointMass {
   int node = 0;
-  double mass = 0;        ///< kg
-  double drag_area = 0;   ///< C_D S (m²), 0 = no drag
+  double mass = 0;       ///< kg
+  double drag_area = 0;  ///< C_D S (m²), 0 = no drag
 };
 
 struct NodalLoad {
@@ -62,8 +62,8 @@ struct PressureGroup {
 };
 
 struct Air {
-  double density = 0;          ///< ρ_air (kg/m³); 0 = no drag anywhere
-  Vec3 wind = Vec3::Zero();    ///< m/s
+  double density = 0;        ///< ρ_air (kg/m³); 0 = no drag anywhere
+  Vec3 wind = Vec3::Zero();  ///< m/s
 };
 
 /// Rayleigh damping C = η(t) M + λ K(u) (formulation.md §6).
@@ -73,8 +73,8 @@ struct Damping {
 };
 
 struct Scene {
-  std::vector<Vec3> nodes;                      ///< reference (cut-pattern) coordinates Y
-  std::vector<std::array<bool, 3>> fixed;       ///< per node (empty: all free)
+  std::vector<Vec3> nodes;                 ///< reference (cut-pattern) coordinates Y
+  std::vector<std::array<bool, 3>> fixed;  ///< per node (empty: all free)
   std::vector<MembraneProperties> membrane_properties;
   std::vector<CableProperties> cable_properties;
   std::vector<MembraneElement> membranes;
@@ -83,11 +83,11 @@ struct Scene {
   std::vector<NodalLoad> nodal_loads;
   std::vector<PressureGroup> pressure_groups;
   std::vector<TimeFunction> schedules;
-  Vec3 gravity = Vec3::Zero();                  ///< m/s²
+  Vec3 gravity = Vec3::Zero();  ///< m/s²
   Air air;
   Damping damping;
-  bool lumped_mass = false;                     ///< use the lumped mass in r (default consistent)
-  bool lumped_cable_mass = true;                ///< cable mass half to each node, else (1/3, 1/6)
+  bool lumped_mass = false;       ///< use the lumped mass in r (default consistent)
+  bool lumped_cable_mass = true;  ///< cable mass half to each node, else (1/3, 1/6)
 };
 
 }  // namespace para

@@ -18,7 +18,9 @@ std::string num(double x) {
   return s.str();
 }
 
-bool finite3(const Vec3& x) { return x.allFinite(); }
+bool finite3(const Vec3& x) {
+  return x.allFinite();
+}
 
 template <int NN>
 std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<int, NN>& nodes) {
@@ -29,14 +31,17 @@ std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<in
 
 /// r[dofs[k]] += scale · f[k] for the unconstrained local DOFs.
 template <std::size_t K, class Derived>
-void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<Derived>& f, double scale = 1.0) {
+void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<Derived>& f,
+               double scale = 1.0) {
   for (std::size_t k = 0; k < K; ++k)
     if (dofs[k] >= 0) r[dofs[k]] += scale * f[static_cast<Eigen::Index>(k)];
 }
 
 }  // namespace
 
-StructuralModel::StructuralModel(Scene scene) : scene_(std::move(scene)) { validate_and_build(); }
+StructuralModel::StructuralModel(Scene scene) : scene_(std::move(scene)) {
+  validate_and_build();
+}
 
 void StructuralModel::validate_and_build() {
   const Scene& s = scene_;
@@ -51,8 +56,8 @@ void StructuralModel::validate_and_build() {
 
   auto check_node = [&](const std::string& what, int node) {
     if (node < 0 || node >= n_nodes)
-      throw InputError(what + ": node " + std::to_string(node) + " out of range [0, " + std::to_string(n_nodes) +
-                       ")");
+      throw InputError(what + ": node " + std::to_string(node) + " out of range [0, " +
+                       std::to_string(n_nodes) + ")");
   };
   auto check_schedule = [&](const std::string& what, int k) {
     if (k < -1 || k >= static_cast<int>(s.schedules.size()))
@@ -87,8 +92,8 @@ void StructuralModel::validate_and_build() {
     require(std::isfinite(p.linear_density) && p.linear_density >= 0, what, "linear density must be >= 0",
             p.linear_density);
     require(std::isfinite(p.diameter) && p.diameter >= 0, what, "diameter must be >= 0", p.diameter);
-    require(std::isfinite(p.drag_coefficient) && p.drag_coefficient >= 0, what, "drag coefficient must be >= 0",
-            p.drag_coefficient);
+    require(std::isfinite(p.drag_coefficient) && p.drag_coefficient >= 0, what,
+            "drag coefficient must be >= 0", p.drag_coefficient);
     if (p.drag_coefficient > 0 && !(p.diameter > 0))
       throw InputError(what + ": drag coefficient " + num(p.drag_coefficient) +
                        " given but diameter is 0 (drag needs both)");
@@ -102,8 +107,7 @@ void StructuralModel::validate_and_build() {
     const auto& m = s.membranes[e];
     const int nn = static_cast<int>(m.nodes.size());
     const std::string what = "membrane element " + std::to_string(e);
-    if (nn != 3 && nn != 4)
-      throw InputError(what + ": needs 3 or 4 nodes (got " + std::to_string(nn) + ")");
+    if (nn != 3 && nn != 4) throw InputError(what + ": needs 3 or 4 nodes (got " + std::to_string(nn) + ")");
     for (int N = 0; N < nn; ++N) {
       check_node(what, m.nodes[N]);
       for (int M = 0; M < N; ++M)
@@ -172,7 +176,8 @@ void StructuralModel::validate_and_build() {
     const std::string what = "point mass " + std::to_string(k);
     check_node(what, pm.node);
     require(std::isfinite(pm.mass) && pm.mass > 0, what, "mass must be > 0", pm.mass);
-    require(std::isfinite(pm.drag_area) && pm.drag_area >= 0, what, "drag area C_D S must be >= 0", pm.drag_area);
+    require(std::isfinite(pm.drag_area) && pm.drag_area >= 0, what, "drag area C_D S must be >= 0",
+            pm.drag_area);
     mass_dofs_.push_back(dofs_.node_dofs(pm.node));
   }
   for (std::size_t k = 0; k < s.nodal_loads.size(); ++k) {
@@ -194,8 +199,8 @@ void StructuralModel::validate_and_build() {
                          std::to_string(s.membranes.size()) + " membranes)");
       if (seen[m]++)
         throw InputError(what + ": membrane element " + std::to_string(m) + " listed twice (double load)");
-      pressure_faces_.push_back({static_cast<int>(s.membranes[m].nodes.size()), membrane_slot[m],
-                                 static_cast<int>(g)});
+      pressure_faces_.push_back(
+          {static_cast<int>(s.membranes[m].nodes.size()), membrane_slot[m], static_cast<int>(g)});
     }
   }
   require(std::isfinite(s.air.density) && s.air.density >= 0, "air", "density must be >= 0", s.air.density);
@@ -324,7 +329,8 @@ double StructuralModel::max_green_strain(const Vec& u) const {
   for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
     emax = std::max(emax, membrane_max_green_strain<3>(tri_.geometry[e], gather_nodes<3>(x_, tri_.nodes[e])));
   for (std::size_t e = 0; e < quad_.geometry.size(); ++e)
-    emax = std::max(emax, membrane_max_green_strain<4>(quad_.geometry[e], gather_nodes<4>(x_, quad_.nodes[e])));
+    emax =
+        std::max(emax, membrane_max_green_strain<4>(quad_.geometry[e], gather_nodes<4>(x_, quad_.nodes[e])));
   Vec L0;
   cut_lengths(0.0, L0);
   for (std::size_t k = 0; k < scene_.cables.size(); ++k) {
@@ -360,8 +366,8 @@ Status StructuralModel::jacobian(double t, const Vec& u, const Vec& v, const Vec
   return assemble(t, u, v, a, out);
 }
 
-Status StructuralModel::residual_and_jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
-                                              Vec& r, PatternMatrix& J) const {
+Status StructuralModel::residual_and_jacobian(double t, const Vec& u, const Vec& v, const Vec& a,
+                                              JacobianCoeffs c, Vec& r, PatternMatrix& J) const {
   Outputs out;
   out.r = &r;
   out.c = &c;
@@ -375,7 +381,8 @@ void StructuralModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyP
   (void)assemble(t, u, v, v, out);
 }
 
-Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec& a, const Outputs& out) const {
+Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec& a,
+                                 const Outputs& out) const {
   const Scene& s = scene_;
   const int n = n_dofs();
   positions(u, x_);
@@ -437,7 +444,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     const auto& dofs = cable_dofs_[k];
     const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
     const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
-    const CableResponse resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, need_cable_K ? &K : nullptr);
+    const CableResponse resp =
+        cable_internal(x1, x2, prop.axial_stiffness, L0, R, need_cable_K ? &K : nullptr);
     const bool damped = lambda > 0 && resp.taut && want_forces;
     if (damped) {
       CableVec ve;
@@ -448,7 +456,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
       add_local(*out.r, dofs, R);
       if (damped) add_local(*out.r, dofs, damp);
     }
-    if (out.J && resp.taut && stiff_coef != 0) out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K, stiff_coef);
+    if (out.J && resp.taut && stiff_coef != 0)
+      out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K, stiff_coef);
     if (out.e) {
       out.e->strain_cable += resp.energy;
       out.e->cut_length[k] = L0;
@@ -512,7 +521,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
 }
 
 template <int NN>
-Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec& v, const Outputs& out) const {
+Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec& v,
+                                           const Outputs& out) const {
   if (set.geometry.empty()) return Status::Ok;
   const double lambda = scene_.damping.lambda;
   const bool want_forces = out.r || out.e;
@@ -523,7 +533,8 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   (void)v;
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     const auto x = gather_nodes<NN>(x_, set.nodes[e]);
-    const double energy = membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
+    const double energy =
+        membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
     const bool damped = lambda > 0 && want_forces;
     if (damped) {
       for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(set.nodes[e][N]);

@@ -17,7 +17,7 @@
 namespace para {
 
 class StructuralModel final : public Model {
-public:
+ public:
   /// Validates the scene; throws InputError naming the element, node or parameter at fault.
   explicit StructuralModel(Scene scene);
   /// Pinned in memory: its matrices refer to its own pattern (hold it by pointer to move it).
@@ -49,7 +49,7 @@ public:
   /// Cut length of every cable element at time t.
   void cut_lengths(double t, Vec& L0) const;
 
-private:
+ private:
   template <int NN>
   struct MembraneSet {
     std::vector<MembraneGeometry<NN>> geometry;
@@ -90,9 +90,9 @@ private:
   ScatterMap cable_scatter_, mass_scatter_;
   std::vector<std::array<int, 3>> mass_dofs_;
   std::vector<int> diagonal_slots_;
-  PatternMatrix mass_;          ///< M used in r (consistent, or lumped on the diagonal)
-  Vec lumped_;                  ///< row sums of the consistent mass (free DOFs)
-  Vec gravity_force_;           ///< F_g on the free DOFs
+  PatternMatrix mass_;  ///< M used in r (consistent, or lumped on the diagonal)
+  Vec lumped_;          ///< row sums of the consistent mass (free DOFs)
+  Vec gravity_force_;   ///< F_g on the free DOFs
   double total_mass_ = 0;
   ModelFeatures features_;
   Eigen::Matrix3Xd prescribed_;  ///< displacement of constrained components (zero)

@@ -44,7 +44,11 @@ double TimeFunction::derivative(double t) const {
   return (values_[i + 1] - values_[i]) / (times_[i + 1] - times_[i]);
 }
 
-double TimeFunction::min_value() const { return *std::min_element(values_.begin(), values_.end()); }
-double TimeFunction::max_value() const { return *std::max_element(values_.begin(), values_.end()); }
+double TimeFunction::min_value() const {
+  return *std::min_element(values_.begin(), values_.end());
+}
+double TimeFunction::max_value() const {
+  return *std::max_element(values_.begin(), values_.end());
+}
 
 }  // namespace para

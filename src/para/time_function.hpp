@@ -9,7 +9,7 @@
 namespace para {
 
 class TimeFunction {
-public:
+ public:
   /// The constant function f(t) = value.
   explicit TimeFunction(double value = 1.0);
   /// Piecewise linear through the points; times must be strictly increasing and every value
@@ -27,7 +27,7 @@ public:
   double min_value() const;
   double max_value() const;
 
-private:
+ private:
   std::vector<double> times_;
   std::vector<double> values_;
 };

@@ -4,7 +4,7 @@
 
 namespace para {
 
-using Vec = Eigen::VectorXd;   ///< free-DOF vectors (u, v, a, r)
+using Vec = Eigen::VectorXd;  ///< free-DOF vectors (u, v, a, r)
 using Vec2 = Eigen::Vector2d;
 using Vec3 = Eigen::Vector3d;
 using Mat2 = Eigen::Matrix2d;

@@ -35,7 +35,8 @@ int parse_count(const std::string& opt, const std::string& text) {
   char* end = nullptr;
   errno = 0;
   const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE) throw InputError(opt + ": '" + text + "' is not an integer");
+  if (text.empty() || *end != '\0' || errno == ERANGE)
+    throw InputError(opt + ": '" + text + "' is not an integer");
   if (v < 0 || v > 1000000000) throw InputError(opt + ": " + text + " is out of range (expected 0 .. 1e9)");
   return static_cast<int>(v);
 }
@@ -168,7 +169,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " + name +
                        "=...: the same problem parameter given twice");
   }
-  if (c.problem_given && !c.scene.empty()) throw InputError("--problem and --scene: give one of them, not both");
+  if (c.problem_given && !c.scene.empty())
+    throw InputError("--problem and --scene: give one of them, not both");
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");
   return c;
 }

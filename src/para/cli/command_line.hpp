@@ -16,24 +16,24 @@ namespace para {
 struct CommandLine {
   std::string problem = "pendulum";  ///< --problem (default when neither it nor --scene is given)
   bool problem_given = false;
-  std::string scene;                 ///< --scene FILE.json (empty: a registered problem)
+  std::string scene;  ///< --scene FILE.json (empty: a registered problem)
   std::string integrator = "newmark";
-  bool integrator_given = false;     ///< else the problem's default_integrator() (if any) applies
-  ParamSet integrator_params;        ///< key as typed without "--" → value text
-  ParamSet problem_params;           ///< from --set NAME=VALUE and the shorthands below
+  bool integrator_given = false;  ///< else the problem's default_integrator() (if any) applies
+  ParamSet integrator_params;     ///< key as typed without "--" → value text
+  ParamSet problem_params;        ///< from --set NAME=VALUE and the shorthands below
   /// --eta, --lambda, --mesh-size, --smoke: shorthands of the problem parameters eta, lambda,
   /// mesh_size, smoke (for a scene file: --eta, --lambda replace its damping).
   std::optional<double> eta, lambda, mesh_size;
   bool smoke = false;
   std::optional<double> dt, t_end, output_every;  ///< s
-  std::optional<int> snapshot_every;               ///< every K-th output
-  std::string out;                   ///< --out FILE.h5 (empty: no run file)
+  std::optional<int> snapshot_every;              ///< every K-th output
+  std::string out;                                ///< --out FILE.h5 (empty: no run file)
   bool quiet = false;
-  bool steady = false;               ///< --steady: stop at the steady state (dynamic relaxation)
-  double steady_ke_tol = 1e-10;      ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
-  double steady_residual_tol = 1e-6; ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞
+  bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
+  double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
+  double steady_residual_tol = 1e-6;  ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞
   bool help = false;
-  std::string help_integrator;       ///< --help-integrator NAME
+  std::string help_integrator;  ///< --help-integrator NAME
 };
 
 /// The usage line and the run options, for --help.

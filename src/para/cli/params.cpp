@@ -32,10 +32,14 @@ std::string_view trim(std::string_view s) {
 
 const char* kind_name(ParamSpec::Kind k) {
   switch (k) {
-    case ParamSpec::Kind::Real: return "a real number";
-    case ParamSpec::Kind::Integer: return "an integer";
-    case ParamSpec::Kind::Boolean: return "true or false";
-    case ParamSpec::Kind::Choice: return "one of the listed choices";
+    case ParamSpec::Kind::Real:
+      return "a real number";
+    case ParamSpec::Kind::Integer:
+      return "an integer";
+    case ParamSpec::Kind::Boolean:
+      return "true or false";
+    case ParamSpec::Kind::Choice:
+      return "one of the listed choices";
   }
   return "?";
 }
@@ -79,7 +83,8 @@ ParamSpec ParamSpec::boolean(std::string name, bool def, std::string doc) {
   return p;
 }
 
-ParamSpec ParamSpec::choice(std::string name, std::vector<std::string> choices, std::string def, std::string doc) {
+ParamSpec ParamSpec::choice(std::string name, std::vector<std::string> choices, std::string def,
+                            std::string doc) {
   ParamSpec p;
   p.name = std::move(name);
   p.kind = Kind::Choice;
@@ -109,7 +114,8 @@ ParamSpec& ParamSpec::derived_default(Derived f, std::string rule) {
 
 std::string ParamSpec::range_text() const {
   switch (kind) {
-    case Kind::Boolean: return "true|false";
+    case Kind::Boolean:
+      return "true|false";
     case Kind::Choice: {
       std::string s = "{";
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
@@ -141,17 +147,27 @@ const ResolvedParams::Entry& ResolvedParams::entry(std::string_view name) const 
   throw std::logic_error(component_ + ": parameter '" + std::string(name) + "' is not declared");
 }
 
-double ResolvedParams::real(std::string_view name) const { return entry(name).value; }
-int ResolvedParams::integer(std::string_view name) const { return static_cast<int>(entry(name).value); }
-bool ResolvedParams::boolean(std::string_view name) const { return entry(name).value != 0; }
+double ResolvedParams::real(std::string_view name) const {
+  return entry(name).value;
+}
+int ResolvedParams::integer(std::string_view name) const {
+  return static_cast<int>(entry(name).value);
+}
+bool ResolvedParams::boolean(std::string_view name) const {
+  return entry(name).value != 0;
+}
 const std::string& ResolvedParams::choice(std::string_view name) const {
   const Entry& e = entry(name);
   if (e.kind != ParamSpec::Kind::Choice)
     throw std::logic_error(component_ + ": parameter '" + e.name + "' is not a choice");
   return e.text;
 }
-bool ResolvedParams::given(std::string_view name) const { return entry(name).given; }
-const std::string& ResolvedParams::given_as(std::string_view name) const { return entry(name).given_as; }
+bool ResolvedParams::given(std::string_view name) const {
+  return entry(name).given;
+}
+const std::string& ResolvedParams::given_as(std::string_view name) const {
+  return entry(name).given_as;
+}
 
 ParamSet ResolvedParams::as_param_set() const {
   ParamSet out;
@@ -167,7 +183,8 @@ std::vector<std::string> ResolvedParams::names() const {
 
 // --- resolution --------------------------------------------------------------------------
 
-ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs, const ParamSet& given) {
+ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs,
+                              const ParamSet& given) {
   ResolvedParams out;
   out.component_ = std::move(component);
   const std::string& who = out.component_;
@@ -268,9 +285,9 @@ ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec
                            " is out of range " + p.range_text() + "; give it explicitly");
       }
       e.value = x;
-      e.text = p.kind == ParamSpec::Kind::Boolean ? (x != 0 ? "true" : "false")
+      e.text = p.kind == ParamSpec::Kind::Boolean   ? (x != 0 ? "true" : "false")
                : p.kind == ParamSpec::Kind::Integer ? std::to_string(static_cast<long long>(x))
-                                                     : format_param(x);
+                                                    : format_param(x);
     }
     out.entries_.push_back(std::move(e));
   }
@@ -292,16 +309,19 @@ void check_specs(const std::string& component, const std::vector<ParamSpec>& spe
       if (std::find(p.choices.begin(), p.choices.end(), p.default_choice) == p.choices.end())
         throw std::logic_error(component + ": default of '" + p.name + "' is not one of its choices");
       for (const auto& c : p.choices)
-        if (c != lower(c)) throw std::logic_error(component + ": choices of '" + p.name + "' must be lower case");
+        if (c != lower(c))
+          throw std::logic_error(component + ": choices of '" + p.name + "' must be lower case");
     } else if (!p.derived && !in_range(p, p.default_value)) {
       throw std::logic_error(component + ": default of '" + p.name + "' is outside " + p.range_text());
     }
     if (p.derived && p.kind != ParamSpec::Kind::Real)
-      throw std::logic_error(component + ": only real parameters can have a derived default ('" + p.name + "')");
+      throw std::logic_error(component + ": only real parameters can have a derived default ('" + p.name +
+                             "')");
   }
 }
 
-std::string params_help(const std::string& name, const std::string& doc, const std::vector<ParamSpec>& specs) {
+std::string params_help(const std::string& name, const std::string& doc,
+                        const std::vector<ParamSpec>& specs) {
   std::string out = name + ": " + doc + "\n";
   for (const auto& p : specs) {
     out += "  --" + p.name;

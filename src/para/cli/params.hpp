@@ -49,7 +49,8 @@ struct ParamSpec {
   /// true/false (also 1/0, yes/no, on/off).
   static ParamSpec boolean(std::string name, bool def, std::string doc);
   /// One of `choices`.
-  static ParamSpec choice(std::string name, std::vector<std::string> choices, std::string def, std::string doc);
+  static ParamSpec choice(std::string name, std::vector<std::string> choices, std::string def,
+                          std::string doc);
   /// Adds an alias (another key meaning this parameter).
   ParamSpec& alias(std::string a);
   /// Makes the lower / upper bound exclusive.
@@ -66,7 +67,7 @@ std::string format_param(double x);
 
 /// Parameters after resolution: every declared one has a value.
 class ResolvedParams {
-public:
+ public:
   /// The component these belong to, e.g. "integrator 'newmark'".
   const std::string& component() const { return component_; }
   /// The value of a Real (or Integer) parameter. Throws std::logic_error if not declared.
@@ -83,7 +84,7 @@ public:
   /// Names in declaration order.
   std::vector<std::string> names() const;
 
-private:
+ private:
   friend ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs,
                                        const ParamSet& given);
   struct Entry {
@@ -100,7 +101,8 @@ private:
 };
 
 /// Resolves `given` against `specs` for `component` (see the rules at the top of this file).
-ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs, const ParamSet& given);
+ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs,
+                              const ParamSet& given);
 
 /// Checks a spec list at registration: unique names and aliases, defaults inside their ranges.
 /// Throws std::logic_error (a programming error, not user input).
@@ -112,7 +114,7 @@ std::string params_help(const std::string& name, const std::string& doc, const s
 /// Named factories of T with declared parameters (integrators(), problems()).
 template <class T>
 class Registry {
-public:
+ public:
   using Factory = std::function<std::unique_ptr<T>(const ResolvedParams&)>;
 
   /// `kind` names the family in messages ("integrator", "problem").
@@ -127,8 +129,10 @@ public:
   /// Registers `alias` as another name of the registered `name` ("genalpha" for
   /// "generalized_alpha"). Throws std::logic_error on a clash or an unknown name.
   void alias(std::string alias, const std::string& name) {
-    if (entries_.count(alias) || aliases_.count(alias)) throw std::logic_error(kind_ + " alias '" + alias + "' clashes");
-    if (!entries_.count(name)) throw std::logic_error(kind_ + " alias '" + alias + "' of unknown '" + name + "'");
+    if (entries_.count(alias) || aliases_.count(alias))
+      throw std::logic_error(kind_ + " alias '" + alias + "' clashes");
+    if (!entries_.count(name))
+      throw std::logic_error(kind_ + " alias '" + alias + "' of unknown '" + name + "'");
     aliases_.emplace(std::move(alias), name);
   }
   /// The registered name of `name` or of one of its aliases (unchanged if neither).
@@ -165,7 +169,7 @@ public:
     return params_help(canonical(name) + also(canonical(name)), e.doc, e.specs);
   }
 
-private:
+ private:
   struct Entry {
     std::vector<ParamSpec> specs;
     Factory make;

@@ -10,7 +10,7 @@
 namespace para {
 
 class DofMap {
-public:
+ public:
   DofMap() = default;
   /// fixed[N][i] removes component i of node N. `fixed` may be empty (everything free).
   DofMap(int n_nodes, const std::vector<std::array<bool, 3>>& fixed);
@@ -30,7 +30,7 @@ public:
   /// free ← nodal values of the free components.
   void gather(const Eigen::Matrix3Xd& nodal, Vec& free) const;
 
-private:
+ private:
   int n_nodes_ = 0, n_dofs_ = 0;
   std::vector<int> dof_;    ///< 3 per node
   std::vector<int> owner_;  ///< 3N+i per free DOF

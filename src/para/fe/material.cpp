@@ -20,7 +20,8 @@ std::string fmt(double x) {
 StVenantKirchhoff::StVenantKirchhoff(double E, double nu, double h, std::string_view where)
     : E_(E), nu_(nu), h_(h) {
   const std::string w(where);
-  if (!std::isfinite(E) || E <= 0) throw InputError(w + ": Young's modulus E must be > 0 (got " + fmt(E) + ")");
+  if (!std::isfinite(E) || E <= 0)
+    throw InputError(w + ": Young's modulus E must be > 0 (got " + fmt(E) + ")");
   if (!std::isfinite(nu) || nu <= -1.0 || nu >= 0.5)
     throw InputError(w + ": Poisson's ratio nu must lie in (-1, 0.5) (got " + fmt(nu) + ")");
   if (!std::isfinite(h) || h <= 0) throw InputError(w + ": thickness h must be > 0 (got " + fmt(h) + ")");

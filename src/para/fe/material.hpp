@@ -10,7 +10,7 @@
 namespace para {
 
 class MembraneMaterial {
-public:
+ public:
   virtual ~MembraneMaterial() = default;
   virtual std::string_view name() const = 0;
   /// Stress resultant n (N/m), tangent D = dn/de and strain energy per unit reference area
@@ -22,7 +22,7 @@ public:
 ///   C^αβλμ = hEν/(1−ν²) A^αβ A^λμ + hE/(2(1+ν)) (A^αλ A^βμ + A^αμ A^βλ),  n^αβ = C^αβλμ γ_λμ,
 ///   energy ½ n^αβ γ_αβ.   (formulation.md §2; paper Eq. 6)
 class StVenantKirchhoff final : public MembraneMaterial {
-public:
+ public:
   /// Throws InputError unless E > 0, −1 < ν < ½, h > 0 (all finite). `where` names the owner.
   StVenantKirchhoff(double youngs_modulus, double poisson_ratio, double thickness,
                     std::string_view where = "membrane material");
@@ -34,7 +34,7 @@ public:
   double poisson_ratio() const { return nu_; }
   double thickness() const { return h_; }
 
-private:
+ private:
   double E_, nu_, h_;
 };
 

@@ -34,8 +34,7 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
   for (int a = 0; a < NN; ++a) h2 = std::max(h2, (Y[(a + 1) % NN] - Y[a]).squaredNorm());
   const double tol = 1e-10 * h2;
   auto check = [&](double sqrtA, const char* at) {
-    if (!(sqrtA > tol))
-      throw InputError(where + ": degenerate membrane element (zero area at " + at + ")");
+    if (!(sqrtA > tol)) throw InputError(where + ": degenerate membrane element (zero area at " + at + ")");
   };
   VecN H;
   MatN2 dH;
@@ -72,8 +71,8 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
 }
 
 template <int NN>
-double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat, const std::array<Vec3, NN>& x,
-                         MembraneVec<NN>& R, MembraneMat<NN>* K) {
+double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                         const std::array<Vec3, NN>& x, MembraneVec<NN>& R, MembraneMat<NN>* K) {
   R.setZero();
   if (K) K->setZero();
   double energy = 0;
@@ -105,7 +104,8 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
 }
 
 template <int NN>
-double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat, const std::array<Vec3, NN>& x) {
+double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                       const std::array<Vec3, NN>& x) {
   double energy = 0;
   Vec3 g1, g2, e, n;
   Mat3 D;
@@ -180,17 +180,17 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
   }
 }
 
-#define PARA_INSTANTIATE_MEMBRANE(NN)                                                                          \
-  template struct MembraneGeometry<NN>;                                                                        \
-  template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                 \
-                                        const std::array<Vec3, NN>&, MembraneVec<NN>&, MembraneMat<NN>*);      \
-  template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                   \
-                                      const std::array<Vec3, NN>&);                                            \
-  template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&);     \
-  template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                               \
-      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                      \
-  template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);               \
-  template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,       \
+#define PARA_INSTANTIATE_MEMBRANE(NN)                                                                      \
+  template struct MembraneGeometry<NN>;                                                                    \
+  template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,              \
+                                        const std::array<Vec3, NN>&, MembraneVec<NN>&, MembraneMat<NN>*);  \
+  template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                \
+                                      const std::array<Vec3, NN>&);                                        \
+  template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&); \
+  template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                             \
+      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                  \
+  template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);           \
+  template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,    \
                                       MembraneVec<NN>&, MembraneMat<NN>*);
 
 PARA_INSTANTIATE_MEMBRANE(3)

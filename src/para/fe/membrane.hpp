@@ -36,7 +36,8 @@ template <>
 struct MembraneRule<4> {
   static constexpr int kStiffness = 4, kLoad = 4;
   static void shape(double s, double t, Eigen::Matrix<double, 4, 1>& H, Eigen::Matrix<double, 4, 2>& dH) {
-    H << 0.25 * (1 - s) * (1 - t), 0.25 * (1 + s) * (1 - t), 0.25 * (1 + s) * (1 + t), 0.25 * (1 - s) * (1 + t);
+    H << 0.25 * (1 - s) * (1 - t), 0.25 * (1 + s) * (1 - t), 0.25 * (1 + s) * (1 + t),
+        0.25 * (1 - s) * (1 + t);
     dH << -0.25 * (1 - t), -0.25 * (1 - s), 0.25 * (1 - t), -0.25 * (1 + s), 0.25 * (1 + t), 0.25 * (1 + s),
         -0.25 * (1 + t), 0.25 * (1 - s);
   }
@@ -87,7 +88,8 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
 
 /// Strain energy only.
 template <int NN>
-double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat, const std::array<Vec3, NN>& x);
+double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                       const std::array<Vec3, NN>& x);
 
 /// Largest principal Green strain over the quadrature points (physical, not natural, components).
 template <int NN>

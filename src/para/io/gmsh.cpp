@@ -63,9 +63,12 @@ const TypeInfo* type_info(int type) {
   return nullptr;
 }
 
-bool supported(int type) { return type == 1 || type == 2 || type == 3 || type == 15; }
+bool supported(int type) {
+  return type == 1 || type == 2 || type == 3 || type == 15;
+}
 
-constexpr const char* kSupportedList = "1 = 2-node line, 2 = 3-node triangle, 3 = 4-node quadrangle, 15 = point";
+constexpr const char* kSupportedList =
+    "1 = 2-node line, 2 = 3-node triangle, 3 = 4-node quadrangle, 15 = point";
 
 struct Token {
   std::string_view text;
@@ -81,7 +84,7 @@ std::string gmsh_element_name(int type) {
 
 /// Token reader over MSH text with the line of every token; one method per section.
 class GmshParser {
-public:
+ public:
   GmshParser(std::string_view text, const std::string& source, GmshMesh& mesh)
       : s_(text), source_(source), mesh_(mesh) {}
 
@@ -89,7 +92,8 @@ public:
     Token t;
     if (!next(t)) fail(1, "expected $MeshFormat at the start of a Gmsh MSH file, found an empty file");
     if (t.text != "$MeshFormat")
-      fail(t.line, "expected $MeshFormat at the start of a Gmsh MSH file, found '" + std::string(t.text) + "'");
+      fail(t.line,
+           "expected $MeshFormat at the start of a Gmsh MSH file, found '" + std::string(t.text) + "'");
     mesh_format();
     bool have_nodes = false, have_elements = false;
     while (next(t)) {
@@ -117,7 +121,7 @@ public:
     build_groups();
   }
 
-private:
+ private:
   std::string_view s_;
   const std::string& source_;
   GmshMesh& mesh_;
@@ -198,8 +202,8 @@ private:
   int small_integer(const std::string& what, std::int64_t lo, std::int64_t hi) {
     const std::int64_t v = integer(what);
     if (v < lo || v > hi)
-      fail(last_line_, "expected " + what + " in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found " +
-               std::to_string(v));
+      fail(last_line_, "expected " + what + " in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                           "], found " + std::to_string(v));
     return static_cast<int>(v);
   }
 
@@ -230,9 +234,10 @@ private:
                              ": only MSH 4.1 ASCII is read (in Gmsh: Mesh.MshFileVersion = 4.1, "
                              "or 'gmsh -format msh41')");
     if (file_type != 0)
-      fail(version.line, file_type == 1 ? "expected an ASCII file, found a binary MSH file: only MSH 4.1 ASCII is "
-                                          "read (in Gmsh: Mesh.Binary = 0, or 'gmsh -format msh41' without -bin)"
-                                        : "expected file type 0 (ASCII), found " + std::to_string(file_type));
+      fail(version.line, file_type == 1
+                             ? "expected an ASCII file, found a binary MSH file: only MSH 4.1 ASCII is "
+                               "read (in Gmsh: Mesh.Binary = 0, or 'gmsh -format msh41' without -bin)"
+                             : "expected file type 0 (ASCII), found " + std::to_string(file_type));
     integer("the data size");
     end_of("$MeshFormat", "after 'version file-type data-size'");
   }
@@ -279,13 +284,15 @@ private:
       for (int i = 0; i < count[dim]; ++i) {
         const std::string k = kind[dim];
         const int tag = small_integer("a " + k + " tag", -(1 << 30), 1 << 30);
-        for (int c = 0; c < (dim == 0 ? 3 : 6); ++c) real(dim == 0 ? "a point coordinate" : "a bounding-box coordinate");
-        const int n_phys = small_integer("the number of physical tags of " + k + " " + std::to_string(tag), 0, 1 << 20);
+        for (int c = 0; c < (dim == 0 ? 3 : 6); ++c)
+          real(dim == 0 ? "a point coordinate" : "a bounding-box coordinate");
+        const int n_phys =
+            small_integer("the number of physical tags of " + k + " " + std::to_string(tag), 0, 1 << 20);
         auto& phys = entity_physicals_[{dim, tag}];
         for (int p = 0; p < n_phys; ++p) phys.push_back(small_integer("a physical tag", -(1 << 30), 1 << 30));
         if (dim > 0) {
-          const int n_bound =
-              small_integer("the number of bounding entities of " + k + " " + std::to_string(tag), 0, 1 << 30);
+          const int n_bound = small_integer(
+              "the number of bounding entities of " + k + " " + std::to_string(tag), 0, 1 << 30);
           for (int b = 0; b < n_bound; ++b) integer("a bounding entity tag");
         }
       }
@@ -311,8 +318,8 @@ private:
         if (tag < 1) fail(last_line_, "expected a node tag >= 1, found " + std::to_string(tag));
         if (const auto it = mesh_.index_of_tag_.find(tag); it != mesh_.index_of_tag_.end())
           fail(last_line_, "expected each node tag once, found node tag " + std::to_string(tag) +
-                               " again (first at line " + std::to_string(lines[static_cast<std::size_t>(it->second)]) +
-                               ")");
+                               " again (first at line " +
+                               std::to_string(lines[static_cast<std::size_t>(it->second)]) + ")");
         mesh_.index_of_tag_.emplace(tag, static_cast<int>(mesh_.tags_.size()));
         mesh_.tags_.push_back(tag);
         lines.push_back(last_line_);
@@ -328,7 +335,8 @@ private:
       }
     }
     if (static_cast<std::int64_t>(mesh_.tags_.size()) != n_nodes)
-      fail(last_line_, "expected " + std::to_string(n_nodes) + " nodes (the count in the $Nodes header), found " +
+      fail(last_line_, "expected " + std::to_string(n_nodes) +
+                           " nodes (the count in the $Nodes header), found " +
                            std::to_string(mesh_.tags_.size()) + " in the blocks");
     end_of("$Nodes", "after " + std::to_string(n_blocks) + " node blocks (the count in the section header)");
   }
@@ -365,8 +373,8 @@ private:
       }
       if (info->dim != dim)
         fail(header_line, "expected elements of dimension " + std::to_string(dim) +
-                              " (the entity dimension of the block), found type " + std::to_string(type) + " (" +
-                              info->name + ", dimension " + std::to_string(info->dim) + ")");
+                              " (the entity dimension of the block), found type " + std::to_string(type) +
+                              " (" + info->name + ", dimension " + std::to_string(info->dim) + ")");
       for (int i = 0; i < n; ++i) {
         GmshElement e;
         e.type = type;
@@ -375,8 +383,9 @@ private:
         e.tag = integer("an element tag");
         e.line = last_line_;
         for (int k = 0; k < info->nodes; ++k) {
-          const std::int64_t tag = integer("node " + std::to_string(k + 1) + " of " + std::to_string(info->nodes) +
-                                           " of element " + std::to_string(e.tag) + " (" + info->name + ")");
+          const std::int64_t tag =
+              integer("node " + std::to_string(k + 1) + " of " + std::to_string(info->nodes) +
+                      " of element " + std::to_string(e.tag) + " (" + info->name + ")");
           const int idx = mesh_.node_index(tag);
           if (idx < 0)
             fail(last_line_, "expected a node tag defined in $Nodes, found node tag " + std::to_string(tag) +
@@ -387,14 +396,17 @@ private:
       }
     }
     if (total != n_elements)
-      fail(last_line_, "expected " + std::to_string(n_elements) + " elements (the count in the $Elements header), found " +
-                           std::to_string(total) + " in the blocks");
-    end_of("$Elements", "after " + std::to_string(n_blocks) + " element blocks (the count in the section header)");
+      fail(last_line_, "expected " + std::to_string(n_elements) +
+                           " elements (the count in the $Elements header), found " + std::to_string(total) +
+                           " in the blocks");
+    end_of("$Elements",
+           "after " + std::to_string(n_blocks) + " element blocks (the count in the section header)");
   }
 
   bool in_group(int dim, int entity, int ptag) const {
     const auto it = entity_physicals_.find({dim, entity});
-    return it != entity_physicals_.end() && std::find(it->second.begin(), it->second.end(), ptag) != it->second.end();
+    return it != entity_physicals_.end() &&
+           std::find(it->second.begin(), it->second.end(), ptag) != it->second.end();
   }
 
   void build_groups() {
@@ -425,7 +437,9 @@ GmshMesh GmshMesh::parse(std::string_view text, const std::string& source) {
   return m;
 }
 
-GmshMesh GmshMesh::read(const std::string& path) { return parse(json::read_text_file(path), path); }
+GmshMesh GmshMesh::read(const std::string& path) {
+  return parse(json::read_text_file(path), path);
+}
 
 int GmshMesh::node_index(std::int64_t tag) const {
   const auto it = index_of_tag_.find(tag);
@@ -442,10 +456,10 @@ const GmshGroup* GmshMesh::find_group(std::string_view name, int dim) const {
 void GmshMesh::check_usable(const GmshGroup& g) const {
   if (g.skipped.empty()) return;
   const auto& b = g.skipped.front();
-  throw InputError(source_ + ":" + std::to_string(b.line) + ": physical group '" + g.name + "' holds elements of type " +
-                   std::to_string(b.type) + " (" + gmsh_element_name(b.type) + ", " + std::to_string(b.count) +
-                   " in the block here), which is not supported: expected " + kSupportedList +
-                   " (first-order elements: Mesh.ElementOrder = 1)");
+  throw InputError(source_ + ":" + std::to_string(b.line) + ": physical group '" + g.name +
+                   "' holds elements of type " + std::to_string(b.type) + " (" + gmsh_element_name(b.type) +
+                   ", " + std::to_string(b.count) + " in the block here), which is not supported: expected " +
+                   kSupportedList + " (first-order elements: Mesh.ElementOrder = 1)");
 }
 
 std::string GmshMesh::group_list() const {

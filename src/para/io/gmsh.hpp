@@ -31,33 +31,33 @@ namespace para {
 
 /// One element of a supported type.
 struct GmshElement {
-  int type = 0;               ///< Gmsh element type: 1, 2, 3 or 15
-  std::int64_t tag = 0;       ///< Gmsh element tag
-  std::vector<int> nodes;     ///< 0-based node indices, in Gmsh order
-  int entity_dim = 0;         ///< dimension of the entity it is classified on
-  int entity_tag = 0;         ///< tag of that entity
-  int line = 0;               ///< line of the file where it is defined
+  int type = 0;            ///< Gmsh element type: 1, 2, 3 or 15
+  std::int64_t tag = 0;    ///< Gmsh element tag
+  std::vector<int> nodes;  ///< 0-based node indices, in Gmsh order
+  int entity_dim = 0;      ///< dimension of the entity it is classified on
+  int entity_tag = 0;      ///< tag of that entity
+  int line = 0;            ///< line of the file where it is defined
 };
 
 /// A block of elements of a type this reader does not keep.
 struct GmshSkippedBlock {
-  int type = 0;      ///< Gmsh element type
-  int count = 0;     ///< elements in the block
-  int line = 0;      ///< line of the block header
+  int type = 0;   ///< Gmsh element type
+  int count = 0;  ///< elements in the block
+  int line = 0;   ///< line of the block header
 };
 
 /// A named physical group.
 struct GmshGroup {
   std::string name;
-  int dim = 0;                             ///< 0 points, 1 curves, 2 surfaces, 3 volumes
-  int tag = 0;                             ///< physical tag
-  std::vector<int> elements;               ///< indices into GmshMesh::elements(), in file order
-  std::vector<int> nodes;                  ///< 0-based node indices of those elements, ascending
-  std::vector<GmshSkippedBlock> skipped;   ///< blocks of unsupported types in the group's entities
+  int dim = 0;                            ///< 0 points, 1 curves, 2 surfaces, 3 volumes
+  int tag = 0;                            ///< physical tag
+  std::vector<int> elements;              ///< indices into GmshMesh::elements(), in file order
+  std::vector<int> nodes;                 ///< 0-based node indices of those elements, ascending
+  std::vector<GmshSkippedBlock> skipped;  ///< blocks of unsupported types in the group's entities
 };
 
 class GmshMesh {
-public:
+ public:
   /// Reads the file at `path`.
   static GmshMesh read(const std::string& path);
   /// Parses MSH text; `source` names it in error messages.
@@ -87,7 +87,7 @@ public:
   /// "name (dimension d)" of every group, comma separated, for messages.
   std::string group_list() const;
 
-private:
+ private:
   std::string source_;
   std::vector<Vec3> coords_;
   std::vector<std::int64_t> tags_;

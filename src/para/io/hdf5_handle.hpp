@@ -11,7 +11,7 @@ namespace para::h5 {
 
 /// Owns one HDF5 identifier and closes it with the matching H5?close.
 class Handle {
-public:
+ public:
   using Closer = herr_t (*)(hid_t);
   Handle() = default;
   Handle(hid_t id, Closer close) : id_(id), close_(close) {}
@@ -38,14 +38,16 @@ public:
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
 
-private:
+ private:
   hid_t id_ = H5I_INVALID_HID;
   Closer close_ = nullptr;
 };
 
 /// Turns off HDF5's automatic printing of errors to stderr (process-wide): the callers report
 /// errors themselves, with the stack text below.
-inline void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+inline void silence_errors() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 /// The current default error stack as text ("H5Dcreate2: unable to create dataset; …"),
 /// outermost call first; clears the stack. Empty if nothing was recorded.
@@ -64,7 +66,7 @@ inline std::string error_stack() {
 
 /// An HDF5 call that failed after set-up (mid-run, or reading a file that opened).
 class Error : public std::runtime_error {
-public:
+ public:
   explicit Error(const std::string& what) : std::runtime_error(what) {}
 };
 

@@ -130,7 +130,8 @@ struct Hdf5Reader::Impl {
         if (H5Aread(attr, H5T_NATIVE_DOUBLE, &v) < 0) fail("cannot read attribute " + label);
         return real_text(v);
       }
-      default: fail("attribute " + label + " is neither text nor a number");
+      default:
+        fail("attribute " + label + " is neither text nor a number");
     }
   }
 };
@@ -139,7 +140,8 @@ Hdf5Reader::Hdf5Reader(const std::filesystem::path& path) : impl_(std::make_uniq
   h5::silence_errors();
   impl_->path = path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError("run file '" + path.string() + "' does not exist");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("run file '" + path.string() + "' does not exist");
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw InputError("cannot open the run file '" + path.string() + "': " + h5::error_stack());
   impl_->file = h5::Handle(f, H5Fclose);
@@ -149,9 +151,13 @@ Hdf5Reader::~Hdf5Reader() = default;
 Hdf5Reader::Hdf5Reader(Hdf5Reader&&) noexcept = default;
 Hdf5Reader& Hdf5Reader::operator=(Hdf5Reader&&) noexcept = default;
 
-const std::filesystem::path& Hdf5Reader::path() const { return impl_->path; }
+const std::filesystem::path& Hdf5Reader::path() const {
+  return impl_->path;
+}
 
-bool Hdf5Reader::exists(std::string_view object) const { return impl_->exists(object); }
+bool Hdf5Reader::exists(std::string_view object) const {
+  return impl_->exists(object);
+}
 
 bool Hdf5Reader::is_dataset(std::string_view object) const {
   if (!impl_->exists(object)) return false;
@@ -196,8 +202,8 @@ MatX Hdf5Reader::matrix(std::string_view dataset) const {
   const std::vector<double> v = read(dataset);
   const auto rows = static_cast<Eigen::Index>(dims[0]);
   const auto cols = static_cast<Eigen::Index>(dims.size() == 2 ? dims[1] : 1);
-  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v.data(), rows,
-                                                                                                   cols);
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v.data(),
+                                                                                                  rows, cols);
 }
 
 MatX Hdf5Reader::slice(std::string_view dataset, std::size_t i) const {
@@ -221,8 +227,8 @@ MatX Hdf5Reader::slice(std::string_view dataset, std::size_t i) const {
 
 bool Hdf5Reader::has_attribute(std::string_view object, std::string_view name) const {
   if (!impl_->exists(object)) return false;
-  const htri_t e = H5Aexists_by_name(impl_->file.get(), std::string(object).c_str(), std::string(name).c_str(),
-                                     H5P_DEFAULT);
+  const htri_t e = H5Aexists_by_name(impl_->file.get(), std::string(object).c_str(),
+                                     std::string(name).c_str(), H5P_DEFAULT);
   H5Eclear2(H5E_DEFAULT);
   return e > 0;
 }
@@ -236,8 +242,8 @@ double Hdf5Reader::attribute_real(std::string_view object, std::string_view name
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size())
-    impl_->fail("attribute '" + std::string(name) + "' of '" + std::string(object) + "' is not a number ('" + text +
-                "')");
+    impl_->fail("attribute '" + std::string(name) + "' of '" + std::string(object) + "' is not a number ('" +
+                text + "')");
   return v;
 }
 
@@ -261,6 +267,8 @@ ParamSet Hdf5Reader::attributes(std::string_view object) const {
   return out;
 }
 
-ParamSet read_run_attributes(const std::filesystem::path& path) { return Hdf5Reader(path).attributes("/run"); }
+ParamSet read_run_attributes(const std::filesystem::path& path) {
+  return Hdf5Reader(path).attributes("/run");
+}
 
 }  // namespace para

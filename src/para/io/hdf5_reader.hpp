@@ -15,7 +15,7 @@
 namespace para {
 
 class Hdf5Reader {
-public:
+ public:
   /// Opens `path` read-only. Throws InputError naming the path if it is missing or not HDF5.
   explicit Hdf5Reader(const std::filesystem::path& path);
   ~Hdf5Reader();
@@ -52,7 +52,7 @@ public:
   /// Every attribute of `object` as text.
   ParamSet attributes(std::string_view object = "/run") const;
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

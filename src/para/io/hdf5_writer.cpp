@@ -27,8 +27,8 @@ constexpr hsize_t series_chunk_rows = 256;
 
 /// Attributes of /run that the writer owns; a parameter may not use these names.
 constexpr std::array<std::string_view, 11> reserved_attributes = {
-    "status", "reason", "steps", "rejected", "max_energy_error", "t_final", "min_dt", "outputs", "snapshots",
-    "created", "energy"};
+    "status",  "reason",    "steps",   "rejected", "max_energy_error", "t_final", "min_dt",
+    "outputs", "snapshots", "created", "energy"};
 constexpr std::string_view totals_prefix = "total.";
 
 h5::Handle make_string_type() {
@@ -45,8 +45,9 @@ void put_attribute(hid_t obj, const std::string& name, hid_t type, const void* v
   h5::check_ok(static_cast<herr_t>(exists), "H5Aexists '" + name + "'");
   if (exists > 0) {
     {
-      h5::Handle attr(h5::check_id(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "cannot open attribute '" + name + "'"),
-                      H5Aclose);
+      h5::Handle attr(
+          h5::check_id(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "cannot open attribute '" + name + "'"),
+          H5Aclose);
       h5::Handle old_type(h5::check_id(H5Aget_type(attr.get()), "H5Aget_type '" + name + "'"), H5Tclose);
       if (H5Tequal(old_type.get(), type) > 0) {
         h5::check_ok(H5Awrite(attr.get(), type, value), "cannot write attribute '" + name + "'");
@@ -84,8 +85,8 @@ h5::Handle make_group(hid_t loc, const std::string& name) {
 }
 
 /// A fixed-size dataset `dims` of `file_type`, written from `data` (row-major, `mem_type`).
-void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
-                 const void* data) {
+void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                 const std::vector<hsize_t>& dims, const void* data) {
   h5::Handle space(h5::check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                                 "H5Screate_simple '" + name + "'"),
                    H5Sclose);
@@ -95,12 +96,14 @@ void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_
                H5Dclose);
   hsize_t count = 1;
   for (const hsize_t n : dims) count *= n;
-  if (count > 0) h5::check_ok(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot write '" + name + "'");
+  if (count > 0)
+    h5::check_ok(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                 "cannot write '" + name + "'");
 }
 
 /// A chunked dataset of rows × inner (rows extendible without limit), appended one row at a time.
 class Series {
-public:
+ public:
   Series() = default;
   Series(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, std::vector<hsize_t> inner)
       : mem_type_(mem_type), inner_(std::move(inner)), name_(name) {
@@ -112,14 +115,17 @@ public:
       chunk.push_back(std::max<hsize_t>(n, 1));
       row_size *= std::max<hsize_t>(n, 1);
     }
-    if (!inner_.empty()) chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(series_chunk_rows, 4096 / row_size));
-    h5::Handle space(h5::check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
-                                  "H5Screate_simple '" + name + "'"),
-                     H5Sclose);
+    if (!inner_.empty())
+      chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(series_chunk_rows, 4096 / row_size));
+    h5::Handle space(
+        h5::check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
+                     "H5Screate_simple '" + name + "'"),
+        H5Sclose);
     h5::Handle dcpl(h5::check_id(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
-    h5::check_ok(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk '" + name + "'");
-    dset_ = h5::Handle(h5::check_id(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
-                                               H5P_DEFAULT),
+    h5::check_ok(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+                 "H5Pset_chunk '" + name + "'");
+    dset_ = h5::Handle(h5::check_id(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                               dcpl.get(), H5P_DEFAULT),
                                     "cannot create dataset '" + name + "'"),
                        H5Dclose);
   }
@@ -134,8 +140,9 @@ public:
     }
     h5::check_ok(H5Dset_extent(dset_.get(), dims.data()), "cannot extend '" + name_ + "'");
     h5::Handle file_space(h5::check_id(H5Dget_space(dset_.get()), "H5Dget_space '" + name_ + "'"), H5Sclose);
-    h5::check_ok(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
-                 "H5Sselect_hyperslab '" + name_ + "'");
+    h5::check_ok(
+        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+        "H5Sselect_hyperslab '" + name_ + "'");
     h5::Handle mem_space(h5::check_id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
                                       "H5Screate_simple '" + name_ + "'"),
                          H5Sclose);
@@ -149,7 +156,7 @@ public:
   hsize_t rows() const { return rows_; }
   void close() { dset_.reset(); }
 
-private:
+ private:
   h5::Handle dset_;
   hid_t mem_type_ = H5I_INVALID_HID;
   std::vector<hsize_t> inner_;
@@ -183,8 +190,8 @@ ParamSet software_versions() {
   else
     v["software.hdf5"] = "unknown";
   v["software.hdf5_headers"] = H5_VERSION;
-  v["software.eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
-                        std::to_string(EIGEN_MINOR_VERSION);
+  v["software.eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                        "." + std::to_string(EIGEN_MINOR_VERSION);
 #ifdef SUNDIALS_VERSION
   v["software.sundials"] = SUNDIALS_VERSION;
 #else
@@ -251,8 +258,8 @@ struct Hdf5Writer::Impl {
   std::vector<Probe> probes;
   Series snap_t, snap_output, snap_u, snap_v, snap_x;
   Series st_internal, st_errtest, st_nlfail, st_order;
-  Series st_t, st_newton, st_residual, st_jacobian, st_factor, st_linear, st_solves, st_rejected, st_dt, st_assembly,
-      st_tfactor, st_tsolve;
+  Series st_t, st_newton, st_residual, st_jacobian, st_factor, st_linear, st_solves, st_rejected, st_dt,
+      st_assembly, st_tfactor, st_tsolve;
   Series en_t, en_ke, en_se, en_ext, en_drag, en_damp, en_act, en_balance, en_error;
 
   Eigen::Matrix3Xd x0, u, v, x;
@@ -285,12 +292,14 @@ struct Hdf5Writer::Impl {
       p.t.close(), p.x.close(), p.v.close();
       p.group.reset();
     }
-    for (Series* s : {&snap_t, &snap_output, &snap_u, &snap_v, &snap_x, &st_t, &st_newton, &st_residual, &st_jacobian,
-                      &st_factor, &st_linear, &st_solves, &st_rejected, &st_dt, &st_assembly, &st_tfactor,
-                      &st_tsolve, &st_internal, &st_errtest, &st_nlfail, &st_order, &en_t, &en_ke, &en_se, &en_ext, &en_drag, &en_damp, &en_act, &en_balance,
-                      &en_error})
+    for (Series* s : {&snap_t,      &snap_output, &snap_u,      &snap_v,     &snap_x,     &st_t,
+                      &st_newton,   &st_residual, &st_jacobian, &st_factor,  &st_linear,  &st_solves,
+                      &st_rejected, &st_dt,       &st_assembly, &st_tfactor, &st_tsolve,  &st_internal,
+                      &st_errtest,  &st_nlfail,   &st_order,    &en_t,       &en_ke,      &en_se,
+                      &en_ext,      &en_drag,     &en_damp,     &en_act,     &en_balance, &en_error})
       s->close();
-    for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group}) g->reset();
+    for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group})
+      g->reset();
     closed = true;
     return file.reset();
   }
@@ -344,8 +353,12 @@ void Hdf5Writer::Impl::create(const RunInfo& info, const std::map<std::string, i
 
   stats_group = make_group(file.get(), "/stats");
   const hid_t g = stats_group.get();
-  auto real_series = [](hid_t loc, const char* name) { return Series(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}); };
-  auto int_series = [](hid_t loc, const char* name) { return Series(loc, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}); };
+  auto real_series = [](hid_t loc, const char* name) {
+    return Series(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {});
+  };
+  auto int_series = [](hid_t loc, const char* name) {
+    return Series(loc, name, H5T_STD_I32LE, H5T_NATIVE_INT, {});
+  };
   st_t = real_series(g, "t");
   st_newton = int_series(g, "newton_iters");
   st_residual = int_series(g, "residual_evals");
@@ -460,7 +473,8 @@ Hdf5Writer::Hdf5Writer(std::filesystem::path path, RunInfo info, const Structura
                        "' (must be non-empty, without '/')");
     if (node < 0 || node >= model.n_nodes())
       throw InputError("run file '" + path.string() + "': probe '" + name + "' refers to node " +
-                       std::to_string(node) + " (the model has " + std::to_string(model.n_nodes()) + " nodes)");
+                       std::to_string(node) + " (the model has " + std::to_string(model.n_nodes()) +
+                       " nodes)");
   }
   for (const auto& [key, val] : info.parameters) {
     if (key.empty() || reserved(key))
@@ -491,7 +505,8 @@ Hdf5Writer::~Hdf5Writer() {
     interrupt("the run file was closed before the run ended (an exception or an interruption)");
 }
 
-void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats& since, const EnergyLedger& energy) {
+void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats& since,
+                        const EnergyLedger& energy) {
   Impl& m = *impl_;
   if (m.closed) throw std::logic_error(m.where() + ": output() after the file was closed");
   try {
@@ -628,10 +643,20 @@ bool Hdf5Writer::interrupt(std::string_view reason) noexcept {
   return m.close_all() && ok;
 }
 
-const std::filesystem::path& Hdf5Writer::path() const { return impl_->path; }
-std::filesystem::path Hdf5Writer::xdmf_path() const { return impl_->sidecar; }
-long Hdf5Writer::outputs() const { return static_cast<long>(impl_->outputs); }
-long Hdf5Writer::snapshots() const { return static_cast<long>(impl_->snapshot_times.size()); }
-bool Hdf5Writer::closed() const { return impl_->closed; }
+const std::filesystem::path& Hdf5Writer::path() const {
+  return impl_->path;
+}
+std::filesystem::path Hdf5Writer::xdmf_path() const {
+  return impl_->sidecar;
+}
+long Hdf5Writer::outputs() const {
+  return static_cast<long>(impl_->outputs);
+}
+long Hdf5Writer::snapshots() const {
+  return static_cast<long>(impl_->snapshot_times.size());
+}
+bool Hdf5Writer::closed() const {
+  return impl_->closed;
+}
 
 }  // namespace para

@@ -31,9 +31,9 @@ struct RunInfo {
 
 /// Which outputs also store a full-field snapshot.
 struct SnapshotOptions {
-  int every = 1;               ///< every k-th output (outputs 0, k, 2k, …); 0 = none by count
-  std::vector<double> times;   ///< and the first output at or after each of these times (s)
-  bool last = true;            ///< and the last output of the run (at end() or interruption)
+  int every = 1;              ///< every k-th output (outputs 0, k, 2k, …); 0 = none by count
+  std::vector<double> times;  ///< and the first output at or after each of these times (s)
+  bool last = true;           ///< and the last output of the run (at end() or interruption)
 };
 
 /// Versions of the software the run used: software.parabench (PARA_VERSION),
@@ -54,7 +54,7 @@ RunInfo make_run_info(std::string_view problem, const ParamSet& problem_params, 
                       const RunControl& control);
 
 class Hdf5Writer final : public RunObserver {
-public:
+ public:
   /// Creates (truncates) `path` and writes /run (status "running"), /mesh and the empty,
   /// extendible series. `model` must outlive the writer. `probes` maps a probe name (a valid
   /// HDF5 link name, no '/') to a node index. Throws InputError naming the path when the file
@@ -90,7 +90,7 @@ public:
   /// Whether end() or interrupt() has closed the file.
   bool closed() const;
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

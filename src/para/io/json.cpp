@@ -13,12 +13,18 @@ namespace para::json {
 
 std::string_view type_name(Type t) {
   switch (t) {
-    case Type::Null: return "null";
-    case Type::Boolean: return "a boolean";
-    case Type::Number: return "a number";
-    case Type::String: return "a string";
-    case Type::Array: return "an array";
-    case Type::Object: return "an object";
+    case Type::Null:
+      return "null";
+    case Type::Boolean:
+      return "a boolean";
+    case Type::Number:
+      return "a number";
+    case Type::String:
+      return "a string";
+    case Type::Array:
+      return "an array";
+    case Type::Object:
+      return "an object";
   }
   return "?";
 }
@@ -52,7 +58,7 @@ const Value* Value::find(std::string_view key) const {
 
 /// Recursive-descent parser over one text; tracks line and column of the cursor.
 class Parser {
-public:
+ public:
   Parser(std::string_view text, const std::string& source) : s_(text), source_(source) {}
 
   Value document() {
@@ -64,7 +70,7 @@ public:
     return v;
   }
 
-private:
+ private:
   std::string_view s_;
   const std::string& source_;
   std::size_t pos_ = 0;
@@ -103,7 +109,9 @@ private:
     if (c == '\t') return "a tab";
     if (std::isalnum(c)) {  // a word: show it whole ("NaN", "tru", "Infinity")
       std::size_t e = pos_;
-      while (e < s_.size() && e - pos_ < 24 && (std::isalnum(static_cast<unsigned char>(s_[e])) || s_[e] == '_')) ++e;
+      while (e < s_.size() && e - pos_ < 24 &&
+             (std::isalnum(static_cast<unsigned char>(s_[e])) || s_[e] == '_'))
+        ++e;
       return quoted(s_.substr(pos_, e - pos_));
     }
     if (c >= 0x20 && c < 0x7F) return quoted(s_.substr(pos_, 1));
@@ -113,7 +121,8 @@ private:
   }
 
   [[noreturn]] void fail(Location at, const std::string& expected, bool with_found = true) const {
-    std::string msg = source_ + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": " + expected;
+    std::string msg =
+        source_ + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": " + expected;
     if (with_found) msg += ", found " + found();
     throw ParseError(msg, at);
   }
@@ -130,8 +139,10 @@ private:
     if (at_end()) fail(here(), "expected a value (an object, array, string, number, true, false or null)");
     const unsigned char c = peek();
     switch (c) {
-      case '{': return object(depth);
-      case '[': return array(depth);
+      case '{':
+        return object(depth);
+      case '[':
+        return array(depth);
       case '"': {
         Value v;
         v.type_ = Type::String;
@@ -139,9 +150,12 @@ private:
         v.string_ = string();
         return v;
       }
-      case 't': return literal("true", Type::Boolean, true);
-      case 'f': return literal("false", Type::Boolean, false);
-      case 'n': return literal("null", Type::Null, false);
+      case 't':
+        return literal("true", Type::Boolean, true);
+      case 'f':
+        return literal("false", Type::Boolean, false);
+      case 'n':
+        return literal("null", Type::Null, false);
       default:
         if (c == '-' || (c >= '0' && c <= '9')) return number();
         if (c == '/') fail(here(), "expected a value (comments are not allowed in JSON)");
@@ -185,8 +199,9 @@ private:
       const Location key_at = here();
       std::string key = string();
       if (const auto it = seen.find(key); it != seen.end())
-        fail(key_at, "expected each key once in an object: \"" + key + "\" is repeated (first at line " +
-                         std::to_string(it->second.line) + ", column " + std::to_string(it->second.column) + ")",
+        fail(key_at,
+             "expected each key once in an object: \"" + key + "\" is repeated (first at line " +
+                 std::to_string(it->second.line) + ", column " + std::to_string(it->second.column) + ")",
              false);
       seen.emplace(key, key_at);
       skip_whitespace();
@@ -302,8 +317,8 @@ private:
   /// A string; the cursor is on the opening quote.
   std::string string() {
     const Location start = here();
-    const std::string started = " that starts at line " + std::to_string(start.line) + ", column " +
-                                std::to_string(start.column);
+    const std::string started =
+        " that starts at line " + std::to_string(start.line) + ", column " + std::to_string(start.column);
     advance();
     std::string out;
     for (;;) {
@@ -314,7 +329,8 @@ private:
         return out;
       }
       if (c == '\n' || c == '\r')
-        fail(here(), "expected '\"' to close the string" + started + " (a line break inside a string must be written \\n)");
+        fail(here(), "expected '\"' to close the string" + started +
+                         " (a line break inside a string must be written \\n)");
       if (c < 0x20)
         fail(here(), "expected a printable character in the string (control characters must be escaped)");
       if (c >= 0x80) {
@@ -334,7 +350,8 @@ private:
         advance();
         unsigned cp = hex4();
         if (cp >= 0xDC00 && cp <= 0xDFFF)
-          fail(esc, "expected a high surrogate (\\uD800-\\uDBFF) before the low surrogate \\u" + hex(cp), false);
+          fail(esc, "expected a high surrogate (\\uD800-\\uDBFF) before the low surrogate \\u" + hex(cp),
+               false);
         if (cp >= 0xD800 && cp <= 0xDBFF) {
           const Location at = here();
           if (s_.substr(pos_, 2) != "\\u")
@@ -343,8 +360,9 @@ private:
           advance();
           const unsigned low = hex4();
           if (low < 0xDC00 || low > 0xDFFF)
-            fail(at, "expected a low surrogate (\\uDC00-\\uDFFF) after the high surrogate \\u" + hex(cp) +
-                         ", found \\u" + hex(low),
+            fail(at,
+                 "expected a low surrogate (\\uDC00-\\uDFFF) after the high surrogate \\u" + hex(cp) +
+                     ", found \\u" + hex(low),
                  false);
           cp = 0x10000 + ((cp - 0xD800) << 10) + (low - 0xDC00);
         }
@@ -376,7 +394,9 @@ private:
     if (!digit()) fail(here(), "expected a digit after '-'");
     if (peek() == '0') {
       advance();
-      if (digit()) fail(here(), "expected '.', 'e' or the end of the number after a leading 0 (leading zeros are not allowed)");
+      if (digit())
+        fail(here(),
+             "expected '.', 'e' or the end of the number after a leading 0 (leading zeros are not allowed)");
     } else {
       while (digit()) advance();
     }
@@ -398,14 +418,17 @@ private:
     double x = 0;
     const auto [ptr, ec] = std::from_chars(first, last, x);
     if (ec == std::errc::result_out_of_range || ptr != last)
-      fail(v.location_, "expected a number within the range of a double, found " + std::string(first, last), false);
+      fail(v.location_, "expected a number within the range of a double, found " + std::string(first, last),
+           false);
     v.number_ = x;
     v.integer_ = integer;
     return v;
   }
 };
 
-Value parse(std::string_view text, const std::string& source) { return Parser(text, source).document(); }
+Value parse(std::string_view text, const std::string& source) {
+  return Parser(text, source).document();
+}
 
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -416,6 +439,8 @@ std::string read_text_file(const std::string& path) {
   return buf.str();
 }
 
-Value parse_file(const std::string& path) { return parse(read_text_file(path), path); }
+Value parse_file(const std::string& path) {
+  return parse(read_text_file(path), path);
+}
 
 }  // namespace para::json

@@ -35,7 +35,7 @@ inline constexpr int kMaxDepth = 200;
 
 /// One parsed JSON value. Objects keep their members in source order.
 class Value {
-public:
+ public:
   /// Type of this value.
   Type type() const { return type_; }
   /// Where the value starts in the source.
@@ -76,7 +76,7 @@ public:
   /// Index of the member named `key`, or -1.
   int find_index(std::string_view key) const;
 
-private:
+ private:
   friend class Parser;
   Type type_ = Type::Null;
   Location location_;
@@ -84,20 +84,20 @@ private:
   bool integer_ = false;
   double number_ = 0;
   std::string string_;
-  std::vector<Value> items_;              ///< array elements or object member values
-  std::vector<std::string> keys_;         ///< object keys, parallel to items_
-  std::vector<Location> key_locations_;   ///< object key locations, parallel to items_
+  std::vector<Value> items_;             ///< array elements or object member values
+  std::vector<std::string> keys_;        ///< object keys, parallel to items_
+  std::vector<Location> key_locations_;  ///< object key locations, parallel to items_
 };
 
 /// A syntax error, with the place it was found.
 class ParseError : public InputError {
-public:
+ public:
   /// `message` is the full text "SOURCE:LINE:COL: expected ...".
   ParseError(const std::string& message, Location where) : InputError(message), where_(where) {}
   /// Line and column of the error.
   Location location() const { return where_; }
 
-private:
+ private:
   Location where_;
 };
 

@@ -30,15 +30,20 @@ std::string num(double x) {
 /// A short description of a value for "got ..." in messages.
 std::string describe(const Value& v) {
   switch (v.type()) {
-    case json::Type::Null: return "null";
-    case json::Type::Boolean: return v.as_bool() ? "true" : "false";
-    case json::Type::Number: return num(v.as_number());
+    case json::Type::Null:
+      return "null";
+    case json::Type::Boolean:
+      return v.as_bool() ? "true" : "false";
+    case json::Type::Number:
+      return num(v.as_number());
     case json::Type::String: {
       const std::string& s = v.as_string();
       return "\"" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "\"";
     }
-    case json::Type::Array: return "an array of " + std::to_string(v.size());
-    case json::Type::Object: return "an object";
+    case json::Type::Array:
+      return "an array of " + std::to_string(v.size());
+    case json::Type::Object:
+      return "an object";
   }
   return "?";
 }
@@ -66,7 +71,8 @@ std::string suggestion(std::string_view word, const std::vector<std::string>& ca
     const std::size_t d = edit_distance(word, c);
     if (d < best) best = d, pick = c;
   }
-  if (!pick.empty() && best <= std::max<std::size_t>(2, word.size() / 3)) return "; did you mean '" + pick + "'?";
+  if (!pick.empty() && best <= std::max<std::size_t>(2, word.size() / 3))
+    return "; did you mean '" + pick + "'?";
   if (word.size() >= 3)  // an abbreviation: "drag" for "drag_area"
     for (const auto& c : candidates)
       if (c.rfind(word, 0) == 0) return "; did you mean '" + c + "'?";
@@ -83,16 +89,18 @@ std::string join(const std::vector<std::string>& names) {
 std::string child(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
-std::string child(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+std::string child(const std::string& path, std::size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
 
 /// Checked access to JSON values; every failure names file, place, key path and expectation.
 class Reader {
-public:
+ public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(json::Location at, const std::string& path, const std::string& msg) const {
-    throw InputError(file_ + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": " + path + ": " +
-                     msg);
+    throw InputError(file_ + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": " + path +
+                     ": " + msg);
   }
   [[noreturn]] void fail(const Value& at, const std::string& path, const std::string& msg) const {
     fail(at.location(), path, msg);
@@ -125,7 +133,8 @@ public:
     }
   }
 
-  const Value& required(const Value& obj, const std::string& path, const char* key, const std::string& what) const {
+  const Value& required(const Value& obj, const std::string& path, const char* key,
+                        const std::string& what) const {
     const Value* v = obj.find(key);
     if (!v) fail(obj, path, "missing required key '" + std::string(key) + "' (" + what + ")");
     return *v;
@@ -160,7 +169,8 @@ public:
   Vec3 vec3(const Value& v, const std::string& path, const std::string& what) const {
     if (!v.is_array() || v.size() != 3) expected(v, path, what + " [x, y, z]");
     Vec3 x;
-    for (std::size_t i = 0; i < 3; ++i) x[static_cast<Eigen::Index>(i)] = number(v.items()[i], child(path, i), "a number");
+    for (std::size_t i = 0; i < 3; ++i)
+      x[static_cast<Eigen::Index>(i)] = number(v.items()[i], child(path, i), "a number");
     return x;
   }
 
@@ -172,26 +182,47 @@ public:
              " (expected one of: " + join(names) + ")");
   }
 
-private:
+ private:
   std::string file_;
 };
 
-constexpr const char* kTimeFunctionWhat = "a number, a schedule name or {\"times\": [...], \"values\": [...]}";
+constexpr const char* kTimeFunctionWhat =
+    "a number, a schedule name or {\"times\": [...], \"values\": [...]}";
 
 class SceneBuilder {
-public:
+ public:
   SceneBuilder(const Value& root, const std::string& path) : root_(root), path_(path), r_(path) {}
 
   SceneFile build() {
     r_.object(root_, "(top level)", "a JSON object at the top level");
     r_.keys(root_, "",
-            {"units", "description", "nodes", "mesh", "node_sets", "materials", "membrane_properties",
-             "cable_properties", "membranes", "cables", "point_masses", "nodal_loads", "gravity", "pressure_groups",
-             "schedules", "air", "damping", "mass_matrix", "fixed", "initial", "probes", "time"});
+            {"units",
+             "description",
+             "nodes",
+             "mesh",
+             "node_sets",
+             "materials",
+             "membrane_properties",
+             "cable_properties",
+             "membranes",
+             "cables",
+             "point_masses",
+             "nodal_loads",
+             "gravity",
+             "pressure_groups",
+             "schedules",
+             "air",
+             "damping",
+             "mass_matrix",
+             "fixed",
+             "initial",
+             "probes",
+             "time"});
     out_.path = path_;
     if (const Value* v = root_.find("units"); v && r_.string(*v, "units", "\"SI\"") != "SI")
       r_.expected(*v, "units", "\"SI\" (the only unit system: m, kg, s, N, Pa)");
-    if (const Value* v = root_.find("description")) out_.description = r_.string(*v, "description", "a string");
+    if (const Value* v = root_.find("description"))
+      out_.description = r_.string(*v, "description", "a string");
 
     read_nodes();
     read_node_sets();
@@ -215,7 +246,7 @@ public:
     return std::move(out_);
   }
 
-private:
+ private:
   const Value& root_;
   std::string path_;
   Reader r_;
@@ -224,8 +255,8 @@ private:
 
   std::optional<GmshMesh> mesh_;
   const Value* mesh_value_ = nullptr;
-  std::vector<Vec3> raw_nodes_;     ///< inline nodes, or all mesh nodes
-  std::vector<int> final_of_raw_;   ///< Scene node index of each raw node, -1 if dropped
+  std::vector<Vec3> raw_nodes_;                        ///< inline nodes, or all mesh nodes
+  std::vector<int> final_of_raw_;                      ///< Scene node index of each raw node, -1 if dropped
   std::map<std::string, std::vector<int>> node_sets_;  ///< raw node ids
   struct Named {
     TimeFunction f;
@@ -238,7 +269,7 @@ private:
   };
   std::map<std::string, Material> materials_;
   std::vector<std::string> membrane_property_names_, cable_property_names_;
-  std::vector<int> membrane_of_element_;     ///< mesh element → Scene membrane, -1
+  std::vector<int> membrane_of_element_;                     ///< mesh element → Scene membrane, -1
   std::vector<std::string> membrane_origin_, cable_origin_;  ///< where each Scene element came from
   int n_mesh_membranes_ = 0;
 
@@ -260,19 +291,23 @@ private:
     const Value* nodes = root_.find("nodes");
     mesh_value_ = root_.find("mesh");
     if (nodes && mesh_value_)
-      r_.fail(*mesh_value_, "mesh", "expected either \"nodes\" or \"mesh\", not both (mesh node tags and inline "
-                                    "indices would be ambiguous)");
+      r_.fail(*mesh_value_, "mesh",
+              "expected either \"nodes\" or \"mesh\", not both (mesh node tags and inline "
+              "indices would be ambiguous)");
     if (!nodes && !mesh_value_)
-      r_.fail(root_, "(top level)", "missing required key 'nodes' (inline [[x, y, z], ...]) or 'mesh' (a Gmsh file)");
+      r_.fail(root_, "(top level)",
+              "missing required key 'nodes' (inline [[x, y, z], ...]) or 'mesh' (a Gmsh file)");
     if (nodes) {
       r_.nonempty_array(*nodes, "nodes", "a non-empty array of [x, y, z] (m)");
       for (std::size_t i = 0; i < nodes->size(); ++i)
         raw_nodes_.push_back(r_.vec3(nodes->items()[i], child("nodes", i), "a node position (m)"));
       return;
     }
-    const Value& m = r_.object(*mesh_value_, "mesh", "an object {\"file\": ..., \"membranes\": ..., \"cables\": ...}");
+    const Value& m =
+        r_.object(*mesh_value_, "mesh", "an object {\"file\": ..., \"membranes\": ..., \"cables\": ...}");
     r_.keys(m, "mesh", {"file", "membranes", "cables"});
-    const Value& file = r_.required(m, "mesh", "file", "the Gmsh .msh file, relative to the scene file's folder");
+    const Value& file =
+        r_.required(m, "mesh", "file", "the Gmsh .msh file, relative to the scene file's folder");
     const std::string& name = r_.string(file, "mesh.file", "a file name (a string)");
     const std::filesystem::path base = std::filesystem::path(path_).parent_path();
     const std::string resolved = (base / name).lexically_normal().string();
@@ -292,14 +327,18 @@ private:
     if (v.is_string()) {
       const auto nodes = raw_group_nodes(v, path);
       if (nodes.size() != 1)
-        r_.fail(v, path, "expected a group of exactly one node, got group \"" + v.as_string() + "\" with " +
-                             std::to_string(nodes.size()) + " nodes");
+        r_.fail(v, path,
+                "expected a group of exactly one node, got group \"" + v.as_string() + "\" with " +
+                    std::to_string(nodes.size()) + " nodes");
       return nodes.front();
     }
     const long k = r_.integer(v, path, node_what());
     if (from_mesh()) {
       const int i = k >= 1 ? mesh_->node_index(k) : -1;
-      if (i < 0) r_.fail(v, path, "expected a node tag of " + mesh_->source() + ", got " + std::to_string(k) + " (no such node)");
+      if (i < 0)
+        r_.fail(
+            v, path,
+            "expected a node tag of " + mesh_->source() + ", got " + std::to_string(k) + " (no such node)");
       return i;
     }
     if (k < 0 || k >= static_cast<long>(raw_nodes_.size())) r_.expected(v, path, node_what());
@@ -311,8 +350,9 @@ private:
     const int raw = raw_node(v, path);
     const int f = final_of_raw_[static_cast<std::size_t>(raw)];
     if (f < 0)
-      r_.fail(v, path, "expected a node of the model, got " + node_name(raw) +
-                           ", which is in no membrane, cable or point mass (such mesh nodes are left out)");
+      r_.fail(v, path,
+              "expected a node of the model, got " + node_name(raw) +
+                  ", which is in no membrane, cable or point mass (such mesh nodes are left out)");
     return f;
   }
 
@@ -339,7 +379,9 @@ private:
         nodes.insert(g.nodes.begin(), g.nodes.end());
       }
     if (!found) r_.unknown_name(v, path, "group", group_names());
-    if (nodes.empty()) r_.fail(v, path, "expected a group with nodes, got group \"" + name + "\" with no elements in the mesh");
+    if (nodes.empty())
+      r_.fail(v, path,
+              "expected a group with nodes, got group \"" + name + "\" with no elements in the mesh");
     return {nodes.begin(), nodes.end()};
   }
 
@@ -360,11 +402,13 @@ private:
       const std::string path = child("node_sets", name);
       const Value& list = r_.nonempty_array(sets->items()[i], path, "a non-empty array of nodes");
       if (from_mesh() && mesh_->find_group(name))
-        r_.fail(sets->key_location(i), path, "expected a name not used by a mesh group, got \"" + name + "\"");
+        r_.fail(sets->key_location(i), path,
+                "expected a name not used by a mesh group, got \"" + name + "\"");
       std::vector<int> raw;
       for (std::size_t k = 0; k < list.size(); ++k) {
         const Value& item = list.items()[k];
-        if (item.is_string()) r_.expected(item, child(path, k), "a node number (sets cannot name other sets)");
+        if (item.is_string())
+          r_.expected(item, child(path, k), "a node number (sets cannot name other sets)");
         raw.push_back(raw_node(item, child(path, k)));
       }
       node_sets_[name] = std::move(raw);
@@ -380,15 +424,17 @@ private:
     r_.nonempty_array(t, child(path, "times"), "a non-empty array of times (s)");
     r_.array(f, child(path, "values"), "an array of values");
     if (f.size() != t.size())
-      r_.fail(f, child(path, "values"),
-              "expected " + std::to_string(t.size()) + " values (one per time), got " + std::to_string(f.size()));
+      r_.fail(
+          f, child(path, "values"),
+          "expected " + std::to_string(t.size()) + " values (one per time), got " + std::to_string(f.size()));
     std::vector<double> times, values;
     for (std::size_t i = 0; i < t.size(); ++i) {
       const std::string p = child(child(path, "times"), i);
       times.push_back(r_.number(t.items()[i], p, "a time (s)"));
       if (i > 0 && !(times[i] > times[i - 1]))
-        r_.fail(t.items()[i], p, "expected times that increase strictly, got " + num(times[i]) + " after " +
-                                     num(times[i - 1]));
+        r_.fail(
+            t.items()[i], p,
+            "expected times that increase strictly, got " + num(times[i]) + " after " + num(times[i - 1]));
       values.push_back(r_.number(f.items()[i], child(child(path, "values"), i), "a number"));
     }
     return TimeFunction(std::move(times), std::move(values), path);
@@ -453,10 +499,12 @@ private:
     r_.object(*v, "materials", "an object {name: {\"E\": ..., \"nu\": ..., \"density\": ...}}");
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("materials", v->key(i));
-      const Value& m = r_.object(v->items()[i], path, "an object {\"E\": ..., \"nu\": ..., \"density\": ...}");
+      const Value& m =
+          r_.object(v->items()[i], path, "an object {\"E\": ..., \"nu\": ..., \"density\": ...}");
       r_.keys(m, path, {"E", "nu", "density"});
       Material mat;
-      mat.E = r_.positive(r_.required(m, path, "E", "Young's modulus, Pa"), child(path, "E"), "Young's modulus E (Pa)");
+      mat.E = r_.positive(r_.required(m, path, "E", "Young's modulus, Pa"), child(path, "E"),
+                          "Young's modulus E (Pa)");
       mat.density = r_.non_negative(r_.required(m, path, "density", "kg/m^3"), child(path, "density"),
                                     "a density (kg/m^3)");
       if (const Value* nu = m.find("nu")) mat.nu = poisson(*nu, child(path, "nu"));
@@ -481,7 +529,8 @@ private:
     r_.object(*v, "membrane_properties", "an object {name: {\"E\", \"nu\", \"thickness\", \"density\"}}");
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("membrane_properties", v->key(i));
-      const Value& p = r_.object(v->items()[i], path, "an object {\"E\", \"nu\", \"thickness\", \"density\"}");
+      const Value& p =
+          r_.object(v->items()[i], path, "an object {\"E\", \"nu\", \"thickness\", \"density\"}");
       r_.keys(p, path, {"material", "E", "nu", "thickness", "density"});
       MembraneProperties mp;
       mp.name = v->key(i);
@@ -492,19 +541,21 @@ private:
                     "expected either \"material\" or \"" + std::string(k) + "\", not both");
         const Material& mat = material(*m, child(path, "material"));
         if (!mat.nu)
-          r_.fail(*m, child(path, "material"), "expected a material with \"nu\" (a membrane needs Poisson's ratio)");
+          r_.fail(*m, child(path, "material"),
+                  "expected a material with \"nu\" (a membrane needs Poisson's ratio)");
         mp.youngs_modulus = mat.E;
         mp.poisson_ratio = *mat.nu;
         mp.density = mat.density;
       } else {
         const std::string need = "or \"material\"";
-        mp.youngs_modulus = r_.positive(r_.required(p, path, "E", "Young's modulus, Pa, " + need), child(path, "E"),
-                                        "Young's modulus E (Pa)");
+        mp.youngs_modulus = r_.positive(r_.required(p, path, "E", "Young's modulus, Pa, " + need),
+                                        child(path, "E"), "Young's modulus E (Pa)");
         mp.poisson_ratio = poisson(r_.required(p, path, "nu", "Poisson's ratio, " + need), child(path, "nu"));
-        mp.density = r_.non_negative(r_.required(p, path, "density", "kg/m^3, " + need), child(path, "density"),
-                                     "a density (kg/m^3)");
+        mp.density = r_.non_negative(r_.required(p, path, "density", "kg/m^3, " + need),
+                                     child(path, "density"), "a density (kg/m^3)");
       }
-      mp.thickness = r_.positive(r_.required(p, path, "thickness", "m"), child(path, "thickness"), "a thickness (m)");
+      mp.thickness =
+          r_.positive(r_.required(p, path, "thickness", "m"), child(path, "thickness"), "a thickness (m)");
       membrane_property_names_.push_back(mp.name);
       s_.membrane_properties.push_back(std::move(mp));
     }
@@ -517,7 +568,8 @@ private:
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("cable_properties", v->key(i));
       const Value& p = r_.object(v->items()[i], path, "an object {\"EA\" or \"E\" and \"area\", ...}");
-      r_.keys(p, path, {"material", "E", "area", "EA", "density", "linear_density", "diameter", "drag_coefficient"});
+      r_.keys(p, path,
+              {"material", "E", "area", "EA", "density", "linear_density", "diameter", "drag_coefficient"});
       CableProperties cp;
       cp.name = v->key(i);
       auto given = [&](const char* k) { return p.find(k) != nullptr; };
@@ -534,7 +586,8 @@ private:
       conflict("EA", "E");
       conflict("linear_density", "density");
       std::optional<double> area;
-      if (const Value* a = p.find("area")) area = r_.positive(*a, child(path, "area"), "a cross-section area (m^2)");
+      if (const Value* a = p.find("area"))
+        area = r_.positive(*a, child(path, "area"), "a cross-section area (m^2)");
       auto need_area = [&](const std::string& why) {
         if (!area) r_.fail(p, path, "missing required key 'area' (m^2; " + why + ")");
         return *area;
@@ -542,24 +595,27 @@ private:
       if (const Value* ea = p.find("EA")) {
         cp.axial_stiffness = r_.positive(*ea, child(path, "EA"), "an axial stiffness EA (N)");
       } else {
-        const double E = mat ? mat->E
-                             : r_.positive(r_.required(p, path, "E", "Young's modulus, Pa, with \"area\"; or \"EA\""),
-                                           child(path, "E"), "Young's modulus E (Pa)");
+        const double E =
+            mat ? mat->E
+                : r_.positive(r_.required(p, path, "E", "Young's modulus, Pa, with \"area\"; or \"EA\""),
+                              child(path, "E"), "Young's modulus E (Pa)");
         cp.axial_stiffness = E * need_area("EA = E * area");
       }
       if (const Value* mu = p.find("linear_density")) {
         cp.linear_density = r_.non_negative(*mu, child(path, "linear_density"), "a linear density (kg/m)");
       } else {
-        const double rho =
-            mat ? mat->density
-                : r_.non_negative(r_.required(p, path, "density", "kg/m^3, with \"area\"; or \"linear_density\""),
-                                  child(path, "density"), "a density (kg/m^3)");
+        const double rho = mat ? mat->density
+                               : r_.non_negative(r_.required(p, path, "density",
+                                                             "kg/m^3, with \"area\"; or \"linear_density\""),
+                                                 child(path, "density"), "a density (kg/m^3)");
         cp.linear_density = rho * need_area("linear density = density * area");
       }
       if (area && p.find("EA") && p.find("linear_density"))
         r_.fail(*p.find("area"), child(path, "area"),
-                "expected \"area\" only with \"E\" or \"density\" (with \"EA\" and \"linear_density\" it is unused)");
-      if (const Value* d = p.find("diameter")) cp.diameter = r_.non_negative(*d, child(path, "diameter"), "a diameter (m)");
+                "expected \"area\" only with \"E\" or \"density\" (with \"EA\" and \"linear_density\" it is "
+                "unused)");
+      if (const Value* d = p.find("diameter"))
+        cp.diameter = r_.non_negative(*d, child(path, "diameter"), "a diameter (m)");
       if (const Value* c = p.find("drag_coefficient")) {
         cp.drag_coefficient = r_.non_negative(*c, child(path, "drag_coefficient"), "a drag coefficient");
         if (cp.drag_coefficient > 0 && !(cp.diameter > 0))
@@ -585,7 +641,8 @@ private:
   double cut_length(const Value& v, const std::string& path, int a, int b, bool allow_number) const {
     const std::string what = allow_number ? "a cut length > 0 (m), \"distance\" or {\"factor\": f}"
                                           : "\"distance\" or {\"factor\": f} (a group has many lengths)";
-    const double d = (raw_nodes_[static_cast<std::size_t>(b)] - raw_nodes_[static_cast<std::size_t>(a)]).norm();
+    const double d =
+        (raw_nodes_[static_cast<std::size_t>(b)] - raw_nodes_[static_cast<std::size_t>(a)]).norm();
     double L0 = 0;
     if (v.is_number() && allow_number) {
       L0 = r_.positive(v, path, "a cut length (m)");
@@ -599,7 +656,8 @@ private:
       r_.expected(v, path, what);
     }
     if (!(L0 > 0))
-      r_.fail(v, path, "expected a cut length > 0, got 0: " + node_name(a) + " and " + node_name(b) + " coincide");
+      r_.fail(v, path,
+              "expected a cut length > 0, got 0: " + node_name(a) + " and " + node_name(b) + " coincide");
     return L0;
   }
 
@@ -607,8 +665,9 @@ private:
     if (!v) return -1;
     const int k = schedule_index(*v, path);
     if (!(s_.schedules[static_cast<std::size_t>(k)].min_value() > 0))
-      r_.fail(*v, path, "expected a cut-length factor that stays > 0, got a minimum of " +
-                            num(s_.schedules[static_cast<std::size_t>(k)].min_value()));
+      r_.fail(*v, path,
+              "expected a cut-length factor that stays > 0, got a minimum of " +
+                  num(s_.schedules[static_cast<std::size_t>(k)].min_value()));
     return k;
   }
 
@@ -618,13 +677,15 @@ private:
     const GmshGroup* g = mesh_->find_group(name, dim);
     if (!g) {
       if (const GmshGroup* other = mesh_->find_group(name))
-        r_.fail(at, path, "expected a " + kind + " group (dimension " + std::to_string(dim) + "), got group \"" + name +
-                              "\" of dimension " + std::to_string(other->dim));
+        r_.fail(at, path,
+                "expected a " + kind + " group (dimension " + std::to_string(dim) + "), got group \"" + name +
+                    "\" of dimension " + std::to_string(other->dim));
       std::vector<std::string> names;
       for (const auto& gg : mesh_->groups())
         if (gg.dim == dim) names.push_back(gg.name);
-      r_.fail(at, path, "unknown " + kind + " group \"" + name + "\" in " + mesh_->source() + suggestion(name, names) +
-                            " (groups of dimension " + std::to_string(dim) + ": " + join(names) + ")");
+      r_.fail(at, path,
+              "unknown " + kind + " group \"" + name + "\" in " + mesh_->source() + suggestion(name, names) +
+                  " (groups of dimension " + std::to_string(dim) + ": " + join(names) + ")");
     }
     usable(*g, at, path);
     if (g->elements.empty())
@@ -647,15 +708,18 @@ private:
         } else if (!spec.is_string()) {
           r_.expected(spec, path, "a membrane property name or {\"property\": ...}");
         }
-        const int p = property(*prop, spec.is_object() ? child(path, "property") : path, membrane_property_names_,
-                               "membrane property");
+        const int p = property(*prop, spec.is_object() ? child(path, "property") : path,
+                               membrane_property_names_, "membrane property");
         const GmshGroup& g = mesh_group(mem->key(i), mem->key_location(i), path, 2, "surface");
         for (const int e : g.elements) {
           const GmshElement& el = mesh_->elements()[static_cast<std::size_t>(e)];
           if (membrane_of_element_[static_cast<std::size_t>(e)] >= 0)
             r_.fail(mem->key_location(i), path,
-                    "expected each mesh element in one membrane group, got element " + std::to_string(el.tag) +
-                        " again (" + membrane_origin_[static_cast<std::size_t>(membrane_of_element_[static_cast<std::size_t>(e)])] + ")");
+                    "expected each mesh element in one membrane group, got element " +
+                        std::to_string(el.tag) + " again (" +
+                        membrane_origin_[static_cast<std::size_t>(
+                            membrane_of_element_[static_cast<std::size_t>(e)])] +
+                        ")");
           membrane_of_element_[static_cast<std::size_t>(e)] = static_cast<int>(s_.membranes.size());
           s_.membranes.push_back({el.nodes, p});
           membrane_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + g.name + "'");
@@ -677,10 +741,11 @@ private:
           length = spec.find("cut_length");
           schedule = spec.find("schedule");
         } else if (!spec.is_string()) {
-          r_.expected(spec, path, "a cable property name or {\"property\": ..., \"cut_length\": ..., \"schedule\": ...}");
+          r_.expected(spec, path,
+                      "a cable property name or {\"property\": ..., \"cut_length\": ..., \"schedule\": ...}");
         }
-        const int p = property(*prop, spec.is_object() ? child(path, "property") : path, cable_property_names_,
-                               "cable property");
+        const int p = property(*prop, spec.is_object() ? child(path, "property") : path,
+                               cable_property_names_, "cable property");
         const int sched = cable_schedule(schedule, child(path, "schedule"));
         const GmshGroup& g = mesh_group(cab->key(i), cab->key_location(i), path, 1, "curve");
         for (const int e : g.elements) {
@@ -694,12 +759,16 @@ private:
           c.nodes = {el.nodes[0], el.nodes[1]};
           c.property = p;
           c.schedule = sched;
-          const double d = (raw_nodes_[static_cast<std::size_t>(c.nodes[1])] - raw_nodes_[static_cast<std::size_t>(c.nodes[0])]).norm();
-          c.cut_length = length ? cut_length(*length, child(path, "cut_length"), c.nodes[0], c.nodes[1], false) : d;
+          const double d = (raw_nodes_[static_cast<std::size_t>(c.nodes[1])] -
+                            raw_nodes_[static_cast<std::size_t>(c.nodes[0])])
+                               .norm();
+          c.cut_length =
+              length ? cut_length(*length, child(path, "cut_length"), c.nodes[0], c.nodes[1], false) : d;
           if (!(c.cut_length > 0))
             r_.fail(cab->key_location(i), path,
-                    "expected elements of non-zero length, got Gmsh element " + std::to_string(el.tag) + " (line " +
-                        std::to_string(el.line) + " of " + mesh_->source() + ") whose nodes coincide");
+                    "expected elements of non-zero length, got Gmsh element " + std::to_string(el.tag) +
+                        " (line " + std::to_string(el.line) + " of " + mesh_->source() +
+                        ") whose nodes coincide");
           s_.cables.push_back(c);
           cable_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + g.name + "'");
         }
@@ -726,8 +795,8 @@ private:
             r_.fail(nodes.items()[k], child(child(path, "nodes"), k),
                     "expected distinct nodes, got " + node_name(e.nodes[k]) + " twice");
       }
-      e.property = property(r_.required(m, path, "property", "a membrane property name"), child(path, "property"),
-                            membrane_property_names_, "membrane property");
+      e.property = property(r_.required(m, path, "property", "a membrane property name"),
+                            child(path, "property"), membrane_property_names_, "membrane property");
       s_.membranes.push_back(std::move(e));
       membrane_origin_.push_back(path);
     }
@@ -739,16 +808,20 @@ private:
     r_.array(*v, "cables", "an array of {\"nodes\": [a, b], \"property\": ..., \"cut_length\": ...}");
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("cables", i);
-      const Value& c = r_.object(v->items()[i], path, "an object {\"nodes\": [a, b], \"property\": ..., \"cut_length\": ...}");
+      const Value& c = r_.object(v->items()[i], path,
+                                 "an object {\"nodes\": [a, b], \"property\": ..., \"cut_length\": ...}");
       r_.keys(c, path, {"nodes", "property", "cut_length", "schedule"});
       const Value& nodes = r_.required(c, path, "nodes", "the two end nodes [a, b]");
-      if (!nodes.is_array() || nodes.size() != 2) r_.expected(nodes, child(path, "nodes"), "two nodes [a, b]");
+      if (!nodes.is_array() || nodes.size() != 2)
+        r_.expected(nodes, child(path, "nodes"), "two nodes [a, b]");
       CableElement e;
-      for (std::size_t k = 0; k < 2; ++k) e.nodes[k] = raw_node(nodes.items()[k], child(child(path, "nodes"), k));
+      for (std::size_t k = 0; k < 2; ++k)
+        e.nodes[k] = raw_node(nodes.items()[k], child(child(path, "nodes"), k));
       if (e.nodes[0] == e.nodes[1])
-        r_.fail(nodes.items()[1], child(child(path, "nodes"), 1), "expected two distinct nodes, got " + node_name(e.nodes[0]) + " twice");
-      e.property = property(r_.required(c, path, "property", "a cable property name"), child(path, "property"),
-                            cable_property_names_, "cable property");
+        r_.fail(nodes.items()[1], child(child(path, "nodes"), 1),
+                "expected two distinct nodes, got " + node_name(e.nodes[0]) + " twice");
+      e.property = property(r_.required(c, path, "property", "a cable property name"),
+                            child(path, "property"), cable_property_names_, "cable property");
       e.cut_length = cut_length(r_.required(c, path, "cut_length", "m, \"distance\" or {\"factor\": f}"),
                                 child(path, "cut_length"), e.nodes[0], e.nodes[1], true);
       e.schedule = cable_schedule(c.find("schedule"), child(path, "schedule"));
@@ -763,12 +836,14 @@ private:
     r_.array(*v, "point_masses", "an array of {\"node\": ..., \"mass\": ...}");
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("point_masses", i);
-      const Value& p = r_.object(v->items()[i], path, "an object {\"node\": ..., \"mass\": ..., \"drag_area\": ...}");
+      const Value& p =
+          r_.object(v->items()[i], path, "an object {\"node\": ..., \"mass\": ..., \"drag_area\": ...}");
       r_.keys(p, path, {"node", "mass", "drag_area"});
       PointMass pm;
       pm.node = raw_node(r_.required(p, path, "node", node_what()), child(path, "node"));
       pm.mass = r_.positive(r_.required(p, path, "mass", "kg"), child(path, "mass"), "a mass (kg)");
-      if (const Value* a = p.find("drag_area")) pm.drag_area = r_.non_negative(*a, child(path, "drag_area"), "a drag area C_D S (m^2)");
+      if (const Value* a = p.find("drag_area"))
+        pm.drag_area = r_.non_negative(*a, child(path, "drag_area"), "a drag area C_D S (m^2)");
       s_.point_masses.push_back(pm);
     }
   }
@@ -781,7 +856,8 @@ private:
     if (from_mesh()) {
       for (const auto& m : s_.membranes)
         for (int N : m.nodes) used[static_cast<std::size_t>(N)] = true;
-      for (const auto& c : s_.cables) used[static_cast<std::size_t>(c.nodes[0])] = used[static_cast<std::size_t>(c.nodes[1])] = true;
+      for (const auto& c : s_.cables)
+        used[static_cast<std::size_t>(c.nodes[0])] = used[static_cast<std::size_t>(c.nodes[1])] = true;
       for (const auto& p : s_.point_masses) used[static_cast<std::size_t>(p.node)] = true;
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -791,8 +867,9 @@ private:
       if (from_mesh()) out_.node_tags.push_back(mesh_->node_tag(static_cast<int>(i)));
     }
     if (s_.nodes.empty())
-      r_.fail(*mesh_value_, "mesh", "expected membranes, cables or point masses on the mesh nodes, got none "
-                                    "(map groups in mesh.membranes or mesh.cables)");
+      r_.fail(*mesh_value_, "mesh",
+              "expected membranes, cables or point masses on the mesh nodes, got none "
+              "(map groups in mesh.membranes or mesh.cables)");
     auto f = [&](int raw) { return final_of_raw_[static_cast<std::size_t>(raw)]; };
     for (auto& m : s_.membranes)
       for (int& N : m.nodes) N = f(N);
@@ -810,10 +887,12 @@ private:
     std::vector<const char*> present;
     for (const char* k : {"node", "nodes", "group", "all"})
       if (entry.find(k)) present.push_back(k);
-    const std::string choices = allow_all ? "'node', 'nodes', 'group' or 'all'" : "'node', 'nodes' or 'group'";
+    const std::string choices =
+        allow_all ? "'node', 'nodes', 'group' or 'all'" : "'node', 'nodes' or 'group'";
     if (present.size() != 1)
-      r_.fail(entry, path, "expected exactly one of " + choices + ", got " +
-                               (present.empty() ? std::string("none") : std::to_string(present.size())));
+      r_.fail(entry, path,
+              "expected exactly one of " + choices + ", got " +
+                  (present.empty() ? std::string("none") : std::to_string(present.size())));
     const std::string key = present.front();
     const Value& v = *entry.find(key);
     const std::string p = child(path, key);
@@ -825,15 +904,18 @@ private:
       for (std::size_t k = 0; k < v.size(); ++k) {
         const int N = node(v.items()[k], child(p, k));
         if (std::find(out.begin(), out.end(), N) != out.end())
-          r_.fail(v.items()[k], child(p, k), "expected distinct nodes, got " + describe(v.items()[k]) + " twice");
+          r_.fail(v.items()[k], child(p, k),
+                  "expected distinct nodes, got " + describe(v.items()[k]) + " twice");
         out.push_back(N);
       }
     } else if (key == "group") {
       for (int raw : raw_group_nodes(v, p))
-        if (final_of_raw_[static_cast<std::size_t>(raw)] >= 0) out.push_back(final_of_raw_[static_cast<std::size_t>(raw)]);
+        if (final_of_raw_[static_cast<std::size_t>(raw)] >= 0)
+          out.push_back(final_of_raw_[static_cast<std::size_t>(raw)]);
       if (out.empty())
-        r_.fail(v, p, "expected a group with nodes in the model, got \"" + v.as_string() +
-                          "\", none of whose nodes is in a membrane, cable or point mass");
+        r_.fail(v, p,
+                "expected a group with nodes in the model, got \"" + v.as_string() +
+                    "\", none of whose nodes is in a membrane, cable or point mass");
     } else {
       if (!allow_all) r_.fail(v, p, "expected " + choices);
       if (!r_.boolean(v, p, "true")) r_.expected(v, p, "true (or leave 'all' out)");
@@ -851,9 +933,10 @@ private:
       const Value& l = r_.object(v->items()[i], path, "an object {\"node\": ..., \"force\": [fx, fy, fz]}");
       r_.keys(l, path, {"node", "nodes", "group", "force", "schedule"});
       const auto nodes = select_nodes(l, path, false);
-      const Vec3 f = r_.vec3(r_.required(l, path, "force", "[fx, fy, fz] in N, per node"), child(path, "force"),
-                             "a force (N)");
-      const int sched = l.find("schedule") ? schedule_index(*l.find("schedule"), child(path, "schedule")) : -1;
+      const Vec3 f = r_.vec3(r_.required(l, path, "force", "[fx, fy, fz] in N, per node"),
+                             child(path, "force"), "a force (N)");
+      const int sched =
+          l.find("schedule") ? schedule_index(*l.find("schedule"), child(path, "schedule")) : -1;
       for (int N : nodes) s_.nodal_loads.push_back({N, f, sched});
     }
   }
@@ -864,18 +947,22 @@ private:
     r_.array(*v, "pressure_groups", "an array of {\"group\" or \"elements\", \"pressure\", \"factor\"}");
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("pressure_groups", i);
-      const Value& g = r_.object(v->items()[i], path, "an object {\"group\" or \"elements\", \"pressure\", \"factor\"}");
+      const Value& g =
+          r_.object(v->items()[i], path, "an object {\"group\" or \"elements\", \"pressure\", \"factor\"}");
       r_.keys(g, path, {"name", "group", "elements", "pressure", "factor"});
       PressureGroup pg;
       const Value* group = g.find("group");
       const Value* elements = g.find("elements");
       if ((group != nullptr) == (elements != nullptr))
-        r_.fail(g, path, "expected exactly one of 'group' (a mesh surface group) or 'elements' (indices into "
-                         "\"membranes\")");
+        r_.fail(g, path,
+                "expected exactly one of 'group' (a mesh surface group) or 'elements' (indices into "
+                "\"membranes\")");
       if (group) {
-        if (!from_mesh()) r_.fail(*group, child(path, "group"), "expected 'elements' (a scene without a mesh has no groups of elements)");
-        const GmshGroup& mg = mesh_group(r_.string(*group, child(path, "group"), "a group name"), group->location(),
-                                         child(path, "group"), 2, "surface");
+        if (!from_mesh())
+          r_.fail(*group, child(path, "group"),
+                  "expected 'elements' (a scene without a mesh has no groups of elements)");
+        const GmshGroup& mg = mesh_group(r_.string(*group, child(path, "group"), "a group name"),
+                                         group->location(), child(path, "group"), 2, "surface");
         for (int e : mg.elements) {
           const int m = membrane_of_element_[static_cast<std::size_t>(e)];
           if (m < 0)
@@ -893,8 +980,11 @@ private:
         r_.nonempty_array(*elements, p, "a non-empty array of " + what);
         for (std::size_t k = 0; k < elements->size(); ++k) {
           const Value& e = elements->items()[k];
-          const long m = r_.integer(e, child(p, k), "an index in [0, " + std::to_string(n_inline) + ") into \"membranes\"");
-          if (m < 0 || m >= n_inline) r_.expected(e, child(p, k), "an index in [0, " + std::to_string(n_inline) + ") into \"membranes\"");
+          const long m = r_.integer(e, child(p, k),
+                                    "an index in [0, " + std::to_string(n_inline) + ") into \"membranes\"");
+          if (m < 0 || m >= n_inline)
+            r_.expected(e, child(p, k),
+                        "an index in [0, " + std::to_string(n_inline) + ") into \"membranes\"");
           const int idx = n_mesh_membranes_ + static_cast<int>(m);
           if (std::find(pg.membranes.begin(), pg.membranes.end(), idx) != pg.membranes.end())
             r_.fail(e, child(p, k), "expected distinct elements, got " + std::to_string(m) + " twice");
@@ -911,11 +1001,13 @@ private:
   }
 
   void read_gravity_air_damping() {
-    if (const Value* g = root_.find("gravity")) s_.gravity = r_.vec3(*g, "gravity", "an acceleration (m/s^2)");
+    if (const Value* g = root_.find("gravity"))
+      s_.gravity = r_.vec3(*g, "gravity", "an acceleration (m/s^2)");
     if (const Value* a = root_.find("air")) {
       r_.object(*a, "air", "an object {\"density\": ..., \"wind\": [...]}");
       r_.keys(*a, "air", {"density", "wind"});
-      s_.air.density = r_.non_negative(r_.required(*a, "air", "density", "kg/m^3"), "air.density", "a density (kg/m^3)");
+      s_.air.density =
+          r_.non_negative(r_.required(*a, "air", "density", "kg/m^3"), "air.density", "a density (kg/m^3)");
       if (const Value* w = a->find("wind")) s_.air.wind = r_.vec3(*w, "air.wind", "a wind velocity (m/s)");
     }
     if (const Value* d = root_.find("damping")) {
@@ -924,11 +1016,13 @@ private:
       if (const Value* eta = d->find("eta")) {
         s_.damping.eta = time_function(*eta, "damping.eta");
         if (!(s_.damping.eta.min_value() >= 0))
-          r_.fail(*eta, "damping.eta", "expected a mass-proportional damping eta(t) >= 0 (1/s), got a minimum of " +
-                                           num(s_.damping.eta.min_value()));
+          r_.fail(*eta, "damping.eta",
+                  "expected a mass-proportional damping eta(t) >= 0 (1/s), got a minimum of " +
+                      num(s_.damping.eta.min_value()));
       }
       if (const Value* l = d->find("lambda"))
-        s_.damping.lambda = r_.non_negative(*l, "damping.lambda", "a stiffness-proportional damping lambda (s)");
+        s_.damping.lambda =
+            r_.non_negative(*l, "damping.lambda", "a stiffness-proportional damping lambda (s)");
     }
     if (const Value* m = root_.find("mass_matrix")) {
       r_.object(*m, "mass_matrix", "an object {\"membranes\": ..., \"cables\": ...}");
@@ -954,12 +1048,15 @@ private:
     s_.fixed.assign(s_.nodes.size(), {false, false, false});
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string path = child("fixed", i);
-      const Value& f = r_.object(v->items()[i], path, "an object {\"node\", \"nodes\", \"group\" or \"all\"; \"components\"}");
+      const Value& f = r_.object(v->items()[i], path,
+                                 "an object {\"node\", \"nodes\", \"group\" or \"all\"; \"components\"}");
       r_.keys(f, path, {"node", "nodes", "group", "all", "components"});
       std::array<bool, 3> comp{true, true, true};
       if (const Value* c = f.find("components")) comp = components(*c, child(path, "components"));
       for (int N : select_nodes(f, path, true))
-        for (int k = 0; k < 3; ++k) s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)] |= comp[static_cast<std::size_t>(k)];
+        for (int k = 0; k < 3; ++k)
+          s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)] |=
+              comp[static_cast<std::size_t>(k)];
     }
   }
 
@@ -988,13 +1085,16 @@ private:
       r_.array(*list, path, "an array of {\"node\", \"nodes\", \"group\" or \"all\"; \"value\": [x, y, z]}");
       for (std::size_t i = 0; i < list->size(); ++i) {
         const std::string p = child(path, i);
-        const Value& e = r_.object(list->items()[i], p, "an object {\"node\", \"nodes\", \"group\" or \"all\"; \"value\": [x, y, z]}");
+        const Value& e =
+            r_.object(list->items()[i], p,
+                      "an object {\"node\", \"nodes\", \"group\" or \"all\"; \"value\": [x, y, z]}");
         r_.keys(e, p, {"node", "nodes", "group", "all", "value"});
         const Value& val = r_.required(e, p, "value", std::string("[x, y, z] in ") + unit);
         const Vec3 x = r_.vec3(val, child(p, "value"), std::string("a vector (") + unit + ")");
         for (int N : select_nodes(e, p, true)) {
           for (int k = 0; k < 3; ++k)
-            if (!s_.fixed.empty() && s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)] && x[k] != 0)
+            if (!s_.fixed.empty() && s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)] &&
+                x[k] != 0)
               r_.fail(val, child(p, "value"),
                       "expected 0 in component " + std::string(1, "xyz"[k]) + " of " + model_node_name(N) +
                           ", which is fixed, got " + num(x[k]));
@@ -1021,17 +1121,21 @@ private:
 
   void read_time() {
     const Value& t = r_.object(
-        r_.required(root_, "(top level)", "time", "{\"t_end\": ..., \"dt\": ..., \"output_every\": ...}"), "time",
-        "an object {\"t_end\": ..., \"dt\": ..., \"output_every\": ..., \"snapshot_every\" or \"snapshot_times\"}");
+        r_.required(root_, "(top level)", "time", "{\"t_end\": ..., \"dt\": ..., \"output_every\": ...}"),
+        "time",
+        "an object {\"t_end\": ..., \"dt\": ..., \"output_every\": ..., \"snapshot_every\" or "
+        "\"snapshot_times\"}");
     r_.keys(t, "time", {"t_end", "dt", "output_every", "snapshot_every", "snapshot_times"});
-    out_.t_end = r_.positive(r_.required(t, "time", "t_end", "end time in s"), "time.t_end", "an end time (s)");
+    out_.t_end =
+        r_.positive(r_.required(t, "time", "t_end", "end time in s"), "time.t_end", "an end time (s)");
     if (const Value* dt = t.find("dt")) out_.dt = r_.positive(*dt, "time.dt", "a time step (s)");
     if (const Value* o = t.find("output_every"))
       out_.output_every = r_.non_negative(*o, "time.output_every", "an output interval (s; 0 = every step)");
     const Value* every = t.find("snapshot_every");
     const Value* times = t.find("snapshot_times");
     if (every && times)
-      r_.fail(*times, "time.snapshot_times", "expected either \"snapshot_every\" or \"snapshot_times\", not both");
+      r_.fail(*times, "time.snapshot_times",
+              "expected either \"snapshot_every\" or \"snapshot_times\", not both");
     if (every) out_.snapshot_every = r_.positive(*every, "time.snapshot_every", "a snapshot interval (s)");
     if (times) {
       r_.nonempty_array(*times, "time.snapshot_times", "a non-empty array of times (s)");
@@ -1039,9 +1143,12 @@ private:
         const std::string p = child("time.snapshot_times", i);
         const Value& x = times->items()[i];
         const double s = r_.number(x, p, "a time in [0, t_end] (s)");
-        if (!(s >= 0 && s <= out_.t_end)) r_.expected(x, p, "a time in [0, t_end = " + num(out_.t_end) + "] (s)");
+        if (!(s >= 0 && s <= out_.t_end))
+          r_.expected(x, p, "a time in [0, t_end = " + num(out_.t_end) + "] (s)");
         if (i > 0 && !(s > out_.snapshot_times.back()))
-          r_.fail(x, p, "expected times that increase strictly, got " + num(s) + " after " + num(out_.snapshot_times.back()));
+          r_.fail(x, p,
+                  "expected times that increase strictly, got " + num(s) + " after " +
+                      num(out_.snapshot_times.back()));
         out_.snapshot_times.push_back(s);
       }
     }
@@ -1068,7 +1175,8 @@ private:
       return k >= 0 && static_cast<std::size_t>(k) < n ? k : -1;
     };
     if (const long k = index(membrane, membrane_origin_.size()); k >= 0)
-      hint += "; membrane element " + std::to_string(k) + " is " + membrane_origin_[static_cast<std::size_t>(k)];
+      hint +=
+          "; membrane element " + std::to_string(k) + " is " + membrane_origin_[static_cast<std::size_t>(k)];
     if (const long k = index(cable, cable_origin_.size()); k >= 0)
       hint += "; cable element " + std::to_string(k) + " is " + cable_origin_[static_cast<std::size_t>(k)];
     if (from_mesh())
@@ -1115,13 +1223,16 @@ std::optional<ProblemFile> read_problem_file(const std::string& path) {
         r.expected(v, "parameters." + key, "a number, a boolean or a string");
       }
       f.parameters[key] = text;
-      f.where[key] = path + ":" + std::to_string(v.location().line) + ":" + std::to_string(v.location().column);
+      f.where[key] =
+          path + ":" + std::to_string(v.location().line) + ":" + std::to_string(v.location().column);
     }
   }
   return f;
 }
 
-SceneFile load_scene_file(const std::string& path) { return parse_scene_file(json::read_text_file(path), path); }
+SceneFile load_scene_file(const std::string& path) {
+  return parse_scene_file(json::read_text_file(path), path);
+}
 
 State initial_state(const SceneFile& file, const DofMap& dofs) {
   if (dofs.n_nodes() != file.initial_displacement.cols() || dofs.n_nodes() != file.initial_velocity.cols())

@@ -29,19 +29,19 @@ namespace para {
 
 /// A scene file, read and checked.
 struct SceneFile {
-  std::string path;                     ///< the scene file, as given
-  std::string description;              ///< "description", if any
+  std::string path;         ///< the scene file, as given
+  std::string description;  ///< "description", if any
   Scene scene;
   // Run settings ("time").
-  double t_end = 0;                     ///< end time (s), > 0
-  std::optional<double> dt;             ///< step (s), > 0, if given
-  double output_every = 0;              ///< output interval (s); 0 = after every accepted step
-  double snapshot_every = 0;            ///< full-field snapshot interval (s); 0 = none or snapshot_times
-  std::vector<double> snapshot_times;   ///< explicit snapshot times (s), increasing, in [0, t_end]
+  double t_end = 0;                    ///< end time (s), > 0
+  std::optional<double> dt;            ///< step (s), > 0, if given
+  double output_every = 0;             ///< output interval (s); 0 = after every accepted step
+  double snapshot_every = 0;           ///< full-field snapshot interval (s); 0 = none or snapshot_times
+  std::vector<double> snapshot_times;  ///< explicit snapshot times (s), increasing, in [0, t_end]
   // Initial state ("initial"), per node; zero where not given.
   Eigen::Matrix3Xd initial_displacement;  ///< 3 × n_nodes (m)
   Eigen::Matrix3Xd initial_velocity;      ///< 3 × n_nodes (m/s)
-  std::vector<Probe> probes;            ///< in file order
+  std::vector<Probe> probes;              ///< in file order
   // Mesh provenance.
   std::string mesh_file;                ///< the mesh file read (resolved path), empty for inline nodes
   std::vector<std::int64_t> node_tags;  ///< Gmsh tag of each Scene node; empty for inline nodes
@@ -55,8 +55,8 @@ struct ProblemFile {
   std::string path;
   std::string problem;
   std::string description;
-  ParamSet parameters;                          ///< key → value text
-  std::map<std::string, std::string> where;     ///< key → "FILE:LINE:COL", for messages
+  ParamSet parameters;                       ///< key → value text
+  std::map<std::string, std::string> where;  ///< key → "FILE:LINE:COL", for messages
 };
 
 /// The problem file at `path`, or nullopt if the file is a scene (its top level has no "problem"

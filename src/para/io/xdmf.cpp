@@ -22,23 +22,34 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (const char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
 }
 
 /// Row `row` of the k × n × 3 dataset `dataset` as an n × 3 (1 × n × 3) hyperslab item.
-void hyperslab(std::ostream& o, const std::string& indent, const std::string& h5, const char* dataset, long row,
-               long k, long n) {
+void hyperslab(std::ostream& o, const std::string& indent, const std::string& h5, const char* dataset,
+               long row, long k, long n) {
   o << indent << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"1 " << n << " 3\" Type=\"HyperSlab\">\n"
-    << indent << "  <DataItem Dimensions=\"3 3\" NumberType=\"Int\" Format=\"XML\">" << row << " 0 0 1 1 1 1 " << n
-    << " 3</DataItem>\n"
+    << indent << "  <DataItem Dimensions=\"3 3\" NumberType=\"Int\" Format=\"XML\">" << row << " 0 0 1 1 1 1 "
+    << n << " 3</DataItem>\n"
     << indent << "  <DataItem Dimensions=\"" << k << ' ' << n
     << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << dataset << "</DataItem>\n"
     << indent << "</DataItem>\n";
@@ -84,7 +95,8 @@ std::string xdmf_document(const XdmfLayout& layout, const std::vector<double>& t
   return o.str();
 }
 
-void write_xdmf(const std::filesystem::path& path, const XdmfLayout& layout, const std::vector<double>& times) {
+void write_xdmf(const std::filesystem::path& path, const XdmfLayout& layout,
+                const std::vector<double>& times) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   {
@@ -96,7 +108,9 @@ void write_xdmf(const std::filesystem::path& path, const XdmfLayout& layout, con
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+  if (ec)
+    throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path.string() +
+                             "': " + ec.message());
 }
 
 }  // namespace para

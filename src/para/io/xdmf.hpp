@@ -28,6 +28,7 @@ std::string xdmf_document(const XdmfLayout& layout, const std::vector<double>& t
 
 /// Writes xdmf_document() to `path` through a temporary file renamed into place, so that a
 /// reader never sees a half-written sidecar. Throws std::runtime_error naming the path.
-void write_xdmf(const std::filesystem::path& path, const XdmfLayout& layout, const std::vector<double>& times);
+void write_xdmf(const std::filesystem::path& path, const XdmfLayout& layout,
+                const std::vector<double>& times);
 
 }  // namespace para

@@ -16,11 +16,11 @@ struct LinearSolverStats {
   int factorizations = 0;       ///< numeric factorizations (full or refactor)
   int full_factorizations = 0;  ///< of which with a new pivot order
   int solves = 0;
-  int iterations = 0;           ///< iterative solvers: total Krylov iterations
+  int iterations = 0;  ///< iterative solvers: total Krylov iterations
 };
 
 class LinearSolver {
-public:
+ public:
   virtual ~LinearSolver() = default;
   virtual std::string_view name() const = 0;
   /// Symbolic analysis of the fixed pattern (once).

@@ -11,7 +11,7 @@
 namespace para {
 
 class NonlinearSystem {
-public:
+ public:
   virtual ~NonlinearSystem() = default;
   virtual const SparsityPattern& pattern() const = 0;
   /// g(x). Recoverable on a non-finite value or a collapsed element.
@@ -39,7 +39,7 @@ struct SolveReport {
 };
 
 class NonlinearSolver {
-public:
+ public:
   virtual ~NonlinearSolver() = default;
   /// Solves in place from the initial guess x. Never silent: a non-converged solve returns
   /// Recoverable with the reason in `note`.

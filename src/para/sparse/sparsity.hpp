@@ -14,7 +14,7 @@ namespace para {
 using ElementDofs = std::vector<int>;
 
 class SparsityPattern {
-public:
+ public:
   SparsityPattern() = default;
   /// Union of the dense blocks element_dofs[e] x element_dofs[e] plus the full diagonal.
   /// Entries equal to -1 are skipped. Rows within a column are sorted.
@@ -28,7 +28,7 @@ public:
   int slot(int row, int col) const;
   bool operator==(const SparsityPattern& o) const = default;
 
-private:
+ private:
   int n_ = 0;
   std::vector<int> col_ptr_{0};
   std::vector<int> row_idx_;
@@ -37,7 +37,7 @@ private:
 /// Element-local (a, b) -> value slot, computed once (row-major n_e x n_e per element;
 /// -1 where a row or column is constrained).
 class ScatterMap {
-public:
+ public:
   ScatterMap() = default;
   ScatterMap(const SparsityPattern& p, const std::vector<ElementDofs>& element_dofs);
   std::span<const int> slots(int element) const {
@@ -45,14 +45,14 @@ public:
   }
   int n_elements() const { return static_cast<int>(offset_.size()) - 1; }
 
-private:
+ private:
   std::vector<int> offset_{0};
   std::vector<int> slots_;
 };
 
 /// Values on a shared pattern; never allocates after construction.
 class PatternMatrix {
-public:
+ public:
   using EigenView = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>>;
 
   PatternMatrix() = default;
@@ -81,7 +81,7 @@ public:
   /// (row, col) value; 0 if outside the pattern (set-up and tests only).
   double coeff(int row, int col) const;
 
-private:
+ private:
   const SparsityPattern* pattern_ = nullptr;
   std::vector<double> values_;
 };
