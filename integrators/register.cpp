@@ -28,8 +28,8 @@ std::vector<ParamSpec> implicit_specs() {
           .alias("linear"),
       ParamSpec::integer(
           "max_iters", d.max_iters, 2, 1000,
-          "Newton iteration limit per step (>= 2: the increment test needs a confirming iteration, "
-          "even on a linear system)"),
+          "Newton iteration limit per step (>= 2: with increment_estimate=false the increment test "
+          "needs a confirming iteration, even on a linear system)"),
       ParamSpec::real("residual_tol", d.residual_tol, 0, 1,
                       "Newton: ||g||_inf <= residual_tol * g_scale (force)")
           .open_min()
@@ -39,6 +39,9 @@ std::vector<ParamSpec> implicit_specs() {
           .open_min()
           .open_max(),
       ParamSpec::boolean("line_search", d.line_search, "backtracking line search in Newton"),
+      ParamSpec::boolean("increment_estimate", d.estimate_increment,
+                         "nonlinear=newton: once ||g|| is small, estimate the next increment with the "
+                         "factors at hand instead of a confirming factorization (see newton.hpp)"),
       ParamSpec::boolean("modified_newton", false,
                          "nonlinear=kinsol only: keep the Jacobian and its factorization for up to 10 "
                          "iterations (KINSOL's modified Newton); the default is full Newton"),
@@ -68,6 +71,7 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   o.increment_tol = r.real("increment_tol");
   o.line_search = r.boolean("line_search");
   o.max_backtracks = r.integer("max_backtracks");
+  o.estimate_increment = r.boolean("increment_estimate");
   const std::string& ls = r.choice("linear_solver");
   ImplicitParts parts;
   parts.length_floor = r.real("length_floor");
@@ -81,12 +85,15 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
                        " cannot be combined with it");
     parts.solver = std::make_unique<KinsolSolver>(KinsolOptions{o.max_iters, o.residual_tol, o.increment_tol,
                                                                 o.line_search, r.boolean("modified_newton")});
+    if (r.given("increment_estimate"))
+      throw InputError(r.component() + ": increment_estimate applies to nonlinear=newton only");
     parts.settings["modified_newton"] = all.at("modified_newton");
     parts.settings["nonlinear_solver"] = "kinsol";
     return parts;
   }
   if (r.boolean("modified_newton"))
     throw InputError(r.component() + ": modified_newton applies to nonlinear=kinsol only");
+  parts.settings["increment_estimate"] = all.at("increment_estimate");
   auto linear = make_linear_solver(ls);
   parts.load_stiffness = !linear->symmetric();
   parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));

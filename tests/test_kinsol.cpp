@@ -189,6 +189,17 @@ TEST(Kinsol, OnlyWithKlu) {
                InputError);
 }
 
+TEST(Kinsol, IncrementEstimateIsTheInHouseNewtonsOnly) {
+  try {
+    integrators().make("newmark", {{"nonlinear", "kinsol"}, {"increment_estimate", "true"}});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("increment_estimate applies to nonlinear=newton"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(integrators().make("newmark", {{"increment_estimate", "true"}}));
+}
+
 }  // namespace
 }  // namespace para
 

@@ -192,6 +192,34 @@ TEST(Newton, ConvergenceNeedsBothTheResidualAndTheIncrement) {
   EXPECT_LE(r.increment_norm, 1e-10);
 }
 
+TEST(Newton, IncrementEstimateSavesTheConfirmingFactorization) {
+  {
+    TinyLinear sys;  // linear: the estimate with the factors at hand is exactly the next step, 0
+    auto newton = make_newton({.estimate_increment = true});
+    Vec x = Vec::Zero(1);
+    const SolveReport r = newton.solve(sys, x);
+    ASSERT_EQ(r.status, Status::Ok) << r.note;
+    EXPECT_NEAR(x[0], 1.0, 1e-10);
+    EXPECT_EQ(r.iterations, 1);
+    EXPECT_EQ(r.factorizations, 1);
+    EXPECT_LE(r.increment_norm, 1e-10);
+  }
+  CubicChain full_sys(40, 2.0), est_sys(40, 2.0);
+  auto full = make_newton();
+  auto est = make_newton({.estimate_increment = true});
+  Vec xf = Vec::Zero(40), xe = Vec::Zero(40);
+  const SolveReport rf = full.solve(full_sys, xf);
+  const SolveReport re = est.solve(est_sys, xe);
+  ASSERT_EQ(rf.status, Status::Ok) << rf.note;
+  ASSERT_EQ(re.status, Status::Ok) << re.note;
+  // Quadratic convergence: the full solve's last step only confirms; the estimate replaces it.
+  EXPECT_EQ(re.iterations, rf.iterations - 1);
+  EXPECT_EQ(re.factorizations, re.iterations);
+  EXPECT_LE(re.increment_norm, 1e-10 * est_sys.x_scale());
+  // The accepted point x_{k+1} − δ is as close to the root as the confirmed one.
+  EXPECT_LT((xe - est_sys.root()).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
 TEST(Newton, RecoverableEvaluationMakesTheSolveRecoverable) {
   {
     CubicChain sys(20, 1.0);

@@ -164,6 +164,20 @@ SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
     rep.residual_history.push_back(g_norm);
     rep.residual_norm = g_norm;
     if (g_norm <= g_tol && rep.increment_norm <= x_tol) return finish(Status::Ok, {});
+    if (g_norm <= g_tol && opt_.estimate_increment) {
+      // The next increment with the factors at hand: δ = J(x_k)⁻¹ g(x_{k+1}), x ← x − δ (class comment).
+      const auto t1 = Clock::now();
+      s = linear_->solve(g_, dx_);
+      rep.t_solve += seconds_since(t1);
+      if (s == Status::Ok && dx_.allFinite()) {
+        const double estimate = dx_.lpNorm<Eigen::Infinity>();
+        if (estimate <= x_tol) {
+          x -= dx_;  // the estimated step, taken (its residual is not evaluated)
+          rep.increment_norm = estimate;
+          return finish(Status::Ok, {});
+        }
+      }
+    }
   }
 
   const double g_rel = g_norm / g_scale, x_rel = rep.increment_norm / x_scale;

@@ -13,7 +13,17 @@
 /// Convergence requires BOTH  ‖g(x_{k+1})‖∞ ≤ residual_tol · sys.g_scale()  AND
 /// ‖λ_k Δx_k‖∞ ≤ increment_tol · sys.x_scale(): the system supplies the scales (e.g. a force scale
 /// and a length scale), so the tolerances are relative and unit-free. Hence at least one iteration
-/// is always done, and a solve whose last step was large takes one more, cheap-to-check step.
+/// is always done. With estimate_increment (default off), when ‖g(x_{k+1})‖ is small but the step
+/// that led there was not (quadratic convergence: the last step is large, the next one tiny), the
+/// next increment is estimated with the factors already at hand, δ = J(x_k)⁻¹ g(x_{k+1}) (one
+/// solve, no factorization); when ‖δ‖∞ ≤ increment_tol · x_scale the solve ends at x_{k+1} − δ,
+/// with increment_norm = ‖δ‖∞ and residual_norm that of x_{k+1}, the last point evaluated.
+/// J(x_k) differs from J(x_{k+1}) by O(‖Δx_k‖), so δ is the next Newton step up to a relative
+/// O(‖Δx_k‖): this saves the factorization a confirming step would cost. Measured: 13 % fewer
+/// iterations on the ring-slot smoke run and 5 % on the cross's, but the full ring-slot run takes
+/// 34 % more (23 761, with 146 rejected steps instead of 29) and the parafoil smoke run 2.2 times
+/// the steps: accepting the less refined state makes the slack-line and wrinkling steps that
+/// follow harder. Hence off by default.
 /// Anything else is reported, never silent: no convergence within max_iters, a non-finite g or Δx,
 /// a Recoverable evaluation, a failed factorization or linear solve, or a failed line search give
 /// SolveReport::status = Recoverable with a note; a Fatal evaluation gives Fatal. On failure x holds
@@ -36,6 +46,9 @@ struct NewtonOptions {
   bool line_search = false;      ///< backtracking (Armijo, halving) on ½‖g‖²
   int max_backtracks = 8;
   bool reuse_jacobian = false;  ///< modified Newton: factor once per solve
+  /// Accept x_{k+1} − δ when ‖g‖ is small and the next increment δ, estimated with the current
+  /// factors, is small (no confirming factorization); off: a full confirming Newton step.
+  bool estimate_increment = false;
 };
 
 class NewtonSolver final : public NonlinearSolver {
