@@ -218,6 +218,8 @@ def parafoil(run, figs):
     numbers = {"glide": describe(glide), "glide_5s_earlier": describe(steady_early), "after_flare": describe(after),
                "node_A_glide": describe(node_a_glide), "node_A_after_flare": describe(node_a_after)}
     times = [float(s) for s in a.get("problem.figure_inflation_times", "0,0.5,1,2,3,5").split(",")]
+    render_snapshots.render(RUNPATH["parafoil"], [0.0], figs["parafoil_fig6"], columns=1, mirror_y=True,
+                            title="Parafoil: cut pattern\n(cf. paper Fig. 6)")
     render_snapshots.render(RUNPATH["parafoil"], times, figs["parafoil_fig7"], columns=3, mirror_y=True,
                             title="Parafoil: inflation from the cut pattern (cf. paper Fig. 7)")
     marks = [t_flare, t_flare + flare]
@@ -328,6 +330,8 @@ def ringslot(run, figs):
                "initial_velocity": v[0].tolist()}
     seq1 = [0.03 * k for k in range(1, 17)]
     seq2 = [0.51 + 0.03 * k for k in range(16)]
+    render_snapshots.render(RUNPATH["ringslot"], [0.0], figs["ringslot_fig10"], columns=1,
+                            title="Ring-slot: folded bundle\n(cf. paper Fig. 10)")
     render_snapshots.render(RUNPATH["ringslot"], seq1, figs["ringslot_fig11"], columns=8, payload_fixed=True,
                             follow=False, title="Ring-slot: inflation 0.03-0.48 s, payload fixed (cf. paper Fig. 11)")
     render_snapshots.render(RUNPATH["ringslot"], seq2, figs["ringslot_fig12"], columns=8, payload_fixed=True,
@@ -340,8 +344,8 @@ def ringslot(run, figs):
 
 
 PROBLEMS = {"cross": (cross, ["fig2", "fig3", "fig4", "fig5"]),
-            "parafoil": (parafoil, ["fig7", "fig8", "fig9"]),
-            "ringslot": (ringslot, ["fig11", "fig12", "fig13", "fig14"])}
+            "parafoil": (parafoil, ["fig6", "fig7", "fig8", "fig9"]),
+            "ringslot": (ringslot, ["fig10", "fig11", "fig12", "fig13", "fig14"])}
 RUNPATH = {}
 
 
