@@ -21,13 +21,23 @@
 // moment is balanced only by the drag of the lines (about half of D, acting about H/2 above C):
 //   |F_p| e ≈ ½ D_lines H.
 // The rigid-section design (design_confluence) is only the starting point of the rigging: the
-// inflated membrane wing (arc, billowed cells) flies steeper. Measured on the default run: steady
-// from ~25 s at 10.5 m/s forward, 11.8 m/s down (glide ratio ≈ 0.9). The start from rest, with e
-// trimmed from 0, pitches the wing forward until the leading edge is level with the payload (93°
-// at 3.9 s) and back (−29° at 5.6 s) before the glide settles by ~7 s: at rest nothing but the
-// damping resists a pitching moment. The start is chaotic, not tunable: start_arm = −0.05 m makes
-// a full forward loop, −0.1 m a backward swing to −70°; a longer damping ramp (15 s) two loops;
-// starting at 15.8 m/s along the glide path (η 5 or 50) a backward loop.
+// inflated membrane wing (arc, billowed cells) flies steeper.
+//
+// Why these defaults (all measured; the start is sensitive, so they are stated, not hidden):
+//  - Δt = 0.005 s. On the smoke run Δt = 0.01, 0.005, 0.0025, 0.001 s give ledger energy errors
+//    1.04, 0.24, 0.15, 0.064 and the last three the same final velocities; at 0.01 s the steps are
+//    cut 42 times and the full run ends in another state altogether (a forward glide that at
+//    0.005 and 0.0025 s is a backward loop and a backward drift). 0.005 s is also faster than
+//    0.01 s (fewer cuts, 2 Newton iterations a step instead of 14 during the inflation).
+//  - start_arm = 0.3 m: at rest nothing but the damping resists a pitching moment (the pitch is
+//    neutral: in the falling frame the effective gravity −F_p/M turns with the wing), so the
+//    rigging during the inflation must put the inflated wing's resultant close to C. Measured
+//    (Δt = 0.005 s, first 8 s): start_arm 0.2 m and less loop backwards, 0.5 m forwards; 0.25,
+//    0.3 and 0.35 m swing (−14° to +67° of the leading edge from above the payload) but do not loop.
+//  - pitch_arm = 0.8 m: the rigging angle at the quarter chord is then 7.8° (problems.md: 6–8°);
+//    0.6 m and 1.0 m give glide ratios 1.29 and 1.88 (measured), 0.8 m gives 1.72.
+// Measured on the default run: steady from ~25 s at 13.6 m/s forward, 7.9 m/s down; the flare
+// slows it to 9.8 m/s forward.
 
 namespace para {
 
@@ -183,7 +193,7 @@ std::vector<double> chord_stations(const Airfoil& foil, double h) {
 /// Everything the problem builds: the scene and the indices the probes and tests need.
 struct Layout {
   Scene scene;
-  Design start, design;  ///< rigging at the start (e = 0) and for the glide (e = pitch_arm)
+  Design start, design;  ///< rigging at the start (e = start_arm) and for the glide (e = pitch_arm)
   int node_a = 0, payload = 0, confluence = 0;
   int n_ribs = kCells + 1, n_lines = 0, n_brakes = 0;
   std::vector<int> line_cables;     ///< first cable element of each suspension line, then of each brake
@@ -323,12 +333,13 @@ Layout build(const Config& c) {
   // Lines. Cut lengths: the distance from C to the attachment in the foil frame, so that once taut
   // the attachments of a row lie on a circle about C (the arc, radius ≈ H) and the section keeps its
   // attitude relative to C (the rigging angle). The line stretch (~0.7 % at ~15 N) is left out.
-  // Trim: the rigging starts with the resultant's line of action through C (e = 0: no pitching
-  // moment while the system is slow, when nothing but drag could balance one; a forward moment at
-  // rest makes the light wing loop round the confluence) and the rows' cut lengths then change
-  // linearly over [trim_start, trim_end] to the glide rigging (e = pitch_arm), while the speed and
-  // with it the balancing line drag build up. One schedule per row (all ribs of a row share lengths).
-  // Brake lines are brake_slack longer than the trailing edge's larger distance from either C.
+  // Trim: the rigging starts with the rigid section's resultant start_arm ahead of C (e = start_arm,
+  // chosen so that the inflated wing's resultant passes close to C: no pitching moment while the
+  // system is slow, when nothing but drag could balance one; see the top of this file) and the
+  // rows' cut lengths then change linearly over [trim_start, trim_end] to the glide rigging
+  // (e = pitch_arm), while the speed and with it the balancing line drag build up. One schedule per row (all
+  // ribs of a row share lengths). Brake lines are brake_slack longer than the trailing edge's larger distance
+  // from either C.
   const Vec3 C0(L.start.cx, 0.0, L.start.cz), C1(L.design.cx, 0.0, L.design.cz);
   auto foil_point = [&](int node) { return Vec3(s.nodes[node].x(), 0.0, s.nodes[node].z()); };
   struct LineSpec {
@@ -511,9 +522,9 @@ void register_parafoil_problem(Registry<Problem>& r) {
           S::real("cp_bottom", 0.2, -10, 10, "external Cp of the bottom skin"),
           S::real("cp_side", -0.3, -10, 10, "external Cp of the outer rib (side face)"),
           S::real("line_length", 5.0, 1, 50, "distance from the confluence to the centre of pressure (m)"),
-          S::real("pitch_arm", 0.3, -2, 2,
+          S::real("pitch_arm", 0.8, -2, 2,
                   "forward offset of the pressure resultant ahead of the confluence (m)"),
-          S::real("start_arm", 0.0, -2, 2, "pitch_arm of the rigging at the start, before the trim (m)"),
+          S::real("start_arm", 0.3, -2, 2, "pitch_arm of the rigging at the start, before the trim (m)"),
           S::integer("line_segments", 2, 1, 50, "cable elements per line"),
           S::real("riser_length", 0.5, 0.05, 10, "riser from the confluence to the payload (m)"),
           S::real("riser_stiffness", 1e5, 0, inf, "EA of the riser (N)").open_min(),
@@ -522,7 +533,7 @@ void register_parafoil_problem(Registry<Problem>& r) {
                   "initial speed of every node along the design glide path (m/s)"),
           S::real("initial_glide_ratio", 3.0, 0, 100, "direction of the initial velocity: forward / down")
               .open_min(),
-          S::real("trim_start", 5.0, 0, inf, "start of the rigging change from e = 0 to pitch_arm (s)"),
+          S::real("trim_start", 5.0, 0, inf, "start of the rigging change from start_arm to pitch_arm (s)"),
           S::real("trim_end", 20.0, 0, inf, "end of the rigging change (s), > trim_start"),
           S::real("initial_slack", 0.02, 0, 0.5, "slack of the tightest line at the start (fraction)")
               .open_min(),
@@ -531,7 +542,7 @@ void register_parafoil_problem(Registry<Problem>& r) {
           S::real("flare_start", 45.0, 0, inf, "flare start (s)"),
           S::real("flare_duration", 5.0, 0, 100, "time over which the brakes shorten (s)").open_min(),
           S::real("t_end", 60.0, 0, inf, "end time (s); smoke: 1 unless given").open_min(),
-          S::real("dt", 0.01, 0, 1, "suggested step (s)").open_min(),
+          S::real("dt", 0.005, 0, 1, "suggested step (s)").open_min(),
           S::real("output_every", 0.05, 0, 10, "output interval (s)").open_min(),
       },
       [](const ResolvedParams& p) -> std::unique_ptr<Problem> {

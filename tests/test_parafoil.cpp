@@ -134,8 +134,10 @@ TEST(Parafoil, GeometryMatchesTheDimensions) {
   EXPECT_EQ(payload_mass, 40.0);
   EXPECT_GT(b.sm().total_mass(), 40.4);
   EXPECT_LT(b.sm().total_mass(), 41.5);
-  // Confluence about line_length (5 m) below the wing.
-  EXPECT_GT(-sc.nodes[conf].z(), 3.0);
+  // Confluence below the flat wing: the tip rib's lines (3.6 m out) are about the tightest, so it
+  // starts roughly √(5² − 3.6²) ≈ 3.5 m down, less the start rigging's offsets (measured 2.97 m with
+  // start_arm 0.3 m, 3.0–3.5 m with 0).
+  EXPECT_GT(-sc.nodes[conf].z(), 2.5);
   EXPECT_LT(-sc.nodes[conf].z(), 5.0);
   EXPECT_LT(wing_z_min, 0.0);
 }
@@ -209,17 +211,14 @@ TEST(Parafoil, SmokeRunInflatesAndLoadsTheLines) {
   EXPECT_GT(w.taut, 20);
   EXPECT_GT(w.max_tension, 5.0);
   EXPECT_LT(w.max_tension, 1000.0);
-  // The §9 ledger. Its sign: the balance is positive (the ledger shows more energy than the works
-  // account for), measured +0.45 of the largest term (W_damp ≈ 1.1 kJ) at 1 s, at most +0.66 at any
-  // output. It builds up only while η Δt ≫ 1 (η up to 500 1/s, Δt = 0.01 s: the mass damping relaxes
-  // the light wing's velocity within a step, where the ledger's trapezoidal ½((Cv)_n + (Cv)_n+1)·Δu
-  // is a poor quadrature of its work: the likely cause, not separately verified). On the default
-  // full run the balance reaches +503 J by 1 s and then falls by 7 J over the next 59 s (Newmark
-  // γ = 0.6 removes energy: there the sign is the expected one). Bounds: the error below 0.6 and no
-  // output gaining more than 0.75 of the largest term; a run that goes unstable (energy growing with
-  // the snaps of the lines) exceeds both.
-  EXPECT_LT(w.energy_error, 0.6);
-  EXPECT_LT(w.max_gain, 0.75);
+  // The §9 ledger: measured energy error 0.013 of the largest term and no output gaining energy
+  // (max_gain 0) at the default Δt = 0.005 s. At Δt = 0.01 s it was 0.45 with gains up to 0.66:
+  // while η Δt ≫ 1 (η up to 500 1/s) the mass damping relaxes the light wing's velocity within a
+  // step, where the ledger's trapezoidal ½((Cv)_n + (Cv)_n+1)·Δu is a poor quadrature of its work
+  // (with Δt the error falls: parafoil.cpp). Bounds: error below 0.05, no output gaining more than
+  // 0.05; a run that goes unstable (energy growing with the snaps of the lines) exceeds both.
+  EXPECT_LT(w.energy_error, 0.05);
+  EXPECT_LT(w.max_gain, 0.05);
 }
 
 TEST(Parafoil, ParametersAreCheckedNotClamped) {
