@@ -6,7 +6,7 @@
 
 For each problem: `parabench --problem NAME --out RUNS/NAME.h5` with the problem's default
 integrator (its log in RUNS/NAME.log), then the figures (PNG, in FIGURES) that correspond to the
-paper's Figs. 2-5 (cross), 7-9 (parafoil) and 11-14 (ring-slot), and the observed numbers in
+paper's Figs. 2-5 (cross), 6-9 (parafoil) and 10-14 (ring-slot), and the observed numbers in
 RUNS/parachutes.json (the numbers of the README's problems section).
 --reuse skips a run whose run file exists with status "ok". Exits non-zero if a run fails.
 Uses Debian's python3-numpy, python3-matplotlib and python3-h5py.
