@@ -523,6 +523,35 @@ TEST_P(LinearSolverConformance, SolvesSpdSystemAndCounts) {
   EXPECT_EQ(s->symmetric(), GetParam() == "symmetric");
 }
 
+TEST_P(LinearSolverConformance, NonFiniteEntryIsRecoverableAndNamed) {
+  const RandomPattern rp(60, 80, 81);
+  const SparsityPattern& p = rp.pattern;
+  PatternMatrix A(p);
+  fill_spd(A, 2100);
+  // A lower-triangle entry (the symmetric solver reads only those): the first one below the
+  // diagonal in a column past the first.
+  int row = -1, col = -1;
+  for (int c = 1; c < p.n() && row < 0; ++c)
+    for (int r = c + 1; r < p.n(); ++r)
+      if (p.slot(r, c) >= 0) {
+        row = r, col = c;
+        break;
+      }
+  ASSERT_GE(row, 0);
+  const double good = A.values()[p.slot(row, col)];
+  A.values()[p.slot(row, col)] = std::numeric_limits<double>::infinity();
+  auto s = make_linear_solver(GetParam());
+  ASSERT_EQ(s->analyze(p), Status::Ok);
+  EXPECT_EQ(s->factor(A), Status::Recoverable);
+  const std::string at = "at (" + std::to_string(row) + ", " + std::to_string(col) + ")";
+  EXPECT_NE(s->last_error().find("non-finite matrix entry"), std::string::npos) << s->last_error();
+  EXPECT_NE(s->last_error().find(at), std::string::npos) << s->last_error() << " (expected " << at << ")";
+  Vec x;
+  EXPECT_NE(s->solve(random_vector(p.n(), 2101), x), Status::Ok);  // no factorization to solve with
+  A.values()[p.slot(row, col)] = good;                             // and it recovers
+  EXPECT_EQ(s->factor(A), Status::Ok) << s->last_error();
+}
+
 INSTANTIATE_TEST_SUITE_P(LinearSolvers, LinearSolverConformance, ::testing::ValuesIn(linear_solver_names),
                          [](const auto& info) { return std::string(info.param); });
 

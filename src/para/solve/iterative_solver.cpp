@@ -4,9 +4,10 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <unsupported/Eigen/IterativeSolvers>
+
+#include "para/solve/matrix_checks.hpp"
 
 namespace para {
 
@@ -14,12 +15,8 @@ namespace {
 
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 using Ilut = Eigen::IncompleteLUT<double, int>;
-
-std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", v);
-  return buf;
-}
+using solver_detail::non_finite_entry;
+using solver_detail::sci;
 
 }  // namespace
 
@@ -77,11 +74,9 @@ Status IterativeSolver::factor(const PatternMatrix& A) {
                                    ") differs from the analyzed one (n = " + std::to_string(n_) +
                                    ", nnz = " + std::to_string(nnz_) + ")");
   pattern_ = &p;
+  if (const auto bad = non_finite_entry(A)) return fail(Status::Recoverable, *bad);
   const auto v = A.values();
-  for (int k = 0; k < nnz_; ++k) {
-    if (!std::isfinite(v[k])) return fail(Status::Recoverable, "non-finite matrix entry " + sci(v[k]));
-    values_[k] = v[k];
-  }
+  std::copy(v.begin(), v.end(), values_.begin());
   ++stats_.factorizations;
   const Eigen::Map<const SpMat> Ac(n_, n_, nnz_, p.col_ptr().data(), p.row_idx().data(), values_.data());
   const Eigen::ComputationInfo info = opt_.method == Method::GMRES ? krylov_->gmres.factorize(Ac).info()

@@ -4,33 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+
+#include "para/solve/matrix_checks.hpp"
 
 namespace para {
 
-namespace {
-
-std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", v);
-  return buf;
-}
-
-/// Index of the first non-finite value, -1 if all are finite.
-int first_non_finite(std::span<const double> v) {
-  for (std::size_t k = 0; k < v.size(); ++k)
-    if (!std::isfinite(v[k])) return static_cast<int>(k);
-  return -1;
-}
-
-/// Column of value slot k (binary search in col_ptr).
-int column_of_slot(const SparsityPattern& p, int k) {
-  const auto cp = p.col_ptr();
-  const auto it = std::upper_bound(cp.begin(), cp.end(), k);
-  return static_cast<int>(it - cp.begin()) - 1;
-}
-
-}  // namespace
+using solver_detail::non_finite_entry;
+using solver_detail::sci;
 
 struct KluSolver::Klu {
   klu_common common{};
@@ -106,11 +86,7 @@ Status KluSolver::factor_impl(const PatternMatrix& A) {
                                    ", nnz = " + std::to_string(p.nnz()) +
                                    ") differs from the analyzed one (n = " + std::to_string(n_) +
                                    ", nnz = " + std::to_string(nnz_) + ")");
-  if (const int k = first_non_finite(A.values()); k >= 0) {
-    const int col = column_of_slot(p, k);
-    return fail(Status::Recoverable, "non-finite matrix entry " + sci(A.values()[k]) + " at (" +
-                                         std::to_string(p.row_idx()[k]) + ", " + std::to_string(col) + ")");
-  }
+  if (const auto bad = non_finite_entry(A)) return fail(Status::Recoverable, *bad);
   int* ap = const_cast<int*>(p.col_ptr().data());
   int* ai = const_cast<int*>(p.row_idx().data());
   double* ax = const_cast<double*>(A.values().data());  // read only

@@ -4,19 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+
+#include "para/solve/matrix_checks.hpp"
 
 namespace para {
 
-namespace {
-
-std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", v);
-  return buf;
-}
-
-}  // namespace
+using solver_detail::non_finite_entry;
+using solver_detail::sci;
 
 struct SymmetricSolver::Chol {
   cholmod_common c{};
@@ -122,11 +116,7 @@ Status SymmetricSolver::factor_impl(const PatternMatrix& A) {
   const auto cp = p.col_ptr();
   const auto ri = p.row_idx();
   const auto val = A.values();
-  for (int c = 0; c < n_; ++c)
-    for (int k = cp[c]; k < cp[c + 1]; ++k)
-      if (ri[k] >= c && !std::isfinite(val[k]))
-        return fail(Status::Recoverable, "non-finite matrix entry " + sci(val[k]) + " at (" +
-                                             std::to_string(ri[k]) + ", " + std::to_string(c) + ")");
+  if (const auto bad = non_finite_entry(A, /*lower_only=*/true)) return fail(Status::Recoverable, *bad);
   ++stats_.factorizations;
   cholmod_sparse As = lower_view(p, val.data());
   const int ok = cholmod_factorize(&As, chol_->L, &chol_->c);
