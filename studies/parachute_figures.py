@@ -56,6 +56,9 @@ class Run:
             self.snap_t = np.asarray(f["/snapshots/t"][...])
             self.snap_x = np.asarray(f["/snapshots/x"][...]) if len(self.snap_t) else None
             self.cable = np.asarray(f["/mesh/cable"][...], dtype=int)
+            self.quad = np.asarray(f["/mesh/quad"][...], dtype=int)
+            self.tri = np.asarray(f["/mesh/tri"][...], dtype=int)
+            self.probe_node = {name: int(f["/probes"][name].attrs["node"]) for name in f["/probes"]}
             self.x0 = np.asarray(f["/mesh/x0"][...])
             self.stats = {k: np.asarray(f["/stats"][k][...]) for k in f["/stats"]}
             self.energy = {k: np.asarray(f["/energy"][k][...]) for k in f["/energy"]}
@@ -108,16 +111,18 @@ def summary_row(log):
     return {}
 
 
-def velocity_figure(run, names, out, title, components=(0, 1, 2), marks=()):
+def probe_figure(run, names, out, title, quantity, components, marks=()):
+    """One panel per probe: its position (quantity "x") or velocity ("v") components against t."""
     p = pyplot()
     fig, axes = p.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
-        t, _, v = run.probe(name)
+        t, x, v = run.probe(name)
+        y = v if quantity == "v" else x
         for c in components:
-            ax.plot(t, v[:, c], label="v_" + "xyz"[c])
+            ax.plot(t, y[:, c], label=("v_" if quantity == "v" else "") + "xyz"[c])
         for m in marks:
             ax.axvline(m, color="0.7", lw=0.8, ls="--")
-        ax.set_ylabel(name + " velocity (m/s)")
+        ax.set_ylabel(name + (" velocity (m/s)" if quantity == "v" else " position (m)"))
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
     axes[-1, 0].set_xlabel("t (s)")
@@ -125,25 +130,14 @@ def velocity_figure(run, names, out, title, components=(0, 1, 2), marks=()):
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     p.close(fig)
+
+
+def velocity_figure(run, names, out, title, components=(0, 1, 2), marks=()):
+    probe_figure(run, names, out, title, "v", components, marks)
 
 
 def position_figure(run, names, out, title, components=(0, 2), marks=()):
-    p = pyplot()
-    fig, axes = p.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False)
-    for ax, name in zip(axes[:, 0], names):
-        t, x, _ = run.probe(name)
-        for c in components:
-            ax.plot(t, x[:, c], label="xyz"[c])
-        for m in marks:
-            ax.axvline(m, color="0.7", lw=0.8, ls="--")
-        ax.set_ylabel(name + " position (m)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
-    axes[-1, 0].set_xlabel("t (s)")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    p.close(fig)
+    probe_figure(run, names, out, title, "x", components, marks)
 
 
 # --- cross ---------------------------------------------------------------------------------
@@ -237,10 +231,8 @@ def line_loading(run, ea=0.207e9 * 9.29e-6, weight=20 * 9.81):
     weight, averaged over the lines whose skirt end starts above / below the bundle axis. A line is
     the cable chain from the confluence (the node with 29 cables) to the canopy; its elements start
     at their cut length (their distance in /mesh/x0 is the cut length)."""
-    f = h5py.File(RUNPATH["ringslot"], "r")
-    quad = np.asarray(f["/mesh/quad"][...])
-    apex = int(f["/probes/node_A"].attrs["node"])
-    canopy = set(np.unique(quad.ravel()).tolist())
+    apex = run.probe_node["node_A"]
+    canopy = set(np.unique(run.quad.ravel()).tolist())
     cab = run.cable
     degree = np.bincount(cab.ravel(), minlength=run.x0.shape[0])
     conf = int(np.nonzero(degree == 29)[0][0])
@@ -284,7 +276,7 @@ def pressure_share(run):
     """The canopy's projected area at the last snapshot (|sum of the quadrilaterals' vector areas|)
     and the share of the weight its pressure carries there (problem.descent_pressure: the pressure
     once the reference flight has reached its terminal speed)."""
-    quad = np.asarray(h5py.File(RUNPATH["ringslot"], "r")["/mesh/quad"][...])
+    quad = run.quad
     xs = run.snap_x[-1]
     a, b, c, d = (xs[quad[:, i]] for i in range(4))
     area = float(np.linalg.norm(0.5 * np.cross(c - a, d - b).sum(axis=0)))
@@ -304,11 +296,8 @@ def ringslot(run, figs):
     # Inflation: the canopy's width across the axis (payload → apex), from the snapshots.
     widths = []
     if run.snap_x is not None and "node_A" in run.probes:
-        apex = int(h5py.File(RUNPATH["ringslot"], "r")["/probes/node_A"].attrs["node"])
-        payload = int(h5py.File(RUNPATH["ringslot"], "r")["/probes/payload"].attrs["node"])
-        canopy = np.unique(np.asarray(h5py.File(RUNPATH["ringslot"], "r")["/mesh/quad"][...]).ravel())
-        if len(canopy) == 0:
-            canopy = np.unique(np.asarray(h5py.File(RUNPATH["ringslot"], "r")["/mesh/tri"][...]).ravel())
+        apex, payload = run.probe_node["node_A"], run.probe_node["payload"]
+        canopy = np.unique(run.quad.ravel()) if len(run.quad) else np.unique(run.tri.ravel())
         for xs in run.snap_x:
             axis = xs[apex] - xs[payload]
             axis /= np.linalg.norm(axis)

@@ -384,14 +384,10 @@ int run_checked(const CommandLine& cl, const Io& io) {
     // A parameter the user gave, by its name or any alias, replaces the problem's value of it.
     const std::vector<ParamSpec>& choice_specs = integrators().specs(integrators().canonical(integrator));
     for (const auto& [key, value] : choice.params) {
-      std::vector<std::string> names = {normalize_key(key)};
-      for (const ParamSpec& p : choice_specs) {
-        std::vector<std::string> all = {normalize_key(p.name)};
-        for (const std::string& a : p.aliases) all.push_back(normalize_key(a));
-        if (std::find(all.begin(), all.end(), normalize_key(key)) != all.end()) names = all;
-      }
+      const int spec = find_spec(choice_specs, key);
       const bool overridden = std::any_of(iparams.begin(), iparams.end(), [&](const auto& kv) {
-        return std::find(names.begin(), names.end(), normalize_key(kv.first)) != names.end();
+        return spec >= 0 ? find_spec(choice_specs, kv.first) == spec
+                         : normalize_key(kv.first) == normalize_key(key);
       });
       if (!overridden) iparams[key] = value;
     }
@@ -402,12 +398,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   integrator = integrators().canonical(integrator);  // "genalpha" → "generalized_alpha"
   const std::vector<ParamSpec>& specs = integrators().specs(integrator);
   for (const auto& [key, value] : cl.integrator_params) {
-    bool known = false;
-    for (const ParamSpec& p : specs) {
-      known = known || normalize_key(p.name) == normalize_key(key);
-      for (const std::string& a : p.aliases) known = known || normalize_key(a) == normalize_key(key);
-    }
-    if (!known)
+    if (find_spec(specs, key) < 0)
       throw InputError("unknown option '--" + key +
                        "' (neither a run option nor a parameter of integrator '" + integrator +
                        "'; try --help)");

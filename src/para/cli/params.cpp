@@ -58,6 +58,16 @@ std::string label_of(const ParamSpec& p, const std::string& given_as) {
 
 }  // namespace
 
+int find_spec(const std::vector<ParamSpec>& specs, std::string_view key) {
+  const std::string k = normalize_key(key);
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    if (normalize_key(specs[i].name) == k) return static_cast<int>(i);
+    for (const auto& a : specs[i].aliases)
+      if (normalize_key(a) == k) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 // --- ParamSpec ---------------------------------------------------------------------------
 
 ParamSpec ParamSpec::real(std::string name, double def, double min, double max, std::string doc) {
@@ -193,13 +203,7 @@ ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec
   std::vector<std::string> given_key(specs.size());
   std::vector<const std::string*> given_text(specs.size(), nullptr);
   for (const auto& [key, text] : given) {
-    const std::string k = normalize_key(key);
-    int found = -1;
-    for (std::size_t i = 0; i < specs.size() && found < 0; ++i) {
-      if (normalize_key(specs[i].name) == k) found = static_cast<int>(i);
-      for (const auto& a : specs[i].aliases)
-        if (normalize_key(a) == k) found = static_cast<int>(i);
-    }
+    const int found = find_spec(specs, key);
     if (found < 0) {
       std::string known;
       for (const auto& p : specs) {

@@ -100,6 +100,9 @@ class ResolvedParams {
   std::vector<Entry> entries_;
 };
 
+/// Index of the spec whose name or one of whose aliases is `key` ('-' = '_'), or -1.
+int find_spec(const std::vector<ParamSpec>& specs, std::string_view key);
+
 /// Resolves `given` against `specs` for `component` (see the rules at the top of this file).
 ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec>& specs,
                               const ParamSet& given);
