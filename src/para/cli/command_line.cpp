@@ -43,12 +43,6 @@ int parse_count(const std::string& opt, const std::string& text) {
 
 }  // namespace
 
-std::string normalize_key(std::string key) {
-  for (char& c : key)
-    if (c == '-') c = '_';
-  return key;
-}
-
 std::string command_line_usage() {
   return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"

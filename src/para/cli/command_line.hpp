@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "para/cli/params.hpp"  // normalize_key
 #include "para/integrator.hpp"  // ParamSet
 #include "para/status.hpp"
 
@@ -43,8 +44,5 @@ std::string command_line_usage();
 /// are the same in option names. Throws InputError naming the option on a missing, unparsable
 /// or out-of-range value, an option given twice, or both --problem and --scene.
 CommandLine parse_command_line(const std::vector<std::string>& args);
-
-/// Option key with '_' in place of '-' ("rho-inf" → "rho_inf").
-std::string normalize_key(std::string key);
 
 }  // namespace para

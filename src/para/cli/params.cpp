@@ -10,13 +10,13 @@
 
 namespace para {
 
-namespace {
-
 std::string normalize_key(std::string_view k) {
   std::string s(k);
   std::replace(s.begin(), s.end(), '-', '_');
   return s;
 }
+
+namespace {
 
 std::string lower(std::string_view k) {
   std::string s(k);

@@ -100,6 +100,9 @@ class ResolvedParams {
   std::vector<Entry> entries_;
 };
 
+/// A parameter key with '-' read as '_' ("rho-inf" → "rho_inf"): the form keys are compared in.
+std::string normalize_key(std::string_view key);
+
 /// Index of the spec whose name or one of whose aliases is `key` ('-' = '_'), or -1.
 int find_spec(const std::vector<ParamSpec>& specs, std::string_view key);
 
