@@ -239,8 +239,10 @@ Layout build_layout(const Options& o) {
       prev = next;
     }
   };
+  const int n_tapes = static_cast<int>(s.cables.size());
   for (int k = 0; k < 4; ++k)
     for (int c = 0; c < 2; ++c) line(corner_nodes[k][c], confluence[k], ns, Ls, -1);
+  const int n_before_control = static_cast<int>(s.cables.size());
   // Box pattern (problems.md A): from control_start, arm k's control line is lengthened by
   // control_extension over control_duration, then retracted over control_duration; one arm after
   // the other (+x, +y, −x, −y). L0(t) = L_c · s_k(t) on every element of that control line.
@@ -251,6 +253,15 @@ Layout build_layout(const Options& o) {
                              "control line " + std::to_string(k + 1));
     line(confluence[k], L.payload, nc, Lc, k);
   }
+  // Named cable groups for the run file: edge tapes, suspension lines, control lines.
+  auto group = [&](const char* name, int first, int last, bool is_line) {
+    CableGroup g{name, {}, is_line};
+    for (int e = first; e < last; ++e) g.cables.push_back(e);
+    s.cable_groups.push_back(std::move(g));
+  };
+  group("tapes", 0, n_tapes, false);
+  group("suspension_lines", n_tapes, n_before_control, true);
+  group("control_lines", n_before_control, static_cast<int>(s.cables.size()), true);
   s.point_masses.push_back({L.payload, o.payload_mass, o.payload_drag_area});
 
   PressureGroup g;

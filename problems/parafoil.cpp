@@ -323,10 +323,13 @@ Layout build(const Config& c) {
   // leading edge and the bottom skin's lip, and along the trailing edge: a free membrane edge under
   // follower pressure has no stiffness to hold it (it flaps); the tape carries it as an arc.
   const int tape = static_cast<int>(s.cable_properties.size());
+  CableGroup tapes{"tapes", {}, false}, suspension{"suspension_lines", {}, true},
+      brakes{"brake_lines", {}, true}, riser{"riser", {}, true};
   s.cable_properties.push_back({"tape", EA, rhoA, diameter, 0.0});
   for (const auto* edge : {&T[0], &B[i_in], &T[N]})
     for (int k = 0; k < K; ++k) {
       const int a = (*edge)[k], b = (*edge)[k + 1];
+      tapes.cables.push_back(static_cast<int>(s.cables.size()));
       s.cables.push_back({{a, b}, tape, (s.nodes[b] - s.nodes[a]).norm(), -1});
     }
 
@@ -393,17 +396,21 @@ Layout build(const Config& c) {
                                 "brake cut-length schedule");
   const int segs = c.line_segments;
   for (const auto& l : lines) {
+    auto& group = static_cast<int>(L.line_cables.size()) < L.n_lines ? suspension : brakes;
     L.line_cables.push_back(static_cast<int>(s.cables.size()));
     L.line_length.push_back(l.length);
     const Vec3 x0 = s.nodes[l.from], x1 = s.nodes[L.confluence];
     int prev = l.from;
     for (int k = 1; k <= segs; ++k) {
       const int next = k < segs ? add_node(x0 + (x1 - x0) * (static_cast<double>(k) / segs)) : L.confluence;
+      group.cables.push_back(static_cast<int>(s.cables.size()));
       s.cables.push_back({{prev, next}, l.property, l.length / segs, l.schedule});
       prev = next;
     }
   }
+  riser.cables.push_back(static_cast<int>(s.cables.size()));
   s.cables.push_back({{L.confluence, L.payload}, 2, c.riser_length, -1});
+  s.cable_groups = {std::move(tapes), std::move(suspension), std::move(brakes), std::move(riser)};
   s.point_masses.push_back({L.payload, c.payload_mass, c.payload_drag_area});
 
   // Symmetry plane: u_y = 0 on every node with y = 0.

@@ -284,6 +284,7 @@ class RingSlot final : public Problem {
         for (int k = 0; k < L.around; ++k) tape(L.node(row, k), L.node(row, k + 1), kBand);
     }
     // Suspension lines (line_segments elements each) and the riser (two).
+    const int n_tapes = static_cast<int>(s.cables.size());
     for (int g = 0; g < kGores; ++g) {
       int prev = L.node(rows - 1, g * n_g_);
       for (int e = 1; e <= line_segments_; ++e) {
@@ -294,6 +295,16 @@ class RingSlot final : public Problem {
     }
     s.cables.push_back({{L.confluence, L.riser_mid}, kRiser, 0.5 * riser_length_, -1});
     s.cables.push_back({{L.riser_mid, L.payload}, kRiser, 0.5 * riser_length_, -1});
+    // Named cable groups for the run file: radial tapes and hoop bands, lines, riser.
+    const int n_cables = static_cast<int>(s.cables.size());
+    auto group = [&](const char* name, int first, int last, bool is_line) {
+      CableGroup cg{name, {}, is_line};
+      for (int e = first; e < last; ++e) cg.cables.push_back(e);
+      s.cable_groups.push_back(std::move(cg));
+    };
+    group("tapes", 0, n_tapes, false);
+    group("suspension_lines", n_tapes, n_cables - 2, true);
+    group("riser", n_cables - 2, n_cables, true);
     s.point_masses.push_back({L.payload, payload_mass_, payload_drag_area_});
     s.gravity = Vec3(0, 0, -kG);
     s.air.density = kAirDensity;

@@ -397,6 +397,43 @@ TEST(SceneFile, UnknownNames) {
              {"unknown group \"corner\"", "did you mean 'corners'?"});
 }
 
+TEST(SceneFile, CableGroups) {
+  // Inline cables name their group; "cable_groups" sets a group's options.
+  const std::string text =
+      edited(kInline,
+             {{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"group\": \"lines\"}"},
+              {"\"cut_length\": \"distance\"}", "\"cut_length\": \"distance\", \"group\": \"lines\"}"},
+              {"\"point_masses\"", "\"cable_groups\": {\"lines\": {\"line\": false}},\n  \"point_masses\""}});
+  const SceneFile f = parse_scene_file(text, write("groups.json", text));
+  ASSERT_EQ(f.scene.cable_groups.size(), 1u);
+  EXPECT_EQ(f.scene.cable_groups[0].name, "lines");
+  EXPECT_EQ(f.scene.cable_groups[0].cables, (std::vector<int>{0, 1}));
+  EXPECT_FALSE(f.scene.cable_groups[0].is_line);
+  // Mesh cables are grouped by their Gmsh group names, in mesh.cables order.
+  const SceneFile mesh = load_scene_file(data_path("square_scene.json"));
+  ASSERT_EQ(mesh.scene.cable_groups.size(), 2u);
+  EXPECT_EQ(mesh.scene.cable_groups[0].name, "edge");
+  EXPECT_EQ(mesh.scene.cable_groups[1].name, "lines");
+  EXPECT_EQ(mesh.scene.cable_groups[0].cables.size() + mesh.scene.cable_groups[1].cables.size(),
+            mesh.scene.cables.size());
+  EXPECT_TRUE(mesh.scene.cable_groups[1].is_line);
+  // Bad names and options.
+  bad_inline({{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"group\": \"a/b\"}"}}, "\"a/b\"",
+             "cables[0].group", {"expected a cable group name of letters", "got \"a/b\""});
+  bad_inline({{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"group\": 3}"}}, "3}", "cables[0].group",
+             {"expected a cable group name, got 3"});
+  bad_inline({{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"group\": \"lines\"}"},
+              {"\"point_masses\"", "\"cable_groups\": {\"line\": {\"line\": false}},\n  \"point_masses\""}},
+             "\"line\": {\"line\"", "cable_groups.line",
+             {"unknown cable group \"line\"", "did you mean 'lines'?"});
+  bad_inline({{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"group\": \"lines\"}"},
+              {"\"point_masses\"", "\"cable_groups\": {\"lines\": {\"line\": 1}},\n  \"point_masses\""}},
+             "1}}", "cable_groups.lines.line", {"expected true or false, got 1"});
+  bad_inline({{"\"cut_length\": 1.3}", "\"cut_length\": 1.3, \"group\": \"lines\"}"},
+              {"\"point_masses\"", "\"cable_groups\": {\"lines\": {\"lines\": true}},\n  \"point_masses\""}},
+             "\"lines\": true", "cable_groups.lines.lines", {"unknown key"});
+}
+
 TEST(SceneFile, ModelChecksAreRethrownWithTheFileName) {
   // Node 2 moved onto the x axis: the quadrilateral (0, 1, 2, 3) is no longer a valid element.
   const std::string text = edited(kInline, {{"[1, 1, 0]", "[2, 0, 0]"}});

@@ -42,6 +42,16 @@ struct CableElement {
   int schedule = -1;      ///< index into Scene::schedules: L0(t) = L0 · s(t); -1 = constant
 };
 
+/// A named set of cable elements, reported together in the run file (group tension series).
+/// In a line group the elements form lines: maximal chains whose interior nodes are shared by
+/// exactly two cable elements and carry no membrane or point mass; each line's two end elements
+/// give the tension at its ends.
+struct CableGroup {
+  std::string name;         ///< letters, digits, '_', '-', '.' (an HDF5 group name)
+  std::vector<int> cables;  ///< cable element indices, each at most once
+  bool is_line = true;      ///< report the tension at the ends of each line
+};
+
 struct PointMass {
   int node = 0;
   double mass = 0;       ///< kg
@@ -79,6 +89,7 @@ struct Scene {
   std::vector<CableProperties> cable_properties;
   std::vector<MembraneElement> membranes;
   std::vector<CableElement> cables;
+  std::vector<CableGroup> cable_groups;  ///< named cable sets (an element may be in several)
   std::vector<PointMass> point_masses;
   std::vector<NodalLoad> nodal_loads;
   std::vector<PressureGroup> pressure_groups;

@@ -1,6 +1,7 @@
 #include "para/structural_model.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -38,6 +39,13 @@ void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<D
 }
 
 }  // namespace
+
+bool valid_group_name(const std::string& name) {
+  if (name.empty() || name == "." || name == "..") return false;
+  return std::all_of(name.begin(), name.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+  });
+}
 
 StructuralModel::StructuralModel(Scene scene) : scene_(std::move(scene)) {
   validate_and_build();
@@ -167,6 +175,26 @@ void StructuralModel::validate_and_build() {
       d[3 + i] = dofs_.dof(c.nodes[1], i);
     }
     cable_dofs_.push_back(d);
+  }
+
+  // Cable groups: names usable as HDF5 group names, unique; elements in range, each once.
+  for (std::size_t g = 0; g < s.cable_groups.size(); ++g) {
+    const auto& cg = s.cable_groups[g];
+    const std::string what = "cable group " + std::to_string(g) + " ('" + cg.name + "')";
+    if (!valid_group_name(cg.name))
+      throw InputError(what +
+                       ": name must be non-empty, of letters, digits, '_', '-' and '.', and not '.' or '..'");
+    for (std::size_t h = 0; h < g; ++h)
+      if (s.cable_groups[h].name == cg.name)
+        throw InputError(what + ": name already used by cable group " + std::to_string(h));
+    if (cg.cables.empty()) throw InputError(what + ": no cable elements");
+    std::vector<char> seen(s.cables.size(), 0);
+    for (int k : cg.cables) {
+      if (k < 0 || k >= static_cast<int>(s.cables.size()))
+        throw InputError(what + ": cable element " + std::to_string(k) + " out of range (" +
+                         std::to_string(s.cables.size()) + " cables)");
+      if (seen[k]++) throw InputError(what + ": cable element " + std::to_string(k) + " listed twice");
+    }
   }
 
   // Point masses, nodal loads, pressure groups, air, damping, gravity.
@@ -320,6 +348,21 @@ void StructuralModel::cut_lengths(double t, Vec& L0) const {
   for (std::size_t k = 0; k < scene_.cables.size(); ++k) {
     const auto& c = scene_.cables[k];
     L0[k] = c.cut_length * (c.schedule >= 0 ? scene_.schedules[c.schedule](t) : 1.0);
+  }
+}
+
+void StructuralModel::cable_axial_forces(double t, const Vec& u, Vec& force) const {
+  const Scene& s = scene_;
+  positions(u, x_);
+  for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
+  force.resize(static_cast<Eigen::Index>(s.cables.size()));
+  for (std::size_t k = 0; k < s.cables.size(); ++k) {
+    const auto& c = s.cables[k];
+    const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+    const double l = (x_.col(c.nodes[1]) - x_.col(c.nodes[0])).norm();
+    const double strain = 0.5 * (l * l - L0 * L0) / (L0 * L0);
+    force[static_cast<Eigen::Index>(k)] =
+        strain > 0 ? s.cable_properties[c.property].axial_stiffness * strain * l / L0 : 0.0;
   }
 }
 

@@ -7,6 +7,7 @@
 /// on the cable's direction and length, is exact. Terms a scene lacks cost nothing: no pressure
 /// groups, no pressure loop; no air, no drag; λ = 0, no K in the residual.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "para/fe/dof_map.hpp"
@@ -15,6 +16,10 @@
 #include "para/scene.hpp"
 
 namespace para {
+
+/// Whether `name` can name a cable group: non-empty letters, digits, '_', '-', '.' (not "." or
+/// ".."), so that it is usable as an HDF5 group name.
+bool valid_group_name(const std::string& name);
 
 class StructuralModel final : public Model {
  public:
@@ -48,6 +53,10 @@ class StructuralModel final : public Model {
   double total_mass() const { return total_mass_; }
   /// Cut length of every cable element at time t.
   void cut_lengths(double t, Vec& L0) const;
+  /// True axial force of every cable element, in scene order (formulation.md §4):
+  ///   N = S l / L0 = EA ε l / L0 with ε = (l² − L0²)/(2 L0²) and L0 = L0(t); 0 while slack.
+  /// Allocates nothing once `force` has the number of cables.
+  void cable_axial_forces(double t, const Vec& u, Vec& force) const;
 
  private:
   template <int NN>

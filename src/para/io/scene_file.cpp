@@ -206,6 +206,7 @@ class SceneBuilder {
              "cable_properties",
              "membranes",
              "cables",
+             "cable_groups",
              "point_masses",
              "nodal_loads",
              "gravity",
@@ -233,6 +234,7 @@ class SceneBuilder {
     if (mesh_) read_mesh_elements();
     read_inline_membranes();
     read_inline_cables();
+    read_cable_groups();
     read_point_masses();
     compact();
     read_nodal_loads();
@@ -769,6 +771,7 @@ class SceneBuilder {
                     "expected elements of non-zero length, got Gmsh element " + std::to_string(el.tag) +
                         " (line " + std::to_string(el.line) + " of " + mesh_->source() +
                         ") whose nodes coincide");
+          add_to_cable_group(g.name, cab->key_location(i), path);
           s_.cables.push_back(c);
           cable_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + g.name + "'");
         }
@@ -810,7 +813,7 @@ class SceneBuilder {
       const std::string path = child("cables", i);
       const Value& c = r_.object(v->items()[i], path,
                                  "an object {\"nodes\": [a, b], \"property\": ..., \"cut_length\": ...}");
-      r_.keys(c, path, {"nodes", "property", "cut_length", "schedule"});
+      r_.keys(c, path, {"nodes", "property", "cut_length", "schedule", "group"});
       const Value& nodes = r_.required(c, path, "nodes", "the two end nodes [a, b]");
       if (!nodes.is_array() || nodes.size() != 2)
         r_.expected(nodes, child(path, "nodes"), "two nodes [a, b]");
@@ -825,8 +828,45 @@ class SceneBuilder {
       e.cut_length = cut_length(r_.required(c, path, "cut_length", "m, \"distance\" or {\"factor\": f}"),
                                 child(path, "cut_length"), e.nodes[0], e.nodes[1], true);
       e.schedule = cable_schedule(c.find("schedule"), child(path, "schedule"));
+      if (const Value* g = c.find("group"))
+        add_to_cable_group(r_.string(*g, child(path, "group"), "a cable group name"), g->location(),
+                           child(path, "group"));
       s_.cables.push_back(e);
       cable_origin_.push_back(path);
+    }
+  }
+
+  /// Puts the next cable element (index s_.cables.size()) into the named group, made on first use.
+  void add_to_cable_group(const std::string& name, json::Location at, const std::string& path) {
+    if (!valid_group_name(name))
+      r_.fail(at, path,
+              "expected a cable group name of letters, digits, '_', '-' and '.', got \"" + name + "\"");
+    auto it = std::find_if(s_.cable_groups.begin(), s_.cable_groups.end(),
+                           [&](const CableGroup& g) { return g.name == name; });
+    if (it == s_.cable_groups.end()) it = s_.cable_groups.insert(it, CableGroup{name, {}, true});
+    it->cables.push_back(static_cast<int>(s_.cables.size()));
+  }
+
+  /// "cable_groups": {name: {"line": bool}}, options of the groups that the cables name.
+  void read_cable_groups() {
+    const Value* v = root_.find("cable_groups");
+    if (!v) return;
+    r_.object(*v, "cable_groups", "an object {group name: {\"line\": true|false}}");
+    std::vector<std::string> names;
+    for (const auto& g : s_.cable_groups) names.push_back(g.name);
+    for (std::size_t i = 0; i < v->size(); ++i) {
+      const std::string path = child("cable_groups", v->key(i));
+      const auto it = std::find(names.begin(), names.end(), v->key(i));
+      if (it == names.end())
+        r_.fail(v->key_location(i), path,
+                "unknown cable group \"" + v->key(i) + "\"" + suggestion(v->key(i), names) +
+                    " (groups are named by the cables' \"group\" keys and the mesh.cables groups: " +
+                    (names.empty() ? std::string("none") : join(names)) + ")");
+      const Value& g = r_.object(v->items()[i], path, "an object {\"line\": true|false}");
+      r_.keys(g, path, {"line"});
+      if (const Value* line = g.find("line"))
+        s_.cable_groups[static_cast<std::size_t>(it - names.begin())].is_line =
+            r_.boolean(*line, child(path, "line"), "true or false");
     }
   }
 
