@@ -5,6 +5,7 @@ add_library(para_problems
   cross.cpp
   parafoil.cpp
   ringslot.cpp
+  parachute_qoi.cpp
   problem_registry.cpp
 )
 add_library(para::problems ALIAS para_problems)

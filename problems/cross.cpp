@@ -51,6 +51,7 @@
 #include <vector>
 
 #include "para/structural_model.hpp"
+#include "parachute_qoi.hpp"
 
 namespace para {
 
@@ -355,6 +356,9 @@ class CrossProblem final : public Problem {
 
   std::vector<Probe> probes() const override {
     return {{"payload", layout_.payload}, {"node_A", layout_.apex}};
+  }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    return make_cross_qoi(model, layout_.payload);
   }
 
   IntegratorChoice default_integrator() const override {

@@ -7,6 +7,7 @@
 
 #include "para/status.hpp"
 #include "para/structural_model.hpp"
+#include "parachute_qoi.hpp"
 
 // Half model of a ram-air parafoil (problems.md B, paper Sec. V.B). Coordinates: x forward (flight
 // direction), y span (the symmetry plane is y = 0), z up. The reference configuration is the cut
@@ -466,6 +467,9 @@ class Parafoil final : public Problem {
   }
   std::vector<Probe> probes() const override {
     return {{"payload", layout_.payload}, {"node_A", layout_.node_a}};
+  }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    return make_parafoil_qoi(model, layout_.payload);
   }
   IntegratorChoice default_integrator() const override {
     // The paper's choice: Newmark with α (= γ) > ½. Slack↔taut kinks of the lines gain energy under

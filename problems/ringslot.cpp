@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "para/structural_model.hpp"
+#include "parachute_qoi.hpp"
 
 namespace para {
 
@@ -139,6 +140,10 @@ class RingSlot final : public Problem {
   std::vector<Probe> probes() const override {
     const Layout L = layout();
     return {{"payload", L.payload}, {"node_A", L.node_a}};
+  }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    const Layout L = layout();
+    return make_ringslot_qoi(model, L.payload, L.node_a);
   }
 
   IntegratorChoice default_integrator() const override {

@@ -136,6 +136,57 @@ State at_rest(const Model& m) {
   return s;
 }
 
+/// One scalar signal y(t) of a verification problem (a DOF's displacement and velocity) recorded
+/// at every output, and the QoIs measured from it: its final value, or its period (mean spacing
+/// of the upward zero crossings of y − y_rest, by cubic Hermite interpolation, para/qoi.hpp) or
+/// frequency (1/period). Each QoI carries the problem's known answer.
+class SignalTracker final : public QoiTracker {
+ public:
+  enum class Measure { Final, Period, Frequency };
+  struct Quantity {
+    std::string name;
+    Measure measure;
+    double known;
+    std::string unit, definition;
+    double scale = 1, offset = 0;  ///< Final: the QoI is scale · (u + offset)
+  };
+  /// `dof` is the free DOF whose u (and v) is y; `rest` the value of y the oscillation is about.
+  SignalTracker(int dof, double rest, std::vector<Quantity> quantities)
+      : dof_(dof), rest_(rest), quantities_(std::move(quantities)) {}
+  void sample(const State& s) override {
+    t_.push_back(s.t);
+    y_.push_back(s.u[dof_] - rest_);
+    dy_.push_back(s.v[dof_]);
+  }
+  std::vector<QoiValue> values() const override {
+    std::vector<QoiValue> out;
+    for (const Quantity& q : quantities_) {
+      QoiValue v{q.name, std::numeric_limits<double>::quiet_NaN(), q.unit, q.definition, q.known};
+      if (q.measure == Measure::Final) {
+        if (!y_.empty()) v.value = q.scale * (y_.back() + rest_ + q.offset);
+      } else {
+        const double period = mean_period(zero_crossings(t_, y_, dy_, true));
+        v.value = q.measure == Measure::Period ? period : 1 / period;
+      }
+      out.push_back(std::move(v));
+    }
+    return out;
+  }
+
+ private:
+  int dof_;
+  double rest_;
+  std::vector<Quantity> quantities_;
+  std::vector<double> t_, y_, dy_;
+};
+
+/// The free DOF of component `c` of `node` (throws if it is fixed: a problem's own error).
+int free_dof(const Model& model, int node, int c) {
+  const int d = dynamic_cast<const StructuralModel&>(model).dofs().dof(node, c);
+  if (d < 0) throw std::logic_error("verification QoI on a fixed DOF");
+  return d;
+}
+
 /// Common base: keeps the resolved parameters for describe().
 class VerificationProblem : public Problem {
  public:
@@ -184,6 +235,15 @@ class Sdof final : public VerificationProblem {
     return {0.0, periods_ * period(), period() / steps_, period() / steps_, {}};
   }
   std::vector<Probe> probes() const override { return {}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model&) const override {
+    using Q = SignalTracker::Quantity;
+    return std::make_unique<SignalTracker>(
+        0, 0.0,
+        std::vector<Q>{{"u_end", SignalTracker::Measure::Final, references()[1].value, "m",
+                        "displacement at t_end; known: the exact free response"},
+                       {"period", SignalTracker::Measure::Period, period(), "s",
+                        "mean spacing of upward zero crossings of u; known: 2 pi/(omega sqrt(1 - xi^2))"}});
+  }
   std::vector<Reference> references() const override {
     // Free response u(t) = e^{−ξωt}(u0 cos ω_d t + (v0 + ξω u0)/ω_d sin ω_d t).
     const double w = omega(), wd = w * std::sqrt(1 - xi_ * xi_), t = time_span().t_end;
@@ -199,6 +259,22 @@ class Sdof final : public VerificationProblem {
 };
 
 // --- terminal velocity -----------------------------------------------------------------------
+/// −v_z of the payload at the last output, against the terminal velocity.
+class DescentSpeed final : public QoiTracker {
+ public:
+  DescentSpeed(int dof, double known) : dof_(dof), known_(known) {}
+  void sample(const State& s) override { v_ = -s.v[dof_]; }
+  std::vector<QoiValue> values() const override {
+    return {
+        {"descent_speed", v_, "m/s", "-v_z of the payload at t_end; known: sqrt(2mg/(rho C_D S))", known_}};
+  }
+
+ private:
+  int dof_;
+  double known_;
+  double v_ = std::numeric_limits<double>::quiet_NaN();
+};
+
 class TerminalVelocity final : public VerificationProblem {
  public:
   explicit TerminalVelocity(const ResolvedParams& p)
@@ -222,6 +298,11 @@ class TerminalVelocity final : public VerificationProblem {
     return {0.0, 8 * tau, tau / 100, tau / 10, {}};
   }
   std::vector<Probe> probes() const override { return {{"payload", 0}}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    // The descent speed is −v_z: the tracker's Final measure of the velocity needs y = v, so it
+    // samples the displacement's DOF and reports the speed through the velocity below.
+    return std::make_unique<DescentSpeed>(free_dof(model, 0, 2), terminal_velocity());
+  }
   std::vector<Reference> references() const override {
     return {{"payload vertical velocity at t_end", -terminal_velocity(), 1e-3, "m/s", "−√(2mg/(ρ C_D S))"}};
   }
@@ -273,6 +354,13 @@ class TautString final : public VerificationProblem {
     return {0.0, 5 * T1, T1 / 200, T1 / 100, {}};
   }
   std::vector<Probe> probes() const override { return {{"midspan", n_ / 2}, {"quarter", n_ / 4}}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    return std::make_unique<SignalTracker>(
+        free_dof(model, n_ / 2, 1), 0.0,
+        std::vector<SignalTracker::Quantity>{
+            {"frequency", SignalTracker::Measure::Frequency, frequency(mode_), "Hz",
+             "1/(mean spacing of upward zero crossings of the midspan's y); known: n/(2L) sqrt(T/mu)"}});
+  }
   std::vector<Reference> references() const override {
     return {{"frequency of mode " + std::to_string(mode_), frequency(mode_), 5e-3, "Hz", "n/(2L) √(T/μ)"}};
   }
@@ -308,6 +396,15 @@ class Pendulum final : public VerificationProblem {
   State initial_state(const Model& m) const override { return at_rest(m); }
   TimeSpan time_span() const override { return {0.0, 3 * period(), period() / 400, period() / 100, {}}; }
   std::vector<Probe> probes() const override { return {{"bob", 1}}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    // The bob's x about the pivot's vertical: it starts at L sin θ₀, so y = u_x + L sin θ₀.
+    return std::make_unique<SignalTracker>(
+        free_dof(model, 1, 0), -L_ * std::sin(theta_),
+        std::vector<SignalTracker::Quantity>{
+            {"period", SignalTracker::Measure::Period, period(), "s",
+             "mean spacing of upward crossings of the bob through the pivot's vertical; known: 4 sqrt(L/g) "
+             "K(sin(theta0/2))"}});
+  }
   std::vector<Reference> references() const override {
     // The cable stretches by at most ~3mg/EA; with the default EA (1e6 N) its effect on T is
     // about 2e-5, far below the tolerance. The default release is 60°, where the cable stays
@@ -360,6 +457,17 @@ class Catenary final : public VerificationProblem {
   State initial_state(const Model& m) const override { return at_rest(m); }
   TimeSpan time_span() const override { return {0.0, 40.0 / eta_, 0.01, 0.5, {}}; }
   std::vector<Probe> probes() const override { return {{"midspan", n_ / 2}}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    // The midspan's sag below the supports (at z = 0): −(z_ref + u_z).
+    const auto& sm = dynamic_cast<const StructuralModel&>(model);
+    const double z_ref = sm.scene().nodes[n_ / 2].z();
+    return std::make_unique<SignalTracker>(
+        free_dof(model, n_ / 2, 2), 0.0,
+        std::vector<SignalTracker::Quantity>{{"sag", SignalTracker::Measure::Final, answer().sag, "m",
+                                              "midspan sag below the supports at t_end; known: Irvine's "
+                                              "elastic catenary",
+                                              -1.0, z_ref}});
+  }
   std::vector<Reference> references() const override {
     const auto c = answer();
     return {{"midspan sag at rest", c.sag, 5e-3, "m", "Irvine's elastic catenary (level supports)"},
@@ -438,6 +546,13 @@ class HenckyMembrane final : public VerificationProblem {
     return {0.0, 30.0 / eta_, period / 20, 1.0 / eta_, {}};
   }
   std::vector<Probe> probes() const override { return {{"centre", 0}}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    return std::make_unique<SignalTracker>(
+        free_dof(model, 0, 2), 0.0,
+        std::vector<SignalTracker::Quantity>{
+            {"centre_deflection", SignalTracker::Measure::Final, answer().centre_deflection, "m",
+             "centre vertical displacement at t_end; known: Hencky's series"}});
+  }
   std::vector<Reference> references() const override {
     return {{"centre vertical displacement at t_end", answer().centre_deflection, 2e-2, "m",
              "Hencky's series (Föppl membrane, clamped edge)"}};

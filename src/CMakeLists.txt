@@ -10,6 +10,7 @@ add_library(para_core
   para/linear_model.cpp
   para/integrator.cpp
   para/energy_ledger.cpp
+  para/qoi.cpp
   para/run.cpp
   para/cli/params.cpp
   para/cli/command_line.cpp

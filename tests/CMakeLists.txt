@@ -18,3 +18,7 @@ if(TARGET parabench)
   add_dependencies(para_tests parabench)
   target_compile_definitions(para_tests PRIVATE PARABENCH_EXE="$<TARGET_FILE:parabench>")
 endif()
+
+# The study engine's own logic (studies/engine: order fitting, errors, tables, failed runs).
+add_test(NAME studies.engine COMMAND /usr/bin/python3 -m unittest tests/test_engine.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/studies)

@@ -3,7 +3,7 @@ add_executable(para_demo para_demo.cpp)
 target_link_libraries(para_demo PRIVATE para::core para::problems)
 
 # The parabench driver as a library, so that tests can call para::app::run_command().
-add_library(para_app driver.cpp)
+add_library(para_app driver.cpp summary.cpp)
 target_include_directories(para_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(para_app PUBLIC para::core para::integrators para::problems)
 add_executable(parabench parabench.cpp)

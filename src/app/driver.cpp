@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -21,6 +22,7 @@
 #include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
+#include "summary.hpp"
 
 namespace para::app {
 
@@ -99,14 +101,22 @@ class CountingIntegrator final : public Integrator {
 class DriverObserver final : public RunObserver {
  public:
   DriverObserver(std::ostream& err, bool progress, const CountingIntegrator& counter, double t0, double t_end,
-                 Hdf5Writer* writer)
-      : err_(err), progress_(progress), counter_(counter), t0_(t0), t_end_(t_end), writer_(writer) {}
+                 Hdf5Writer* writer, QoiTracker* qoi)
+      : err_(err),
+        progress_(progress),
+        counter_(counter),
+        t0_(t0),
+        t_end_(t_end),
+        writer_(writer),
+        qoi_(qoi) {}
 
   void output(const State& s, const StepResult& last, const StepStats& since_output,
               const EnergyLedger& energy) override {
     if (g_signal != 0) throw Interrupted{static_cast<int>(g_signal)};
     if (writer_) writer_->output(s, last, since_output, energy);
+    if (qoi_) qoi_->sample(s);
     t_last = s.t;
+    sampled_ = true;
     if (steady_model_ && energy.started() && s.t > t0_) {
       const double e_scale = std::max({energy.strain(), std::abs(energy.w_ext()), 1e-300});
       ke_ratio = energy.kinetic() / e_scale;
@@ -143,6 +153,9 @@ class DriverObserver final : public RunObserver {
   double ke_ratio = NAN, residual_ratio = NAN;  ///< at the last output (steady mode)
 
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
+    if (qoi_ && (!sampled_ || s.t > t_last)) qoi_->sample(s);  // a run that stopped between outputs
+    ledger = energy;  // a copy: the run's own ledger ends with the run
+    if (writer_ && qoi_) writer_->write_qois(qoi_->values());
     if (writer_) writer_->end(s, summary, energy);
     if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
   }
@@ -151,6 +164,7 @@ class DriverObserver final : public RunObserver {
     if (progress_ && drawn_) err_ << "\n" << std::flush;
   }
   double t_last = 0;
+  EnergyLedger ledger;  ///< the run's ledger at its end (not started before)
 
  private:
   std::ostream& err_;
@@ -158,6 +172,8 @@ class DriverObserver final : public RunObserver {
   const CountingIntegrator& counter_;
   double t0_, t_end_;
   Hdf5Writer* writer_;
+  QoiTracker* qoi_;
+  bool sampled_ = false;
   const Model* steady_model_ = nullptr;
   double ke_tol_ = 0, residual_tol_ = 0;
   Vec zero_, r_;
@@ -416,12 +432,18 @@ int run_checked(const CommandLine& cl, const Io& io) {
     throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
                      format_param(su.state.t) + " s");
 
+  RunInfo info = make_run_info(su.name, su.params, *integ, c);
+  info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
+  const std::string summary_file = !cl.summary.empty() ? cl.summary
+                                   : !cl.out.empty()   ? summary_path_for(cl.out)
+                                                       : std::string();
+  if (!summary_file.empty() && !cl.out.empty() &&
+      std::filesystem::absolute(summary_file) == std::filesystem::absolute(cl.out))
+    throw InputError("--summary: '" + summary_file + "' is the run file given with --out");
   std::unique_ptr<Hdf5Writer> writer;
   if (!cl.out.empty()) {
     const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());
     if (!sm) throw InputError("--out: problem '" + su.name + "' has no structural model to write");
-    RunInfo info = make_run_info(su.name, su.params, *integ, c);
-    info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
     std::map<std::string, int> probes;
     for (const Probe& p : su.probes) probes[p.name] = p.node;
     writer = with_option(
@@ -434,34 +456,79 @@ int run_checked(const CommandLine& cl, const Io& io) {
          << "run: t0 = " << format_param(su.state.t) << " s, t_end = " << format_param(c.t_end)
          << " s, dt = " << format_param(c.dt) << " s, output_every = " << format_param(c.output_every)
          << " s, snapshot_every = " << su.snapshots.every
-         << ", out = " << (cl.out.empty() ? "(none)" : cl.out) << "\n"
+         << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
+         << ", summary = " << (summary_file.empty() ? "(none)" : summary_file) << "\n"
          << std::flush;  // a log shows the run header before the run starts
+
+  // The summary is written on every way out of the run below: a failed run is a data point.
+  const std::unique_ptr<QoiTracker> qoi = su.problem ? su.problem->make_qoi_tracker(*su.model) : nullptr;
+  const std::vector<double> load_start = load_averages();
+  const double cpu_start = process_cpu_seconds();
+  const auto t_start = Clock::now();
+  auto finish = [&](const std::string& status, const std::string& reason, int code, const RunSummary& rs,
+                    const EnergyLedger* ledger) {
+    if (summary_file.empty()) return code;
+    SummaryData d;
+    d.status = status;
+    d.reason = reason;
+    d.exit_code = code;
+    d.t_end = c.t_end;
+    d.parameters = info.parameters;
+    d.run = rs;
+    d.wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+    d.cpu = process_cpu_seconds() - cpu_start;
+    d.energy = ledger;
+    if (qoi) d.qois = qoi->values();
+    d.load_start = load_start;
+    d.load_end = load_averages();
+    try {
+      write_summary(summary_file, d);
+    } catch (const std::exception& e) {
+      io.err << "parabench: " << e.what() << "\n";
+      return code != 0 ? code : 1;
+    }
+    return code;
+  };
 
   CountingIntegrator counter(*integ);
   if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
     io.err << "parabench: integrator " << integrator << ": init failed (" << to_string(st) << ")\n";
     if (writer) writer->interrupt("init failed");
-    return 1;
+    return finish("init_failed", "init failed (" + std::string(to_string(st)) + ")", 1, RunSummary{},
+                  nullptr);
   }
-  DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get());
+  DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get(), qoi.get());
   if (cl.steady) obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
   RunSummary summary;
-  const auto t_start = Clock::now();
   try {
     SignalGuard guard;
     summary = run(*su.model, counter, su.state, c, &obs);
   } catch (const Interrupted& e) {
     obs.clear();
+    if (writer && qoi) writer->write_qois(qoi->values());
     if (writer) writer->interrupt(signal_name(e.signal));
     io.err << "parabench: run interrupted by " << signal_name(e.signal)
            << " at t = " << format_param(obs.t_last) << " s"
            << (writer ? "; " + cl.out + " holds everything up to that output" : std::string()) << "\n";
-    return 128 + e.signal;
+    RunSummary partial;
+    partial.t_final = obs.t_last;
+    partial.steps = counter.steps;
+    return finish("interrupted", signal_name(e.signal), 128 + e.signal, partial, nullptr);
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
 
   io.out << "\n";
   print_summary(io.out, integrator, summary, wall, final_velocities(su, su.state));
+  if (qoi) {
+    io.out << "\nquantities of interest (" << su.name << "):\n";
+    for (const QoiValue& q : qoi->values()) {
+      io.out << fmt("  %-22s %.10g %s", q.name.c_str(), q.value, q.unit.c_str());
+      if (!std::isnan(q.known))
+        io.out << fmt("  (known %.10g, relative error %.3g)", q.known,
+                      std::abs(q.value - q.known) / std::max(std::abs(q.known), 1e-300));
+      io.out << "  [" << q.definition << "]\n";
+    }
+  }
   if (!su.references.empty()) {
     io.out << "\nreferences (" << su.name << "):\n";
     for (const Reference& ref : su.references) {
@@ -493,16 +560,17 @@ int run_checked(const CommandLine& cl, const Io& io) {
           obs.ke_ratio, obs.residual_ratio);
       if (writer) io.out << "run file: " << cl.out << "\n";
       io.err << "parabench: steady state not reached by t_end = " << format_param(c.t_end) << " s\n";
-      return 1;
+      return finish("ok", "steady state not reached by t_end", 1, summary, &obs.ledger);
     }
   }
   if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";
   if (summary.status != Status::Ok) {
     io.err << "parabench: the run stopped early at t = " << format_param(summary.t_final) << " s ("
            << to_string(summary.status) << "): " << summary.reason << "\n";
-    return 1;
+    return finish(std::string(to_string(summary.status)), summary.reason, 1, summary, &obs.ledger);
   }
-  return 0;
+  if (!summary_file.empty()) io.out << "summary: " << summary_file << "\n";
+  return finish("ok", summary.reason, 0, summary, &obs.ledger);
 }
 
 }  // namespace

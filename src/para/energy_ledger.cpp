@@ -11,7 +11,8 @@ void EnergyLedger::start(const Model& model, const State& s) {
   prev_ = now_;  // sizes every vector once
   u_prev_ = s.u;
   e0_ = now_.kinetic + now_.strain();
-  w_ext_ = w_drag_ = w_damp_ = w_act_ = 0;
+  w_ext_ = w_drag_ = w_damp_ = w_act_ = scale_ = 0;
+  update_scale();
   started_ = true;
 }
 
@@ -25,6 +26,12 @@ void EnergyLedger::update(const Model& model, const State& s) {
   if (now_.cut_length.size() > 0 && now_.cut_length.size() == prev_.cut_length.size())
     w_act_ += 0.5 * (prev_.dPi_dL0 + now_.dPi_dL0).dot(now_.cut_length - prev_.cut_length);
   u_prev_ = s.u;
+  update_scale();
+}
+
+void EnergyLedger::update_scale() {
+  scale_ = std::max(
+      {scale_, now_.kinetic + now_.strain(), std::abs(w_ext_), std::abs(w_drag_), w_damp_, std::abs(w_act_)});
 }
 
 double EnergyLedger::balance() const {
@@ -32,8 +39,7 @@ double EnergyLedger::balance() const {
 }
 
 double EnergyLedger::energy_error() const {
-  const double scale = std::max({now_.kinetic, now_.strain(), std::abs(w_ext_), std::abs(w_drag_), w_damp_});
-  return scale > 0 ? std::abs(balance()) / scale : 0.0;
+  return scale_ > 0 ? std::abs(balance()) / scale_ : 0.0;
 }
 
 }  // namespace para

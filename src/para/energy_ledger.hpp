@@ -6,7 +6,11 @@
 ///   W_damp += ½ ((C v)_n + (C v)_{n+1}) · (u_{n+1} − u_n)      (≥ 0)
 ///   W_act  += Σ_cables ½ (∂Π/∂L0_n + ∂Π/∂L0_{n+1}) (L0_{n+1} − L0_n)
 ///   balance = KE + SE − (KE + SE)_0 − W_ext − W_drag + W_damp − W_act,
-///   energy error = |balance| / max(KE, SE, |W_ext|, |W_drag|, W_damp)   (0 while all are 0).
+///   energy error = |balance| / E_scale,
+///   E_scale = max over the accepted states so far of max(KE + SE, |W_ext|, |W_drag|, W_damp, |W_act|)
+///   (0 while all are 0). The scale is the largest energy or work the run has seen, so it never
+///   vanishes once the motion has started: divided by the instantaneous values instead, a correct
+///   pendulum run reported 0.83 at its turning points, where KE and W_ext pass through zero.
 /// The balance measures what an integrator adds (> 0) or removes (< 0) that the physics does
 /// not: zero to round-off for the trapezoidal rule on a linear undamped model. The energy
 /// parts come from Model::energy_parts at each accepted (t, u, v).
@@ -31,8 +35,10 @@ class EnergyLedger {
   double w_act() const { return w_act_; }          ///< energy put in by changing cut lengths (J)
   /// KE + SE − (KE + SE)_0 − W_ext − W_drag + W_damp − W_act (J).
   double balance() const;
-  /// |balance| / max(KE, SE, |W_ext|, |W_drag|, W_damp); 0 when that maximum is 0.
+  /// |balance| / energy_scale(); 0 when the scale is 0.
   double energy_error() const;
+  /// The largest of KE + SE, |W_ext|, |W_drag|, W_damp, |W_act| over the accepted states so far (J).
+  double energy_scale() const { return scale_; }
   /// Energy parts at the latest accepted state.
   const EnergyParts& parts() const { return now_; }
   bool started() const { return started_; }
@@ -40,7 +46,8 @@ class EnergyLedger {
  private:
   EnergyParts prev_, now_;
   Vec u_prev_;
-  double e0_ = 0, w_ext_ = 0, w_drag_ = 0, w_damp_ = 0, w_act_ = 0;
+  double e0_ = 0, w_ext_ = 0, w_drag_ = 0, w_damp_ = 0, w_act_ = 0, scale_ = 0;
+  void update_scale();
   bool started_ = false;
 };
 

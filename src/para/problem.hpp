@@ -10,6 +10,7 @@
 
 #include "para/integrator.hpp"  // ParamSet
 #include "para/model.hpp"
+#include "para/qoi.hpp"
 #include "para/state.hpp"
 
 namespace para {
@@ -62,6 +63,12 @@ class Problem {
   virtual std::vector<Reference> references() const { return {}; }
   /// The integrator used when --integrator is not given (empty name: the global default).
   virtual IntegratorChoice default_integrator() const { return {}; }
+  /// The problem's quantities of interest (para/qoi.hpp), measured from the output states of a
+  /// run of `model` (the one make_model() returned); null when it defines none.
+  virtual std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const {
+    (void)model;
+    return nullptr;
+  }
   /// Resolved parameters (for /run and the log).
   virtual ParamSet describe() const = 0;
 };

@@ -46,7 +46,7 @@ int parse_count(const std::string& opt, const std::string& text) {
 std::string command_line_usage() {
   return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
-         "                 [--snapshot-every K] [--out FILE.h5] [--quiet]\n"
+         "                 [--snapshot-every K] [--out FILE.h5] [--summary FILE.json] [--quiet]\n"
          "       parabench --help | --help-integrator NAME\n"
          "\n"
          "run options:\n"
@@ -66,6 +66,8 @@ std::string command_line_usage() {
          "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
          "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
          "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file\n"
+         "  --summary FILE.json   write the run summary (parameters, status, counters, timings, energy,\n"
+         "                        quantities of interest); default with --out RUN.h5: RUN.json\n"
          "  --quiet               no progress line\n"
          "  --steady              steady-state mode: run the (damped) dynamics until KE and the static\n"
          "                        residual are small (dynamic relaxation), and report whether it converged\n"
@@ -149,6 +151,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     } else if (k == "out") {
       if (value.empty()) throw InputError("--out: empty file name");
       c.out = value;
+    } else if (k == "summary") {
+      if (value.empty()) throw InputError("--summary: empty file name");
+      c.summary = value;
     } else if (k == "help_integrator") {
       c.help_integrator = value;
     } else {

@@ -29,6 +29,7 @@ struct CommandLine {
   std::optional<double> dt, t_end, output_every;  ///< s
   std::optional<int> snapshot_every;              ///< every K-th output
   std::string out;                                ///< --out FILE.h5 (empty: no run file)
+  std::string summary;  ///< --summary FILE.json (empty: RUN.json beside --out RUN.h5, else none)
   bool quiet = false;
   bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
   double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)

@@ -643,6 +643,29 @@ bool Hdf5Writer::interrupt(std::string_view reason) noexcept {
   return m.close_all() && ok;
 }
 
+void Hdf5Writer::write_qois(const std::vector<QoiValue>& qois) {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  try {
+    h5::silence_errors();
+    const bool exists = H5Lexists(m.file.get(), "qoi", H5P_DEFAULT) > 0;
+    h5::Handle g =
+        exists
+            ? h5::Handle(h5::check_id(H5Gopen2(m.file.get(), "qoi", H5P_DEFAULT), "H5Gopen2 qoi"), H5Gclose)
+            : make_group(m.file.get(), "qoi");
+    for (const QoiValue& q : qois) {
+      put_real(g.get(), q.name, q.value);
+      put_string(g.get(), q.name + ".unit", q.unit);
+      put_string(g.get(), q.name + ".definition", q.definition);
+      if (!std::isnan(q.known)) put_real(g.get(), q.name + ".known", q.known);
+    }
+    g.reset();
+    m.flush();
+  } catch (const std::exception& e) {
+    throw h5::Error(m.where() + ": cannot write the quantities of interest: " + e.what());
+  }
+}
+
 const std::filesystem::path& Hdf5Writer::path() const {
   return impl_->path;
 }

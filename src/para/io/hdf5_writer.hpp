@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "para/integrator.hpp"
+#include "para/qoi.hpp"
 #include "para/run.hpp"
 #include "para/structural_model.hpp"
 
@@ -78,6 +79,11 @@ class Hdf5Writer final : public RunObserver {
   /// Marks /run status "interrupted" with `reason` (a signal, an exception) and closes the file.
   /// Does nothing once closed. Never throws; returns whether the file was marked.
   bool interrupt(std::string_view reason) noexcept;
+
+  /// Writes the quantities of interest into /qoi: per QoI a float64 attribute NAME (NaN: not
+  /// reached) and string attributes NAME.unit, NAME.definition, and NAME.known (float64) when the
+  /// answer is known. Call before end(); later calls replace the values. Does nothing once closed.
+  void write_qois(const std::vector<QoiValue>& qois);
 
   /// The run file.
   const std::filesystem::path& path() const;

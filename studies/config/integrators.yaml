@@ -1,0 +1,60 @@
+# The integrators the studies compare. Each entry: the parabench integrator and its parameters,
+# how its accuracy is varied ("dt": the step, halved level by level; "rtol": IDA's tolerance),
+# and the order theory gives for its global error (null: not a fixed-order scheme).
+# Central difference runs at min(dt, safety * dt_crit): where dt_crit is below the level's step,
+# the level's step is the critical one (see the tables' dt column).
+integrators:
+  newmark_0.5:
+    integrator: newmark
+    params: {gamma: 0.5}
+    label: "Newmark γ = 0.5 (trapezoidal)"
+    vary: dt
+    order: 2
+  newmark_0.6:
+    integrator: newmark
+    params: {gamma: 0.6}
+    label: "Newmark γ = 0.6"
+    vary: dt
+    order: 1
+  genalpha_0:
+    integrator: generalized_alpha
+    params: {rho_inf: 0}
+    label: "generalized-α ρ∞ = 0"
+    vary: dt
+    order: 2
+  genalpha_0.5:
+    integrator: generalized_alpha
+    params: {rho_inf: 0.5}
+    label: "generalized-α ρ∞ = 0.5"
+    vary: dt
+    order: 2
+  genalpha_0.8:
+    integrator: generalized_alpha
+    params: {rho_inf: 0.8}
+    label: "generalized-α ρ∞ = 0.8"
+    vary: dt
+    order: 2
+  hht_0.8:
+    integrator: hht
+    params: {rho_inf: 0.8}
+    label: "HHT ρ∞ = 0.8"
+    vary: dt
+    order: 2
+  central:
+    integrator: central_difference
+    params: {safety: 0.9}
+    label: "central difference (0.9 Δt_crit cap)"
+    vary: dt
+    order: 2
+  ida_o2:
+    integrator: ida
+    params: {max_order: 2}
+    label: "IDA, max order 2"
+    vary: rtol
+    order: null
+  ida_o5:
+    integrator: ida
+    params: {max_order: 5}
+    label: "IDA, max order 5"
+    vary: rtol
+    order: null

@@ -1,0 +1,71 @@
+# The problems the studies run, per tier (quick: smoke meshes and short windows, CI runs it;
+# full: the default meshes). For each: the parabench problem and its parameters (--set), the
+# window [0, t_end], the output interval every run of the problem shares (a multiple of every
+# step, so no step is cut to land on an output), the base step dt0 (levels dt0/2^k), IDA's
+# tolerances, the QoIs that enter the tables, the probe whose time series gives the L2 error, and
+# the reference: the known answers (verification problems) or a stated finer run (an integrator at
+# dt0/level, and its convergence check at dt0/check_level), and the wall-clock limit of one run
+# (s; a run that exceeds it enters the tables as failed). A tier's keys replace the problem's.
+problems:
+  sdof:
+    kind: verification
+    description: "linear oscillator, T = 1 s, undamped; QoI at t = 10.125 T, where both the phase and the amplitude error show"
+    set: {periods: 10.125}
+    tiers:
+      quick: {t_end: 10.125, output_every: 0.025, dt0: 0.025, wall_limit: 60}
+      full: {t_end: 10.125, output_every: 0.025, dt0: 0.025, wall_limit: 300}
+    levels: [1, 2, 4, 8]
+    rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
+    qois: [u_end, period]
+    order_qoi: u_end
+    probe: null
+    reference: known
+  pendulum:
+    kind: verification
+    description: "60° pendulum on a stiff cable (EA = 1e8 N: the cable's stretch changes T by 2e-7), three periods"
+    set: {axial_stiffness: 1.0e8}
+    tiers:
+      quick: {t_end: 6.4, output_every: 0.04, dt0: 0.04, wall_limit: 60}
+      full: {t_end: 6.4, output_every: 0.04, dt0: 0.04, wall_limit: 300}
+    levels: [1, 2, 4, 8]
+    rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
+    qois: [period]
+    order_qoi: period
+    probe: bob
+    reference: known
+  cross:
+    kind: parachute
+    description: "cross canopy, opening from the folded state"
+    tiers:
+      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, wall_limit: 15,
+              reference: {integrator: genalpha_0, level: 16, check_level: 8}}
+      full: {set: {}, t_end: 3.0, output_every: 0.05, dt0: 0.05, wall_limit: 300}
+    levels: [1, 2, 4, 8]
+    rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
+    qois: [opening_time, peak_line_tension, descent_speed]
+    probe: payload
+    reference: {integrator: genalpha_0, level: 32, check_level: 16}
+  parafoil:
+    kind: parachute
+    description: "ram-air parafoil, inflation from the cut pattern"
+    tiers:
+      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, wall_limit: 20,
+              reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
+      full: {set: {}, t_end: 2.0, output_every: 0.02, dt0: 0.005, wall_limit: 300}
+    levels: [1, 2, 4, 8]
+    rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
+    qois: [inflation_time, peak_riser_tension, glide_speed, glide_ratio]
+    probe: payload
+    reference: {integrator: newmark_0.6, level: 32, check_level: 16}
+  ringslot:
+    kind: parachute
+    description: "ring-slot canopy, inflation from the folded bundle"
+    tiers:
+      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, wall_limit: 20,
+              reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
+      full: {set: {}, t_end: 0.3, output_every: 0.004, dt0: 0.002, wall_limit: 300}
+    levels: [1, 2, 4, 8]
+    rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
+    qois: [inflation_time, peak_line_tension, path_angle]
+    probe: payload
+    reference: {integrator: newmark_0.6, level: 32, check_level: 16}

@@ -1,0 +1,185 @@
+"""Tests of the study engine's own logic (run by CTest as studies.engine):
+  /usr/bin/python3 -m unittest discover -s studies/tests -t studies
+Every expected value is computed here independently (closed forms, hand-made data)."""
+import json
+import math
+import os
+import sys
+import tempfile
+import unittest
+from unittest import mock
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from engine import analysis as A  # noqa: E402
+from engine import config as C  # noqa: E402
+from engine import execute as E  # noqa: E402
+from engine import tables as T  # noqa: E402
+
+
+def summary(status="ok", qoi=None, t_final=1.0, reason="", cpu=1.0, steps=10):
+    return {"status": status, "exit_code": 0 if status == "ok" else 1, "reason": reason, "t_final": t_final,
+            "qoi": qoi or {}, "timing": {"cpu": cpu}, "counters": {"steps": steps}, "parameters": {}}
+
+
+class OrderFitting(unittest.TestCase):
+    def test_exact_power_laws(self):
+        for p in (1.0, 2.0, 3.7):
+            h = [0.1 / 2**k for k in range(4)]
+            self.assertAlmostEqual(A.fit_order(h, [5 * x**p for x in h]), p, places=12)
+
+    def test_noisy_data_gives_least_squares_slope(self):
+        h = [1.0, 0.5, 0.25]
+        e = [1.0, 0.25, 0.0625 * 1.1]
+        # Least squares by hand on (log h, log e).
+        xs, ys = [math.log(x) for x in h], [math.log(x) for x in e]
+        mx, my = sum(xs) / 3, sum(ys) / 3
+        slope = sum((a - mx) * (b - my) for a, b in zip(xs, ys)) / sum((a - mx) ** 2 for a in xs)
+        self.assertAlmostEqual(A.fit_order(h, e), slope, places=12)
+        self.assertNotAlmostEqual(slope, 2.0, places=3)
+
+    def test_failed_levels_are_skipped_and_too_few_give_none(self):
+        h = [0.4, 0.2, 0.1, 0.05]
+        self.assertAlmostEqual(A.fit_order(h, [None, 0.04, 0.01, 0.0025]), 2.0, places=12)
+        self.assertIsNone(A.fit_order(h, [None, None, 0.01, None]))
+        self.assertIsNone(A.fit_order(h, [0.0, 0.0, 0.0, 0.0]))
+
+
+class Errors(unittest.TestCase):
+    def test_qoi_error_against_known_and_reference(self):
+        s = summary(qoi={"period": {"value": 2.02, "known": 2.0}})
+        self.assertAlmostEqual(A.qoi_error(s, "period"), 0.01, places=12)
+        ref = summary(qoi={"period": {"value": 2.04}})
+        self.assertAlmostEqual(A.qoi_error(s, "period", ref), 0.02 / 2.04, places=12)
+
+    def test_failed_run_and_missing_values_have_no_error(self):
+        self.assertIsNone(A.qoi_error(summary("fatal", {"period": {"value": 2.0, "known": 2.0}}), "period"))
+        self.assertIsNone(A.qoi_error(summary(qoi={"period": {"value": None, "known": 2.0}}), "period"))
+        self.assertIsNone(A.qoi_error(summary(qoi={}), "period"))
+
+    def test_l2_probe_error_of_a_linear_drift(self):
+        # x_ref = (t, 0, 0), x = (t + c t, 0, 0) on t in [0, 1]: ||c t|| / ||t|| = c exactly.
+        t = [k / 10 for k in range(11)]
+        c = 0.03
+        err = A.l2_probe_error(t, [[(1 + c) * s, 0, 0] for s in t], t, [[s, 0, 0] for s in t])
+        self.assertAlmostEqual(err, c, places=12)
+
+    def test_l2_probe_error_interpolates_and_rejects_a_short_series(self):
+        t_ref = [0.0, 0.5, 1.0]
+        t = [0.0, 0.25, 0.5, 0.75, 1.0]
+        x = [[s, 2 * s, 0] for s in t]
+        self.assertAlmostEqual(A.l2_probe_error(t, x, t_ref, [[s, 2 * s, 0] for s in t_ref]), 0.0, places=14)
+        self.assertIsNone(A.l2_probe_error(t[:3], x[:3], t_ref, [[s, 2 * s, 0] for s in t_ref]))
+
+    def test_cost_to_reach_interpolates_log_log(self):
+        # e = 1/c²: reaching 1e-2 needs c = 10, between the points c = 4 and c = 16.
+        costs = [1.0, 4.0, 16.0]
+        errs = [1 / c**2 for c in costs]
+        self.assertAlmostEqual(A.cost_to_reach(costs, errs, 1e-2), 10.0, places=9)
+        self.assertIsNone(A.cost_to_reach(costs, errs, 1e-5))
+        self.assertEqual(A.cost_to_reach(costs, errs, 2.0), 1.0)
+        self.assertAlmostEqual(A.cost_to_reach([4.0, None, 16.0], [1 / 16, None, 1 / 256], 1e-2), 10.0, places=9)
+
+    def test_failure_text_names_time_status_and_reason(self):
+        s = summary("fatal", t_final=0.35, reason="Newton diverged after 10 cuts")
+        self.assertEqual(A.failure_text(s), "failed at t = 0.35 s (fatal: Newton diverged after 10 cuts)")
+
+
+class Tables(unittest.TestCase):
+    def test_table_with_failed_runs_in_every_format(self):
+        st = {"commit": "abc", "machine": "cpu, 2 cores", "date": "today", "command": "studies/run.sh quick",
+              "load": "1.0"}
+        rows = [["Newmark γ = 0.5", "ok", 1.234567e-3, 2.01],
+                ["central", A.failure_text(summary("unstable", t_final=0.1, reason="energy grew")), None, None]]
+        t = T.Table("cross: Δt convergence", ["integrator", "status", "err", "order"], rows, ["a note"])
+        md = t.markdown(st)
+        self.assertIn("| Newmark γ = 0.5 | ok | 0.00123 | 2.01 |", md)
+        self.assertIn("failed at t = 0.1 s (unstable: energy grew) | - | - |", md)
+        self.assertIn("commit abc", md)
+        lines = t.csv(st).splitlines()
+        self.assertEqual(lines[5], "integrator,status,err,order")
+        self.assertEqual(len(lines), 8)
+        self.assertTrue(lines[0].startswith("# commit: abc"))
+        tex = t.latex(st)
+        self.assertIn(r"\toprule", tex)
+        self.assertIn(r"\bottomrule", tex)
+        self.assertIn(r"Newmark γ = 0.5 & ok & 0.00123 & 2.01 \\", tex)
+
+    def test_latex_escapes_specials(self):
+        t = T.Table("t", ["a_b"], [["50 % & $x$"]])
+        self.assertIn(r"a\_b", t.latex())
+        self.assertIn(r"50 \% \& \$x\$", t.latex())
+
+
+class Config(unittest.TestCase):
+    def test_every_study_expands_for_both_tiers(self):
+        for tier in ("quick", "full"):
+            for study in C.STUDIES:
+                runs = C.study_runs(study, tier)
+                self.assertTrue(runs)
+                for key, r in runs.items():
+                    self.assertEqual(key, r.key)
+                    self.assertIn("--problem", r.args)
+                    self.assertTrue(r.dt > 0)
+
+    def test_levels_halve_the_step_and_ida_varies_rtol(self):
+        problems = C.load_yaml("problems.yaml")["problems"]
+        integrators = C.load_yaml("integrators.yaml")["integrators"]
+        r1 = C.make_run("quick", problems, integrators, "sdof", "newmark_0.5", "dt1")
+        r4 = C.make_run("quick", problems, integrators, "sdof", "newmark_0.5", "dt4")
+        self.assertAlmostEqual(r1.dt / r4.dt, 4.0, places=14)
+        ida = C.make_run("quick", problems, integrators, "sdof", "ida_o2", "rtol1")
+        self.assertEqual(ida.rtol, problems["sdof"]["rtol"][1])
+        self.assertIn("--rtol", ida.args)
+        # The output interval is a multiple of every step (no step is cut to land on an output).
+        for name in problems:
+            for tier in ("quick", "full"):
+                _, t = C.problem_tier(problems, name, tier)
+                ref = t["reference"]
+                for k in t["levels"] + ([ref["level"], ref["check_level"]] if ref != "known" else []):
+                    n = t["output_every"] / (t["dt0"] / k)
+                    self.assertAlmostEqual(n, round(n), places=9, msg=f"{name} {tier} level {k}")
+
+    def test_shared_runs_have_one_key(self):
+        a, b = C.study_runs("dt_convergence", "quick"), C.study_runs("work_precision", "quick")
+        shared = set(a) & set(b)
+        self.assertTrue(shared)
+        for k in shared:
+            self.assertEqual(a[k].args, b[k].args)
+
+
+class Execute(unittest.TestCase):
+    def test_a_crashed_run_becomes_a_data_point(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\nkill -SEGV $$\n")
+            os.chmod(fake, 0o755)
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), ["--problem", "x"], 10), 0)
+            with open(os.path.join(d, "r", "summary.json")) as f:
+                s = json.load(f)
+            self.assertEqual(s["status"], "crashed")
+            self.assertIn("exit code", s["reason"])
+
+    def test_wall_limit_stops_the_run(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\nexec sleep 30\n")
+            os.chmod(fake, 0o755)
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), [], 0.5), 0)
+            with open(os.path.join(d, "r", "summary.json")) as f:
+                self.assertEqual(json.load(f)["status"], "wall_limit")
+
+    def test_bad_input_is_the_workflows_error(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\necho 'parabench: --bogus: unknown option' >&2\nexit 2\n")
+            os.chmod(fake, 0o755)
+            with mock.patch("sys.stderr"):
+                self.assertEqual(E.run(fake, os.path.join(d, "r"), [], 10), 2)
+
+
+if __name__ == "__main__":
+    unittest.main()
