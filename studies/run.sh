@@ -5,6 +5,7 @@
 # Builds parabench first (scripts/setup.sh: Debian packages, configure, build; quick when done).
 # Only what changed is rerun (Snakemake: a run whose command or binary changed; an aggregate whose
 # runs, configuration or code changed). --slurm submits every run to SLURM (profiles/slurm).
+# PARABENCH_BUILD=DIR uses (and builds) that build tree instead of build/.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 top="$(cd "$here/.." && pwd)"
@@ -29,10 +30,11 @@ while (($#)); do
 done
 [[ "$cores" =~ ^[1-9][0-9]*$ ]] || { echo "studies/run.sh: --cores: expected a positive integer, got '$cores'" >&2; exit 2; }
 
-bash "$top/scripts/setup.sh" >/dev/null
+build="${PARABENCH_BUILD:-$top/build}"
+bash "$top/scripts/setup.sh" "$build" >/dev/null
 command -v snakemake >/dev/null || { echo "studies/run.sh: snakemake is missing (scripts/setup.sh installs it)" >&2; exit 1; }
 
-conf=(tier="$tier" parabench="$top/build/src/app/parabench")
+conf=(tier="$tier" parabench="$build/src/app/parabench")
 [[ -n "$studies" ]] && conf+=(studies="$studies")
 args=(-s "$here/Snakefile" -d "$here" --cores "$cores" --config "${conf[@]}" --rerun-incomplete --keep-going
       --printshellcmds --quiet)
