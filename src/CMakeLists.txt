@@ -7,6 +7,7 @@ add_library(para_core
   para/fe/material.cpp
   para/fe/membrane.cpp
   para/structural_model.cpp
+  para/structural_outputs.cpp
   para/linear_model.cpp
   para/integrator.cpp
   para/energy_ledger.cpp

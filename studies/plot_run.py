@@ -10,6 +10,10 @@ Writes into DIR (default: the run file's folder), named after the run file's ste
   STEM_energy.png      the energy ledger KE, SE, W_ext, W_drag, W_damp, W_act, balance, and
                        the relative energy error
   STEM_newton.png      Newton iterations (and factorizations) per output interval
+  STEM_tension.png     per cable group (/cables/groups): the largest element tension and, for a
+                       line group, the tension at each line's ends (thin), against time
+  STEM_membrane_state.png  fractions of the membrane area taut, wrinkled and slack
+The last two are written when the run has cable groups or membranes.
 Exits non-zero with a message on a missing or unreadable file or a file without the run groups.
 Uses Debian's python3-numpy, python3-matplotlib (Agg backend) and python3-h5py.
 """
@@ -161,6 +165,49 @@ def plot_newton(f, path, title, file):
     plt.close(fig)
 
 
+def plot_tension(f, path, title, file):
+    c = f["/cables"]
+    t = series(c, "t", path)
+    groups = c["groups"]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for i, name in enumerate(groups):
+        g = groups[name]
+        color = "C%d" % (i % 10)
+        ax.plot(t, series(g, "max_tension", path), lw=1.6, color=color, label=name + " (largest element)")
+        if "end_tension" in g:
+            ends = series(g, "end_tension", path)
+            ax.plot(t, ends, lw=0.5, color=color, alpha=0.35)
+            ax.plot([], [], lw=0.5, color=color, alpha=0.6, label=name + " (line ends)")
+        if "peak_time" in g.attrs and np.isfinite(g.attrs["peak_time"]):
+            ax.plot([g.attrs["peak_time"]], [g.attrs["peak_tension"]], "o", color=color, ms=4)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("tension (N)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.suptitle("cable tensions: " + title)
+    fig.tight_layout()
+    fig.savefig(file, dpi=100)
+    plt.close(fig)
+
+
+def plot_membrane_state(f, path, title, file):
+    m = f["/membranes"]
+    t = series(m, "t", path)
+    frac = series(m, "area_fraction", path)
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.stackplot(t, frac[:, 0], frac[:, 1], frac[:, 2], labels=("taut", "wrinkled", "slack"),
+                 colors=("C2", "C1", "C7"), alpha=0.8)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("fraction of the membrane area")
+    ax.set_ylim(0, 1)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", loc="lower right")
+    fig.suptitle("membrane state: " + title)
+    fig.tight_layout()
+    fig.savefig(file, dpi=100)
+    plt.close(fig)
+
+
 def main(argv):
     p = argparse.ArgumentParser(description="Plots of a parabench HDF5 run file, as PNG.")
     p.add_argument("run", help="the run file (RUN.h5)")
@@ -195,6 +242,13 @@ def main(argv):
         plot_trajectory(probes, title, files["trajectory"])
         plot_energy(f, path, title, files["energy"])
         plot_newton(f, path, title, files["newton"])
+        if "/cables/groups" in f and len(f["/cables/groups"]) > 0:
+            files["tension"] = os.path.join(out, "%s_tension.png" % stem)
+            plot_tension(f, path, title, files["tension"])
+        if "/membranes/area_fraction" in f and "/mesh/tri" in f and \
+                len(f["/mesh/tri"]) + len(f["/mesh/quad"]) > 0:
+            files["membrane_state"] = os.path.join(out, "%s_membrane_state.png" % stem)
+            plot_membrane_state(f, path, title, files["membrane_state"])
     for k in files:
         print(files[k])
     return 0

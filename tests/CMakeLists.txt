@@ -18,3 +18,10 @@ if(TARGET parabench)
   add_dependencies(para_tests parabench)
   target_compile_definitions(para_tests PRIVATE PARABENCH_EXE="$<TARGET_FILE:parabench>")
 endif()
+# The XDMF sidecar read by a real reader: meshio (Debian python3-meshio) through /usr/bin/python3.
+if(TARGET parabench AND EXISTS /usr/bin/python3)
+  add_test(NAME xdmf.meshio
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_meshio_check.py $<TARGET_FILE:parabench>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/square_scene.json ${CMAKE_CURRENT_BINARY_DIR}/xdmf_meshio)
+  set_tests_properties(xdmf.meshio PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

@@ -66,6 +66,9 @@ Scene test_scene() {
   Scene s = demo_scene({.cells = cells});
   s.fixed.assign(s.nodes.size(), {false, false, false});
   s.fixed[node_a] = {true, true, false};
+  CableGroup all{"all_cables", {}, true};
+  for (int k = 0; k < static_cast<int>(s.cables.size()); ++k) all.cables.push_back(k);
+  s.cable_groups.push_back(std::move(all));
   return s;
 }
 
@@ -315,6 +318,55 @@ TEST(Hdf5Writer, ProbesEqualSnapshotsAndTheModelsPositions) {
   const MatX u_last = h5.slice("/snapshots/u", st.size() - 1);
   EXPECT_EQ(u_last(node_a, 0), 0.0);
   EXPECT_EQ(u_last(node_a, 1), 0.0);
+}
+
+TEST(Hdf5Writer, CableMembraneAndReactionSeriesFollowTheStates) {
+  TempDir dir;
+  const StructuralModel model(test_scene());
+  const Completed r = run_to_file(model, dir / "run.h5");
+  const Hdf5Reader h5(dir / "run.h5");
+  const auto& states = r.tee.states;
+  ASSERT_EQ(states.size(), static_cast<std::size_t>(n_outputs));
+  const std::string g = "/cables/groups/all_cables/";
+  EXPECT_EQ(h5.shape(g + "max_tension"), dims({n_outputs}));
+  const auto ends = h5.read_int(g + "end_elements");
+  const std::size_t n_lines = ends.size() / 2;
+  EXPECT_EQ(h5.shape(g + "end_tension"), dims({n_outputs, 2 * n_lines}));
+  const std::vector<double> t = h5.read("/cables/t"), max_t = h5.read(g + "max_tension"),
+                            end_t = h5.read(g + "end_tension"),
+                            fractions = h5.read("/membranes/area_fraction"), sums = h5.read("/reactions/sum");
+  Vec N;
+  double peak = 0;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    EXPECT_EQ(t[k], states[k].t);
+    model.cable_axial_forces(states[k].t, states[k].u, N);
+    EXPECT_EQ(max_t[k], N.maxCoeff()) << k;
+    peak = std::max(peak, N.maxCoeff());
+    for (std::size_t l = 0; l < 2 * n_lines; ++l) EXPECT_EQ(end_t[k * 2 * n_lines + l], N[ends[l]]);
+    EXPECT_NEAR(fractions[3 * k] + fractions[3 * k + 1] + fractions[3 * k + 2], 1.0, 1e-12);
+    // Node A is held in x and y only: the reaction's z component is zero.
+    EXPECT_EQ(sums[3 * k + 2], 0.0);
+  }
+  EXPECT_GT(peak, 0.0);
+  EXPECT_EQ(h5.attribute_real("/run", "peak_tension.all_cables"), peak);
+  EXPECT_EQ(h5.attribute_real(g, "peak_tension"), peak);
+  EXPECT_EQ(h5.read_int("/reactions/nodes"), (std::vector<long long>{node_a}));
+  // Snapshots: the tension of every cable at the snapshot's state (u from the file).
+  const std::vector<double> snap_t = h5.read("/snapshots/t"), tension = h5.read("/snapshots/cable_tension"),
+                            u = h5.read("/snapshots/u");
+  const std::size_t nc = model.scene().cables.size(), nn = static_cast<std::size_t>(model.n_nodes());
+  ASSERT_EQ(tension.size(), snap_t.size() * nc);
+  for (std::size_t k = 0; k < snap_t.size(); ++k) {
+    Eigen::Matrix3Xd U(3, model.n_nodes());
+    std::copy(u.begin() + static_cast<std::ptrdiff_t>(3 * nn * k),
+              u.begin() + static_cast<std::ptrdiff_t>(3 * nn * (k + 1)), U.data());
+    Vec uf;
+    model.dofs().gather(U, uf);
+    model.cable_axial_forces(snap_t[k], uf, N);
+    for (std::size_t c = 0; c < nc; ++c) EXPECT_EQ(tension[k * nc + c], N[c]);
+  }
+  EXPECT_EQ(h5.shape("/snapshots/membrane_stress"), dims({snap_t.size(), model.scene().membranes.size(), 2}));
+  EXPECT_EQ(h5.shape("/snapshots/membrane_state"), dims({snap_t.size(), model.scene().membranes.size()}));
 }
 
 TEST(Hdf5Writer, EnergyColumnsMatchTheLedger) {
@@ -593,8 +645,8 @@ std::size_t check_sidecar(const fs::path& h5file, const fs::path& dir) {
   }
   EXPECT_EQ(grids, snap_t.size());
   EXPECT_EQ(times, snap_t.size());
-  EXPECT_EQ(hdf_items, 5 * grids);  // topology, x, u, v, cell_kind
-  EXPECT_EQ(slabs, 3 * grids);
+  EXPECT_EQ(hdf_items, 13 * grids);  // topology, x, u, v, cell_kind and the 8 cell fields
+  EXPECT_EQ(slabs, 0u);              // plain items only: every reader reads them
   return grids;
 }
 
@@ -639,7 +691,7 @@ TEST(Xdmf, MeshTopologyDescribesEveryElement) {
   EXPECT_EQ(tri, h5.read_int("/mesh/tri"));
   EXPECT_EQ(quad, h5.read_int("/mesh/quad"));
   EXPECT_EQ(cable, h5.read_int("/mesh/cable"));
-  const std::string doc = xdmf_document({"r.h5", 5, 2, 8}, {0.0, 0.5, 1.0});
+  const std::string doc = xdmf_document({"r.h5", 5, 2, 8, {}}, {0.0, 0.5, 1.0});
   std::size_t grids = 0;
   for (std::size_t p = doc.find("<Time Value="); p != std::string::npos; p = doc.find("<Time Value=", p + 1))
     ++grids;
@@ -662,8 +714,8 @@ TEST(Hdf5Writer, PlotScriptDrawsEveryFigure) {
   const auto [rc, out] = shell(env + "/usr/bin/python3 '" + script.string() + "' '" +
                                (dir / "run.h5").string() + "' --out '" + (dir / "png").string() + "' 2>&1");
   ASSERT_EQ(rc, 0) << out;
-  for (const char* name :
-       {"run_position.png", "run_velocity.png", "run_trajectory.png", "run_energy.png", "run_newton.png"}) {
+  for (const char* name : {"run_position.png", "run_velocity.png", "run_trajectory.png", "run_energy.png",
+                           "run_newton.png", "run_tension.png", "run_membrane_state.png"}) {
     const fs::path png = dir / "png" / name;
     ASSERT_TRUE(fs::exists(png)) << png << "\n" << out;
     EXPECT_GT(fs::file_size(png), 1000u) << png;

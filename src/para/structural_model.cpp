@@ -327,6 +327,36 @@ void StructuralModel::validate_and_build() {
   for (const auto& c : s.cables) features_.cut_length_schedule |= c.schedule >= 0;
 
   prescribed_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
+  membrane_area_.assign(s.membranes.size(), 0.0);
+  for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
+    membrane_area_[tri_.scene_index[e]] = tri_.geometry[e].area;
+  for (std::size_t e = 0; e < quad_.geometry.size(); ++e)
+    membrane_area_[quad_.scene_index[e]] = quad_.geometry[e].area;
+  // What touches a support, for support_reactions().
+  constrained_node_.assign(static_cast<std::size_t>(n_nodes), 0);
+  for (int N = 0; N < n_nodes; ++N)
+    for (int i = 0; i < 3; ++i) constrained_node_[N] |= dofs_.dof(N, i) < 0;
+  auto touches = [&](const auto& nodes) {
+    return std::any_of(nodes.begin(), nodes.end(), [&](int N) { return constrained_node_[N] != 0; });
+  };
+  reaction_tri_.clear(), reaction_quad_.clear(), reaction_cables_.clear(), reaction_masses_.clear(),
+      reaction_loads_.clear(), reaction_faces_.clear();
+  for (std::size_t e = 0; e < tri_.nodes.size(); ++e)
+    if (touches(tri_.nodes[e])) reaction_tri_.push_back(static_cast<int>(e));
+  for (std::size_t e = 0; e < quad_.nodes.size(); ++e)
+    if (touches(quad_.nodes[e])) reaction_quad_.push_back(static_cast<int>(e));
+  for (std::size_t k = 0; k < s.cables.size(); ++k)
+    if (touches(s.cables[k].nodes)) reaction_cables_.push_back(static_cast<int>(k));
+  for (std::size_t k = 0; k < s.point_masses.size(); ++k)
+    if (constrained_node_[s.point_masses[k].node]) reaction_masses_.push_back(static_cast<int>(k));
+  for (std::size_t k = 0; k < s.nodal_loads.size(); ++k)
+    if (constrained_node_[s.nodal_loads[k].node]) reaction_loads_.push_back(static_cast<int>(k));
+  for (std::size_t k = 0; k < pressure_faces_.size(); ++k) {
+    const auto& f = pressure_faces_[k];
+    if (f.corners == 3 ? touches(tri_.nodes[f.local]) : touches(quad_.nodes[f.local]))
+      reaction_faces_.push_back(static_cast<int>(k));
+  }
+  acc_.resize(3, n_nodes);
   x_.resize(3, n_nodes);
   vel_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
   work_.resize(n);
@@ -364,6 +394,121 @@ void StructuralModel::cable_axial_forces(double t, const Vec& u, Vec& force) con
     force[static_cast<Eigen::Index>(k)] =
         strain > 0 ? s.cable_properties[c.property].axial_stiffness * strain * l / L0 : 0.0;
   }
+}
+
+void StructuralModel::membrane_stress_states(const Vec& u, std::vector<MembraneStressState>& out) const {
+  positions(u, x_);
+  out.resize(scene_.membranes.size());
+  for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
+    out[tri_.scene_index[e]] =
+        membrane_stress_state<3>(tri_.geometry[e], *tri_.material[e], gather_nodes<3>(x_, tri_.nodes[e]));
+  for (std::size_t e = 0; e < quad_.geometry.size(); ++e)
+    out[quad_.scene_index[e]] =
+        membrane_stress_state<4>(quad_.geometry[e], *quad_.material[e], gather_nodes<4>(x_, quad_.nodes[e]));
+}
+
+template <int NN>
+void StructuralModel::add_membrane_reactions(const MembraneSet<NN>& set, const std::vector<int>& elements,
+                                             double eta, Eigen::Matrix3Xd& f) const {
+  const double lambda = scene_.damping.lambda;
+  MembraneVec<NN> R, ve;
+  MembraneMat<NN> K;
+  for (const int e : elements) {
+    const auto& nodes = set.nodes[e];
+    const auto x = gather_nodes<NN>(x_, nodes);
+    membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, lambda > 0 ? &K : nullptr);
+    if (lambda > 0) {
+      for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(nodes[N]);
+      R.noalias() += lambda * (K * ve);
+    }
+    // Inertia, mass damping and weight: Σ_M m_NM (a_M + η v_M) − (Σ_M m_NM) g (lumped: row sums).
+    const auto& prop = scene_.membrane_properties[scene_.membranes[set.scene_index[e]].property];
+    const auto m = membrane_mass<NN>(set.geometry[e], prop.density * prop.thickness);
+    for (int N = 0; N < NN; ++N) {
+      Vec3 inertia = Vec3::Zero();
+      for (int M = 0; M < NN; ++M) {
+        const int node = scene_.lumped_mass ? nodes[N] : nodes[M];
+        inertia += m(N, M) * (acc_.col(node) + eta * vel_.col(node));
+      }
+      f.col(nodes[N]) += R.template segment<3>(3 * N) + inertia - m.row(N).sum() * scene_.gravity;
+    }
+  }
+}
+
+void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, const Vec& a,
+                                        Eigen::Matrix3Xd& f) const {
+  const Scene& s = scene_;
+  positions(u, x_);
+  dofs_.scatter(v, vel_);
+  dofs_.scatter(a, acc_);
+  f.setZero(3, n_nodes());
+  for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
+  const double eta = s.damping.eta(t), lambda = s.damping.lambda;
+  add_membrane_reactions(tri_, reaction_tri_, eta, f);
+  add_membrane_reactions(quad_, reaction_quad_, eta, f);
+  CableVec R;
+  CableMat K;
+  for (const int k : reaction_cables_) {
+    const auto& c = s.cables[k];
+    const auto& prop = s.cable_properties[c.property];
+    const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+    const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
+    const CableResponse resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, lambda > 0 ? &K : nullptr);
+    CableVec ve;
+    ve << vel_.col(c.nodes[0]), vel_.col(c.nodes[1]);
+    if (lambda > 0 && resp.taut) R.noalias() += lambda * (K * ve);
+    // Mass from the cut length at t = 0, as in the mass matrix (lumped: half to each node).
+    const double L00 = c.cut_length * (c.schedule >= 0 ? s.schedules[c.schedule](0.0) : 1.0);
+    const double m = prop.linear_density * L00;
+    const bool lumped = s.lumped_mass || s.lumped_cable_mass;
+    const double diag = lumped ? 0.5 * m : m / 3, off = lumped ? 0.0 : m / 6;
+    for (int j = 0; j < 2; ++j) {
+      const int me = c.nodes[j], other = c.nodes[1 - j];
+      Vec3 fj = R.segment<3>(3 * j) + diag * (acc_.col(me) + eta * vel_.col(me)) +
+                off * (acc_.col(other) + eta * vel_.col(other)) - 0.5 * m * s.gravity;
+      f.col(me) += fj;
+    }
+    if (features_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
+      const Vec3 d = x2 - x1;
+      if (!(d.norm() > 1e-12 * L0)) continue;
+      const double cd = 0.5 * s.air.density * prop.drag_coefficient * prop.diameter;
+      const Vec3 w = 0.5 * (vel_.col(c.nodes[0]) + vel_.col(c.nodes[1])) - s.air.wind;
+      const Vec3 F = cable_drag(cd, d, w, nullptr, nullptr);
+      f.col(c.nodes[0]) -= 0.5 * F;
+      f.col(c.nodes[1]) -= 0.5 * F;
+    }
+  }
+  for (const int k : reaction_masses_) {
+    const auto& pm = s.point_masses[k];
+    f.col(pm.node) += pm.mass * (acc_.col(pm.node) + eta * vel_.col(pm.node) - s.gravity);
+    if (features_.drag && pm.drag_area > 0)
+      f.col(pm.node) -=
+          point_drag(0.5 * s.air.density * pm.drag_area, vel_.col(pm.node) - s.air.wind, nullptr);
+  }
+  for (const int k : reaction_loads_) {
+    const auto& load = s.nodal_loads[k];
+    f.col(load.node) -= (load.schedule >= 0 ? schedule_values_[load.schedule] : 1.0) * load.force;
+  }
+  for (const int k : reaction_faces_) {
+    const auto& face = pressure_faces_[k];
+    const double p = s.pressure_groups[face.group].pressure * s.pressure_groups[face.group].factor(t);
+    if (p == 0) continue;
+    auto add = [&](const auto& set, auto tag) {
+      constexpr int NN = decltype(tag)::value;
+      const auto& nodes = set.nodes[face.local];
+      MembraneVec<NN> F;
+      membrane_pressure<NN>(set.geometry[face.local], p, gather_nodes<NN>(x_, nodes), F, nullptr);
+      for (int N = 0; N < NN; ++N) f.col(nodes[N]) -= F.template segment<3>(3 * N);
+    };
+    if (face.corners == 3)
+      add(tri_, std::integral_constant<int, 3>{});
+    else
+      add(quad_, std::integral_constant<int, 4>{});
+  }
+  // Keep the constrained components only: a free component's residual is the integrator's.
+  for (int N = 0; N < n_nodes(); ++N)
+    for (int i = 0; i < 3; ++i)
+      if (dofs_.dof(N, i) >= 0) f(i, N) = 0;
 }
 
 double StructuralModel::max_green_strain(const Vec& u) const {

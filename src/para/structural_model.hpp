@@ -57,6 +57,18 @@ class StructuralModel final : public Model {
   ///   N = S l / L0 = EA ε l / L0 with ε = (l² − L0²)/(2 L0²) and L0 = L0(t); 0 while slack.
   /// Allocates nothing once `force` has the number of cables.
   void cable_axial_forces(double t, const Vec& u, Vec& force) const;
+  /// Principal stresses and strains of every membrane element, in scene order (`out` is resized
+  /// to the number of membranes; nothing is allocated once it has that size).
+  void membrane_stress_states(const Vec& u, std::vector<MembraneStressState>& out) const;
+  /// Reference (cut-pattern) area of every membrane element, in scene order (m²).
+  const std::vector<double>& membrane_reference_areas() const { return membrane_area_; }
+  /// Support reactions: the force the supports exert on each node (3 × n_nodes, N), nonzero
+  /// only in constrained components. At a constrained component it is the full residual
+  ///   M a + R(u) + (η M + λ K) v − F_drag − ψ F_p − F_g − F_nodal
+  /// of formulation.md §7 evaluated there (the row the DofMap removes), so that at rest the
+  /// reactions balance the applied loads. Only elements touching a constrained node are visited.
+  void support_reactions(double t, const Vec& u, const Vec& v, const Vec& a,
+                         Eigen::Matrix3Xd& reaction) const;
 
  private:
   template <int NN>
@@ -85,6 +97,9 @@ class StructuralModel final : public Model {
   template <int NN>
   Status assemble_membranes(const MembraneSet<NN>& set, const Vec& v, const Outputs& out) const;
   template <int NN>
+  void add_membrane_reactions(const MembraneSet<NN>& set, const std::vector<int>& elements, double eta,
+                              Eigen::Matrix3Xd& f) const;
+  template <int NN>
   void assemble_pressure_face(const MembraneSet<NN>& set, int local, double p, const Outputs& out) const;
 
   Scene scene_;
@@ -104,10 +119,15 @@ class StructuralModel final : public Model {
   Vec gravity_force_;   ///< F_g on the free DOFs
   double total_mass_ = 0;
   ModelFeatures features_;
-  Eigen::Matrix3Xd prescribed_;  ///< displacement of constrained components (zero)
+  Eigen::Matrix3Xd prescribed_;         ///< displacement of constrained components (zero)
+  std::vector<double> membrane_area_;   ///< reference area per scene membrane
+  std::vector<char> constrained_node_;  ///< per node: any component constrained
+  /// Elements (set-local), cables, point masses, nodal loads and pressure faces on a constrained node.
+  std::vector<int> reaction_tri_, reaction_quad_, reaction_cables_, reaction_masses_, reaction_loads_,
+      reaction_faces_;
 
   // Work buffers (sized at set-up; a model serves one caller at a time).
-  mutable Eigen::Matrix3Xd x_, vel_;
+  mutable Eigen::Matrix3Xd x_, vel_, acc_;
   mutable Vec work_, schedule_values_, pressure_values_;
 };
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "para/status.hpp"
 
 namespace para {
@@ -153,6 +155,56 @@ std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress(const MembraneGeo
   return S;
 }
 
+namespace {
+
+/// Principal values (descending) and unit directions of a symmetric tensor T lying in the plane
+/// spanned by t1, t2 (a tensor of the form Σ c_ij t_i ⊗ t_j).
+void plane_principal(const Mat3& T, const Vec3& t1, const Vec3& t2, double value[2], Vec3 direction[2]) {
+  const Vec3 e1 = t1.normalized();
+  const Vec3 e2 = (t2 - t2.dot(e1) * e1).normalized();
+  Mat2 T2;
+  T2 << e1.dot(T * e1), e1.dot(T * e2), e2.dot(T * e1), e2.dot(T * e2);
+  const Eigen::SelfAdjointEigenSolver<Mat2> eig(T2);  // ascending eigenvalues
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector2d c = eig.eigenvectors().col(1 - k);
+    value[k] = eig.eigenvalues()[1 - k];
+    direction[k] = (c[0] * e1 + c[1] * e2).normalized();
+  }
+}
+
+}  // namespace
+
+template <int NN>
+MembraneStressState membrane_stress_state(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                          const std::array<Vec3, NN>& x) {
+  MembraneStressState out;
+  Mat3 sigma = Mat3::Zero(), green = Mat3::Zero();
+  Vec3 g1, g2, e, n, mean_g1 = Vec3::Zero(), mean_g2 = Vec3::Zero(), mean_G1 = Vec3::Zero(),
+                     mean_G2 = Vec3::Zero();
+  Mat3 D;
+  double area = 0, ref_area = 0;
+  for (const auto& p : g.stiffness) {
+    base_vectors<NN>(p.dH, x, g1, g2);
+    e = green_strain(p.A, g1, g2);
+    mat.evaluate(p.A_contra, e, n, D);
+    const double w = p.w_sqrtA;  // w_q √A
+    sigma += w * (n[0] * g1 * g1.transpose() + n[1] * g2 * g2.transpose() +
+                  n[2] * (g1 * g2.transpose() + g2 * g1.transpose()));
+    // γ_αβ G^α ⊗ G^β with G^α = A^αβ G_β; e[2] = 2γ12.
+    const Vec3 H1 = p.A_contra(0, 0) * p.G1 + p.A_contra(0, 1) * p.G2;
+    const Vec3 H2 = p.A_contra(1, 0) * p.G1 + p.A_contra(1, 1) * p.G2;
+    green += w * (e[0] * H1 * H1.transpose() + e[1] * H2 * H2.transpose() +
+                  0.5 * e[2] * (H1 * H2.transpose() + H2 * H1.transpose()));
+    area += w * g1.cross(g2).norm() / p.G1.cross(p.G2).norm();  // w_q √a
+    ref_area += w;
+    mean_g1 += g1, mean_g2 += g2, mean_G1 += p.G1, mean_G2 += p.G2;
+  }
+  out.current_area = area;
+  if (area > 0) plane_principal(sigma / area, mean_g1, mean_g2, out.stress, out.stress_direction);
+  plane_principal(green / ref_area, mean_G1, mean_G2, out.strain, out.strain_direction);
+  return out;
+}
+
 template <int NN>
 Eigen::Matrix<double, NN, NN> membrane_mass(const MembraneGeometry<NN>& g, double rho_h) {
   Eigen::Matrix<double, NN, NN> m = Eigen::Matrix<double, NN, NN>::Zero();
@@ -188,6 +240,8 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
                                       const std::array<Vec3, NN>&);                                        \
   template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&); \
   template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                             \
+      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                  \
+  template MembraneStressState membrane_stress_state<NN>(                                                  \
       const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                  \
   template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);           \
   template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,    \

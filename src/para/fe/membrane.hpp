@@ -102,6 +102,25 @@ std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress(const MembraneGeo
                                                                const MembraneMaterial& mat,
                                                                const std::array<Vec3, NN>& x);
 
+/// What an engineer reads off one membrane element: the element-mean principal Cauchy stress
+/// resultants and Green strains with their directions.
+struct MembraneStressState {
+  double stress[2] = {0, 0};  ///< σ1 ≥ σ2 (N/m), per unit current length
+  Vec3 stress_direction[2];   ///< unit principal directions of σ (current configuration)
+  double strain[2] = {0, 0};  ///< principal Green strains E1 ≥ E2
+  Vec3 strain_direction[2];   ///< their unit directions (reference configuration)
+  double current_area = 0;    ///< a = ∫ |g1 × g2| dξ (m²)
+};
+
+/// Mean Cauchy stress resultant over the current area and mean Green strain over the reference
+/// area, at the stiffness points (a triangle has one: exact):
+///   σ = (1/a) Σ_q w_q √A n^αβ g_α ⊗ g_β   (σ = J⁻¹ F S Fᵀ, F G_α = g_α, J = √a/√A),
+///   E = (1/A) Σ_q w_q √A γ_αβ G^α ⊗ G^β   (G^α = A^αβ G_β),
+/// each decomposed in its tangent plane (spanned by the mean g_α, resp. G_α).
+template <int NN>
+MembraneStressState membrane_stress_state(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                          const std::array<Vec3, NN>& x);
+
 /// Scalar consistent mass ρh ∫ H_N H_M √A dξ (NN × NN; multiply by I₃ per block).
 template <int NN>
 Eigen::Matrix<double, NN, NN> membrane_mass(const MembraneGeometry<NN>& g, double rho_h);

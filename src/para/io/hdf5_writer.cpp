@@ -18,6 +18,7 @@
 #include "para/io/hdf5_handle.hpp"
 #include "para/io/xdmf.hpp"
 #include "para/status.hpp"
+#include "para/structural_outputs.hpp"
 
 namespace para {
 
@@ -29,7 +30,7 @@ constexpr hsize_t series_chunk_rows = 256;
 constexpr std::array<std::string_view, 11> reserved_attributes = {
     "status",  "reason",    "steps",   "rejected", "max_energy_error", "t_final", "min_dt",
     "outputs", "snapshots", "created", "energy"};
-constexpr std::string_view totals_prefix = "total.";
+constexpr std::string_view totals_prefix = "total.", peak_prefix = "peak_tension";
 
 h5::Handle make_string_type() {
   h5::Handle t(h5::check_id(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose);
@@ -101,6 +102,32 @@ void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_
                  "cannot write '" + name + "'");
 }
 
+/// A virtual dataset `name` (inner dims) showing row `row` of the dataset `source` of this file.
+void write_row_view(hid_t loc, const std::string& name, const std::string& source, hsize_t row,
+                    const std::vector<hsize_t>& inner) {
+  std::vector<hsize_t> src_dims{row + 1}, start{row}, count{1};
+  for (const hsize_t n : inner) src_dims.push_back(n), start.push_back(0), count.push_back(n);
+  h5::Handle vspace(h5::check_id(H5Screate_simple(static_cast<int>(inner.size()), inner.data(), nullptr),
+                                 "H5Screate_simple '" + name + "'"),
+                    H5Sclose);
+  std::vector<hsize_t> src_max(src_dims);
+  src_max[0] = H5S_UNLIMITED;
+  h5::Handle sspace(
+      h5::check_id(H5Screate_simple(static_cast<int>(src_dims.size()), src_dims.data(), src_max.data()),
+                   "H5Screate_simple '" + source + "'"),
+      H5Sclose);
+  h5::check_ok(
+      H5Sselect_hyperslab(sspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+      "H5Sselect_hyperslab '" + source + "'");
+  h5::Handle dcpl(h5::check_id(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+  h5::check_ok(H5Pset_virtual(dcpl.get(), vspace.get(), ".", source.c_str(), sspace.get()),
+               "H5Pset_virtual '" + name + "'");
+  h5::Handle d(h5::check_id(H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, vspace.get(), H5P_DEFAULT,
+                                       dcpl.get(), H5P_DEFAULT),
+                            "cannot create virtual dataset '" + name + "'"),
+               H5Dclose);
+}
+
 /// A chunked dataset of rows × inner (rows extendible without limit), appended one row at a time.
 class Series {
  public:
@@ -132,6 +159,7 @@ class Series {
 
   /// Appends one row (row-major, inner dims) from `data`.
   void append(const void* data) {
+    if (dset_.get() == H5I_INVALID_HID) return;  // not created (a zero-size row)
     std::vector<hsize_t> dims{rows_ + 1}, start{rows_}, count{1};
     for (const hsize_t n : inner_) {
       dims.push_back(n);
@@ -173,8 +201,15 @@ std::string utc_now() {
   return buf;
 }
 
+double wall_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 bool reserved(std::string_view key) {
   if (key.substr(0, totals_prefix.size()) == totals_prefix) return true;
+  if (key.substr(0, peak_prefix.size()) == peak_prefix) return true;
   return std::find(reserved_attributes.begin(), reserved_attributes.end(), key) != reserved_attributes.end();
 }
 
@@ -244,9 +279,12 @@ struct Hdf5Writer::Impl {
   };
   struct PendingSnapshot {
     bool valid = false;
-    double t = 0;
     long long output = 0;
-    Eigen::Matrix3Xd u, v, x;
+    State state;
+  };
+  struct GroupSeries {
+    h5::Handle group;
+    Series max_tension, end_tension;
   };
 
   std::filesystem::path path, sidecar;
@@ -261,6 +299,17 @@ struct Hdf5Writer::Impl {
   Series st_t, st_newton, st_residual, st_jacobian, st_factor, st_linear, st_solves, st_rejected, st_dt,
       st_assembly, st_tfactor, st_tsolve;
   Series en_t, en_ke, en_se, en_ext, en_drag, en_damp, en_act, en_balance, en_error;
+  // Engineering outputs (structural_outputs.hpp).
+  StructuralOutputs results;
+  h5::Handle cables_group, cable_groups_group, membranes_group, reactions_group, xdmf_group;
+  std::vector<GroupSeries> group_series;
+  Series cab_t, mem_t, mem_fraction, re_t, re_force, re_sum;
+  Series snap_tension, snap_stress, snap_direction, snap_strain, snap_state;
+  std::vector<int> cell_membrane, cell_cable;  ///< scene membrane / cable of each XDMF cell, -1
+  std::vector<double> stress_buf, direction_buf, strain_buf, cell_scalar, cell_vector;
+  std::vector<int> state_buf, cell_int;
+  std::size_t sidecar_grids = 0;  ///< snapshots listed in the sidecar as last written
+  double sidecar_written_at = 0;  ///< wall clock (s) of that write
 
   Eigen::Matrix3Xd x0, u, v, x;
   XdmfLayout layout;
@@ -272,18 +321,24 @@ struct Hdf5Writer::Impl {
   bool closed = false;
 
   Impl(std::filesystem::path p, const StructuralModel& m, SnapshotOptions s)
-      : path(std::move(p)), sidecar(xdmf_path_for(path)), model(m), snap(std::move(s)) {}
+      : path(std::move(p)), sidecar(xdmf_path_for(path)), model(m), snap(std::move(s)), results(m) {}
 
   std::string where() const { return "run file '" + path.string() + "'"; }
 
   void create(const RunInfo& info, const std::map<std::string, int>& probe_nodes);
   void write_mesh();
-  void write_snapshot(double t, long long output, const Eigen::Matrix3Xd& U, const Eigen::Matrix3Xd& V,
-                      const Eigen::Matrix3Xd& X);
+  void create_results();
+  void write_results(const State& s);
+  void write_snapshot(const State& s, long long output);
+  void write_snapshot_cells(std::size_t index);
+  /// Rewrites the sidecar if `force`, or once the snapshots have grown by a quarter since the
+  /// last rewrite, or 5 s after it: O(snapshots) work in all, and always a complete document
+  /// listing only data already in the file.
+  void update_sidecar(bool force);
   void flush() { h5::check_ok(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "H5Fflush"); }
   void write_pending_snapshot() {
     if (!pending.valid) return;
-    write_snapshot(pending.t, pending.output, pending.u, pending.v, pending.x);
+    write_snapshot(pending.state, pending.output);
     pending.valid = false;
   }
   /// Closes every handle, the file last. Returns whether the file closed cleanly.
@@ -298,7 +353,16 @@ struct Hdf5Writer::Impl {
                       &st_errtest,  &st_nlfail,   &st_order,    &en_t,       &en_ke,      &en_se,
                       &en_ext,      &en_drag,     &en_damp,     &en_act,     &en_balance, &en_error})
       s->close();
-    for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group})
+    for (auto& g : group_series) {
+      g.max_tension.close(), g.end_tension.close();
+      g.group.reset();
+    }
+    for (Series* s : {&cab_t, &mem_t, &mem_fraction, &re_t, &re_force, &re_sum, &snap_tension, &snap_stress,
+                      &snap_direction, &snap_strain, &snap_state})
+      s->close();
+    for (h5::Handle* g :
+         {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group, &cables_group,
+          &cable_groups_group, &membranes_group, &reactions_group, &xdmf_group})
       g->reset();
     closed = true;
     return file.reset();
@@ -388,7 +452,9 @@ void Hdf5Writer::Impl::create(const RunInfo& info, const std::map<std::string, i
   en_balance = real_series(e, "balance");
   en_error = real_series(e, "error");
 
+  create_results();
   write_xdmf(sidecar, layout, snapshot_times);
+  sidecar_written_at = wall_seconds();
   flush();
 }
 
@@ -414,6 +480,14 @@ void Hdf5Writer::Impl::write_mesh() {
     cable.push_back(c.nodes[1]);
     used[static_cast<std::size_t>(c.nodes[0])] = used[static_cast<std::size_t>(c.nodes[1])] = 1;
   }
+  // The scene element behind each cell, in the cell order below (triangles, quadrilaterals, cables).
+  cell_membrane.clear(), cell_cable.clear();
+  for (int want : {3, 4})
+    for (std::size_t e = 0; e < sc.membranes.size(); ++e)
+      if (static_cast<int>(sc.membranes[e].nodes.size()) == want)
+        cell_membrane.push_back(static_cast<int>(e)), cell_cable.push_back(-1);
+  for (std::size_t k = 0; k < sc.cables.size(); ++k)
+    cell_membrane.push_back(-1), cell_cable.push_back(static_cast<int>(k));
   auto cells = [&](const std::vector<int>& conn, int per, int code, std::initializer_list<int> prefix) {
     for (std::size_t e = 0; e < conn.size(); e += static_cast<std::size_t>(per)) {
       topology.push_back(code);
@@ -446,23 +520,177 @@ void Hdf5Writer::Impl::write_mesh() {
   layout.n_nodes = n;
   layout.n_cells = static_cast<long>(kind.size());
   layout.topology_size = static_cast<long>(topology.size());
+  cell_membrane.resize(kind.size(), -1);  // loose nodes
+  cell_cable.resize(kind.size(), -1);
+  layout.cell_fields = {{"tension", false, false},           {"stress_1", false, false},
+                        {"stress_2", false, false},          {"stress_direction_1", true, false},
+                        {"stress_direction_2", true, false}, {"strain_1", false, false},
+                        {"strain_2", false, false},          {"membrane_state", false, true}};
   u.setZero(3, n);
   v.setZero(3, n);
   x = x0;
 }
 
-void Hdf5Writer::Impl::write_snapshot(double t, long long output, const Eigen::Matrix3Xd& U,
-                                      const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xd& X) {
+void Hdf5Writer::Impl::create_results() {
+  const Scene& sc = model.scene();
+  const hsize_t n_cables = sc.cables.size(), n_membranes = sc.membranes.size();
+  const hsize_t n_supports = results.support_nodes().size();
+  auto real_series = [](hid_t loc, const char* name, std::vector<hsize_t> inner = {}) {
+    return Series(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, std::move(inner));
+  };
+  // Per output: cable groups, membrane area fractions, reactions.
+  cables_group = make_group(file.get(), "/cables");
+  cab_t = real_series(cables_group.get(), "t");
+  cable_groups_group = make_group(cables_group.get(), "groups");
+  for (const auto& g : results.groups()) {
+    GroupSeries gs;
+    gs.group = make_group(cable_groups_group.get(), g.name);
+    const hid_t gg = gs.group.get();
+    put_int(gg, "line", g.is_line ? 1 : 0);
+    put_real(gg, "peak_tension", 0.0);
+    put_real(gg, "peak_time", std::numeric_limits<double>::quiet_NaN());
+    write_fixed(gg, "elements", H5T_STD_I32LE, H5T_NATIVE_INT, {g.cables.size()}, g.cables.data());
+    gs.max_tension = real_series(gg, "max_tension");
+    if (g.is_line) {
+      write_fixed(gg, "end_elements", H5T_STD_I32LE, H5T_NATIVE_INT, {g.line_ends.size(), 2},
+                  g.line_ends.data());
+      if (!g.line_ends.empty()) gs.end_tension = real_series(gg, "end_tension", {2 * g.line_ends.size()});
+    }
+    put_real(run.get(), std::string(peak_prefix) + "." + g.name, 0.0);
+    put_real(run.get(), std::string(peak_prefix) + "_time." + g.name,
+             std::numeric_limits<double>::quiet_NaN());
+    group_series.push_back(std::move(gs));
+  }
+  membranes_group = make_group(file.get(), "/membranes");
+  mem_t = real_series(membranes_group.get(), "t");
+  mem_fraction = real_series(membranes_group.get(), "area_fraction", {3});
+  const auto& area = model.membrane_reference_areas();
+  write_fixed(membranes_group.get(), "reference_area", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n_membranes},
+              area.data());
+  reactions_group = make_group(file.get(), "/reactions");
+  write_fixed(reactions_group.get(), "nodes", H5T_STD_I32LE, H5T_NATIVE_INT, {n_supports},
+              results.support_nodes().data());
+  re_t = real_series(reactions_group.get(), "t");
+  if (n_supports > 0) re_force = real_series(reactions_group.get(), "force", {n_supports, 3});
+  re_sum = real_series(reactions_group.get(), "sum", {3});
+  // Per snapshot, scene order.
+  const hid_t sg = snapshots_group.get();
+  if (n_cables > 0) snap_tension = real_series(sg, "cable_tension", {n_cables});
+  if (n_membranes > 0) {
+    snap_stress = real_series(sg, "membrane_stress", {n_membranes, 2});
+    snap_direction = real_series(sg, "membrane_stress_direction", {n_membranes, 2, 3});
+    snap_strain = real_series(sg, "membrane_strain", {n_membranes, 2});
+    snap_state = Series(sg, "membrane_state", H5T_STD_I32LE, H5T_NATIVE_INT, {n_membranes});
+  }
+  stress_buf.resize(2 * n_membranes);
+  direction_buf.resize(6 * n_membranes);
+  strain_buf.resize(2 * n_membranes);
+  state_buf.resize(n_membranes);
+  cell_scalar.resize(cell_membrane.size());
+  cell_vector.resize(3 * cell_membrane.size());
+  cell_int.resize(cell_membrane.size());
+  xdmf_group = make_group(file.get(), "/xdmf");
+}
+
+void Hdf5Writer::Impl::write_results(const State& s) {
+  results.evaluate_cables(s);
+  results.evaluate_membranes(s);
+  results.evaluate_reactions(s);
+  cab_t.append(s.t);
+  const auto& groups = results.groups();
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    group_series[g].max_tension.append(groups[g].max_tension);
+    group_series[g].end_tension.append(static_cast<const void*>(groups[g].end_tension.data()));
+    if (groups[g].peak_time == s.t && groups[g].peak_tension > 0) {  // a new peak
+      const hid_t gg = group_series[g].group.get();
+      put_real(gg, "peak_tension", groups[g].peak_tension);
+      put_real(gg, "peak_time", groups[g].peak_time);
+      put_real(run.get(), std::string(peak_prefix) + "." + groups[g].name, groups[g].peak_tension);
+      put_real(run.get(), std::string(peak_prefix) + "_time." + groups[g].name, groups[g].peak_time);
+    }
+  }
+  mem_t.append(s.t);
+  mem_fraction.append(static_cast<const void*>(results.area_fractions().data()));
+  re_t.append(s.t);
+  re_force.append(static_cast<const void*>(results.reactions().data()));  // 3 × m column-major = m × 3
+  re_sum.append(static_cast<const void*>(results.reaction_sum().data()));
+}
+
+void Hdf5Writer::Impl::write_snapshot(const State& s, long long output) {
+  const DofMap& dofs = model.dofs();
+  dofs.scatter(s.u, u);
+  dofs.scatter(s.v, v);
+  x = x0 + u;
   // Column-major 3 × n is row-major n × 3: the rows of the k × n × 3 datasets.
-  snap_u.append(static_cast<const void*>(U.data()));
-  snap_v.append(static_cast<const void*>(V.data()));
-  snap_x.append(static_cast<const void*>(X.data()));
+  snap_u.append(static_cast<const void*>(u.data()));
+  snap_v.append(static_cast<const void*>(v.data()));
+  snap_x.append(static_cast<const void*>(x.data()));
   snap_output.append(output);
-  snap_t.append(t);
-  snapshot_times.push_back(t);
+  snap_t.append(s.t);
+  // Cell fields from this state (the pending last snapshot is not the latest output's).
+  results.evaluate_cables(s);
+  results.evaluate_membranes(s);
+  const auto& mem = results.membranes();
+  for (std::size_t e = 0; e < mem.size(); ++e) {
+    for (int k = 0; k < 2; ++k) {
+      stress_buf[2 * e + k] = mem[e].stress[k];
+      strain_buf[2 * e + k] = mem[e].strain[k];
+      for (int i = 0; i < 3; ++i) direction_buf[6 * e + 3 * k + i] = mem[e].stress_direction[k][i];
+    }
+    state_buf[e] = results.membrane_states()[e];
+  }
+  snap_tension.append(static_cast<const void*>(results.cable_tension().data()));
+  snap_stress.append(static_cast<const void*>(stress_buf.data()));
+  snap_direction.append(static_cast<const void*>(direction_buf.data()));
+  snap_strain.append(static_cast<const void*>(strain_buf.data()));
+  snap_state.append(static_cast<const void*>(state_buf.data()));
+  write_snapshot_cells(snapshot_times.size());
+  snapshot_times.push_back(s.t);
   put_int(run.get(), "snapshots", static_cast<long long>(snapshot_times.size()));
   flush();
+  update_sidecar(false);
+}
+
+void Hdf5Writer::Impl::write_snapshot_cells(std::size_t index) {
+  // /xdmf/I: x, u, v as views of row I of /snapshots/{x,u,v}; the cell fields in cell order
+  // (NaN, or -1 for the state, where a field does not apply).
+  const h5::Handle g = make_group(xdmf_group.get(), std::to_string(index));
+  const hsize_t n = static_cast<hsize_t>(model.n_nodes()), cells = cell_membrane.size();
+  for (const char* f : {"x", "u", "v"})
+    write_row_view(g.get(), f, std::string("/snapshots/") + f, index, {n, 3});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto& mem = results.membranes();
+  const Vec& tension = results.cable_tension();
+  auto scalar = [&](const char* name, auto value) {
+    for (std::size_t c = 0; c < cells; ++c) cell_scalar[c] = value(c);
+    write_fixed(g.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {cells}, cell_scalar.data());
+  };
+  scalar("tension", [&](std::size_t c) { return cell_cable[c] >= 0 ? tension[cell_cable[c]] : nan; });
+  for (int k = 0; k < 2; ++k) {
+    const std::string suffix = "_" + std::to_string(k + 1);
+    scalar(("stress" + suffix).c_str(),
+           [&](std::size_t c) { return cell_membrane[c] >= 0 ? mem[cell_membrane[c]].stress[k] : nan; });
+    scalar(("strain" + suffix).c_str(),
+           [&](std::size_t c) { return cell_membrane[c] >= 0 ? mem[cell_membrane[c]].strain[k] : nan; });
+    for (std::size_t c = 0; c < cells; ++c)
+      for (int i = 0; i < 3; ++i)
+        cell_vector[3 * c + i] = cell_membrane[c] >= 0 ? mem[cell_membrane[c]].stress_direction[k][i] : nan;
+    write_fixed(g.get(), "stress_direction" + suffix, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {cells, 3},
+                cell_vector.data());
+  }
+  for (std::size_t c = 0; c < cells; ++c)
+    cell_int[c] = cell_membrane[c] >= 0 ? results.membrane_states()[cell_membrane[c]] : -1;
+  write_fixed(g.get(), "membrane_state", H5T_STD_I32LE, H5T_NATIVE_INT, {cells}, cell_int.data());
+}
+
+void Hdf5Writer::Impl::update_sidecar(bool force) {
+  const std::size_t k = snapshot_times.size();
+  if (k == sidecar_grids) return;
+  const double now = wall_seconds();
+  if (!force && k > 8 && 4 * k < 5 * sidecar_grids && now - sidecar_written_at < 5.0) return;
   write_xdmf(sidecar, layout, snapshot_times);
+  sidecar_grids = k;
+  sidecar_written_at = now;
 }
 
 Hdf5Writer::Hdf5Writer(std::filesystem::path path, RunInfo info, const StructuralModel& model,
@@ -514,6 +742,7 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
     dofs.scatter(s.u, m.u);  // constrained components: their prescribed displacement 0
     dofs.scatter(s.v, m.v);  // constrained components: velocity 0
     m.x = m.x0 + m.u;
+    m.write_results(s);
     const double t = s.t;
     const long long index = m.outputs;
 
@@ -568,15 +797,12 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
     }
     if (take) {
       m.pending.valid = false;
-      m.write_snapshot(t, index, m.u, m.v, m.x);  // flushes
+      m.write_snapshot(s, index);  // flushes
     } else {
       if (m.snap.last) {
         m.pending.valid = true;
-        m.pending.t = t;
         m.pending.output = index;
-        m.pending.u = m.u;
-        m.pending.v = m.v;
-        m.pending.x = m.x;
+        m.pending.state = s;
       }
       m.flush();
     }
@@ -593,6 +819,7 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
   if (m.closed) return;
   try {
     m.write_pending_snapshot();
+    m.update_sidecar(true);
     const hid_t r = m.run.get();
     put_string(r, "status", std::string(to_string(sum.status)));
     put_string(r, "reason", sum.reason);
@@ -630,6 +857,7 @@ bool Hdf5Writer::interrupt(std::string_view reason) noexcept {
   bool ok = true;
   try {
     m.write_pending_snapshot();
+    m.update_sidecar(true);
   } catch (...) {
     ok = false;  // keep going: the status matters more than the last snapshot
   }

@@ -44,15 +44,11 @@ std::string xml_escape(const std::string& s) {
   return out;
 }
 
-/// Row `row` of the k × n × 3 dataset `dataset` as an n × 3 (1 × n × 3) hyperslab item.
-void hyperslab(std::ostream& o, const std::string& indent, const std::string& h5, const char* dataset,
-               long row, long k, long n) {
-  o << indent << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"1 " << n << " 3\" Type=\"HyperSlab\">\n"
-    << indent << "  <DataItem Dimensions=\"3 3\" NumberType=\"Int\" Format=\"XML\">" << row << " 0 0 1 1 1 1 "
-    << n << " 3</DataItem>\n"
-    << indent << "  <DataItem Dimensions=\"" << k << ' ' << n
-    << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << dataset << "</DataItem>\n"
-    << indent << "</DataItem>\n";
+/// A plain HDF data item naming the whole dataset `path` of dimensions `dims`.
+void hdf_item(std::ostream& o, const std::string& indent, const std::string& h5, const std::string& path,
+              const std::string& dims, bool integer) {
+  o << indent << "<DataItem Dimensions=\"" << dims << "\" NumberType=\"" << (integer ? "Int" : "Float")
+    << "\" Precision=\"" << (integer ? 4 : 8) << "\" Format=\"HDF\">" << h5 << ":" << path << "</DataItem>\n";
 }
 
 }  // namespace
@@ -67,27 +63,32 @@ std::string xdmf_document(const XdmfLayout& layout, const std::vector<double>& t
     << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
     << "  <Domain>\n"
     << "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  const std::string nodes3 = std::to_string(n) + " 3";
   for (long i = 0; i < k; ++i) {
-    const std::string in = "        ";
+    const std::string in = "        ", group = "/xdmf/" + std::to_string(i) + "/";
     o << "      <Grid Name=\"snapshot " << i << "\" GridType=\"Uniform\">\n"
       << in << "<Time Value=\"" << real_text(times[static_cast<std::size_t>(i)]) << "\"/>\n"
-      << in << "<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << layout.n_cells << "\">\n"
-      << in << "  <DataItem Dimensions=\"" << layout.topology_size
-      << "\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << h5 << ":/mesh/topology</DataItem>\n"
-      << in << "</Topology>\n"
-      << in << "<Geometry GeometryType=\"XYZ\">\n";
-    hyperslab(o, in + "  ", h5, "/snapshots/x", i, k, n);
+      << in << "<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << layout.n_cells << "\">\n";
+    hdf_item(o, in + "  ", h5, "/mesh/topology", std::to_string(layout.topology_size), true);
+    o << in << "</Topology>\n" << in << "<Geometry GeometryType=\"XYZ\">\n";
+    hdf_item(o, in + "  ", h5, group + "x", nodes3, false);
     o << in << "</Geometry>\n";
     for (const char* name : {"u", "v"}) {
       o << in << "<Attribute Name=\"" << name << "\" AttributeType=\"Vector\" Center=\"Node\">\n";
-      hyperslab(o, in + "  ", h5, name[0] == 'u' ? "/snapshots/u" : "/snapshots/v", i, k, n);
+      hdf_item(o, in + "  ", h5, group + name, nodes3, false);
       o << in << "</Attribute>\n";
     }
-    o << in << "<Attribute Name=\"cell_kind\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-      << in << "  <DataItem Dimensions=\"" << layout.n_cells
-      << "\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << h5 << ":/mesh/cell_kind</DataItem>\n"
-      << in << "</Attribute>\n"
-      << "      </Grid>\n";
+    o << in << "<Attribute Name=\"cell_kind\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+    hdf_item(o, in + "  ", h5, "/mesh/cell_kind", std::to_string(layout.n_cells), true);
+    o << in << "</Attribute>\n";
+    for (const auto& f : layout.cell_fields) {
+      o << in << "<Attribute Name=\"" << xml_escape(f.name) << "\" AttributeType=\""
+        << (f.vector ? "Vector" : "Scalar") << "\" Center=\"Cell\">\n";
+      hdf_item(o, in + "  ", h5, group + f.name, std::to_string(layout.n_cells) + (f.vector ? " 3" : ""),
+               f.integer);
+      o << in << "</Attribute>\n";
+    }
+    o << "      </Grid>\n";
   }
   o << "    </Grid>\n"
     << "  </Domain>\n"

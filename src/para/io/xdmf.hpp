@@ -4,11 +4,12 @@
 ///   Topology  Mixed, from /mesh/topology (XDMF cell codes: 4 triangle, 5 quadrilateral,
 ///             2 polyline followed by its node count 2 for a cable, 1 polyvertex followed by 1
 ///             for a node that belongs to no element);
-///   Geometry  XYZ, row i of /snapshots/x (the current positions x0 + u, written by the run
-///             file for this purpose: no XDMF Function items are needed);
-///   Node attributes u, v (rows of /snapshots/u, /snapshots/v), cell attribute cell_kind.
-/// Rows of the k × n_nodes × 3 datasets are selected with HyperSlab data items. The document
-/// refers to the HDF5 file by its file name only, so the pair can be moved together.
+///   Geometry  XYZ, /xdmf/I/x of snapshot I (the current positions x0 + u);
+///   Attributes  u, v (node vectors /xdmf/I/u, /xdmf/I/v), cell_kind (/mesh/cell_kind) and the
+///             cell fields named in the layout (/xdmf/I/NAME, one value or vector per cell).
+/// Every data item is a plain HDF item naming a whole dataset (no HyperSlab or Function items),
+/// which the legacy XDMF reader, Xdmf3ReaderS/T and meshio all read. The document refers to the
+/// HDF5 file by its file name only, so the pair can be moved together.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,6 +22,13 @@ struct XdmfLayout {
   long n_nodes = 0;        ///< rows of /mesh/x0
   long n_cells = 0;        ///< cells described by /mesh/topology (= length of /mesh/cell_kind)
   long topology_size = 0;  ///< entries of /mesh/topology
+  /// Cell fields of every snapshot group (/xdmf/I/name): name, 3-vector (else scalar), integer.
+  struct CellField {
+    std::string name;
+    bool vector = false;
+    bool integer = false;
+  };
+  std::vector<CellField> cell_fields;
 };
 
 /// The XDMF document for snapshots at `times` (one grid per entry, in order).
