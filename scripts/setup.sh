@@ -18,6 +18,7 @@ packages=(
   libbenchmark-dev       # Google Benchmark
   python3-numpy python3-matplotlib python3-h5py   # studies/ plots (run with /usr/bin/python3)
   python3-yaml snakemake  # the study workflow (studies/Snakefile, studies/run.sh)
+  python3-meshio         # the XDMF sidecar test reads it with a real reader
 )
 
 missing=()

@@ -22,3 +22,10 @@ endif()
 # The study engine's own logic (studies/engine: order fitting, errors, tables, failed runs).
 add_test(NAME studies.engine COMMAND /usr/bin/python3 -m unittest tests/test_engine.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/studies)
+# The XDMF sidecar read by a real reader: meshio (Debian python3-meshio) through /usr/bin/python3.
+if(TARGET parabench AND EXISTS /usr/bin/python3)
+  add_test(NAME xdmf.meshio
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_meshio_check.py $<TARGET_FILE:parabench>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/square_scene.json ${CMAKE_CURRENT_BINARY_DIR}/xdmf_meshio)
+  set_tests_properties(xdmf.meshio PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
