@@ -25,7 +25,7 @@ import numpy as np
 def run(parabench, problem, out, extra):
     log = out[:-3] + ".log"
     with open(log, "w") as lf:
-        code = subprocess.call([parabench, "--problem", problem, "--out", out, "--quiet"] + extra, stdout=lf,
+        code = subprocess.call([parabench, "--problem", problem, "--out", out, "--force", "--quiet"] + extra, stdout=lf,
                                stderr=subprocess.STDOUT)
     if code != 0:
         sys.exit("dt_check.py: parabench --problem %s %s failed (exit %d); see %s" % (problem, " ".join(extra), code,

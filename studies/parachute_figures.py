@@ -90,7 +90,7 @@ def run_problem(parabench, name, runs, reuse):
     print("%s: running parabench --problem %s ..." % (name, name), flush=True)
     start = time.time()
     with open(log, "w") as lf:
-        code = subprocess.call([parabench, "--problem", name, "--out", out, "--quiet"], stdout=lf,
+        code = subprocess.call([parabench, "--problem", name, "--out", out, "--force", "--quiet"], stdout=lf,
                                stderr=subprocess.STDOUT)
     print("%s: done in %.0f s (exit %d)" % (name, time.time() - start, code), flush=True)
     if code != 0:

@@ -13,10 +13,11 @@
 namespace para {
 namespace {
 
-/// Runs `parabench --problem NAME --out FILE --quiet [extra]` and returns the open run file.
+/// Runs `parabench --problem NAME --out FILE --force --quiet [extra]` (replacing the file of a previous run)
+/// and returns the open run file.
 Hdf5Reader run_cli(const std::string& name, const std::vector<std::string>& extra = {}) {
   const auto path = std::filesystem::temp_directory_path() / ("parabench_verify_" + name + ".h5");
-  std::vector<std::string> args = {"--problem", name, "--out", path.string(), "--quiet"};
+  std::vector<std::string> args = {"--problem", name, "--out", path.string(), "--force", "--quiet"};
   args.insert(args.end(), extra.begin(), extra.end());
   std::ostringstream out, err;
   const int code = app::run_command(args, app::Io{out, err, false});
@@ -83,7 +84,7 @@ TEST(VerificationCli, SteadyStateModeConvergesToTheCatenary) {
   const auto path = std::filesystem::temp_directory_path() / "parabench_steady_catenary.h5";
   std::ostringstream out, err;
   const int code = app::run_command({"--problem", "catenary", "--integrator", "generalized_alpha", "--steady",
-                                     "--out", path.string(), "--quiet"},
+                                     "--out", path.string(), "--force", "--quiet"},
                                     app::Io{out, err, false});
   ASSERT_EQ(code, 0) << err.str();
   EXPECT_NE(out.str().find("steady state: converged"), std::string::npos) << out.str();

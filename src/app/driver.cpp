@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -356,6 +357,30 @@ void print_summary(std::ostream& out, const std::string& integrator, const RunSu
              t.t_factor, t.t_solve, wall, r.max_energy_error, velocities.c_str());
 }
 
+/// --out may not name an input: neither the run file nor its XDMF sidecar may be the scene (or
+/// problem) file or the mesh, even with --force (compared as files: links and other spellings of
+/// the same path count).
+void check_out_is_not_an_input(const CommandLine& cl, const Setup& su) {
+  namespace fs = std::filesystem;
+  std::vector<std::pair<std::string, std::string>> inputs;  // what, path
+  if (!cl.scene.empty()) inputs.emplace_back("the scene file", cl.scene);
+  if (const auto it = su.params.find("mesh_file"); it != su.params.end())
+    inputs.emplace_back("the mesh", it->second);
+  const fs::path out = cl.out;
+  for (const fs::path& target : {out, xdmf_path_for(out)}) {
+    for (const auto& [what, input] : inputs) {
+      std::error_code ec;
+      const bool same = fs::equivalent(target, input, ec) ||
+                        fs::weakly_canonical(target, ec) == fs::weakly_canonical(fs::path(input), ec);
+      if (same)
+        throw InputError(
+            "--out " + cl.out + ": " +
+            (target == out ? std::string("the run file") : "its XDMF sidecar " + target.string()) +
+            " would replace " + what + " '" + input + "'; not overwritten");
+    }
+  }
+}
+
 int run_checked(const CommandLine& cl, const Io& io) {
   if (cl.help) {
     io.out << command_line_usage() << "\nproblems (--problem NAME, parameters with --set NAME=VALUE):\n\n"
@@ -420,12 +445,16 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (!cl.out.empty()) {
     const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());
     if (!sm) throw InputError("--out: problem '" + su.name + "' has no structural model to write");
+    check_out_is_not_an_input(cl, su);
     RunInfo info = make_run_info(su.name, su.params, *integ, c);
     info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
     std::map<std::string, int> probes;
     for (const Probe& p : su.probes) probes[p.name] = p.node;
-    writer = with_option(
-        "--out", [&] { return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots); });
+    RunFileOptions file_options;
+    file_options.overwrite = cl.force;
+    writer = with_option("--out", [&] {
+      return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots, file_options);
+    });
   }
 
   io.out << "parabench " << PARA_VERSION << " (" << PARA_GIT_REVISION << ")\n"

@@ -46,7 +46,7 @@ int parse_count(const std::string& opt, const std::string& text) {
 std::string command_line_usage() {
   return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
-         "                 [--snapshot-every K] [--out FILE.h5] [--quiet]\n"
+         "                 [--snapshot-every K] [--out FILE.h5 [--force]] [--quiet]\n"
          "       parabench --help | --help-integrator NAME\n"
          "\n"
          "run options:\n"
@@ -65,7 +65,10 @@ std::string command_line_usage() {
          "  --t-end S             end time (s, > 0); default from the problem or scene\n"
          "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
          "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
-         "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file\n"
+         "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file. An existing\n"
+         "                        file is not replaced, nor a file another run is writing\n"
+         "  --force               with --out: replace an existing parabench run file (never anything else:\n"
+         "                        not the scene, the mesh or any other file)\n"
          "  --quiet               no progress line\n"
          "  --steady              steady-state mode: run the (damped) dynamics until KE and the static\n"
          "                        residual are small (dynamic relaxation), and report whether it converged\n"
@@ -96,11 +99,15 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
     const std::string opt = "--" + key;
     const std::string k = normalize_key(key);
-    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke";
+    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force";
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
       if (!seen.insert(k).second) throw InputError(opt + ": given twice");
-      (k == "quiet" ? c.quiet : k == "help" ? c.help : k == "steady" ? c.steady : c.smoke) = true;
+      (k == "quiet"    ? c.quiet
+       : k == "help"   ? c.help
+       : k == "steady" ? c.steady
+       : k == "force"  ? c.force
+                       : c.smoke) = true;
       continue;
     }
     std::string value;
@@ -163,6 +170,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " + name +
                        "=...: the same problem parameter given twice");
   }
+  if (c.force && c.out.empty())
+    throw InputError("--force: only with --out (it lets --out replace a run file)");
   if (c.problem_given && !c.scene.empty())
     throw InputError("--problem and --scene: give one of them, not both");
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");

@@ -29,6 +29,7 @@ struct CommandLine {
   std::optional<double> dt, t_end, output_every;  ///< s
   std::optional<int> snapshot_every;              ///< every K-th output
   std::string out;                                ///< --out FILE.h5 (empty: no run file)
+  bool force = false;  ///< --force: --out may replace an existing parabench run file (only that)
   bool quiet = false;
   bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
   double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)

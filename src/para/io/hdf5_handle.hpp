@@ -35,6 +35,9 @@ class Handle {
     id_ = H5I_INVALID_HID;
     return ok;
   }
+  /// Gives up the identifier without closing it (a file abandoned after a failed write must not
+  /// be flushed again by H5Fclose).
+  void release() noexcept { id_ = H5I_INVALID_HID; }
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
 
@@ -43,9 +46,25 @@ class Handle {
   Closer close_ = nullptr;
 };
 
+/// H5dont_atexit(): no HDF5 shutdown at exit. After a failed write (a full disk) HDF5 1.10's
+/// shutdown flushes the failed file again and can crash or overwrite its superblock; the writer
+/// and the reader close every identifier themselves. It must come before the first other HDF5
+/// call (any call starts the library and registers the shutdown), hence at static
+/// initialization of every program that includes this header (the inline variable below), and
+/// again (harmlessly) before the writer's and the reader's first call.
+inline bool prepare_library() noexcept {
+  static const bool once = [] {
+    H5dont_atexit();  // fails harmlessly if the library was already started
+    return true;
+  }();
+  return once;
+}
+inline const bool library_prepared = prepare_library();
+
 /// Turns off HDF5's automatic printing of errors to stderr (process-wide): the callers report
 /// errors themselves, with the stack text below.
 inline void silence_errors() {
+  prepare_library();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 

@@ -1,10 +1,18 @@
 #include "para/io/hdf5_writer.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <ctime>
+#include <fstream>
 #include <limits>
 #include <utility>
 
@@ -107,6 +115,8 @@ class Series {
   Series() = default;
   Series(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, std::vector<hsize_t> inner)
       : mem_type_(mem_type), inner_(std::move(inner)), name_(name) {
+    row_bytes_ = H5Tget_size(file_type);
+    for (const hsize_t n : inner_) row_bytes_ *= n;
     std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{series_chunk_rows};
     hsize_t row_size = 1;
     for (const hsize_t n : inner_) {
@@ -117,6 +127,7 @@ class Series {
     }
     if (!inner_.empty())
       chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(series_chunk_rows, 4096 / row_size));
+    chunk_rows_ = chunk[0];
     h5::Handle space(
         h5::check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
                      "H5Screate_simple '" + name + "'"),
@@ -154,13 +165,20 @@ class Series {
   void append(int x) { append(static_cast<const void*>(&x)); }
   void append(long long x) { append(static_cast<const void*>(&x)); }
   hsize_t rows() const { return rows_; }
+  /// Bytes of file space the next append allocates: a new chunk when the last one is full.
+  hsize_t next_allocation() const {
+    return dset_.valid() && rows_ % chunk_rows_ == 0 ? chunk_rows_ * row_bytes_ : 0;
+  }
   void close() { dset_.reset(); }
+  /// Forgets the dataset without closing it (the file is abandoned).
+  void abandon() { dset_.release(); }
 
  private:
   h5::Handle dset_;
   hid_t mem_type_ = H5I_INVALID_HID;
   std::vector<hsize_t> inner_;
   hsize_t rows_ = 0;
+  hsize_t chunk_rows_ = 1, row_bytes_ = 0;
   std::string name_;
 };
 
@@ -173,6 +191,33 @@ std::string utc_now() {
   return buf;
 }
 
+/// Whether `p` is a parabench run file: HDF5 with the attribute /run software.parabench.
+bool is_run_file(const std::filesystem::path& p) {
+  if (H5Fis_hdf5(p.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  const h5::Handle file(f, H5Fclose);
+  const bool yes = H5Lexists(f, "run", H5P_DEFAULT) > 0 &&
+                   H5Aexists_by_name(f, "run", "software.parabench", H5P_DEFAULT) > 0;
+  H5Eclear2(H5E_DEFAULT);
+  return yes;
+}
+
+/// Whether `p` starts like an XDMF document (what the writer writes as the sidecar).
+bool is_xdmf_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  char head[512] = {};
+  in.read(head, sizeof head);
+  const std::string text(head, static_cast<std::size_t>(in.gcount()));
+  return text.rfind("<?xml", 0) == 0 && text.find("<Xdmf") != std::string::npos;
+}
+
 bool reserved(std::string_view key) {
   if (key.substr(0, totals_prefix.size()) == totals_prefix) return true;
   return std::find(reserved_attributes.begin(), reserved_attributes.end(), key) != reserved_attributes.end();
@@ -181,6 +226,7 @@ bool reserved(std::string_view key) {
 }  // namespace
 
 ParamSet software_versions() {
+  h5::prepare_library();  // H5get_libversion starts the library
   ParamSet v;
   v["software.parabench"] = PARA_VERSION;
   v["software.git_revision"] = PARA_GIT_REVISION;
@@ -252,6 +298,9 @@ struct Hdf5Writer::Impl {
   std::filesystem::path path, sidecar;
   const StructuralModel& model;
   SnapshotOptions snap;
+  RunFileOptions options;
+  int lock_fd = -1;          // the claimed path, locked (F_OFD_SETLK) until closed
+  bool created_new = false;  // the path did not exist before this writer
 
   h5::Handle file;  // declared first: closed last
   h5::Handle run, mesh, probes_group, snapshots_group, stats_group, energy_group;
@@ -271,12 +320,15 @@ struct Hdf5Writer::Impl {
   double max_energy_error = 0;
   bool closed = false;
 
-  Impl(std::filesystem::path p, const StructuralModel& m, SnapshotOptions s)
-      : path(std::move(p)), sidecar(xdmf_path_for(path)), model(m), snap(std::move(s)) {}
+  Impl(std::filesystem::path p, const StructuralModel& m, SnapshotOptions s, RunFileOptions o)
+      : path(std::move(p)), sidecar(xdmf_path_for(path)), model(m), snap(std::move(s)), options(o) {}
 
   std::string where() const { return "run file '" + path.string() + "'"; }
 
+  void claim();
   void create(const RunInfo& info, const std::map<std::string, int>& probe_nodes);
+  /// Empty if the file system has room for the next output (a snapshot if `snapshot`), else why not.
+  std::string space_shortage(bool snapshot) const;
   void write_mesh();
   void write_snapshot(double t, long long output, const Eigen::Matrix3Xd& U, const Eigen::Matrix3Xd& V,
                       const Eigen::Matrix3Xd& X);
@@ -286,27 +338,138 @@ struct Hdf5Writer::Impl {
     write_snapshot(pending.t, pending.output, pending.u, pending.v, pending.x);
     pending.valid = false;
   }
+  void release_lock() noexcept {
+    if (lock_fd >= 0) ::close(lock_fd);
+    lock_fd = -1;
+  }
+  /// After a failed write: forgets every handle without closing it, so that HDF5 writes nothing
+  /// more to the file (H5Fclose would flush the failed cache again and could overwrite the
+  /// superblock with an end of file that the data never reached). The file keeps what the last
+  /// successful flush wrote.
+  void abandon() noexcept {
+    for (auto& p : probes) {
+      p.t.abandon(), p.x.abandon(), p.v.abandon();
+      p.group.release();
+    }
+    for (Series* s : all_series()) s->abandon();
+    for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group})
+      g->release();
+    file.release();
+    H5Eclear2(H5E_DEFAULT);
+    release_lock();
+    closed = true;
+  }
+  std::vector<Series*> all_series() {
+    return {&snap_t,      &snap_output, &snap_u,      &snap_v,     &snap_x,     &st_t,
+            &st_newton,   &st_residual, &st_jacobian, &st_factor,  &st_linear,  &st_solves,
+            &st_rejected, &st_dt,       &st_assembly, &st_tfactor, &st_tsolve,  &st_internal,
+            &st_errtest,  &st_nlfail,   &st_order,    &en_t,       &en_ke,      &en_se,
+            &en_ext,      &en_drag,     &en_damp,     &en_act,     &en_balance, &en_error};
+  }
   /// Closes every handle, the file last. Returns whether the file closed cleanly.
   bool close_all() noexcept {
     for (auto& p : probes) {
       p.t.close(), p.x.close(), p.v.close();
       p.group.reset();
     }
-    for (Series* s : {&snap_t,      &snap_output, &snap_u,      &snap_v,     &snap_x,     &st_t,
-                      &st_newton,   &st_residual, &st_jacobian, &st_factor,  &st_linear,  &st_solves,
-                      &st_rejected, &st_dt,       &st_assembly, &st_tfactor, &st_tsolve,  &st_internal,
-                      &st_errtest,  &st_nlfail,   &st_order,    &en_t,       &en_ke,      &en_se,
-                      &en_ext,      &en_drag,     &en_damp,     &en_act,     &en_balance, &en_error})
-      s->close();
+    for (Series* s : all_series()) s->close();
     for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group})
       g->reset();
     closed = true;
-    return file.reset();
+    const bool ok = file.reset();
+    release_lock();
+    return ok;
   }
 };
 
+void Hdf5Writer::Impl::claim() {
+  namespace fs = std::filesystem;
+  if (sidecar.lexically_normal() == path.lexically_normal())
+    throw InputError(where() +
+                     ": its XDMF sidecar (the same name with the extension .xdmf) would be the run file "
+                     "itself; give the run file another extension, e.g. .h5");
+  std::error_code ec;
+  const fs::file_status side = fs::status(sidecar, ec);
+  if (fs::exists(side)) {
+    if (!options.overwrite)
+      throw InputError(where() + ": its XDMF sidecar '" + sidecar.string() +
+                       "' already exists; not overwritten (--force replaces a run file and its sidecar)");
+    if (!fs::is_regular_file(side) || !is_xdmf_file(sidecar))
+      throw InputError(
+          where() + ": '" + sidecar.string() +
+          "', the place of its XDMF sidecar, is not an XDMF file; not overwritten, even with --force");
+  }
+  const int flags = O_RDWR | O_CREAT | O_CLOEXEC | O_NONBLOCK | (options.overwrite ? 0 : O_EXCL);
+  const int fd = ::open(path.c_str(), flags, 0644);
+  if (fd < 0) {
+    const int e = errno;
+    if (e == EEXIST)
+      throw InputError(where() + " already exists; not overwritten (--force replaces a parabench run file)");
+    throw InputError("cannot create the " + where() + ": " + std::strerror(e));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError(where() + " is not a regular file; not used");
+  }
+  // The lock is taken before anything is truncated (H5Fcreate below), so that a second run on the
+  // same path is refused without harming the first run's file.
+  struct flock lk {};
+  lk.l_type = F_WRLCK;
+  lk.l_whence = SEEK_SET;
+  lk.l_start = 0;
+  lk.l_len = 0;  // the whole file
+  if (::fcntl(fd, F_OFD_SETLK, &lk) != 0) {
+    const int e = errno;
+    ::close(fd);
+    if (e == EAGAIN || e == EACCES)
+      throw InputError(where() + " is being written by another run (it holds the file's lock); not touched");
+    throw InputError(where() + ": cannot lock it: " + std::strerror(e));
+  }
+  lock_fd = fd;
+  created_new = !options.overwrite;  // O_EXCL succeeded
+  if (st.st_size > 0 && !is_run_file(path)) {
+    release_lock();
+    throw InputError(where() + " exists and is not a parabench run file; not overwritten, even with --force");
+  }
+}
+
+std::string Hdf5Writer::Impl::space_shortage(bool snapshot) const {
+  if (!options.check_free_space || lock_fd < 0) return {};
+  struct statvfs fs {};
+  if (::fstatvfs(lock_fd, &fs) != 0) return {};  // unknown: the writes themselves will tell
+  const long double free_bytes =
+      static_cast<long double>(fs.f_bavail) * static_cast<long double>(fs.f_frsize);
+  // What this output allocates: a new chunk for every series whose last chunk is full (with a
+  // page of chunk index each), a snapshot's rows, and the rewritten sidecar.
+  long double adds = 4096;
+  auto add = [&](const Series& s) {
+    if (const hsize_t b = s.next_allocation(); b > 0) adds += static_cast<long double>(b) + 4096;
+  };
+  for (const auto& p : probes) add(p.t), add(p.x), add(p.v);
+  for (const Series* s : const_cast<Impl*>(this)->all_series())
+    if (snapshot || (s != &snap_t && s != &snap_output && s != &snap_u && s != &snap_v && s != &snap_x))
+      add(*s);
+  if (snapshot) {
+    std::error_code ec;
+    const auto side = std::filesystem::file_size(sidecar, ec);
+    const long double side_bytes = ec ? 4096.0L : static_cast<long double>(side);
+    adds += side_bytes * (1 + 1.0L / std::max<std::size_t>(snapshot_times.size(), 1)) + 4096;
+  }
+  const long double need = 2 * adds + static_cast<long double>(options.free_space_reserve);
+  if (free_bytes >= need) return {};
+  char buf[200];
+  std::snprintf(
+      buf, sizeof buf,
+      "not enough free space on the file system: %.0Lf bytes free, the next output needs about %.0Lf "
+      "(twice its size plus a reserve of %lld for the status)",
+      free_bytes, need, options.free_space_reserve);
+  return buf;
+}
+
 void Hdf5Writer::Impl::create(const RunInfo& info, const std::map<std::string, int>& probe_nodes) {
   h5::silence_errors();
+  claim();
   const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0) throw InputError("cannot create the run file '" + path.string() + "': " + h5::error_stack());
   file = h5::Handle(f, H5Fclose);
@@ -466,7 +629,7 @@ void Hdf5Writer::Impl::write_snapshot(double t, long long output, const Eigen::M
 }
 
 Hdf5Writer::Hdf5Writer(std::filesystem::path path, RunInfo info, const StructuralModel& model,
-                       std::map<std::string, int> probes, SnapshotOptions snapshots) {
+                       std::map<std::string, int> probes, SnapshotOptions snapshots, RunFileOptions options) {
   for (const auto& [name, node] : probes) {
     if (name.empty() || name == "." || name.find('/') != std::string::npos)
       throw InputError("run file '" + path.string() + "': bad probe name '" + name +
@@ -488,14 +651,25 @@ Hdf5Writer::Hdf5Writer(std::filesystem::path path, RunInfo info, const Structura
     if (!std::isfinite(t))
       throw InputError("run file '" + path.string() + "': snapshot times must be finite");
   std::sort(snapshots.times.begin(), snapshots.times.end());
-  impl_ = std::make_unique<Impl>(std::move(path), model, std::move(snapshots));
+  if (options.free_space_reserve < 0)
+    throw InputError("run file '" + path.string() + "': free_space_reserve must be >= 0");
+  impl_ = std::make_unique<Impl>(std::move(path), model, std::move(snapshots), options);
+  // A file this writer created and could not set up is removed (while still locked: it is ours).
+  auto discard = [&] {
+    const bool remove = impl_->created_new && impl_->lock_fd >= 0;
+    impl_->close_all();
+    if (remove) {
+      std::error_code ec;
+      std::filesystem::remove(impl_->path, ec);
+    }
+  };
   try {
     impl_->create(info, probes);
   } catch (const InputError&) {
-    impl_->close_all();
+    discard();
     throw;
   } catch (const std::exception& e) {
-    impl_->close_all();
+    discard();
     throw InputError("cannot set up the " + impl_->where() + ": " + e.what());
   }
 }
@@ -509,6 +683,29 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
                         const EnergyLedger& energy) {
   Impl& m = *impl_;
   if (m.closed) throw std::logic_error(m.where() + ": output() after the file was closed");
+  const long long index0 = m.outputs;
+  bool snapshot_due = m.snap.every > 0 && index0 % m.snap.every == 0;
+  {
+    const double tol = 1e-12 + 1e-9 * std::abs(s.t);
+    if (m.next_time < m.snap.times.size() && m.snap.times[m.next_time] <= s.t + tol) snapshot_due = true;
+  }
+  if (const std::string why = m.space_shortage(snapshot_due); !why.empty()) {
+    // Stop while there is still room for the status: the file keeps every output so far.
+    const std::string reason = why + "; stopped before the output at t = " + format_param(s.t) + " s";
+    bool marked = false;
+    try {
+      put_string(m.run.get(), "status", "interrupted");
+      put_string(m.run.get(), "reason", reason);
+      m.flush();
+      marked = true;
+    } catch (...) {
+    }
+    if (marked)
+      m.close_all();
+    else
+      m.abandon();
+    throw h5::Error(m.where() + ": " + reason);
+  }
   try {
     const DofMap& dofs = m.model.dofs();
     dofs.scatter(s.u, m.u);  // constrained components: their prescribed displacement 0
@@ -581,9 +778,13 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
       m.flush();
     }
   } catch (const h5::Error& e) {
-    throw h5::Error(m.where() + ": " + e.what());
+    m.abandon();
+    throw h5::Error(m.where() + ": " + e.what() +
+                    " (the file was left as the last completed output flushed it)");
   } catch (const std::runtime_error& e) {  // the sidecar
-    throw std::runtime_error(m.where() + ": " + e.what());
+    m.abandon();
+    throw std::runtime_error(m.where() + ": " + e.what() +
+                             " (the file was left as the last completed output flushed it)");
   }
 }
 
@@ -592,10 +793,17 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
   Impl& m = *impl_;
   if (m.closed) return;
   try {
-    m.write_pending_snapshot();
+    std::string reason = sum.reason;
+    if (m.pending.valid) {
+      if (const std::string why = m.space_shortage(true); why.empty())
+        m.write_pending_snapshot();
+      else
+        reason +=
+            std::string(reason.empty() ? "" : "; ") + "the last state was not written as a snapshot: " + why;
+    }
     const hid_t r = m.run.get();
     put_string(r, "status", std::string(to_string(sum.status)));
-    put_string(r, "reason", sum.reason);
+    put_string(r, "reason", reason);
     put_int(r, "steps", sum.steps);
     put_int(r, "rejected", sum.rejected);
     put_real(r, "max_energy_error", sum.max_energy_error);
@@ -618,7 +826,7 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
     put_real(r, "total.t_solve", t.t_solve);
     m.flush();
   } catch (const std::exception& e) {
-    m.close_all();
+    m.abandon();
     throw h5::Error(m.where() + ": cannot write the run summary: " + e.what());
   }
   if (!m.close_all()) throw h5::Error(m.where() + ": cannot close the file: " + h5::error_stack());
@@ -627,20 +835,16 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
 bool Hdf5Writer::interrupt(std::string_view reason) noexcept {
   if (!impl_ || impl_->closed) return false;
   Impl& m = *impl_;
-  bool ok = true;
   try {
-    m.write_pending_snapshot();
-  } catch (...) {
-    ok = false;  // keep going: the status matters more than the last snapshot
-  }
-  try {
+    if (m.pending.valid && m.space_shortage(true).empty()) m.write_pending_snapshot();
     put_string(m.run.get(), "status", "interrupted");
     put_string(m.run.get(), "reason", std::string(reason));
     m.flush();
   } catch (...) {
-    ok = false;
+    m.abandon();  // a failed write: no further flush
+    return false;
   }
-  return m.close_all() && ok;
+  return m.close_all();
 }
 
 const std::filesystem::path& Hdf5Writer::path() const {

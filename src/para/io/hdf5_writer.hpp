@@ -7,8 +7,27 @@
 /// after every snapshot.
 ///
 /// /run status: "running" from construction; at end() the RunSummary's status ("ok",
-/// "recoverable", "fatal"); "interrupted" (with the given reason) when interrupt() is called
-/// or the writer is destroyed without end() (an exception unwinding the run).
+/// "recoverable", "fatal"; "interrupted" if the run was cancelled); "interrupted" (with the given
+/// reason) when interrupt() is called or the writer is destroyed without end() (an exception
+/// unwinding the run).
+///
+/// Claiming the path (before anything is truncated; docs/reliability.md):
+///  - the XDMF sidecar may not be the run file itself (`--out X.xdmf`);
+///  - an existing file is replaced only with RunFileOptions::overwrite, and even then only if it
+///    is empty or a parabench run file (an HDF5 file whose /run has `software.parabench`); an
+///    existing sidecar only if it is an XDMF document; neither may be anything but a regular file;
+///  - a new file is created with O_EXCL, and the writer holds an exclusive open-file-description
+///    lock (fcntl F_OFD_SETLK) on it from before H5Fcreate truncates it until it is closed: a
+///    second writer on the same path is refused before it can touch the file. (A lock rather
+///    than a temporary file renamed at the end: the file keeps its name while it grows, so a
+///    killed run leaves its data where the user asked for it and the sidecar and a running
+///    ParaView session can refer to it by that name. OFD locks belong to the open file, so
+///    HDF5's own opening and closing of the path cannot drop them, and they are independent of
+///    the flock() HDF5 takes.)
+/// A write that fails (a full disk) abandons the file without another HDF5 flush or close, so
+/// that it keeps what the last completed output flushed; before each output the free space of
+/// the file system is compared with what the output needs, so that normally the run stops
+/// before the disk is full with status "interrupted" and the reason written.
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -36,6 +55,18 @@ struct SnapshotOptions {
   bool last = true;           ///< and the last output of the run (at end() or interruption)
 };
 
+/// How the writer treats the path and the file system.
+struct RunFileOptions {
+  /// Replace an existing run file (and its sidecar) at the path: only an empty file or a
+  /// parabench run file (and an XDMF sidecar); anything else is never replaced.
+  bool overwrite = false;
+  /// Before each output: stop (status "interrupted", reason "not enough free space ...") when
+  /// the file system holds less than twice what the output will add plus a reserve for the
+  /// status (free_space_reserve bytes).
+  bool check_free_space = true;
+  long long free_space_reserve = 64 * 1024;
+};
+
 /// Versions of the software the run used: software.parabench (PARA_VERSION),
 /// software.git_revision (PARA_GIT_REVISION), software.hdf5, software.eigen, software.sundials.
 ParamSet software_versions();
@@ -55,13 +86,16 @@ RunInfo make_run_info(std::string_view problem, const ParamSet& problem_params, 
 
 class Hdf5Writer final : public RunObserver {
  public:
-  /// Creates (truncates) `path` and writes /run (status "running"), /mesh and the empty,
-  /// extendible series. `model` must outlive the writer. `probes` maps a probe name (a valid
-  /// HDF5 link name, no '/') to a node index. Throws InputError naming the path when the file
-  /// cannot be created, naming the probe when a probe is bad, or naming the key when a
-  /// parameter collides with a status attribute (status, reason, steps, …).
+  /// Claims `path` (see above), creates it and writes /run (status "running"), /mesh and the
+  /// empty, extendible series. `model` must outlive the writer. `probes` maps a probe name (a
+  /// valid HDF5 link name, no '/') to a node index. Throws InputError naming the path when the
+  /// path may not be used (it exists, it is locked by another writer, it is not a run file, the
+  /// sidecar is the run file) or the file cannot be created, naming the probe when a probe is
+  /// bad, or naming the key when a parameter collides with a status attribute (status, reason,
+  /// steps, …).
   Hdf5Writer(std::filesystem::path path, RunInfo info, const StructuralModel& model,
-             std::map<std::string, int> probes = {}, SnapshotOptions snapshots = {});
+             std::map<std::string, int> probes = {}, SnapshotOptions snapshots = {},
+             RunFileOptions options = {});
   /// Without end(): marks /run "interrupted" if the file is still open, then closes. Never throws.
   ~Hdf5Writer() override;
   Hdf5Writer(const Hdf5Writer&) = delete;
@@ -69,7 +103,9 @@ class Hdf5Writer final : public RunObserver {
 
   /// Appends one row to every series (and a snapshot if selected), updates /run's t_final,
   /// outputs and max_energy_error, and flushes the file. Throws std::runtime_error with the
-  /// HDF5 error stack text on a write failure.
+  /// HDF5 error stack text on a write failure (the file is then abandoned: closed() is true and
+  /// the file holds the previous outputs), or naming the free and the needed space when the
+  /// free-space check stops the run (the file is then marked "interrupted" and closed).
   void output(const State& s, const StepResult& last, const StepStats& since_output,
               const EnergyLedger& energy) override;
   /// Writes the summary into /run (status, reason, steps, rejected, max_energy_error, t_final,

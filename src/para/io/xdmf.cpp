@@ -99,14 +99,18 @@ void write_xdmf(const std::filesystem::path& path, const XdmfLayout& layout,
                 const std::vector<double>& times) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
+  std::error_code ec;
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw std::runtime_error("cannot write the XDMF sidecar '" + tmp.string() + "'");
     f << xdmf_document(layout, times);
     f.flush();
-    if (!f) throw std::runtime_error("cannot write the XDMF sidecar '" + tmp.string() + "'");
+    if (!f) {
+      f.close();
+      std::filesystem::remove(tmp, ec);  // no partial document left behind (a full disk)
+      throw std::runtime_error("cannot write the XDMF sidecar '" + tmp.string() + "'");
+    }
   }
-  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec)
     throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path.string() +
