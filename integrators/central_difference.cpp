@@ -37,13 +37,26 @@ Status CentralDifference::init(const Model& model, State& s) {
   K_ = PatternMatrix(model.pattern());
   C_ = PatternMatrix(model.pattern());
   if (s.a.size() != n) s.a = Vec::Zero(n);
+  init_note_.clear();
   const Status st = model.residual(s.t, s.u, s.v, zero_, r_);
-  if (st != Status::Ok) return st;
+  if (st != Status::Ok) {
+    init_note_ = "central_difference: the residual at t0 = " + format_param(s.t) + " returned " +
+                 std::string(to_string(st));
+    return st;
+  }
+  if (!r_.allFinite()) {
+    init_note_ = "central_difference: non-finite residual at t0 = " + format_param(s.t);
+    return Status::Fatal;
+  }
   s.a = -r_.cwiseProduct(inv_m_);
   bound_ = true;
   steps_ = 0;
   warned_dt_ = 0;
-  return estimate(s, p_.power_iters);
+  const Status est = estimate(s, p_.power_iters);
+  if (est != Status::Ok)
+    init_note_ = "central_difference: the stiffness for the critical-step estimate returned " +
+                 std::string(to_string(est));
+  return est;
 }
 
 Status CentralDifference::estimate(const State& s, int iters) {

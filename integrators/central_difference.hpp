@@ -37,6 +37,7 @@ class CentralDifference final : public Integrator {
   /// a₀ = −M_L⁻¹ r(t0, u0, v0, 0) and the first critical-step estimate. Throws InputError if a
   /// lumped mass is not > 0.
   Status init(const Model& model, State& s) override;
+  std::string init_note() const override { return init_note_; }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
 
@@ -50,6 +51,7 @@ class CentralDifference final : public Integrator {
   double xi_max() const { return xi_max_; }
 
  private:
+  std::string init_note_;  ///< why the last init() failed
   Status estimate(const State& s, int iters);
 
   Params p_;

@@ -38,6 +38,7 @@ class GeneralizedAlpha final : public Integrator {
   GeneralizedAlpha(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet settings = {});
   std::string_view name() const override { return p_.variant == Variant::Hht ? "hht" : "generalized_alpha"; }
   Status init(const Model& model, State& s) override;
+  std::string init_note() const override { return stepper_.init_note(); }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
   const NewmarkSystem::Coefficients& coefficients() const { return c_; }

@@ -45,18 +45,32 @@ Status GslReference::init(const Model& model, State& s) {
   PatternMatrix M(model.pattern());
   model.mass(M);
   mass_solver_ = make_linear_solver("klu");
-  if (mass_solver_->analyze(model.pattern()) != Status::Ok || mass_solver_->factor(M) != Status::Ok)
+  init_note_.clear();
+  if (mass_solver_->analyze(model.pattern()) != Status::Ok || mass_solver_->factor(M) != Status::Ok) {
+    init_note_ = "gsl: the mass matrix could not be factored: " + mass_solver_->last_error();
     return Status::Fatal;
-  if (model.residual(s.t, s.u, s.v, zero_, r_) != Status::Ok) return Status::Fatal;
+  }
+  if (const Status st = model.residual(s.t, s.u, s.v, zero_, r_); st != Status::Ok || !r_.allFinite()) {
+    init_note_ =
+        "gsl: the residual at t0 = " + format_param(s.t) +
+        (st != Status::Ok ? " returned " + std::string(to_string(st)) : std::string(" is not finite"));
+    return Status::Fatal;
+  }
   rhs_ = -r_;
-  if (mass_solver_->solve(rhs_, s.a) != Status::Ok) return Status::Fatal;
+  if (mass_solver_->solve(rhs_, s.a) != Status::Ok) {
+    init_note_ = "gsl: the solve M a0 = -r0 failed: " + mass_solver_->last_error();
+    return Status::Fatal;
+  }
   driver_ = std::make_unique<Driver>();
   driver_->sys = {gsl_rhs, nullptr, static_cast<std::size_t>(2 * n), this};
   const gsl_odeiv2_step_type* type = p_.method == Params::Method::Rk8pd   ? gsl_odeiv2_step_rk8pd
                                      : p_.method == Params::Method::Rkf45 ? gsl_odeiv2_step_rkf45
                                                                           : gsl_odeiv2_step_rkck;
   driver_->d = gsl_odeiv2_driver_alloc_y_new(&driver_->sys, type, p_.init_step, p_.atol, p_.rtol);
-  if (!driver_->d) return Status::Fatal;
+  if (!driver_->d) {
+    init_note_ = "gsl: gsl_odeiv2_driver_alloc_y_new failed";
+    return Status::Fatal;
+  }
   driver_->y.resize(2 * static_cast<std::size_t>(n));
   ydot_.resize(2 * n);
   rhs_evals_ = 0;

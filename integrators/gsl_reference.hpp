@@ -28,6 +28,7 @@ class GslReference final : public Integrator {
 
   std::string_view name() const override { return "gsl"; }
   Status init(const Model& model, State& s) override;
+  std::string init_note() const override { return init_note_; }
   /// Advances to s.t + dt with GSL's adaptive driver; a failed right-hand side or driver error is
   /// Fatal with the reason.
   StepResult step(State& s, double dt) override;
@@ -37,6 +38,7 @@ class GslReference final : public Integrator {
   int rhs(double t, const double* y, double* dydt);
 
  private:
+  std::string init_note_;  ///< why the last init() failed
   Params p_;
   const Model* model_ = nullptr;
   int n_ = 0;

@@ -26,6 +26,7 @@ class Newmark final : public Integrator {
   Newmark(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet settings = {});
   std::string_view name() const override { return "newmark"; }
   Status init(const Model& model, State& s) override;
+  std::string init_note() const override { return stepper_.init_note(); }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
   const Params& params() const { return p_; }

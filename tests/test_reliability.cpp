@@ -16,18 +16,21 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "delegating_model.hpp"
 #include "demo_scene.hpp"
 #include "driver.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
 #include "para/run.hpp"
 #include "para/structural_model.hpp"
+#include "problem_registry.hpp"
 #include "register.hpp"
 
 extern char** environ;
@@ -139,6 +142,76 @@ void write_outputs(Hdf5Writer& w, const Model& m, int n, double t0 = 0) {
     s.t = t0 + 0.1 * i;
     w.output(s, StepResult{}, StepStats{}, ledger);
   }
+}
+
+/// A falling point mass whose model misbehaves on request: `fail_init` makes the residual at
+/// t0 non-finite (Recoverable), so that an integrator's init() fails.
+class HostileModel final : public test::DelegatingModel {
+ public:
+  HostileModel(std::unique_ptr<StructuralModel> inner, bool fail_init)
+      : DelegatingModel(*inner), owned_(std::move(inner)), fail_init_(fail_init) {}
+  Status residual(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r) const override {
+    const Status st = inner_.residual(t, u, v, a, r);
+    if (fail_init_ && t == 0) {
+      r.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return Status::Recoverable;
+    }
+    return st;
+  }
+
+ private:
+  std::unique_ptr<StructuralModel> owned_;
+  bool fail_init_;
+};
+
+class HostileProblem final : public Problem {
+ public:
+  explicit HostileProblem(const ResolvedParams& p)
+      : params_(p.as_param_set()), fail_init_(p.boolean("fail_init")) {}
+  std::string_view name() const override { return "test_hostile"; }
+  std::unique_ptr<Model> make_model() const override {
+    Scene s;
+    s.nodes = {Vec3::Zero()};
+    s.point_masses = {{0, 1.0, 0.1}};
+    s.gravity = Vec3(0, 0, -9.81);
+    return std::make_unique<HostileModel>(std::make_unique<StructuralModel>(std::move(s)), fail_init_);
+  }
+  State initial_state(const Model& m) const override {
+    State s;
+    s.u = s.v = Vec::Zero(m.n_dofs());
+    return s;
+  }
+  TimeSpan time_span() const override { return {0.0, 0.1, 0.01, 0.05, {}}; }
+  ParamSet describe() const override { return params_; }
+
+ private:
+  ParamSet params_;
+  bool fail_init_;
+};
+
+void register_hostile_problem() {
+  static const bool done = [] {
+    problems().add(
+        "test_hostile", {ParamSpec::boolean("fail_init", false, "non-finite residual at t0")},
+        [](const ResolvedParams& p) { return std::make_unique<HostileProblem>(p); }, "test problem");
+    return true;
+  }();
+  (void)done;
+}
+
+// --- 8. a failed init says why ----------------------------------------------------------------
+
+TEST(Reliability, FailedInitGivesTheIntegratorsReason) {
+  register_hostile_problem();
+  for (const char* integrator : {"newmark", "generalized_alpha", "central_difference", "ida", "gsl"}) {
+    const Result r = run_parabench(
+        {"--problem", "test_hostile", "--set", "fail_init=true", "--integrator", integrator, "--quiet"});
+    EXPECT_EQ(r.code, 1) << integrator << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "init failed")) << r.err;
+    EXPECT_TRUE(contains(r.err, "t0")) << integrator << ": " << r.err;  // the reason names the start
+    EXPECT_FALSE(contains(r.err, "no reason given")) << r.err;
+  }
+  EXPECT_EQ(run_parabench({"--problem", "test_hostile", "--quiet"}).code, 0);
 }
 
 // --- 1. a second run on the same --out ----------------------------------------------------

@@ -75,14 +75,26 @@ Status IdaIntegrator::init(const Model& model, State& s) {
 
   // Consistent start: M a₀ = −r(t₀, u₀, v₀, 0).
   s.a.setZero(n);
+  init_note_.clear();
   Status st = model.residual(s.t, s.u, s.v, s.a, r_);
-  if (st != Status::Ok) return Status::Fatal;
+  if (st != Status::Ok || !r_.allFinite()) {
+    init_note_ =
+        "ida: the residual at t0 = " + format_param(s.t) +
+        (st != Status::Ok ? " returned " + std::string(to_string(st)) : std::string(" is not finite"));
+    return Status::Fatal;
+  }
   PatternMatrix M(model.pattern());
   model.mass(M);
   auto klu = make_linear_solver("klu");
-  if (klu->analyze(model.pattern()) != Status::Ok || klu->factor(M) != Status::Ok) return Status::Fatal;
+  if (klu->analyze(model.pattern()) != Status::Ok || klu->factor(M) != Status::Ok) {
+    init_note_ = "ida: the mass matrix for the consistent a0 could not be factored: " + klu->last_error();
+    return Status::Fatal;
+  }
   Vec rhs = -r_;
-  if (klu->solve(rhs, s.a) != Status::Ok) return Status::Fatal;
+  if (klu->solve(rhs, s.a) != Status::Ok) {
+    init_note_ = "ida: the solve M a0 = -r0 failed: " + klu->last_error();
+    return Status::Fatal;
+  }
 
   ctx_ = sundials::make_context();
   y_.reset(N_VNew_Serial(2 * n, ctx_.get()));

@@ -38,6 +38,7 @@ class IdaIntegrator final : public Integrator {
 
   std::string_view name() const override { return "ida"; }
   Status init(const Model& model, State& s) override;
+  std::string init_note() const override { return init_note_; }
   /// Advances to s.t + dt (interpolated output); an IDA failure is Fatal with its flag name.
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
@@ -61,6 +62,7 @@ class IdaIntegrator final : public Integrator {
   int jacobian_cb(double t, double cj, const double* y, const double* yp, SUNMatrix J);
 
  private:
+  std::string init_note_;  ///< why the last init() failed
   Params p_;
   const Model* model_ = nullptr;
   int n_ = 0;

@@ -84,6 +84,7 @@ class CountingIntegrator final : public Integrator {
   explicit CountingIntegrator(Integrator& inner) : inner_(inner) {}
   std::string_view name() const override { return inner_.name(); }
   Status init(const Model& model, State& s) override { return inner_.init(model, s); }
+  std::string init_note() const override { return inner_.init_note(); }
   StepResult step(State& s, double dt) override {
     StepResult r = inner_.step(s, dt);
     if (r.status == Status::Ok) ++steps;
@@ -381,6 +382,12 @@ void check_out_is_not_an_input(const CommandLine& cl, const Setup& su) {
   }
 }
 
+/// "integrator NAME: init failed (fatal): <the integrator's reason>".
+std::string init_failure(const std::string& integrator, Status st, const std::string& note) {
+  return "integrator " + integrator + ": init failed (" + std::string(to_string(st)) +
+         "): " + (note.empty() ? std::string("no reason given") : note);
+}
+
 int run_checked(const CommandLine& cl, const Io& io) {
   if (cl.help) {
     io.out << command_line_usage() << "\nproblems (--problem NAME, parameters with --set NAME=VALUE):\n\n"
@@ -468,8 +475,9 @@ int run_checked(const CommandLine& cl, const Io& io) {
 
   CountingIntegrator counter(*integ);
   if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
-    io.err << "parabench: integrator " << integrator << ": init failed (" << to_string(st) << ")\n";
-    if (writer) writer->interrupt("init failed");
+    const std::string why = init_failure(integrator, st, counter.init_note());
+    io.err << "parabench: " << why << "\n";
+    if (writer) writer->interrupt(why);
     return 1;
   }
   DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get());

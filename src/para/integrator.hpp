@@ -56,6 +56,8 @@ class Integrator {
   virtual std::string_view name() const = 0;
   /// Bind to `model` and make `s` consistent (s.a from r(t0, u0, v0, a) = 0). Call again to restart.
   virtual Status init(const Model& model, State& s) = 0;
+  /// Why the last init() failed (empty after a successful one).
+  virtual std::string init_note() const { return {}; }
   /// One step from s.t to s.t + dt. On Ok, s is at s.t + dt_taken; otherwise s is unchanged.
   virtual StepResult step(State& s, double dt) = 0;
   /// Resolved parameters and properties (β, γ, order, stability), for logs and HDF5.
