@@ -39,6 +39,7 @@ class GeneralizedAlpha final : public Integrator {
   std::string_view name() const override { return p_.variant == Variant::Hht ? "hht" : "generalized_alpha"; }
   Status init(const Model& model, State& s) override;
   std::string init_note() const override { return stepper_.init_note(); }
+  void set_cancel(CancelCheck check) override { stepper_.solver().set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
   const NewmarkSystem::Coefficients& coefficients() const { return c_; }

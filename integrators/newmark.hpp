@@ -27,6 +27,7 @@ class Newmark final : public Integrator {
   std::string_view name() const override { return "newmark"; }
   Status init(const Model& model, State& s) override;
   std::string init_note() const override { return stepper_.init_note(); }
+  void set_cancel(CancelCheck check) override { stepper_.solver().set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
   const Params& params() const { return p_; }

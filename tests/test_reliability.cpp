@@ -10,12 +10,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -454,6 +456,283 @@ TEST(Reliability, WriteFailureOnAFullDiskLeavesTheFlushedOutputsAndNoCrashAtExit
   EXPECT_LE(static_cast<long>(t.size()), done + 1);
   EXPECT_DOUBLE_EQ(t[0], 0.0);
   EXPECT_EQ(r.slice("/snapshots/x", 0), r.matrix("/mesh/x0"));
+}
+
+}  // namespace
+}  // namespace para
+
+namespace para {
+namespace {
+
+// --- 6. limits: min_dt, the cut-back budget over a window, max_wall ------------------------
+
+/// A fake integrator on a zero-DOF model: a step of size h succeeds iff h ≤ h_ok(t), and then
+/// only advances the time.
+class ThresholdIntegrator final : public Integrator {
+ public:
+  explicit ThresholdIntegrator(std::function<double(double)> h_ok) : h_ok_(std::move(h_ok)) {}
+  std::string_view name() const override { return "threshold"; }
+  Status init(const Model&, State&) override { return Status::Ok; }
+  StepResult step(State& s, double h) override {
+    StepResult r;
+    ++attempts;
+    if (h > h_ok_(s.t) * (1 + 1e-12)) {
+      r.status = Status::Recoverable;
+      r.note = "too large";
+      return r;
+    }
+    s.t += h;
+    r.dt_taken = h;
+    return r;
+  }
+  ParamSet describe() const override { return {}; }
+  long attempts = 0;
+
+ private:
+  std::function<double(double)> h_ok_;
+};
+
+class EmptyModel final : public Model {
+ public:
+  EmptyModel() : pattern_(SparsityPattern::from_elements(0, {})) {}
+  int n_dofs() const override { return 0; }
+  const SparsityPattern& pattern() const override { return pattern_; }
+  void mass(PatternMatrix&) const override {}
+  void lumped_mass(Vec& m) const override { m.resize(0); }
+  Status residual(double, const Vec&, const Vec&, const Vec&, Vec& r) const override {
+    r.resize(0);
+    return Status::Ok;
+  }
+  Status jacobian(double, const Vec&, const Vec&, const Vec&, JacobianCoeffs, PatternMatrix&) const override {
+    return Status::Ok;
+  }
+  void energy_parts(double, const Vec&, const Vec&, EnergyParts&) const override {}
+
+ private:
+  SparsityPattern pattern_;
+};
+
+State empty_state() {
+  return {0.0, Vec(), Vec(), Vec()};
+}
+
+TEST(Reliability, AStepThatKeepsShrinkingStopsAtMinDt) {
+  // The acceptable step halves every unit of time, h_ok(t) = 2^-t: each cut sequence is short
+  // (never max_cuts in a row), so before min_dt the run crept on to ever smaller steps. With the
+  // default min_dt = dt·2⁻¹⁰ it stops when a cut would go below it: where h_ok < 2⁻¹⁰, t > 10.
+  const EmptyModel model;
+  ThresholdIntegrator integ([](double t) { return std::exp2(-t); });
+  State s = empty_state();
+  RunControl c;
+  c.t_end = 20, c.dt = 1, c.energy = false;
+  const RunSummary sum = run(model, integ, s, c);
+  EXPECT_EQ(sum.status, Status::Recoverable);
+  EXPECT_NE(sum.reason.find("min_dt = 0.0009765625"), std::string::npos) << sum.reason;
+  EXPECT_GT(sum.t_final, 9.0);
+  EXPECT_LT(sum.t_final, 11.0);
+  EXPECT_GE(sum.min_dt, std::exp2(-10));
+  // A given min_dt: the same stop where h_ok < 1/8, 3 < t < 4.
+  s = empty_state();
+  c.min_dt = 0.125;
+  const RunSummary sum8 = run(model, integ, s, c);
+  EXPECT_NE(sum8.reason.find("min_dt = 0.125"), std::string::npos) << sum8.reason;
+  EXPECT_GT(sum8.t_final, 2.0);
+  EXPECT_LT(sum8.t_final, 4.0);
+}
+
+TEST(Reliability, CutsCountOverAWindowNotOnlyInARow) {
+  // A step of dt fails, dt/2 succeeds, grows back to dt (grow_after 1) and fails again: one cut
+  // in a row at most, but half of all attempts rejected. More than 4 of the last 10 stops it.
+  const EmptyModel model;
+  ThresholdIntegrator integ([](double) { return 0.5; });
+  State s = empty_state();
+  RunControl c;
+  c.t_end = 100, c.dt = 1, c.energy = false, c.grow_after = 1;
+  c.cut_window = 10, c.max_cuts_in_window = 4;
+  const RunSummary sum = run(model, integ, s, c);
+  EXPECT_EQ(sum.status, Status::Recoverable);
+  EXPECT_NE(sum.reason.find("5 of the last 9 attempts rejected"), std::string::npos) << sum.reason;
+  EXPECT_EQ(sum.rejected, 5);
+  EXPECT_EQ(sum.steps, 4);  // r a r a r a r a r: the 5th rejection stops
+  EXPECT_DOUBLE_EQ(sum.t_final, 2.0);
+  // No window budget: it runs to the end.
+  s = empty_state();
+  c.max_cuts_in_window = 0;
+  EXPECT_EQ(run(model, integ, s, c).status, Status::Ok);
+}
+
+TEST(Reliability, WallTimeAndStepLimitsStopTheRunAndAreRecorded) {
+  TempDir dir;
+  const fs::path out = dir / "run.h5";
+  const auto t0 = std::chrono::steady_clock::now();
+  Result r = run_parabench({"--problem", "taut_string", "--t-end", "1e6", "--output-every", "1",
+                            "--snapshot-every", "0", "--max-wall", "0.5", "--quiet", "--out", out.string()});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "wall-time limit 0.5 s")) << r.err;
+  EXPECT_LT(wall, 5.0);
+  Hdf5Reader h5(out);
+  EXPECT_EQ(h5.attribute("/run", "status"), "fatal");
+  EXPECT_TRUE(contains(h5.attribute("/run", "reason"), "wall-time limit")) << h5.attribute("/run", "reason");
+  EXPECT_EQ(h5.attribute("/run", "run.max_wall"), "0.5");
+  const double dt = h5.attribute_real("/run", "run.dt");
+  EXPECT_DOUBLE_EQ(h5.attribute_real("/run", "run.min_dt"), std::ldexp(dt, -10));  // the default
+  EXPECT_EQ(h5.attribute("/run", "run.cut_window"), "200");
+
+  r = run_parabench({"--problem", "taut_string", "--max-steps", "7", "--min-dt", "1e-6", "--quiet", "--out",
+                     (dir / "steps.h5").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.err, "step limit 7")) << r.err;
+  const Hdf5Reader h5s(dir / "steps.h5");
+  EXPECT_EQ(h5s.attribute("/run", "steps"), "7");
+  EXPECT_EQ(h5s.attribute("/run", "run.min_dt"), "1e-06");
+  EXPECT_EQ(h5s.attribute("/run", "run.max_steps"), "7");
+  EXPECT_EQ(run_parabench({"--problem", "taut_string", "--min-dt", "1", "--quiet"}).code, 2);  // > dt
+  EXPECT_EQ(run_parabench({"--problem", "taut_string", "--max-wall", "-1", "--quiet"}).code, 2);
+  EXPECT_EQ(run_parabench({"--problem", "taut_string", "--max-steps", "0", "--quiet"}).code, 2);
+}
+
+// --- 5. SIGINT/SIGTERM inside the step loop and inside Newton ------------------------------
+
+/// A parabench process running in the background; killed when destroyed.
+class Background {
+ public:
+  Background(const std::vector<std::string>& args, const fs::path& log) : log_(log) {
+    std::vector<std::string> all = {PARABENCH_EXE};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, (log.string() + ".err").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, PARABENCH_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Background() {
+    if (pid_ > 0 && !reaped_) kill(pid_, SIGKILL), waitpid(pid_, nullptr, 0);
+  }
+  /// Waits until the run header ("run: ...", printed just before the loop) is in the log.
+  bool started() const {
+    for (int i = 0; i < 1200; ++i) {
+      if (contains(read_text(log_), "\nrun: ")) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+    return false;
+  }
+  /// Waits at most `limit` for the process to end; its exit code, or -1 (still running or killed).
+  int wait(std::chrono::milliseconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        reaped_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -1;
+  }
+  pid_t pid() const { return pid_; }
+  std::string err() const { return read_text(log_.string() + ".err"); }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+};
+
+TEST(Reliability, SignalBetweenOutputsWritesTheLastAcceptedState) {
+  // Outputs only at t0 (the next is 1e5 s away): SIGINT must still stop the run promptly, and
+  // the state reached, not the one at t0, must be in the file as its last output and snapshot.
+  TempDir dir;
+  const fs::path out = dir / "run.h5";
+  Background p({"--problem", "taut_string", "--t-end", "1e6", "--output-every", "1e5", "--out", out.string()},
+               dir / "log");
+  ASSERT_GT(p.pid(), 0);
+  ASSERT_TRUE(p.started());
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_EQ(kill(p.pid(), SIGTERM), 0);
+  ASSERT_EQ(p.wait(std::chrono::seconds(10)), 143) << p.err();
+  EXPECT_TRUE(contains(p.err(), "interrupted by SIGTERM")) << p.err();
+  const Hdf5Reader h5(out);
+  EXPECT_EQ(h5.attribute("/run", "status"), "interrupted");
+  EXPECT_EQ(h5.attribute("/run", "reason"), "SIGTERM");
+  const std::vector<double> t = h5.read("/probes/midspan/t");
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_GT(t[1], 0.0);
+  EXPECT_DOUBLE_EQ(h5.attribute_real("/run", "t_final"), t[1]);
+  EXPECT_GT(h5.attribute_real("/run", "steps"), 0);
+  const std::vector<double> snap_t = h5.read("/snapshots/t");
+  ASSERT_FALSE(snap_t.empty());
+  EXPECT_DOUBLE_EQ(snap_t.back(), t[1]);
+}
+
+/// An inline scene: an n × n grid of triangles (1 m square), corners fixed, under gravity.
+std::string grid_scene(int n) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "{\"nodes\": [";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      o << (i || j ? ", " : "") << "[" << static_cast<double>(i) / n << ", " << static_cast<double>(j) / n
+        << ", 0]";
+  o << "],\n \"materials\": {\"nylon\": {\"E\": 0.207e9, \"nu\": 0.3, \"density\": 309.3}},\n"
+    << " \"membrane_properties\": {\"fabric\": {\"material\": \"nylon\", \"thickness\": 3.048e-5}},\n"
+    << " \"membranes\": [";
+  auto id = [n](int i, int j) { return j * (n + 1) + i; };
+  bool first = true;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      for (const auto& tri : {std::array<int, 3>{id(i, j), id(i + 1, j), id(i + 1, j + 1)},
+                              std::array<int, 3>{id(i, j), id(i + 1, j + 1), id(i, j + 1)}}) {
+        o << (first ? "" : ", ") << "{\"nodes\": [" << tri[0] << ", " << tri[1] << ", " << tri[2]
+          << "], \"property\": \"fabric\"}";
+        first = false;
+      }
+    }
+  o << "],\n \"fixed\": [{\"node\": " << id(0, 0) << "}, {\"node\": " << id(n, 0)
+    << "}, {\"node\": " << id(0, n) << "}, {\"node\": " << id(n, n) << "}],\n"
+    << " \"gravity\": [0, 0, -9.81],\n"
+    << " \"time\": {\"t_end\": 1, \"dt\": 0.01, \"output_every\": 0.1}}\n";
+  return o.str();
+}
+
+TEST(Reliability, SignalInsideANewtonSolveThatNeverConvergesStopsPromptly) {
+  // Tolerances no iteration can meet and 1000 iterations allowed: the first Newton solve (the
+  // consistent start a0, in the integrator's init) takes far longer than the bound below, as the
+  // control run shows, so the run stops promptly only if Newton asks between iterations.
+  TempDir dir;
+  std::ofstream(dir / "grid.json") << grid_scene(40);
+  auto args = [&](const std::string& out) {
+    return std::vector<std::string>{"--scene",         (dir / "grid.json").string(),
+                                    "--residual-tol",  "1e-300",
+                                    "--increment-tol", "1e-300",
+                                    "--max-iters",     "1000",
+                                    "--out",           out};
+  };
+  {
+    Background control(args((dir / "control.h5").string()), dir / "control.log");
+    ASSERT_TRUE(control.started()) << control.err();
+    ASSERT_EQ(control.wait(std::chrono::milliseconds(3000)), -1) << "the solve ended within 3 s: no test";
+  }  // killed
+  const fs::path out = dir / "run.h5";
+  Background p(args(out.string()), dir / "log");
+  ASSERT_TRUE(p.started()) << p.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto t_signal = std::chrono::steady_clock::now();
+  ASSERT_EQ(kill(p.pid(), SIGINT), 0);
+  const int code = p.wait(std::chrono::seconds(30));
+  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_signal).count();
+  ASSERT_EQ(code, 130) << p.err();
+  EXPECT_LT(latency, 1.0) << "the Newton solve was not interrupted";
+  EXPECT_TRUE(contains(p.err(), "interrupted by SIGINT")) << p.err();
+  const Hdf5Reader h5(out);
+  EXPECT_EQ(h5.attribute("/run", "status"), "interrupted");
+  EXPECT_EQ(h5.attribute("/run", "reason"), "SIGINT");
 }
 
 }  // namespace

@@ -36,13 +36,53 @@ extern "C" void on_signal(int sig) {
   g_signal = sig;
 }
 
-/// Thrown by the observer at an output after SIGINT/SIGTERM.
-struct Interrupted {
-  int signal;
-};
-
 const char* signal_name(int sig) {
   return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal";
+}
+
+/// The run loop's cancellation: a SIGINT or SIGTERM received (checked before every step attempt
+/// and between Newton iterations).
+bool signal_received() {
+  return g_signal != 0;
+}
+
+/// A run cancelled by a signal is recorded with the signal's name as its reason.
+RunSummary with_signal_reason(const RunSummary& s) {
+  RunSummary r = s;
+  if (r.cancelled && g_signal != 0) r.reason = signal_name(static_cast<int>(g_signal));
+  return r;
+}
+
+/// --min-dt, --max-steps, --max-wall into the run control (after dt is known).
+void apply_run_limits(const CommandLine& cl, RunControl& c) {
+  if (cl.min_dt) {
+    if (*cl.min_dt > c.dt)
+      throw InputError("--min-dt: " + format_param(*cl.min_dt) +
+                       " s is larger than the step dt = " + format_param(c.dt) + " s");
+    c.min_dt = *cl.min_dt;
+  }
+  if (cl.max_steps) c.max_steps = *cl.max_steps;
+  if (cl.max_wall) c.max_wall = *cl.max_wall;
+  c.cancelled = signal_received;
+}
+
+/// After a run cancelled by SIGINT/SIGTERM: the message, and the exit code 128 + signal.
+int report_interrupted(const Io& io, const RunSummary& summary, const Hdf5Writer* writer,
+                       const std::string& out) {
+  const int sig = g_signal != 0 ? static_cast<int>(g_signal) : SIGINT;
+  io.err << "parabench: run interrupted by " << signal_name(sig)
+         << " at t = " << format_param(summary.t_final) << " s"
+         << (writer ? "; " + out + " holds everything up to that state" : std::string()) << "\n";
+  return 128 + sig;
+}
+
+/// After SIGINT/SIGTERM during the integrator's init(): the file is marked, 128 + signal.
+int report_interrupted_init(const Io& io, Hdf5Writer* writer, const std::string& out) {
+  const int sig = static_cast<int>(g_signal);
+  if (writer) writer->interrupt(signal_name(sig));
+  io.err << "parabench: interrupted by " << signal_name(sig) << " during the integrator's init"
+         << (writer ? "; " + out + " holds the set-up and no outputs" : std::string()) << "\n";
+  return 128 + sig;
 }
 
 /// Installs the SIGINT/SIGTERM handlers for its lifetime and restores the previous ones after.
@@ -85,6 +125,7 @@ class CountingIntegrator final : public Integrator {
   std::string_view name() const override { return inner_.name(); }
   Status init(const Model& model, State& s) override { return inner_.init(model, s); }
   std::string init_note() const override { return inner_.init_note(); }
+  void set_cancel(CancelCheck check) override { inner_.set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override {
     StepResult r = inner_.step(s, dt);
     if (r.status == Status::Ok) ++steps;
@@ -106,7 +147,6 @@ class DriverObserver final : public RunObserver {
 
   void output(const State& s, const StepResult& last, const StepStats& since_output,
               const EnergyLedger& energy) override {
-    if (g_signal != 0) throw Interrupted{static_cast<int>(g_signal)};
     if (writer_) writer_->output(s, last, since_output, energy);
     t_last = s.t;
     if (steady_model_ && energy.started() && s.t > t0_) {
@@ -145,12 +185,8 @@ class DriverObserver final : public RunObserver {
   double ke_ratio = NAN, residual_ratio = NAN;  ///< at the last output (steady mode)
 
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
-    if (writer_) writer_->end(s, summary, energy);
+    if (writer_) writer_->end(s, with_signal_reason(summary), energy);
     if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
-  }
-  /// Clears the progress line (after an interruption).
-  void clear() {
-    if (progress_ && drawn_) err_ << "\n" << std::flush;
   }
   double t_last = 0;
 
@@ -447,6 +483,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (!(c.t_end > su.state.t))
     throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
                      format_param(su.state.t) + " s");
+  apply_run_limits(cl, c);
 
   std::unique_ptr<Hdf5Writer> writer;
   if (!cl.out.empty()) {
@@ -474,7 +511,10 @@ int run_checked(const CommandLine& cl, const Io& io) {
          << std::flush;  // a log shows the run header before the run starts
 
   CountingIntegrator counter(*integ);
+  SignalGuard guard;  // from here on SIGINT/SIGTERM end the run cleanly, in init() too
+  counter.set_cancel(signal_received);
   if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
+    if (g_signal != 0) return report_interrupted_init(io, writer.get(), cl.out);
     const std::string why = init_failure(integrator, st, counter.init_note());
     io.err << "parabench: " << why << "\n";
     if (writer) writer->interrupt(why);
@@ -484,18 +524,9 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (cl.steady) obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
   RunSummary summary;
   const auto t_start = Clock::now();
-  try {
-    SignalGuard guard;
-    summary = run(*su.model, counter, su.state, c, &obs);
-  } catch (const Interrupted& e) {
-    obs.clear();
-    if (writer) writer->interrupt(signal_name(e.signal));
-    io.err << "parabench: run interrupted by " << signal_name(e.signal)
-           << " at t = " << format_param(obs.t_last) << " s"
-           << (writer ? "; " + cl.out + " holds everything up to that output" : std::string()) << "\n";
-    return 128 + e.signal;
-  }
+  summary = run(*su.model, counter, su.state, c, &obs);
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+  if (summary.cancelled) return report_interrupted(io, summary, writer.get(), cl.out);
 
   io.out << "\n";
   print_summary(io.out, integrator, summary, wall, final_velocities(su, su.state));

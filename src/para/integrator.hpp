@@ -58,6 +58,9 @@ class Integrator {
   virtual Status init(const Model& model, State& s) = 0;
   /// Why the last init() failed (empty after a successful one).
   virtual std::string init_note() const { return {}; }
+  /// A cancellation check for the integrator's inner iterations (Newton); the run loop sets it
+  /// for the length of a run. Integrators without such iterations ignore it.
+  virtual void set_cancel(CancelCheck check) { (void)check; }
   /// One step from s.t to s.t + dt. On Ok, s is at s.t + dt_taken; otherwise s is unchanged.
   virtual StepResult step(State& s, double dt) = 0;
   /// Resolved parameters and properties (β, γ, order, stability), for logs and HDF5.

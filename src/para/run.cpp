@@ -1,7 +1,9 @@
 #include "para/run.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <deque>
 #include <sstream>
 
 namespace para {
@@ -28,6 +30,10 @@ void copy_state(const State& from, State& to) {
 
 }  // namespace
 
+double resolved_min_dt(const RunControl& c) {
+  return c.min_dt > 0 ? c.min_dt : std::ldexp(c.dt, -10);
+}
+
 RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c, RunObserver* observer) {
   if (!(std::isfinite(c.dt) && c.dt > 0)) throw InputError("run: dt must be > 0 (got " + fmt(c.dt) + ")");
   if (!(std::isfinite(c.t_end) && c.t_end > s.t))
@@ -37,6 +43,20 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   if (c.max_cuts < 0) throw InputError("run: max_cuts must be >= 0");
   if (c.grow_after < 1) throw InputError("run: grow_after must be >= 1");
   if (c.max_steps < 0) throw InputError("run: max_steps must be >= 0");
+  if (!(std::isfinite(c.min_dt) && c.min_dt >= 0 && c.min_dt <= c.dt))
+    throw InputError("run: min_dt must be in [0, dt = " + fmt(c.dt) + "] (got " + fmt(c.min_dt) + ")");
+  if (!(std::isfinite(c.max_wall) && c.max_wall >= 0))
+    throw InputError("run: max_wall must be >= 0 (got " + fmt(c.max_wall) + ")");
+  if (c.cut_window < 1) throw InputError("run: cut_window must be >= 1");
+  if (c.max_cuts_in_window < 0) throw InputError("run: max_cuts_in_window must be >= 0");
+  const double min_dt = resolved_min_dt(c);
+  const auto wall_start = std::chrono::steady_clock::now();
+  // The integrator's inner iterations see the same cancellation for the length of the run.
+  struct CancelScope {
+    Integrator& integ;
+    ~CancelScope() { integ.set_cancel({}); }
+  } cancel_scope{integ};
+  integ.set_cancel(c.cancelled);
 
   constexpr double stretch = 1e-6;  // a step may grow by this fraction to land on a target time
   const double t0 = s.t;
@@ -56,6 +76,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     }
   };
   emit(StepResult{});
+  double t_emitted = s.t;  // time of the last output
+  StepResult last_accepted;
 
   long k_out = 1;  // index of the next scheduled output
   auto next_output = [&]() {
@@ -69,11 +91,37 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   copy_state(s, saved);
   double h = c.dt;  // current step size
   int cuts_in_row = 0, good_in_row = 0;
+  std::deque<char> window;  // 1 per rejected, 0 per accepted attempt, the last cut_window of them
+  int cuts_in_window = 0;
+  auto record_attempt = [&](bool rejected) {
+    window.push_back(rejected ? 1 : 0);
+    cuts_in_window += rejected ? 1 : 0;
+    if (static_cast<int>(window.size()) > c.cut_window) {
+      cuts_in_window -= window.front();
+      window.pop_front();
+    }
+  };
+  auto cancel = [&] {
+    sum.status = Status::Fatal;
+    sum.cancelled = true;
+    sum.reason = "cancelled at t = " + fmt(s.t);
+    if (s.t != t_emitted) emit(last_accepted);  // the state computed before the request
+  };
   sum.min_dt = c.dt;
   while (s.t < c.t_end && !sum.stopped) {
+    if (cancel_requested(c.cancelled)) {
+      cancel();
+      break;
+    }
     if (c.max_steps > 0 && sum.steps >= c.max_steps) {
       sum.status = Status::Fatal;
       sum.reason = "step limit " + std::to_string(c.max_steps) + " reached at t = " + fmt(s.t);
+      break;
+    }
+    if (c.max_wall > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >= c.max_wall) {
+      sum.status = Status::Fatal;
+      sum.reason = "wall-time limit " + fmt(c.max_wall) + " s reached at t = " + fmt(s.t);
       break;
     }
     const double target = next_output();
@@ -89,6 +137,11 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       r.status = Status::Recoverable;
       r.note = "step reported Ok but left a non-finite state";
     }
+    if (r.status != Status::Ok && cancel_requested(c.cancelled)) {
+      copy_state(saved, s);  // the step was cut short by the request
+      cancel();
+      break;
+    }
     if (r.status == Status::Fatal) {
       copy_state(saved, s);
       sum.status = Status::Fatal;
@@ -100,10 +153,25 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       ++sum.rejected;
       ++cuts_in_row;
       good_in_row = 0;
+      record_attempt(true);
       if (cuts_in_row > c.max_cuts) {
         sum.status = Status::Recoverable;
         sum.reason = "step at t = " + fmt(s.t) + " failed after " + std::to_string(c.max_cuts) +
                      " cuts in a row (dt = " + fmt(h_try) + "): " + r.note;
+        break;
+      }
+      if (c.max_cuts_in_window > 0 && cuts_in_window > c.max_cuts_in_window) {
+        sum.status = Status::Recoverable;
+        sum.reason = "step cut too often: " + std::to_string(cuts_in_window) + " of the last " +
+                     std::to_string(window.size()) + " attempts rejected (more than " +
+                     std::to_string(c.max_cuts_in_window) + ") at t = " + fmt(s.t) + " (dt = " + fmt(h_try) +
+                     "): " + r.note;
+        break;
+      }
+      if (0.5 * h_try < min_dt * (1 - 1e-12)) {
+        sum.status = Status::Recoverable;
+        sum.reason = "step at t = " + fmt(s.t) + " failed at dt = " + fmt(h_try) +
+                     " and a cut would go below min_dt = " + fmt(min_dt) + " s: " + r.note;
         break;
       }
       h = 0.5 * h_try;
@@ -116,6 +184,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     ++sum.steps;
     sum.min_dt = std::min(sum.min_dt, r.dt_taken);
     cuts_in_row = 0;
+    record_attempt(false);
+    last_accepted = r;
     if (h < c.dt) {
       if (++good_in_row >= c.grow_after) {
         h = std::min(2 * h, c.dt);
@@ -128,6 +198,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     }
     const bool at_output = c.output_every <= 0 || (landed && s.t == target);
     if (at_output) {
+      t_emitted = s.t;
       emit(r);
       if (c.output_every > 0) ++k_out;
     }

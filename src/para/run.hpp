@@ -4,7 +4,12 @@
 ///   t_{k+1} = t_k + h_k,  h_k = min(h, next output time − t_k)   (h the current step)
 ///   Recoverable step → h ← h/2 and retry from the same state (at most max_cuts in a row);
 ///   after grow_after accepted steps in a row at a reduced h → h ← min(2h, dt);
-///   Fatal, or more than max_cuts cuts in a row → stop with the reason.
+///   Fatal, or more than max_cuts cuts in a row, or a cut below min_dt, or more than
+///   max_cuts_in_window cuts among the last cut_window attempts → stop with the reason;
+///   max_steps accepted steps or max_wall seconds of wall time → stop with the reason.
+/// Cancellation (RunControl::cancelled, asked before every step attempt and, through
+/// Integrator::set_cancel, by Newton before every iteration) ends the run at the last accepted
+/// state, which is passed to the observer as an output if it is not one already.
 /// Output times are t0 + k·output_every (computed from k, not accumulated) and t_end; a step is
 /// stretched by at most 1e-6·h to land on one instead of leaving a sliver step behind.
 /// An unconverged step is never accepted; a step that reports Ok but leaves a non-finite state
@@ -12,6 +17,7 @@
 /// The §9 energy ledger is updated after every accepted step.
 #include <string>
 
+#include "para/cancel.hpp"
 #include "para/energy_ledger.hpp"
 #include "para/integrator.hpp"
 #include "para/model.hpp"
@@ -26,8 +32,21 @@ struct RunControl {
   int max_cuts = 10;        ///< halvings of the step in a row before the run stops
   int grow_after = 4;       ///< accepted steps in a row at a reduced step before it doubles
   long max_steps = 0;       ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
-  bool energy = true;       ///< keep the §9 ledger
+  /// Smallest step a cut may make (s): a cut below it stops the run (Recoverable). 0: dt·2⁻¹⁰
+  /// (the depth max_cuts = 10 halvings reach from dt).
+  double min_dt = 0;
+  double max_wall = 0;  ///< wall-time limit of the loop (s, 0 = none); reaching it stops the run (Fatal)
+  /// Cut-back budget over a window: more than max_cuts_in_window rejected attempts among the
+  /// last cut_window attempts stop the run (Recoverable), so that a run that cuts, grows back
+  /// and cuts again does not creep on for ever. max_cuts_in_window = 0: no window budget.
+  int cut_window = 200;
+  int max_cuts_in_window = 100;
+  bool energy = true;     ///< keep the §9 ledger
+  CancelCheck cancelled;  ///< true: stop at the last accepted state (RunSummary::cancelled)
 };
+
+/// RunControl::min_dt as used: the given value, or dt·2⁻¹⁰ if 0.
+double resolved_min_dt(const RunControl& c);
 
 struct RunSummary {
   /// Ok; Fatal (a step returned Fatal, or the step limit); Recoverable (more than max_cuts cuts
@@ -42,6 +61,9 @@ struct RunSummary {
   double min_dt = 0;     ///< smallest step accepted (s)
   double t_final = 0;    ///< time of the last accepted state (s)
   bool stopped = false;  ///< ended by the observer's stop_reason() before t_end
+  /// Ended by RunControl::cancelled (status Fatal, reason "cancelled at t = ..."): the last
+  /// accepted state was the last output.
+  bool cancelled = false;
 };
 
 /// Receives the state at output times (t0, every output_every, t_end) and at the end.
@@ -63,7 +85,8 @@ class RunObserver {
 };
 
 /// Runs `integ` (already init()-ed on `model` and `s`) from s.t to c.t_end. Throws InputError on
-/// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1).
+/// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1,
+/// min_dt < 0 or > dt, max_wall < 0, cut_window < 1, max_cuts_in_window < 0).
 RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c,
                RunObserver* observer = nullptr);
 

@@ -65,6 +65,10 @@ std::string command_line_usage() {
          "  --t-end S             end time (s, > 0); default from the problem or scene\n"
          "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
          "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
+         "  --min-dt S            smallest step a cut-back may make (s); a step failing there stops the\n"
+         "                        run (exit 1); default dt * 2^-10\n"
+         "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
+         "  --max-wall S          stop the run (exit 1) after S seconds of wall time; default none\n"
          "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file. An existing\n"
          "                        file is not replaced, nor a file another run is writing\n"
          "  --force               with --out: replace an existing parabench run file (never anything else:\n"
@@ -153,6 +157,13 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.output_every = parse_positive(opt, value);
     } else if (k == "snapshot_every") {
       c.snapshot_every = parse_count(opt, value);
+    } else if (k == "min_dt") {
+      c.min_dt = parse_positive(opt, value);
+    } else if (k == "max_wall") {
+      c.max_wall = parse_positive(opt, value);
+    } else if (k == "max_steps") {
+      c.max_steps = parse_count(opt, value);
+      if (*c.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
     } else if (k == "out") {
       if (value.empty()) throw InputError("--out: empty file name");
       c.out = value;

@@ -28,6 +28,9 @@ struct CommandLine {
   bool smoke = false;
   std::optional<double> dt, t_end, output_every;  ///< s
   std::optional<int> snapshot_every;              ///< every K-th output
+  std::optional<double> min_dt;                   ///< --min-dt S: smallest cut step (default dt·2⁻¹⁰)
+  std::optional<double> max_wall;                 ///< --max-wall S: wall-time limit (default none)
+  std::optional<int> max_steps;                   ///< --max-steps N: accepted-step limit (default none)
   std::string out;                                ///< --out FILE.h5 (empty: no run file)
   bool force = false;  ///< --force: --out may replace an existing parabench run file (only that)
   bool quiet = false;

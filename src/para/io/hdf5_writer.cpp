@@ -253,6 +253,10 @@ ParamSet describe_run_control(const RunControl& c) {
           {"run.max_cuts", std::to_string(c.max_cuts)},
           {"run.grow_after", std::to_string(c.grow_after)},
           {"run.max_steps", std::to_string(c.max_steps)},
+          {"run.min_dt", format_param(resolved_min_dt(c))},
+          {"run.max_wall", format_param(c.max_wall)},
+          {"run.cut_window", std::to_string(c.cut_window)},
+          {"run.max_cuts_in_window", std::to_string(c.max_cuts_in_window)},
           {"run.energy", c.energy ? "true" : "false"}};
 }
 
@@ -802,7 +806,7 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
             std::string(reason.empty() ? "" : "; ") + "the last state was not written as a snapshot: " + why;
     }
     const hid_t r = m.run.get();
-    put_string(r, "status", std::string(to_string(sum.status)));
+    put_string(r, "status", sum.cancelled ? "interrupted" : std::string(to_string(sum.status)));
     put_string(r, "reason", reason);
     put_int(r, "steps", sum.steps);
     put_int(r, "rejected", sum.rejected);

@@ -72,7 +72,7 @@ struct RunFileOptions {
 ParamSet software_versions();
 
 /// Resolved control of the run loop as "run.*" entries (t_end, dt, output_every, max_cuts,
-/// grow_after, max_steps, energy).
+/// grow_after, max_steps, min_dt (resolved), max_wall, cut_window, max_cuts_in_window, energy).
 ParamSet describe_run_control(const RunControl& c);
 
 /// Adds every entry of `from` to `to` as "<prefix>.<key>" (an entry whose key equals `prefix`,

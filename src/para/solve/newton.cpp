@@ -102,6 +102,8 @@ SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
   rep.residual_norm = g_norm;
 
   for (int k = 1; k <= opt_.max_iters; ++k) {
+    if (cancel_requested(cancelled_))
+      return finish(Status::Recoverable, "Newton: cancelled before iteration " + std::to_string(k));
     if (k == 1 || !opt_.reuse_jacobian) {
       auto t0 = Clock::now();
       s = sys.eval_jacobian(x, J_);

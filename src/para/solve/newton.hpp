@@ -58,6 +58,8 @@ class NewtonSolver final : public NonlinearSolver {
 
   /// Solves g(x) = 0 in place from the initial guess x (see the class comment for the outcomes).
   SolveReport solve(NonlinearSystem& sys, Vec& x) override;
+  /// Asked before every iteration: true ends the solve (Recoverable, "Newton: cancelled ...").
+  void set_cancel(CancelCheck check) override { cancelled_ = std::move(check); }
 
   /// The options it was built with.
   const NewtonOptions& options() const { return opt_; }
@@ -69,6 +71,7 @@ class NewtonSolver final : public NonlinearSolver {
   Status bind(const SparsityPattern& p, std::string& note);
 
   NewtonOptions opt_;
+  CancelCheck cancelled_;
   std::unique_ptr<LinearSolver> linear_;
   const SparsityPattern* pattern_ = nullptr;
   const int* pattern_col_ptr_ = nullptr;  ///< with pattern_: detects a new pattern at the same address

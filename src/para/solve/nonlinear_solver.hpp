@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "para/cancel.hpp"
 #include "para/sparse/sparsity.hpp"
 #include "para/status.hpp"
 #include "para/types.hpp"
@@ -44,6 +45,9 @@ class NonlinearSolver {
   /// Solves in place from the initial guess x. Never silent: a non-converged solve returns
   /// Recoverable with the reason in `note`.
   virtual SolveReport solve(NonlinearSystem& sys, Vec& x) = 0;
+  /// A cancellation check asked between iterations (a cancelled solve returns Recoverable with
+  /// a note saying so). Solvers that cannot be interrupted ignore it.
+  virtual void set_cancel(CancelCheck check) { (void)check; }
 };
 
 }  // namespace para
