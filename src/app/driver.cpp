@@ -37,13 +37,53 @@ extern "C" void on_signal(int sig) {
   g_signal = sig;
 }
 
-/// Thrown by the observer at an output after SIGINT/SIGTERM.
-struct Interrupted {
-  int signal;
-};
-
 const char* signal_name(int sig) {
   return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal";
+}
+
+/// The run loop's cancellation: a SIGINT or SIGTERM received (checked before every step attempt
+/// and between Newton iterations).
+bool signal_received() {
+  return g_signal != 0;
+}
+
+/// A run cancelled by a signal is recorded with the signal's name as its reason.
+RunSummary with_signal_reason(const RunSummary& s) {
+  RunSummary r = s;
+  if (r.cancelled && g_signal != 0) r.reason = signal_name(static_cast<int>(g_signal));
+  return r;
+}
+
+/// --min-dt, --max-steps, --max-wall into the run control (after dt is known).
+void apply_run_limits(const CommandLine& cl, RunControl& c) {
+  if (cl.min_dt) {
+    if (*cl.min_dt > c.dt)
+      throw InputError("--min-dt: " + format_param(*cl.min_dt) +
+                       " s is larger than the step dt = " + format_param(c.dt) + " s");
+    c.min_dt = *cl.min_dt;
+  }
+  if (cl.max_steps) c.max_steps = *cl.max_steps;
+  if (cl.max_wall) c.max_wall = *cl.max_wall;
+  c.cancelled = signal_received;
+}
+
+/// After a run cancelled by SIGINT/SIGTERM: the message, and the exit code 128 + signal.
+int report_interrupted(const Io& io, const RunSummary& summary, const Hdf5Writer* writer,
+                       const std::string& out) {
+  const int sig = g_signal != 0 ? static_cast<int>(g_signal) : SIGINT;
+  io.err << "parabench: run interrupted by " << signal_name(sig)
+         << " at t = " << format_param(summary.t_final) << " s"
+         << (writer ? "; " + out + " holds everything up to that state" : std::string()) << "\n";
+  return 128 + sig;
+}
+
+/// After SIGINT/SIGTERM during the integrator's init(): the file is marked, 128 + signal.
+int report_interrupted_init(const Io& io, Hdf5Writer* writer, const std::string& out) {
+  const int sig = static_cast<int>(g_signal);
+  if (writer) writer->interrupt(signal_name(sig));
+  io.err << "parabench: interrupted by " << signal_name(sig) << " during the integrator's init"
+         << (writer ? "; " + out + " holds the set-up and no outputs" : std::string()) << "\n";
+  return 128 + sig;
 }
 
 /// Installs the SIGINT/SIGTERM handlers for its lifetime and restores the previous ones after.
@@ -85,6 +125,8 @@ class CountingIntegrator final : public Integrator {
   explicit CountingIntegrator(Integrator& inner) : inner_(inner) {}
   std::string_view name() const override { return inner_.name(); }
   Status init(const Model& model, State& s) override { return inner_.init(model, s); }
+  std::string init_note() const override { return inner_.init_note(); }
+  void set_cancel(CancelCheck check) override { inner_.set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override {
     StepResult r = inner_.step(s, dt);
     if (r.status == Status::Ok) ++steps;
@@ -112,7 +154,6 @@ class DriverObserver final : public RunObserver {
 
   void output(const State& s, const StepResult& last, const StepStats& since_output,
               const EnergyLedger& energy) override {
-    if (g_signal != 0) throw Interrupted{static_cast<int>(g_signal)};
     if (writer_) writer_->output(s, last, since_output, energy);
     if (qoi_) qoi_->sample(s);
     t_last = s.t;
@@ -156,12 +197,8 @@ class DriverObserver final : public RunObserver {
     if (qoi_ && (!sampled_ || s.t > t_last)) qoi_->sample(s);  // a run that stopped between outputs
     ledger = energy;  // a copy: the run's own ledger ends with the run
     if (writer_ && qoi_) writer_->write_qois(qoi_->values());
-    if (writer_) writer_->end(s, summary, energy);
+    if (writer_) writer_->end(s, with_signal_reason(summary), energy);
     if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
-  }
-  /// Clears the progress line (after an interruption).
-  void clear() {
-    if (progress_ && drawn_) err_ << "\n" << std::flush;
   }
   double t_last = 0;
   EnergyLedger ledger;  ///< the run's ledger at its end (not started before)
@@ -372,6 +409,36 @@ void print_summary(std::ostream& out, const std::string& integrator, const RunSu
              t.t_factor, t.t_solve, wall, r.max_energy_error, velocities.c_str());
 }
 
+/// --out may not name an input: neither the run file nor its XDMF sidecar may be the scene (or
+/// problem) file or the mesh, even with --force (compared as files: links and other spellings of
+/// the same path count).
+void check_out_is_not_an_input(const CommandLine& cl, const Setup& su) {
+  namespace fs = std::filesystem;
+  std::vector<std::pair<std::string, std::string>> inputs;  // what, path
+  if (!cl.scene.empty()) inputs.emplace_back("the scene file", cl.scene);
+  if (const auto it = su.params.find("mesh_file"); it != su.params.end())
+    inputs.emplace_back("the mesh", it->second);
+  const fs::path out = cl.out;
+  for (const fs::path& target : {out, xdmf_path_for(out)}) {
+    for (const auto& [what, input] : inputs) {
+      std::error_code ec;
+      const bool same = fs::equivalent(target, input, ec) ||
+                        fs::weakly_canonical(target, ec) == fs::weakly_canonical(fs::path(input), ec);
+      if (same)
+        throw InputError(
+            "--out " + cl.out + ": " +
+            (target == out ? std::string("the run file") : "its XDMF sidecar " + target.string()) +
+            " would replace " + what + " '" + input + "'; not overwritten");
+    }
+  }
+}
+
+/// "integrator NAME: init failed (fatal): <the integrator's reason>".
+std::string init_failure(const std::string& integrator, Status st, const std::string& note) {
+  return "integrator " + integrator + ": init failed (" + std::string(to_string(st)) +
+         "): " + (note.empty() ? std::string("no reason given") : note);
+}
+
 int run_checked(const CommandLine& cl, const Io& io) {
   if (cl.help) {
     io.out << command_line_usage() << "\nproblems (--problem NAME, parameters with --set NAME=VALUE):\n\n"
@@ -431,6 +498,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (!(c.t_end > su.state.t))
     throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
                      format_param(su.state.t) + " s");
+  apply_run_limits(cl, c);
 
   RunInfo info = make_run_info(su.name, su.params, *integ, c);
   info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
@@ -444,10 +512,14 @@ int run_checked(const CommandLine& cl, const Io& io) {
   if (!cl.out.empty()) {
     const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());
     if (!sm) throw InputError("--out: problem '" + su.name + "' has no structural model to write");
+    check_out_is_not_an_input(cl, su);
     std::map<std::string, int> probes;
     for (const Probe& p : su.probes) probes[p.name] = p.node;
-    writer = with_option(
-        "--out", [&] { return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots); });
+    RunFileOptions file_options;
+    file_options.overwrite = cl.force;
+    writer = with_option("--out", [&] {
+      return std::make_unique<Hdf5Writer>(cl.out, info, *sm, probes, su.snapshots, file_options);
+    });
   }
 
   io.out << "parabench " << PARA_VERSION << " (" << PARA_GIT_REVISION << ")\n"
@@ -491,31 +563,25 @@ int run_checked(const CommandLine& cl, const Io& io) {
   };
 
   CountingIntegrator counter(*integ);
+  SignalGuard guard;  // from here on SIGINT/SIGTERM end the run cleanly, in init() too
+  counter.set_cancel(signal_received);
   if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
-    io.err << "parabench: integrator " << integrator << ": init failed (" << to_string(st) << ")\n";
-    if (writer) writer->interrupt("init failed");
-    return finish("init_failed", "init failed (" + std::string(to_string(st)) + ")", 1, RunSummary{},
-                  nullptr);
+    if (g_signal != 0)
+      return finish("interrupted", signal_name(static_cast<int>(g_signal)),
+                    report_interrupted_init(io, writer.get(), cl.out), RunSummary{}, nullptr);
+    const std::string why = init_failure(integrator, st, counter.init_note());
+    io.err << "parabench: " << why << "\n";
+    if (writer) writer->interrupt(why);
+    return finish("init_failed", why, 1, RunSummary{}, nullptr);
   }
   DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get(), qoi.get());
   if (cl.steady) obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
-  RunSummary summary;
-  try {
-    SignalGuard guard;
-    summary = run(*su.model, counter, su.state, c, &obs);
-  } catch (const Interrupted& e) {
-    obs.clear();
-    if (writer && qoi) writer->write_qois(qoi->values());
-    if (writer) writer->interrupt(signal_name(e.signal));
-    io.err << "parabench: run interrupted by " << signal_name(e.signal)
-           << " at t = " << format_param(obs.t_last) << " s"
-           << (writer ? "; " + cl.out + " holds everything up to that output" : std::string()) << "\n";
-    RunSummary partial;
-    partial.t_final = obs.t_last;
-    partial.steps = counter.steps;
-    return finish("interrupted", signal_name(e.signal), 128 + e.signal, partial, nullptr);
-  }
+  const RunSummary summary = run(*su.model, counter, su.state, c, &obs);
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+  if (summary.cancelled) {
+    const int code = report_interrupted(io, summary, writer.get(), cl.out);
+    return finish("interrupted", with_signal_reason(summary).reason, code, summary, &obs.ledger);
+  }
 
   io.out << "\n";
   print_summary(io.out, integrator, summary, wall, final_velocities(su, su.state));

@@ -46,7 +46,7 @@ int parse_count(const std::string& opt, const std::string& text) {
 std::string command_line_usage() {
   return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
-         "                 [--snapshot-every K] [--out FILE.h5] [--summary FILE.json] [--quiet]\n"
+         "                 [--snapshot-every K] [--out FILE.h5 [--force]] [--summary FILE.json] [--quiet]\n"
          "       parabench --help | --help-integrator NAME\n"
          "\n"
          "run options:\n"
@@ -65,7 +65,14 @@ std::string command_line_usage() {
          "  --t-end S             end time (s, > 0); default from the problem or scene\n"
          "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
          "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
-         "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file\n"
+         "  --min-dt S            smallest step a cut-back may make (s); a step failing there stops the\n"
+         "                        run (exit 1); default dt * 2^-10\n"
+         "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
+         "  --max-wall S          stop the run (exit 1) after S seconds of wall time; default none\n"
+         "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file. An existing\n"
+         "                        file is not replaced, nor a file another run is writing\n"
+         "  --force               with --out: replace an existing parabench run file (never anything else:\n"
+         "                        not the scene, the mesh or any other file)\n"
          "  --summary FILE.json   write the run summary (parameters, status, counters, timings, energy,\n"
          "                        quantities of interest); default with --out RUN.h5: RUN.json\n"
          "  --quiet               no progress line\n"
@@ -98,11 +105,15 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
     const std::string opt = "--" + key;
     const std::string k = normalize_key(key);
-    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke";
+    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force";
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
       if (!seen.insert(k).second) throw InputError(opt + ": given twice");
-      (k == "quiet" ? c.quiet : k == "help" ? c.help : k == "steady" ? c.steady : c.smoke) = true;
+      (k == "quiet"    ? c.quiet
+       : k == "help"   ? c.help
+       : k == "steady" ? c.steady
+       : k == "force"  ? c.force
+                       : c.smoke) = true;
       continue;
     }
     std::string value;
@@ -148,6 +159,13 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.output_every = parse_positive(opt, value);
     } else if (k == "snapshot_every") {
       c.snapshot_every = parse_count(opt, value);
+    } else if (k == "min_dt") {
+      c.min_dt = parse_positive(opt, value);
+    } else if (k == "max_wall") {
+      c.max_wall = parse_positive(opt, value);
+    } else if (k == "max_steps") {
+      c.max_steps = parse_count(opt, value);
+      if (*c.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
     } else if (k == "out") {
       if (value.empty()) throw InputError("--out: empty file name");
       c.out = value;
@@ -168,6 +186,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " + name +
                        "=...: the same problem parameter given twice");
   }
+  if (c.force && c.out.empty())
+    throw InputError("--force: only with --out (it lets --out replace a run file)");
   if (c.problem_given && !c.scene.empty())
     throw InputError("--problem and --scene: give one of them, not both");
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");

@@ -28,8 +28,12 @@ struct CommandLine {
   bool smoke = false;
   std::optional<double> dt, t_end, output_every;  ///< s
   std::optional<int> snapshot_every;              ///< every K-th output
+  std::optional<double> min_dt;                   ///< --min-dt S: smallest cut step (default dt·2⁻¹⁰)
+  std::optional<double> max_wall;                 ///< --max-wall S: wall-time limit (default none)
+  std::optional<int> max_steps;                   ///< --max-steps N: accepted-step limit (default none)
   std::string out;                                ///< --out FILE.h5 (empty: no run file)
   std::string summary;  ///< --summary FILE.json (empty: RUN.json beside --out RUN.h5, else none)
+  bool force = false;   ///< --force: --out may replace an existing parabench run file (only that)
   bool quiet = false;
   bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
   double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
