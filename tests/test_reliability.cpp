@@ -737,3 +737,54 @@ TEST(Reliability, SignalInsideANewtonSolveThatNeverConvergesStopsPromptly) {
 
 }  // namespace
 }  // namespace para
+
+namespace para {
+namespace {
+
+// --- 9. snapshot times generated lazily, and bounded ---------------------------------------
+
+/// tests/data/inline_scene.json with its "time" entry replaced.
+fs::path scene_with_time(const TempDir& dir, const std::string& time) {
+  std::string text = read_text(fs::path(__FILE__).parent_path() / "data" / "inline_scene.json");
+  const auto at = text.find("\"time\"");
+  const auto end = text.find('}', at);
+  text.replace(at, end + 1 - at, "\"time\": " + time);
+  const fs::path p = dir / "scene.json";
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(Reliability, SnapshotPeriodIsGeneratedAsTheRunGoes) {
+  TempDir dir;
+  const fs::path scene =
+      scene_with_time(dir, R"({"t_end": 0.35, "dt": 0.01, "output_every": 0.01, "snapshot_every": 0.1})");
+  const fs::path out = dir / "run.h5";
+  const Result r = run_parabench({"--scene", scene.string(), "--quiet", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<double> t = Hdf5Reader(out).read("/snapshots/t");
+  const std::vector<double> expected = {0, 0.1, 0.2, 0.3, 0.35};  // k·0.1 and the last output
+  ASSERT_EQ(t.size(), expected.size());
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(t[i], expected[i], 1e-12) << i;
+}
+
+TEST(Reliability, TooManySnapshotsIsAnErrorWithTheCountAndTheSize) {
+  // A tiny snapshot interval over a long run: before, the whole list of times was built up front
+  // (5e9 entries: std::bad_alloc); now it is refused with the count and the size.
+  TempDir dir;
+  const fs::path scene =
+      scene_with_time(dir, R"({"t_end": 5, "dt": 0.001, "output_every": 0.01, "snapshot_every": 1e-9})");
+  Result r = run_parabench({"--scene", scene.string(), "--quiet", "--out", (dir / "run.h5").string()});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "up to 5e+09 snapshots")) << r.err;
+  EXPECT_TRUE(contains(r.err, "GB")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "run.h5"));
+  // By count: 1001 outputs, every one a snapshot, against a limit of 100.
+  r = run_parabench({"--problem", "taut_string", "--t-end", "1", "--output-every", "0.001",
+                     "--snapshot-every", "1", "--max-snapshots", "100", "--quiet", "--out",
+                     (dir / "b.h5").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "more than the limit 100")) << r.err;
+}
+
+}  // namespace
+}  // namespace para

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
@@ -337,9 +338,7 @@ Setup setup_scene(const CommandLine& cl) {
   } else if (f.snapshot_every > 0 || !f.snapshot_times.empty()) {
     s.snapshots.every = 0;
     s.snapshots.times = f.snapshot_times;
-    if (f.snapshot_every > 0)
-      for (long k = 0; k * f.snapshot_every <= f.t_end * (1 + 1e-12); ++k)
-        s.snapshots.times.push_back(k * f.snapshot_every);
+    s.snapshots.period = f.snapshot_every;  // k·snapshot_every, generated as the run goes
   }
   return s;
 }
@@ -392,6 +391,26 @@ void print_summary(std::ostream& out, const std::string& integrator, const RunSu
   out << fmt("%-20s %8ld %8ld %8d %8d %9d %10.3g %10.3g %10.3g %10.3g %10.3g  %s\n", integrator.c_str(),
              r.steps, r.rejected, t.newton_iters, t.factorizations, t.residual_evals, t.t_assembly,
              t.t_factor, t.t_solve, wall, r.max_energy_error, velocities.c_str());
+}
+
+/// The most snapshots a run may write (--max-snapshots), and the check against the schedule:
+/// an upper bound of the count (every K-th output, the listed times, the period, the last
+/// output) and the bytes it would take (u, v, x: 72 bytes a node).
+void check_snapshot_count(const CommandLine& cl, const Setup& su, const RunControl& c, int n_nodes) {
+  const double span = c.t_end - su.state.t;
+  const double outputs = c.output_every > 0 ? std::floor(span / c.output_every) + 2 : 1e300;  // steps unknown
+  const SnapshotOptions& o = su.snapshots;
+  double count = 1;  // the last output
+  if (o.every > 0) count += std::ceil(outputs / o.every);
+  count += static_cast<double>(
+      std::count_if(o.times.begin(), o.times.end(), [&](double t) { return t <= c.t_end; }));
+  if (o.period > 0) count += std::floor(c.t_end / o.period) + 1;
+  const long limit = cl.max_snapshots.value_or(10000);
+  if (count > static_cast<double>(limit))
+    throw InputError(
+        fmt("snapshots: the schedule asks for up to %.4g snapshots (%.3g GB for %d nodes), more than the "
+            "limit %ld: give a larger snapshot interval, --snapshot-every, or --max-snapshots",
+            count, count * 72.0 * n_nodes / 1e9, n_nodes, limit));
 }
 
 /// --out may not name an input: neither the run file nor its XDMF sidecar may be the scene (or
@@ -490,6 +509,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
     const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());
     if (!sm) throw InputError("--out: problem '" + su.name + "' has no structural model to write");
     check_out_is_not_an_input(cl, su);
+    check_snapshot_count(cl, su, c, sm->n_nodes());
     RunInfo info = make_run_info(su.name, su.params, *integ, c);
     info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
     std::map<std::string, int> probes;

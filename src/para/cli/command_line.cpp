@@ -69,6 +69,8 @@ std::string command_line_usage() {
          "                        run (exit 1); default dt * 2^-10\n"
          "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
          "  --max-wall S          stop the run (exit 1) after S seconds of wall time; default none\n"
+         "  --max-snapshots N     with --out: refuse a snapshot schedule of more than N snapshots\n"
+         "                        (default 10000)\n"
          "  --out FILE.h5         write the HDF5 run file (and FILE.xdmf); default: no file. An existing\n"
          "                        file is not replaced, nor a file another run is writing\n"
          "  --force               with --out: replace an existing parabench run file (never anything else:\n"
@@ -161,6 +163,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.min_dt = parse_positive(opt, value);
     } else if (k == "max_wall") {
       c.max_wall = parse_positive(opt, value);
+    } else if (k == "max_snapshots") {
+      c.max_snapshots = parse_count(opt, value);
     } else if (k == "max_steps") {
       c.max_steps = parse_count(opt, value);
       if (*c.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");

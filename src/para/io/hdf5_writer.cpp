@@ -319,6 +319,7 @@ struct Hdf5Writer::Impl {
   XdmfLayout layout;
   std::vector<double> snapshot_times;
   std::size_t next_time = 0;
+  double next_period_k = 0;  // the next k of SnapshotOptions::period
   PendingSnapshot pending;
   long long outputs = 0;
   double max_energy_error = 0;
@@ -648,6 +649,9 @@ Hdf5Writer::Hdf5Writer(std::filesystem::path path, RunInfo info, const Structura
       throw InputError("run file '" + path.string() + "': parameter name '" + key +
                        "' is reserved for the run status attributes of /run");
   }
+  if (!(std::isfinite(snapshots.period) && snapshots.period >= 0))
+    throw InputError("run file '" + path.string() + "': snapshot period must be >= 0 (got " +
+                     format_param(snapshots.period) + ")");
   if (snapshots.every < 0)
     throw InputError("run file '" + path.string() + "': snapshot every must be >= 0 (got " +
                      std::to_string(snapshots.every) + ")");
@@ -692,6 +696,7 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
   {
     const double tol = 1e-12 + 1e-9 * std::abs(s.t);
     if (m.next_time < m.snap.times.size() && m.snap.times[m.next_time] <= s.t + tol) snapshot_due = true;
+    if (m.snap.period > 0 && m.next_period_k * m.snap.period <= s.t + tol) snapshot_due = true;
   }
   if (const std::string why = m.space_shortage(snapshot_due); !why.empty()) {
     // Stop while there is still room for the status: the file keeps every output so far.
@@ -763,6 +768,10 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
 
     bool take = m.snap.every > 0 && index % m.snap.every == 0;
     const double tol = 1e-12 + 1e-9 * std::abs(t);
+    if (m.snap.period > 0 && m.next_period_k * m.snap.period <= t + tol) {
+      take = true;  // the next k with k·period after t
+      m.next_period_k = std::max(m.next_period_k + 1, std::floor((t + tol) / m.snap.period) + 1);
+    }
     while (m.next_time < m.snap.times.size() && m.snap.times[m.next_time] <= t + tol) {
       take = true;
       ++m.next_time;

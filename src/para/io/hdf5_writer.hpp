@@ -52,7 +52,10 @@ struct RunInfo {
 struct SnapshotOptions {
   int every = 1;              ///< every k-th output (outputs 0, k, 2k, …); 0 = none by count
   std::vector<double> times;  ///< and the first output at or after each of these times (s)
-  bool last = true;           ///< and the last output of the run (at end() or interruption)
+  /// And the first output at or after each k·period, k = 0, 1, … (s; 0 = none): generated as
+  /// the run goes, so that a tiny period or a huge t_end costs no memory.
+  double period = 0;
+  bool last = true;  ///< and the last output of the run (at end() or interruption)
 };
 
 /// How the writer treats the path and the file system.
