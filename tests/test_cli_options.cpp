@@ -243,9 +243,11 @@ TEST(CliOptions, SigintLeavesAReadableRunFile) {
   const fs::path path = fs::temp_directory_path() / ("parabench_sigint_" + std::to_string(getpid()) + ".h5");
   const fs::path log = fs::temp_directory_path() / ("parabench_sigint_" + std::to_string(getpid()) + ".log");
   fs::remove(path);
-  std::vector<std::string> args = {PARABENCH_EXE, "--problem",      "taut_string", "--t-end",
-                                   "1e6",         "--output-every", "1e-3",        "--snapshot-every",
-                                   "100",         "--out",          path.string()};
+  std::vector<std::string> args = {PARABENCH_EXE, "--problem", "taut_string", "--t-end", "1e6",
+                                   "--output-every", "1e-3", "--snapshot-every", "100", "--out",
+                                   path.string(),
+                                   // the schedule could write 1e7 snapshots: above the default bound
+                                   "--max-snapshots", "1000000000"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

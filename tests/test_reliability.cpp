@@ -385,9 +385,10 @@ TEST(Reliability, FullDiskStopsWithAClearErrorAndAReadableFile) {
   if (!disk.mounted()) GTEST_SKIP() << "cannot mount a small tmpfs here: " << disk.why();
   TempDir logs;
   const fs::path out = disk / "run.h5";
-  const Exit e = spawn_parabench({"--problem", "taut_string", "--t-end", "100", "--output-every", "1e-3",
-                                  "--snapshot-every", "1", "--quiet", "--out", out.string()},
-                                 logs / "err");
+  const Exit e = spawn_parabench(
+      {"--problem", "taut_string", "--t-end", "100", "--output-every", "1e-3", "--snapshot-every", "1",
+       "--max-snapshots", "1000000", "--quiet", "--out", out.string()},
+      logs / "err");
   ASSERT_TRUE(e.exited) << "killed by signal " << e.signal << ": " << e.err;
   EXPECT_EQ(e.code, 1) << e.err;
   EXPECT_TRUE(contains(e.err, "free space")) << e.err;
