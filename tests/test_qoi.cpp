@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <sstream>
 
@@ -201,7 +203,7 @@ TEST(Qoi, SummaryBesideTheRunFileAndOnFailure) {
   const fs::path h5 = dir / "run.h5";
   const Result r = run_parabench({"--problem", "terminal_velocity", "--quiet", "--out", h5.string()});
   ASSERT_EQ(r.code, 0) << r.err;
-  const json::Value s_json = json::parse_file((dir / "run.json").string());
+  const json::Value s_json = json::parse_file((dir / "run.summary.json").string());
   const J s{&s_json};
   EXPECT_EQ(s["status"].str(), "ok");
   EXPECT_NEAR(qoi(s, "descent_speed"), qoi(s, "descent_speed", "known"),
@@ -216,11 +218,24 @@ TEST(Qoi, SummaryBesideTheRunFileAndOnFailure) {
   EXPECT_NE(b["status"].str(), "ok");
   EXPECT_FALSE(b["reason"].str().empty());
   EXPECT_EQ(b["exit_code"].num(), 1);
-  // The summary may not replace the run file.
-  EXPECT_EQ(run_parabench({"--problem", "pendulum", "--out", (dir / "x.h5").string(), "--summary",
-                           (dir / "x.h5").string(), "--quiet"})
-                .code,
-            2);
+  // The summary may replace neither the run file, its sidecar, the scene nor a file that is not a
+  // summary.
+  for (const char* name : {"x.h5", "x.xdmf"})
+    EXPECT_EQ(run_parabench({"--problem", "pendulum", "--out", (dir / "x.h5").string(), "--summary",
+                             (dir / name).string(), "--quiet"})
+                  .code,
+              2)
+        << name;
+  { std::ofstream(dir / "notes.json") << "{\"mine\": 1}\n"; }
+  const Result refused =
+      run_parabench({"--problem", "sdof", "--summary", (dir / "notes.json").string(), "--quiet"});
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("not a parabench run summary"), std::string::npos) << refused.err;
+  std::ifstream kept(dir / "notes.json");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "{\"mine\": 1}\n");
+  // An older summary is replaced.
+  EXPECT_EQ(run_parabench({"--problem", "sdof", "--summary", (dir / "bad.json").string(), "--quiet"}).code,
+            0);
   fs::remove_all(dir);
 }
 

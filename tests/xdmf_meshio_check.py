@@ -7,6 +7,7 @@ meshio.xdmf.TimeSeriesReader and checks geometry, topology, node and cell attrib
 step against the run file's own datasets (read with h5py). Exit 77 (skipped) without meshio.
 """
 import os
+import shutil
 import subprocess
 import sys
 
@@ -19,6 +20,7 @@ except ImportError as e:  # pragma: no cover
     sys.exit(77)
 
 exe, scene, work = sys.argv[1:4]
+shutil.rmtree(work, ignore_errors=True)  # a fresh run file each time (parabench never replaces one unasked)
 os.makedirs(work, exist_ok=True)
 h5_path = os.path.join(work, "run.h5")
 subprocess.run([exe, "--scene", scene, "--t-end", "0.05", "--output-every", "0.01", "--snapshot-every", "1",

@@ -9,6 +9,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -452,6 +453,37 @@ void check_out_is_not_an_input(const CommandLine& cl, const Setup& su) {
   }
 }
 
+/// The summary may replace neither an input (scene, mesh), nor the run file or its sidecar, nor an
+/// existing file that is not a parabench summary (an older summary is replaced, like the sidecar).
+void check_summary_path(const std::string& summary, const CommandLine& cl, const Setup& su) {
+  namespace fs = std::filesystem;
+  std::vector<std::pair<std::string, std::string>> taken;  // what, path
+  if (!cl.scene.empty()) taken.emplace_back("the scene file", cl.scene);
+  if (const auto it = su.params.find("mesh_file"); it != su.params.end())
+    taken.emplace_back("the mesh", it->second);
+  if (!cl.out.empty()) {
+    taken.emplace_back("the run file", cl.out);
+    taken.emplace_back("the run file's XDMF sidecar", xdmf_path_for(cl.out).string());
+  }
+  for (const auto& [what, path] : taken) {
+    std::error_code ec;
+    if (fs::equivalent(summary, path, ec) ||
+        fs::weakly_canonical(summary, ec) == fs::weakly_canonical(path, ec))
+      throw InputError("--summary " + summary + ": would replace " + what + " '" + path +
+                       "'; not overwritten");
+  }
+  std::error_code ec;
+  if (fs::exists(summary, ec)) {
+    std::ifstream in(summary);
+    char head[64] = {};
+    in.read(head, sizeof head);
+    if (std::string(head, static_cast<std::size_t>(in.gcount())).find("\"parabench-summary/") ==
+        std::string::npos)
+      throw InputError("--summary " + summary +
+                       ": an existing file that is not a parabench run summary; not overwritten");
+  }
+}
+
 /// "integrator NAME: init failed (fatal): <the integrator's reason>".
 std::string init_failure(const std::string& integrator, Status st, const std::string& note) {
   return "integrator " + integrator + ": init failed (" + std::string(to_string(st)) +
@@ -524,9 +556,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   const std::string summary_file = !cl.summary.empty() ? cl.summary
                                    : !cl.out.empty()   ? summary_path_for(cl.out)
                                                        : std::string();
-  if (!summary_file.empty() && !cl.out.empty() &&
-      std::filesystem::absolute(summary_file) == std::filesystem::absolute(cl.out))
-    throw InputError("--summary: '" + summary_file + "' is the run file given with --out");
+  if (!summary_file.empty()) check_summary_path(summary_file, cl, su);
   std::unique_ptr<Hdf5Writer> writer;
   if (!cl.out.empty()) {
     const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get());

@@ -150,7 +150,7 @@ std::string summary_json(const SummaryData& d) {
       .str("host", host)
       .raw("load_start", array(d.load_start))
       .raw("load_end", array(d.load_end));
-  Object root;
+  Object root;  // "format" first: check_summary_path() recognises a summary by its first bytes
   root.str("format", "parabench-summary/1")
       .str("status", d.status)
       .str("reason", d.reason)
@@ -194,7 +194,7 @@ void write_summary(const std::string& path, const SummaryData& d) {
 }
 
 std::string summary_path_for(const std::string& run_file) {
-  return std::filesystem::path(run_file).replace_extension(".json").string();
+  return std::filesystem::path(run_file).replace_extension(".summary.json").string();
 }
 
 }  // namespace para::app

@@ -1,6 +1,6 @@
 #pragma once
-/// The machine-readable run summary (`parabench --summary FILE.json`, and RUN.json beside every
-/// `--out RUN.h5`): what the studies read instead of the text log (docs/studies.md). Layout:
+/// The machine-readable run summary (`parabench --summary FILE.json`, and RUN.summary.json beside
+/// every `--out RUN.h5`): what the studies read instead of the text log (docs/studies.md). Layout:
 ///   { "format": "parabench-summary/1",
 ///     "status": "ok" | "recoverable" | "fatal" | "interrupted" | "init_failed",
 ///     "reason": "...", "exit_code": 0,
@@ -48,7 +48,7 @@ std::string summary_json(const SummaryData& d);
 /// Writes summary_json(d) to `path` (via path.tmp and a rename). Throws std::runtime_error
 /// naming the path when it cannot be written.
 void write_summary(const std::string& path, const SummaryData& d);
-/// The default summary path of a run file: RUN.h5 → RUN.json.
+/// The default summary path of a run file: RUN.h5 → RUN.summary.json.
 std::string summary_path_for(const std::string& run_file);
 
 }  // namespace para::app

@@ -76,7 +76,7 @@ std::string command_line_usage() {
          "  --force               with --out: replace an existing parabench run file (never anything else:\n"
          "                        not the scene, the mesh or any other file)\n"
          "  --summary FILE.json   write the run summary (parameters, status, counters, timings, energy,\n"
-         "                        quantities of interest); default with --out RUN.h5: RUN.json\n"
+         "                        quantities of interest); default with --out RUN.h5: RUN.summary.json\n"
          "  --quiet               no progress line\n"
          "  --steady              steady-state mode: run the (damped) dynamics until KE and the static\n"
          "                        residual are small (dynamic relaxation), and report whether it converged\n"

@@ -33,7 +33,7 @@ struct CommandLine {
   std::optional<int> max_steps;                   ///< --max-steps N: accepted-step limit (default none)
   std::optional<int> max_snapshots;               ///< --max-snapshots N: snapshot bound (default 10000)
   std::string out;                                ///< --out FILE.h5 (empty: no run file)
-  std::string summary;  ///< --summary FILE.json (empty: RUN.json beside --out RUN.h5, else none)
+  std::string summary;  ///< --summary FILE.json (empty: RUN.summary.json beside --out RUN.h5, else none)
   bool force = false;   ///< --force: --out may replace an existing parabench run file (only that)
   bool quiet = false;
   bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
