@@ -32,7 +32,8 @@ target_include_directories(para_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(para_core PUBLIC Eigen3::Eigen)
 # KLU and CHOLMOD stay behind the solver classes (pImpl): no SuiteSparse header is public.
 target_link_libraries(para_core PRIVATE SuiteSparse::klu_cholmod)
-target_compile_definitions(para_core PUBLIC PARA_GIT_REVISION="${PARA_GIT_REVISION}"
-                                            PARA_VERSION="${PROJECT_VERSION}")
+# The version and revision live in one generated source: a new commit recompiles only it.
+configure_file(para/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp @ONLY)
+target_sources(para_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
 # The HDF5 run file (writer, reader): HDF5 stays behind para/io/hdf5_*.cpp (no public header includes it).
 target_link_libraries(para_core PRIVATE PkgConfig::HDF5)

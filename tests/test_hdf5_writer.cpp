@@ -201,8 +201,8 @@ TEST(Hdf5Writer, RunAttributesHoldParametersVersionsAndTheSummary) {
   EXPECT_EQ(a.at("integrator.linear_solver"), "klu");
   EXPECT_EQ(a.at("run.dt"), "0.01");
   EXPECT_EQ(a.at("run.t_end"), "0.2");
-  EXPECT_EQ(a.at("software.parabench"), PARA_VERSION);
-  EXPECT_EQ(a.at("software.git_revision"), PARA_GIT_REVISION);
+  EXPECT_EQ(a.at("software.parabench"), EXPECTED_VERSION);
+  EXPECT_EQ(a.at("software.git_revision"), EXPECTED_GIT_REVISION);
   EXPECT_EQ(a.at("software.hdf5").substr(0, 5), "1.10.");
   EXPECT_EQ(a.at("software.eigen").substr(0, 4), "3.4.");
   EXPECT_FALSE(a.at("software.sundials").empty());

@@ -1,5 +1,7 @@
 #include "driver.hpp"
 
+#include "para/version.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -572,7 +574,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
     });
   }
 
-  io.out << "parabench " << PARA_VERSION << " (" << PARA_GIT_REVISION << ")\n"
+  io.out << "parabench " << kVersion << " (" << kGitRevision << ")\n"
          << su.echo << "\n"
          << "integrator " << integrator << ": " << describe_resolved(ir, specs) << integrator_origin << "\n"
          << "run: t0 = " << format_param(su.state.t) << " s, t_end = " << format_param(c.t_end)

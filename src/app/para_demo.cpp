@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include "para/version.hpp"
 
 #include "demo_scene.hpp"
 #include "para/structural_model.hpp"
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   const DemoSceneOptions opts{.cells = cells};  // λ = 0: J is then exact (structural_model.hpp)
   const StructuralModel model(demo_scene(opts));
   const int n = model.n_dofs();
-  std::printf("parabench %s (%s) — demo canopy\n", PARA_VERSION, PARA_GIT_REVISION);
+  std::printf("parabench %s (%s) — demo canopy\n", para::kVersion, para::kGitRevision);
   std::printf("  nodes %d, membranes %zu, cables %zu, DOFs %d, J nonzeros %d, total mass %.6g kg\n",
               model.n_nodes(), model.scene().membranes.size(), model.scene().cables.size(), n,
               model.pattern().nnz(), model.total_mass());

@@ -1,5 +1,7 @@
 #include "para/io/hdf5_writer.hpp"
 
+#include "para/version.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
@@ -263,8 +265,8 @@ bool reserved(std::string_view key) {
 ParamSet software_versions() {
   h5::prepare_library();  // H5get_libversion starts the library
   ParamSet v;
-  v["software.parabench"] = PARA_VERSION;
-  v["software.git_revision"] = PARA_GIT_REVISION;
+  v["software.parabench"] = kVersion;
+  v["software.git_revision"] = kGitRevision;
   unsigned maj = 0, min = 0, rel = 0;
   if (H5get_libversion(&maj, &min, &rel) >= 0)
     v["software.hdf5"] = std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);

@@ -71,8 +71,8 @@ struct RunFileOptions {
   long long free_space_reserve = 64 * 1024;
 };
 
-/// Versions of the software the run used: software.parabench (PARA_VERSION),
-/// software.git_revision (PARA_GIT_REVISION), software.hdf5, software.eigen, software.sundials.
+/// Versions of the software the run used: software.parabench (kVersion),
+/// software.git_revision (kGitRevision, para/version.hpp), software.hdf5, software.eigen, software.sundials.
 ParamSet software_versions();
 
 /// Resolved control of the run loop as "run.*" entries (t_end, dt, output_every, max_cuts,
