@@ -137,7 +137,9 @@ def dt_convergence(st):
             sums = [st.summaries[k] for k in keys]
             steps = [st.step_of(problem, integ, lv) for lv in levels]
             errs = {q: [st.qoi_error(problem, s, q) for s in sums] for q in qois}
-            orders = {q: A.fit_order(steps, errs[q]) for q in qois}
+            # Central difference capped by its critical step at every level: one step, no order.
+            distinct = len({round(h, 12) for h in steps if h is not None}) >= 2
+            orders = {q: A.fit_order(steps, errs[q]) if distinct else None for q in qois}
             perr = [st.probe_error(problem, k) for k in keys] if "L2" in " ".join(cols) else None
             row = [st.label(integ), st.status_cell(sums[0])]
             row += [errs[q][0] for q in qois] + [orders[q] for q in qois]
@@ -145,7 +147,8 @@ def dt_convergence(st):
                 row += [perr[0], A.fit_order(steps, perr)]
             row += [steps[0], st.cpu(sums[0])]
             rows.append(row)
-            prep[integ] = {"levels": levels, "steps": steps, "status": [s.get("status") for s in sums],
+            prep[integ] = {"levels": levels, "steps": steps, "distinct_steps": distinct,
+                           "status": [s.get("status") for s in sums],
                            "errors": errs, "orders": orders, "probe_errors": perr,
                            "cpu": [st.cpu(s) for s in sums],
                            "failed": [None if A.completed(s) else A.failure_text(s) for s in sums]}
@@ -159,18 +162,24 @@ def dt_convergence(st):
         # The order check against theory, on the problems with known answers.
         if st.setting(problem, "reference") == "known" and p.get("order_qoi"):
             q = p["order_qoi"]
-            checks = []
+            checks, skipped = [], []
             for integ in st.cfg["integrators"]:
                 theory = st.integrators[integ].get("order")
                 if theory is None:
                     continue
                 obs = prep[integ]["orders"][q]
+                if not prep[integ]["distinct_steps"]:  # every level at the critical step: no order to check
+                    skipped.append(integ)
+                    continue
                 agrees = obs is not None and abs(obs - theory) <= tol
                 checks.append({"integrator": integ, "theory": theory, "observed": obs, "agrees": agrees})
-            report.setdefault("order_checks", {})[problem] = {"qoi": q, "tolerance": tol, "checks": checks}
+            report.setdefault("order_checks", {})[problem] = {"qoi": q, "tolerance": tol, "checks": checks,
+                                                              "not_checked": skipped}
             ok = all(c["agrees"] for c in checks)
             notes.append(f"order check ({q}, theory ±{tol}): " + ("every fixed-order scheme agrees" if ok else
-                         "DISAGREES for " + ", ".join(c["integrator"] for c in checks if not c["agrees"])))
+                         "DISAGREES for " + ", ".join(c["integrator"] for c in checks if not c["agrees"]))
+                         + (f"; not checked: {', '.join(st.label(i) for i in skipped)} (every level ran at the "
+                            "critical step, so there is one step and no order)" if skipped else ""))
         tables.append(Table(f"{problem}: Δt convergence", cols, rows, notes))
         report["problems"][problem] = prep
     if "order_checks" in report:

@@ -9,11 +9,12 @@
 problems:
   sdof:
     kind: verification
-    description: "linear oscillator, T = 1 s, undamped; QoI at t = 10.125 T, where both the phase and the amplitude error show"
-    set: {periods: 10.125}
+    description: "linear oscillator, T = 1 s, undamped; QoI at t = 1.125 T, where both the phase and the amplitude error show; steps T/160 to T/1280, where every scheme is in its asymptotic range"
+    set: {periods: 1.125}
+    run_file: false  # a linear model: no structural mesh to write (the summary holds its QoIs)
     tiers:
-      quick: {t_end: 10.125, output_every: 0.025, dt0: 0.025, wall_limit: 60}
-      full: {t_end: 10.125, output_every: 0.025, dt0: 0.025, wall_limit: 300}
+      quick: {t_end: 1.125, output_every: 0.025, dt0: 0.00625, wall_limit: 60}
+      full: {t_end: 1.125, output_every: 0.025, dt0: 0.00625, wall_limit: 300}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
     qois: [u_end, period]
@@ -22,11 +23,11 @@ problems:
     reference: known
   pendulum:
     kind: verification
-    description: "60° pendulum on a stiff cable (EA = 1e8 N: the cable's stretch changes T by 2e-7), three periods"
+    description: "60° pendulum on a stiff cable (EA = 1e8 N: the cable's stretch changes T by 2e-7), three periods, steps T/215 to T/1720"
     set: {axial_stiffness: 1.0e8}
     tiers:
-      quick: {t_end: 6.4, output_every: 0.04, dt0: 0.04, wall_limit: 60}
-      full: {t_end: 6.4, output_every: 0.04, dt0: 0.04, wall_limit: 300}
+      quick: {t_end: 6.4, output_every: 0.01, dt0: 0.01, wall_limit: 60}
+      full: {t_end: 6.4, output_every: 0.01, dt0: 0.01, wall_limit: 300}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
     qois: [period]
@@ -37,9 +38,10 @@ problems:
     kind: parachute
     description: "cross canopy, opening from the folded state"
     tiers:
-      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, wall_limit: 15,
+      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, wall_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: genalpha_0, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 3.0, output_every: 0.05, dt0: 0.05, wall_limit: 300}
+      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, wall_limit: 40,
+             reference: {integrator: genalpha_0, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
     qois: [opening_time, peak_line_tension, descent_speed]
@@ -49,9 +51,10 @@ problems:
     kind: parachute
     description: "ram-air parafoil, inflation from the cut pattern"
     tiers:
-      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, wall_limit: 20,
+      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, wall_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 2.0, output_every: 0.02, dt0: 0.005, wall_limit: 300}
+      full: {set: {}, t_end: 1.0, output_every: 0.02, dt0: 0.005, wall_limit: 60,
+             reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
     qois: [inflation_time, peak_riser_tension, glide_speed, glide_ratio]
@@ -61,9 +64,10 @@ problems:
     kind: parachute
     description: "ring-slot canopy, inflation from the folded bundle"
     tiers:
-      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, wall_limit: 20,
+      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, wall_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 0.3, output_every: 0.004, dt0: 0.002, wall_limit: 300}
+      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, wall_limit: 60,
+             reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
     qois: [inflation_time, peak_line_tension, path_angle]

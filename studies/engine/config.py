@@ -36,6 +36,7 @@ class Run:
     rtol: float | None
     args: tuple  # parabench arguments (without --out/--summary)
     wall_limit: float = 600.0  # s
+    run_file: bool = True  # False for a model without a structural mesh (no --out)
 
     @property
     def key(self):
@@ -79,7 +80,8 @@ def make_run(tier, problems, integrators, problem, integrator, level):
     for k, v in sorted(t["set"].items()):
         args += ["--set", f"{k}={text(v)}"]
     args += ["--t-end", text(float(t["t_end"])), "--dt", text(dt), "--output-every", text(float(t["output_every"]))]
-    return Run(tier, problem, integrator, level, dt, rtol, tuple(args), float(t.get("wall_limit", 600)))
+    return Run(tier, problem, integrator, level, dt, rtol, tuple(args), float(t.get("wall_limit", 600)),
+               bool(t.get("run_file", True)))
 
 
 def levels_of(problems, integrators, problem, integrator, tier):
@@ -96,8 +98,11 @@ def reference_runs(tier, problems, integrators, problem):
     ref = problem_tier(problems, problem, tier)[1]["reference"]
     if ref == "known":
         return []
-    return [make_run(tier, problems, integrators, problem, ref["integrator"], f"dt{ref[k]}")
+    runs = [make_run(tier, problems, integrators, problem, ref["integrator"], f"dt{ref[k]}")
             for k in ("level", "check_level")]
+    # The reference must finish: it gets four times a level's wall-clock limit (or its own). The
+    # check level may also be one of the study's levels: the same run, with the longer limit.
+    return [dataclasses.replace(r, wall_limit=float(ref.get("wall_limit", 4 * r.wall_limit))) for r in runs]
 
 
 def study_runs(study, tier):
@@ -115,7 +120,7 @@ def study_runs(study, tier):
                 r = make_run(tier, problems, integrators, problem, integ, level)
                 runs[r.key] = r
         for r in reference_runs(tier, problems, integrators, problem):
-            runs[r.key] = r
+            runs[r.key] = r  # replaces a level's run of the same key (its longer limit)
     return runs
 
 

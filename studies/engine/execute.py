@@ -3,7 +3,7 @@ point and not a workflow failure:
 
   /usr/bin/python3 -m engine.execute --parabench BIN --dir DIR --wall-limit S -- ARGS...
 
-writes DIR/run.h5, DIR/summary.json (parabench's own, or one written here for a run that
+writes DIR/run.h5 (not with --no-run-file), DIR/summary.json (parabench's own, or one written here for a run that
 crashed or hit the wall-clock limit: status "crashed" / "wall_limit"), DIR/log.txt. Exits 0
 whatever the run did; non-zero only when the run could not be started at all (the workflow's
 own error: a missing binary, bad arguments).
@@ -25,13 +25,14 @@ def write_json(path, data):
     os.replace(tmp, path)
 
 
-def run(parabench, directory, args, wall_limit):
+def run(parabench, directory, args, wall_limit, run_file=True):
     os.makedirs(directory, exist_ok=True)
     out, summary, log = (os.path.join(directory, n) for n in ("run.h5", "summary.json", "log.txt"))
     for stale in (out, summary, os.path.join(directory, "run.xdmf")):
         if os.path.exists(stale):
             os.remove(stale)
-    cmd = [parabench, *args, "--out", out, "--summary", summary, "--snapshot-every", "0", "--quiet"]
+    cmd = [parabench, *args, *(["--out", out, "--snapshot-every", "0"] if run_file else []), "--summary", summary,
+           "--quiet"]
     t0 = time.monotonic()
     with open(log, "w", encoding="utf-8") as f:
         f.write("$ " + " ".join(cmd) + "\n")
@@ -73,10 +74,11 @@ def main(argv=None):
     ap.add_argument("--parabench", required=True)
     ap.add_argument("--dir", required=True)
     ap.add_argument("--wall-limit", type=float, default=600)
+    ap.add_argument("--no-run-file", action="store_true", help="no --out (a model without a structural mesh)")
     ap.add_argument("args", nargs=argparse.REMAINDER)
     a = ap.parse_args(argv)
     args = a.args[1:] if a.args[:1] == ["--"] else a.args
-    return run(a.parabench, a.dir, args, a.wall_limit)
+    return run(a.parabench, a.dir, args, a.wall_limit, not a.no_run_file)
 
 
 if __name__ == "__main__":
