@@ -6,7 +6,7 @@
 namespace para {
 
 /// Central difference (leapfrog, Störmer–Verlet) with the lumped mass M_L and the velocity
-/// terms lagged half a step (formulation.md §8):
+/// terms lagged half a step (docs/formulation.md §8):
 ///   v_{n+½} = v_n + ½Δt a_n,   u_{n+1} = u_n + Δt v_{n+½},
 ///   a_{n+1} = −M_L⁻¹ r(t_{n+1}, u_{n+1}, v_{n+½}, 0)
 ///           = M_L⁻¹ (F(t_{n+1}, u_{n+1}, v_{n+½}) − R(u_{n+1}) − C v_{n+½}),

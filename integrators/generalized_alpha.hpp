@@ -6,7 +6,7 @@
 
 namespace para {
 
-/// Generalized-α (Chung & Hulbert 1993) in the CH convention of formulation.md §8, with
+/// Generalized-α (Chung & Hulbert 1993) in the CH convention of docs/formulation.md §8, with
 /// x_{n+1−α} = (1 − α) x_{n+1} + α x_n and the Newmark updates for u, v:
 ///   M a_{n+1−α_m} + (rest of r)(t_{n+1−α_f}, u_{n+1−α_f}, v_{n+1−α_f}) = 0,
 ///   α_m = (2ρ∞ − 1)/(ρ∞ + 1),  α_f = ρ∞/(ρ∞ + 1),  γ = ½ − α_m + α_f,  β = ¼(1 − α_m + α_f)²,

@@ -1,6 +1,6 @@
 #pragma once
 /// Tight-tolerance reference solutions of small problems with GSL's odeiv2 (explicit embedded
-/// Runge–Kutta, rk8pd by default) on the first-order form of formulation.md §8:
+/// Runge–Kutta, rk8pd by default) on the first-order form of docs/formulation.md §8:
 ///   u̇ = v,   v̇ = a(t, u, v) with M a = −r(t, u, v, 0)
 /// (r is linear in a with the constant M, factored once by KLU). Meant for studies and tests of
 /// small, non-stiff models: it is explicit, so stiff cables make it slow, never wrong.

@@ -6,7 +6,7 @@
 
 namespace para {
 
-/// Newmark family for r(t, u, v, a) = 0 (formulation.md §7–8), Newton on u_{n+1}:
+/// Newmark family for r(t, u, v, a) = 0 (docs/formulation.md §7–8), Newton on u_{n+1}:
 ///   ũ = u + Δt v + Δt²(½ − β) a,   ṽ = v + Δt(1 − γ) a,
 ///   a₊ = (u₊ − ũ)/(βΔt²),          v₊ = ṽ + γΔt a₊,     J = K + γ/(βΔt) C + 1/(βΔt²) M.
 /// Second order iff γ = ½; unconditionally stable (linear) iff 2β ≥ γ ≥ ½, otherwise stable for

@@ -1,5 +1,5 @@
 #pragma once
-/// One implicit step of the Newmark family in the Chung–Hulbert form (formulation.md §8), as the
+/// One implicit step of the Newmark family in the Chung–Hulbert form (docs/formulation.md §8), as the
 /// nonlinear system g(x) = 0 in x = u_{n+1} that a NonlinearSolver (Newton, KINSOL) solves:
 ///   ũ = u_n + h v_n + h²(½ − β) a_n,        ṽ = v_n + h (1 − γ) a_n,
 ///   a(x) = (x − ũ)/(β h²),                  v(x) = ṽ + γ h a(x),
@@ -20,7 +20,7 @@
 ///    increment test above the round-off of the positions when u is still ≈ 0.
 ///  * c_a m_max x_scale = m_max x_scale (1 − α_m)/(βh²) is the inertial force that moves the
 ///    heaviest DOF by x_scale within the step. It must be in g_scale: g contains
-///    m (x − ũ)/(βh²), whose round-off is ≈ ε c_a m ‖u‖ (integrators-notes.md §2.5), so a force
+///    m (x − ũ)/(βh²), whose round-off is ≈ ε c_a m ‖u‖ (docs/integrators.md §2.5), so a force
 ///    scale without it makes small steps unconvergeable. With it, the residual test reads "the
 ///    residual moves the heaviest DOF by less than tol_g · x_scale" (KINSOL's fscale = βh²/m).
 ///  * ‖g(x₀)‖∞, the residual at the initial guess, is the force level of stiffness-dominated
@@ -29,7 +29,7 @@
 /// tight); one below round-off would reject every step. begin_step() evaluates g(x₀) once and
 /// the solver's first evaluation at x₀ reuses it. For KINSOL: uscale = 1/x_scale,
 /// fscale = 1/g_scale.
-/// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; formulation.md §8.
+/// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; docs/formulation.md §8.
 #include <memory>
 #include <string>
 

@@ -143,7 +143,7 @@ void register_integrators(Registry<Integrator>& reg) {
         if (r.given("gamma")) parts.settings["gamma_from"] = "given as " + r.given_as("gamma");
         return std::make_unique<Newmark>(p, std::move(parts.solver), std::move(parts.settings));
       },
-      "Newmark family (formulation.md 8); --alpha is an alias of --gamma");
+      "Newmark family (docs/formulation.md 8); --alpha is an alias of --gamma");
 
   reg.add(
       "generalized_alpha",
@@ -153,7 +153,7 @@ void register_integrators(Registry<Integrator>& reg) {
       [](const ResolvedParams& r) {
         return make_generalized_alpha(r, GeneralizedAlpha::Variant::ChungHulbert);
       },
-      "generalized-alpha, Chung-Hulbert convention (formulation.md 8)");
+      "generalized-alpha, Chung-Hulbert convention (docs/formulation.md 8)");
 
   reg.add(
       "hht",
@@ -180,7 +180,7 @@ void register_integrators(Registry<Integrator>& reg) {
         p.estimate_every = r.integer("estimate_every");
         return std::make_unique<CentralDifference>(p);
       },
-      "explicit central difference, lumped mass, lagged velocity terms (formulation.md 8)");
+      "explicit central difference, lumped mass, lagged velocity terms (docs/formulation.md 8)");
   {
     const IdaIntegrator::Params d;
     reg.add(

@@ -1,5 +1,5 @@
 #pragma once
-/// The integrator registry: names, declared parameters and factories (architecture.md §2.8).
+/// The integrator registry: names, declared parameters and factories (docs/architecture.md §2.8).
 ///   newmark             gamma (alias alpha: the paper's α is Newmark's γ) ∈ [½, 1], default ½;
 ///                       beta ∈ (0, 1], default ¼(½ + γ)²
 ///   generalized_alpha   rho_inf ∈ [0, 1], default 0.8 (Chung–Hulbert)

@@ -1,10 +1,10 @@
-/// Problem 'cross' (problems.md A; paper Sec. V.A, Figs. 1-5). Values problems.md and the paper
+/// Problem 'cross' (docs/problems.md A; paper Sec. V.A, Figs. 1-5). Values docs/problems.md and the paper
 /// leave open, and why they are what they are (measured on the default mesh, 0.1 m):
 ///
 /// Fold. Each arm is turned 180° about its shared edge onto the INNER face of the centre square
 /// (the side of the lines and of the pressure source), arm k (+x, +y, −x, −y) at depth k · fold_gap.
 /// The turned arm's normal points down, away from the centre square, so the follower pressure
-/// (formulation.md §3, along g₁ × g₂) swings each arm down and out: it opens the fold. Folded onto
+/// (docs/formulation.md §3, along g₁ × g₂) swings each arm down and out: it opens the fold. Folded onto
 /// the outer face instead, the same pressure would drive every arm through the centre square (no
 /// contact in the model). While folded, the four arm layers outweigh the centre: the net pressure
 /// force points down (projected area −4.0 m²) until the arms pass the vertical.
@@ -15,7 +15,7 @@
 /// The pressure does not depend on the velocity, so the descent speed follows from the small
 /// remainder W − p A_z = D(v): about 1 m/s less per Pa more (23 Pa gave 8.1 m/s at 20 s).
 ///
-/// Drag (formulation.md §5). Payload C_D S = 0.2 m² (a bluff 10 kg box of about 0.4 m × 0.4 m,
+/// Drag (docs/formulation.md §5). Payload C_D S = 0.2 m² (a bluff 10 kg box of about 0.4 m × 0.4 m,
 /// C_D ≈ 1.2). Lines: round, d = √(4A/π) = 3.44 mm, C_D,n = 1.0 (cylinder, Re ≈ 1500). Tapes: the
 /// cable area 9.29e-6 m² is a 25 mm × 0.37 mm tape, and its 25 mm width is its drag diameter. The
 /// prescribed pressure neither resists nor rights a sideways motion of the canopy; the tapes are
@@ -23,7 +23,7 @@
 /// moves the system sideways and how quickly it rights itself afterwards (with the 3.44 mm round
 /// diameter and 23 Pa, the smoke mesh glided at 9.6 m/s and the four legs did not form a box).
 ///
-/// Damping η(t) (formulation.md §6): 300 1/s for 1 s, then linearly to 0 at 3 s. The fabric
+/// Damping η(t) (docs/formulation.md §6): 300 1/s for 1 s, then linearly to 0 at 3 s. The fabric
 /// (9.4 g/m²) under 24 Pa would accelerate at 2600 m/s²; η = 300 limits the free fabric speed to
 /// p/(η ρ h) ≈ 9 m/s, so the arms swing open over about 0.8 s, while the payload sinks at most
 /// g/η ≈ 3 cm/s. Afterwards it is removed: η M v acts on the absolute velocity, a drag the air
@@ -57,7 +57,7 @@ namespace para {
 
 namespace {
 
-// Common material (problems.md; paper Sec. V).
+// Common material (docs/problems.md; paper Sec. V).
 constexpr double kYoungs = 0.207e9;      // E (Pa)
 constexpr double kPoisson = 0.3;         // ν
 constexpr double kThickness = 3.048e-5;  // h (m)
@@ -66,7 +66,7 @@ constexpr double kCableArea = 9.29e-6;   // A_c (m²): EA = 1923 N
 constexpr double kAirDensity = 1.222;    // kg/m³
 constexpr double kG = 9.81;              // m/s², along −z
 
-constexpr double kSide = 1.2;  // side of each of the five squares (m), problems.md A
+constexpr double kSide = 1.2;  // side of each of the five squares (m), docs/problems.md A
 constexpr double kHalf = 0.5 * kSide;
 constexpr double kPi = std::numbers::pi;
 
@@ -75,7 +75,7 @@ constexpr double kPi = std::numbers::pi;
 // Two rows (creases of 45°, 90°, 45°) make a rounder fold than one vertical row (two 90° creases).
 constexpr int kFoldRows = 2;
 // Initial (straight) length of every line as a fraction of its cut length: slack from the
-// start, as problems.md asks, yet close to taut, so the lines take load soon after the opening.
+// start, as docs/problems.md asks, yet close to taut, so the lines take load soon after the opening.
 constexpr double kLineFraction = 0.95;
 // Round line diameter from the cable area, d = √(4A/π) = 3.44 mm.
 const double kLineDiameter = std::sqrt(4 * kCableArea / kPi);
@@ -145,7 +145,7 @@ Layout build_layout(const Options& o) {
   Layout L;
   Scene& s = L.scene;
   s.membrane_properties.push_back({"fabric", kYoungs, kPoisson, kThickness, kDensity, nullptr});
-  // Edge tapes and lines: same cable (paper Sec. V); drag on both (formulation.md §5).
+  // Edge tapes and lines: same cable (paper Sec. V); drag on both (docs/formulation.md §5).
   const double EA = kYoungs * kCableArea, rhoA = kDensity * kCableArea;
   s.cable_properties.push_back({"tape", EA, rhoA, o.tape_width, o.cable_drag_coefficient});
   s.cable_properties.push_back({"line", EA, rhoA, kLineDiameter, o.cable_drag_coefficient});
@@ -172,7 +172,7 @@ Layout build_layout(const Options& o) {
     // the centre's: one normal for the whole open canopy, the pressure direction.
     const double angle = k * 0.5 * kPi;
     const Vec3 e(std::round(std::cos(angle)), std::round(std::sin(angle)), 0.0), f = up.cross(e);
-    // Fold (problems.md A): the arm turned 180° about the shared edge (s = 0) to lie under the
+    // Fold (docs/problems.md A): the arm turned 180° about the shared edge (s = 0) to lie under the
     // centre square, on its inner (line, pressure) side, at depth D = (k + 1) · fold_gap. The
     // turn is a polygonal half tube of diameter D inscribed in a circle of radius R = D/2: each
     // fold row is a chord of width w = D sin(π / (2 kFoldRows)).
@@ -244,7 +244,7 @@ Layout build_layout(const Options& o) {
   for (int k = 0; k < 4; ++k)
     for (int c = 0; c < 2; ++c) line(corner_nodes[k][c], confluence[k], ns, Ls, -1);
   const int n_before_control = static_cast<int>(s.cables.size());
-  // Box pattern (problems.md A): from control_start, arm k's control line is lengthened by
+  // Box pattern (docs/problems.md A): from control_start, arm k's control line is lengthened by
   // control_extension over control_duration, then retracted over control_duration; one arm after
   // the other (+x, +y, −x, −y). L0(t) = L_c · s_k(t) on every element of that control line.
   for (int k = 0; k < 4; ++k) {
@@ -272,7 +272,7 @@ Layout build_layout(const Options& o) {
   s.pressure_groups.push_back(std::move(g));
   s.gravity = Vec3(0, 0, -kG);
   s.air.density = kAirDensity;
-  // η(t): eta up to eta_hold, then linearly to eta_final over eta_ramp (formulation.md §6).
+  // η(t): eta up to eta_hold, then linearly to eta_final over eta_ramp (docs/formulation.md §6).
   if (o.eta_hold > 0)
     s.damping.eta =
         TimeFunction({0.0, o.eta_hold, o.eta_hold + o.eta_ramp}, {o.eta, o.eta, o.eta_final}, "eta(t)");
@@ -422,7 +422,7 @@ void register_cross_problem(Registry<Problem>& r) {
               .open_min(),
       },
       [](const ResolvedParams& p) { return std::make_unique<CrossProblem>(p); },
-      "cross canopy (problems.md A): opening from the folded state, descent, box-pattern control");
+      "cross canopy (docs/problems.md A): opening from the folded state, descent, box-pattern control");
 }
 
 }  // namespace para

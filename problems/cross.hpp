@@ -1,5 +1,5 @@
 #pragma once
-/// Problem 'cross' (problems.md A; paper Sec. V.A): a cross canopy of five 1.2 m squares with
+/// Problem 'cross' (docs/problems.md A; paper Sec. V.A): a cross canopy of five 1.2 m squares with
 /// edge tapes, 8 suspension lines to 4 confluences and 4 control lines to a 10 kg payload, opened
 /// from a strain-free folded state by a constant pressure, descending, then flown in a box
 /// pattern by lengthening one control line after the other (cut-length schedules L0(t)).

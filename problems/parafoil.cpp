@@ -9,7 +9,7 @@
 #include "para/structural_model.hpp"
 #include "parachute_qoi.hpp"
 
-// Half model of a ram-air parafoil (problems.md B, paper Sec. V.B). Coordinates: x forward (flight
+// Half model of a ram-air parafoil (docs/problems.md B, paper Sec. V.B). Coordinates: x forward (flight
 // direction), y span (the symmetry plane is y = 0), z up. The reference configuration is the cut
 // pattern: the ribs are the airfoil, the skins follow them, the span is flat (no arc); u0 = 0.
 //
@@ -35,7 +35,7 @@
 //    rigging during the inflation must put the inflated wing's resultant close to C. Measured
 //    (Δt = 0.005 s, first 8 s): start_arm 0.2 m and less loop backwards, 0.5 m forwards; 0.25,
 //    0.3 and 0.35 m swing (−14° to +67° of the leading edge from above the payload) but do not loop.
-//  - pitch_arm = 0.8 m: the rigging angle at the quarter chord is then 7.8° (problems.md: 6–8°);
+//  - pitch_arm = 0.8 m: the rigging angle at the quarter chord is then 7.8° (docs/problems.md: 6–8°);
 //    0.6 m and 1.0 m give glide ratios 1.29 and 1.88 (measured), 0.8 m gives 1.72.
 // Measured on the default run: steady from ~25 s at 13.6 m/s forward, 7.9 m/s down; the flare
 // slows it to 9.8 m/s forward.
@@ -44,10 +44,10 @@ namespace para {
 
 namespace {
 
-// Common material (paper Sec. V, problems.md).
+// Common material (paper Sec. V, docs/problems.md).
 constexpr double kE = 0.207e9, kNu = 0.3, kThickness = 3.048e-5, kDensity = 309.3;
 constexpr double kCableArea = 9.29e-6, kAirDensity = 1.222, kG = 9.81;
-// Planform (problems.md B): full span 7.2 m, chord 2 m, 12 cells; the half model has 6 cells, 7 ribs.
+// Planform (docs/problems.md B): full span 7.2 m, chord 2 m, 12 cells; the half model has 6 cells, 7 ribs.
 constexpr double kChord = 2.0, kHalfSpan = 3.6;
 constexpr int kCells = 6;
 // Suspension-line rows (chord fractions). The bottom skin starts at the first row: the open inlet is
@@ -583,8 +583,8 @@ void register_parafoil_problem(Registry<Problem>& r) {
         c.dt = p.real("dt"), c.output_every = p.real("output_every");
         return std::make_unique<Parafoil>(c, p);
       },
-      "ram-air parafoil, half model: inflation from the flat cut pattern, glide, flare at 45 s (problems.md "
-      "B)");
+      "ram-air parafoil, half model: inflation from the flat cut pattern, glide, flare at 45 s "
+      "(docs/problems.md B)");
 }
 
 }  // namespace para

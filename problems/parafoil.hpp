@@ -1,5 +1,5 @@
 #pragma once
-/// Problem 'parafoil' (problems.md B. ram-air parafoil: inflation from the cut pattern, glide, flare).
+/// Problem 'parafoil' (docs/problems.md B. ram-air parafoil: inflation from the cut pattern, glide, flare).
 #include "para/cli/params.hpp"
 #include "para/problem.hpp"
 

@@ -13,7 +13,7 @@ namespace {
 
 using std::numbers::pi;
 
-// Common material (problems.md; paper Sec. V).
+// Common material (docs/problems.md; paper Sec. V).
 constexpr double kE = 0.207e9;  // Pa
 constexpr double kNu = 0.3;
 constexpr double kThickness = 3.048e-5;  // m
@@ -22,7 +22,7 @@ constexpr double kCableArea = 9.29e-6;   // m²
 constexpr double kAirDensity = 1.222;    // kg/m³
 constexpr double kG = 9.81;              // m/s²
 
-// Canopy (problems.md C): flat circular, nominal diameter D0, 28 gores, 7 rings and 6 slots with
+// Canopy (docs/problems.md C): flat circular, nominal diameter D0, 28 gores, 7 rings and 6 slots with
 // ring width / slot width = 4, so 7 w + 6 w/4 = R − r_vent.
 constexpr double kDiameter = 3.0;
 constexpr int kGores = 28;
@@ -253,7 +253,7 @@ class RingSlot final : public Problem {
     // Re ~ 10³–10⁴). The radial tapes are 1 in (25.4 mm) wide tapes lying on the fabric, broadside
     // to the flow where the canopy faces it: d = 25.4 mm, C_D,n = 2 (flat strip normal to the
     // flow). In the fold they lie along the flow and see almost none; opened, they carry the part
-    // of the canopy's drag that grows with |w|² (formulation.md §5). The hoops lie across the flow
+    // of the canopy's drag that grows with |w|² (docs/formulation.md §5). The hoops lie across the flow
     // in the fold too, so a tape width there would put ~1 kN of drag on the packed bundle.
     // The riser carries the load of all 28 lines: the lines continued as one bundle, area 28 A.
     const double cord = std::sqrt(4 * kCableArea / pi);
@@ -423,7 +423,8 @@ void register_ringslot_problem(Registry<Problem>& r) {
            .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeEnd : 8.0; },
                             "0.25 if smoke, else 8")},
       [](const ResolvedParams& p) { return std::make_unique<RingSlot>(p); },
-      "ring-slot round canopy (28 gores, 7 rings) inflating from a folded bundle at 30 m/s (problems.md C)");
+      "ring-slot round canopy (28 gores, 7 rings) inflating from a folded bundle at 30 m/s "
+      "(docs/problems.md C)");
 }
 
 }  // namespace para

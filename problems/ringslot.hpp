@@ -1,5 +1,5 @@
 #pragma once
-/// Problem 'ringslot' (problems.md C. ring-slot round canopy: inflation from a folded bundle).
+/// Problem 'ringslot' (docs/problems.md C. ring-slot round canopy: inflation from a folded bundle).
 #include "para/cli/params.hpp"
 #include "para/problem.hpp"
 

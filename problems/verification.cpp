@@ -409,7 +409,7 @@ class Pendulum final : public VerificationProblem {
     // The cable stretches by at most ~3mg/EA; with the default EA (1e6 N) its effect on T is
     // about 2e-5, far below the tolerance. The default release is 60°, where the cable stays
     // taut: released from 90° its tension vanishes at every turning point, and the trapezoidal
-    // rule gains energy at each crossing of the slack/taut kink (integrators-notes §1.8, §4.2;
+    // rule gains energy at each crossing of the slack/taut kink (docs/integrators.md §1.8, §4.2;
     // seen here: the swing energy doubles within three periods at T/400).
     return {{"period", period(), 1e-3, "s", "4 √(L/g) K(sin(θ₀/2)), rigid pendulum"}};
   }

@@ -1,5 +1,5 @@
 #pragma once
-/// Verification problems with known answers (problems.md "Verification problems"):
+/// Verification problems with known answers (docs/problems.md "Verification problems"):
 ///   sdof               linear spring–mass(–damper): period 2π/ω_d and the free response
 ///   terminal_velocity  a point mass under gravity and quadratic drag: v_t = √(2mg/(ρ C_D S))
 ///   taut_string        a chain of cables under tension T between fixed ends: f_n = n/(2L) √(T/μ)

@@ -1,5 +1,5 @@
 #pragma once
-// Small scenes for the FE tests, in the paper's material (formulation.md; problems.md).
+// Small scenes for the FE tests, in the paper's material (docs/formulation.md; docs/problems.md).
 #include "para/scene.hpp"
 
 namespace para::test {

@@ -1,6 +1,6 @@
-// Problem 'cross' (problems.md A): the folded initial state, the geometry against the dimensions of
-// problems.md, the box-pattern schedules, a smoke run (opening, line loads, energy balance) and
-// parameter checking. Expected values come from problems.md and formulation.md; the line topology
+// Problem 'cross' (docs/problems.md A): the folded initial state, the geometry against the dimensions of
+// docs/problems.md, the box-pattern schedules, a smoke run (opening, line loads, energy balance) and
+// parameter checking. Expected values come from docs/problems.md and docs/formulation.md; the line topology
 // is recovered from the scene's cables, not from the generator.
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@
 namespace para {
 namespace {
 
-// problems.md, common material and problem A.
+// docs/problems.md, common material and problem A.
 constexpr double kE = 0.207e9, kThickness = 3.048e-5, kDensity = 309.3, kCableArea = 9.29e-6;
 constexpr double kSide = 1.2, kCanopyArea = 7.2, kPayloadMass = 10.0;
 constexpr double kSuspension = 3.6, kControl = 0.6, kExtension = 0.3;
@@ -102,7 +102,7 @@ Topology topology(const Scene& s) {
 }
 
 /// z component of the vector area ½ Σ (x₂ − x₀) × (x₃ − x₁) of the quadrilaterals (m²): the
-/// projected area that the pressure pushes along +z (formulation.md §3: F = p ∫ g₁ × g₂ dξ).
+/// projected area that the pressure pushes along +z (docs/formulation.md §3: F = p ∫ g₁ × g₂ dξ).
 double projected_area(const Scene& s, const Eigen::Matrix3Xd& x) {
   double a = 0;
   for (const auto& m : s.membranes) {
@@ -116,7 +116,7 @@ double projected_area(const Scene& s, const Eigen::Matrix3Xd& x) {
   return a;
 }
 
-/// True tension of a cable (formulation.md §4): T = EA ε l/L0, ε = (l² − L0²)/(2 L0²), if l > L0.
+/// True tension of a cable (docs/formulation.md §4): T = EA ε l/L0, ε = (l² − L0²)/(2 L0²), if l > L0.
 double tension(double EA, double l, double L0) {
   return l > L0 ? EA * (l * l - L0 * L0) / (2 * L0 * L0) * l / L0 : 0.0;
 }
@@ -426,7 +426,7 @@ TEST(Cross, SmokeRunOpensLoadsTheLinesAndBalancesEnergy) {
   for (double Tk : obs.control_tension) EXPECT_GT(Tk, 0.0);
   EXPECT_GT(obs.vertical_pull, 0.5 * p * obs.area.back());
 
-  // Energy (formulation.md §9): the integrator may dissipate (generalized-α, ρ∞ = 0, damps the
+  // Energy (docs/formulation.md §9): the integrator may dissipate (generalized-α, ρ∞ = 0, damps the
   // mesh-scale modes of the opening) but not create energy, and it dissipates less than 2 % of
   // the largest energy term.
   EXPECT_LE(obs.balance, 1e-9 * obs.scale);

@@ -1,4 +1,4 @@
-// SUNDIALS IDA through the Integrator interface (formulation.md §8; integrators-notes §2):
+// SUNDIALS IDA through the Integrator interface (docs/formulation.md §8; docs/integrators.md §2):
 // error against the exact SDOF solution as the tolerance falls, the energy sign of maximum order
 // 2 versus 3 on an undamped oscillator, the iteration matrix against finite differences, and the
 // error model (recoverable, fatal, exceptions).
@@ -130,7 +130,7 @@ TEST(Ida, ConsistentInitialAcceleration) {
 
 /// Energy change after 100 periods of u'' + ω²u = 0 (rtol 1e-6). BDF orders above 2 are not
 /// A-stable: order 3 has negative damping on the imaginary axis and adds energy; orders 1–2
-/// remove it (integrators-notes §1.11: BDF2 ξ̄ > 0, BDF3 ξ̄ < 0).
+/// remove it (docs/integrators.md §1.11: BDF2 ξ̄ > 0, BDF3 ξ̄ < 0).
 double energy_change(int max_order) {
   const LinearModel m = oscillator();
   IdaIntegrator ida({.rtol = 1e-6, .atol_u = 1e-8, .atol_v = 1e-8 * kOmega, .max_order = max_order});

@@ -102,7 +102,7 @@ std::string label(const OrderCase& c) {
 }
 
 TEST(OrderOfAccuracy, FreeUndampedOscillator) {
-  // u'' + u = 0, u(0) = 1, to t = 10 with h = 0.02, 0.01, 0.005 (integrators-notes.md §1.10).
+  // u'' + u = 0, u(0) = 1, to t = 10 with h = 0.02, 0.01, 0.005 (docs/integrators.md §1.10).
   ForcedSdof sd;
   sd.m = 1, sd.k = 1, sd.xi = 0, sd.F = 0, sd.u0 = 1, sd.v0 = 0;
   for (const auto& c : order_cases) {
@@ -117,7 +117,7 @@ TEST(OrderOfAccuracy, FreeUndampedOscillator) {
 
 TEST(OrderOfAccuracy, ForcedDampedOscillator) {
   // Forced and damped: the load time t_{n+1−α_f} and the damping levels of each scheme matter.
-  // Central difference lags the damping force at v_{n+½} (formulation.md §8): its acceleration
+  // Central difference lags the damping force at v_{n+½} (docs/formulation.md §8): its acceleration
   // is off by C (v_{n+1} − v_{n+½}) = ½ h C a per step, so with damping it is FIRST order.
   const ForcedSdof sd;
   for (const auto& c : order_cases) {
@@ -311,7 +311,7 @@ TEST(NewmarkEnergy, LedgerClosesForTrapezoidalOnForcedDampedMultiDof) {
 }
 
 TEST(NewmarkEnergy, CrossCheckEnergyLeftAfterTenPeriods) {
-  // integrators-notes.md §1.10: energy left after 10 periods at 20 steps per period, SDOF from
+  // docs/integrators.md §1.10: energy left after 10 periods at 20 steps per period, SDOF from
   // (u, v) = (1, 0): γ = 0.55 → 0.382, γ = 0.6 → 0.146, γ = 0.7 → 0.021 (to the table's digits).
   const double O = 2 * M_PI / 20;
   const double expected[] = {0.382, 0.146, 0.021};

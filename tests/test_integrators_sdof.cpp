@@ -4,7 +4,7 @@
 // registry, as the command line makes them) from the three unit states, and compared with the
 // roots of the characteristic polynomials derived below by hand (and checked with a computer
 // algebra system), with asymptotic closed forms, and with a few values of the reference table
-// of integrators-notes.md §1.10.
+// of docs/integrators.md §1.10.
 //
 // Closed forms used here:
 //  * Newmark-type schemes in the Chung–Hulbert form (Newmark: α_m = α_f = 0; HHT: α_m = 0):
@@ -249,7 +249,7 @@ TEST(SdofNewmark, AsymptoticClosedForms) {
 }
 
 TEST(SdofNewmark, CrossCheckReferenceTable) {
-  // integrators-notes.md §1.10 (values given to 3-4 digits there).
+  // docs/integrators.md §1.10 (values given to 3-4 digits there).
   Props p = measured_props("newmark", {{"gamma", "0.5"}, {"beta", "0.25"}}, 0.1);
   EXPECT_NEAR(p.pe, 8.33e-4, 0.01e-4);
   p = measured_props("newmark", {{"gamma", "0.5"}, {"beta", "0.25"}}, 1.0);

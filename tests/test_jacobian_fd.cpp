@@ -1,5 +1,5 @@
 // Central finite-difference checks of J = c_u ∂r/∂u + c_v ∂r/∂v + c_a ∂r/∂a for every element and
-// load term and for an assembled model mixing all of them (formulation.md §7), at random
+// load term and for an assembled model mixing all of them (docs/formulation.md §7), at random
 // non-trivial states: large rotations, stretched and compressed membranes, taut and slack cables.
 // FD step: h_j = 1e-6 (1 + |x_j|) in m for u and in m/s for v; r is linear in a, so for a the
 // step is 0.1 (1 + |a_j|) m/s², which only keeps round-off (ε |r| / h) small.

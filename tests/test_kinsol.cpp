@@ -1,4 +1,4 @@
-// KINSOL as a NonlinearSolver (integrators-notes §2.5): the same root as the in-house Newton,
+// KINSOL as a NonlinearSolver (docs/integrators.md §2.5): the same root as the in-house Newton,
 // per-call statistics, and the error model (recoverable, fatal, exceptions).
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Membrane and cable mechanics against closed forms (formulation.md §§2–4): internal force as the
+// Membrane and cable mechanics against closed forms (docs/formulation.md §§2–4): internal force as the
 // gradient of the strain energy, rigid-motion invariance, patch tests, mass totals, cable law.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// Problem 'parafoil' (problems.md B): the cut pattern is strain-free, its dimensions are those of
-// problems.md, and the smoke variant inflates, loads its lines and keeps its energy ledger.
+// Problem 'parafoil' (docs/problems.md B): the cut pattern is strain-free, its dimensions are those of
+// docs/problems.md, and the smoke variant inflates, loads its lines and keeps its energy ledger.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -90,7 +90,7 @@ TEST(Parafoil, CutPatternIsStrainFreeAndLinesSlack) {
 }
 
 TEST(Parafoil, GeometryMatchesTheDimensions) {
-  const Built b = make({{"mesh_size", "0.1"}});  // the mesh of problems.md
+  const Built b = make({{"mesh_size", "0.1"}});  // the 0.1 m mesh first planned (docs/problems.md B)
   const auto& sc = b.sm().scene();
   // Top skin: upper-surface arc × half span (the polygon of the stations is a little shorter).
   double top = 0, wing_z_min = 1e9, wing_x_max = -1e9, span = 0;

@@ -1,4 +1,4 @@
-// Follower pressure (formulation.md §3): on a closed surface the assembled load stiffness is
+// Follower pressure (docs/formulation.md §3): on a closed surface the assembled load stiffness is
 // symmetric and F = ∂(pV)/∂x; on a flat patch the total load is p·A·n̂.
 #include <gtest/gtest.h>
 

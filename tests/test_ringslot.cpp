@@ -1,8 +1,8 @@
-// Problem 'ringslot' (problems.md C): the folded bundle is strain-free and has the cone geometry
+// Problem 'ringslot' (docs/problems.md C): the folded bundle is strain-free and has the cone geometry
 // of the fold, the cut pattern has the stated dimensions and masses, the pressure follows its
 // reference flight, and the smoke run opens the canopy, loads the lines (upper ones first) and
 // keeps the energy ledger balanced. Expected values are computed here from the dimensions of
-// problems.md, not taken from the generator.
+// docs/problems.md, not taken from the generator.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,7 +20,7 @@ namespace {
 
 using std::numbers::pi;
 
-// problems.md C and the common material.
+// docs/problems.md C and the common material.
 constexpr double kR = 1.5, kVentRadius = 0.15, kLine = 3.0, kRiser = 1.0, kPayload = 20.0, kSpeed = 30.0;
 constexpr int kGores = 28, kRings = 7;
 constexpr double kEA = 0.207e9 * 9.29e-6, kRhoA = 309.3 * 9.29e-6, kRhoH = 309.3 * 3.048e-5;

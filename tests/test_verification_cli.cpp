@@ -1,6 +1,6 @@
 // The verification problems run through the parabench command (the driver behind the
 // executable) with their default settings, the run file read back, and the measured quantity
-// compared with the problem's known answer within its stated tolerance (problems.md).
+// compared with the problem's known answer within its stated tolerance (docs/problems.md).
 #include <gtest/gtest.h>
 
 #include <filesystem>

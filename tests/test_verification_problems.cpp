@@ -1,4 +1,4 @@
-// The verification problems against their known answers (problems.md), each run through the one
+// The verification problems against their known answers (docs/problems.md), each run through the one
 // run loop with the default implicit integrator (trapezoidal Newmark) at its suggested step.
 // Tolerances are the problems' own (Reference::tolerance), stated in problems/verification.cpp.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #pragma once
-/// SUNDIALS IDA (variable-order, variable-step BDF) on the first-order form of formulation.md §8,
+/// SUNDIALS IDA (variable-order, variable-step BDF) on the first-order form of docs/formulation.md §8,
 /// y = (u, v):
 ///   F(t, y, ẏ) = ( u̇ − v ,  r(t, u, v, v̇) ) = 0,
 ///   ∂F/∂y + c_j ∂F/∂ẏ = [ c_j I , −I ;  ∂r/∂u , ∂r/∂v + c_j M ],
@@ -25,7 +25,7 @@ class IdaIntegrator final : public Integrator {
     double rtol = 1e-6;
     double atol_u = 1e-8;      ///< m
     double atol_v = 1e-6;      ///< m/s
-    int max_order = 5;         ///< 1..5; orders 3–4 add energy to undamped modes (integrators-notes §1.11)
+    int max_order = 5;         ///< 1..5; BDF3–4 add energy to undamped modes (docs/integrators.md §1.11)
     double max_step = 0;       ///< s, 0 = no limit
     double init_step = 0;      ///< s, 0 = IDA's choice
     long max_steps = 1000000;  ///< internal steps per step() call

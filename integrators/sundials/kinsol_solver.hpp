@@ -1,10 +1,10 @@
 #pragma once
-/// SUNDIALS KINSOL as the nonlinear solver of an implicit step (formulation.md §8: "KINSOL solves
-/// one Newmark (or generalized-α) step g(u_{n+1}) = 0 with the same Jacobian"), so that
+/// SUNDIALS KINSOL as the nonlinear solver of an implicit step (docs/formulation.md §8: one Newmark,
+/// generalized-α or HHT step g(u_{n+1}) = 0, solved with the same Jacobian), so that
 /// `--nonlinear kinsol` reuses the integrators' step systems unchanged. KLU (SUNLinSol_KLU) on the
 /// system's fixed pattern, KINSOL's line search, full Newton by default (KINSetMaxSetupCalls = 1;
 /// modified Newton as an option).
-/// Scaling (integrators-notes §2.5): KINSOL's residual test is ‖fscale·g‖∞ ≤ fnormtol, so
+/// Scaling (docs/integrators.md §2.5): KINSOL's residual test is ‖fscale·g‖∞ ≤ fnormtol, so
 /// fscale = 1/sys.g_scale() and uscale = 1/sys.x_scale(): fnormtol = residual_tol and
 /// scsteptol = increment_tol then mean what NewtonSolver's tolerances mean. Success is KIN_SUCCESS,
 /// or KIN_STEP_LT_STPTOL with the scaled residual also below residual_tol; anything else is

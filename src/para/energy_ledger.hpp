@@ -1,5 +1,5 @@
 #pragma once
-/// Energy bookkeeping of formulation.md §9, trapezoidal in time between accepted states:
+/// Energy bookkeeping of docs/formulation.md §9, trapezoidal in time between accepted states:
 ///   KE = ½ vᵀ M v,   SE = Σ Π_membrane + Σ Π_cable,
 ///   W_ext  += ½ (F_ext,n + F_ext,n+1) · (u_{n+1} − u_n)        (pressure + gravity + nodal loads)
 ///   W_drag += ½ (F_drag,n + F_drag,n+1) · (u_{n+1} − u_n)      (≤ 0)

@@ -2,7 +2,7 @@
 /// What a time integrator is, and what an implicit step hands to a nonlinear solver.
 /// Implementations live in integrators/ and see only the Model interface.
 ///
-/// Contract of a step (architecture.md §2.5): `step(s, dt)` either advances `s` to s.t + dt_taken
+/// Contract of a step (docs/architecture.md §2.5): `step(s, dt)` either advances `s` to s.t + dt_taken
 /// and returns Ok, or returns Recoverable / Fatal with `s` unchanged and the reason in `note`.
 /// An unconverged implicit step is never returned as Ok.
 #include <map>

@@ -27,7 +27,7 @@ class LinearModel final : public Model {
   /// Triplets (duplicates are summed) on an n × n pattern.
   LinearModel(int n, const std::vector<Triplet>& M, const std::vector<Triplet>& C,
               const std::vector<Triplet>& K, Load f = {});
-  /// Rayleigh damping C = η M + λ K (formulation.md §6) from dense M and K.
+  /// Rayleigh damping C = η M + λ K (docs/formulation.md §6) from dense M and K.
   static LinearModel rayleigh(const MatX& M, const MatX& K, double eta, double lambda, Load f = {});
 
   int n_dofs() const override { return pattern_.n(); }

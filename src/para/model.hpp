@@ -1,5 +1,5 @@
 #pragma once
-/// The physics interface every integrator uses (formulation.md §7):
+/// The physics interface every integrator uses (docs/formulation.md §7):
 ///   r(t, u, v, a) = M a + R(u) + C(t, u) v − F_drag(u, v) − F_p(t, u) − F_g = 0,
 ///   J = c_u ∂r/∂u + c_v ∂r/∂v + c_a ∂r/∂a,
 /// on one sparsity pattern fixed at set-up, plus the consistent and lumped mass. A Model knows

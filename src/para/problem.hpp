@@ -1,5 +1,5 @@
 #pragma once
-/// A named, reproducible scenario (problems.md): model, initial state, time span, probes and,
+/// A named, reproducible scenario (docs/problems.md): model, initial state, time span, probes and,
 /// for verification problems, the known answers. Problems live in problems/ and never see an
 /// integrator; the command line makes them by name from the same kind of Registry as the
 /// integrators, so their parameters are declared, documented and range-checked.

@@ -76,7 +76,7 @@ struct Air {
   Vec3 wind = Vec3::Zero();  ///< m/s
 };
 
-/// Rayleigh damping C = η(t) M + λ K(u) (formulation.md §6).
+/// Rayleigh damping C = η(t) M + λ K(u) (docs/formulation.md §6).
 struct Damping {
   TimeFunction eta{0.0};  ///< η(t) (1/s)
   double lambda = 0;      ///< λ (s)

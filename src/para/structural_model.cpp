@@ -255,7 +255,7 @@ void StructuralModel::validate_and_build() {
   diagonal_slots_.resize(n);
   for (int i = 0; i < n; ++i) diagonal_slots_[i] = pattern_.slot(i, i);
 
-  // Mass (formulation.md §2, §4): consistent matrix and nodal (row-sum) masses.
+  // Mass (docs/formulation.md §2, §4): consistent matrix and nodal (row-sum) masses.
   mass_ = PatternMatrix(pattern_);
   std::vector<double> nodal_mass(n_nodes, 0.0);
   total_mass_ = 0;
@@ -674,7 +674,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     }
   }
 
-  // Follower pressure per face group (formulation.md §3).
+  // Follower pressure per face group (docs/formulation.md §3).
   for (const auto& f : pressure_faces_) {
     const double p = pressure_values_[f.group];
     if (p == 0) continue;

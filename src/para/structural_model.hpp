@@ -1,5 +1,5 @@
 #pragma once
-/// The cable–membrane model of formulation.md §§1–7 assembled from a Scene:
+/// The cable–membrane model of docs/formulation.md §§1–7 assembled from a Scene:
 ///   r = M a + R(u) + (η(t) M + λ K(u)) v − F_drag(u, v) − ψ_g(t) F_p(u) − F_g − F_nodal(t).
 /// J = c_u ∂r/∂u + c_v ∂r/∂v + c_a M with these terms left out, as is customary:
 ///   ∂(λ K(u) v)/∂u (the Rayleigh stiffness term is differentiated at frozen K).
@@ -53,7 +53,7 @@ class StructuralModel final : public Model {
   double total_mass() const { return total_mass_; }
   /// Cut length of every cable element at time t.
   void cut_lengths(double t, Vec& L0) const;
-  /// True axial force of every cable element, in scene order (formulation.md §4):
+  /// True axial force of every cable element, in scene order (docs/formulation.md §4):
   ///   N = S l / L0 = EA ε l / L0 with ε = (l² − L0²)/(2 L0²) and L0 = L0(t); 0 while slack.
   /// Allocates nothing once `force` has the number of cables.
   void cable_axial_forces(double t, const Vec& u, Vec& force) const;
@@ -65,7 +65,7 @@ class StructuralModel final : public Model {
   /// Support reactions: the force the supports exert on each node (3 × n_nodes, N), nonzero
   /// only in constrained components. At a constrained component it is the full residual
   ///   M a + R(u) + (η M + λ K) v − F_drag − ψ F_p − F_g − F_nodal
-  /// of formulation.md §7 evaluated there (the row the DofMap removes), so that at rest the
+  /// of docs/formulation.md §7 evaluated there (the row the DofMap removes), so that at rest the
   /// reactions balance the applied loads. Only elements touching a constrained node are visited.
   void support_reactions(double t, const Vec& u, const Vec& v, const Vec& a,
                          Eigen::Matrix3Xd& reaction) const;

@@ -1,5 +1,5 @@
 #pragma once
-/// Two-node tension-only cable (formulation.md §4):
+/// Two-node tension-only cable (docs/formulation.md §4):
 ///   d = x₂ − x₁, l = |d|, ε = (l² − L0²)/(2L0²), S = EA ε if ε > 0 else 0,
 ///   R₂ = −R₁ = (S/L0) d,  K₂₂ = K₁₁ = −K₁₂ = −K₂₁ = (EA/L0³) d dᵀ + (S/L0) I  (taut only),
 ///   Π = ½ EA L0 ε² (taut),  ∂Π/∂L0 = ½ EA ε² − EA ε l²/L0²  (energy put in by changing L0).
@@ -49,7 +49,7 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
   return c;
 }
 
-/// Quadratic drag on a point body (formulation.md §5), w = v − wind, c = ½ ρ_air C_D S:
+/// Quadratic drag on a point body (docs/formulation.md §5), w = v − wind, c = ½ ρ_air C_D S:
 ///   F = −c |w| w,   ∂F/∂v = −c (|w| I + w wᵀ/|w|).
 inline Vec3 point_drag(double c, const Vec3& w, Mat3* dF_dv) {
   const double s = w.norm();
@@ -63,7 +63,7 @@ inline Vec3 point_drag(double c, const Vec3& w, Mat3* dF_dv) {
   return -c * s * w;
 }
 
-/// Normal-flow drag on a cable (formulation.md §5), c = ½ ρ_air C_D,n d_c, w the mean velocity of
+/// Normal-flow drag on a cable (docs/formulation.md §5), c = ½ ρ_air C_D,n d_c, w the mean velocity of
 /// the two nodes relative to the air, e = d/l, w_n = (I − e eᵀ) w:
 ///   F = −c l |w_n| w_n  (half to each node).
 /// Returns F and, if requested, ∂F/∂w and ∂F/∂d (the exact dependence on the cable direction and

@@ -1,5 +1,5 @@
 #pragma once
-/// Maps nodal displacement components to unknowns (formulation.md §1): fixed nodes and
+/// Maps nodal displacement components to unknowns (docs/formulation.md §1): fixed nodes and
 /// symmetry-plane components are removed from u; a removed component keeps a prescribed
 /// displacement (zero unless given).
 #include <array>

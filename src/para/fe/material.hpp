@@ -1,5 +1,5 @@
 #pragma once
-/// Membrane constitutive laws behind one interface (formulation.md §2; the paper asks for "an
+/// Membrane constitutive laws behind one interface (docs/formulation.md §2; the paper asks for "an
 /// arbitrary constitutive equation"). Strains and stresses are in the element's natural
 /// (curvilinear) coordinates, Voigt order e = [γ11, γ22, 2γ12], n = [n^11, n^22, n^12].
 #include <memory>
@@ -20,7 +20,7 @@ class MembraneMaterial {
 
 /// St Venant–Kirchhoff plane stress, integrated through the thickness h:
 ///   C^αβλμ = hEν/(1−ν²) A^αβ A^λμ + hE/(2(1+ν)) (A^αλ A^βμ + A^αμ A^βλ),  n^αβ = C^αβλμ γ_λμ,
-///   energy ½ n^αβ γ_αβ.   (formulation.md §2; paper Eq. 6)
+///   energy ½ n^αβ γ_αβ.   (docs/formulation.md §2; paper Eq. 6)
 class StVenantKirchhoff final : public MembraneMaterial {
  public:
   /// Throws InputError unless E > 0, −1 < ν < ½, h > 0 (all finite). `where` names the owner.

@@ -1,5 +1,5 @@
 #pragma once
-/// Isoparametric membrane elements, total Lagrangian (formulation.md §2–3; paper Eqs. 5–15):
+/// Isoparametric membrane elements, total Lagrangian (docs/formulation.md §2–3; paper Eqs. 5–15):
 ///   g_α = H_N,α x_N,  γ_αβ = ½(g_α·g_β − G_α·G_β),  n^αβ = C^αβλμ γ_λμ,
 ///   R_N = ∫ n^αβ H_N,α g_β √A dξ,
 ///   K_NM = ∫ [ n^αβ H_N,α H_M,β I + (H_N,α g_β) C^αβλμ (H_M,λ g_μ)ᵀ ] √A dξ,

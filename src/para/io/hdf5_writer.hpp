@@ -1,5 +1,5 @@
 #pragma once
-/// The HDF5 run file (architecture.md §2.7; layout in docs/run-file.md): a RunObserver that
+/// The HDF5 run file (docs/architecture.md §2.7; layout in docs/run-file.md): a RunObserver that
 /// writes the resolved parameters and software versions, the mesh, probe histories, snapshots,
 /// per-output work statistics and the energy ledger, appending at every output and flushing,
 /// so that a run that fails, is interrupted or is killed leaves a readable file with
