@@ -85,7 +85,9 @@ class Study:
 
     def stamp(self):
         loads = [s.get("machine", {}).get("load_start", [None])[0] for s in self.summaries.values()]
-        return stamp(f"studies/run.sh {self.tier} (aggregate {self.name})", loads)
+        # The revision the runs were made with (recorded by parabench in every summary).
+        revs = sorted({s.get("parameters", {}).get("software.git_revision") for s in self.summaries.values()} - {None})
+        return stamp(f"studies/run.sh {self.tier} (aggregate {self.name})", loads, revs)
 
     def status_cell(self, s):
         return "ok" if A.completed(s) else A.failure_text(s)

@@ -48,11 +48,12 @@ def commit():
         return "unknown"
 
 
-def stamp(command, loads=()):
-    """The provenance of a result: commit, machine, date, command, and the machine's load
-    (1-minute load average) over the runs it summarises."""
+def stamp(command, loads=(), revisions=()):
+    """The provenance of a result: commit (the revisions the runs were made with, else the
+    checkout's), machine, date, command, and the machine's load (1-minute load average) over the
+    runs it summarises."""
     loads = [x for x in loads if x is not None and math.isfinite(x)]
-    return {"commit": commit(), "machine": f"{cpu_model()}, {os.cpu_count()} cores",
+    return {"commit": ", ".join(revisions) if revisions else commit(), "machine": f"{cpu_model()}, {os.cpu_count()} cores",
             "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "command": command,
             "load": f"1-min load average {min(loads):.2f}-{max(loads):.2f} during the runs" if loads else "unknown"}
