@@ -14,6 +14,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from engine import analysis as A  # noqa: E402
 from engine import config as C  # noqa: E402
 from engine import execute as E  # noqa: E402
+from engine import results as R  # noqa: E402
 from engine import tables as T  # noqa: E402
 
 
@@ -83,6 +84,37 @@ class Errors(unittest.TestCase):
     def test_failure_text_names_time_status_and_reason(self):
         s = summary("fatal", t_final=0.35, reason="Newton diverged after 10 cuts")
         self.assertEqual(A.failure_text(s), "failed at t = 0.35 s (fatal: Newton diverged after 10 cuts)")
+
+
+class RunFiles(unittest.TestCase):
+    def test_probe_and_energy_read_from_a_run_file_with_a_known_answer(self):
+        import h5py
+
+        with tempfile.TemporaryDirectory() as d, mock.patch.object(R, "RUNS", d):
+            key = "quick/p/i/dt1"
+            os.makedirs(os.path.join(d, key))
+            t = [k / 20 for k in range(21)]
+            with h5py.File(os.path.join(d, key, "run.h5"), "w") as f:
+                g = f.create_group("probes/payload")
+                g["t"] = t
+                g["x"] = [[2 * s, 0.0, -9.81 / 2 * s * s] for s in t]  # free fall with 2 m/s across
+                e = f.create_group("energy")
+                e["t"], e["balance"] = t, [0.001 * s for s in t]
+            tt, x = R.probe(key, "payload")
+            self.assertEqual(tt, t)
+            self.assertAlmostEqual(x[-1][2], -4.905, places=12)
+            self.assertEqual(R.energy(key)["balance"][-1], 0.001)
+            self.assertIsNone(R.probe(key, "node_A"))
+            self.assertIsNone(R.probe("quick/p/i/dt2", "payload"))  # no run file
+            # The same run against itself has no error; shifted by 1 cm in z, the L2 error is exactly
+            # 0.01 / ||x_ref - x_ref(0)||_L2 (trapezoidal sums computed here).
+            self.assertEqual(A.l2_probe_error(tt, x, tt, x), 0.0)
+            shifted = [[a, b, c + 0.01] for a, b, c in x]
+            num = sum(0.5 * (0.01**2 + 0.01**2) * (t[k + 1] - t[k]) for k in range(20))
+            den = sum(0.5 * (sum((a - b) ** 2 for a, b in zip(x[k], x[0]))
+                             + sum((a - b) ** 2 for a, b in zip(x[k + 1], x[0]))) * (t[k + 1] - t[k])
+                      for k in range(20))
+            self.assertAlmostEqual(A.l2_probe_error(tt, shifted, tt, x), math.sqrt(num / den), places=12)
 
 
 class Tables(unittest.TestCase):
