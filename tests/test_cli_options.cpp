@@ -22,6 +22,7 @@
 #include "para/io/hdf5_writer.hpp"
 #include "para/structural_model.hpp"
 #include "problem_registry.hpp"
+#include "run_parabench.hpp"
 
 extern char** environ;
 
@@ -30,16 +31,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run_parabench(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = app::run_command(args, app::Io{out, err, false});
-  return {code, out.str(), err.str()};
-}
+using test_support::Result;
+using test_support::run_parabench;
 
 fs::path write_file(const std::string& name, const std::string& text) {
   const fs::path p = fs::temp_directory_path() / name;

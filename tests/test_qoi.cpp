@@ -17,6 +17,7 @@
 #include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
+#include "run_parabench.hpp"
 
 namespace para {
 namespace {
@@ -121,16 +122,8 @@ TEST(Qoi, WidthAcrossAnAxis) {
   EXPECT_NEAR(width_across_axis(x, {2, 3, 4}, 1, 0), 1.0, 1e-14);
 }
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run_parabench(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = app::run_command(args, app::Io{out, err, false});
-  return {code, out.str(), err.str()};
-}
+using test_support::Result;
+using test_support::run_parabench;
 
 /// Read access to a parsed summary: s["qoi"]["period"]["value"].num().
 struct J {

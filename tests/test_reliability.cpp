@@ -34,6 +34,7 @@
 #include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
+#include "run_parabench.hpp"
 
 extern char** environ;
 
@@ -63,16 +64,8 @@ class TempDir {
   fs::path path_;
 };
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run_parabench(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = app::run_command(args, app::Io{out, err, false});
-  return {code, out.str(), err.str()};
-}
+using test_support::Result;
+using test_support::run_parabench;
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
