@@ -8,8 +8,8 @@
 namespace para {
 
 CentralDifference::CentralDifference(Params p) : p_(p) {
-  if (!(std::isfinite(p_.safety) && p_.safety >= 0 && p_.safety <= 1))
-    throw InputError("integrator 'central_difference': safety must be in [0, 1] (got " +
+  if (!(std::isfinite(p_.safety) && p_.safety > 0 && p_.safety <= 1))
+    throw InputError("integrator 'central_difference': safety must be in (0, 1] (got " +
                      format_param(p_.safety) + ")");
   if (p_.power_iters < 1) throw InputError("integrator 'central_difference': power_iters must be >= 1");
   if (p_.estimate_every < 0) throw InputError("integrator 'central_difference': estimate_every must be >= 0");
@@ -123,7 +123,16 @@ StepResult CentralDifference::step(State& s, double dt) {
     }
   }
   double h = dt;
-  if (p_.safety > 0 && std::isfinite(dt_crit_)) h = std::min(dt, p_.safety * dt_crit_);
+  const double limit = p_.safety * dt_crit_;
+  if (p_.dt_policy == DtPolicy::cap && std::isfinite(limit)) h = std::min(dt, limit);
+  if (p_.dt_policy == DtPolicy::error && h > limit * (1 + 1e-12)) {
+    r.status = Status::Fatal;
+    r.note = "dt = " + format_param(h) + " s exceeds safety * dt_crit = " + format_param(limit) +
+             " s (safety " + format_param(p_.safety) + ", dt_crit estimate " + format_param(dt_crit_) +
+             " s, omega_max " + format_param(omega_max_) +
+             " rad/s): give a smaller --dt, or dt_policy cap (run at the limit) or free (run anyway)";
+    return r;
+  }
   if (h > dt_crit_ && h != warned_dt_) {
     std::ostringstream w;
     w.precision(6);
@@ -140,6 +149,7 @@ StepResult CentralDifference::step(State& s, double dt) {
   // Other failures of the model (e.g. a collapsed element) stay as the model reports them.
   if (!r_.allFinite() || !u_new_.allFinite()) {
     r.status = Status::Fatal;
+    r.nonfinite = true;
     r.note = "non-finite state or force at t = " + format_param(s.t + h) + " (dt = " + format_param(h) +
              ", dt_crit estimate " + format_param(dt_crit_) + "): explicit instability";
     return r;
@@ -159,6 +169,11 @@ StepResult CentralDifference::step(State& s, double dt) {
   return r;
 }
 
+double CentralDifference::stable_step() const {
+  if (p_.dt_policy != DtPolicy::error) return std::numeric_limits<double>::infinity();
+  return p_.safety * dt_crit_;
+}
+
 ParamSet CentralDifference::describe() const {
   ParamSet d;
   d["integrator"] = "central_difference";
@@ -167,6 +182,7 @@ ParamSet CentralDifference::describe() const {
   d["order"] = std::to_string(2);
   d["stability"] = "conditional: dt < (2/omega_max)(sqrt(1+xi^2) - xi)";
   d["safety"] = format_param(p_.safety);
+  d["dt_policy"] = p_.dt_policy == DtPolicy::error ? "error" : p_.dt_policy == DtPolicy::cap ? "cap" : "free";
   d["power_iters"] = std::to_string(p_.power_iters);
   d["estimate_every"] = std::to_string(p_.estimate_every);
   if (bound_) {

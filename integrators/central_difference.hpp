@@ -21,17 +21,23 @@ namespace para {
 /// final unit iterate x (a lower bound of λ_max for symmetric K ≥ 0), ξ = xᵀ M_L^{-½} C M_L^{-½} x / (2ω_max)
 /// with C = ∂r/∂v ({0, 1, 0}); the Gershgorin bound ω_max² ≤ max_i Σ_j |S_ij| is reported too.
 /// The estimate is repeated every `estimate_every` steps (0: at init() only) with a warm start.
-/// `safety` > 0 runs at Δt = min(requested, safety·Δt_crit); otherwise a step above Δt_crit
-/// carries a warning in StepResult::note (once per step size).
+/// The step against the limit, by `dt_policy` (safety ∈ (0, 1], default 0.9):
+///   error: a step above safety·Δt_crit fails (Fatal, the limit in the note); stable_step()
+///          is safety·Δt_crit, so the driver's default step is that and a larger --dt is refused;
+///   cap:   Δt = min(requested, safety·Δt_crit) (the studies' Δt levels);
+///   free:  the requested Δt (stability experiments); a step above Δt_crit carries a warning in
+///          StepResult::note (once per step size).
 /// Ref: T. Belytschko, W. K. Liu & B. Moran (2000), Nonlinear Finite Elements, §6.2–6.3.
 class CentralDifference final : public Integrator {
  public:
+  enum class DtPolicy { error, cap, free };
   struct Params {
-    double safety = 0;       ///< 0: the requested Δt; (0, 1]: Δt = min(requested, safety·Δt_crit)
+    double safety = 0.9;  ///< (0, 1]: the step limit is safety·Δt_crit
+    DtPolicy dt_policy = DtPolicy::error;
     int power_iters = 50;    ///< power iterations per estimate (≥ 1)
     int estimate_every = 0;  ///< steps between estimates (0: only at init)
   };
-  /// Throws InputError on safety outside [0, 1], power_iters < 1 or estimate_every < 0.
+  /// Throws InputError on safety outside (0, 1], power_iters < 1 or estimate_every < 0.
   explicit CentralDifference(Params p);
   std::string_view name() const override { return "central_difference"; }
   /// a₀ = −M_L⁻¹ r(t0, u0, v0, 0) and the first critical-step estimate. Throws InputError if a
@@ -40,6 +46,8 @@ class CentralDifference final : public Integrator {
   std::string init_note() const override { return init_note_; }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
+  /// safety·Δt_crit with dt_policy error; +∞ with cap (the step is capped here) and free.
+  double stable_step() const override;
 
   /// Δt_crit of the latest estimate (s); +∞ without stiffness.
   double dt_crit() const { return dt_crit_; }

@@ -166,9 +166,10 @@ void register_integrators(Registry<Integrator>& reg) {
   reg.add(
       "central_difference",
       {
-          ParamSpec::real(
-              "safety", 0.0, 0.0, 1.0,
-              "0: run at the requested dt (warn above dt_crit); else dt = min(dt, safety * dt_crit)"),
+          ParamSpec::real("safety", 0.9, 0.0, 1.0, "the step limit is safety * dt_crit").open_min(),
+          ParamSpec::choice("dt_policy", {"error", "cap", "free"}, "error",
+                            "a step above safety * dt_crit: error (refused; the default step is the "
+                            "limit), cap (run at min(dt, limit)), free (run anyway, warned above dt_crit)"),
           ParamSpec::integer("power_iters", 50, 1, 100000, "power iterations per critical-step estimate"),
           ParamSpec::integer("estimate_every", 0, 0, 1000000000,
                              "steps between critical-step estimates (0: at init only)"),
@@ -176,6 +177,10 @@ void register_integrators(Registry<Integrator>& reg) {
       [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
         CentralDifference::Params p;
         p.safety = r.real("safety");
+        const std::string& policy = r.choice("dt_policy");
+        p.dt_policy = policy == "cap"    ? CentralDifference::DtPolicy::cap
+                      : policy == "free" ? CentralDifference::DtPolicy::free
+                                         : CentralDifference::DtPolicy::error;
         p.power_iters = r.integer("power_iters");
         p.estimate_every = r.integer("estimate_every");
         return std::make_unique<CentralDifference>(p);

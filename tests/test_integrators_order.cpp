@@ -343,7 +343,9 @@ double true_omega_max(const Chain& ch) {
 /// Largest energy (with M_L) over steps [from, to) of a central-difference run at step h.
 std::vector<double> cd_energies(const Chain& ch, const LinearModel& model, double h, int steps,
                                 std::string* note) {
-  CentralDifference integ({});
+  CentralDifference::Params p;
+  p.dt_policy = CentralDifference::DtPolicy::free;  // this test runs above the limit on purpose
+  CentralDifference integ(p);
   State s = ch.initial();
   EXPECT_EQ(integ.init(model, s), Status::Ok);
   const MatX ML = ch.lumped();
@@ -400,7 +402,7 @@ TEST(CentralDifferenceStability, EstimateOfOmegaMaxIsWithinAStatedFactor) {
 TEST(CentralDifferenceStability, SafetyFactorRunsAtAFractionOfTheCriticalStep) {
   const Chain ch;
   const LinearModel model(ch.M, MatX(), ch.K);
-  auto integ = integrators().make("central_difference", {{"safety", "0.9"}});
+  auto integ = integrators().make("central_difference", {{"safety", "0.9"}, {"dt_policy", "cap"}});
   State s = ch.initial();
   ASSERT_EQ(integ->init(model, s), Status::Ok);
   const double dt_crit = std::stod(integ->describe().at("dt_crit"));

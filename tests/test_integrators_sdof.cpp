@@ -382,15 +382,15 @@ TEST(SdofCentralDifference, AmplificationMatchesClosedForm) {
     const double O_crit = 2 * (std::sqrt(1 + xi * xi) - xi);
     for (double O : {0.01, 0.1, 0.5, 1.0, 1.5, 0.99 * O_crit, 1.01 * O_crit, 3.0}) {
       const LinearModel m = sdof(1.0, xi);
-      auto integ = make("central_difference", {});
+      auto integ = make("central_difference", {{"dt_policy", "free"}});
       expect_matches(measured_amplification(*integ, m, O), central_difference_poly(O, xi),
                      "xi " + str(xi) + " Omega " + str(O));
     }
   }
   // Undamped: |λ| = 1 below Ω = 2; table values of PE.
-  EXPECT_NEAR(measured_props("central_difference", {}, 1.9).rho, 1.0, 1e-12);
-  EXPECT_NEAR(measured_props("central_difference", {}, 0.1).pe, -4.17e-4, 0.01e-4);
-  EXPECT_NEAR(measured_props("central_difference", {}, 1.0).pe, -4.51e-2, 0.01e-2);
+  EXPECT_NEAR(measured_props("central_difference", {{"dt_policy", "free"}}, 1.9).rho, 1.0, 1e-12);
+  EXPECT_NEAR(measured_props("central_difference", {{"dt_policy", "free"}}, 0.1).pe, -4.17e-4, 0.01e-4);
+  EXPECT_NEAR(measured_props("central_difference", {{"dt_policy", "free"}}, 1.0).pe, -4.51e-2, 0.01e-2);
 }
 
 TEST(SdofCentralDifference, StabilityLimitWithLaggedDamping) {
@@ -399,7 +399,8 @@ TEST(SdofCentralDifference, StabilityLimitWithLaggedDamping) {
     double lo = 0.5, hi = 3.0;
     for (int k = 0; k < 50; ++k) {
       const double mid = 0.5 * (lo + hi);
-      (measured_props("central_difference", {}, mid, xi).rho <= 1 + 1e-9 ? lo : hi) = mid;
+      (measured_props("central_difference", {{"dt_policy", "free"}}, mid, xi).rho <= 1 + 1e-9 ? lo : hi) =
+          mid;
     }
     const double expected = 2 * (std::sqrt(1 + xi * xi) - xi);
     EXPECT_NEAR(lo, expected, 1e-6) << "xi " << xi;

@@ -203,8 +203,9 @@ TEST(Qoi, SummaryBesideTheRunFileAndOnFailure) {
               1e-3 * qoi(s, "descent_speed", "known"));
   // A run that stops early still leaves its summary, with the reason: central difference far above
   // its critical step on the stiff pendulum goes non-finite and runs out of cut-backs.
-  const Result bad = run_parabench({"--problem", "pendulum", "--integrator", "central_difference", "--dt",
-                                    "0.05", "--quiet", "--summary", (dir / "bad.json").string()});
+  const Result bad =
+      run_parabench({"--problem", "pendulum", "--integrator", "central_difference", "--dt-policy", "free",
+                     "--dt", "0.05", "--quiet", "--summary", (dir / "bad.json").string()});
   EXPECT_EQ(bad.code, 1) << bad.out;
   const json::Value b_json = json::parse_file((dir / "bad.json").string());
   const J b{&b_json};

@@ -313,16 +313,28 @@ TEST(RunLoop, NonFiniteStateAfterOkIsTreatedAsRecoverable) {
 TEST(RunLoop, ExplicitBlowUpStopsWithTheReason) {
   MatX one = MatX::Ones(1, 1);
   const LinearModel model(one, MatX(), 1e4 * one);  // ω = 100, dt_crit = 0.02
-  auto integ = integrators().make("central_difference", {});
-  State s = start();
-  ASSERT_EQ(integ->init(model, s), Status::Ok);
-  RunControl c;
-  c.t_end = 1000.0;
-  c.dt = 0.05;
-  const RunSummary sum = run(model, *integ, s, c);
-  EXPECT_EQ(sum.status, Status::Fatal);
-  EXPECT_NE(sum.reason.find("non-finite"), std::string::npos) << sum.reason;
-  EXPECT_TRUE(s.u.allFinite());  // the last accepted (finite) state
+  for (const bool energy_check : {true, false}) {
+    auto integ = integrators().make("central_difference", {{"dt_policy", "free"}});
+    State s = start();
+    ASSERT_EQ(integ->init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 1000.0;
+    c.dt = 0.05;
+    c.stability.enabled = energy_check;
+    const RunSummary sum = run(model, *integ, s, c);
+    EXPECT_EQ(sum.status, Status::Fatal);
+    EXPECT_TRUE(sum.unstable);
+    EXPECT_EQ(status_name(sum), "unstable");
+    // With the check, the energy rule trips long before the state overflows: |λ| = 4.8 a step at
+    // Ω = 5 (λ² − (2 − Ω²)λ + 1 = 0), so KE + SE passes 10 E_in within two steps.
+    if (energy_check) {
+      EXPECT_NE(sum.reason.find("times the energy supplied"), std::string::npos) << sum.reason;
+      EXPECT_LE(sum.steps, 3);
+    } else {
+      EXPECT_NE(sum.reason.find("non-finite"), std::string::npos) << sum.reason;
+    }
+    EXPECT_TRUE(s.u.allFinite());  // the last accepted (finite) state
+  }
 }
 
 TEST(RunLoop, BadControlIsAnInputError) {

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 #include "para/cli/command_line.hpp"
@@ -68,6 +69,8 @@ void apply_run_limits(const CommandLine& cl, RunControl& c) {
   }
   if (cl.max_steps) c.max_steps = *cl.max_steps;
   if (cl.max_wall) c.max_wall = *cl.max_wall;
+  c.stability.enabled = !cl.no_stability_check;
+  if (cl.unstable_energy_factor) c.stability.energy_factor = *cl.unstable_energy_factor;
   c.cancelled = signal_received;
 }
 
@@ -124,23 +127,32 @@ std::string fmt(const char* f, ...) {
 }
 
 /// Forwards to an integrator and counts the accepted steps (for the progress line).
+/// Counts accepted steps and prints the warnings an integrator attaches to accepted steps
+/// (StepResult::note on an Ok step, e.g. central difference above Δt_crit), each text once.
 class CountingIntegrator final : public Integrator {
  public:
-  explicit CountingIntegrator(Integrator& inner) : inner_(inner) {}
+  CountingIntegrator(Integrator& inner, std::ostream& warn) : inner_(inner), warn_(warn) {}
   std::string_view name() const override { return inner_.name(); }
   Status init(const Model& model, State& s) override { return inner_.init(model, s); }
   std::string init_note() const override { return inner_.init_note(); }
   void set_cancel(CancelCheck check) override { inner_.set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override {
     StepResult r = inner_.step(s, dt);
-    if (r.status == Status::Ok) ++steps;
+    if (r.status == Status::Ok) {
+      ++steps;
+      if (!r.note.empty() && warned_.size() < 20 && warned_.insert(r.note).second)
+        warn_ << "parabench: warning at t = " << format_param(s.t) << " s: " << r.note << "\n";
+    }
     return r;
   }
   ParamSet describe() const override { return inner_.describe(); }
+  double stable_step() const override { return inner_.stable_step(); }
   long steps = 0;
 
  private:
   Integrator& inner_;
+  std::ostream& warn_;
+  std::set<std::string> warned_;
 };
 
 /// Progress line on a terminal, the run file, and the interruption check at every output.
@@ -486,6 +498,14 @@ void check_summary_path(const std::string& summary, const CommandLine& cl, const
   }
 }
 
+/// Where an integrator's step limit comes from, from its describe(): "safety 0.9 * dt_crit 1e-4 s".
+std::string stable_step_origin(const Integrator& integ) {
+  const ParamSet d = integ.describe();
+  const auto safety = d.find("safety"), crit = d.find("dt_crit");
+  if (safety == d.end() || crit == d.end()) return "its stability limit";
+  return "safety " + safety->second + " * dt_crit " + crit->second + " s; dt_policy cap or free to run above";
+}
+
 /// "integrator NAME: init failed (fatal): <the integrator's reason>".
 std::string init_failure(const std::string& integrator, Status st, const std::string& note) {
   return "integrator " + integrator + ": init failed (" + std::string(to_string(st)) +
@@ -602,6 +622,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
     d.wall = std::chrono::duration<double>(Clock::now() - t_start).count();
     d.cpu = process_cpu_seconds() - cpu_start;
     d.energy = ledger;
+    d.energy_tol = cl.energy_tol;
     if (qoi) d.qois = qoi->values();
     d.load_start = load_start;
     d.load_end = load_averages();
@@ -614,7 +635,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
     return code;
   };
 
-  CountingIntegrator counter(*integ);
+  CountingIntegrator counter(*integ, io.err);
   SignalGuard guard;  // from here on SIGINT/SIGTERM end the run cleanly, in init() too
   counter.set_cancel(signal_received);
   if (const Status st = counter.init(*su.model, su.state); st != Status::Ok) {
@@ -625,6 +646,37 @@ int run_checked(const CommandLine& cl, const Io& io) {
     io.err << "parabench: " << why << "\n";
     if (writer) writer->interrupt(why);
     return finish("init_failed", why, 1, RunSummary{}, nullptr);
+  }
+  // The integrator's own step limit (central difference: safety · Δt_crit), known after init():
+  // the default step is at most the limit, a requested step above it is refused.
+  if (const double limit = counter.stable_step(); std::isfinite(limit) && c.dt > limit * (1 + 1e-12)) {
+    if (cl.dt) {
+      const std::string why = "--dt " + format_param(c.dt) + " s: above the stable step " +
+                              format_param(limit) + " s of integrator " + integrator + " (" +
+                              stable_step_origin(counter) + ")";
+      io.err << "parabench: " << why << "\n";
+      if (writer) writer->interrupt(why);
+      return finish("bad_input", why, 2, RunSummary{}, nullptr);
+    }
+    io.out << "run: dt = " << format_param(limit) << " s, the stable step of integrator " << integrator
+           << " (" << stable_step_origin(counter) << "), instead of the problem's " << format_param(c.dt)
+           << " s\n";
+    c.dt = limit;
+  }
+  {
+    // What init() resolved (e.g. Δt_crit) and the step used, in the run file and the summary.
+    ParamSet resolved;
+    add_params(resolved, "integrator", counter.describe());
+    resolved["run.dt"] = format_param(c.dt);
+    resolved["run.min_dt"] = format_param(resolved_min_dt(c));
+    for (const auto& [k, v] : resolved) info.parameters[k] = v;
+    if (writer) writer->update_parameters(resolved);
+    if (const auto it = resolved.find("integrator.dt_crit"); it != resolved.end())
+      io.out << "integrator " << integrator << ": dt_crit = " << it->second << " s (omega_max "
+             << resolved["integrator.omega_max"] << " rad/s, xi_max " << resolved["integrator.xi_max"]
+             << "), step limit "
+             << (std::isfinite(counter.stable_step()) ? format_param(counter.stable_step()) + " s" : "none")
+             << "\n";
   }
   DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get(), qoi.get());
   if (cl.steady) obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
@@ -682,10 +734,16 @@ int run_checked(const CommandLine& cl, const Io& io) {
     }
   }
   if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";
+  if (obs.ledger.started() && obs.ledger.energy_error() > cl.energy_tol)
+    io.err << "parabench: warning: energy error " << fmt("%.3g", obs.ledger.energy_error())
+           << " at the end exceeds --energy-tol " << format_param(cl.energy_tol)
+           << fmt(" (balance %.4g J against the largest energy %.4g J)", obs.ledger.balance(),
+                  obs.ledger.energy_scale())
+           << "\n";
   if (summary.status != Status::Ok) {
     io.err << "parabench: the run stopped early at t = " << format_param(summary.t_final) << " s ("
-           << to_string(summary.status) << "): " << summary.reason << "\n";
-    return finish(std::string(to_string(summary.status)), summary.reason, 1, summary, &obs.ledger);
+           << status_name(summary) << "): " << summary.reason << "\n";
+    return finish(status_name(summary), summary.reason, 1, summary, &obs.ledger);
   }
   if (!summary_file.empty()) io.out << "summary: " << summary_file << "\n";
   return finish("ok", summary.reason, 0, summary, &obs.ledger);

@@ -65,6 +65,7 @@ class Object {
   }
   Object& str(const std::string& key, const std::string& v) { return raw(key, quote(v)); }
   Object& num(const std::string& key, double v) { return raw(key, number(v)); }
+  Object& boolean(const std::string& key, bool v) { return raw(key, v ? "true" : "false"); }
   Object& integer(const std::string& key, long long v) { return raw(key, std::to_string(v)); }
   std::string json() const { return "{" + text_ + "}"; }
 
@@ -173,7 +174,10 @@ std::string summary_json(const SummaryData& d) {
         .num("W_ext", e.w_ext())
         .num("W_drag", e.w_drag())
         .num("W_damp", e.w_damp())
-        .num("W_act", e.w_act());
+        .num("W_act", e.w_act())
+        .num("peak_energy_ratio", d.run.peak_energy_ratio)
+        .num("tolerance", d.energy_tol)
+        .boolean("within_tolerance", e.energy_error() <= d.energy_tol);
     root.raw("energy", en.json());
   }
   root.raw("qoi", qoi.json()).raw("machine", machine.json()).str("date", utc_now());

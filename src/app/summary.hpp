@@ -39,6 +39,7 @@ struct SummaryData {
   RunSummary run;
   double wall = 0, cpu = 0;
   const EnergyLedger* energy = nullptr;  ///< null or not started: no energy section
+  double energy_tol = 0.05;              ///< --energy-tol: final_error above it is flagged
   std::vector<QoiValue> qois;
   std::vector<double> load_start, load_end;
 };

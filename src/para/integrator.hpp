@@ -5,6 +5,7 @@
 /// Contract of a step (docs/architecture.md §2.5): `step(s, dt)` either advances `s` to s.t + dt_taken
 /// and returns Ok, or returns Recoverable / Fatal with `s` unchanged and the reason in `note`.
 /// An unconverged implicit step is never returned as Ok.
+#include <limits>
 #include <map>
 #include <string>
 #include <string_view>
@@ -47,6 +48,8 @@ struct StepResult {
   double dt_taken = 0;
   StepStats stats;
   std::string note;  ///< reason for a non-Ok status, or a warning on an Ok step
+  /// The attempt produced a non-finite state or force (a blow-up, not a Newton failure).
+  bool nonfinite = false;
 };
 
 /// Advances a State of a Model.
@@ -65,6 +68,10 @@ class Integrator {
   virtual StepResult step(State& s, double dt) = 0;
   /// Resolved parameters and properties (β, γ, order, stability), for logs and HDF5.
   virtual ParamSet describe() const = 0;
+  /// The largest step the integrator's own stability rule admits, valid after init() (s):
+  /// +∞ for the unconditionally stable schemes. The driver's default step is at most this, and a
+  /// requested step above it is refused (central difference: safety · Δt_crit).
+  virtual double stable_step() const { return std::numeric_limits<double>::infinity(); }
 };
 
 }  // namespace para

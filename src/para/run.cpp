@@ -30,6 +30,12 @@ void copy_state(const State& from, State& to) {
 
 }  // namespace
 
+std::string status_name(const RunSummary& s) {
+  if (s.cancelled) return "interrupted";
+  if (s.unstable) return "unstable";
+  return std::string(to_string(s.status));
+}
+
 double resolved_min_dt(const RunControl& c) {
   return c.min_dt > 0 ? c.min_dt : std::ldexp(c.dt, -10);
 }
@@ -49,6 +55,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     throw InputError("run: max_wall must be >= 0 (got " + fmt(c.max_wall) + ")");
   if (c.cut_window < 1) throw InputError("run: cut_window must be >= 1");
   if (c.max_cuts_in_window < 0) throw InputError("run: max_cuts_in_window must be >= 0");
+  if (!(std::isfinite(c.stability.energy_factor) && c.stability.energy_factor > 1))
+    throw InputError("run: stability.energy_factor must be > 1 (got " + fmt(c.stability.energy_factor) + ")");
   const double min_dt = resolved_min_dt(c);
   const auto wall_start = std::chrono::steady_clock::now();
   // The integrator's inner iterations see the same cancellation for the length of the run.
@@ -107,6 +115,23 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     sum.reason = "cancelled at t = " + fmt(s.t);
     if (s.t != t_emitted) emit(last_accepted);  // the state computed before the request
   };
+  // Blow-up detection: E_in, the most energy the loads, actuators and initial state supplied.
+  const bool check_energy = c.stability.enabled && c.energy;
+  double e_in = c.energy ? ledger.initial_total() : 0;
+  auto blew_up = [&]() -> std::string {
+    e_in = std::max(e_in, ledger.initial_total() + std::abs(ledger.w_ext()) + std::abs(ledger.w_act()));
+    const double e = ledger.kinetic() + ledger.strain();
+    if (!(e_in > 0)) return {};
+    const double ratio = e / e_in;
+    sum.peak_energy_ratio = std::max(sum.peak_energy_ratio, ratio);
+    if (!check_energy || !(ratio > c.stability.energy_factor)) return {};
+    Eigen::Index dof = 0;
+    const double v_max = s.v.size() ? s.v.cwiseAbs().maxCoeff(&dof) : 0.0;
+    return "unstable at t = " + fmt(s.t) + ": KE + SE = " + fmt(e) + " J is " + fmt(ratio) +
+           " times the energy supplied (initial + |W_ext| + |W_act| = " + fmt(e_in) + " J; limit " +
+           fmt(c.stability.energy_factor) + "); largest velocity " + fmt(v_max) + " m/s at DOF " +
+           std::to_string(dof);
+  };
   sum.min_dt = c.dt;
   while (s.t < c.t_end && !sum.stopped) {
     if (cancel_requested(c.cancelled)) {
@@ -135,6 +160,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     since_output += r.stats;
     if (r.status == Status::Ok && !finite_state(s)) {
       r.status = Status::Recoverable;
+      r.nonfinite = true;
       r.note = "step reported Ok but left a non-finite state";
     }
     if (r.status != Status::Ok && cancel_requested(c.cancelled)) {
@@ -145,11 +171,14 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     if (r.status == Status::Fatal) {
       copy_state(saved, s);
       sum.status = Status::Fatal;
-      sum.reason = "fatal at t = " + fmt(s.t) + " (dt = " + fmt(h_try) + "): " + r.note;
+      sum.unstable = r.nonfinite;
+      sum.reason = (r.nonfinite ? "unstable at t = " : "fatal at t = ") + fmt(s.t) + " (dt = " + fmt(h_try) +
+                   "): " + r.note;
       break;
     }
     if (r.status == Status::Recoverable) {
       copy_state(saved, s);
+      sum.unstable = r.nonfinite;  // kept only if the run ends on this cut: it blew up
       ++sum.rejected;
       ++cuts_in_row;
       good_in_row = 0;
@@ -174,6 +203,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
                      " and a cut would go below min_dt = " + fmt(min_dt) + " s: " + r.note;
         break;
       }
+      sum.unstable = false;
       h = 0.5 * h_try;
       continue;
     }
@@ -195,6 +225,13 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     if (c.energy) {
       ledger.update(model, s);
       sum.max_energy_error = std::max(sum.max_energy_error, ledger.energy_error());
+      if (std::string why = blew_up(); !why.empty()) {
+        sum.status = Status::Fatal;
+        sum.unstable = true;
+        sum.reason = std::move(why);
+        emit(r);  // the state that tripped the check, for the post-mortem
+        break;
+      }
     }
     const bool at_output = c.output_every <= 0 || (landed && s.t == target);
     if (at_output) {

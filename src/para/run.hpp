@@ -15,6 +15,13 @@
 /// An unconverged step is never accepted; a step that reports Ok but leaves a non-finite state
 /// is treated as Recoverable (the state is restored from a copy taken before the step).
 /// The §9 energy ledger is updated after every accepted step.
+/// Blow-up detection (RunControl::stability, needs the ledger): after every accepted step,
+///   KE + SE > energy_factor · E_in,   E_in = max over the accepted states of
+///                                            (KE + SE)_0 + |W_ext| + |W_act|,
+/// stops the run as unstable. Physically KE + SE = (KE + SE)_0 + W_ext + W_act + W_drag − W_damp
+/// ≤ E_in (drag and damping only remove energy), so a total energy an order of magnitude above
+/// what the loads and the actuators supplied is energy the integrator made. A step that leaves
+/// a non-finite state is cut back; a run whose cut-backs end on non-finite states is unstable too.
 #include <string>
 
 #include "para/cancel.hpp"
@@ -41,7 +48,13 @@ struct RunControl {
   /// and cuts again does not creep on for ever. max_cuts_in_window = 0: no window budget.
   int cut_window = 200;
   int max_cuts_in_window = 100;
-  bool energy = true;     ///< keep the §9 ledger
+  bool energy = true;  ///< keep the §9 ledger
+  /// Blow-up detection (see above). enabled = false turns it off for experiments; it is off
+  /// too when the ledger is (energy = false), except for the non-finite-state rule.
+  struct Stability {
+    bool enabled = true;
+    double energy_factor = 10;  ///< > 1
+  } stability;
   CancelCheck cancelled;  ///< true: stop at the last accepted state (RunSummary::cancelled)
 };
 
@@ -64,7 +77,14 @@ struct RunSummary {
   /// Ended by RunControl::cancelled (status Fatal, reason "cancelled at t = ..."): the last
   /// accepted state was the last output.
   bool cancelled = false;
+  /// Ended by the blow-up detection (status Fatal; the reason says which rule and where).
+  bool unstable = false;
+  double peak_energy_ratio = 0;  ///< max over the run of (KE + SE) / E_in (0 without the ledger)
 };
+
+/// "ok", "recoverable", "fatal", or "unstable" / "interrupted" for runs ended by the blow-up
+/// detection / by cancellation: the status word of the log, the run file and the summary.
+std::string status_name(const RunSummary& s);
 
 /// Receives the state at output times (t0, every output_every, t_end) and at the end.
 class RunObserver {
@@ -86,7 +106,8 @@ class RunObserver {
 
 /// Runs `integ` (already init()-ed on `model` and `s`) from s.t to c.t_end. Throws InputError on
 /// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1,
-/// min_dt < 0 or > dt, max_wall < 0, cut_window < 1, max_cuts_in_window < 0).
+/// min_dt < 0 or > dt, max_wall < 0, cut_window < 1, max_cuts_in_window < 0,
+/// stability.energy_factor ≤ 1).
 RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c,
                RunObserver* observer = nullptr);
 

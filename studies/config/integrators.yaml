@@ -42,7 +42,7 @@ integrators:
     order: 2
   central:
     integrator: central_difference
-    params: {safety: 0.9}
+    params: {safety: 0.9, dt_policy: cap}
     label: "central difference (0.9 Δt_crit cap)"
     vary: dt
     order: 2

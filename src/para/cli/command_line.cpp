@@ -78,6 +78,10 @@ std::string command_line_usage() {
          "  --summary FILE.json   write the run summary (parameters, status, counters, timings, energy,\n"
          "                        quantities of interest); default with --out RUN.h5: RUN.summary.json\n"
          "  --quiet               no progress line\n"
+         "  --unstable-energy-factor X  stop a run as unstable (exit 1) when KE + SE exceeds X times\n"
+         "                        the energy supplied (initial + |W_ext| + |W_act|); X > 1, default 10\n"
+         "  --no-stability-check  no blow-up detection (a non-finite state still ends the run)\n"
+         "  --energy-tol X        flag a final energy error above X (log, summary); default 0.05\n"
          "  --steady              steady-state mode: run the (damped) dynamics until KE and the static\n"
          "                        residual are small (dynamic relaxation), and report whether it converged\n"
          "  --steady-ke-tol X     KE <= X * max(SE, |W_ext|) (default 1e-10)\n"
@@ -107,7 +111,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
     const std::string opt = "--" + key;
     const std::string k = normalize_key(key);
-    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force";
+    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
+                      k == "no_stability_check";
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
       if (!seen.insert(k).second) throw InputError(opt + ": given twice");
@@ -115,7 +120,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
        : k == "help"   ? c.help
        : k == "steady" ? c.steady
        : k == "force"  ? c.force
-                       : c.smoke) = true;
+       : k == "smoke"  ? c.smoke
+                       : c.no_stability_check) = true;
       continue;
     }
     std::string value;
@@ -163,6 +169,12 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.snapshot_every = parse_count(opt, value);
     } else if (k == "min_dt") {
       c.min_dt = parse_positive(opt, value);
+    } else if (k == "unstable_energy_factor") {
+      c.unstable_energy_factor = parse_positive(opt, value);
+      if (!(*c.unstable_energy_factor > 1))
+        throw InputError(opt + ": " + value + " is out of range (expected > 1)");
+    } else if (k == "energy_tol") {
+      c.energy_tol = parse_positive(opt, value);
     } else if (k == "max_wall") {
       c.max_wall = parse_positive(opt, value);
     } else if (k == "max_snapshots") {
@@ -190,6 +202,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " + name +
                        "=...: the same problem parameter given twice");
   }
+  if (c.no_stability_check && c.unstable_energy_factor)
+    throw InputError("--unstable-energy-factor and --no-stability-check: the factor would not be used");
   if (c.force && c.out.empty())
     throw InputError("--force: only with --out (it lets --out replace a run file)");
   if (c.problem_given && !c.scene.empty())

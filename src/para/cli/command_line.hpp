@@ -36,6 +36,12 @@ struct CommandLine {
   std::string summary;  ///< --summary FILE.json (empty: RUN.summary.json beside --out RUN.h5, else none)
   bool force = false;   ///< --force: --out may replace an existing parabench run file (only that)
   bool quiet = false;
+  /// --no-stability-check: no blow-up detection (RunControl::stability.enabled = false).
+  bool no_stability_check = false;
+  /// --unstable-energy-factor X (> 1): KE + SE above X times the energy supplied is a blow-up.
+  std::optional<double> unstable_energy_factor;
+  /// --energy-tol X (> 0): a final energy error above X is flagged in the log and the summary.
+  double energy_tol = 0.05;
   bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
   double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
   double steady_residual_tol = 1e-6;  ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞

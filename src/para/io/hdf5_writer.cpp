@@ -1047,7 +1047,7 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
     }
     m.update_sidecar(true);
     const hid_t r = m.run.get();
-    put_string(r, "status", sum.cancelled ? "interrupted" : std::string(to_string(sum.status)));
+    put_string(r, "status", status_name(sum));
     put_string(r, "reason", reason);
     put_int(r, "steps", sum.steps);
     put_int(r, "rejected", sum.rejected);
@@ -1075,6 +1075,22 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
     throw h5::Error(m.where() + ": cannot write the run summary: " + e.what());
   }
   if (!m.close_all()) throw h5::Error(m.where() + ": cannot close the file: " + h5::error_stack());
+}
+
+void Hdf5Writer::update_parameters(const ParamSet& parameters) {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  for (const auto& [key, val] : parameters)
+    if (key.empty() || reserved(key))
+      throw InputError(m.where() + ": parameter name '" + key +
+                       "' is reserved for the run status attributes of /run");
+  try {
+    for (const auto& [key, val] : parameters) put_string(m.run.get(), key, val);
+    m.flush();
+  } catch (const std::exception& e) {
+    m.abandon();
+    throw h5::Error(m.where() + ": cannot update the run parameters: " + e.what());
+  }
 }
 
 bool Hdf5Writer::interrupt(std::string_view reason) noexcept {

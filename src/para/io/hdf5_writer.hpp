@@ -115,6 +115,10 @@ class Hdf5Writer final : public RunObserver {
   /// Writes the summary into /run (status, reason, steps, rejected, max_energy_error, t_final,
   /// min_dt, totals) and closes the file. Later calls do nothing.
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override;
+  /// Adds or replaces string attributes of /run after construction (what the integrator's init()
+  /// resolved, e.g. integrator.dt_crit, and the step finally used). Throws InputError on a
+  /// reserved name, h5::Error on a write failure.
+  void update_parameters(const ParamSet& parameters);
   /// Marks /run status "interrupted" with `reason` (a signal, an exception) and closes the file.
   /// Does nothing once closed. Never throws; returns whether the file was marked.
   bool interrupt(std::string_view reason) noexcept;
