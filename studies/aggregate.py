@@ -89,6 +89,10 @@ class Study:
         revs = sorted({s.get("parameters", {}).get("software.git_revision") for s in self.summaries.values()} - {None})
         return stamp(f"studies/run.sh {self.tier} (aggregate {self.name})", loads, revs)
 
+    def stamp_searches(self, found):
+        revs = {t.get("revision") for d in found.values() for t in d["trials"]} - {None}
+        return stamp(f"studies/run.sh {self.tier} (aggregate {self.name})", [], sorted(revs))
+
     def status_cell(self, s):
         return "ok" if A.completed(s) else A.failure_text(s)
 
@@ -337,7 +341,281 @@ def work_precision(st):
     return report
 
 
-STUDY_FUNCTIONS = {"dt_convergence": dt_convergence, "energy_error": energy_error, "work_precision": work_precision}
+
+# --- helpers of the parameter studies --------------------------------------------------------------
+def counters(s):
+    c = s.get("counters", {})
+    steps = c.get("steps") or 0
+    newton = c.get("newton_iters")
+    return c.get("steps"), c.get("rejected"), (newton / steps if newton is not None and steps else None)
+
+
+def dissipation(s):
+    """Numerical dissipation over the run: -balance / E_scale at the end (> 0: the scheme removed
+    energy), from the summary's ledger."""
+    en = s.get("energy") or {}
+    b, sc = en.get("final_balance"), en.get("scale")
+    return -b / sc if A.finite(b) and A.finite(sc) and sc > 0 else None
+
+
+def payload_speed(key):
+    """|v| of the payload probe at the last output (m/s), or None."""
+    f = R.h5(key)
+    if f is None:
+        return None
+    with f:
+        g = f.get("/probes/payload")
+        if g is None or "v" not in g:
+            return None
+        v = g["v"][-1]
+        return float(sum(x * x for x in v) ** 0.5)
+
+
+def spectral_rows(integrators, names, omegas, xi=0.0):
+    """parabench_spectral's measured and closed-form ρ, ξ̄, PE per integrator and Ω (None if the tool
+    is not built)."""
+    import subprocess
+
+    tool = os.path.join(os.environ.get("PARABENCH_BUILD", os.path.join(C.HERE, "..", "build")), "src", "app",
+                        "parabench_spectral")
+    if not os.path.exists(tool):
+        return None
+    out = {}
+    for name in names:
+        spec = integrators[name]
+        cmd = [tool, "--integrator", spec["integrator"]]
+        for k, v in sorted(spec.get("params", {}).items()):
+            cmd += [f"--{k}", C.text(v)]
+        cmd += ["--xi", C.text(xi), "--omega-h", ",".join(C.text(float(o)) for o in omegas)]
+        r = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        out[name] = json.loads(r.stdout) if r.returncode == 0 else {"error": r.stderr.strip()}
+    return out
+
+
+def parameter_figure(st, problem, entries, qois, first, second):
+    """Two panels over the settings of a parameter study: a scalar per setting, and the QoI
+    errors / deviations per setting (log scale); a missing bar is a run that failed."""
+    plt = pyplot()
+    names = [e[0] for e in entries]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    axes[0].bar(range(len(names)), [e[1] if A.finite(e[1]) else 0 for e in entries], color="C0")
+    axes[0].set_ylabel(first)
+    width = 0.8 / max(len(qois), 1)
+    for k, q in enumerate(qois):
+        vals = [(e[2] or {}).get(q) for e in entries]
+        axes[1].bar([i + (k - (len(qois) - 1) / 2) * width for i in range(len(names))],
+                    [v if A.finite(v) and v > 0 else 0 for v in vals], width, label=q, color=f"C{k + 1}")
+    axes[1].set_yscale("symlog", linthresh=1e-6)
+    axes[1].set_ylabel(second)
+    axes[1].legend(fontsize=6)
+    for ax in axes:
+        ax.set_xticks(range(len(names)))
+        ax.set_xticklabels(names, rotation=60, ha="right", fontsize=6)
+        ax.grid(alpha=0.3, axis="y")
+    fig.suptitle(f"{problem}: {st.name} ({st.tier}); no bar: the run failed or is the baseline", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.out, f"{problem}.png"), dpi=100)
+    plt.close(fig)
+
+
+# --- α ---------------------------------------------------------------------------------------------
+def alpha(st):
+    tables, report = [], {"problems": {}}
+    qois_of = {pb: st.problems[pb]["qois"] for pb in st.cfg["problems"]}
+    for problem in st.cfg["problems"]:
+        qois = qois_of[problem]
+        rows, rep = [], {}
+        for integ in st.cfg["integrators"]:
+            key = st.key(problem, integ, "dt1")
+            s = st.summaries[key]
+            steps, rejected, npi = counters(s)
+            errs = [st.qoi_error(problem, s, q) for q in qois]
+            rows.append([st.label(integ), st.status_cell(s), steps, rejected, npi, st.cpu(s), dissipation(s),
+                         (s.get("energy") or {}).get("peak_energy_ratio")] + errs)
+            rep[integ] = {"status": s.get("status"), "completed": A.completed(s), "steps": steps,
+                          "rejected": rejected, "newton_per_step": npi, "cpu": st.cpu(s),
+                          "numerical_dissipation": dissipation(s), "qoi_errors": dict(zip(qois, errs))}
+        done = [i for i in st.cfg["integrators"] if rep[i]["completed"]]
+        newmarks = [i for i in done if st.integrators[i]["integrator"] == "newmark"]
+        gas = [i for i in done if st.integrators[i]["integrator"] == "generalized_alpha"]
+        need = []
+        if newmarks:
+            need.append("smallest Newmark γ that completes: " + st.label(min(
+                newmarks, key=lambda i: float(st.integrators[i]["params"]["gamma"]))))
+        if gas:
+            need.append("largest ρ∞ that completes: " + st.label(max(
+                gas, key=lambda i: float(st.integrators[i]["params"]["rho_inf"]))))
+        if not done:
+            need.append("no setting completes the window at dt0")
+        rep["answer"] = need
+        notes = [st.problems[problem]["description"], reference_note(st, problem),
+                 "at the default step dt0 = " + fmt(st.setting(problem, "dt0")) + " s; N/step: Newton iterations "
+                 "per accepted step; numerical dissipation: -balance / E_scale at the end (> 0 removed); "
+                 "E/E_in: peak of (KE + SE) / supplied energy (> 10 is a blow-up); err: relative QoI deviation "
+                 "from the reference", "; ".join(need)]
+        tables.append(Table(f"{problem}: numerical damping at the default step",
+                            ["integrator", "status", "steps", "rejected", "N/step", "CPU (s)", "num. dissipation",
+                             "E/E_in"] + [f"{q} err" for q in qois], rows, notes))
+        report["problems"][problem] = rep
+        parameter_figure(st, problem, [(st.label(i), rep[i]["numerical_dissipation"] if rep[i]["completed"] else None,
+                                        rep[i]["qoi_errors"]) for i in st.cfg["integrators"]], qois,
+                         "numerical dissipation", "relative QoI error")
+    # The spectral properties at the same parameters, measured by stepping each integrator.
+    omegas = st.cfg.get("omega_h", [0.1, 1, 10])
+    spec = spectral_rows(st.integrators, st.cfg["integrators"], omegas)
+    if spec is not None:
+        rows = []
+        for name, d in spec.items():
+            if "rows" not in d:
+                rows.append([st.label(name), "error: " + d.get("error", "?")[:60]] + [None] * 7)
+                continue
+            for r in d["rows"]:
+                m, c = r.get("measured") or {}, r.get("closed_form") or {}
+                rows.append([st.label(name), r["omega_h"], m.get("rho"), c.get("rho"), m.get("xi_bar"),
+                             c.get("xi_bar"), m.get("period_error"), c.get("period_error"), None])
+            ri = d.get("rho_inf") or {}
+            rows.append([st.label(name), "∞ (1e6)", ri.get("measured"), ri.get("closed_form"), None, None, None,
+                         None, None])
+        tables.append(Table("Spectral properties on the linear oscillator (measured by stepping the integrator, "
+                            "against the closed form)",
+                            ["integrator", "Ω = ωΔt", "ρ", "ρ closed", "ξ̄", "ξ̄ closed", "PE", "PE closed", ""],
+                            [r[:-1] for r in rows],
+                            ["ρ: spectral radius; ξ̄ = -ln|λ₁|/θ; PE = Ω/θ - 1 (λ₁ = |λ₁|e^{iθ} the principal "
+                             "root); undamped oscillator (ξ = 0)"]))
+        report["spectral"] = spec
+    st_ = st.stamp()
+    write_tables(st.out, st.name, tables, st_)
+    report["stamp"] = st_
+    return report
+
+
+# --- η and λ: problem-parameter variants -----------------------------------------------------------
+def variant_study(st, what):
+    tables, report = [], {"problems": {}}
+    baseline = st.cfg["baseline"]
+    for problem in st.cfg["problems"]:
+        qois = st.problems[problem]["qois"]
+        variants = C.study_variants(st.cfg, problem, st.tier)
+        rows, rep = [], {}
+        for integ in C.study_integrators(st.cfg, problem):
+            estimate = st.integrators[integ].get("args")  # the one-step Δt_crit runs
+            base = st.summaries[f"{st.tier}/{problem}~{baseline}/{integ}/dt1"]
+            for v in variants:
+                key = f"{st.tier}/{problem}~{v['name']}/{integ}/dt1"
+                s = st.summaries[key]
+                if estimate:
+                    p = s.get("parameters", {})
+                    num = lambda k: float(p[k]) if k in p else None  # noqa: E731
+                    w, xi, dtc = num("integrator.omega_max"), num("integrator.xi_max"), num("integrator.dt_crit")
+                    lam = float(v["set"].get("lambda", 0))
+                    formula = (2 / w) * ((1 + (lam * w / 2) ** 2) ** 0.5 - lam * w / 2) if w else None
+                    rep.setdefault(integ, {})[v["name"]] = {"omega_max": w, "xi_max": xi, "dt_crit": dtc,
+                                                            "dt_crit_formula": formula}
+                    rows.append([st.label(integ), v["name"], "estimate", None, None, None, w, xi, dtc, formula]
+                                + [None] * len(qois))
+                    continue
+                steps, rejected, npi = counters(s)
+                devs = [A.relative_error(A.qoi_value(s, q), A.qoi_value(base, q)) if A.completed(s) and
+                        A.completed(base) else None for q in qois]
+                speed = payload_speed(key) if A.completed(s) else None
+                rep.setdefault(integ, {})[v["name"]] = {"status": s.get("status"), "steps": steps,
+                                                        "newton_per_step": npi, "cpu": st.cpu(s),
+                                                        "qoi": {q: A.qoi_value(s, q) for q in qois},
+                                                        "deviation": dict(zip(qois, devs)), "final_speed": speed}
+                rows.append([st.label(integ), v["name"], st.status_cell(s), npi, st.cpu(s), speed, None, None, None,
+                             None] + devs)
+        cols = ["integrator", "variant", "status", "N/step", "CPU (s)", "payload |v| end (m/s)", "ω_max (rad/s)",
+                "ξ_max", "Δt_crit (s)", "Δt_crit formula (s)"] + [f"{q} dev" for q in qois]
+        keep = [i for i, c in enumerate(cols) if any(r[i] is not None for r in rows)]
+        notes = [st.problems[problem]["description"],
+                 f"dev: relative QoI deviation from the baseline variant {baseline}; N/step: Newton iterations per "
+                 "accepted step; window end t = " + fmt(variants[0].get("t_end") or st.setting(problem, "t_end")) +
+                 " s; " + ", ".join(f"{v['name']}: " + ", ".join(f"{k} = {x}" for k, x in v["set"].items())
+                                    for v in variants)]
+        if what == "lambda":
+            notes.append("Δt_crit formula: (2/ω_max)(√(1+ξ²) − ξ), ξ = λ ω_max / 2 with the same ω_max")
+        tables.append(Table(f"{problem}: {what}", [cols[i] for i in keep], [[r[i] for i in keep] for r in rows],
+                            notes))
+        integ = C.study_integrators(st.cfg, problem)[0]
+        parameter_figure(st, problem, [(v["name"], rep[integ][v["name"]].get("final_speed"),
+                                        rep[integ][v["name"]].get("deviation", {})) for v in variants], qois,
+                         "payload |v| at the end (m/s)", f"relative QoI deviation from {baseline}")
+        report["problems"][problem] = rep
+    st_ = st.stamp()
+    write_tables(st.out, st.name, tables, st_)
+    report["stamp"] = st_
+    return report
+
+
+def eta(st):
+    return variant_study(st, "eta")
+
+
+def lambda_(st):
+    return variant_study(st, "lambda")
+
+
+# --- stability -------------------------------------------------------------------------------------
+def stability(st):
+    searches = C.stability_searches(st.tier)
+    found = {}
+    for k in searches:
+        with open(os.path.join(R.run_dir(k), "search.json"), encoding="utf-8") as f:
+            found[k] = json.load(f)
+    rows, rep = [], {}
+    for problem in st.cfg["problems"]:
+        for integ in st.cfg["integrators"]:
+            d = found[f"{st.tier}/{problem}/{integ}/stability"]
+            lo, hi = d["largest_stable_factor"], d["smallest_failing_factor"]
+            cell = ("< " + fmt(d["trials"][0]["factor"]) if lo is None else
+                    (fmt(lo) if hi is not None else "≥ " + fmt(lo)))
+            est = d.get("dt_crit_estimate")
+            rows.append([problem, st.label(integ), cell, d["largest_stable_dt"], d["failure_mode"] or "none up to the bound",
+                         est, (d["largest_stable_dt"] / est) if est and d["largest_stable_dt"] else None,
+                         len(d["trials"])])
+            rep.setdefault(problem, {})[integ] = d
+    # The map: integrator × problem → largest stable Δt / dt0.
+    map_rows = []
+    for integ in st.cfg["integrators"]:
+        row = [st.label(integ)]
+        for problem in st.cfg["problems"]:
+            d = rep[problem][integ]
+            lo, hi = d["largest_stable_factor"], d["smallest_failing_factor"]
+            row.append("< " + fmt(d["trials"][0]["factor"]) if lo is None else (fmt(lo) if hi is not None else "≥ " + fmt(lo)))
+        map_rows.append(row)
+    tables = [Table("Stability map: largest completing Δt / dt0", ["integrator"] + st.cfg["problems"], map_rows,
+                    ["doubling from dt0 (halving if dt0 fails), then geometric bisection to "
+                     f"{100 * float({**st.cfg, **(st.cfg.get(st.tier) or {})}.get('resolution', 0.05)):g} %; ≥: no failure up to the search's bound "
+                     "(max_factor, and at least 8 steps in the window); central difference starts at its Δt_crit "
+                     "estimate"]),
+              Table("Stability: every search", ["problem", "integrator", "largest Δt / dt0", "largest Δt (s)",
+                                                "failure mode above it", "CD Δt_crit estimate (s)",
+                                                "measured / estimate", "trials"], rows)]
+    st_ = st.stamp_searches(found)
+    write_tables(st.out, st.name, tables, st_)
+    plt = pyplot()
+    import math as _m
+    grid = [[(rep[p][i]["largest_stable_factor"] or rep[p][i]["trials"][0]["factor"] / 2) for p in st.cfg["problems"]]
+            for i in st.cfg["integrators"]]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    im = ax.imshow([[_m.log2(x) for x in row] for row in grid], cmap="viridis", aspect="auto")
+    ax.set_xticks(range(len(st.cfg["problems"])))
+    ax.set_xticklabels(st.cfg["problems"], fontsize=7)
+    ax.set_yticks(range(len(st.cfg["integrators"])))
+    ax.set_yticklabels([st.label(i) for i in st.cfg["integrators"]], fontsize=6)
+    for r, integ in enumerate(st.cfg["integrators"]):
+        for c, p in enumerate(st.cfg["problems"]):
+            ax.text(c, r, map_rows[r][c + 1], ha="center", va="center", fontsize=6, color="w")
+    fig.colorbar(im, label="log2(largest completing Δt / dt0)")
+    ax.set_title(f"stability map ({st.tier})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.out, "stability.png"), dpi=100)
+    plt.close(fig)
+    return {"searches": rep, "stamp": st_}
+
+
+STUDY_FUNCTIONS = {"dt_convergence": dt_convergence, "energy_error": energy_error, "work_precision": work_precision,
+                   "alpha": alpha, "eta": eta, "lambda": lambda_, "stability": stability}
 
 
 def clean(x):

@@ -34,9 +34,16 @@ def main(argv):
     for study in C.STUDIES:
         cfg = C.load_yaml(f"{study}.yaml")
         out = os.path.join(C.HERE, "results", tier, study)
-        runs = C.study_runs(study, tier)
-        missing = [k for k in runs if not os.path.exists(os.path.join(C.HERE, "runs", k, "summary.json"))]
-        check(not missing, f"{study}: a summary for each of its {len(runs)} runs" + (f" (missing {missing[:3]})" if missing else ""))
+        if study == "stability":
+            runs = C.stability_searches(tier)
+            missing = [k for k in runs if not os.path.exists(os.path.join(C.HERE, "runs", k, "search.json"))]
+            check(not missing, f"{study}: a search result for each of its {len(runs)} searches"
+                  + (f" (missing {missing[:3]})" if missing else ""))
+        else:
+            runs = C.study_runs(study, tier)
+            missing = [k for k in runs if not os.path.exists(os.path.join(C.HERE, "runs", k, "summary.json"))]
+            check(not missing, f"{study}: a summary for each of its {len(runs)} runs"
+                  + (f" (missing {missing[:3]})" if missing else ""))
         md = os.path.join(out, f"{study}.md")
         check(os.path.exists(md), f"{study}: {os.path.relpath(md, C.HERE)}")
         if not os.path.exists(md):
@@ -49,12 +56,21 @@ def main(argv):
                 check(os.path.exists(p) and os.path.getsize(p) > 0, f"{study}: table {k} as {ext}")
         with open(os.path.join(out, f"{study}.json"), encoding="utf-8") as f:
             report = json.load(f)
+        if study == "stability":
+            check(os.path.exists(os.path.join(out, "stability.png")), f"{study}: figure stability.png")
+            body = text.split("#### Stability map", 1)[-1].split("\n#### ", 1)[0]
+            for integ in cfg["integrators"]:
+                lb = integrators[integ]["label"]
+                row = next((ln for ln in body.splitlines() if ln.startswith(f"| {lb} |")), None)
+                check(row is not None and row.count("|") == len(cfg["problems"]) + 2,
+                      f"{study}: map row of {lb} with a cell per problem")
+            continue
         for problem in cfg["problems"]:
             check(os.path.exists(os.path.join(out, f"{problem}.png")), f"{study}: figure {problem}.png")
             section = text.split(f"#### {problem}:", 1)
             body = section[1].split("\n#### ", 1)[0] if len(section) == 2 else ""
             rows = [ln for ln in body.splitlines() if ln.startswith("| ") and not ln.startswith("| integrator")]
-            labels = [integrators[i]["label"] for i in cfg["integrators"]]
+            labels = [integrators[i]["label"] for i in C.study_integrators(cfg, problem)]
             absent = [lb for lb in labels if not any(r.startswith(f"| {lb} |") for r in rows)]
             check(len(section) == 2 and not absent,
                   f"{study}: {problem} table has a row for each of {len(labels)} integrators"

@@ -16,6 +16,30 @@ integrators:
     label: "Newmark γ = 0.6"
     vary: dt
     order: 1
+  newmark_0.55:
+    integrator: newmark
+    params: {gamma: 0.55}
+    label: "Newmark γ = 0.55"
+    vary: dt
+    order: 1
+  newmark_0.7:
+    integrator: newmark
+    params: {gamma: 0.7}
+    label: "Newmark γ = 0.7"
+    vary: dt
+    order: 1
+  newmark_0.8:
+    integrator: newmark
+    params: {gamma: 0.8}
+    label: "Newmark γ = 0.8"
+    vary: dt
+    order: 1
+  newmark_1.0:
+    integrator: newmark
+    params: {gamma: 1.0}
+    label: "Newmark γ = 1.0"
+    vary: dt
+    order: 1
   genalpha_0:
     integrator: generalized_alpha
     params: {rho_inf: 0}
@@ -32,6 +56,18 @@ integrators:
     integrator: generalized_alpha
     params: {rho_inf: 0.8}
     label: "generalized-α ρ∞ = 0.8"
+    vary: dt
+    order: 2
+  genalpha_0.25:
+    integrator: generalized_alpha
+    params: {rho_inf: 0.25}
+    label: "generalized-α ρ∞ = 0.25"
+    vary: dt
+    order: 2
+  genalpha_1:
+    integrator: generalized_alpha
+    params: {rho_inf: 1}
+    label: "generalized-α ρ∞ = 1"
     vary: dt
     order: 2
   hht_0.8:
@@ -57,4 +93,11 @@ integrators:
     params: {max_order: 5}
     label: "IDA, max order 5"
     vary: rtol
+    order: null
+  cd_estimate:
+    integrator: central_difference
+    params: {dt_policy: free}
+    args: ["--max-steps", "1"]  # one step: its init's power iteration gives dt_crit, omega_max, xi_max
+    label: "central difference: Δt_crit estimate at t0"
+    vary: dt
     order: null

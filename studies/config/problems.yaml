@@ -73,3 +73,16 @@ problems:
     qois: [inflation_time, peak_line_tension, path_angle]
     probe: payload
     reference: {integrator: newmark_0.6, level: 32, check_level: 16}
+  taut_string:
+    kind: verification
+    description: "a taut string of 40 cable elements, T = 100 N, mu = 0.01 kg/m, EA = 1e5 N: f1 = 50 Hz, axial waves at 3.2 km/s (stiff)"
+    set: {}
+    tiers:
+      quick: {t_end: 0.04, output_every: 0.0002, dt0: 0.0001, wall_limit: 60}
+      full: {t_end: 0.1, output_every: 0.0002, dt0: 0.0001, wall_limit: 300}
+    levels: [1, 2, 4, 8]
+    rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
+    qois: [frequency]
+    order_qoi: frequency
+    probe: null
+    reference: known

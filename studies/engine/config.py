@@ -2,7 +2,10 @@
 
 A run is identified by its key "<tier>/<problem>/<integrator>/<level>", where level is "dt<k>"
 (the step dt0/k) or "rtol<i>" (IDA's i-th tolerance). The same key is the same command, so runs
-shared by several studies are run once.
+shared by several studies are run once. A study may vary a problem's parameters: its variant
+"<problem>~<name>" (extra --set parameters, its own window) is a problem of its own in the key.
+The stability study's searches are keyed "<tier>/<problem>/<integrator>/stability": one job each,
+which runs its trials itself (engine/stability_search.py).
 """
 import dataclasses
 import os
@@ -11,7 +14,7 @@ import yaml
 
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # studies/
 CONFIG = os.path.join(HERE, "config")
-STUDIES = ("dt_convergence", "energy_error", "work_precision")
+STUDIES = ("dt_convergence", "energy_error", "work_precision", "alpha", "eta", "lambda", "stability")
 
 
 def load_yaml(name):
@@ -60,12 +63,20 @@ def problem_tier(problems, name, tier):
     return p, t
 
 
-def make_run(tier, problems, integrators, problem, integrator, level):
+def make_run(tier, problems, integrators, problem, integrator, level, variant=None, extra_params=None):
+    """The run of `integrator` at `level` on `problem`, or on its variant {"name", "set", "t_end",
+    "args"} (the key's problem is then "<problem>~<name>")."""
     _, t = problem_tier(problems, problem, tier)
     if integrator not in integrators:
         raise ValueError(f"studies/config: unknown integrator '{integrator}' (integrators.yaml)")
     spec = integrators[integrator]
     params = dict(spec.get("params", {}))
+    params.update(extra_params or {})
+    if variant:
+        t = dict(t)
+        t["set"] = {**t["set"], **variant.get("set", {})}
+        if variant.get("t_end") is not None:
+            t["t_end"] = variant["t_end"]
     dt, rtol = float(t["dt0"]), None
     if level.startswith("dt"):
         dt /= int(level[2:])
@@ -80,8 +91,50 @@ def make_run(tier, problems, integrators, problem, integrator, level):
     for k, v in sorted(t["set"].items()):
         args += ["--set", f"{k}={text(v)}"]
     args += ["--t-end", text(float(t["t_end"])), "--dt", text(dt), "--output-every", text(float(t["output_every"]))]
-    return Run(tier, problem, integrator, level, dt, rtol, tuple(args), float(t.get("wall_limit", 600)),
-               bool(t.get("run_file", True)))
+    args += [str(a) for a in spec.get("args", [])]
+    if variant:
+        args += [str(a) for a in variant.get("args", [])]
+    name = f"{problem}~{variant['name']}" if variant else problem
+    wall = float(variant.get("wall_limit") or t.get("wall_limit", 600)) if variant else float(t.get("wall_limit", 600))
+    return Run(tier, name, integrator, level, dt, rtol, tuple(args), wall, bool(t.get("run_file", True)))
+
+
+def base_problem(name):
+    """The problems.yaml name of a run's problem ("cross~eta_x3" -> "cross")."""
+    return name.split("~", 1)[0]
+
+
+def study_integrators(cfg, problem):
+    """The integrators a study runs on a problem: its list, or its per-problem map."""
+    ints = cfg["integrators"]
+    if isinstance(ints, dict):
+        v = ints[problem]
+        return v if isinstance(v, list) else [v]
+    return ints
+
+
+def study_variants(cfg, problem, tier):
+    """A study's variants of a problem in a tier: [{"name", "set", "t_end", "args", ...}]; [] for
+    a study that runs the problem as it is. A tier's "t_end" (per problem) applies to every variant."""
+    vs = (cfg.get("variants") or {}).get(problem)
+    if not vs:
+        return []
+    t_end = ((cfg.get("windows") or {}).get(tier) or {}).get(problem)
+    out = []
+    for name, v in vs.items():
+        v = dict(v or {})
+        tiers = v.pop("tiers", {}) or {}
+        v.update(tiers.get(tier, {}))
+        v["name"] = name
+        common = ((cfg.get("common") or {}).get(tier) or {}).get(problem) or {}
+        v["set"] = {**common, **v.get("set", {})}
+        if t_end is not None and "t_end" not in v:
+            v["t_end"] = t_end
+        wall = ((cfg.get("wall_limits") or {}).get(tier) or {}).get(problem)
+        if wall is not None:
+            v.setdefault("wall_limit", wall)
+        out.append(v)
+    return out
 
 
 def levels_of(problems, integrators, problem, integrator, tier):
@@ -105,14 +158,70 @@ def reference_runs(tier, problems, integrators, problem):
     return [dataclasses.replace(r, wall_limit=float(ref.get("wall_limit", 4 * r.wall_limit))) for r in runs]
 
 
+@dataclasses.dataclass(frozen=True)
+class Search:
+    """One stability search: the largest step of `integrator` that completes `problem`'s window."""
+    tier: str
+    problem: str
+    integrator: str
+    args: tuple  # parabench arguments without --dt
+    dt0: float  # the problem's base step (s): the search reports multiples of it
+    wall_limit: float  # per trial (s)
+    start_from_estimate: bool  # central difference: start at its Δt_crit estimate
+    max_factor: float  # the search's upper bound on f (max_factor, and t_end / (8 dt0))
+
+    @property
+    def key(self):
+        return f"{self.tier}/{self.problem}/{self.integrator}/stability"
+
+
+def stability_searches(tier):
+    """The stability study's searches in a tier: {key: Search}."""
+    cfg = load_yaml("stability.yaml")
+    problems = load_yaml("problems.yaml")["problems"]
+    integrators = load_yaml("integrators.yaml")["integrators"]
+    out = {}
+    for problem in cfg["problems"]:
+        w = cfg["windows"][tier][problem]
+        for integ in cfg["integrators"]:
+            explicit = integrators[integ]["integrator"] == "central_difference"
+            t_end = float(w.get("cd_t_end", w["t_end"]) if explicit else w["t_end"])
+            variant = {"name": "stability", "set": w.get("set", {}), "t_end": t_end}
+            extra = (cfg.get("integrator_params") or {}).get(integ, {})
+            r = make_run(tier, problems, integrators, problem, integ, "dt1", variant, extra)
+            args = list(r.args)
+            for opt in ("--dt", "--output-every"):
+                i = args.index(opt)
+                del args[i:i + 2]
+            args += ["--output-every", text(t_end)]
+            _, t = problem_tier(problems, problem, tier)
+            dt0 = float(w.get("dt0", t["dt0"]))
+            bound = float((cfg.get(tier) or {}).get("max_factor", cfg.get("max_factor", 64)))
+            s = Search(tier, problem, integ, tuple(args), dt0, float(w["wall_limit"]), explicit,
+                       min(bound, t_end / (8 * dt0)))
+            out[s.key] = s
+    return out
+
+
 def study_runs(study, tier):
-    """Every run a study needs in a tier: {key: Run}."""
+    """Every run a study needs in a tier: {key: Run} (the stability study: none, its searches run
+    their own trials)."""
     cfg = load_yaml(f"{study}.yaml")
     problems = load_yaml("problems.yaml")["problems"]
     integrators = load_yaml("integrators.yaml")["integrators"]
     runs = {}
+    if study == "stability":
+        return runs
     for problem in cfg["problems"]:
-        for integ in cfg["integrators"]:
+        variants = study_variants(cfg, problem, tier)
+        if variants:
+            for integ in study_integrators(cfg, problem):
+                for v in variants:
+                    r = make_run(tier, problems, integrators, problem, integ, "dt1", v, v.get("params"))
+                    runs[r.key] = r
+            if not cfg.get("references", False):
+                continue
+        for integ in study_integrators(cfg, problem):
             levels = levels_of(problems, integrators, problem, integ, tier)
             if "level" in cfg:  # one level: the default step (dt0), IDA's middle tolerance
                 levels = [levels[0] if levels[0].startswith("dt") else levels[len(levels) // 2]]

@@ -1,0 +1,29 @@
+# λ (stiffness-proportional damping, C = η M + λ K): λ ∈ {0, 1e-5, 1e-4, 1e-3} s with each
+# problem's default integrator at its default step: QoI deviation from λ = 0, Newton iterations
+# per step (J leaves out ∂(λ K(u) v)/∂u), cost; and central difference's critical step, which λ
+# lowers, from its power iteration at t0 (a one-step run): ω_max, ξ_max = λ ω_max / 2 and
+# Δt_crit = (2/ω_max)(√(1 + ξ²) − ξ), against the λ = 0 value.
+study: lambda
+title: "λ: stiffness-proportional damping"
+problems: [cross, parafoil, ringslot]
+integrators: {cross: [genalpha_0, cd_estimate], parafoil: [newmark_0.6, cd_estimate], ringslot: [newmark_0.6, cd_estimate]}
+baseline: lambda_0
+wall_limits:
+  quick: {cross: 20, parafoil: 20, ringslot: 20}
+  full: {cross: 120, parafoil: 120, ringslot: 120}
+variants:
+  cross:
+    lambda_0: {set: {lambda: 0.0}}
+    lambda_1e-5: {set: {lambda: 1.0e-5}}
+    lambda_1e-4: {set: {lambda: 1.0e-4}}
+    lambda_1e-3: {set: {lambda: 1.0e-3}}
+  parafoil:
+    lambda_0: {set: {lambda: 0.0}}
+    lambda_1e-5: {set: {lambda: 1.0e-5}}
+    lambda_1e-4: {set: {lambda: 1.0e-4}}
+    lambda_1e-3: {set: {lambda: 1.0e-3}}
+  ringslot:
+    lambda_0: {set: {lambda: 0.0}}
+    lambda_1e-5: {set: {lambda: 1.0e-5}}
+    lambda_1e-4: {set: {lambda: 1.0e-4}}
+    lambda_1e-3: {set: {lambda: 1.0e-3}}

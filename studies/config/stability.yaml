@@ -1,0 +1,32 @@
+# Stability stress test: for every integrator on every problem, the largest step Δt = f·dt0 that
+# completes the problem's window (status ok: no Newton or cut-back failure, no blow-up), found by
+# doubling f from 1 (halving if dt0 fails) and then bisecting the bracket geometrically to
+# `resolution`; the failure mode at the smallest failing step. Central difference (dt_policy
+# free, so that it may step above its limit) starts at its own Δt_crit estimate, and its trials
+# use the shorter window cd_t_end (thousands of explicit steps). A search is bounded above by
+# max_factor and by t_end / 8 (at least eight steps in the window). Output only at the end: an
+# output interval would cap the step.
+study: stability
+title: "Stability: the largest step that completes the window"
+problems: [pendulum, taut_string, cross, parafoil, ringslot]
+integrators: [newmark_0.5, newmark_0.6, genalpha_0, genalpha_0.5, genalpha_0.8, hht_0.8, central]
+integrator_params:
+  central: {dt_policy: free}
+resolution: 0.05
+max_factor: 64
+min_factor: 0.015625
+# The quick tier (CI) checks the workflow end to end: a coarser bisection, a smaller bracket.
+quick: {resolution: 0.25, max_factor: 8, min_factor: 0.125}
+windows:
+  quick:
+    pendulum: {t_end: 3.2, wall_limit: 10}
+    taut_string: {t_end: 0.04, wall_limit: 10}
+    cross: {set: {smoke: true}, t_end: 1.0, cd_t_end: 0.05, wall_limit: 10}
+    parafoil: {set: {smoke: true}, t_end: 0.3, cd_t_end: 0.02, wall_limit: 10}
+    ringslot: {set: {smoke: true}, t_end: 0.04, cd_t_end: 0.004, wall_limit: 10}
+  full:
+    pendulum: {t_end: 6.4, wall_limit: 60}
+    taut_string: {t_end: 0.1, wall_limit: 60}
+    cross: {t_end: 2.0, cd_t_end: 0.1, wall_limit: 60}
+    parafoil: {t_end: 1.0, cd_t_end: 0.05, wall_limit: 60}
+    ringslot: {t_end: 0.1, cd_t_end: 0.01, wall_limit: 60}
