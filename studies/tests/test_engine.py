@@ -147,12 +147,71 @@ class Config(unittest.TestCase):
     def test_every_study_expands_for_both_tiers(self):
         for tier in ("quick", "full"):
             for study in C.STUDIES:
-                runs = C.study_runs(study, tier)
+                runs = C.study_runs(study, tier) if study != "stability" else {}
+                if study == "stability":
+                    searches = C.stability_searches(tier)
+                    self.assertEqual(len(searches), 35)
+                    for key, srch in searches.items():
+                        self.assertEqual(key, srch.key)
+                        self.assertNotIn("--dt", srch.args)  # the search sets it
+                        self.assertGreaterEqual(srch.max_factor, 0.1)
+                    continue
                 self.assertTrue(runs)
                 for key, r in runs.items():
                     self.assertEqual(key, r.key)
                     self.assertIn("--problem", r.args)
                     self.assertTrue(r.dt > 0)
+
+    def test_variants_are_problems_of_their_own_with_their_parameters(self):
+        runs = C.study_runs("eta", "full")
+        r = runs["full/cross~eta_x3/genalpha_0/dt1"]
+        self.assertIn("eta=1000", r.args)
+        self.assertEqual(r.args[r.args.index("--t-end") + 1], "3.5")  # the study's window
+        ramp = runs["full/cross~ramp_x2/genalpha_0/dt1"]
+        self.assertEqual(ramp.args[ramp.args.index("--t-end") + 1], "5.5")  # its own: past its ramp
+        quick = C.study_runs("eta", "quick")["quick/cross~eta_x1/genalpha_0/dt1"]
+        self.assertIn("eta_ramp=0.4", quick.args)  # the tier's common setting
+        self.assertEqual(C.base_problem("cross~eta_x3"), "cross")
+
+    def test_stability_search_brackets_and_bisects_to_the_resolution(self):
+        from engine import stability_search as S
+
+        class Fake(S.Searcher):
+            """Trials pass below a known limit, without running parabench."""
+
+            def __init__(self, limit, **kw):
+                srch = C.Search("quick", "p", "i", (), 1.0, 1.0, False, 64.0)
+                super().__init__(srch, None, kw.get("resolution", 0.05), 64.0, 1 / 64)
+                self.limit = limit
+
+            def trial(self, f):
+                t = {"factor": f, "passes": f <= self.limit, "failure_mode": None if f <= self.limit else "energy growth",
+                     "reason": ""}
+                self.trials[f] = t
+                return t
+
+        for limit in (0.3, 1.0, 5.7, 1000.0):
+            d = Fake(limit).run()
+            if limit > 64:
+                self.assertFalse(d["bounded_above"])
+                self.assertEqual(d["largest_stable_factor"], 64.0)
+                continue
+            lo, hi = d["largest_stable_factor"], d["smallest_failing_factor"]
+            self.assertLessEqual(lo, limit)
+            self.assertGreater(hi, limit)
+            self.assertLessEqual(hi / lo, 1.05)
+            self.assertEqual(d["failure_mode"], "energy growth")
+
+    def test_failure_modes(self):
+        from engine import stability_search as S
+
+        self.assertEqual(S.failure_mode({"status": "unstable", "reason": "KE + SE ... times the energy"}),
+                         "energy growth")
+        self.assertEqual(S.failure_mode({"status": "fatal", "reason": "unstable at t = 1: non-finite state"}),
+                         "non-finite state")
+        self.assertIn("Newton divergence", S.failure_mode({"status": "recoverable", "reason": "Newton: no convergence"}))
+        self.assertEqual(S.failure_mode({"status": "wall_limit", "reason": ""}), "wall-time limit")
+        self.assertIsNone(S.failure_mode({"status": "ok"}))
 
     def test_levels_halve_the_step_and_ida_varies_rtol(self):
         problems = C.load_yaml("problems.yaml")["problems"]
