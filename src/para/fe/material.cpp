@@ -1,5 +1,6 @@
 #include "para/fe/material.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -45,6 +46,91 @@ double StVenantKirchhoff::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3&
   D = tangent(Ac);
   n = D * e;
   return 0.5 * n.dot(e);
+}
+
+void principal_green_strains(const Mat2& Ac, const Vec3& e, double& E1, double& E2) {
+  // Mixed components γ^α_β = A^αλ γ_λβ; r = ½(E1 − E2) = √(¼(Γ11 − Γ22)² + Γ12 Γ21), which has
+  // no cancellation between ¼ I1² and I2 when the two strains are close.
+  const double g11 = e[0], g22 = e[1], g12 = 0.5 * e[2];
+  const double m11 = Ac(0, 0) * g11 + Ac(0, 1) * g12, m12 = Ac(0, 0) * g12 + Ac(0, 1) * g22;
+  const double m21 = Ac(1, 0) * g11 + Ac(1, 1) * g12, m22 = Ac(1, 0) * g12 + Ac(1, 1) * g22;
+  const double half_diff = 0.5 * (m11 - m22);
+  const double r = std::sqrt(std::max(0.0, half_diff * half_diff + m12 * m21));
+  const double mean = 0.5 * (m11 + m22);
+  E1 = mean + r;
+  E2 = mean - r;
+}
+
+TensionFieldMembrane::TensionFieldMembrane(double E, double nu, double h, double rho, std::string_view where)
+    : svk_(E, nu, h, where), rho_(rho) {
+  if (!std::isfinite(rho) || rho < 0 || rho >= 1)
+    throw InputError(std::string(where) + ": residual stiffness must lie in [0, 1) (got " + fmt(rho) + ")");
+}
+
+TensionFieldMembrane::State TensionFieldMembrane::state(const Mat2& Ac, const Vec3& e) const {
+  double E1, E2;
+  principal_green_strains(Ac, e, E1, E2);
+  if (E1 <= 0) return State::slack;
+  if (E2 + svk_.poisson_ratio() * E1 > 0) return State::taut;
+  return State::wrinkled;
+}
+
+double TensionFieldMembrane::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3& D) const {
+  double E1, E2;
+  principal_green_strains(Ac, e, E1, E2);
+  const double nu = svk_.poisson_ratio();
+  if (E1 > 0 && E2 + nu * E1 > 0) return svk_.evaluate(Ac, e, n, D);  // taut: W = W_SVK
+  double W = 0;
+  if (E1 > 0) {
+    // Wrinkled: W = ½ hE E1², E1 = ½ I1 + r, r² = ¼ I1² − I2 (Voigt e = [γ11, γ22, 2γ12]):
+    //   ∂I1/∂e = a = [A^11, A^22, A^12],  I2 = det(A^αβ) (γ11 γ22 − γ12²),
+    //   ∂(r²)/∂e = q = ½ I1 a − det(A^αβ) [γ22, γ11, −γ12],  ∂E1/∂e = ½ a + q/(2r),
+    //   ∂²E1/∂e² = (½ a aᵀ − det(A^αβ) H)/(2r) − q qᵀ/(4r³),  H = ∂²(γ11γ22 − γ12²)/∂e².
+    const double hE = svk_.youngs_modulus() * svk_.thickness();
+    const double r = 0.5 * (E1 - E2), I1 = E1 + E2, detA = Ac.determinant();
+    const Vec3 a(Ac(0, 0), Ac(1, 1), Ac(0, 1));
+    const Vec3 q = 0.5 * I1 * a - detA * Vec3(e[1], e[0], -0.5 * e[2]);
+    const Vec3 dE1 = 0.5 * a + q / (2 * r);
+    Mat3 H;
+    H << 0, 1, 0, 1, 0, 0, 0, 0, -0.5;
+    const Mat3 d2E1 = (0.5 * a * a.transpose() - detA * H) / (2 * r) - q * q.transpose() / (4 * r * r * r);
+    W = 0.5 * hE * E1 * E1;
+    n = hE * E1 * dE1;
+    D = hE * (dE1 * dE1.transpose() + E1 * d2E1);
+  } else {
+    n.setZero();
+    D.setZero();
+  }
+  if (rho_ > 0) {
+    // W_ρ = (1 − ρ) W + ρ W_SVK and its derivatives.
+    Vec3 n_svk;
+    Mat3 D_svk;
+    const double W_svk = svk_.evaluate(Ac, e, n_svk, D_svk);
+    W = (1 - rho_) * W + rho_ * W_svk;
+    n = (1 - rho_) * n + rho_ * n_svk;
+    D = (1 - rho_) * D + rho_ * D_svk;
+  }
+  return W;
+}
+
+const std::vector<std::string_view>& membrane_law_names() {
+  static const std::vector<std::string_view> names{"svk", "tension_field"};
+  return names;
+}
+
+std::shared_ptr<const MembraneMaterial> make_membrane_law(std::string_view law, double E, double nu, double h,
+                                                          double residual_stiffness, std::string_view where) {
+  if (law == "svk") {
+    if (residual_stiffness != 0)
+      throw InputError(std::string(where) +
+                       ": a residual stiffness applies to the tension_field law only (got " +
+                       fmt(residual_stiffness) + " with svk)");
+    return std::make_shared<StVenantKirchhoff>(E, nu, h, where);
+  }
+  if (law == "tension_field")
+    return std::make_shared<TensionFieldMembrane>(E, nu, h, residual_stiffness, where);
+  throw InputError(std::string(where) + ": unknown membrane law '" + std::string(law) +
+                   "' (expected svk or tension_field)");
 }
 
 }  // namespace para

@@ -4,6 +4,7 @@
 /// (curvilinear) coordinates, Voigt order e = [γ11, γ22, 2γ12], n = [n^11, n^22, n^12].
 #include <memory>
 #include <string_view>
+#include <vector>
 
 #include "para/types.hpp"
 
@@ -37,5 +38,54 @@ class StVenantKirchhoff final : public MembraneMaterial {
  private:
   double E_, nu_, h_;
 };
+
+/// Tension-field (wrinkling) membrane: Pipkin's relaxed energy of the St Venant–Kirchhoff law
+/// (docs/formulation.md §2.1; A. C. Pipkin, IMA J. Appl. Math. 36 (1986) 85–99; the same stress
+/// as the mixed stress–strain criterion of Roddeman et al., J. Appl. Mech. 54 (1987) 884–892, and
+/// Kang & Im, Comput. Methods Appl. Mech. Eng. 141 (1997) 1–13). With the principal Green strains
+/// E1 ≥ E2 (eigenvalues of γ^α_β = A^αλ γ_λβ), k = hE/(1−ν²) and ⟨x⟩ = max(x, 0):
+///   W = ½ hE ⟨E1⟩² + ½ k ⟨E2 + ν E1⟩²,
+/// which is the SVK energy ½ k (E1² + E2² + 2ν E1 E2) when taut (E2 + ν E1 > 0, i.e. both
+/// principal stresses > 0), the uniaxial ½ hE E1² when wrinkled (E1 > 0 ≥ E2 + ν E1: the minor
+/// stress vanishes, the wrinkling strain E2 + ν E1 ≤ 0 is removed) and 0 when slack (E1 ≤ 0).
+/// n = ∂W/∂e is continuous (W is C¹); the tangent D = ∂²W/∂e² jumps across the state boundaries.
+/// Wrinkled, with I1 = γ^α_α, I2 = det γ^α_β, r = ½(E1 − E2) = √(¼ I1² − I2) ≥ ½(1+ν) E1 > 0:
+///   n = hE E1 ∂E1/∂e,  D = hE (∂E1/∂e ⊗ ∂E1/∂e + E1 ∂²E1/∂e²),  E1 = ½ I1 + r,
+/// all in closed form (no eigenvector derivative singularity: r never vanishes there).
+/// Why this formulation: being an energy, the stress, the tangent and the energy the ledger uses
+/// are one function and its derivatives, exact in all three states; the state is decided by the
+/// strain alone (no iteration for the wrinkle direction, which for an isotropic law is the minor
+/// principal strain direction). A residual stiffness ρ ∈ [0, 1) optionally keeps a fraction of
+/// the SVK energy in compression, W_ρ = (1 − ρ) W + ρ W_SVK (a regularisation of the slack and
+/// wrinkled states: their tangent is ρ D_SVK instead of singular).
+class TensionFieldMembrane final : public MembraneMaterial {
+ public:
+  enum class State : int { taut = 0, wrinkled = 1, slack = 2 };
+  /// Throws InputError unless E > 0, −1 < ν < ½, h > 0 and 0 ≤ ρ < 1 (all finite).
+  TensionFieldMembrane(double youngs_modulus, double poisson_ratio, double thickness,
+                       double residual_stiffness = 0, std::string_view where = "membrane material");
+  std::string_view name() const override { return "tension_field"; }
+  double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
+  /// The state at Green strain e (taut: E2 + ν E1 > 0; slack: E1 ≤ 0; else wrinkled).
+  State state(const Mat2& A_contra, const Vec3& e) const;
+  double residual_stiffness() const { return rho_; }
+  const StVenantKirchhoff& taut_law() const { return svk_; }
+
+ private:
+  StVenantKirchhoff svk_;
+  double rho_;
+};
+
+/// Principal Green strains E1 ≥ E2 at e (the eigenvalues of γ^α_β).
+void principal_green_strains(const Mat2& A_contra, const Vec3& e, double& E1, double& E2);
+
+/// Names of the membrane laws a scene or problem may select ("svk", "tension_field").
+const std::vector<std::string_view>& membrane_law_names();
+
+/// The law `law` (one of membrane_law_names()) with E, ν, h and, for "tension_field", the
+/// residual stiffness ρ (must be 0 for "svk"). Throws InputError naming `where` otherwise.
+std::shared_ptr<const MembraneMaterial> make_membrane_law(std::string_view law, double youngs_modulus,
+                                                          double poisson_ratio, double thickness,
+                                                          double residual_stiffness, std::string_view where);
 
 }  // namespace para
