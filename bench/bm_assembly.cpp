@@ -37,6 +37,31 @@ void BM_MembraneInternal(benchmark::State& st) {
 BENCHMARK(BM_MembraneInternal<3>)->Arg(0)->Arg(1)->ArgName("tangent");
 BENCHMARK(BM_MembraneInternal<4>)->Arg(0)->Arg(1)->ArgName("tangent");
 
+/// Cost of the tension-field law against St Venant–Kirchhoff (docs/formulation.md §2.1), per
+/// element with the tangent: range(0) = law (0 SVK, 1 tension field), range(1) = the element's
+/// state (0 taut: stretched 1 % both ways; 1 wrinkled: 1 % along x, −2 % along y; 2 slack: −1 %).
+template <int NN>
+void BM_MembraneLaw(benchmark::State& st) {
+  const auto Y = element_nodes<NN>();
+  const auto g = MembraneGeometry<NN>::make(Y, "bench");
+  const StVenantKirchhoff svk(0.207e9, 0.3, 3.048e-5);
+  const TensionFieldMembrane tf(0.207e9, 0.3, 3.048e-5);
+  const MembraneMaterial& mat = st.range(0) == 0 ? static_cast<const MembraneMaterial&>(svk) : tf;
+  const double stretch[3][2] = {{1.01, 1.01}, {1.01, 0.98}, {0.99, 0.99}};
+  const auto& s = stretch[st.range(1)];
+  auto x = Y;
+  for (auto& p : x) p = Vec3(s[0] * p.x(), s[1] * p.y(), 0.001 * p.x());
+  MembraneVec<NN> R;
+  MembraneMat<NN> K;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(membrane_internal<NN>(g, mat, x, R, &K));
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_MembraneLaw<3>)->ArgsProduct({{0, 1}, {0, 1, 2}})->ArgNames({"law", "state"});
+BENCHMARK(BM_MembraneLaw<4>)->ArgsProduct({{0, 1}, {0, 1, 2}})->ArgNames({"law", "state"});
+
 void BM_CableInternal(benchmark::State& st) {
   CableVec R;
   CableMat K;

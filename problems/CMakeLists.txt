@@ -2,6 +2,7 @@
 add_library(para_problems
   demo_scene.cpp
   verification.cpp
+  membrane_law.cpp
   cross.cpp
   parafoil.cpp
   ringslot.cpp

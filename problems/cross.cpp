@@ -50,6 +50,7 @@
 #include <string>
 #include <vector>
 
+#include "membrane_law.hpp"
 #include "para/structural_model.hpp"
 #include "parachute_qoi.hpp"
 
@@ -91,6 +92,7 @@ struct Options {
   int line_segments = 0;
   double control_extension = 0, control_start = 0, control_duration = 0;
   double initial_speed = 0, fold_gap = 0;
+  MembraneLawChoice membrane_law;
 };
 
 /// Generated model data: the scene (reference = flat cut pattern) and the folded initial positions.
@@ -145,6 +147,7 @@ Layout build_layout(const Options& o) {
   Layout L;
   Scene& s = L.scene;
   s.membrane_properties.push_back({"fabric", kYoungs, kPoisson, kThickness, kDensity, nullptr});
+  apply_membrane_law(o.membrane_law, s);
   // Edge tapes and lines: same cable (paper Sec. V); drag on both (docs/formulation.md §5).
   const double EA = kYoungs * kCableArea, rhoA = kDensity * kCableArea;
   s.cable_properties.push_back({"tape", EA, rhoA, o.tape_width, o.cable_drag_coefficient});
@@ -293,6 +296,7 @@ class CrossProblem final : public Problem {
     o_.eta_hold = p.real("eta_hold");
     o_.eta_ramp = p.real("eta_ramp");
     o_.lambda = p.real("lambda");
+    o_.membrane_law = membrane_law_choice(p);
     o_.pressure = p.real("pressure");
     o_.payload_mass = p.real("payload_mass");
     o_.payload_drag_area = p.real("payload_drag_area");
@@ -395,7 +399,7 @@ void register_cross_problem(Registry<Problem>& r) {
   using S = ParamSpec;
   r.add(
       "cross",
-      {
+      with_membrane_law({
           S::real("mesh_size", 0.1, 0.01, 0.6,
                   "element size (m); cells per square side = 2 round(0.6/mesh_size)"),
           S::boolean("smoke", false, "coarse (mesh_size 0.3 unless given), short (2 s) variant for tests"),
@@ -420,7 +424,7 @@ void register_cross_problem(Registry<Problem>& r) {
           S::real("initial_speed", 0.0, 0, 100, "initial descent speed of every node (m/s); eta(t) damps it"),
           S::real("fold_gap", 0.02, 0, 0.1, "gap between folded layers (m); arm k is k gaps below the centre")
               .open_min(),
-      },
+      }),
       [](const ResolvedParams& p) { return std::make_unique<CrossProblem>(p); },
       "cross canopy (docs/problems.md A): opening from the folded state, descent, box-pattern control");
 }

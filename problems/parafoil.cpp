@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "membrane_law.hpp"
 #include "para/status.hpp"
 #include "para/structural_model.hpp"
 #include "parachute_qoi.hpp"
@@ -79,6 +80,7 @@ struct Airfoil {
 struct Config {
   double mesh_size = 0.1;
   bool smoke = false;
+  MembraneLawChoice membrane_law;
   double eta = 0, eta_end = 0, eta_ramp = 0, lambda = 0;
   double payload_mass = 0, payload_drag_area = 0;
   double glide_speed = 0, cp_internal = 0, cp_top_le = 0, cp_top_te = 0, cp_bottom = 0, cp_side = 0;
@@ -225,6 +227,7 @@ Layout build(const Config& c) {
   const double diameter = std::sqrt(4 * kCableArea / std::numbers::pi);  // 3.44 mm
   s.membrane_properties.push_back({"fabric", kE, kNu, kThickness, kDensity, nullptr});
   s.membrane_properties.push_back({"symmetry_rib", kE, kNu, 0.5 * kThickness, kDensity, nullptr});
+  apply_membrane_law(c.membrane_law, s);
   s.cable_properties.push_back({"line", EA, rhoA, diameter, c.line_drag});
   s.cable_properties.push_back({"symmetry_line", 0.5 * EA, 0.5 * rhoA, 0.5 * diameter, c.line_drag});
   // The riser carries the whole half payload (~400 N): a webbing strap, not a line (stated EA).
@@ -515,7 +518,7 @@ void register_parafoil_problem(Registry<Problem>& r) {
   const double inf = std::numeric_limits<double>::infinity();
   r.add(
       "parafoil",
-      {
+      with_membrane_law({
           S::real("mesh_size", 0.3, 0.02, 1.0, "element size (m)"),
           S::boolean("smoke", false, "short variant (t_end = 1 s unless given) for tests"),
           S::real("eta", 500.0, 0, 1e5, "peak mass damping eta at t = 0 (1/s)").open_min(),
@@ -555,10 +558,11 @@ void register_parafoil_problem(Registry<Problem>& r) {
           S::real("t_end", 60.0, 0, inf, "end time (s); smoke: 1 unless given").open_min(),
           S::real("dt", 0.005, 0, 1, "suggested step (s)").open_min(),
           S::real("output_every", 0.05, 0, 10, "output interval (s)").open_min(),
-      },
+      }),
       [](const ResolvedParams& p) -> std::unique_ptr<Problem> {
         Config c;
         c.smoke = p.boolean("smoke");
+        c.membrane_law = membrane_law_choice(p);
         c.mesh_size = p.real("mesh_size");
         c.eta = p.real("eta"), c.eta_end = p.real("eta_end"), c.eta_ramp = p.real("eta_ramp");
         c.lambda = p.real("lambda");

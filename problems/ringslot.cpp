@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "membrane_law.hpp"
 #include "para/structural_model.hpp"
 #include "parachute_qoi.hpp"
 
@@ -75,7 +76,8 @@ class RingSlot final : public Problem {
         drag_coefficient_(p.real("drag_coefficient")),
         fill_time_(p.real("fill_time")),
         fold_ratio_(p.real("fold_ratio")),
-        edge_tapes_(p.boolean("edge_tapes")) {
+        edge_tapes_(p.boolean("edge_tapes")),
+        membrane_law_(membrane_law_choice(p)) {
     // Mesh: n_r elements across each ring (width w), n_g around each gore, even so that the gore
     // centreline (the fold) is a mesh line: n_r = round(w/h), n_g = 2 round(π D0/(56 h)), h the
     // mesh size; the default 0.08 m gives 2 × 4, the smoke 0.16 m 1 × 2.
@@ -248,6 +250,7 @@ class RingSlot final : public Problem {
     Scene s;
     s.nodes = L.flat;
     s.membrane_properties.push_back({"fabric", kE, kNu, kThickness, kDensity, nullptr});
+    apply_membrane_law(membrane_law_, s);
     // Every cable has the common area A. Lines, riser and the hoop tapes (vent and skirt bands,
     // ring edges) take drag as round cords, d = √(4A/π) = 3.44 mm, C_D,n = 1 (circular cylinder,
     // Re ~ 10³–10⁴). The radial tapes are 1 in (25.4 mm) wide tapes lying on the fabric, broadside
@@ -378,6 +381,7 @@ class RingSlot final : public Problem {
   double t_end_, eta_, lambda_, payload_mass_, payload_drag_area_, speed_, vent_diameter_, line_length_,
       riser_length_, pressure_coefficient_, drag_coefficient_, fill_time_, fold_ratio_;
   bool edge_tapes_;
+  MembraneLawChoice membrane_law_;
   double ring_width_ = 0, slot_width_ = 0, phi_ = 0, alpha_s_ = 0, alpha_c_ = 0;
   int n_r_ = 0, n_g_ = 0;
   double total_mass_ = 0, reference_descent_speed_ = 0;
@@ -390,38 +394,42 @@ void register_ringslot_problem(Registry<Problem>& r) {
   using S = ParamSpec;
   r.add(
       "ringslot",
-      {S::boolean("smoke", false, "coarse, short variant: mesh_size and t_end default to 0.16 m and 0.25 s"),
-       S::real(
-           "mesh_size", 0.08, 0.01, 0.5,
-           "element size h (m): round(w/h) elements across each ring (w = 0.159 m), 2 round(pi D0/(56 h)) "
-           "around each gore; 0.08 gives 2 x 4, 0.16 gives 1 x 2")
-           .derived_default(
-               [](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeMeshSize : 0.08; },
-               "0.16 if smoke, else 0.08"),
-       S::real("eta", 0.05, 0, 100, "mass-proportional damping (1/s), held to 3 s, ramped to 0 at 4 s"),
-       S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
-       S::real("payload_mass", 20.0, 0, 1e4, "payload mass (kg)").open_min(),
-       S::real("payload_drag_area", 0.25, 0, 100, "payload C_D S (m^2)"),
-       S::real("speed", 30.0, 0, 200, "initial speed of every node along -x (m/s)"),
-       S::real("vent_diameter", 0.3, 0, 1.0, "vent diameter (m)").open_min(),
-       S::real("line_length", 3.0, 0, 100, "cut length of each suspension line (m)").open_min(),
-       S::real("riser_length", 1.0, 0, 100, "cut length of the riser, confluence to payload (m)").open_min(),
-       S::integer("line_segments", 4, 1, 100, "cable elements per suspension line"),
-       S::real("pressure_coefficient", 1.2, 0, 10,
-               "c_p: canopy pressure = c_p x fill fraction x dynamic pressure of the reference flight"),
-       S::real("drag_coefficient", 0.55, 0, 10, "C_D0 on S0 = pi D0^2/4 of the reference flight").open_min(),
-       S::real("fill_time", 0.6, 0, 10,
-               "the reference canopy fills (drag area and pressure) over this time (s)")
-           .open_min(),
-       S::real("fold_ratio", 0.35, 0, 1, "folded bundle: centreline cone angle / seam cone angle")
-           .open_min()
-           .open_max(),
-       S::boolean("edge_tapes", true,
-                  "tapes along the ring edges facing the slots (the vent and skirt bands always)"),
-       S::real("t_end", 8.0, 0, 1000, "end time (s)")
-           .open_min()
-           .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeEnd : 8.0; },
-                            "0.25 if smoke, else 8")},
+      with_membrane_law(
+          {S::boolean("smoke", false,
+                      "coarse, short variant: mesh_size and t_end default to 0.16 m and 0.25 s"),
+           S::real("mesh_size", 0.08, 0.01, 0.5,
+                   "element size h (m): round(w/h) elements across each ring (w = 0.159 m), 2 round(pi "
+                   "D0/(56 h)) "
+                   "around each gore; 0.08 gives 2 x 4, 0.16 gives 1 x 2")
+               .derived_default(
+                   [](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeMeshSize : 0.08; },
+                   "0.16 if smoke, else 0.08"),
+           S::real("eta", 0.05, 0, 100, "mass-proportional damping (1/s), held to 3 s, ramped to 0 at 4 s"),
+           S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
+           S::real("payload_mass", 20.0, 0, 1e4, "payload mass (kg)").open_min(),
+           S::real("payload_drag_area", 0.25, 0, 100, "payload C_D S (m^2)"),
+           S::real("speed", 30.0, 0, 200, "initial speed of every node along -x (m/s)"),
+           S::real("vent_diameter", 0.3, 0, 1.0, "vent diameter (m)").open_min(),
+           S::real("line_length", 3.0, 0, 100, "cut length of each suspension line (m)").open_min(),
+           S::real("riser_length", 1.0, 0, 100, "cut length of the riser, confluence to payload (m)")
+               .open_min(),
+           S::integer("line_segments", 4, 1, 100, "cable elements per suspension line"),
+           S::real("pressure_coefficient", 1.2, 0, 10,
+                   "c_p: canopy pressure = c_p x fill fraction x dynamic pressure of the reference flight"),
+           S::real("drag_coefficient", 0.55, 0, 10, "C_D0 on S0 = pi D0^2/4 of the reference flight")
+               .open_min(),
+           S::real("fill_time", 0.6, 0, 10,
+                   "the reference canopy fills (drag area and pressure) over this time (s)")
+               .open_min(),
+           S::real("fold_ratio", 0.35, 0, 1, "folded bundle: centreline cone angle / seam cone angle")
+               .open_min()
+               .open_max(),
+           S::boolean("edge_tapes", true,
+                      "tapes along the ring edges facing the slots (the vent and skirt bands always)"),
+           S::real("t_end", 8.0, 0, 1000, "end time (s)")
+               .open_min()
+               .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeEnd : 8.0; },
+                                "0.25 if smoke, else 8")}),
       [](const ResolvedParams& p) { return std::make_unique<RingSlot>(p); },
       "ring-slot round canopy (28 gores, 7 rings) inflating from a folded bundle at 30 m/s "
       "(docs/problems.md C)");

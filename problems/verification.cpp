@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "membrane_law.hpp"
 #include "para/linear_model.hpp"
 #include "para/structural_model.hpp"
 
@@ -500,7 +501,8 @@ class HenckyMembrane final : public VerificationProblem {
         h_(p.real("thickness")),
         rho_(p.real("density")),
         eta_(p.real("eta")),
-        rings_(p.integer("rings")) {
+        rings_(p.integer("rings")),
+        law_(membrane_law_choice(p)) {
     if (!(load() <= 1e-2))
       throw InputError("problem 'hencky': q a/(E h) = " + format_param(load()) +
                        " is beyond the moderate-rotation range of Föppl-Hencky theory (expected <= 0.01)");
@@ -512,6 +514,7 @@ class HenckyMembrane final : public VerificationProblem {
   std::unique_ptr<Model> make_model() const override {
     Scene s;
     s.membrane_properties.push_back({"membrane", E_, nu_, h_, rho_, nullptr});
+    apply_membrane_law(law_, s);
     const int N = rings_;
     auto ring_start = [](int k) { return k == 0 ? 0 : 1 + 3 * k * (k - 1); };  // 1 + Σ_{i<k} 6i
     auto node = [&](int k, int j) { return k == 0 ? 0 : ring_start(k) + (j % (6 * k)); };
@@ -561,6 +564,92 @@ class HenckyMembrane final : public VerificationProblem {
  private:
   double a_, q_, E_, nu_, h_, rho_, eta_;
   int rings_;
+  MembraneLawChoice law_;
+};
+
+// --- pressurised square cushion ----------------------------------------------------------------
+/// Two square sheets of side a sewn together along their edges and inflated by the pressure q
+/// (docs/problems.md). By the mirror symmetry about the seam plane z = 0 and about the planes
+/// x = 0 and y = 0 through the centre, one quarter of the upper sheet is modelled: [0, a/2]² cut
+/// into cells × cells quadrilaterals, the seam (x = a/2 or y = a/2) held in z = 0 and free in
+/// it, the nodes on x = 0 held in x and those on y = 0 in y. The sheets pull the seam inwards
+/// and the fabric along it is compressed: with St Venant–Kirchhoff it takes compression and
+/// wrinkles at the mesh scale, with the tension-field law it carries uniaxial tension there.
+/// No closed form: the centre deflection converges under mesh refinement (tests, docs/problems.md).
+class Cushion final : public VerificationProblem {
+ public:
+  explicit Cushion(const ResolvedParams& p)
+      : VerificationProblem("cushion", p),
+        a_(p.real("side")),
+        q_(p.real("pressure")),
+        E_(p.real("youngs_modulus")),
+        nu_(p.real("poisson_ratio")),
+        h_(p.real("thickness")),
+        rho_(p.real("density")),
+        eta_(p.real("eta")),
+        cells_(p.integer("cells")),
+        law_(membrane_law_choice(p)) {}
+  int node(int i, int j) const { return j * (cells_ + 1) + i; }
+  std::unique_ptr<Model> make_model() const override {
+    Scene s;
+    s.membrane_properties.push_back({"fabric", E_, nu_, h_, rho_, nullptr});
+    apply_membrane_law(law_, s);
+    const int n = cells_;
+    const double step = 0.5 * a_ / n;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) s.nodes.emplace_back(i * step, j * step, 0.0);
+    // Counter-clockwise about +z: the pressure pushes the upper sheet up.
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        s.membranes.push_back({{node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)}, 0});
+    PressureGroup g;
+    g.name = "pressure";
+    for (int e = 0; e < static_cast<int>(s.membranes.size()); ++e) g.membranes.push_back(e);
+    g.pressure = q_;
+    s.pressure_groups.push_back(std::move(g));
+    s.fixed.assign(s.nodes.size(), {false, false, false});
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        auto& f = s.fixed[node(i, j)];
+        f[0] = i == 0;            // symmetry plane x = 0
+        f[1] = j == 0;            // symmetry plane y = 0
+        f[2] = i == n || j == n;  // the seam stays in the mid-plane
+      }
+    s.damping.eta = TimeFunction(eta_);
+    return std::make_unique<StructuralModel>(std::move(s));
+  }
+  State initial_state(const Model& m) const override { return at_rest(m); }
+  /// Response time scale: the period 2a/c of a wave crossing the cushion at c = √(N/ρh) with
+  /// the membrane force N ~ q a/2 of a cylinder of radius ~a/2.
+  double period() const { return 2 * a_ / std::sqrt(0.5 * q_ * a_ / (rho_ * h_)); }
+  TimeSpan time_span() const override {
+    // Mass damping η settles every mode by e^{−ηt/2}: 30/η leaves e^{−15} of the transient. The
+    // sheet inflates in ~√(2 w0 ρh/q) ≈ 7 ms: period/50 ≈ 0.57 ms resolves it (a step half as
+    // long moves the settled centre deflection by less than 1e-8 m).
+    return {0.0, 30.0 / eta_, period() / 50, 1.0 / eta_, {}};
+  }
+  IntegratorChoice default_integrator() const override {
+    return {"generalized_alpha",
+            {{"rho_inf", "0"}},
+            "generalized-alpha with rho_inf = 0: the inflation from the flat sheet is violent, and the "
+            "trapezoidal rule keeps the energy that crossing the slack/taut states puts into the "
+            "highest modes (at the default step it does not settle)"};
+  }
+  std::vector<Probe> probes() const override { return {{"centre", 0}, {"seam_middle", node(cells_, 0)}}; }
+  std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
+    return std::make_unique<SignalTracker>(
+        free_dof(model, 0, 2), 0.0,
+        std::vector<SignalTracker::Quantity>{
+            {"centre_deflection", SignalTracker::Measure::Final, std::numeric_limits<double>::quiet_NaN(),
+             "m",
+             "centre vertical displacement at t_end (no closed form: converges under mesh refinement with "
+             "the tension-field law)"}});
+  }
+
+ private:
+  double a_, q_, E_, nu_, h_, rho_, eta_;
+  int cells_;
+  MembraneLawChoice law_;
 };
 
 }  // namespace
@@ -618,16 +707,32 @@ void register_verification_problems(Registry<Problem>& r) {
       "a cable hanging under its own weight, settled by damping; Irvine's elastic-catenary sag");
   r.add(
       "hencky",
-      {S::real("radius", 0.5, 0, inf, "membrane radius a (m)").open_min(),
-       S::real("pressure", 3.0, 0, inf, "uniform follower pressure q (Pa)").open_min(),
-       S::real("youngs_modulus", 0.207e9, 0, inf, "E (Pa)").open_min(),
-       S::real("poisson_ratio", 0.3, 0, 0.5, "nu").open_max(),
-       S::real("thickness", 3.048e-5, 0, inf, "h (m)").open_min(),
-       S::real("density", 309.3, 0, inf, "rho (kg/m^3)").open_min(),
-       S::real("eta", 150.0, 0, inf, "mass damping that settles the membrane (1/s)").open_min(),
-       S::integer("rings", 16, 2, 1000, "rings of triangles from the centre to the clamped edge")},
+      with_membrane_law(
+          {S::real("radius", 0.5, 0, inf, "membrane radius a (m)").open_min(),
+           S::real("pressure", 3.0, 0, inf, "uniform follower pressure q (Pa)").open_min(),
+           S::real("youngs_modulus", 0.207e9, 0, inf, "E (Pa)").open_min(),
+           S::real("poisson_ratio", 0.3, 0, 0.5, "nu").open_max(),
+           S::real("thickness", 3.048e-5, 0, inf, "h (m)").open_min(),
+           S::real("density", 309.3, 0, inf, "rho (kg/m^3)").open_min(),
+           S::real("eta", 150.0, 0, inf, "mass damping that settles the membrane (1/s)").open_min(),
+           S::integer("rings", 16, 2, 1000, "rings of triangles from the centre to the clamped edge")}),
       [](const ResolvedParams& p) { return std::make_unique<HenckyMembrane>(p); },
       "a clamped circular membrane inflated by uniform pressure; Hencky's centre deflection");
+  // The square airbag of Contri & Schrefler (1988), a common wrinkling benchmark: diagonal
+  // 1.2 m, E = 588 MPa, nu = 0.4, h = 0.6 mm, q = 5 kPa.
+  r.add(
+      "cushion",
+      with_membrane_law(
+          {S::real("side", 1.2 / std::numbers::sqrt2, 0, inf, "side a of each square sheet (m)").open_min(),
+           S::real("pressure", 5000.0, 0, inf, "inflation pressure q (Pa)").open_min(),
+           S::real("youngs_modulus", 588e6, 0, inf, "E (Pa)").open_min(),
+           S::real("poisson_ratio", 0.4, 0, 0.5, "nu").open_max(),
+           S::real("thickness", 6e-4, 0, inf, "h (m)").open_min(),
+           S::real("density", 1000.0, 0, inf, "rho (kg/m^3)").open_min(),
+           S::real("eta", 300.0, 0, inf, "mass damping that settles the cushion (1/s)").open_min(),
+           S::integer("cells", 8, 1, 1000, "quadrilaterals along each edge of the modelled quarter sheet")}),
+      [](const ResolvedParams& p) { return std::make_unique<Cushion>(p); },
+      "two square sheets sewn at their edges, inflated; a wrinkling benchmark (mesh convergence)");
 }
 
 }  // namespace para

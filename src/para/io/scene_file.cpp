@@ -533,7 +533,7 @@ class SceneBuilder {
       const std::string path = child("membrane_properties", v->key(i));
       const Value& p =
           r_.object(v->items()[i], path, "an object {\"E\", \"nu\", \"thickness\", \"density\"}");
-      r_.keys(p, path, {"material", "E", "nu", "thickness", "density"});
+      r_.keys(p, path, {"material", "E", "nu", "thickness", "density", "law", "residual_stiffness"});
       MembraneProperties mp;
       mp.name = v->key(i);
       if (const Value* m = p.find("material")) {
@@ -558,9 +558,33 @@ class SceneBuilder {
       }
       mp.thickness =
           r_.positive(r_.required(p, path, "thickness", "m"), child(path, "thickness"), "a thickness (m)");
+      read_membrane_law(p, path, mp);
       membrane_property_names_.push_back(mp.name);
       s_.membrane_properties.push_back(std::move(mp));
     }
+  }
+
+  /// "law": "svk" (default) | "tension_field", and the tension field's "residual_stiffness" in [0, 1).
+  void read_membrane_law(const Value& p, const std::string& path, MembraneProperties& mp) const {
+    std::string law = "svk";
+    if (const Value* l = p.find("law")) {
+      law = r_.string(*l, child(path, "law"), "a membrane law name");
+      std::vector<std::string> names;
+      for (const auto n : membrane_law_names()) names.emplace_back(n);
+      if (std::find(names.begin(), names.end(), law) == names.end())
+        r_.unknown_name(*l, child(path, "law"), "membrane law", names);
+    }
+    double rho = 0;
+    if (const Value* r = p.find("residual_stiffness")) {
+      if (law != "tension_field")
+        r_.fail(*r, child(path, "residual_stiffness"),
+                "expected \"law\": \"tension_field\" with a residual stiffness");
+      rho = r_.non_negative(*r, child(path, "residual_stiffness"), "a residual stiffness in [0, 1)");
+      if (!(rho < 1)) r_.expected(*r, child(path, "residual_stiffness"), "a residual stiffness in [0, 1)");
+    }
+    if (law != "svk")
+      mp.material = make_membrane_law(law, mp.youngs_modulus, mp.poisson_ratio, mp.thickness, rho,
+                                      "membrane property '" + mp.name + "'");
   }
 
   void read_cable_properties() {
