@@ -104,7 +104,10 @@ void StructuralOutputs::evaluate_membranes(const State& s) {
   const auto& area = model_.membrane_reference_areas();
   double by_state[3] = {0, 0, 0}, total = 0;
   for (std::size_t e = 0; e < membranes_.size(); ++e) {
-    const int st = static_cast<int>(membrane_state(membranes_[e].stress[0], membranes_[e].stress[1]));
+    // The law's own state where it has one (the tension field), else from the stresses.
+    const int st = membranes_[e].law_state >= 0
+                       ? membranes_[e].law_state
+                       : static_cast<int>(membrane_state(membranes_[e].stress[0], membranes_[e].stress[1]));
     states_[e] = st;
     by_state[st] += area[e];
     total += area[e];

@@ -23,6 +23,10 @@ std::vector<std::array<int, 2>> cable_line_ends(const Scene& scene, const CableG
 ///   taut: σ2 > 0;  wrinkled: σ1 > 0 ≥ σ2;  slack: both ≤ 0,
 /// "≤ 0" meaning ≤ 1e-9 (|σ1| + |σ2|) so that rounding in a uniaxial state (σ2 = 0) counts as 0.
 enum class MembraneState : int { taut = 0, wrinkled = 1, slack = 2 };
+/// An element whose law classifies its own state (MembraneMaterial::state_code, the tension
+/// field) takes that state instead, from its quadrature points (MembraneStressState::law_state):
+/// the element-mean stress of a quadrilateral wrinkled in slightly different directions at its
+/// four points would otherwise look biaxial.
 MembraneState membrane_state(double sigma1, double sigma2);
 
 class StructuralOutputs {

@@ -17,6 +17,12 @@ class MembraneMaterial {
   /// Stress resultant n (N/m), tangent D = dn/de and strain energy per unit reference area
   /// (J/m²) at Green strain e, for the reference contravariant metric A^αβ.
   virtual double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const = 0;
+  /// The law's own state at e, 0 taut, 1 wrinkled, 2 slack, or −1 if it has none (then the
+  /// outputs flag the state from the principal stresses).
+  virtual int state_code(const Mat2& A_contra, const Vec3& e) const {
+    (void)A_contra, (void)e;
+    return -1;
+  }
 };
 
 /// St Venant–Kirchhoff plane stress, integrated through the thickness h:
@@ -68,6 +74,9 @@ class TensionFieldMembrane final : public MembraneMaterial {
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
   /// The state at Green strain e (taut: E2 + ν E1 > 0; slack: E1 ≤ 0; else wrinkled).
   State state(const Mat2& A_contra, const Vec3& e) const;
+  int state_code(const Mat2& A_contra, const Vec3& e) const override {
+    return static_cast<int>(state(A_contra, e));
+  }
   double residual_stiffness() const { return rho_; }
   const StVenantKirchhoff& taut_law() const { return svk_; }
 

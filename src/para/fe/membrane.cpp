@@ -182,12 +182,18 @@ MembraneStressState membrane_stress_state(const MembraneGeometry<NN>& g, const M
   Vec3 g1, g2, e, n, mean_g1 = Vec3::Zero(), mean_g2 = Vec3::Zero(), mean_G1 = Vec3::Zero(),
                      mean_G2 = Vec3::Zero();
   Mat3 D;
-  double area = 0, ref_area = 0;
+  double area = 0, ref_area = 0, state_area[3] = {0, 0, 0};
+  bool has_state = true;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
     e = green_strain(p.A, g1, g2);
     mat.evaluate(p.A_contra, e, n, D);
     const double w = p.w_sqrtA;  // w_q √A
+    const int st = mat.state_code(p.A_contra, e);
+    if (st >= 0 && st < 3)
+      state_area[st] += w;
+    else
+      has_state = false;
     sigma += w * (n[0] * g1 * g1.transpose() + n[1] * g2 * g2.transpose() +
                   n[2] * (g1 * g2.transpose() + g2 * g1.transpose()));
     // γ_αβ G^α ⊗ G^β with G^α = A^αβ G_β; e[2] = 2γ12.
@@ -200,6 +206,11 @@ MembraneStressState membrane_stress_state(const MembraneGeometry<NN>& g, const M
     mean_g1 += g1, mean_g2 += g2, mean_G1 += p.G1, mean_G2 += p.G2;
   }
   out.current_area = area;
+  if (has_state) {
+    out.law_state = 0;
+    for (int k = 1; k < 3; ++k)
+      if (state_area[k] >= state_area[out.law_state]) out.law_state = k;
+  }
   if (area > 0) plane_principal(sigma / area, mean_g1, mean_g2, out.stress, out.stress_direction);
   plane_principal(green / ref_area, mean_G1, mean_G2, out.strain, out.strain_direction);
   return out;

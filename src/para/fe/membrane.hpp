@@ -110,6 +110,9 @@ struct MembraneStressState {
   double strain[2] = {0, 0};  ///< principal Green strains E1 ≥ E2
   Vec3 strain_direction[2];   ///< their unit directions (reference configuration)
   double current_area = 0;    ///< a = ∫ |g1 × g2| dξ (m²)
+  /// The law's state (MembraneMaterial::state_code) covering most of the element's reference
+  /// area over its stiffness points, ties to the more relaxed one; −1 if the law has none.
+  int law_state = -1;
 };
 
 /// Mean Cauchy stress resultant over the current area and mean Green strain over the reference
