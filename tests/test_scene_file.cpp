@@ -536,3 +536,26 @@ TEST(SceneFile, ModelErrorsOnMeshScenesNameTheGmshTag) {
 
 }  // namespace
 }  // namespace para
+
+namespace para {
+namespace {
+
+TEST(SceneFile, MembraneLaw) {
+  const std::string thickness = ", \"thickness\": 3e-5";
+  const std::string tf = edited(
+      kInline, {{thickness, thickness + ", \"law\": \"tension_field\", \"residual_stiffness\": 0.001"}});
+  const SceneFile f = parse_scene_file(tf, write("law.json", tf).c_str());
+  const auto* m = dynamic_cast<const TensionFieldMembrane*>(f.scene.membrane_properties.at(0).material.get());
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->residual_stiffness(), 0.001);
+  EXPECT_EQ(m->taut_law().thickness(), 3e-5);
+  bad_inline({{thickness, thickness + ", \"law\": \"tension\""}}, "\"tension\"",
+             "membrane_properties.fabric.law", {"unknown membrane law \"tension\""});
+  bad_inline({{thickness, thickness + ", \"residual_stiffness\": 0.25"}}, "0.25",
+             "membrane_properties.fabric.residual_stiffness", {"tension_field"});
+  bad_inline({{thickness, thickness + ", \"law\": \"tension_field\", \"residual_stiffness\": 1"}},
+             "1, \"density\"", "membrane_properties.fabric.residual_stiffness", {"[0, 1)"});
+}
+
+}  // namespace
+}  // namespace para
