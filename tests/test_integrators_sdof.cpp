@@ -2,23 +2,10 @@
 // (m = 1, k = ω², c = 2ξω, Ω = ωh): the amplification matrix A, x_{n+1} = A x_n with
 // x = (u, h v, h² a), is MEASURED by stepping the real integrator objects (made through the
 // registry, as the command line makes them) from the three unit states, and compared with the
-// roots of the characteristic polynomials derived below by hand (and checked with a computer
-// algebra system), with asymptotic closed forms, and with a few values of the reference table
-// of docs/integrators.md §1.10.
-//
-// Closed forms used here:
-//  * Newmark-type schemes in the Chung–Hulbert form (Newmark: α_m = α_f = 0; HHT: α_m = 0):
-//      u₁ = u₀ + y₀ + (½ − β) z₀ + β z₁,   y₁ = y₀ + (1 − γ) z₀ + γ z₁          (y = hv, z = h²a)
-//      (1 − α_m) z₁ + α_m z₀ + Ω²[(1 − α_f) u₁ + α_f u₀] + 2ξΩ[(1 − α_f) y₁ + α_f y₀] = 0
-//    give det(λI − A) ∝ c₃λ³ + c₂λ² + c₁λ + c₀ with the coefficients in `gen_alpha_poly`.
-//    For Newmark (α = 0, ξ = 0) this reduces to λ(λ² − tr λ + det) with
-//      tr = (2 − (γ + ½ − 2β)Ω²)/(1 + βΩ²),   det = (1 + (½ − γ + β)Ω²)/(1 + βΩ²).
-//  * Central difference with the damping force lagged at v_{n+½}:
-//      λ(λ² + (Ω² + 2ξΩ − 2)λ + (1 − 2ξΩ)) = 0,  stable iff Ω ≤ 2(√(1 + ξ²) − ξ).
-//  * Derived properties of the principal root λ₁ = ρ e^{iθ}: ξ̄ = −ln ρ / θ, PE = Ω/θ − 1.
-//  * Ω → ∞: Newmark with β = ¼(½ + γ)² has ρ∞ = (3 − 2γ)/(1 + 2γ); HHT and generalized-α
-//    have ρ∞ equal to their parameter.
-//  * Ω → 0: Newmark ξ̄ ≈ (γ − ½)Ω/2; for γ = ½, PE ≈ (β/2 − 1/24)Ω².
+// roots of the characteristic polynomials derived by hand (and checked with a computer algebra
+// system), with asymptotic closed forms, and with a few values of the reference table of
+// docs/integrators.md §1.10. The measurement and the closed forms, with their equations, are in
+// integrators/spectral.hpp (para::spectral); this file holds the tests.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,91 +14,14 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "central_difference.hpp"
-#include "para/linear_model.hpp"
 #include "register.hpp"
+#include "spectral.hpp"
 
 namespace para {
 namespace {
 
-using cd = std::complex<double>;
-
-LinearModel sdof(double omega, double xi) {
-  MatX M(1, 1), C(1, 1), K(1, 1);
-  M << 1.0;
-  C << 2 * xi * omega;
-  K << omega * omega;
-  return LinearModel(M, C, K);
-}
-
-/// A measured column by column: step (u, v, a) = (e₀, e₁/h, e₂/h²) once with step size h.
-Eigen::Matrix3d measured_amplification(Integrator& integ, const Model& model, double h) {
-  State s;
-  s.u = Vec::Ones(1);
-  s.v = Vec::Zero(1);
-  s.a = Vec::Zero(1);
-  EXPECT_EQ(integ.init(model, s), Status::Ok);
-  Eigen::Matrix3d A;
-  for (int j = 0; j < 3; ++j) {
-    s.t = 0;
-    s.u[0] = j == 0 ? 1.0 : 0.0;
-    s.v[0] = j == 1 ? 1.0 / h : 0.0;
-    s.a[0] = j == 2 ? 1.0 / (h * h) : 0.0;
-    const StepResult r = integ.step(s, h);
-    EXPECT_EQ(r.status, Status::Ok) << r.note;
-    A(0, j) = s.u[0];
-    A(1, j) = h * s.v[0];
-    A(2, j) = h * h * s.a[0];
-  }
-  return A;
-}
-
-std::vector<cd> eigenvalues(const Eigen::Matrix3d& A) {
-  Eigen::EigenSolver<Eigen::Matrix3d> es(A, false);
-  std::vector<cd> ev(3);
-  for (int i = 0; i < 3; ++i) ev[i] = es.eigenvalues()[i];
-  return ev;
-}
-
-/// c₃λ³ + c₂λ² + c₁λ + c₀, a characteristic polynomial det(λI − A) up to the factor c₃.
-struct Poly {
-  double c3 = 1, c2 = 0, c1 = 0, c0 = 0;
-  /// The invariants of A: tr A, the sum of its principal 2×2 minors, det A.
-  Eigen::Vector3d invariants() const { return {-c2 / c3, c1 / c3, -c0 / c3}; }
-  /// Roots (companion matrix).
-  std::vector<cd> roots() const {
-    Eigen::Matrix3d comp;
-    comp << -c2 / c3, -c1 / c3, -c0 / c3, 1, 0, 0, 0, 1, 0;
-    return eigenvalues(comp);
-  }
-};
-
-Eigen::Vector3d invariants(const Eigen::Matrix3d& A) {
-  const double minors = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0) + A(0, 0) * A(2, 2) - A(0, 2) * A(2, 0) +
-                        A(1, 1) * A(2, 2) - A(1, 2) * A(2, 1);
-  return {A.trace(), minors, A.determinant()};
-}
-
-/// The characteristic polynomial of the Chung–Hulbert family (see the file comment).
-Poly gen_alpha_poly(double O, double xi, double am, double af, double g, double b) {
-  const double O2 = O * O;
-  const double c3 = 2 * (O2 * af * b - O2 * b + 2 * O * af * g * xi - 2 * O * g * xi + am - 1);
-  const double c2 = -6 * O2 * af * b + 2 * O2 * af * g + O2 * af + 4 * O2 * b - 2 * O2 * g - O2 -
-                    12 * O * af * g * xi + 4 * O * af * xi + 8 * O * g * xi - 4 * O * xi - 6 * am + 4;
-  const double c1 = 6 * O2 * af * b - 4 * O2 * af * g - 2 * O2 * b + 2 * O2 * g - O2 + 12 * O * af * g * xi -
-                    8 * O * af * xi - 4 * O * g * xi + 4 * O * xi + 6 * am - 2;
-  const double c0 =
-      -2 * O2 * af * b + 2 * O2 * af * g - O2 * af - 4 * O * af * g * xi + 4 * O * af * xi - 2 * am;
-  return {c3, c2, c1, c0};
-}
-
-/// Its Ω → ∞ limit (the Ω² terms; α_m drops out): for generalized-α and HHT a triple root at −ρ∞.
-Poly gen_alpha_poly_infinity(double af, double g, double b) {
-  return {2 * (af * b - b), -6 * af * b + 2 * af * g + af + 4 * b - 2 * g - 1,
-          6 * af * b - 4 * af * g - 2 * b + 2 * g - 1, -2 * af * b + 2 * af * g - af};
-}
+using namespace spectral;
 
 /// Newmark, undamped: λ² − tr λ + det = 0 written out (an independent second form).
 std::vector<cd> newmark_undamped_roots(double O, double g, double b) {
@@ -119,33 +29,6 @@ std::vector<cd> newmark_undamped_roots(double O, double g, double b) {
   const double tr = (2 - (g + 0.5 - 2 * b) * O * O) / D, det = (1 + (0.5 - g + b) * O * O) / D;
   const cd disc = std::sqrt(cd(tr * tr - 4 * det));
   return {0.5 * (tr + disc), 0.5 * (tr - disc), 0.0};
-}
-
-Poly central_difference_poly(double O, double xi) {
-  return {1.0, O * O + 2 * xi * O - 2, 1 - 2 * xi * O, 0.0};
-}
-
-struct Props {
-  double rho = 0;     ///< spectral radius
-  double xi_bar = 0;  ///< algorithmic damping ratio of the principal root (NaN if it is real)
-  double pe = 0;      ///< relative period error
-};
-
-/// ρ = max|λ|; principal root = the root with Im λ > 0 of largest modulus.
-Props props(const std::vector<cd>& ev, double O) {
-  Props p;
-  p.xi_bar = p.pe = std::nan("");
-  const cd* best = nullptr;
-  for (const cd& l : ev) {
-    p.rho = std::max(p.rho, std::abs(l));
-    if (l.imag() > 1e-14 && (!best || std::abs(l) > std::abs(*best))) best = &l;
-  }
-  if (best) {
-    const double theta = std::arg(*best);
-    p.xi_bar = -std::log(std::abs(*best)) / theta;
-    p.pe = O / theta - 1;
-  }
-  return p;
 }
 
 /// Every closed-form root is matched by a measured eigenvalue (|Δλ| ≤ tol) and vice versa.
@@ -412,6 +295,92 @@ TEST(SdofCentralDifference, StabilityLimitWithLaggedDamping) {
     EXPECT_NEAR(integ.dt_crit() * omega, expected, 1e-12) << "xi " << xi;
     EXPECT_NEAR(std::stod(integ.describe().at("dt_crit")) * omega, expected, 1e-12);
   }
+}
+
+// --- closed-form choice and the spectrum of a registry integrator (parabench_spectral) ----------
+
+TEST(SpectralClosedForm, ChosenFromDescribe) {
+  // Newmark γ = 0.6 with the default β = ¼(½ + γ)²: α_m = α_f = 0.
+  auto f = closed_form(make("newmark", {{"gamma", "0.6"}})->describe());
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->family, ClosedForm::Family::GeneralizedAlpha);
+  EXPECT_EQ(f->alpha_m, 0.0);
+  EXPECT_EQ(f->alpha_f, 0.0);
+  EXPECT_NEAR(f->gamma, 0.6, 1e-15);
+  EXPECT_NEAR(f->beta, 0.25 * 1.1 * 1.1, 1e-15);
+  // Generalized-α (Chung–Hulbert) and HHT from ρ∞.
+  const double rho = 0.8;
+  f = closed_form(make("generalized_alpha", {{"rho_inf", str(rho)}})->describe());
+  ASSERT_TRUE(f);
+  const double am = (2 * rho - 1) / (rho + 1), af = rho / (rho + 1);
+  EXPECT_NEAR(f->alpha_m, am, 1e-14);
+  EXPECT_NEAR(f->alpha_f, af, 1e-14);
+  EXPECT_NEAR(f->gamma, 0.5 - am + af, 1e-14);
+  EXPECT_NEAR(f->beta, 0.25 * (1 - am + af) * (1 - am + af), 1e-14);
+  f = closed_form(make("hht", {{"rho_inf", str(rho)}})->describe());
+  ASSERT_TRUE(f);
+  const double af_hht = (1 - rho) / (1 + rho);
+  EXPECT_EQ(f->alpha_m, 0.0);
+  EXPECT_NEAR(f->alpha_f, af_hht, 1e-14);
+  EXPECT_NEAR(f->gamma, 0.5 + af_hht, 1e-14);
+  EXPECT_NEAR(f->beta, 0.25 * (1 + af_hht) * (1 + af_hht), 1e-14);
+  f = closed_form(make("central_difference", measurement_params("central_difference", {}))->describe());
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->family, ClosedForm::Family::CentralDifference);
+  EXPECT_FALSE(closed_form(make("ida", {})->describe()));
+  EXPECT_FALSE(closed_form(make("gsl", {})->describe()));
+}
+
+TEST(SpectralClosedForm, MeasurementStepsCentralDifferenceFreely) {
+  // dt_policy = free is added only where the integrator declares it and the user did not set it.
+  const auto& specs = integrators().specs("central_difference");
+  const ParamSet p = measurement_params("central_difference", {});
+  if (find_spec(specs, "dt_policy") >= 0) {
+    EXPECT_EQ(p.at("dt_policy"), "free");
+    EXPECT_EQ(measurement_params("central", {{"dt-policy", "cap"}}), (ParamSet{{"dt-policy", "cap"}}));
+  } else {
+    EXPECT_TRUE(p.empty());
+  }
+  EXPECT_EQ(measurement_params("newmark", {{"gamma", "0.6"}}), (ParamSet{{"gamma", "0.6"}}));
+  EXPECT_THROW(measurement_params("no_such_integrator", {}), InputError);
+  // Above the stability limit Ω = 2: ρ from the closed form, measured.
+  const Spectrum s = measure_spectrum("central_difference", {}, 0.0, {3.0});
+  ASSERT_EQ(s.rows.size(), 1u);
+  ASSERT_TRUE(s.rows[0].closed_form);
+  const double expected_rho = (7 + std::sqrt(45.0)) / 2;  // λ² + 7λ + 1 = 0
+  EXPECT_NEAR(s.rows[0].measured.rho, expected_rho, 1e-12 * expected_rho);
+  EXPECT_NEAR(s.rows[0].closed_form->rho, expected_rho, 1e-12 * expected_rho);
+  EXPECT_TRUE(std::isnan(s.rows[0].measured.xi_bar));
+}
+
+TEST(SpectralClosedForm, NewmarkSpectrumAgainstTraceDeterminantForm) {
+  const double gamma = 0.6, beta = 0.25 * (0.5 + gamma) * (0.5 + gamma);
+  const std::vector<double> O = {0.01, 0.1, 1.0, 10.0};
+  const Spectrum s = measure_spectrum("newmark", {{"alpha", "0.6"}}, 0.0, O);
+  EXPECT_EQ(s.integrator, "newmark");
+  EXPECT_EQ(s.description.at("gamma"), "0.6");
+  ASSERT_EQ(s.rows.size(), O.size());
+  for (std::size_t i = 0; i < O.size(); ++i) {
+    const Props e = props(newmark_undamped_roots(O[i], gamma, beta), O[i]);
+    const Point& r = s.rows[i];
+    EXPECT_EQ(r.omega_h, O[i]);
+    ASSERT_TRUE(r.closed_form) << "Omega " << O[i];
+    // PE = Ω/θ − 1 loses digits to cancellation at small Ω: a relative 1e-9 plus 1e-10.
+    for (const Props& p : {r.measured, *r.closed_form}) {
+      EXPECT_NEAR(p.rho, e.rho, 1e-12) << "Omega " << O[i];
+      EXPECT_NEAR(p.xi_bar, e.xi_bar, 1e-9 * e.xi_bar + 1e-10) << "Omega " << O[i];
+      EXPECT_NEAR(p.pe, e.pe, 1e-9 * std::abs(e.pe) + 1e-10) << "Omega " << O[i];
+    }
+  }
+  const double rho_inf = (3 - 2 * gamma) / (1 + 2 * gamma);
+  EXPECT_EQ(s.rho_inf.omega_h, kOmegaInfinity);
+  EXPECT_NEAR(s.rho_inf.measured.rho, rho_inf, 1e-9);
+  ASSERT_TRUE(s.rho_inf.closed_form);
+  EXPECT_NEAR(s.rho_inf.closed_form->rho, rho_inf, 1e-9);
+  // Bad input is an InputError.
+  EXPECT_THROW(measure_spectrum("newmark", {}, -0.1, {1.0}), InputError);
+  EXPECT_THROW(measure_spectrum("newmark", {}, 0.0, {0.0}), InputError);
+  EXPECT_THROW(measure_spectrum("newmark", {{"gama", "0.6"}}, 0.0, {1.0}), InputError);
 }
 
 }  // namespace
