@@ -33,3 +33,10 @@ if(TARGET parabench AND EXISTS /usr/bin/python3)
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/square_scene.json ${CMAKE_CURRENT_BINARY_DIR}/xdmf_meshio)
   set_tests_properties(xdmf.meshio PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+# parabench_spectral's JSON against closed forms written in the script, and its bad-input exits.
+if(TARGET parabench_spectral AND EXISTS /usr/bin/python3)
+  add_test(NAME spectral.cli
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/spectral_cli_check.py
+                   $<TARGET_FILE:parabench_spectral>)
+  set_tests_properties(spectral.cli PROPERTIES TIMEOUT 60)
+endif()

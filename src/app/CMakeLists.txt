@@ -8,3 +8,7 @@ target_include_directories(para_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(para_app PUBLIC para::core para::integrators para::problems)
 add_executable(parabench parabench.cpp)
 target_link_libraries(parabench PRIVATE para_app)
+
+# Spectral properties of one integrator on the linear SDOF, as JSON (para::spectral).
+add_executable(parabench_spectral spectral.cpp)
+target_link_libraries(parabench_spectral PRIVATE para::integrators)
