@@ -24,9 +24,11 @@ windows:
     cross: {set: {smoke: true}, t_end: 1.0, cd_t_end: 0.05, wall_limit: 10}
     parafoil: {set: {smoke: true}, t_end: 0.3, cd_t_end: 0.02, wall_limit: 10}
     ringslot: {set: {smoke: true}, t_end: 0.04, cd_t_end: 0.004, wall_limit: 10}
+  # The parachute windows cover the start of the opening / inflation, where the blow-ups happen
+  # (every failure of the Δt-convergence study's full tier happened before t = 0.06 s).
   full:
     pendulum: {t_end: 6.4, wall_limit: 60}
     taut_string: {t_end: 0.1, wall_limit: 60}
-    cross: {t_end: 2.0, cd_t_end: 0.1, wall_limit: 60}
-    parafoil: {t_end: 1.0, cd_t_end: 0.05, wall_limit: 60}
-    ringslot: {t_end: 0.1, cd_t_end: 0.01, wall_limit: 60}
+    cross: {t_end: 0.5, cd_t_end: 0.05, wall_limit: 40}
+    parafoil: {t_end: 0.5, cd_t_end: 0.05, wall_limit: 40}
+    ringslot: {t_end: 0.03, cd_t_end: 0.005, wall_limit: 40}
