@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -215,6 +216,63 @@ TEST(Gmsh, CountsMustMatchTheHeaders) {
   expect_mesh_error(replaced(base, "1 2 1 1\n3 2 3", "1 2 2 1\n3 2 3"), line_of(base, "1 2 1 1"),
                     {"dimension 1", "3-node triangle"});
   expect_mesh_error(replaced(base, "11 1 5 7", "11 1 5 x"), line_of(base, "11 1 5 7"), {"an integer", "'x'"});
+}
+
+TEST(Gmsh, TwoGroupsOfOneDimensionMayNotShareAName) {
+  // A second surface group "canopy" (tag 6): before, only the last of the two was used.
+  const std::string base = square_text();
+  const std::string twice = replaced(replaced(base, "$PhysicalNames\n5\n", "$PhysicalNames\n6\n"),
+                                     "2 5 \"right\"\n", "2 5 \"right\"\n2 6 \"canopy\"\n");
+  expect_mesh_error(twice, line_of(twice, "2 6 \"canopy\""),
+                    {"'canopy'", "dimension 2", "tag 6", "tag 1",
+                     "line " + std::to_string(line_of(base, "2 1 \"canopy\""))});
+  // The same name in two dimensions stays allowed (a scene picks the dimension it needs).
+  const std::string two_dims = replaced(replaced(base, "$PhysicalNames\n5\n", "$PhysicalNames\n6\n"),
+                                        "2 5 \"right\"\n", "2 5 \"right\"\n1 6 \"canopy\"\n");
+  const GmshMesh m = GmshMesh::parse(two_dims, "two_dims.msh");
+  ASSERT_NE(m.find_group("canopy", 1), nullptr);
+  ASSERT_NE(m.find_group("canopy", 2), nullptr);
+  EXPECT_EQ(m.find_group("canopy", 2)->tag, 1);
+  EXPECT_EQ(m.find_group("canopy")->dim, 1);
+}
+
+TEST(Gmsh, NulInAPhysicalNameIsAnError) {
+  // A run file stores names as C strings: "can\0opy" would be cut to "can".
+  const std::string base = square_text();
+  const std::string nul = replaced(base, "\"canopy\"", std::string("\"can\0opy\"", 9));
+  expect_mesh_error(nul, line_of(base, "2 1 \"canopy\""), {"NUL", "physical name"});
+}
+
+TEST(Gmsh, ManyPhysicalNamesAreReadInLinearTime) {
+  // 200 000 named groups (all but five on no entity): the duplicate check and the grouping must not
+  // compare every name with every other (that took 12.6 s).
+  const int n = 200000;
+  std::string names = "$PhysicalNames\n" + std::to_string(n + 5) + "\n";
+  for (int i = 0; i < n; ++i) names += "2 " + std::to_string(100 + i) + " \"g" + std::to_string(i) + "\"\n";
+  const std::string text = replaced(square_text(), "$PhysicalNames\n5\n", names);
+  const auto start = std::chrono::steady_clock::now();
+  const GmshMesh m = GmshMesh::parse(text, "many.msh");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(m.groups().size(), static_cast<std::size_t>(n + 5));
+  ASSERT_NE(m.find_group("g199999", 2), nullptr);
+  EXPECT_EQ(m.find_group("g199999", 2)->tag, 100 + n - 1);
+  EXPECT_EQ(m.find_group("canopy", 2)->elements.size(), 3u);
+  EXPECT_LT(seconds, 5.0) << "200 000 physical names took " << seconds << " s";
+}
+
+TEST(Gmsh, MessagesCutLongTokens) {
+  // A 10 MB token where a section header belongs: the message names the line, not the megabytes.
+  const std::string big(10'000'000, 'x');
+  const std::string text = replaced(square_text(), "$PhysicalNames\n", big + "\n$PhysicalNames\n");
+  try {
+    GmshMesh::parse(text, "big.msh");
+    ADD_FAILURE() << "accepted a 10 MB token";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_LT(msg.size(), 600u) << msg.substr(0, 600);
+    EXPECT_EQ(msg.rfind("big.msh:4: expected a section header", 0), 0u) << msg.substr(0, 600);
+    EXPECT_NE(msg.find("10000000 bytes"), std::string::npos) << msg.substr(0, 600);
+  }
 }
 
 }  // namespace

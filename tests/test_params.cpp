@@ -158,7 +158,7 @@ TEST(Params, NonNumericOrNonFiniteValueIsAnError) {
   EXPECT_TRUE(contains(ls, "linear_solver")) << ls;
   EXPECT_TRUE(contains(ls, "klu")) << ls;  // lists the choices
   // Well-formed variants are accepted.
-  EXPECT_EQ(integrators().resolve("newmark", {{"gamma", " +0.6 "}}).real("gamma"), 0.6);
+  EXPECT_EQ(integrators().resolve("newmark", {{"gamma", "+0.6"}}).real("gamma"), 0.6);
   EXPECT_EQ(integrators().resolve("newmark", {{"gamma", "6e-1"}}).real("gamma"), 0.6);
   EXPECT_TRUE(integrators().resolve("newmark", {{"line_search", "yes"}}).boolean("line_search"));
 }

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,6 +29,8 @@
 #include "delegating_model.hpp"
 #include "demo_scene.hpp"
 #include "driver.hpp"
+#include "para/cli/command_line.hpp"
+#include "para/cli/params.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
 #include "para/run.hpp"
@@ -778,6 +781,140 @@ TEST(Reliability, TooManySnapshotsIsAnErrorWithTheCountAndTheSize) {
                      (dir / "b.h5").string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "more than the limit 100")) << r.err;
+}
+
+// --- 10. input that used to be accepted silently (or blocked, or echoed megabytes) -------------
+
+/// The InputError message of parse_command_line(args), or "" if it accepts them.
+std::string command_line_error(const std::vector<std::string>& args) {
+  try {
+    parse_command_line(args);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Reliability, AProblemParameterSpelledTwoWaysIsGivenTwice) {
+  // Before, both were kept and the one that won depended on the spelling, not the order.
+  const std::string e =
+      command_line_error({"--problem", "cross", "--set", "mesh-size=0.2", "--set", "mesh_size=0.3"});
+  EXPECT_TRUE(contains(e, "--set")) << e;
+  EXPECT_TRUE(contains(e, "'mesh_size'")) << e;
+  EXPECT_TRUE(contains(e, "given twice")) << e;
+  EXPECT_EQ(command_line_error({"--problem", "cross", "--set", "mesh-size=0.2", "--set", "smoke=1"}), "");
+}
+
+TEST(Reliability, OptionNumbersAreDecimalWithoutSpaces) {
+  for (const char* opt : {"--dt", "--t-end", "--output-every", "--min-dt", "--max-wall", "--eta"})
+    for (const char* text : {"0x10", "0x1p-3", " 0.5", "\t0.5", "0.5 ", "+-0.5", "infinity", "nan", ""}) {
+      const std::string e = command_line_error({opt, text});
+      EXPECT_TRUE(contains(e, std::string(opt) + ": ") && contains(e, "not a finite number"))
+          << opt << " '" << text << "': " << e;
+    }
+  for (const char* opt : {"--max-steps", "--snapshot-every", "--max-snapshots"})
+    for (const char* text : {" 5", "5 ", "0x5", "+-5", "5.0"}) {
+      const std::string e = command_line_error({opt, text});
+      EXPECT_TRUE(contains(e, std::string(opt) + ": ") && contains(e, "not an integer"))
+          << opt << " '" << text << "': " << e;
+    }
+  // The plain forms stay accepted.
+  const CommandLine c = parse_command_line({"--dt", "1e-3", "--t-end", "+2", "--output-every", ".5",
+                                            "--max-steps", "+7", "--snapshot-every", "3"});
+  EXPECT_EQ(*c.dt, 1e-3);
+  EXPECT_EQ(*c.t_end, 2.0);
+  EXPECT_EQ(*c.output_every, 0.5);
+  EXPECT_EQ(*c.max_steps, 7);
+  EXPECT_EQ(*c.snapshot_every, 3);
+}
+
+TEST(Reliability, ParameterValuesAreTakenAsTyped) {
+  const std::vector<ParamSpec> specs = {
+      ParamSpec::real("x", 1, 0, 10, "a real"), ParamSpec::integer("n", 1, 0, 10, "an integer"),
+      ParamSpec::boolean("b", false, "a flag"), ParamSpec::choice("c", {"klu", "cg"}, "klu", "a choice")};
+  for (const auto& [key, text] : std::vector<std::pair<std::string, std::string>>{{"x", " 2"},
+                                                                                  {"x", "2 "},
+                                                                                  {"x", "+-2"},
+                                                                                  {"x", "0x2"},
+                                                                                  {"n", " 3"},
+                                                                                  {"n", "+-3"},
+                                                                                  {"b", " true"},
+                                                                                  {"c", "cg "}}) {
+    try {
+      resolve_params("component 't'", specs, {{key, text}});
+      ADD_FAILURE() << key << " = '" << text << "' accepted";
+    } catch (const InputError& e) {
+      EXPECT_TRUE(contains(e.what(), "parameter '" + key + "'")) << e.what();
+    }
+  }
+  const ResolvedParams r = resolve_params("component 't'", specs, {{"x", "+2.5"}, {"n", "+3"}, {"b", "yes"}});
+  EXPECT_EQ(r.real("x"), 2.5);
+  EXPECT_EQ(r.integer("n"), 3);
+  EXPECT_TRUE(r.boolean("b"));
+}
+
+TEST(Reliability, SteadyTolerancesOnlyWithSteady) {
+  for (const char* opt : {"--steady-ke-tol", "--steady-residual-tol"}) {
+    const std::string e = command_line_error({"--problem", "taut_string", opt, "1e-8"});
+    EXPECT_TRUE(contains(e, std::string(opt) + ": only with --steady")) << e;
+    EXPECT_EQ(command_line_error({"--problem", "taut_string", "--steady", opt, "1e-8"}), "");
+  }
+}
+
+TEST(Reliability, MessagesCutLongArguments) {
+  // A 10 MB argument is named by its option and cut, not echoed.
+  const std::string big(10'000'000, '7'), word(10'000'000, 'w');
+  auto check = [](const std::string& e, const std::string& start, const std::string& part,
+                  std::size_t bound = 600) {
+    EXPECT_LT(e.size(), bound) << e.substr(0, 600);
+    EXPECT_EQ(e.rfind(start, 0), 0u) << e.substr(0, 600);
+    EXPECT_TRUE(contains(e, part)) << e.substr(0, 600);
+    EXPECT_TRUE(contains(e, "10000000 bytes")) << e.substr(0, 600);
+  };
+  check(command_line_error({word}), "unexpected argument", "try --help");
+  check(command_line_error({"--dt", big}), "--dt: ", "not a finite number");
+  check(command_line_error({"--max-steps", big}), "--max-steps: ", "not an integer");
+  check(command_line_error({"--set", word}), "--set: ", "NAME=VALUE");
+  auto driver_error = [](const std::vector<std::string>& args) {
+    const Result r = run_parabench(args);
+    EXPECT_EQ(r.code, 2);
+    return r.err;
+  };
+  check(driver_error({"--problem", "taut_string", "--" + word, "1"}), "parabench: unknown option", "--www");
+  check(driver_error({"--problem", word}), "parabench: --problem www", "unknown problem");
+  check(driver_error({"--problem", "cross", "--set", "mesh_size=" + big}),
+        "parabench: --problem cross: ", "parameter 'mesh_size'");
+  check(driver_error({"--scene", "/" + word.substr(1)}), "parabench: --scene: /www", "cannot open",
+        1200);  // a path is kept to 1 KiB
+}
+
+TEST(Reliability, SceneAndMeshMustBeRegularFiles) {
+  // A FIFO blocked the reader until a writer came; /dev/zero never ends.
+  TempDir dir;
+  const fs::path fifo = dir / "scene.fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const auto quick = std::chrono::seconds(20);
+  for (const fs::path& p : {fifo, fs::path("/dev/zero"), dir.path()}) {
+    const Exit e = spawn_parabench({"--scene", p.string(), "--quiet"}, dir / "err.txt", quick);
+    EXPECT_TRUE(e.exited) << p << " blocked the reader";
+    EXPECT_EQ(e.code, 2) << e.err;
+    EXPECT_TRUE(contains(e.err, "--scene: " + p.string() + ": expected a regular file")) << e.err;
+  }
+  // The mesh named by a scene.
+  const fs::path scene = dir / "mesh_fifo.json";
+  std::ofstream(scene) << R"({"mesh": {"file": "scene.fifo", "membranes": {"canopy": "fabric"}},
+  "membrane_properties": {"fabric": {"E": 2e8, "nu": 0.3, "thickness": 3e-5, "density": 300}},
+  "time": {"t_end": 1, "dt": 0.1}})";
+  const Exit m = spawn_parabench({"--scene", scene.string(), "--quiet"}, dir / "err.txt", quick);
+  EXPECT_TRUE(m.exited) << "a FIFO mesh blocked the reader";
+  EXPECT_EQ(m.code, 2) << m.err;
+  EXPECT_TRUE(contains(m.err, "mesh.file: " + fifo.string() + ": expected a regular file")) << m.err;
+  // An existing --summary is read (to see whether it is a summary): a FIFO there is refused too.
+  const Exit s = spawn_parabench({"--problem", "taut_string", "--summary", fifo.string(), "--quiet"},
+                                 dir / "err.txt", quick);
+  EXPECT_TRUE(s.exited) << "a FIFO --summary blocked the driver";
+  EXPECT_EQ(s.code, 2) << s.err;
+  EXPECT_TRUE(contains(s.err, "--summary " + fifo.string())) << s.err;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -532,6 +533,70 @@ TEST(SceneFile, ModelErrorsOnMeshScenesNameTheGmshTag) {
     EXPECT_NE(msg.find("no mass"), std::string::npos) << msg;
     EXPECT_NE(msg.find("model node 4 is Gmsh node tag 5"), std::string::npos) << msg;
   }
+}
+
+// ---- input that used to be accepted silently --------------------------------------------------
+
+TEST(SceneFile, NodeSetsListEachNodeOnce) {
+  // A node listed twice in a set doubled a nodal load applied through the set.
+  bad_inline({{"\"corners\": [0, 1]", "\"corners\": [0, 1, 0]"}}, "0]},\n  \"fixed\"", "node_sets.corners[2]",
+             {"expected distinct nodes", "node 0 twice", "node_sets.corners[0]"});
+}
+
+TEST(SceneFile, DuplicateInlineElementsAreErrors) {
+  // The same quadrilateral again, starting at another corner and turned the other way.
+  bad_inline({{"{\"nodes\": [0, 1, 2, 3], \"property\": \"fabric\"}",
+               "{\"nodes\": [0, 1, 2, 3], \"property\": \"fabric\"},\n"
+               "    {\"nodes\": [2, 1, 0, 3], \"property\": \"fabric\"}"}},
+             "[2, 1, 0, 3]", "membranes[1].nodes",
+             {"expected distinct elements", "the nodes of membranes[0]"});
+  // A cable between the same nodes, given the other way round.
+  bad_inline({{"{\"nodes\": [2, 4], \"property\": \"line\", \"cut_length\": \"distance\"}",
+               "{\"nodes\": [4, 0], \"property\": \"line\", \"cut_length\": \"distance\"}"}},
+             "[4, 0]", "cables[1].nodes", {"expected distinct elements", "the nodes of cables[0]"});
+  // Two triangles sharing three of four nodes are not duplicates.
+  const std::string two = edited(kInline, {{"{\"nodes\": [0, 1, 2, 3], \"property\": \"fabric\"}",
+                                            "{\"nodes\": [0, 1, 2], \"property\": \"fabric\"},\n"
+                                            "    {\"nodes\": [0, 2, 3], \"property\": \"fabric\"}"}});
+  EXPECT_EQ(parse_scene_file(two, write("two.json", two)).scene.membranes.size(), 2u);
+}
+
+TEST(SceneFile, NulInANameIsAnError) {
+  // The run file keeps names as C strings: "t\u0000ip" would become "t".
+  bad_inline({{"{\"tip\": 4}", "{\"t\\u0000ip\": 4}"}}, "\"t\\u0000ip\"", "probes.t\\x00ip",
+             {"NUL", "\\u0000"});
+  bad_inline({{"\"units\": \"SI\",", "\"units\": \"SI\", \"description\": \"a\\u0000b\","}}, "\"a\\u0000b\"",
+             "description", {"NUL"});
+  bad_inline({{"\"fabric\": {\"E\"", "\"fab\\u0000ric\": {\"E\""}}, "\"fab\\u0000ric\"",
+             "membrane_properties.fab\\x00ric", {"NUL"});
+}
+
+TEST(SceneFile, MessagesCutLongStrings) {
+  // 10 MB strings where names and numbers belong: the message keeps its place and meaning.
+  const std::string big(10'000'000, 'k');
+  auto check = [&](const std::string& text, const std::string& anchor, const std::string& key_path,
+                   const std::string& word) {
+    const std::string file = write("big.json", text);
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      load_scene_file(file);
+      ADD_FAILURE() << "accepted " << word;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_LT(msg.size(), 600u) << msg.substr(0, 600);
+      const std::string where = file + ":" + place_of(text, anchor) + ": " + key_path;
+      EXPECT_EQ(msg.rfind(where, 0), 0u) << msg.substr(0, 600) << "\nwanted prefix: " << where;
+      EXPECT_NE(msg.find(word), std::string::npos) << msg.substr(0, 600);
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  };
+  check(edited(kInline, {{"\"units\": \"SI\"", "\"" + big + "\": 1"}}), "\"kkk", "kkkk", "unknown key");
+  check(edited(kInline, {{"\"property\": \"fabric\"", "\"property\": \"" + big + "\""}}), "\"kkk",
+        "membranes[0].property", "unknown membrane property");
+  check(edited(kInline, {{"\"mass\": 2", "\"mass\": 1" + std::string(10'000'000, '0')}}), "10000000000", "",
+        "the range of a double");
+  check(edited(kInline, {{"{\"tip\": 4}", "{\"tip\": 4, \"" + big + "\": 4,\n \"" + big + "\": 3}"}}),
+        "\"" + big + "\": 3", "", "is repeated");
 }
 
 }  // namespace

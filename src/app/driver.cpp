@@ -19,6 +19,7 @@
 #include <stdexcept>
 
 #include "para/cli/command_line.hpp"
+#include "para/excerpt.hpp"
 #include "para/io/hdf5_writer.hpp"
 #include "para/io/scene_file.hpp"
 #include "para/problem.hpp"
@@ -305,7 +306,8 @@ ParamSet problem_parameters(const CommandLine& cl, const std::string& name, cons
 Setup setup_problem(const CommandLine& cl, const ProblemFile* file) {
   Setup s;
   s.name = file ? file->problem : cl.problem;
-  const std::string opt = file ? "--scene " + file->path + ": problem " + s.name : "--problem " + s.name;
+  const std::string opt =
+      file ? "--scene " + file->path + ": problem " + excerpt(s.name) : "--problem " + excerpt(s.name);
   if (!problems().contains(s.name))
     with_option(opt, [&] { return problems().resolve(s.name, {}); });  // names the known problems
   const ParamSet params = problem_parameters(cl, s.name, file);
@@ -475,7 +477,11 @@ void check_summary_path(const std::string& summary, const CommandLine& cl, const
                        "'; not overwritten");
   }
   std::error_code ec;
-  if (fs::exists(summary, ec)) {
+  const fs::file_status status = fs::status(summary, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status))  // a FIFO would block the read below
+    throw InputError("--summary " + summary +
+                     ": an existing file that is not a regular file; not overwritten");
+  if (fs::exists(status)) {
     std::ifstream in(summary);
     char head[64] = {};
     in.read(head, sizeof head);
@@ -535,7 +541,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   const std::vector<ParamSpec>& specs = integrators().specs(integrator);
   for (const auto& [key, value] : cl.integrator_params) {
     if (find_spec(specs, key) < 0)
-      throw InputError("unknown option '--" + key +
+      throw InputError("unknown option '--" + excerpt(key) +
                        "' (neither a run option nor a parameter of integrator '" + integrator +
                        "'; try --help)");
   }
@@ -697,10 +703,11 @@ int run_command(const std::vector<std::string>& args, const Io& io) {
   try {
     return run_checked(parse_command_line(args), io);
   } catch (const InputError& e) {
-    io.err << "parabench: " << e.what() << "\n";
+    // The places that quote user text cut it (excerpt); this bounds whatever a message collected.
+    io.err << "parabench: " << bounded_message(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    io.err << "parabench: error: " << e.what() << "\n";
+    io.err << "parabench: error: " << bounded_message(e.what()) << "\n";
     return 1;
   }
 }

@@ -1,44 +1,40 @@
 #include "para/cli/command_line.hpp"
 
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
+#include <map>
 #include <set>
+#include <utility>
+
+#include "para/excerpt.hpp"
 
 namespace para {
 
 namespace {
 
+/// A number as typed (parse_decimal: no spaces, no hexadecimal, finite).
 double parse_real(const std::string& opt, const std::string& text) {
-  const char* p = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(p, &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(x))
-    throw InputError(opt + ": '" + text + "' is not a finite number");
-  return x;
+  const std::optional<double> x = parse_decimal(text);
+  if (!x) throw InputError(opt + ": '" + excerpt(text) + "' is not a finite number");
+  return *x;
 }
 
 double parse_positive(const std::string& opt, const std::string& text) {
   const double x = parse_real(opt, text);
-  if (!(x > 0)) throw InputError(opt + ": " + text + " is out of range (expected > 0)");
+  if (!(x > 0)) throw InputError(opt + ": " + excerpt(text) + " is out of range (expected > 0)");
   return x;
 }
 
 double parse_nonnegative(const std::string& opt, const std::string& text) {
   const double x = parse_real(opt, text);
-  if (!(x >= 0)) throw InputError(opt + ": " + text + " is out of range (expected >= 0)");
+  if (!(x >= 0)) throw InputError(opt + ": " + excerpt(text) + " is out of range (expected >= 0)");
   return x;
 }
 
 int parse_count(const std::string& opt, const std::string& text) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE)
-    throw InputError(opt + ": '" + text + "' is not an integer");
-  if (v < 0 || v > 1000000000) throw InputError(opt + ": " + text + " is out of range (expected 0 .. 1e9)");
-  return static_cast<int>(v);
+  const std::optional<long long> v = parse_decimal_integer(text);
+  if (!v) throw InputError(opt + ": '" + excerpt(text) + "' is not an integer");
+  if (*v < 0 || *v > 1000000000)
+    throw InputError(opt + ": " + excerpt(text) + " is out of range (expected 0 .. 1e9)");
+  return static_cast<int>(*v);
 }
 
 }  // namespace
@@ -89,7 +85,8 @@ std::string command_line_usage() {
 
 CommandLine parse_command_line(const std::vector<std::string>& args) {
   CommandLine c;
-  std::set<std::string> seen;
+  std::set<std::string> seen;                    // normalized option names
+  std::map<std::string, std::string> set_names;  // normalized --set name → as typed
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
@@ -97,7 +94,7 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
         c.help = true;
         continue;
       }
-      throw InputError("unexpected argument '" + arg + "' (options start with --; try --help)");
+      throw InputError("unexpected argument '" + excerpt(arg) + "' (options start with --; try --help)");
     }
     std::string key = arg.substr(2);
     std::optional<std::string> inline_value;
@@ -105,7 +102,7 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       inline_value = key.substr(eq + 1);
       key.resize(eq);
     }
-    const std::string opt = "--" + key;
+    const std::string opt = "--" + excerpt(key);
     const std::string k = normalize_key(key);
     const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force";
     if (flag) {
@@ -128,10 +125,15 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     if (k == "set") {
       const auto eq = value.find('=');
       if (eq == std::string::npos || eq == 0)
-        throw InputError("--set: expected NAME=VALUE, got '" + value + "'");
+        throw InputError("--set: expected NAME=VALUE, got '" + excerpt(value) + "'");
       const std::string name = value.substr(0, eq);
-      if (!c.problem_params.emplace(name, value.substr(eq + 1)).second)
-        throw InputError("--set: problem parameter '" + name + "' given twice");
+      // One parameter, one value: "mesh-size" and "mesh_size" are the same name.
+      if (const auto [it, fresh] = set_names.emplace(normalize_key(name), name); !fresh)
+        throw InputError("--set: problem parameter '" + excerpt(it->first) + "' given twice" +
+                         (it->second == name
+                              ? std::string()
+                              : " (as '" + excerpt(it->second) + "' and '" + excerpt(name) + "')"));
+      c.problem_params.emplace(name, value.substr(eq + 1));
       continue;
     }
     if (!seen.insert(k).second) throw InputError(opt + ": given twice");
@@ -187,9 +189,13 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     const std::string n = normalize_key(name);
     if ((n == "eta" && c.eta) || (n == "lambda" && c.lambda) || (n == "mesh_size" && c.mesh_size) ||
         (n == "smoke" && c.smoke))
-      throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " + name +
-                       "=...: the same problem parameter given twice");
+      throw InputError("--" + std::string(n == "mesh_size" ? "mesh-size" : n) + " and --set " +
+                       excerpt(name) + "=...: the same problem parameter given twice");
   }
+  // The steady-state tolerances mean nothing without --steady: given alone they would be ignored.
+  for (const auto& [key, option] : {std::pair{"steady_ke_tol", "--steady-ke-tol"},
+                                    std::pair{"steady_residual_tol", "--steady-residual-tol"}})
+    if (seen.count(key) && !c.steady) throw InputError(std::string(option) + ": only with --steady");
   if (c.force && c.out.empty())
     throw InputError("--force: only with --out (it lets --out replace a run file)");
   if (c.problem_given && !c.scene.empty())

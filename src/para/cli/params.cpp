@@ -8,7 +8,47 @@
 #include <set>
 #include <stdexcept>
 
+#include "para/excerpt.hpp"
+
 namespace para {
+
+namespace {
+
+/// `text` without a leading '+', if what follows the sign starts a number (a digit or '.'); nullopt
+/// for an empty text, a lone sign, a second sign or anything else before the digits.
+std::optional<std::string_view> number_text(std::string_view text) {
+  std::string_view t = text;
+  std::string_view digits = t;
+  if (!t.empty() && t.front() == '+') {
+    t.remove_prefix(1);  // std::from_chars reads '-' only
+    digits = t;
+  } else if (!t.empty() && t.front() == '-') {
+    digits = t.substr(1);
+  }
+  if (digits.empty() || !(std::isdigit(static_cast<unsigned char>(digits.front())) || digits.front() == '.'))
+    return std::nullopt;
+  return t;
+}
+
+}  // namespace
+
+std::optional<double> parse_decimal(std::string_view text) {
+  const auto t = number_text(text);
+  if (!t) return std::nullopt;
+  double x = 0;
+  const auto [ptr, ec] = std::from_chars(t->data(), t->data() + t->size(), x, std::chars_format::general);
+  if (ec != std::errc() || ptr != t->data() + t->size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
+std::optional<long long> parse_decimal_integer(std::string_view text) {
+  const auto t = number_text(text);
+  if (!t) return std::nullopt;
+  long long x = 0;
+  const auto [ptr, ec] = std::from_chars(t->data(), t->data() + t->size(), x, 10);
+  if (ec != std::errc() || ptr != t->data() + t->size()) return std::nullopt;
+  return x;
+}
 
 std::string normalize_key(std::string_view k) {
   std::string s(k);
@@ -21,12 +61,6 @@ namespace {
 std::string lower(std::string_view k) {
   std::string s(k);
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
   return s;
 }
 
@@ -210,11 +244,11 @@ ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec
         known += (known.empty() ? "" : ", ") + p.name;
         for (const auto& a : p.aliases) known += " (alias " + a + ")";
       }
-      throw InputError(who + ": unknown parameter '" + key + "' (known: " + known + ")");
+      throw InputError(who + ": unknown parameter '" + excerpt(key) + "' (known: " + known + ")");
     }
     if (given_text[found]) {
-      throw InputError(who + ": parameter '" + specs[found].name + "' given twice, as '" + given_key[found] +
-                       "' and as '" + key + "' (give one of them)");
+      throw InputError(who + ": parameter '" + specs[found].name + "' given twice, as '" +
+                       excerpt(given_key[found]) + "' and as '" + excerpt(key) + "' (give one of them)");
     }
     given_key[found] = key;
     given_text[found] = &text;
@@ -227,36 +261,29 @@ ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec
     e.kind = p.kind;
     e.given = given_text[i] != nullptr;
     e.given_as = given_key[i];
-    const std::string what = who + ": " + label_of(p, e.given_as);
+    const std::string what = who + ": " + label_of(p, excerpt(e.given_as));
     if (e.given) {
-      const std::string raw = *given_text[i];
-      const std::string_view t = trim(raw);
+      // The value as typed: a space, a tab or a second sign is an error, not trimmed away.
+      const std::string& t = *given_text[i];
       auto bad = [&](const std::string& why) {
-        return InputError(what + " = '" + raw + "': " + why + " (expected " + kind_name(p.kind) + " in " +
-                          p.range_text() + ")");
+        return InputError(what + " = '" + excerpt(t) + "': " + why + " (expected " + kind_name(p.kind) +
+                          " in " + p.range_text() + ")");
       };
       switch (p.kind) {
         case ParamSpec::Kind::Real: {
-          std::string_view num = t;
-          if (!num.empty() && num.front() == '+') num.remove_prefix(1);
-          double x = 0;
-          const auto [ptr, ec] = std::from_chars(num.data(), num.data() + num.size(), x);
-          if (num.empty() || ec != std::errc() || ptr != num.data() + num.size()) throw bad("not a number");
-          if (!std::isfinite(x)) throw bad("not finite");
-          if (!in_range(p, x)) throw bad("out of range");
-          e.value = x;
-          e.text = format_param(x);
+          const std::optional<double> x = parse_decimal(t);
+          if (!x) throw bad("not a finite number");
+          if (!in_range(p, *x)) throw bad("out of range");
+          e.value = *x;
+          e.text = format_param(*x);
           break;
         }
         case ParamSpec::Kind::Integer: {
-          std::string_view num = t;
-          if (!num.empty() && num.front() == '+') num.remove_prefix(1);
-          long long x = 0;
-          const auto [ptr, ec] = std::from_chars(num.data(), num.data() + num.size(), x);
-          if (num.empty() || ec != std::errc() || ptr != num.data() + num.size()) throw bad("not an integer");
-          if (!in_range(p, static_cast<double>(x))) throw bad("out of range");
-          e.value = static_cast<double>(x);
-          e.text = std::to_string(x);
+          const std::optional<long long> x = parse_decimal_integer(t);
+          if (!x) throw bad("not an integer");
+          if (!in_range(p, static_cast<double>(*x))) throw bad("out of range");
+          e.value = static_cast<double>(*x);
+          e.text = std::to_string(*x);
           break;
         }
         case ParamSpec::Kind::Boolean: {

@@ -13,10 +13,12 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "para/excerpt.hpp"
 #include "para/integrator.hpp"  // ParamSet
 #include "para/status.hpp"
 
@@ -99,6 +101,13 @@ class ResolvedParams {
   std::string component_;
   std::vector<Entry> entries_;
 };
+
+/// A real number as typed: an optional sign, then digits with an optional fraction and exponent
+/// ("1e-3", "+2", ".5"). No spaces, no hexadecimal, no "inf" or "nan"; nullopt for anything else
+/// or a value outside the range of a double.
+std::optional<double> parse_decimal(std::string_view text);
+/// An integer as typed: an optional sign, then decimal digits; nullopt otherwise or out of range.
+std::optional<long long> parse_decimal_integer(std::string_view text);
 
 /// A parameter key with '-' read as '_' ("rho-inf" → "rho_inf"): the form keys are compared in.
 std::string normalize_key(std::string_view key);
@@ -194,7 +203,7 @@ class Registry {
     if (it == entries_.end()) {
       std::string known;
       for (const auto& [k, v] : entries_) known += (known.empty() ? "" : ", ") + k;
-      throw InputError("unknown " + kind_ + " '" + std::string(name) + "' (known: " + known + ")");
+      throw InputError("unknown " + kind_ + " '" + excerpt(name) + "' (known: " + known + ")");
     }
     return it->second;
   }

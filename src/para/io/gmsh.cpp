@@ -8,6 +8,7 @@
 #include <set>
 #include <utility>
 
+#include "para/excerpt.hpp"
 #include "para/io/json.hpp"  // read_text_file
 #include "para/status.hpp"
 
@@ -92,8 +93,7 @@ class GmshParser {
     Token t;
     if (!next(t)) fail(1, "expected $MeshFormat at the start of a Gmsh MSH file, found an empty file");
     if (t.text != "$MeshFormat")
-      fail(t.line,
-           "expected $MeshFormat at the start of a Gmsh MSH file, found '" + std::string(t.text) + "'");
+      fail(t.line, "expected $MeshFormat at the start of a Gmsh MSH file, found '" + excerpt(t.text) + "'");
     mesh_format();
     bool have_nodes = false, have_elements = false;
     while (next(t)) {
@@ -113,7 +113,7 @@ class GmshParser {
       } else if (t.text.size() > 1 && t.text[0] == '$' && t.text.substr(0, 4) != "$End") {
         skip_section(t);
       } else {
-        fail(t.line, "expected a section header such as $Nodes, found '" + std::string(t.text) + "'");
+        fail(t.line, "expected a section header such as $Nodes, found '" + excerpt(t.text) + "'");
       }
     }
     if (!have_nodes) fail(last_line_, "expected a $Nodes section, found the end of the file");
@@ -131,6 +131,9 @@ class GmshParser {
 
   // (dim, physical tag) → name, in file order.
   std::vector<std::pair<std::pair<int, int>, std::string>> names_;
+  // For the duplicate checks: (dim, physical tag) → line, (dim, name) → (tag, line).
+  std::map<std::pair<int, int>, int> line_of_tag_;
+  std::map<std::pair<int, std::string>, std::pair<int, int>, std::less<>> name_of_dim_;
   // (dim, entity tag) → physical tags.
   std::map<std::pair<int, int>, std::vector<int>> entity_physicals_;
   // Skipped element blocks, with their entity.
@@ -173,8 +176,9 @@ class GmshParser {
   Token expect(const std::string& what) {
     Token t;
     if (!next(t))
-      fail(last_line_, "unexpected end of file" + (section_.empty() ? std::string() : " in " + section_) +
-                           ": expected " + what + " (the file is truncated)");
+      fail(last_line_, "unexpected end of file" +
+                           (section_.empty() ? std::string() : " in " + excerpt(section_)) + ": expected " +
+                           what + " (the file is truncated)");
     return t;
   }
 
@@ -195,7 +199,7 @@ class GmshParser {
     const char* end = t.text.data() + t.text.size();
     const auto [p, ec] = std::from_chars(t.text.data(), end, v);
     if (ec != std::errc() || p != end)
-      fail(t.line, "expected " + what + " (an integer), found '" + std::string(t.text) + "'");
+      fail(t.line, "expected " + what + " (an integer), found '" + excerpt(t.text) + "'");
     return v;
   }
 
@@ -213,7 +217,7 @@ class GmshParser {
     const char* end = t.text.data() + t.text.size();
     const auto [p, ec] = std::from_chars(t.text.data(), end, v);
     if (ec != std::errc() || p != end || !std::isfinite(v))
-      fail(t.line, "expected " + what + " (a finite number), found '" + std::string(t.text) + "'");
+      fail(t.line, "expected " + what + " (a finite number), found '" + excerpt(t.text) + "'");
     return v;
   }
 
@@ -221,7 +225,7 @@ class GmshParser {
     const std::string closing = "$End" + name.substr(1);
     const Token t = expect(closing);
     if (t.text != closing)
-      fail(t.line, "expected " + closing + " " + hint + ", found '" + std::string(t.text) + "'");
+      fail(t.line, "expected " + closing + " " + hint + ", found '" + excerpt(t.text) + "'");
     section_.clear();
   }
 
@@ -230,7 +234,7 @@ class GmshParser {
     const Token version = expect("the format version");
     const std::int64_t file_type = integer("the file type (0 = ASCII, 1 = binary)");
     if (version.text != "4.1")
-      fail(version.line, "expected MSH format version 4.1, found version " + std::string(version.text) +
+      fail(version.line, "expected MSH format version 4.1, found version " + excerpt(version.text) +
                              ": only MSH 4.1 ASCII is read (in Gmsh: Mesh.MshFileVersion = 4.1, "
                              "or 'gmsh -format msh41')");
     if (file_type != 0)
@@ -251,7 +255,8 @@ class GmshParser {
         section_.clear();
         return;
       }
-    fail(header.line, "expected " + closing + " to close the section " + section_ + " opened here");
+    fail(header.line,
+         "expected " + excerpt(closing) + " to close the section " + excerpt(section_) + " opened here");
   }
 
   void physical_names() {
@@ -262,12 +267,23 @@ class GmshParser {
       const int tag = small_integer("a physical tag", -(1 << 30), 1 << 30);
       const Token name = expect("a quoted physical name");
       if (name.text.size() < 2 || name.text.front() != '"')
-        fail(name.line, "expected a quoted physical name, found '" + std::string(name.text) + "'");
-      for (const auto& [key, existing] : names_)
-        if (key == std::pair{dim, tag})
-          fail(name.line, "expected one name per physical group, found a second name for dimension " +
-                              std::to_string(dim) + " tag " + std::to_string(tag));
-      names_.push_back({{dim, tag}, std::string(name.text.substr(1, name.text.size() - 2))});
+        fail(name.line, "expected a quoted physical name, found '" + excerpt(name.text) + "'");
+      std::string text(name.text.substr(1, name.text.size() - 2));
+      if (text.find('\0') != std::string::npos)
+        fail(name.line, "expected a physical name without NUL characters, found '" + excerpt(text) +
+                            "' (a run file stores names as C strings)");
+      if (const auto [it, fresh] = line_of_tag_.emplace(std::pair{dim, tag}, name.line); !fresh)
+        fail(name.line, "expected one name per physical group, found a second name for dimension " +
+                            std::to_string(dim) + " tag " + std::to_string(tag) + " (first at line " +
+                            std::to_string(it->second) + ")");
+      if (const auto [it, fresh] = name_of_dim_.emplace(std::pair{dim, text}, std::pair{tag, name.line});
+          !fresh)
+        fail(name.line, "expected distinct names for the physical groups of one dimension, found '" +
+                            excerpt(text) + "' for dimension " + std::to_string(dim) + " tag " +
+                            std::to_string(tag) + " and tag " + std::to_string(it->second.first) + " (line " +
+                            std::to_string(it->second.second) +
+                            "): a scene names a group by its name and dimension");
+      names_.push_back({{dim, tag}, std::move(text)});
     }
     end_of("$PhysicalNames", "after " + std::to_string(n) + " names (the count in the section header)");
   }
@@ -403,30 +419,54 @@ class GmshParser {
            "after " + std::to_string(n_blocks) + " element blocks (the count in the section header)");
   }
 
-  bool in_group(int dim, int entity, int ptag) const {
-    const auto it = entity_physicals_.find({dim, entity});
-    return it != entity_physicals_.end() &&
-           std::find(it->second.begin(), it->second.end(), ptag) != it->second.end();
-  }
-
+  /// Groups in one pass over the elements: each element joins the named groups its entity lists
+  /// (linear in elements × physical tags per entity, not groups × elements).
   void build_groups() {
+    std::map<std::pair<int, int>, int> group_of;  // (dim, physical tag) → index into groups_
     for (const auto& [key, name] : names_) {
       GmshGroup g;
       g.name = name;
       g.dim = key.first;
       g.tag = key.second;
-      std::set<int> nodes;
-      for (std::size_t e = 0; e < mesh_.elements_.size(); ++e) {
-        const auto& el = mesh_.elements_[e];
-        if (el.entity_dim != g.dim || !in_group(el.entity_dim, el.entity_tag, g.tag)) continue;
-        g.elements.push_back(static_cast<int>(e));
-        nodes.insert(el.nodes.begin(), el.nodes.end());
-      }
-      g.nodes.assign(nodes.begin(), nodes.end());
-      for (const auto& s : skipped_)
-        if (s.dim == g.dim && in_group(s.dim, s.entity, g.tag)) g.skipped.push_back(s.block);
+      group_of.emplace(key, static_cast<int>(mesh_.groups_.size()));
+      mesh_.groups_by_name_[name].push_back(static_cast<int>(mesh_.groups_.size()));
       mesh_.groups_.push_back(std::move(g));
     }
+    // The named groups an entity belongs to (a physical tag listed twice counts once).
+    auto groups_of_entity = [&](int dim, int entity) {
+      std::vector<int> out;
+      const auto it = entity_physicals_.find({dim, entity});
+      if (it == entity_physicals_.end()) return out;
+      for (const int ptag : it->second)
+        if (const auto g = group_of.find({dim, ptag}); g != group_of.end()) out.push_back(g->second);
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+      return out;
+    };
+    std::map<std::pair<int, int>, std::vector<int>> cache;  // (dim, entity) → groups
+    auto groups_for = [&](int dim, int entity) -> const std::vector<int>& {
+      auto it = cache.find({dim, entity});
+      if (it == cache.end()) it = cache.emplace(std::pair{dim, entity}, groups_of_entity(dim, entity)).first;
+      return it->second;
+    };
+    std::vector<std::vector<int>> nodes(mesh_.groups_.size());
+    for (std::size_t e = 0; e < mesh_.elements_.size(); ++e) {
+      const auto& el = mesh_.elements_[e];
+      for (const int g : groups_for(el.entity_dim, el.entity_tag)) {
+        mesh_.groups_[static_cast<std::size_t>(g)].elements.push_back(static_cast<int>(e));
+        nodes[static_cast<std::size_t>(g)].insert(nodes[static_cast<std::size_t>(g)].end(), el.nodes.begin(),
+                                                  el.nodes.end());
+      }
+    }
+    for (std::size_t g = 0; g < nodes.size(); ++g) {
+      auto& n = nodes[g];
+      std::sort(n.begin(), n.end());
+      n.erase(std::unique(n.begin(), n.end()), n.end());
+      mesh_.groups_[g].nodes = std::move(n);
+    }
+    for (const auto& s : skipped_)
+      for (const int g : groups_for(s.dim, s.entity))
+        mesh_.groups_[static_cast<std::size_t>(g)].skipped.push_back(s.block);
   }
 };
 
@@ -448,27 +488,32 @@ int GmshMesh::node_index(std::int64_t tag) const {
 
 const GmshGroup* GmshMesh::find_group(std::string_view name, int dim) const {
   const GmshGroup* best = nullptr;
-  for (const auto& g : groups_)
-    if (g.name == name && (dim < 0 ? (!best || g.dim < best->dim) : g.dim == dim)) best = &g;
+  for (const GmshGroup* g : groups_named(name))
+    if (dim < 0 ? (!best || g->dim < best->dim) : g->dim == dim) best = g;
   return best;
+}
+
+std::vector<const GmshGroup*> GmshMesh::groups_named(std::string_view name) const {
+  std::vector<const GmshGroup*> out;
+  if (const auto it = groups_by_name_.find(name); it != groups_by_name_.end())
+    for (const int g : it->second) out.push_back(&groups_[static_cast<std::size_t>(g)]);
+  return out;
 }
 
 void GmshMesh::check_usable(const GmshGroup& g) const {
   if (g.skipped.empty()) return;
   const auto& b = g.skipped.front();
-  throw InputError(source_ + ":" + std::to_string(b.line) + ": physical group '" + g.name +
+  throw InputError(source_ + ":" + std::to_string(b.line) + ": physical group '" + excerpt(g.name) +
                    "' holds elements of type " + std::to_string(b.type) + " (" + gmsh_element_name(b.type) +
                    ", " + std::to_string(b.count) + " in the block here), which is not supported: expected " +
                    kSupportedList + " (first-order elements: Mesh.ElementOrder = 1)");
 }
 
 std::string GmshMesh::group_list() const {
-  std::string out;
-  for (const auto& g : groups_) {
-    if (!out.empty()) out += ", ";
-    out += "'" + g.name + "' (dimension " + std::to_string(g.dim) + ")";
-  }
-  return out.empty() ? "none" : out;
+  std::vector<std::string> names;
+  for (const auto& g : groups_)
+    names.push_back("'" + excerpt(g.name) + "' (dimension " + std::to_string(g.dim) + ")");
+  return names.empty() ? "none" : join_names(names);
 }
 
 }  // namespace para

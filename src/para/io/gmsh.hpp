@@ -10,7 +10,9 @@
 ///
 /// Physical groups: an element belongs to physical group (d, p) when its entity of dimension d
 /// lists the physical tag p in $Entities; $PhysicalNames gives the groups their names. Only
-/// named groups are exposed. A group's nodes are the nodes of its elements.
+/// named groups are exposed. A group's nodes are the nodes of its elements. Two groups of one
+/// dimension may not share a name (a scene names a group by name and dimension), and a name may
+/// not hold a NUL character (a run file stores names as C strings).
 ///
 /// Node tags may be any positive integers, in any order, with gaps: nodes are numbered 0, 1, ...
 /// in the order they appear in $Nodes, and node_index() maps a tag back. Element node lists use
@@ -20,6 +22,8 @@
 /// version other than 4.1 or a binary file (only 4.1 ASCII is read), a node tag that an element
 /// uses but $Nodes does not define, counts that disagree with a section header.
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -82,6 +86,8 @@ class GmshMesh {
   /// The group named `name` of dimension `dim` (any dimension if dim < 0: the lowest one), or
   /// nullptr.
   const GmshGroup* find_group(std::string_view name, int dim = -1) const;
+  /// Every group named `name` (at most one per dimension), in $PhysicalNames order.
+  std::vector<const GmshGroup*> groups_named(std::string_view name) const;
   /// Throws InputError "FILE:LINE: ..." if the group holds elements of an unsupported type.
   void check_usable(const GmshGroup& g) const;
   /// "name (dimension d)" of every group, comma separated, for messages.
@@ -94,6 +100,7 @@ class GmshMesh {
   std::unordered_map<std::int64_t, int> index_of_tag_;
   std::vector<GmshElement> elements_;
   std::vector<GmshGroup> groups_;
+  std::map<std::string, std::vector<int>, std::less<>> groups_by_name_;  ///< name → indices into groups_
   friend class GmshParser;
 };
 

@@ -1,13 +1,19 @@
 #include "para/io/json.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
+
+#include "para/excerpt.hpp"
 
 namespace para::json {
 
@@ -200,12 +206,12 @@ class Parser {
       std::string key = string();
       if (const auto it = seen.find(key); it != seen.end())
         fail(key_at,
-             "expected each key once in an object: \"" + key + "\" is repeated (first at line " +
+             "expected each key once in an object: \"" + excerpt(key) + "\" is repeated (first at line " +
                  std::to_string(it->second.line) + ", column " + std::to_string(it->second.column) + ")",
              false);
       seen.emplace(key, key_at);
       skip_whitespace();
-      if (at_end() || peek() != ':') fail(here(), "expected ':' after the key \"" + key + "\"");
+      if (at_end() || peek() != ':') fail(here(), "expected ':' after the key \"" + excerpt(key) + "\"");
       advance();
       skip_whitespace();
       v.items_.push_back(value(depth + 1));
@@ -222,7 +228,7 @@ class Parser {
         advance();
         return v;
       }
-      fail(here(), "expected ',' or '}' after the value of \"" + v.keys_.back() + "\"");
+      fail(here(), "expected ',' or '}' after the value of \"" + excerpt(v.keys_.back()) + "\"");
     }
   }
 
@@ -418,7 +424,8 @@ class Parser {
     double x = 0;
     const auto [ptr, ec] = std::from_chars(first, last, x);
     if (ec == std::errc::result_out_of_range || ptr != last)
-      fail(v.location_, "expected a number within the range of a double, found " + std::string(first, last),
+      fail(v.location_,
+           "expected a number within the range of a double, found " + excerpt(std::string_view(first, last)),
            false);
     v.number_ = x;
     v.integer_ = integer;
@@ -430,13 +437,49 @@ Value parse(std::string_view text, const std::string& source) {
   return Parser(text, source).document();
 }
 
+namespace {
+
+const char* file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "a special file";
+}
+
+/// Closes a file descriptor when it goes out of scope.
+struct FdCloser {
+  int fd;
+  ~FdCloser() { ::close(fd); }
+};
+
+}  // namespace
+
 std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file for reading");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
-  return buf.str();
+  // Regular files only: a FIFO would block the open (O_NONBLOCK makes it return at once, and the
+  // fstat then refuses it) and a device such as /dev/zero would never end.
+  const std::string name = excerpt(path, 1024);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw InputError(name + ": cannot open the file for reading (" + std::strerror(errno) + ")");
+  const FdCloser closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InputError(name + ": cannot stat the file (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode))
+    throw InputError(name + ": expected a regular file, found " + file_kind(st.st_mode));
+  std::string text;
+  text.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(name + ": read error (" + std::strerror(errno) + ")");
+    }
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  return text;
 }
 
 Value parse_file(const std::string& path) {

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "para/excerpt.hpp"
 #include "para/io/gmsh.hpp"
 #include "para/io/json.hpp"
 #include "para/status.hpp"
@@ -37,8 +38,7 @@ std::string describe(const Value& v) {
     case json::Type::Number:
       return num(v.as_number());
     case json::Type::String: {
-      const std::string& s = v.as_string();
-      return "\"" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "\"";
+      return "\"" + excerpt(v.as_string(), 40) + "\"";
     }
     case json::Type::Array:
       return "an array of " + std::to_string(v.size());
@@ -65,29 +65,31 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 /// "; did you mean 'x'?" for the nearest candidate, if it is near.
 std::string suggestion(std::string_view word, const std::vector<std::string>& candidates) {
+  const std::size_t near = std::max<std::size_t>(2, word.size() / 3);
   std::size_t best = std::string::npos;
   std::string pick;
   for (const auto& c : candidates) {
+    // The distance is at least the difference of the lengths: skip the far ones unmeasured (a
+    // 10 MB word against every candidate would take seconds).
+    const std::size_t gap = word.size() > c.size() ? word.size() - c.size() : c.size() - word.size();
+    if (gap > near || gap >= best) continue;
     const std::size_t d = edit_distance(word, c);
     if (d < best) best = d, pick = c;
   }
-  if (!pick.empty() && best <= std::max<std::size_t>(2, word.size() / 3))
-    return "; did you mean '" + pick + "'?";
+  if (!pick.empty() && best <= near) return "; did you mean '" + excerpt(pick) + "'?";
   if (word.size() >= 3)  // an abbreviation: "drag" for "drag_area"
     for (const auto& c : candidates)
-      if (c.rfind(word, 0) == 0) return "; did you mean '" + c + "'?";
+      if (c.rfind(word, 0) == 0) return "; did you mean '" + excerpt(c) + "'?";
   return "";
 }
 
 std::string join(const std::vector<std::string>& names) {
-  if (names.empty()) return "(none)";
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
+  return join_names(names);
 }
 
+/// "path.key", the key cut for messages (a key path only ever appears in messages).
 std::string child(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
+  return path.empty() ? excerpt(key) : path + "." + excerpt(key);
 }
 std::string child(const std::string& path, std::size_t i) {
   return path + "[" + std::to_string(i) + "]";
@@ -178,13 +180,29 @@ class Reader {
   [[noreturn]] void unknown_name(const Value& v, const std::string& path, const std::string& kind,
                                  const std::vector<std::string>& names) const {
     fail(v, path,
-         "unknown " + kind + " \"" + v.as_string() + "\"" + suggestion(v.as_string(), names) +
+         "unknown " + kind + " \"" + excerpt(v.as_string()) + "\"" + suggestion(v.as_string(), names) +
              " (expected one of: " + join(names) + ")");
   }
 
  private:
   std::string file_;
 };
+
+/// Rejects a NUL character in any key or string: the run file stores names and text as C strings
+/// (HDF5 attributes), which end at the first NUL, and a file name would name another file.
+void reject_nul(const Reader& r, const Value& v, const std::string& path) {
+  if (v.is_string() && v.as_string().find('\0') != std::string::npos)
+    r.fail(v, path.empty() ? "(top level)" : path,
+           "expected text without NUL characters (\\u0000), got " + describe(v));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Value& item = v.items()[i];
+    if (v.is_object() && v.key(i).find('\0') != std::string::npos)
+      r.fail(v.key_location(i), child(path, v.key(i)),
+             "expected a key without NUL characters (\\u0000), got \"" + excerpt(v.key(i)) + "\"");
+    if (item.is_string() || item.size() > 0)
+      reject_nul(r, item, v.is_object() ? child(path, v.key(i)) : child(path, i));
+  }
+}
 
 constexpr const char* kTimeFunctionWhat =
     "a number, a schedule name or {\"times\": [...], \"values\": [...]}";
@@ -195,6 +213,7 @@ class SceneBuilder {
 
   SceneFile build() {
     r_.object(root_, "(top level)", "a JSON object at the top level");
+    reject_nul(r_, root_, "");
     r_.keys(root_, "",
             {"units",
              "description",
@@ -271,7 +290,8 @@ class SceneBuilder {
   };
   std::map<std::string, Material> materials_;
   std::vector<std::string> membrane_property_names_, cable_property_names_;
-  std::vector<int> membrane_of_element_;                     ///< mesh element → Scene membrane, -1
+  std::vector<int> membrane_of_element_;  ///< mesh element → Scene membrane, -1
+  std::map<std::vector<int>, int> membrane_of_nodes_, cable_of_nodes_;  ///< sorted raw nodes → element
   std::vector<std::string> membrane_origin_, cable_origin_;  ///< where each Scene element came from
   int n_mesh_membranes_ = 0;
 
@@ -330,7 +350,7 @@ class SceneBuilder {
       const auto nodes = raw_group_nodes(v, path);
       if (nodes.size() != 1)
         r_.fail(v, path,
-                "expected a group of exactly one node, got group \"" + v.as_string() + "\" with " +
+                "expected a group of exactly one node, got group \"" + excerpt(v.as_string()) + "\" with " +
                     std::to_string(nodes.size()) + " nodes");
       return nodes.front();
     }
@@ -361,9 +381,11 @@ class SceneBuilder {
   std::vector<std::string> group_names() const {
     std::vector<std::string> names;
     for (const auto& [n, _] : node_sets_) names.push_back(n);
-    if (from_mesh())
+    if (from_mesh()) {
+      std::set<std::string_view> seen;
       for (const auto& g : mesh_->groups())
-        if (std::find(names.begin(), names.end(), g.name) == names.end()) names.push_back(g.name);
+        if (seen.insert(g.name).second) names.push_back(g.name);
+    }
     return names;
   }
 
@@ -374,16 +396,16 @@ class SceneBuilder {
     std::set<int> nodes;
     bool found = false;
     if (from_mesh())
-      for (const auto& g : mesh_->groups()) {
-        if (g.name != name) continue;
+      for (const GmshGroup* g : mesh_->groups_named(name)) {
         found = true;
-        usable(g, v.location(), path);
-        nodes.insert(g.nodes.begin(), g.nodes.end());
+        usable(*g, v.location(), path);
+        nodes.insert(g->nodes.begin(), g->nodes.end());
       }
     if (!found) r_.unknown_name(v, path, "group", group_names());
     if (nodes.empty())
-      r_.fail(v, path,
-              "expected a group with nodes, got group \"" + name + "\" with no elements in the mesh");
+      r_.fail(
+          v, path,
+          "expected a group with nodes, got group \"" + excerpt(name) + "\" with no elements in the mesh");
     return {nodes.begin(), nodes.end()};
   }
 
@@ -405,13 +427,19 @@ class SceneBuilder {
       const Value& list = r_.nonempty_array(sets->items()[i], path, "a non-empty array of nodes");
       if (from_mesh() && mesh_->find_group(name))
         r_.fail(sets->key_location(i), path,
-                "expected a name not used by a mesh group, got \"" + name + "\"");
+                "expected a name not used by a mesh group, got \"" + excerpt(name) + "\"");
       std::vector<int> raw;
+      std::map<int, std::size_t> first;  // raw node → its place in the list
       for (std::size_t k = 0; k < list.size(); ++k) {
         const Value& item = list.items()[k];
         if (item.is_string())
           r_.expected(item, child(path, k), "a node number (sets cannot name other sets)");
         raw.push_back(raw_node(item, child(path, k)));
+        // A node listed twice would take a load applied through the set twice.
+        if (const auto [it, fresh] = first.emplace(raw.back(), k); !fresh)
+          r_.fail(item, child(path, k),
+                  "expected distinct nodes, got " + node_name(raw.back()) + " twice (first at " +
+                      child(path, it->second) + ")");
       }
       node_sets_[name] = std::move(raw);
     }
@@ -680,18 +708,20 @@ class SceneBuilder {
     if (!g) {
       if (const GmshGroup* other = mesh_->find_group(name))
         r_.fail(at, path,
-                "expected a " + kind + " group (dimension " + std::to_string(dim) + "), got group \"" + name +
-                    "\" of dimension " + std::to_string(other->dim));
+                "expected a " + kind + " group (dimension " + std::to_string(dim) + "), got group \"" +
+                    excerpt(name) + "\" of dimension " + std::to_string(other->dim));
       std::vector<std::string> names;
       for (const auto& gg : mesh_->groups())
         if (gg.dim == dim) names.push_back(gg.name);
       r_.fail(at, path,
-              "unknown " + kind + " group \"" + name + "\" in " + mesh_->source() + suggestion(name, names) +
-                  " (groups of dimension " + std::to_string(dim) + ": " + join(names) + ")");
+              "unknown " + kind + " group \"" + excerpt(name) + "\" in " + mesh_->source() +
+                  suggestion(name, names) + " (groups of dimension " + std::to_string(dim) + ": " +
+                  join(names) + ")");
     }
     usable(*g, at, path);
     if (g->elements.empty())
-      r_.fail(at, path, "expected a group with elements, got group \"" + name + "\" with none in the mesh");
+      r_.fail(at, path,
+              "expected a group with elements, got group \"" + excerpt(name) + "\" with none in the mesh");
     return *g;
   }
 
@@ -722,9 +752,13 @@ class SceneBuilder {
                         membrane_origin_[static_cast<std::size_t>(
                             membrane_of_element_[static_cast<std::size_t>(e)])] +
                         ")");
+          distinct_element(membrane_of_nodes_, el.nodes, static_cast<int>(s_.membranes.size()),
+                           membrane_origin_, mem->key_location(i), path,
+                           " in Gmsh element " + std::to_string(el.tag));
           membrane_of_element_[static_cast<std::size_t>(e)] = static_cast<int>(s_.membranes.size());
           s_.membranes.push_back({el.nodes, p});
-          membrane_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + g.name + "'");
+          membrane_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" +
+                                     excerpt(g.name) + "'");
         }
       }
     }
@@ -755,7 +789,7 @@ class SceneBuilder {
           if (const auto it = cable_of_element.find(e); it != cable_of_element.end())
             r_.fail(cab->key_location(i), path,
                     "expected each mesh element in one cable group, got element " + std::to_string(el.tag) +
-                        " again (also in group '" + it->second + "')");
+                        " again (also in group '" + excerpt(it->second) + "')");
           cable_of_element.emplace(e, g.name);
           CableElement c;
           c.nodes = {el.nodes[0], el.nodes[1]};
@@ -771,9 +805,13 @@ class SceneBuilder {
                     "expected elements of non-zero length, got Gmsh element " + std::to_string(el.tag) +
                         " (line " + std::to_string(el.line) + " of " + mesh_->source() +
                         ") whose nodes coincide");
+          distinct_element(cable_of_nodes_, {c.nodes[0], c.nodes[1]}, static_cast<int>(s_.cables.size()),
+                           cable_origin_, cab->key_location(i), path,
+                           " in Gmsh element " + std::to_string(el.tag));
           add_to_cable_group(g.name, cab->key_location(i), path);
           s_.cables.push_back(c);
-          cable_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + g.name + "'");
+          cable_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + excerpt(g.name) +
+                                  "'");
         }
       }
     }
@@ -800,6 +838,8 @@ class SceneBuilder {
       }
       e.property = property(r_.required(m, path, "property", "a membrane property name"),
                             child(path, "property"), membrane_property_names_, "membrane property");
+      distinct_element(membrane_of_nodes_, e.nodes, static_cast<int>(s_.membranes.size()), membrane_origin_,
+                       nodes.location(), child(path, "nodes"));
       s_.membranes.push_back(std::move(e));
       membrane_origin_.push_back(path);
     }
@@ -823,6 +863,8 @@ class SceneBuilder {
       if (e.nodes[0] == e.nodes[1])
         r_.fail(nodes.items()[1], child(child(path, "nodes"), 1),
                 "expected two distinct nodes, got " + node_name(e.nodes[0]) + " twice");
+      distinct_element(cable_of_nodes_, {e.nodes[0], e.nodes[1]}, static_cast<int>(s_.cables.size()),
+                       cable_origin_, nodes.location(), child(path, "nodes"));
       e.property = property(r_.required(c, path, "property", "a cable property name"),
                             child(path, "property"), cable_property_names_, "cable property");
       e.cut_length = cut_length(r_.required(c, path, "cut_length", "m, \"distance\" or {\"factor\": f}"),
@@ -836,11 +878,26 @@ class SceneBuilder {
     }
   }
 
+  /// An element on the node set of an earlier one (in any order: the same triangle turned over,
+  /// the same cable given b → a) would count its stiffness, mass and loads twice. `which` names
+  /// the new element when the place does not (a mesh element).
+  void distinct_element(std::map<std::vector<int>, int>& seen, std::vector<int> nodes, int index,
+                        const std::vector<std::string>& origin, json::Location at, const std::string& path,
+                        const std::string& which = "") {
+    std::sort(nodes.begin(), nodes.end());
+    const auto [it, fresh] = seen.emplace(std::move(nodes), index);
+    if (!fresh)
+      r_.fail(at, path,
+              "expected distinct elements, got the nodes of " + origin[static_cast<std::size_t>(it->second)] +
+                  " again" + which);
+  }
+
   /// Puts the next cable element (index s_.cables.size()) into the named group, made on first use.
   void add_to_cable_group(const std::string& name, json::Location at, const std::string& path) {
     if (!valid_group_name(name))
-      r_.fail(at, path,
-              "expected a cable group name of letters, digits, '_', '-' and '.', got \"" + name + "\"");
+      r_.fail(
+          at, path,
+          "expected a cable group name of letters, digits, '_', '-' and '.', got \"" + excerpt(name) + "\"");
     auto it = std::find_if(s_.cable_groups.begin(), s_.cable_groups.end(),
                            [&](const CableGroup& g) { return g.name == name; });
     if (it == s_.cable_groups.end()) it = s_.cable_groups.insert(it, CableGroup{name, {}, true});
@@ -859,7 +916,7 @@ class SceneBuilder {
       const auto it = std::find(names.begin(), names.end(), v->key(i));
       if (it == names.end())
         r_.fail(v->key_location(i), path,
-                "unknown cable group \"" + v->key(i) + "\"" + suggestion(v->key(i), names) +
+                "unknown cable group \"" + excerpt(v->key(i)) + "\"" + suggestion(v->key(i), names) +
                     " (groups are named by the cables' \"group\" keys and the mesh.cables groups: " +
                     (names.empty() ? std::string("none") : join(names)) + ")");
       const Value& g = r_.object(v->items()[i], path, "an object {\"line\": true|false}");
@@ -941,9 +998,10 @@ class SceneBuilder {
       out.push_back(node(v, p));
     } else if (key == "nodes") {
       r_.nonempty_array(v, p, "a non-empty array of nodes");
+      std::set<int> seen;
       for (std::size_t k = 0; k < v.size(); ++k) {
         const int N = node(v.items()[k], child(p, k));
-        if (std::find(out.begin(), out.end(), N) != out.end())
+        if (!seen.insert(N).second)
           r_.fail(v.items()[k], child(p, k),
                   "expected distinct nodes, got " + describe(v.items()[k]) + " twice");
         out.push_back(N);
@@ -954,7 +1012,7 @@ class SceneBuilder {
           out.push_back(final_of_raw_[static_cast<std::size_t>(raw)]);
       if (out.empty())
         r_.fail(v, p,
-                "expected a group with nodes in the model, got \"" + v.as_string() +
+                "expected a group with nodes in the model, got \"" + excerpt(v.as_string()) +
                     "\", none of whose nodes is in a membrane, cable or point mass");
     } else {
       if (!allow_all) r_.fail(v, p, "expected " + choices);
@@ -1018,6 +1076,7 @@ class SceneBuilder {
         const int n_inline = static_cast<int>(s_.membranes.size()) - n_mesh_membranes_;
         const std::string what = "indices in [0, " + std::to_string(n_inline) + ") into \"membranes\"";
         r_.nonempty_array(*elements, p, "a non-empty array of " + what);
+        std::set<int> seen;
         for (std::size_t k = 0; k < elements->size(); ++k) {
           const Value& e = elements->items()[k];
           const long m = r_.integer(e, child(p, k),
@@ -1026,7 +1085,7 @@ class SceneBuilder {
             r_.expected(e, child(p, k),
                         "an index in [0, " + std::to_string(n_inline) + ") into \"membranes\"");
           const int idx = n_mesh_membranes_ + static_cast<int>(m);
-          if (std::find(pg.membranes.begin(), pg.membranes.end(), idx) != pg.membranes.end())
+          if (!seen.insert(idx).second)
             r_.fail(e, child(p, k), "expected distinct elements, got " + std::to_string(m) + " twice");
           pg.membranes.push_back(idx);
         }
@@ -1238,6 +1297,7 @@ std::optional<ProblemFile> read_problem_file(const std::string& path) {
   const Value root = json::parse_file(path);
   if (!root.is_object() || !root.find("problem")) return std::nullopt;
   const Reader r(path);
+  reject_nul(r, root, "");
   r.keys(root, "", {"problem", "description", "parameters"});
   ProblemFile f;
   f.path = path;
