@@ -17,6 +17,14 @@ add_compile_options(-Wall -Wextra)
 if(PARA_WERROR)
   add_compile_options(-Werror)
 endif()
+# The libFuzzer targets of tests/fuzz (scripts/fuzz.sh): clang only, every library instrumented
+# for coverage with AddressSanitizer and UndefinedBehaviorSanitizer (any finding aborts).
+option(PARA_FUZZ "Build the fuzz targets of tests/fuzz (clang, libFuzzer; see scripts/fuzz.sh)" OFF)
+if(PARA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # --- dependencies (all required) -------------------------------------------------------
 find_package(PkgConfig REQUIRED)
@@ -55,6 +63,9 @@ add_subdirectory(problems)       # para::problems    (links para::core only)
 add_subdirectory(src/app)        # thin executables
 add_subdirectory(tests)          # para_tests
 add_subdirectory(bench)          # para_bench
+if(PARA_FUZZ)
+  add_subdirectory(tests/fuzz)   # fuzz_json, fuzz_gmsh, fuzz_scene
+endif()
 
 # The sources follow .clang-format (a test, so CI checks it).
 find_program(PARA_CLANG_FORMAT NAMES clang-format clang-format-14)

@@ -9,6 +9,7 @@ build="${1:-$here/build}"
 packages=(
   cmake g++ make pkg-config git
   clang-format           # the format check (ctest format.clang_format)
+  clang libclang-rt-14-dev  # the fuzz targets (scripts/fuzz.sh): clang++ and libFuzzer
   libeigen3-dev          # Eigen 3.4
   libsundials-dev        # SUNDIALS 6.4: IDA, KINSOL, SUNLinSol_KLU
   libsuitesparse-dev     # KLU, CHOLMOD
