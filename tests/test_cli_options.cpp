@@ -219,7 +219,8 @@ TEST(CliOptions, SceneFileDampingFromTheCommandLine) {
   Result r = run_parabench({"--scene", scene.string(), "--eta", "0.25", "--lambda", "0.001", "--t-end",
                             "0.01", "--dt", "0.001", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
-  const fs::path path = fs::temp_directory_path() / "parabench_scene_eta.h5";
+  const fs::path path =
+      fs::temp_directory_path() / ("parabench_scene_eta_" + std::to_string(::getpid()) + ".h5");
   r = run_parabench({"--scene", scene.string(), "--eta", "0.25", "--t-end", "0.01", "--dt", "0.001",
                      "--quiet", "--out", path.string()});
   ASSERT_EQ(r.code, 0) << r.err;

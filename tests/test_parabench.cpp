@@ -2,6 +2,8 @@
 // codes of bad input, a run file written and read back, and a scene file run.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <sstream>
@@ -91,7 +93,8 @@ TEST(Parabench, BadInputExitsTwoNamingTheOption) {
 }
 
 TEST(Parabench, RunFileIsReadable) {
-  const fs::path path = fs::temp_directory_path() / "parabench_test_run.h5";
+  const fs::path path =
+      fs::temp_directory_path() / ("parabench_test_run_" + std::to_string(::getpid()) + ".h5");
   fs::remove(path);
   const Result r = run_parabench({"--problem", "terminal_velocity", "--alpha", "0.6", "--t-end", "0.5",
                                   "--quiet", "--snapshot-every", "2", "--out", path.string()});
@@ -107,7 +110,8 @@ TEST(Parabench, RunFileIsReadable) {
 }
 
 TEST(Parabench, OutNeedsStructuralModel) {
-  const fs::path path = fs::temp_directory_path() / "parabench_test_sdof.h5";
+  const fs::path path =
+      fs::temp_directory_path() / ("parabench_test_sdof_" + std::to_string(::getpid()) + ".h5");
   EXPECT_EQ(run_parabench({"--problem", "sdof", "--t-end", "0.1", "--quiet", "--out", path.string()}).code,
             2);
 }
@@ -120,7 +124,8 @@ TEST(Parabench, TerminalVelocityReference) {
 }
 
 TEST(Parabench, SceneFileRuns) {
-  const fs::path path = fs::temp_directory_path() / "parabench_test_scene.h5";
+  const fs::path path =
+      fs::temp_directory_path() / ("parabench_test_scene_" + std::to_string(::getpid()) + ".h5");
   const Result r = run_parabench({"--scene", data_path("inline_scene.json"), "--t-end", "0.02", "--dt",
                                   "0.001", "--quiet", "--out", path.string()});
   ASSERT_EQ(r.code, 0) << r.err;

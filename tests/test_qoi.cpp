@@ -3,6 +3,8 @@
 // (--summary) read back with the project's JSON reader, and the energy ledger's scale.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -143,7 +145,7 @@ double qoi(J s, const std::string& name, const char* field = "value") {
 }
 
 TEST(Qoi, SdofPeriodAndFinalDisplacementMeetTheirKnownAnswers) {
-  const fs::path dir = fs::temp_directory_path() / "para_test_qoi_sdof";
+  const fs::path dir = fs::temp_directory_path() / ("para_test_qoi_sdof_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path summary = dir / "s.json";
   // Undamped: period 1 s, u(t) = u0 cos(2πt). At 10.125 periods both phase and amplitude errors show.
@@ -171,7 +173,7 @@ TEST(Qoi, SdofPeriodAndFinalDisplacementMeetTheirKnownAnswers) {
 }
 
 TEST(Qoi, PendulumPeriodMeetsTheEllipticIntegral) {
-  const fs::path dir = fs::temp_directory_path() / "para_test_qoi_pendulum";
+  const fs::path dir = fs::temp_directory_path() / ("para_test_qoi_pendulum_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const Result r = run_parabench({"--problem", "pendulum", "--set", "axial_stiffness=1e8", "--quiet",
                                   "--summary", (dir / "s.json").string()});
@@ -190,7 +192,7 @@ TEST(Qoi, PendulumPeriodMeetsTheEllipticIntegral) {
 }
 
 TEST(Qoi, SummaryBesideTheRunFileAndOnFailure) {
-  const fs::path dir = fs::temp_directory_path() / "para_test_qoi_beside";
+  const fs::path dir = fs::temp_directory_path() / ("para_test_qoi_beside_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path h5 = dir / "run.h5";

@@ -2,6 +2,8 @@
 // built and run for a short time through parabench.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -36,7 +38,8 @@ TEST(Readme, SceneExampleParsesAndRuns) {
   EXPECT_EQ(f.scene.membranes.size(), 2u);
   EXPECT_EQ(f.scene.cables.size(), 4u);
   EXPECT_EQ(f.probes.size(), 2u);
-  const fs::path path = fs::temp_directory_path() / "parabench_readme_scene.json";
+  const fs::path path =
+      fs::temp_directory_path() / ("parabench_readme_scene_" + std::to_string(::getpid()) + ".json");
   std::ofstream(path) << json;
   std::ostringstream out, err;
   const int code =

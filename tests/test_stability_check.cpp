@@ -2,6 +2,8 @@
 // status "unstable" and exit 1; physical runs never come near the rule. docs/reliability.md.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -18,7 +20,7 @@ namespace fs = std::filesystem;
 using test_support::run_parabench;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / name;
+  const fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -3,6 +3,8 @@
 // compared with the problem's known answer within its stated tolerance (docs/problems.md).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <sstream>
 
@@ -13,10 +15,19 @@
 namespace para {
 namespace {
 
+/// A run file in a folder of this process's own: several checkouts may run the suite at once on
+/// one machine, and a fixed path in /tmp would make them take each other's file lock.
+std::filesystem::path own_path(const std::string& file) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("parabench_verify_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / file;
+}
+
 /// Runs `parabench --problem NAME --out FILE --force --quiet [extra]` (replacing the file of a previous run)
 /// and returns the open run file.
 Hdf5Reader run_cli(const std::string& name, const std::vector<std::string>& extra = {}) {
-  const auto path = std::filesystem::temp_directory_path() / ("parabench_verify_" + name + ".h5");
+  const auto path = own_path(name + ".h5");
   std::vector<std::string> args = {"--problem", name, "--out", path.string(), "--force", "--quiet"};
   args.insert(args.end(), extra.begin(), extra.end());
   std::ostringstream out, err;
@@ -81,7 +92,7 @@ TEST(VerificationCli, HenckyCentreDeflection) {
 TEST(VerificationCli, SteadyStateModeConvergesToTheCatenary) {
   // Dynamic relaxation with generalized-α (ρ∞ = 0.8): stops when KE and the static residual are
   // small, before the problem's t_end, at Irvine's sag.
-  const auto path = std::filesystem::temp_directory_path() / "parabench_steady_catenary.h5";
+  const auto path = own_path("steady_catenary.h5");
   std::ostringstream out, err;
   const int code = app::run_command({"--problem", "catenary", "--integrator", "generalized_alpha", "--steady",
                                      "--out", path.string(), "--force", "--quiet"},
