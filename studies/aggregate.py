@@ -109,6 +109,13 @@ def pyplot():
     return plt
 
 
+def save_figure(plt, fig, st, name):
+    """Lays out `fig`, writes it as <study out>/<name>.png and closes it."""
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.out, f"{name}.png"), dpi=100)
+    plt.close(fig)
+
+
 def reference_note(st, problem):
     """How the reference of a problem was chosen, and the evidence that it is converged."""
     ref = st.setting(problem, "reference")
@@ -224,9 +231,7 @@ def convergence_figures(st, report):
             ax.grid(alpha=0.3, which="both")
         axes[0][0].legend(fontsize=6)
         fig.suptitle(f"{problem}: Δt convergence ({st.tier})", fontsize=10)
-        fig.tight_layout()
-        fig.savefig(os.path.join(st.out, f"{problem}.png"), dpi=100)
-        plt.close(fig)
+        save_figure(plt, fig, st, problem)
 
 
 # --- energy error ----------------------------------------------------------------------------------
@@ -261,9 +266,7 @@ def energy_error(st):
         ax.legend(fontsize=6)
         ax.set_title(f"{problem}: energy balance at the default step ({st.tier}); < 0: the scheme removes energy",
                      fontsize=9)
-        fig.tight_layout()
-        fig.savefig(os.path.join(st.out, f"{problem}.png"), dpi=100)
-        plt.close(fig)
+        save_figure(plt, fig, st, problem)
         notes = [st.problems[problem]["description"],
                  "max error: largest |balance| / E_scale over the run (E_scale: the largest of KE + SE, |W_ext|, "
                  "|W_drag|, W_damp, |W_act| so far); t: when it peaks (outputs); numerical dissipation: -balance "
@@ -317,9 +320,7 @@ def work_precision(st):
             rows.append(row)
         axes[0][0].legend(fontsize=6)
         fig.suptitle(f"{problem}: work-precision ({st.tier}); every level that completed", fontsize=10)
-        fig.tight_layout()
-        fig.savefig(os.path.join(st.out, f"{problem}.png"), dpi=100)
-        plt.close(fig)
+        save_figure(plt, fig, st, problem)
         # Which integrator is cheapest at each target, per QoI.
         winners = []
         for q in qois:
@@ -413,9 +414,7 @@ def parameter_figure(st, problem, entries, qois, first, second):
         ax.set_xticklabels(names, rotation=60, ha="right", fontsize=6)
         ax.grid(alpha=0.3, axis="y")
     fig.suptitle(f"{problem}: {st.name} ({st.tier}); no bar: the run failed or is the baseline", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(st.out, f"{problem}.png"), dpi=100)
-    plt.close(fig)
+    save_figure(plt, fig, st, problem)
 
 
 # --- α ---------------------------------------------------------------------------------------------
@@ -608,9 +607,7 @@ def stability(st):
             ax.text(c, r, map_rows[r][c + 1], ha="center", va="center", fontsize=6, color="w")
     fig.colorbar(im, label="log2(largest completing Δt / dt0)")
     ax.set_title(f"stability map ({st.tier})", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(st.out, "stability.png"), dpi=100)
-    plt.close(fig)
+    save_figure(plt, fig, st, "stability")
     return {"searches": rep, "stamp": st_}
 
 

@@ -178,19 +178,20 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     }
     if (r.status == Status::Recoverable) {
       copy_state(saved, s);
-      sum.unstable = r.nonfinite;  // kept only if the run ends on this cut: it blew up
       ++sum.rejected;
       ++cuts_in_row;
       good_in_row = 0;
       record_attempt(true);
       if (cuts_in_row > c.max_cuts) {
         sum.status = Status::Recoverable;
+        sum.unstable = r.nonfinite;  // the cut-backs ran out on non-finite states: a blow-up
         sum.reason = "step at t = " + fmt(s.t) + " failed after " + std::to_string(c.max_cuts) +
                      " cuts in a row (dt = " + fmt(h_try) + "): " + r.note;
         break;
       }
       if (c.max_cuts_in_window > 0 && cuts_in_window > c.max_cuts_in_window) {
         sum.status = Status::Recoverable;
+        sum.unstable = r.nonfinite;
         sum.reason = "step cut too often: " + std::to_string(cuts_in_window) + " of the last " +
                      std::to_string(window.size()) + " attempts rejected (more than " +
                      std::to_string(c.max_cuts_in_window) + ") at t = " + fmt(s.t) + " (dt = " + fmt(h_try) +
@@ -199,11 +200,11 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       }
       if (0.5 * h_try < min_dt * (1 - 1e-12)) {
         sum.status = Status::Recoverable;
+        sum.unstable = r.nonfinite;
         sum.reason = "step at t = " + fmt(s.t) + " failed at dt = " + fmt(h_try) +
                      " and a cut would go below min_dt = " + fmt(min_dt) + " s: " + r.note;
         break;
       }
-      sum.unstable = false;
       h = 0.5 * h_try;
       continue;
     }
