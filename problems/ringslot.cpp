@@ -65,6 +65,8 @@ class RingSlot final : public Problem {
         line_segments_(p.integer("line_segments")),
         t_end_(p.real("t_end")),
         eta_(p.real("eta")),
+        eta_hold_(p.real("eta_hold")),
+        eta_ramp_(p.real("eta_ramp")),
         lambda_(p.real("lambda")),
         payload_mass_(p.real("payload_mass")),
         payload_drag_area_(p.real("payload_drag_area")),
@@ -316,9 +318,11 @@ class RingSlot final : public Problem {
     s.point_masses.push_back({L.payload, payload_mass_, payload_drag_area_});
     s.gravity = Vec3(0, 0, -kG);
     s.air.density = kAirDensity;
-    // Mass damping (paper Sec. V.C: "minimally present over the first 4 s"): η held to 3 s, then
-    // ramped to 0 at 4 s.
-    s.damping.eta = TimeFunction({0.0, 3.0, 4.0}, {eta_, eta_, 0.0}, "ringslot eta");
+    // Mass damping (paper Sec. V.C: "minimally present over the first 4 s"): η held for eta_hold
+    // (3 s), then ramped linearly to 0 over eta_ramp (1 s).
+    s.damping.eta = eta_hold_ > 0 ? TimeFunction({0.0, eta_hold_, eta_hold_ + eta_ramp_}, {eta_, eta_, 0.0},
+                                                 "ringslot eta")
+                                  : TimeFunction({0.0, eta_ramp_}, {eta_, 0.0}, "ringslot eta");
     s.damping.lambda = lambda_;
     return s;
   }
@@ -378,8 +382,9 @@ class RingSlot final : public Problem {
   ParamSet params_;
   double mesh_size_;
   int line_segments_;
-  double t_end_, eta_, lambda_, payload_mass_, payload_drag_area_, speed_, vent_diameter_, line_length_,
-      riser_length_, pressure_coefficient_, drag_coefficient_, fill_time_, fold_ratio_;
+  double t_end_, eta_, eta_hold_, eta_ramp_, lambda_, payload_mass_, payload_drag_area_, speed_,
+      vent_diameter_, line_length_, riser_length_, pressure_coefficient_, drag_coefficient_, fill_time_,
+      fold_ratio_;
   bool edge_tapes_;
   MembraneLawChoice membrane_law_;
   double ring_width_ = 0, slot_width_ = 0, phi_ = 0, alpha_s_ = 0, alpha_c_ = 0;
@@ -404,7 +409,10 @@ void register_ringslot_problem(Registry<Problem>& r) {
                .derived_default(
                    [](const ResolvedParams& r) { return r.boolean("smoke") ? kSmokeMeshSize : 0.08; },
                    "0.16 if smoke, else 0.08"),
-           S::real("eta", 0.05, 0, 100, "mass-proportional damping (1/s), held to 3 s, ramped to 0 at 4 s"),
+           S::real("eta", 0.05, 0, 100,
+                   "peak mass-proportional damping (1/s), held for eta_hold, then ramped to 0"),
+           S::real("eta_hold", 3.0, 0, 1e4, "time eta(t) stays at its peak (s)"),
+           S::real("eta_ramp", 1.0, 0, 1e4, "duration of the linear ramp of eta(t) to 0 (s)").open_min(),
            S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
            S::real("payload_mass", 20.0, 0, 1e4, "payload mass (kg)").open_min(),
            S::real("payload_drag_area", 0.25, 0, 100, "payload C_D S (m^2)"),

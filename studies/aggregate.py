@@ -418,47 +418,57 @@ def parameter_figure(st, problem, entries, qois, first, second):
 
 
 # --- α ---------------------------------------------------------------------------------------------
+def damping_case(st, case, problem, integs, key_of, error_of, ref_note, what=""):
+    """The α table of one case (a problem, or a variant of it): each integrator at the default step
+    dt0: status, steps, rejected, Newton iterations per step, CPU, numerical dissipation, peak
+    E/E_in, QoI errors; its figure; and the report entry with the answer (smallest Newmark γ and
+    largest ρ∞ that complete)."""
+    qois = st.problems[problem]["qois"]
+    rows, rep = [], {}
+    for integ in integs:
+        s = st.summaries[key_of(integ)]
+        steps, rejected, npi = counters(s)
+        errs = [error_of(s, q) for q in qois]
+        rows.append([st.label(integ), st.status_cell(s), steps, rejected, npi, st.cpu(s), dissipation(s),
+                     (s.get("energy") or {}).get("peak_energy_ratio")] + errs)
+        rep[integ] = {"status": s.get("status"), "completed": A.completed(s), "steps": steps,
+                      "rejected": rejected, "newton_per_step": npi, "cpu": st.cpu(s),
+                      "numerical_dissipation": dissipation(s), "qoi_errors": dict(zip(qois, errs))}
+    done = [i for i in integs if rep[i]["completed"]]
+    newmarks = [i for i in done if st.integrators[i]["integrator"] == "newmark"]
+    gas = [i for i in done if st.integrators[i]["integrator"] == "generalized_alpha"]
+    need = []
+    if newmarks:
+        need.append("smallest Newmark γ that completes: " + st.label(min(
+            newmarks, key=lambda i: float(st.integrators[i]["params"]["gamma"]))))
+    if gas:
+        need.append("largest ρ∞ that completes: " + st.label(max(
+            gas, key=lambda i: float(st.integrators[i]["params"]["rho_inf"]))))
+    if not done:
+        need.append("no setting completes the window at dt0")
+    rep["answer"] = need
+    notes = [st.problems[problem]["description"] + what, ref_note,
+             "at the default step dt0 = " + fmt(st.setting(problem, "dt0")) + " s; N/step: Newton iterations "
+             "per accepted step; numerical dissipation: -balance / E_scale at the end (> 0 removed); "
+             "E/E_in: peak of (KE + SE) / supplied energy (> 10 is a blow-up); err: relative QoI deviation "
+             "from the reference", "; ".join(need)]
+    table = Table(f"{case}: numerical damping at the default step",
+                  ["integrator", "status", "steps", "rejected", "N/step", "CPU (s)", "num. dissipation",
+                   "E/E_in"] + [f"{q} err" for q in qois], rows, notes)
+    parameter_figure(st, case, [(st.label(i), rep[i]["numerical_dissipation"] if rep[i]["completed"] else None,
+                                 rep[i]["qoi_errors"]) for i in integs], qois,
+                     "numerical dissipation", "relative QoI error")
+    return table, rep
+
+
 def alpha(st):
     tables, report = [], {"problems": {}}
-    qois_of = {pb: st.problems[pb]["qois"] for pb in st.cfg["problems"]}
     for problem in st.cfg["problems"]:
-        qois = qois_of[problem]
-        rows, rep = [], {}
-        for integ in st.cfg["integrators"]:
-            key = st.key(problem, integ, "dt1")
-            s = st.summaries[key]
-            steps, rejected, npi = counters(s)
-            errs = [st.qoi_error(problem, s, q) for q in qois]
-            rows.append([st.label(integ), st.status_cell(s), steps, rejected, npi, st.cpu(s), dissipation(s),
-                         (s.get("energy") or {}).get("peak_energy_ratio")] + errs)
-            rep[integ] = {"status": s.get("status"), "completed": A.completed(s), "steps": steps,
-                          "rejected": rejected, "newton_per_step": npi, "cpu": st.cpu(s),
-                          "numerical_dissipation": dissipation(s), "qoi_errors": dict(zip(qois, errs))}
-        done = [i for i in st.cfg["integrators"] if rep[i]["completed"]]
-        newmarks = [i for i in done if st.integrators[i]["integrator"] == "newmark"]
-        gas = [i for i in done if st.integrators[i]["integrator"] == "generalized_alpha"]
-        need = []
-        if newmarks:
-            need.append("smallest Newmark γ that completes: " + st.label(min(
-                newmarks, key=lambda i: float(st.integrators[i]["params"]["gamma"]))))
-        if gas:
-            need.append("largest ρ∞ that completes: " + st.label(max(
-                gas, key=lambda i: float(st.integrators[i]["params"]["rho_inf"]))))
-        if not done:
-            need.append("no setting completes the window at dt0")
-        rep["answer"] = need
-        notes = [st.problems[problem]["description"], reference_note(st, problem),
-                 "at the default step dt0 = " + fmt(st.setting(problem, "dt0")) + " s; N/step: Newton iterations "
-                 "per accepted step; numerical dissipation: -balance / E_scale at the end (> 0 removed); "
-                 "E/E_in: peak of (KE + SE) / supplied energy (> 10 is a blow-up); err: relative QoI deviation "
-                 "from the reference", "; ".join(need)]
-        tables.append(Table(f"{problem}: numerical damping at the default step",
-                            ["integrator", "status", "steps", "rejected", "N/step", "CPU (s)", "num. dissipation",
-                             "E/E_in"] + [f"{q} err" for q in qois], rows, notes))
+        table, rep = damping_case(st, problem, problem, st.cfg["integrators"],
+                                  lambda integ, p=problem: st.key(p, integ, "dt1"),
+                                  lambda s, q, p=problem: st.qoi_error(p, s, q), reference_note(st, problem))
+        tables.append(table)
         report["problems"][problem] = rep
-        parameter_figure(st, problem, [(st.label(i), rep[i]["numerical_dissipation"] if rep[i]["completed"] else None,
-                                        rep[i]["qoi_errors"]) for i in st.cfg["integrators"]], qois,
-                         "numerical dissipation", "relative QoI error")
     # The spectral properties at the same parameters, measured by stepping each integrator.
     omegas = st.cfg.get("omega_h", [0.1, 1, 10])
     spec = spectral_rows(st.integrators, st.cfg["integrators"], omegas)
@@ -554,6 +564,68 @@ def lambda_(st):
     return variant_study(st, "lambda")
 
 
+# --- wrinkling: the α table per (problem, membrane law, mesh) ----------------------------------------
+def variant_reference_note(st, ref_key, check_key, label, level, check_level, qois):
+    rs, cs = st.summaries[ref_key], st.summaries[check_key]
+    if not A.completed(rs):
+        return f"reference {label} at dt0/{level}: {A.failure_text(rs)}"
+    diffs = [f"{q} {fmt(A.qoi_error(cs, q, rs) if A.completed(cs) else None, 2)}" for q in qois]
+    return (f"reference: {label} at dt0/{level} with the same law and mesh; converged: at dt0/{check_level} its "
+            "QoIs differ from it by (relative) " + ", ".join(diffs))
+
+
+def wrinkling(st):
+    tables, report = [], {"cases": {}}
+    side = {}  # problem -> [(case, variant, rep)]
+    for case, problem, v in C.study_cases(st.cfg, st.tier):
+        integs = v.get("integrators") or C.study_integrators(st.cfg, problem)
+        qois = st.problems[problem]["qois"]
+        law = v.get("set", {}).get("membrane_law", "svk")
+        what = f"; membrane law {law}" + (f", mesh {v['set']['mesh_size']} m" if "mesh_size" in v.get("set", {})
+                                           else ", default mesh") + (f", window 0–{fmt(v['t_end'])} s" if
+                                                                     v.get("t_end") else "")
+        if v.get("as_problem"):
+            key_of = lambda integ, p=problem: st.key(p, integ, "dt1")  # noqa: E731
+            error_of = lambda s, q, p=problem: st.qoi_error(p, s, q)  # noqa: E731
+            note = reference_note(st, problem)
+        else:
+            ref = {**st.cfg["variant_reference"][problem], **(v.get("reference") or {})}
+            rk, ck = (st.key(case, ref["integrator"], f"dt{ref[k]}") for k in ("level", "check_level"))
+            rs = st.summaries[rk]
+            key_of = lambda integ, c=case: st.key(c, integ, "dt1")  # noqa: E731
+            error_of = lambda s, q, r=rs: A.qoi_error(s, q, r) if A.completed(r) else None  # noqa: E731
+            note = variant_reference_note(st, rk, ck, st.label(ref["integrator"]), ref["level"], ref["check_level"],
+                                          qois)
+        table, rep = damping_case(st, case, problem, integs, key_of, error_of, note, what)
+        tables.append(table)
+        rep["law"], rep["mesh_size"] = law, v.get("set", {}).get("mesh_size")
+        report["cases"][case] = rep
+        side.setdefault(problem, []).append((case, v, rep))
+    # Side by side: which integrators complete each case at dt0.
+    for problem, cases in side.items():
+        integs = []
+        for _, v, _ in cases:
+            for i in v.get("integrators") or C.study_integrators(st.cfg, problem):
+                if i not in integs:
+                    integs.append(i)
+        rows = []
+        for i in integs:
+            cells = []
+            for _, _, rep in cases:
+                r = rep.get(i)
+                cells.append("-" if r is None else ("ok" if r["completed"] else str(r["status"])))
+            rows.append([st.label(i)] + cells)
+        rows.append(["answer"] + [" / ".join(rep["answer"]).replace("that completes: ", "") for _, _, rep in cases])
+        tables.append(Table(f"{problem}: the laws side by side (does the run complete at dt0?)",
+                            ["integrator"] + [c for c, _, _ in cases], rows,
+                            ["svk: St Venant–Kirchhoff; tension_field: the tension-field (wrinkling) law; "
+                             "-: not run; a failure shows its status (details in the case's table)"]))
+    st_ = st.stamp()
+    write_tables(st.out, st.name, tables, st_)
+    report["stamp"] = st_
+    return report
+
+
 # --- stability -------------------------------------------------------------------------------------
 def stability(st):
     searches = C.stability_searches(st.tier)
@@ -612,7 +684,7 @@ def stability(st):
 
 
 STUDY_FUNCTIONS = {"dt_convergence": dt_convergence, "energy_error": energy_error, "work_precision": work_precision,
-                   "alpha": alpha, "eta": eta, "lambda": lambda_, "stability": stability}
+                   "alpha": alpha, "eta": eta, "lambda": lambda_, "stability": stability, "wrinkling": wrinkling}
 
 
 def clean(x):

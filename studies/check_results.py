@@ -65,15 +65,16 @@ def main(argv):
                 check(row is not None and row.count("|") == len(cfg["problems"]) + 2,
                       f"{study}: map row of {lb} with a cell per problem")
             continue
-        for problem in cfg["problems"]:
-            check(os.path.exists(os.path.join(out, f"{problem}.png")), f"{study}: figure {problem}.png")
-            section = text.split(f"#### {problem}:", 1)
+        for case, problem, variant in C.study_cases(cfg, tier):
+            check(os.path.exists(os.path.join(out, f"{case}.png")), f"{study}: figure {case}.png")
+            section = text.split(f"#### {case}:", 1)
             body = section[1].split("\n#### ", 1)[0] if len(section) == 2 else ""
             rows = [ln for ln in body.splitlines() if ln.startswith("| ") and not ln.startswith("| integrator")]
-            labels = [integrators[i]["label"] for i in C.study_integrators(cfg, problem)]
+            labels = [integrators[i]["label"] for i in (variant or {}).get("integrators")
+                      or C.study_integrators(cfg, problem)]
             absent = [lb for lb in labels if not any(r.startswith(f"| {lb} |") for r in rows)]
             check(len(section) == 2 and not absent,
-                  f"{study}: {problem} table has a row for each of {len(labels)} integrators"
+                  f"{study}: {case} table has a row for each of {len(labels)} integrators"
                   + (f" (missing {absent})" if absent else ""))
             failed_rows = [r for r in rows if "failed" in r]
             if failed_rows:

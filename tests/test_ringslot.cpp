@@ -370,6 +370,8 @@ TEST(RingSlot, ParametersAreCheckedNotClamped) {
                              {{"speed", "-1"}},
                              {{"fold_ratio", "1"}},
                              {{"eta", "-0.1"}},
+                             {{"eta_hold", "-1"}},
+                             {{"eta_ramp", "0"}},
                              {{"line_length", "0.1"}},  // shorter than the bundle radius
                              {{"line_segments", "0"}},
                              {{"smoke", "maybe"}},
@@ -384,9 +386,29 @@ TEST(RingSlot, ParametersAreCheckedNotClamped) {
   EXPECT_EQ(fine.at("elements_across_ring"), "4");
   EXPECT_EQ(fine.at("elements_around_gore"), "8");
   const auto d = problems().make("ringslot", {})->describe();
-  for (const char* k : {"mesh_size", "smoke", "eta", "lambda", "payload_mass", "payload_drag_area", "speed",
-                        "pressure_coefficient", "fill_time", "line_length", "riser_length", "vent_diameter"})
+  for (const char* k :
+       {"mesh_size", "smoke", "eta", "eta_hold", "eta_ramp", "lambda", "payload_mass", "payload_drag_area",
+        "speed", "pressure_coefficient", "fill_time", "line_length", "riser_length", "vent_diameter"})
     EXPECT_TRUE(d.count(k)) << k;
+}
+
+TEST(RingSlot, MassDampingIsHeldThenRampedToZero) {
+  // Default: 0.05 1/s held to 3 s, linearly to 0 at 4 s (docs/problems.md).
+  const Case standard(ParamSet{{"smoke", "true"}});
+  const auto& eta = standard.model->scene().damping.eta;
+  EXPECT_DOUBLE_EQ(eta(0.0), 0.05);
+  EXPECT_DOUBLE_EQ(eta(3.0), 0.05);
+  EXPECT_NEAR(eta(3.25), 0.0375, 1e-15);
+  EXPECT_DOUBLE_EQ(eta(4.0), 0.0);
+  EXPECT_DOUBLE_EQ(eta(10.0), 0.0);
+  // Given: 2 1/s held 0.01 s, ramped over 0.02 s; without a hold the ramp starts at t = 0.
+  const Case given(ParamSet{{"smoke", "true"}, {"eta", "2"}, {"eta_hold", "0.01"}, {"eta_ramp", "0.02"}});
+  EXPECT_DOUBLE_EQ(given.model->scene().damping.eta(0.01), 2.0);
+  EXPECT_NEAR(given.model->scene().damping.eta(0.02), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(given.model->scene().damping.eta(0.03), 0.0);
+  const Case no_hold(ParamSet{{"smoke", "true"}, {"eta_hold", "0"}, {"eta_ramp", "0.5"}});
+  EXPECT_NEAR(no_hold.model->scene().damping.eta(0.25), 0.025, 1e-15);
+  EXPECT_DOUBLE_EQ(no_hold.model->scene().damping.eta(0.5), 0.0);
 }
 
 }  // namespace

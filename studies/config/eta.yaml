@@ -17,7 +17,7 @@ baseline: eta_x1
 windows:
   quick: {cross: 1.0, parafoil: 0.5, ringslot: 0.05}
   full: {cross: 3.5, parafoil: 5.5, ringslot: 0.1}
-wall_limits:
+cpu_limits:
   quick: {cross: 20, parafoil: 20, ringslot: 20}
   full: {cross: 240, parafoil: 240, ringslot: 120}
 common:

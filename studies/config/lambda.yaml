@@ -8,7 +8,7 @@ title: "λ: stiffness-proportional damping"
 problems: [cross, parafoil, ringslot]
 integrators: {cross: [genalpha_0, cd_estimate], parafoil: [newmark_0.6, cd_estimate], ringslot: [newmark_0.6, cd_estimate]}
 baseline: lambda_0
-wall_limits:
+cpu_limits:
   quick: {cross: 20, parafoil: 20, ringslot: 20}
   full: {cross: 120, parafoil: 120, ringslot: 120}
 variants:

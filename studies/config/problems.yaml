@@ -4,7 +4,7 @@
 # step, so no step is cut to land on an output), the base step dt0 (levels dt0/2^k), IDA's
 # tolerances, the QoIs that enter the tables, the probe whose time series gives the L2 error, and
 # the reference: the known answers (verification problems) or a stated finer run (an integrator at
-# dt0/level, and its convergence check at dt0/check_level), and the wall-clock limit of one run
+# dt0/level, and its convergence check at dt0/check_level), and the CPU-time limit of one run
 # (s; a run that exceeds it enters the tables as failed). A tier's keys replace the problem's.
 problems:
   sdof:
@@ -13,8 +13,8 @@ problems:
     set: {periods: 1.125}
     run_file: false  # a linear model: no structural mesh to write (the summary holds its QoIs)
     tiers:
-      quick: {t_end: 1.125, output_every: 0.025, dt0: 0.00625, wall_limit: 60}
-      full: {t_end: 1.125, output_every: 0.025, dt0: 0.00625, wall_limit: 300}
+      quick: {t_end: 1.125, output_every: 0.025, dt0: 0.00625, cpu_limit: 60}
+      full: {t_end: 1.125, output_every: 0.025, dt0: 0.00625, cpu_limit: 300}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
     qois: [u_end, period]
@@ -26,8 +26,8 @@ problems:
     description: "60° pendulum on a stiff cable (EA = 1e8 N: the cable's stretch changes T by 2e-7), three periods, steps T/215 to T/1720"
     set: {axial_stiffness: 1.0e8}
     tiers:
-      quick: {t_end: 6.4, output_every: 0.01, dt0: 0.01, wall_limit: 60}
-      full: {t_end: 6.4, output_every: 0.01, dt0: 0.01, wall_limit: 300}
+      quick: {t_end: 6.4, output_every: 0.01, dt0: 0.01, cpu_limit: 60}
+      full: {t_end: 6.4, output_every: 0.01, dt0: 0.01, cpu_limit: 300}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
     qois: [period]
@@ -38,9 +38,9 @@ problems:
     kind: parachute
     description: "cross canopy, opening from the folded state"
     tiers:
-      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, wall_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
+      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: genalpha_0, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, wall_limit: 40,
+      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, cpu_limit: 120,
              reference: {integrator: genalpha_0, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
@@ -51,9 +51,9 @@ problems:
     kind: parachute
     description: "ram-air parafoil, inflation from the cut pattern"
     tiers:
-      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, wall_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
+      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 1.0, output_every: 0.02, dt0: 0.005, wall_limit: 60,
+      full: {set: {}, t_end: 1.0, output_every: 0.02, dt0: 0.005, cpu_limit: 60,
              reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
@@ -64,9 +64,9 @@ problems:
     kind: parachute
     description: "ring-slot canopy, inflation from the folded bundle"
     tiers:
-      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, wall_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
+      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, wall_limit: 60,
+      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, cpu_limit: 60,
              reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
@@ -78,8 +78,8 @@ problems:
     description: "a taut string of 40 cable elements, T = 100 N, mu = 0.01 kg/m, EA = 1e5 N: f1 = 50 Hz, axial waves at 3.2 km/s (stiff)"
     set: {}
     tiers:
-      quick: {t_end: 0.04, output_every: 0.0002, dt0: 0.0001, wall_limit: 60}
-      full: {t_end: 0.1, output_every: 0.0002, dt0: 0.0001, wall_limit: 300}
+      quick: {t_end: 0.04, output_every: 0.0002, dt0: 0.0001, cpu_limit: 60}
+      full: {t_end: 0.1, output_every: 0.0002, dt0: 0.0001, cpu_limit: 300}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
     qois: [frequency]

@@ -19,16 +19,16 @@ min_factor: 0.015625
 quick: {resolution: 0.25, max_factor: 8, min_factor: 0.125}
 windows:
   quick:
-    pendulum: {t_end: 3.2, wall_limit: 10}
-    taut_string: {t_end: 0.04, wall_limit: 10}
-    cross: {set: {smoke: true}, t_end: 1.0, cd_t_end: 0.05, wall_limit: 10}
-    parafoil: {set: {smoke: true}, t_end: 0.3, cd_t_end: 0.02, wall_limit: 10}
-    ringslot: {set: {smoke: true}, t_end: 0.04, cd_t_end: 0.004, wall_limit: 10}
+    pendulum: {t_end: 3.2, cpu_limit: 10}
+    taut_string: {t_end: 0.04, cpu_limit: 10}
+    cross: {set: {smoke: true}, t_end: 1.0, cd_t_end: 0.05, cpu_limit: 10}
+    parafoil: {set: {smoke: true}, t_end: 0.3, cd_t_end: 0.02, cpu_limit: 10}
+    ringslot: {set: {smoke: true}, t_end: 0.04, cd_t_end: 0.004, cpu_limit: 10}
   # The parachute windows cover the start of the opening / inflation, where the blow-ups happen
   # (every failure of the Δt-convergence study's full tier happened before t = 0.06 s).
   full:
-    pendulum: {t_end: 6.4, wall_limit: 60}
-    taut_string: {t_end: 0.1, wall_limit: 60}
-    cross: {t_end: 0.5, cd_t_end: 0.05, wall_limit: 40}
-    parafoil: {t_end: 0.5, cd_t_end: 0.05, wall_limit: 40}
-    ringslot: {t_end: 0.03, cd_t_end: 0.005, wall_limit: 40}
+    pendulum: {t_end: 6.4, cpu_limit: 60}
+    taut_string: {t_end: 0.1, cpu_limit: 60}
+    cross: {t_end: 0.5, cd_t_end: 0.05, cpu_limit: 40}
+    parafoil: {t_end: 0.5, cd_t_end: 0.05, cpu_limit: 40}
+    ringslot: {t_end: 0.03, cd_t_end: 0.005, cpu_limit: 40}

@@ -14,7 +14,7 @@ import yaml
 
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # studies/
 CONFIG = os.path.join(HERE, "config")
-STUDIES = ("dt_convergence", "energy_error", "work_precision", "alpha", "eta", "lambda", "stability")
+STUDIES = ("dt_convergence", "energy_error", "work_precision", "alpha", "eta", "lambda", "stability", "wrinkling")
 
 
 def load_yaml(name):
@@ -38,7 +38,7 @@ class Run:
     dt: float  # requested step (s)
     rtol: float | None
     args: tuple  # parabench arguments (without --out/--summary)
-    wall_limit: float = 600.0  # s
+    cpu_limit: float = 600.0  # s
     run_file: bool = True  # False for a model without a structural mesh (no --out)
 
     @property
@@ -95,8 +95,8 @@ def make_run(tier, problems, integrators, problem, integrator, level, variant=No
     if variant:
         args += [str(a) for a in variant.get("args", [])]
     name = f"{problem}~{variant['name']}" if variant else problem
-    wall = float(variant.get("wall_limit") or t.get("wall_limit", 600)) if variant else float(t.get("wall_limit", 600))
-    return Run(tier, name, integrator, level, dt, rtol, tuple(args), wall, bool(t.get("run_file", True)))
+    cpu = float(variant.get("cpu_limit") or t.get("cpu_limit", 600)) if variant else float(t.get("cpu_limit", 600))
+    return Run(tier, name, integrator, level, dt, rtol, tuple(args), cpu, bool(t.get("run_file", True)))
 
 
 def base_problem(name):
@@ -115,7 +115,9 @@ def study_integrators(cfg, problem):
 
 def study_variants(cfg, problem, tier):
     """A study's variants of a problem in a tier: [{"name", "set", "t_end", "args", ...}]; [] for
-    a study that runs the problem as it is. A tier's "t_end" (per problem) applies to every variant."""
+    a study that runs the problem as it is. A tier's "t_end" (per problem) applies to every variant.
+    A variant with "only: [tiers]" exists in those tiers only; one with "as_problem: true" is the
+    problem itself (its runs are the problem's own, shared with the other studies)."""
     vs = (cfg.get("variants") or {}).get(problem)
     if not vs:
         return []
@@ -123,18 +125,49 @@ def study_variants(cfg, problem, tier):
     out = []
     for name, v in vs.items():
         v = dict(v or {})
+        if tier not in v.pop("only", [tier]):
+            continue
         tiers = v.pop("tiers", {}) or {}
         v.update(tiers.get(tier, {}))
         v["name"] = name
+        if v.get("as_problem"):
+            out.append(v)
+            continue
         common = ((cfg.get("common") or {}).get(tier) or {}).get(problem) or {}
         v["set"] = {**common, **v.get("set", {})}
         if t_end is not None and "t_end" not in v:
             v["t_end"] = t_end
-        wall = ((cfg.get("wall_limits") or {}).get(tier) or {}).get(problem)
-        if wall is not None:
-            v.setdefault("wall_limit", wall)
+        limit = ((cfg.get("cpu_limits") or {}).get(tier) or {}).get(problem)
+        if limit is not None:
+            v.setdefault("cpu_limit", limit)
         out.append(v)
     return out
+
+
+def variant_problem(problem, variant):
+    """The problem name of a variant's runs: "cross~tension_field", or "cross" for as_problem."""
+    return problem if variant.get("as_problem") else f"{problem}~{variant['name']}"
+
+
+def study_cases(cfg, tier):
+    """The per-case tables of a study: its problems, or (per_variant_tables) each problem's
+    variants as [(table name, problem, variant or None)]."""
+    if not cfg.get("per_variant_tables"):
+        return [(p, p, None) for p in cfg["problems"]]
+    return [(variant_problem(p, v), p, v) for p in cfg["problems"] for v in study_variants(cfg, p, tier)]
+
+
+def variant_references(cfg, tier, problems, integrators, problem, variant):
+    """A variant's own reference run and its convergence check (study key variant_reference:
+    {problem: {integrator, level, check_level}}, a variant's "reference" overriding it), or []
+    (as_problem: the problem's reference)."""
+    ref = (cfg.get("variant_reference") or {}).get(problem)
+    if not ref or variant.get("as_problem"):
+        return []
+    ref = {**ref, **(variant.get("reference") or {})}
+    runs = [make_run(tier, problems, integrators, problem, ref["integrator"], f"dt{ref[k]}", variant)
+            for k in ("level", "check_level")]
+    return [dataclasses.replace(r, cpu_limit=float(ref.get("cpu_limit", 4 * r.cpu_limit))) for r in runs]
 
 
 def levels_of(problems, integrators, problem, integrator, tier):
@@ -153,9 +186,9 @@ def reference_runs(tier, problems, integrators, problem):
         return []
     runs = [make_run(tier, problems, integrators, problem, ref["integrator"], f"dt{ref[k]}")
             for k in ("level", "check_level")]
-    # The reference must finish: it gets four times a level's wall-clock limit (or its own). The
+    # The reference must finish: it gets four times a level's CPU-time limit (or its own). The
     # check level may also be one of the study's levels: the same run, with the longer limit.
-    return [dataclasses.replace(r, wall_limit=float(ref.get("wall_limit", 4 * r.wall_limit))) for r in runs]
+    return [dataclasses.replace(r, cpu_limit=float(ref.get("cpu_limit", 4 * r.cpu_limit))) for r in runs]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -166,7 +199,7 @@ class Search:
     integrator: str
     args: tuple  # parabench arguments without --dt
     dt0: float  # the problem's base step (s): the search reports multiples of it
-    wall_limit: float  # per trial (s)
+    cpu_limit: float  # per trial (s)
     start_from_estimate: bool  # central difference: start at its Δt_crit estimate
     max_factor: float  # the search's upper bound on f (max_factor, and t_end / (8 dt0))
 
@@ -197,7 +230,7 @@ def stability_searches(tier):
             _, t = problem_tier(problems, problem, tier)
             dt0 = float(w.get("dt0", t["dt0"]))
             bound = float((cfg.get(tier) or {}).get("max_factor", cfg.get("max_factor", 64)))
-            s = Search(tier, problem, integ, tuple(args), dt0, float(w["wall_limit"]), explicit,
+            s = Search(tier, problem, integ, tuple(args), dt0, float(w["cpu_limit"]), explicit,
                        min(bound, t_end / (8 * dt0)))
             out[s.key] = s
     return out
@@ -215,9 +248,17 @@ def study_runs(study, tier):
     for problem in cfg["problems"]:
         variants = study_variants(cfg, problem, tier)
         if variants:
-            for integ in study_integrators(cfg, problem):
-                for v in variants:
-                    r = make_run(tier, problems, integrators, problem, integ, "dt1", v, v.get("params"))
+            for v in variants:
+                for integ in v.get("integrators") or study_integrators(cfg, problem):
+                    if v.get("as_problem"):
+                        r = make_run(tier, problems, integrators, problem, integ, "dt1")
+                    else:
+                        r = make_run(tier, problems, integrators, problem, integ, "dt1", v, v.get("params"))
+                    runs[r.key] = r
+                for r in variant_references(cfg, tier, problems, integrators, problem, v):
+                    runs[r.key] = r
+            if any(v.get("as_problem") for v in variants):
+                for r in reference_runs(tier, problems, integrators, problem):
                     runs[r.key] = r
             if not cfg.get("references", False):
                 continue

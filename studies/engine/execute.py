@@ -1,12 +1,16 @@
 """Runs one parabench run of a study and always leaves its summary, so that a failed run is a data
 point and not a workflow failure:
 
-  /usr/bin/python3 -m engine.execute --parabench BIN --dir DIR --wall-limit S -- ARGS...
+  /usr/bin/python3 -m engine.execute --parabench BIN --dir DIR --cpu-limit S -- ARGS...
 
 writes DIR/run.h5 (not with --no-run-file), DIR/summary.json (parabench's own, or one written here for a run that
-crashed or hit the wall-clock limit: status "crashed" / "wall_limit"), DIR/log.txt. Exits 0
-whatever the run did; non-zero only when the run could not be started at all (the workflow's
-own error: a missing binary, bad arguments).
+crashed or hit the limit: status "crashed" / "cpu_limit" / "wall_limit"), DIR/log.txt. Exits 0 whatever the run
+did; non-zero only when the run could not be started at all (the workflow's own error: a missing
+binary, bad arguments).
+
+The limit is on the run's CPU time (user + system, read from /proc/PID/stat), not its wall time:
+on a shared machine a run slowed down by other work must not turn into a failed data point. A
+wall-clock backstop (HANG_FACTOR times the limit, at least HANG_MIN s) stops a run that sleeps.
 """
 import argparse
 import json
@@ -15,6 +19,20 @@ import signal
 import subprocess
 import sys
 import time
+
+POLL = 0.05  # s between CPU-time readings
+HANG_FACTOR, HANG_MIN = 10.0, 300.0
+
+
+def cpu_seconds(pid):
+    """User + system CPU time (s) of a running process, or None once it has gone."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            stat = f.read()
+    except OSError:
+        return None
+    fields = stat[stat.rindex(")") + 2:].split()  # fields 3... (the name may hold spaces)
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def write_json(path, data):
@@ -25,7 +43,22 @@ def write_json(path, data):
     os.replace(tmp, path)
 
 
-def run(parabench, directory, args, wall_limit, run_file=True):
+def wait_within(proc, cpu_limit, wall_backstop):
+    """Waits for proc; returns (exit code or None, "cpu" | "wall" | None: the limit it hit)."""
+    t0 = time.monotonic()
+    while True:
+        try:
+            return proc.wait(timeout=POLL), None
+        except subprocess.TimeoutExpired:
+            pass
+        cpu = cpu_seconds(proc.pid)
+        if cpu is not None and cpu > cpu_limit:
+            return None, "cpu"
+        if time.monotonic() - t0 > wall_backstop:
+            return None, "wall"
+
+
+def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None):
     os.makedirs(directory, exist_ok=True)
     out, summary, log = (os.path.join(directory, n) for n in ("run.h5", "summary.json", "log.txt"))
     for stale in (out, summary, os.path.join(directory, "run.xdmf")):
@@ -38,11 +71,10 @@ def run(parabench, directory, args, wall_limit, run_file=True):
         f.write("$ " + " ".join(cmd) + "\n")
         f.flush()
         proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
-        timed_out = False
-        try:
-            code = proc.wait(timeout=wall_limit)
-        except subprocess.TimeoutExpired:
-            timed_out = True
+        backstop = wall_backstop if wall_backstop is not None else max(HANG_FACTOR * cpu_limit, HANG_MIN)
+        code, hit = wait_within(proc, cpu_limit, backstop)
+        timed_out = hit is not None
+        if timed_out:
             proc.send_signal(signal.SIGTERM)  # parabench writes "interrupted" at its next check
             try:
                 code = proc.wait(timeout=20)
@@ -61,9 +93,13 @@ def run(parabench, directory, args, wall_limit, run_file=True):
     if data is None or timed_out:
         data = data or {"format": "parabench-summary/1", "parameters": {}, "counters": {}, "qoi": {},
                         "timing": {"wall": wall}, "t_final": None}
-        data["status"] = "wall_limit" if timed_out else "crashed"
-        data["reason"] = (f"no result within the study's wall-clock limit of {wall_limit:g} s" if timed_out
-                          else f"parabench ended with exit code {code} and no summary")
+        data["status"] = {"cpu": "cpu_limit", "wall": "wall_limit"}.get(hit, "crashed")
+        if hit == "cpu":
+            data["reason"] = f"no result within the study's CPU-time limit of {cpu_limit:g} s"
+        elif hit == "wall":
+            data["reason"] = f"no result within {backstop:g} s of wall time (the run did not use its CPU: a hang)"
+        else:
+            data["reason"] = f"parabench ended with exit code {code} and no summary"
         data["exit_code"] = code
         write_json(summary, data)
     return 0
@@ -73,12 +109,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--parabench", required=True)
     ap.add_argument("--dir", required=True)
-    ap.add_argument("--wall-limit", type=float, default=600)
+    ap.add_argument("--cpu-limit", type=float, default=600, help="CPU-time limit of the run (s)")
     ap.add_argument("--no-run-file", action="store_true", help="no --out (a model without a structural mesh)")
     ap.add_argument("args", nargs=argparse.REMAINDER)
     a = ap.parse_args(argv)
     args = a.args[1:] if a.args[:1] == ["--"] else a.args
-    return run(a.parabench, a.dir, args, a.wall_limit, not a.no_run_file)
+    return run(a.parabench, a.dir, args, a.cpu_limit, not a.no_run_file)
 
 
 if __name__ == "__main__":

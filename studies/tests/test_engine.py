@@ -6,6 +6,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 import unittest
 from unittest import mock
 
@@ -173,6 +174,26 @@ class Config(unittest.TestCase):
         self.assertIn("eta_ramp=0.4", quick.args)  # the tier's common setting
         self.assertEqual(C.base_problem("cross~eta_x3"), "cross")
 
+    def test_wrinkling_cases_share_the_svk_runs_and_have_their_own_references(self):
+        cfg = C.load_yaml("wrinkling.yaml")
+        quick, full = C.study_cases(cfg, "quick"), C.study_cases(cfg, "full")
+        self.assertEqual([c for c, _, _ in quick], ["cross", "cross~tension_field", "parafoil",
+                                                    "parafoil~tension_field"])  # finer meshes: full only
+        self.assertIn("parafoil~tension_field_0.1m", [c for c, _, _ in full])
+        runs = C.study_runs("wrinkling", "full")
+        alpha = C.study_runs("alpha", "full")
+        self.assertEqual(runs["full/cross/newmark_0.6/dt1"], alpha["full/cross/newmark_0.6/dt1"])  # as_problem
+        tf = runs["full/cross~tension_field/newmark_0.6/dt1"]
+        self.assertIn("membrane_law=tension_field", tf.args)
+        self.assertEqual(tf.cpu_limit, 120)
+        fine = runs["full/parafoil~tension_field_0.1m/genalpha_0/dt2"]  # its reference (dt0/2)
+        self.assertIn("mesh_size=0.1", fine.args)
+        self.assertEqual(fine.args[fine.args.index("--t-end") + 1], "0.5")
+        self.assertEqual(fine.cpu_limit, 4 * 150)
+        self.assertNotIn("full/parafoil~tension_field_0.1m/newmark_0.55/dt1", runs)  # the variant's subset
+        self.assertIn("full/parafoil~tension_field_0.15m/newmark_0.55/dt1", runs)
+        self.assertIn("full/parafoil/newmark_0.6/dt16", runs)  # the SVK case's reference
+
     def test_stability_search_brackets_and_bisects_to_the_resolution(self):
         from engine import stability_search as S
 
@@ -210,7 +231,8 @@ class Config(unittest.TestCase):
         self.assertEqual(S.failure_mode({"status": "fatal", "reason": "unstable at t = 1: non-finite state"}),
                          "non-finite state")
         self.assertIn("Newton divergence", S.failure_mode({"status": "recoverable", "reason": "Newton: no convergence"}))
-        self.assertEqual(S.failure_mode({"status": "wall_limit", "reason": ""}), "wall-time limit")
+        self.assertEqual(S.failure_mode({"status": "cpu_limit", "reason": ""}), "CPU-time limit")
+        self.assertEqual(S.failure_mode({"status": "wall_limit", "reason": ""}), "hang (wall-time backstop)")
         self.assertIsNone(S.failure_mode({"status": "ok"}))
 
     def test_levels_halve_the_step_and_ida_varies_rtol(self):
@@ -252,15 +274,37 @@ class Execute(unittest.TestCase):
             self.assertEqual(s["status"], "crashed")
             self.assertIn("exit code", s["reason"])
 
-    def test_wall_limit_stops_the_run(self):
+    def test_cpu_limit_stops_a_busy_run(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\nwhile :; do :; done\n")
+            os.chmod(fake, 0o755)
+            t0 = time.monotonic()
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), [], 0.3, wall_backstop=60), 0)
+            self.assertLess(time.monotonic() - t0, 30)  # stopped by the CPU limit, not the backstop
+            with open(os.path.join(d, "r", "summary.json")) as f:
+                s = json.load(f)
+            self.assertEqual(s["status"], "cpu_limit")
+            self.assertIn("CPU-time limit of 0.3 s", s["reason"])
+
+    def test_a_sleeping_run_is_not_charged_but_the_backstop_stops_it(self):
         with tempfile.TemporaryDirectory() as d:
             fake = os.path.join(d, "fake")
             with open(fake, "w") as f:
                 f.write("#!/bin/sh\nexec sleep 30\n")
             os.chmod(fake, 0o755)
-            self.assertEqual(E.run(fake, os.path.join(d, "r"), [], 0.5), 0)
+            t0 = time.monotonic()
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), [], 0.2, wall_backstop=1.0), 0)
+            self.assertGreaterEqual(time.monotonic() - t0, 1.0)  # sleeping uses no CPU: the 0.2 s limit never fires
             with open(os.path.join(d, "r", "summary.json")) as f:
-                self.assertEqual(json.load(f)["status"], "wall_limit")
+                s = json.load(f)
+            self.assertEqual(s["status"], "wall_limit")
+            self.assertIn("hang", s["reason"])
+
+    def test_cpu_seconds_of_a_live_and_a_gone_process(self):
+        self.assertGreaterEqual(E.cpu_seconds(os.getpid()), 0.0)
+        self.assertIsNone(E.cpu_seconds(2 ** 22 + 12345))
 
     def test_bad_input_is_the_workflows_error(self):
         with tempfile.TemporaryDirectory() as d:
