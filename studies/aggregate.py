@@ -33,7 +33,8 @@ class Study:
         os.makedirs(self.out, exist_ok=True)
 
     def label(self, integ):
-        return self.integrators[integ]["label"]
+        """An integrator's label; a study that runs it with other parameters names them (labels:)."""
+        return (self.cfg.get("labels") or {}).get(integ) or self.integrators[integ]["label"]
 
     def levels(self, problem, integ):
         return C.levels_of(self.problems, self.integrators, problem, integ, self.tier)

@@ -60,7 +60,7 @@ def main(argv):
             check(os.path.exists(os.path.join(out, "stability.png")), f"{study}: figure stability.png")
             body = text.split("#### Stability map", 1)[-1].split("\n#### ", 1)[0]
             for integ in cfg["integrators"]:
-                lb = integrators[integ]["label"]
+                lb = (cfg.get("labels") or {}).get(integ) or integrators[integ]["label"]
                 row = next((ln for ln in body.splitlines() if ln.startswith(f"| {lb} |")), None)
                 check(row is not None and row.count("|") == len(cfg["problems"]) + 2,
                       f"{study}: map row of {lb} with a cell per problem")

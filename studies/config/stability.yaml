@@ -12,6 +12,8 @@ problems: [pendulum, taut_string, cross, parafoil, ringslot]
 integrators: [newmark_0.5, newmark_0.6, genalpha_0, genalpha_0.5, genalpha_0.8, hht_0.8, central]
 integrator_params:
   central: {dt_policy: free}
+labels:
+  central: "central difference (dt_policy free)"
 resolution: 0.05
 max_factor: 64
 min_factor: 0.015625
