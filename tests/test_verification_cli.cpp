@@ -10,6 +10,7 @@
 
 #include "driver.hpp"
 #include "para/io/hdf5_reader.hpp"
+#include "para/io/json.hpp"
 #include "problem_registry.hpp"
 
 namespace para {
@@ -94,12 +95,24 @@ TEST(VerificationCli, SteadyStateModeConvergesToTheCatenary) {
   // small, before the problem's t_end, at Irvine's sag.
   const auto path = own_path("steady_catenary.h5");
   std::ostringstream out, err;
+  const std::string summary = own_path("steady_catenary.json").string();
   const int code = app::run_command({"--problem", "catenary", "--integrator", "generalized_alpha", "--steady",
-                                     "--out", path.string(), "--force", "--quiet"},
+                                     "--out", path.string(), "--force", "--summary", summary, "--quiet"},
                                     app::Io{out, err, false});
   ASSERT_EQ(code, 0) << err.str();
   EXPECT_NE(out.str().find("steady state: converged"), std::string::npos) << out.str();
+  // The verdict and the ratios that met the tolerances, in the summary and in /run.
+  const json::Value s = json::parse_file(summary);
+  EXPECT_EQ(s.find("status")->as_string(), "ok");
+  const json::Value& v = *s.find("steady");
+  EXPECT_EQ(v.find("verdict")->as_string(), "converged");
+  EXPECT_LE(v.find("ke_ratio")->as_number(), v.find("ke_tol")->as_number());
+  EXPECT_LE(v.find("residual_ratio")->as_number(), v.find("residual_tol")->as_number());
+  EXPECT_EQ(v.find("ke_tol")->as_number(), 1e-10);  // the documented defaults
+  EXPECT_EQ(v.find("residual_tol")->as_number(), 1e-6);
   const Hdf5Reader r(path);
+  EXPECT_EQ(r.attribute("/run", "steady.verdict"), "converged");
+  EXPECT_LE(std::stod(r.attribute("/run", "steady.residual_ratio")), 1e-6);
   const std::vector<double> t = r.read("/probes/midspan/t");
   EXPECT_LT(t.back(), problems().make("catenary", {})->time_span().t_end);
   const MatX x = r.matrix("/probes/midspan/x");
@@ -109,11 +122,22 @@ TEST(VerificationCli, SteadyStateModeConvergesToTheCatenary) {
 
 TEST(VerificationCli, SteadyStateNotReachedIsReportedAndNonZero) {
   std::ostringstream out, err;
-  const int code = app::run_command({"--problem", "catenary", "--steady", "--t-end", "2", "--quiet"},
+  const auto path = own_path("unsteady_catenary.h5");
+  const std::string summary = own_path("unsteady_catenary.json").string();
+  const int code = app::run_command({"--problem", "catenary", "--steady", "--t-end", "2", "--out",
+                                     path.string(), "--force", "--summary", summary, "--quiet"},
                                     app::Io{out, err, false});
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.str().find("steady state: NOT reached"), std::string::npos) << out.str();
   EXPECT_NE(err.str().find("steady state not reached"), std::string::npos) << err.str();
+  // Not "ok": the summary's status says the steady state was not reached, and so does /run.
+  const json::Value s = json::parse_file(summary);
+  EXPECT_EQ(s.find("status")->as_string(), "not_converged");
+  const json::Value& v = *s.find("steady");
+  EXPECT_EQ(v.find("verdict")->as_string(), "not_converged");
+  EXPECT_TRUE(v.find("ke_ratio")->as_number() > v.find("ke_tol")->as_number() ||
+              v.find("residual_ratio")->as_number() > v.find("residual_tol")->as_number());
+  EXPECT_EQ(Hdf5Reader(path).attribute("/run", "steady.verdict"), "not_converged");
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -210,10 +211,27 @@ class DriverObserver final : public RunObserver {
   std::string stop_reason() const override { return stop_; }
   double ke_ratio = NAN, residual_ratio = NAN;  ///< at the last output (steady mode)
 
+  /// --steady: the verdict and the ratios measured at the last output.
+  SummaryData::Steady steady_verdict() const {
+    return {!stop_.empty(), ke_ratio, residual_ratio, ke_tol_, residual_tol_};
+  }
+
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
     if (qoi_ && (!sampled_ || s.t > t_last)) qoi_->sample(s);  // a run that stopped between outputs
     ledger = energy;  // a copy: the run's own ledger ends with the run
     if (writer_ && qoi_) writer_->write_qois(qoi_->values());
+    if (writer_ && steady_model_ && !summary.cancelled && summary.status == Status::Ok) {
+      const SummaryData::Steady v = steady_verdict();  // /run: steady.verdict beside the status
+      try {
+        writer_->update_parameters({{"steady.verdict", v.converged ? "converged" : "not_converged"},
+                                    {"steady.ke_ratio", format_param(v.ke_ratio)},
+                                    {"steady.ke_tol", format_param(v.ke_tol)},
+                                    {"steady.residual_ratio", format_param(v.residual_ratio)},
+                                    {"steady.residual_tol", format_param(v.residual_tol)}});
+      } catch (const std::exception& e) {
+        err_ << "parabench: " << e.what() << "\n";  // the writer has abandoned the file; the run goes on
+      }
+    }
     if (writer_) writer_->end(s, with_signal_reason(summary), energy);
     if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
   }
@@ -615,6 +633,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
   const std::vector<double> load_start = load_averages();
   const double cpu_start = process_cpu_seconds();
   const auto t_start = Clock::now();
+  std::function<SummaryData::Steady()> steady_verdict;  // --steady, once the run has started
   auto finish = [&](const std::string& status, const std::string& reason, int code, const RunSummary& rs,
                     const EnergyLedger* ledger) {
     if (summary_file.empty()) return code;
@@ -630,6 +649,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
     d.energy = ledger;
     d.energy_tol = cl.energy_tol;
     if (qoi) d.qois = qoi->values();
+    if (steady_verdict && rs.status == Status::Ok && !rs.cancelled) d.steady = steady_verdict();
     d.load_start = load_start;
     d.load_end = load_averages();
     try {
@@ -685,7 +705,10 @@ int run_checked(const CommandLine& cl, const Io& io) {
              << "\n";
   }
   DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get(), qoi.get());
-  if (cl.steady) obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
+  if (cl.steady) {
+    obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
+    steady_verdict = [&obs] { return obs.steady_verdict(); };
+  }
   const RunSummary summary = run(*su.model, counter, su.state, c, &obs);
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
   if (summary.cancelled) {
@@ -736,7 +759,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
           obs.ke_ratio, obs.residual_ratio);
       if (writer) io.out << "run file: " << cl.out << "\n";
       io.err << "parabench: steady state not reached by t_end = " << format_param(c.t_end) << " s\n";
-      return finish("ok", "steady state not reached by t_end", 1, summary, &obs.ledger);
+      return finish("not_converged", "steady state not reached by t_end", 1, summary, &obs.ledger);
     }
   }
   if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";

@@ -180,6 +180,15 @@ std::string summary_json(const SummaryData& d) {
         .boolean("within_tolerance", e.energy_error() <= d.energy_tol);
     root.raw("energy", en.json());
   }
+  if (d.steady) {
+    Object st;
+    st.str("verdict", d.steady->converged ? "converged" : "not_converged")
+        .num("ke_ratio", d.steady->ke_ratio)
+        .num("ke_tol", d.steady->ke_tol)
+        .num("residual_ratio", d.steady->residual_ratio)
+        .num("residual_tol", d.steady->residual_tol);
+    root.raw("steady", st.json());
+  }
   root.raw("qoi", qoi.json()).raw("machine", machine.json()).str("date", utc_now());
   return root.json() + "\n";
 }

@@ -16,6 +16,7 @@
 ///                 "host"}, "date": UTC ISO 8601 }
 /// Non-finite numbers are written as null. The file is written to FILE.tmp and renamed, so a
 /// reader never sees half a summary.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,12 @@ struct SummaryData {
   double energy_tol = 0.05;              ///< --energy-tol: final_error above it is flagged
   std::vector<QoiValue> qois;
   std::vector<double> load_start, load_end;
+  /// --steady: the verdict and the measured ratios at the last output (no section without it).
+  struct Steady {
+    bool converged = false;
+    double ke_ratio = 0, residual_ratio = 0, ke_tol = 0, residual_tol = 0;
+  };
+  std::optional<Steady> steady;
 };
 
 /// The summary as JSON text.
