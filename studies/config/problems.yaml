@@ -40,7 +40,7 @@ problems:
     tiers:
       quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: genalpha_0, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, cpu_limit: 120,
+      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, cpu_limit: 60,
              reference: {integrator: genalpha_0, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]

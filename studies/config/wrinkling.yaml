@@ -18,7 +18,7 @@ variant_reference:
   parafoil: {integrator: genalpha_0, level: 8, check_level: 4}
 cpu_limits:
   quick: {cross: 8, parafoil: 8}
-  full: {cross: 120, parafoil: 60}
+  full: {cross: 60, parafoil: 60}
 variants:
   cross:
     svk: {as_problem: true}

@@ -44,18 +44,19 @@ def write_json(path, data):
 
 
 def wait_within(proc, cpu_limit, wall_backstop):
-    """Waits for proc; returns (exit code or None, "cpu" | "wall" | None: the limit it hit)."""
+    """Waits for proc; returns (exit code or None, "cpu" | "wall" | None: the limit it hit, the CPU
+    time it had used then)."""
     t0 = time.monotonic()
     while True:
         try:
-            return proc.wait(timeout=POLL), None
+            return proc.wait(timeout=POLL), None, None
         except subprocess.TimeoutExpired:
             pass
         cpu = cpu_seconds(proc.pid)
         if cpu is not None and cpu > cpu_limit:
-            return None, "cpu"
+            return None, "cpu", cpu
         if time.monotonic() - t0 > wall_backstop:
-            return None, "wall"
+            return None, "wall", cpu
 
 
 def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None):
@@ -72,7 +73,7 @@ def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None
         f.flush()
         proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
         backstop = wall_backstop if wall_backstop is not None else max(HANG_FACTOR * cpu_limit, HANG_MIN)
-        code, hit = wait_within(proc, cpu_limit, backstop)
+        code, hit, cpu_used = wait_within(proc, cpu_limit, backstop)
         timed_out = hit is not None
         if timed_out:
             proc.send_signal(signal.SIGTERM)  # parabench writes "interrupted" at its next check
@@ -94,6 +95,8 @@ def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None
         data = data or {"format": "parabench-summary/1", "parameters": {}, "counters": {}, "qoi": {},
                         "timing": {"wall": wall}, "t_final": None}
         data["status"] = {"cpu": "cpu_limit", "wall": "wall_limit"}.get(hit, "crashed")
+        if cpu_used is not None:
+            data.setdefault("timing", {})["cpu"] = cpu_used  # what the run had used when it was stopped
         if hit == "cpu":
             data["reason"] = f"no result within the study's CPU-time limit of {cpu_limit:g} s"
         elif hit == "wall":

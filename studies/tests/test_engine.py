@@ -287,6 +287,7 @@ class Execute(unittest.TestCase):
                 s = json.load(f)
             self.assertEqual(s["status"], "cpu_limit")
             self.assertIn("CPU-time limit of 0.3 s", s["reason"])
+            self.assertGreater(s["timing"]["cpu"], 0.3)  # the CPU it had used when stopped
 
     def test_a_sleeping_run_is_not_charged_but_the_backstop_stops_it(self):
         with tempfile.TemporaryDirectory() as d:
