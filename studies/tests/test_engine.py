@@ -185,7 +185,7 @@ class Config(unittest.TestCase):
         self.assertEqual(runs["full/cross/newmark_0.6/dt1"], alpha["full/cross/newmark_0.6/dt1"])  # as_problem
         tf = runs["full/cross~tension_field/newmark_0.6/dt1"]
         self.assertIn("membrane_law=tension_field", tf.args)
-        self.assertEqual(tf.cpu_limit, 120)
+        self.assertEqual(tf.cpu_limit, 60)  # the study's limit for the problem
         fine = runs["full/parafoil~tension_field_0.1m/genalpha_0/dt2"]  # its reference (dt0/2)
         self.assertIn("mesh_size=0.1", fine.args)
         self.assertEqual(fine.args[fine.args.index("--t-end") + 1], "0.5")
