@@ -33,6 +33,13 @@ if(TARGET parabench AND EXISTS /usr/bin/python3)
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/square_scene.json ${CMAKE_CURRENT_BINARY_DIR}/xdmf_meshio)
   set_tests_properties(xdmf.meshio PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+# ... and by ParaView's XDMFReader, Xdmf3ReaderS and Xdmf3ReaderT (skipped where pvbatch is absent).
+if(TARGET parabench)
+  add_test(NAME xdmf.paraview
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_paraview_check.sh $<TARGET_FILE:parabench>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/square_scene.json ${CMAKE_CURRENT_BINARY_DIR}/xdmf_paraview)
+  set_tests_properties(xdmf.paraview PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
 # parabench_spectral's JSON against closed forms written in the script, and its bad-input exits.
 if(TARGET parabench_spectral AND EXISTS /usr/bin/python3)
   add_test(NAME spectral.cli
