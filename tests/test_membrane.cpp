@@ -287,5 +287,134 @@ TEST(Cable, CutLengthScheduleChangesTheModelForce) {
   EXPECT_NEAR(m.total_mass(), test::kRho * test::kCableArea * 0.99, 1e-15);
 }
 
+/// Central differences of K(x) v in x, step h in every coordinate: the check of ∂(K v)/∂x.
+template <int NN>
+MembraneMat<NN> fd_stiffness_derivative(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                        const std::array<Vec3, NN>& x, const MembraneVec<NN>& v, double h) {
+  MembraneMat<NN> Kd, K;
+  MembraneVec<NN> R, Kv_plus;
+  for (int j = 0; j < 3 * NN; ++j) {
+    auto xp = x, xm = x;
+    xp[j / 3][j % 3] += h;
+    xm[j / 3][j % 3] -= h;
+    membrane_internal<NN>(g, mat, xp, R, &K);
+    Kv_plus = K * v;
+    membrane_internal<NN>(g, mat, xm, R, &K);
+    Kd.col(j) = (Kv_plus - K * v) / (2 * h);
+  }
+  return Kd;
+}
+
+/// One element stretched by F (in its plane), rotated, moved out of plane and jittered, with a
+/// random v: the closed form of ∂(K v)/∂x against differences of the analytic K, and its
+/// symmetry (a third derivative of the energy). `states` (if given) receives the law's state at
+/// each stiffness point.
+template <int NN>
+void expect_stiffness_derivative_ok(const MembraneMaterial& mat, const Mat3& F, unsigned seed,
+                                    const char* what, std::vector<int>* states = nullptr) {
+  std::array<Vec3, NN> Y;
+  if constexpr (NN == 3)
+    Y = {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.1, 0.25, 0.02)};
+  else
+    Y = {Vec3(0, 0, 0), Vec3(0.3, -0.02, 0.01), Vec3(0.35, 0.27, -0.03), Vec3(-0.03, 0.22, 0)};
+  const auto g = MembraneGeometry<NN>::make(Y, what);
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> nd;
+  const Mat3 Q = verify::random_rotation(gen, 1.9);
+  std::array<Vec3, NN> x;
+  MembraneVec<NN> v;
+  for (int N = 0; N < NN; ++N) {
+    x[N] = Q * (F * Y[N]) + Vec3(0.5, -0.2, 0.1) + 1e-4 * Vec3(nd(gen), nd(gen), nd(gen));
+    v.template segment<3>(3 * N) = Vec3(nd(gen), nd(gen), nd(gen));
+  }
+  MembraneMat<NN> Kd;
+  membrane_stiffness_derivative<NN>(g, mat, x, v, Kd);
+  const MembraneMat<NN> Kd_fd = fd_stiffness_derivative<NN>(g, mat, x, v, 1e-7);
+  const double scale = Kd_fd.cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 0.0) << what;
+  EXPECT_LE((Kd - Kd_fd).cwiseAbs().maxCoeff(), 1e-6 * scale) << what << "\n" << Kd << "\nfd\n" << Kd_fd;
+  EXPECT_LE((Kd - Kd.transpose()).cwiseAbs().maxCoeff(), 1e-12 * scale) << what << ": symmetric";
+  if (states) {
+    states->clear();
+    for (const auto& p : g.stiffness) {
+      Vec3 g1 = Vec3::Zero(), g2 = Vec3::Zero();
+      for (int N = 0; N < NN; ++N) g1 += p.dH(N, 0) * x[N], g2 += p.dH(N, 1) * x[N];
+      const Vec3 e(0.5 * (g1.dot(g1) - p.A(0, 0)), 0.5 * (g2.dot(g2) - p.A(1, 1)), g1.dot(g2) - p.A(0, 1));
+      states->push_back(mat.state_code(p.A_contra, e));
+    }
+  }
+}
+
+Mat3 in_plane_stretch(double a, double b, double shear) {
+  Mat3 F = Mat3::Identity();
+  F(0, 0) = a, F(1, 1) = b, F(0, 1) = shear;
+  return F;
+}
+
+TEST(Membrane, StiffnessDerivativeMatchesFiniteDifferencesSvk) {
+  const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
+  for (const auto& [F, what] : {std::pair{in_plane_stretch(1.04, 0.98, 0.03), "stretched/compressed"},
+                                std::pair{in_plane_stretch(0.95, 0.97, -0.02), "compressed"},
+                                std::pair{in_plane_stretch(1.2, 1.1, 0.1), "large strain"}}) {
+    expect_stiffness_derivative_ok<3>(svk, F, 21, what);
+    expect_stiffness_derivative_ok<4>(svk, F, 22, what);
+  }
+}
+
+TEST(Membrane, StiffnessDerivativeMatchesFiniteDifferencesTensionField) {
+  // Taut (both principal stresses > 0) and wrinkled (E2 + ν E1 < 0 < E1) at every stiffness
+  // point, well inside the state (the differences never cross a boundary); with and without a
+  // residual stiffness. Slack carries no stiffness: Kd = 0 (ρ = 0) or ρ times the SVK one.
+  for (const double rho : {0.0, 0.1}) {
+    const TensionFieldMembrane tf(test::kE, test::kNu, test::kH, rho);
+    std::vector<int> states;
+    const Mat3 taut = in_plane_stretch(1.03, 1.02, 0.01), wrinkled = in_plane_stretch(1.03, 0.97, 0.02);
+    expect_stiffness_derivative_ok<3>(tf, taut, 23, "tension field taut (tri)", &states);
+    for (int st : states) EXPECT_EQ(st, 0);
+    expect_stiffness_derivative_ok<4>(tf, taut, 24, "tension field taut (quad)", &states);
+    for (int st : states) EXPECT_EQ(st, 0);
+    expect_stiffness_derivative_ok<3>(tf, wrinkled, 25, "tension field wrinkled (tri)", &states);
+    for (int st : states) EXPECT_EQ(st, 1);
+    expect_stiffness_derivative_ok<4>(tf, wrinkled, 26, "tension field wrinkled (quad)", &states);
+    for (int st : states) EXPECT_EQ(st, 1);
+    if (rho > 0) {
+      expect_stiffness_derivative_ok<3>(tf, in_plane_stretch(0.97, 0.98, 0.0), 27, "tension field slack",
+                                        &states);
+      for (int st : states) EXPECT_EQ(st, 2);
+    }
+  }
+}
+
+TEST(Cable, StiffnessDerivativeMatchesFiniteDifferences) {
+  const double EA = test::kE * test::kCableArea;
+  const Vec3 x1(0.1, -0.2, 0.3), x2(0.7, 0.2, -0.1);
+  const double l = (x2 - x1).norm();
+  CableVec v;
+  v << 0.3, -1.2, 0.7, -0.4, 0.9, 1.1;
+  CableVec R, Kv_plus;
+  CableMat K, Kd, Kd_fd;
+  // Taut: against central differences of the analytic K times v.
+  const double L0 = 0.98 * l, h = 1e-7;
+  ASSERT_TRUE(cable_stiffness_derivative(x1, x2, EA, L0, v, Kd));
+  for (int j = 0; j < 6; ++j) {
+    Vec3 p1 = x1, p2 = x2, m1 = x1, m2 = x2;
+    (j < 3 ? p1 : p2)[j % 3] += h;
+    (j < 3 ? m1 : m2)[j % 3] -= h;
+    cable_internal(p1, p2, EA, L0, R, &K);
+    Kv_plus = K * v;
+    cable_internal(m1, m2, EA, L0, R, &K);
+    Kd_fd.col(j) = (Kv_plus - K * v) / (2 * h);
+  }
+  const double scale = Kd_fd.cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LE((Kd - Kd_fd).cwiseAbs().maxCoeff(), 1e-6 * scale) << Kd << "\nfd\n" << Kd_fd;
+  EXPECT_LE((Kd - Kd.transpose()).cwiseAbs().maxCoeff(), 1e-12 * scale);
+  // Slack (and exactly unstretched): zero, as the force and K are.
+  for (double L0s : {l, 1.001 * l, 1.5 * l}) {
+    EXPECT_FALSE(cable_stiffness_derivative(x1, x2, EA, L0s, v, Kd));
+    EXPECT_EQ(Kd.norm(), 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace para

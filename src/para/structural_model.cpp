@@ -577,7 +577,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   const double eta = s.damping.eta(t);
   const double lambda = s.damping.lambda;
   const bool want_forces = out.r || out.e;
-  if (features_.drag || (lambda > 0 && want_forces)) dofs_.scatter(v, vel_);
+  const bool damping_tangent = lambda > 0 && out.J && out.c->c_u != 0;  // c_u λ ∂(K(u) v)/∂u
+  if (features_.drag || (lambda > 0 && (want_forces || damping_tangent))) dofs_.scatter(v, vel_);
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   for (std::size_t g = 0; g < s.pressure_groups.size(); ++g)
     pressure_values_[g] = s.pressure_groups[g].pressure * s.pressure_groups[g].factor(t);
@@ -624,8 +625,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   // Cables: tension-only force, Rayleigh term, normal-flow drag.
   const double stiff_coef = out.J ? out.c->c_u + out.c->c_v * lambda : 0.0;
   const bool need_cable_K = (out.J && stiff_coef != 0) || (lambda > 0 && want_forces);
-  CableVec R, damp, drag;
-  CableMat K, Jd;
+  CableVec R, damp, drag, ve;
+  CableMat K, Jd, Kd;
   for (std::size_t k = 0; k < s.cables.size(); ++k) {
     const auto& c = s.cables[k];
     const auto& prop = s.cable_properties[c.property];
@@ -635,17 +636,16 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     const CableResponse resp =
         cable_internal(x1, x2, prop.axial_stiffness, L0, R, need_cable_K ? &K : nullptr);
     const bool damped = lambda > 0 && resp.taut && want_forces;
-    if (damped) {
-      CableVec ve;
-      ve << vel_.col(c.nodes[0]), vel_.col(c.nodes[1]);
-      damp.noalias() = lambda * (K * ve);
-    }
+    if (damped || (damping_tangent && resp.taut)) ve << vel_.col(c.nodes[0]), vel_.col(c.nodes[1]);
+    if (damped) damp.noalias() = lambda * (K * ve);
     if (out.r) {
       add_local(*out.r, dofs, R);
       if (damped) add_local(*out.r, dofs, damp);
     }
     if (out.J && resp.taut && stiff_coef != 0)
       out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K, stiff_coef);
+    if (damping_tangent && resp.taut && cable_stiffness_derivative(x1, x2, prop.axial_stiffness, L0, ve, Kd))
+      out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), Kd, out.c->c_u * lambda);
     if (out.e) {
       out.e->strain_cable += resp.energy;
       out.e->cut_length[k] = L0;
@@ -716,23 +716,27 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   const bool want_forces = out.r || out.e;
   const double stiff_coef = out.J ? out.c->c_u + out.c->c_v * lambda : 0.0;
   const bool need_K = (out.J && stiff_coef != 0) || (lambda > 0 && want_forces);
+  const bool damping_tangent = lambda > 0 && out.J && out.c->c_u != 0;  // c_u λ ∂(K(u) v)/∂u
+  const bool damped = lambda > 0 && want_forces;
   MembraneVec<NN> R, damp, ve;
-  MembraneMat<NN> K;
+  MembraneMat<NN> K, Kd;
   (void)v;
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     const auto x = gather_nodes<NN>(x_, set.nodes[e]);
     const double energy =
         membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
-    const bool damped = lambda > 0 && want_forces;
-    if (damped) {
+    if (damped || damping_tangent)
       for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(set.nodes[e][N]);
-      damp.noalias() = lambda * (K * ve);
-    }
+    if (damped) damp.noalias() = lambda * (K * ve);
     if (out.r) {
       add_local(*out.r, set.dofs[e], R);
       if (damped) add_local(*out.r, set.dofs[e], damp);
     }
     if (out.J && stiff_coef != 0) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K, stiff_coef);
+    if (damping_tangent) {
+      membrane_stiffness_derivative<NN>(set.geometry[e], *set.material[e], x, ve, Kd);
+      out.J->scatter(set.scatter.slots(static_cast<int>(e)), Kd, out.c->c_u * lambda);
+    }
     if (out.e) {
       out.e->strain_membrane += energy;
       if (damped) add_local(out.e->f_damp, set.dofs[e], damp);

@@ -49,6 +49,30 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
   return c;
 }
 
+/// Kd = ∂(K(x) v)/∂x, the derivative of the tangent times a fixed nodal vector v = [v₁, v₂]
+/// (Kd overwritten). With Δv = v₂ − v₁, K v = [−k Δv, k Δv] and ∂(k Δv)/∂d = m with
+///   m = (EA/L0³) ((d·Δv) I + d Δvᵀ + Δv dᵀ)   (from ∂S/∂d = EA d/L0²),
+/// so Kd₁₁ = Kd₂₂ = −Kd₁₂ = −Kd₂₁ = m while taut and Kd = 0 while slack (K v is switched off
+/// with the force). Returns whether the cable is taut.
+inline bool cable_stiffness_derivative(const Vec3& x1, const Vec3& x2, double EA, double L0,
+                                       const CableVec& v, CableMat& Kd) {
+  const Vec3 d = x2 - x1;
+  const double L02 = L0 * L0;
+  if (!(0.5 * (d.squaredNorm() - L02) / L02 > 0)) {  // ε ≤ 0: slack, the test of cable_internal
+    Kd.setZero();
+    return false;
+  }
+  const Vec3 dv = v.tail<3>() - v.head<3>();
+  Mat3 m = d * dv.transpose() + dv * d.transpose();
+  m.diagonal().array() += d.dot(dv);
+  m *= EA / (L02 * L0);
+  Kd.topLeftCorner<3, 3>() = m;
+  Kd.bottomRightCorner<3, 3>() = m;
+  Kd.topRightCorner<3, 3>() = -m;
+  Kd.bottomLeftCorner<3, 3>() = -m;
+  return true;
+}
+
 /// Quadratic drag on a point body (docs/formulation.md §5), w = v − wind, c = ½ ρ_air C_D S:
 ///   F = −c |w| w,   ∂F/∂v = −c (|w| I + w wᵀ/|w|).
 inline Vec3 point_drag(double c, const Vec3& w, Mat3* dF_dv) {

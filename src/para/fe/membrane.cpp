@@ -106,6 +106,48 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
 }
 
 template <int NN>
+void membrane_stiffness_derivative(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                   const std::array<Vec3, NN>& x, const MembraneVec<NN>& v,
+                                   MembraneMat<NN>& Kd) {
+  Kd.setZero();
+  Eigen::Matrix<double, 3, 3 * NN> B, Bv;
+  Vec3 g1, g2, h1, h2, e, n;
+  Mat3 D, dD;
+  for (const auto& p : g.stiffness) {
+    base_vectors<NN>(p.dH, x, g1, g2);
+    h1.setZero();
+    h2.setZero();
+    for (int N = 0; N < NN; ++N) {
+      h1 += p.dH(N, 0) * v.template segment<3>(3 * N);  // δg_α(v)
+      h2 += p.dH(N, 1) * v.template segment<3>(3 * N);
+    }
+    e = green_strain(p.A, g1, g2);
+    mat.evaluate(p.A_contra, e, n, D);
+    for (int N = 0; N < NN; ++N) {
+      B.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * g1.transpose();
+      B.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * g2.transpose();
+      B.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * g2 + p.dH(N, 1) * g1).transpose();
+      Bv.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * h1.transpose();
+      Bv.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * h2.transpose();
+      Bv.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * h2 + p.dH(N, 1) * h1).transpose();
+    }
+    const Vec3 de_v(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // δe(v) = B v
+    const Vec3 s = D * de_v;
+    mat.tangent_derivative(p.A_contra, e, de_v, dD);
+    const Eigen::Matrix<double, 3, 3 * NN> DBv = D * Bv;
+    Kd.noalias() += p.w_sqrtA * (B.transpose() * DBv);
+    Kd.noalias() += p.w_sqrtA * (DBv.transpose() * B);
+    Kd.noalias() += p.w_sqrtA * (B.transpose() * dD * B);
+    for (int N = 0; N < NN; ++N)
+      for (int M = 0; M < NN; ++M) {
+        const double sg = s[0] * p.dH(N, 0) * p.dH(M, 0) + s[1] * p.dH(N, 1) * p.dH(M, 1) +
+                          s[2] * (p.dH(N, 0) * p.dH(M, 1) + p.dH(N, 1) * p.dH(M, 0));
+        Kd.template block<3, 3>(3 * N, 3 * M).diagonal().array() += p.w_sqrtA * sg;
+      }
+  }
+}
+
+template <int NN>
 double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                        const std::array<Vec3, NN>& x) {
   double energy = 0;
@@ -247,6 +289,9 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
   template struct MembraneGeometry<NN>;                                                                    \
   template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,              \
                                         const std::array<Vec3, NN>&, MembraneVec<NN>&, MembraneMat<NN>*);  \
+  template void membrane_stiffness_derivative<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,    \
+                                                  const std::array<Vec3, NN>&, const MembraneVec<NN>&,     \
+                                                  MembraneMat<NN>&);                                       \
   template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                \
                                       const std::array<Vec3, NN>&);                                        \
   template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&); \

@@ -86,6 +86,21 @@ template <int NN>
 double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                          const std::array<Vec3, NN>& x, MembraneVec<NN>& R, MembraneMat<NN>* K);
 
+/// Kd = ∂(K(x) v)/∂x, the derivative of the stiffness times a fixed nodal vector v (3NN; Kd is
+/// overwritten). With δe(w) = B(x) w (the strain variation, δγ_αβ = sym(g_α·δg_β)) and
+/// δ²e(v, w) = sym(δg_α(v)·δg_β(w)) (independent of x), (K v)_a = ∫ [δe_aᵀ D δe(v) + n·δ²e(e_a, v)]
+/// √A dξ, hence, for any direction w,
+///   Kd w|_a = ∫ [ (D δe(v))·δ²e(e_a, w) + δe_aᵀ D δ²e(v, w) + (D δe(w))·δ²e(e_a, v)
+///                 + δe_aᵀ dD[δe(w)] δe(v) ] √A dξ,
+/// i.e. Kd = ∫ [ G(D δe(v)) + Bᵀ D B_v + B_vᵀ D B + Bᵀ dD[δe(v)] B ] √A dξ, where B_v is B with the
+/// base vectors g_α replaced by δg_α(v) = H_N,α v_N, G(s) the geometric stiffness of stress s and
+/// dD the material's tangent_derivative (zero for St Venant–Kirchhoff). Kd is symmetric (a third
+/// derivative of the strain energy).
+template <int NN>
+void membrane_stiffness_derivative(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                   const std::array<Vec3, NN>& x, const MembraneVec<NN>& v,
+                                   MembraneMat<NN>& Kd);
+
 /// Strain energy only.
 template <int NN>
 double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
