@@ -134,10 +134,10 @@ void membrane_stiffness_derivative(const MembraneGeometry<NN>& g, const Membrane
     const Vec3 de_v(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // δe(v) = B v
     const Vec3 s = D * de_v;
     mat.tangent_derivative(p.A_contra, e, de_v, dD);
-    const Eigen::Matrix<double, 3, 3 * NN> DBv = D * Bv;
-    Kd.noalias() += p.w_sqrtA * (B.transpose() * DBv);
-    Kd.noalias() += p.w_sqrtA * (DBv.transpose() * B);
-    Kd.noalias() += p.w_sqrtA * (B.transpose() * dD * B);
+    // Bᵀ D B_v + B_vᵀ D B = X + Xᵀ with X = Bᵀ (D B_v); Bᵀ dD B only where the law's tangent varies.
+    const MembraneMat<NN> X = B.transpose() * (D * Bv);
+    Kd.noalias() += p.w_sqrtA * (X + X.transpose());
+    if (!dD.isZero(0.0)) Kd.noalias() += p.w_sqrtA * (B.transpose() * dD * B);
     for (int N = 0; N < NN; ++N)
       for (int M = 0; M < NN; ++M) {
         const double sg = s[0] * p.dH(N, 0) * p.dH(M, 0) + s[1] * p.dH(N, 1) * p.dH(M, 1) +
