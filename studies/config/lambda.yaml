@@ -1,6 +1,6 @@
 # λ (stiffness-proportional damping, C = η M + λ K): λ ∈ {0, 1e-5, 1e-4, 1e-3} s with each
 # problem's default integrator at its default step: QoI deviation from λ = 0, Newton iterations
-# per step (J leaves out ∂(λ K(u) v)/∂u), cost; and central difference's critical step, which λ
+# per step (J includes ∂(λ K(u) v)/∂u), cost; and central difference's critical step, which λ
 # lowers, from its power iteration at t0 (a one-step run): ω_max, ξ_max = λ ω_max / 2 and
 # Δt_crit = (2/ω_max)(√(1 + ξ²) − ξ), against the λ = 0 value.
 study: lambda
