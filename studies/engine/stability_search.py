@@ -86,8 +86,9 @@ class Searcher:
         first = self.trial(f)
         if first["passes"]:
             lo = f
-            while hi is None and f * 2 <= max(self.s.max_factor, start):
-                f *= 2
+            bound = max(self.s.max_factor, start)
+            while hi is None and f < bound:
+                f = min(2 * f, bound)  # doubling, and the bound itself last
                 (lo, hi) = (f, None) if self.trial(f)["passes"] else (lo, f)
         else:
             hi = f

@@ -200,9 +200,9 @@ class Config(unittest.TestCase):
         class Fake(S.Searcher):
             """Trials pass below a known limit, without running parabench."""
 
-            def __init__(self, limit, **kw):
-                srch = C.Search("quick", "p", "i", (), 1.0, 1.0, False, 64.0)
-                super().__init__(srch, None, kw.get("resolution", 0.05), 64.0, 1 / 64)
+            def __init__(self, limit, bound=64.0, **kw):
+                srch = C.Search("quick", "p", "i", (), 1.0, 1.0, False, bound)
+                super().__init__(srch, None, kw.get("resolution", 0.05), bound, 1 / 64)
                 self.limit = limit
 
             def trial(self, f):
@@ -222,6 +222,13 @@ class Config(unittest.TestCase):
             self.assertGreater(hi, limit)
             self.assertLessEqual(hi / lo, 1.05)
             self.assertEqual(d["failure_mode"], "energy growth")
+        # A bound that is not a power of two is tried itself: 1.875 (a 15-step window), not only 1.
+        d = Fake(1000.0, bound=1.875).run()
+        self.assertEqual(d["largest_stable_factor"], 1.875)
+        self.assertFalse(d["bounded_above"])
+        d = Fake(1.5, bound=1.875).run()
+        self.assertLessEqual(d["largest_stable_factor"], 1.5)
+        self.assertGreater(d["smallest_failing_factor"], 1.5)
 
     def test_failure_modes(self):
         from engine import stability_search as S
