@@ -169,6 +169,28 @@ StepResult CentralDifference::step(State& s, double dt) {
   return r;
 }
 
+IntegratorState CentralDifference::save_state() const {
+  return {{"dt_crit", {dt_crit_}},
+          {"omega_max", {omega_max_}},
+          {"omega_max_bound", {omega_bound_}},
+          {"xi_max", {xi_max_}},
+          {"warned_dt", {warned_dt_}},
+          {"steps", {static_cast<double>(steps_)}},
+          {"power_vector", std::vector<double>(x_.data(), x_.data() + x_.size())}};
+}
+
+void CentralDifference::load_state(const IntegratorState& saved) {
+  const std::string_view me = name();
+  const std::vector<double>& x = saved_entry(saved, me, "power_vector", static_cast<std::size_t>(x_.size()));
+  dt_crit_ = saved_entry(saved, me, "dt_crit", 1)[0];
+  omega_max_ = saved_entry(saved, me, "omega_max", 1)[0];
+  omega_bound_ = saved_entry(saved, me, "omega_max_bound", 1)[0];
+  xi_max_ = saved_entry(saved, me, "xi_max", 1)[0];
+  warned_dt_ = saved_entry(saved, me, "warned_dt", 1)[0];
+  steps_ = static_cast<long>(saved_entry(saved, me, "steps", 1)[0]);
+  x_ = Eigen::Map<const Vec>(x.data(), static_cast<Eigen::Index>(x.size()));
+}
+
 double CentralDifference::stable_step() const {
   if (p_.dt_policy != DtPolicy::error) return std::numeric_limits<double>::infinity();
   return p_.safety * dt_crit_;

@@ -48,6 +48,12 @@ class CentralDifference final : public Integrator {
   ParamSet describe() const override;
   /// safety·Δt_crit with dt_policy error; +∞ with cap (the step is capped here) and free.
   double stable_step() const override;
+  /// The latest critical-step estimate (dt_crit, omega_max, omega_max_bound, xi_max), the
+  /// power-iteration vector (the warm start of the next estimate), the step count (when the next
+  /// estimate is due) and the step size last warned about: a continuation from a later state
+  /// keeps the estimate made at t0 instead of making a new one there.
+  IntegratorState save_state() const override;
+  void load_state(const IntegratorState& saved) override;
 
   /// Δt_crit of the latest estimate (s); +∞ without stiffness.
   double dt_crit() const { return dt_crit_; }

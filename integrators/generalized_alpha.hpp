@@ -42,6 +42,8 @@ class GeneralizedAlpha final : public Integrator {
   void set_cancel(CancelCheck check) override { stepper_.solver().set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
+  IntegratorState save_state() const override { return stepper_.save_state(); }
+  void load_state(const IntegratorState& saved) override { stepper_.load_state(saved, name()); }
   const NewmarkSystem::Coefficients& coefficients() const { return c_; }
   NewmarkStepper& stepper() { return stepper_; }
 

@@ -30,6 +30,8 @@ class Newmark final : public Integrator {
   void set_cancel(CancelCheck check) override { stepper_.solver().set_cancel(std::move(check)); }
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
+  IntegratorState save_state() const override { return stepper_.save_state(); }
+  void load_state(const IntegratorState& saved) override { stepper_.load_state(saved, name()); }
   const Params& params() const { return p_; }
   /// The shared implicit step (its NewmarkSystem and solver), for tests and benchmarks.
   NewmarkStepper& stepper() { return stepper_; }

@@ -78,6 +78,8 @@ class NewmarkSystem final : public NonlinearSystem {
   const Options& options() const { return o_; }
   /// Force scale f_ref (N) found at bind().
   double force_reference() const { return f_ref_; }
+  /// Restores f_ref from a checkpoint (bind() at a later state would find another one).
+  void set_force_reference(double f_ref) { f_ref_ = f_ref; }
 
  private:
   /// u_α, v_α, a_α of x into the work vectors.
@@ -126,6 +128,14 @@ class NewmarkStepper {
   NewmarkSystem& system() { return system_; }
   /// The nonlinear solver the step uses.
   NonlinearSolver& solver() { return *solver_; }
+  /// What a step uses beyond (u, v, a): the force scale f_ref of the initial state
+  /// ("force_reference"). The linear solver's factorization is not part of it: a continuation
+  /// factorizes afresh (KLU: the pivots of a fresh factorization of the same matrices).
+  IntegratorState save_state() const { return {{"force_reference", {system_.force_reference()}}}; }
+  /// Restores save_state() after init(); `integrator` names the scheme in errors.
+  void load_state(const IntegratorState& saved, std::string_view integrator) {
+    system_.set_force_reference(saved_entry(saved, integrator, "force_reference", 1)[0]);
+  }
 
  private:
   std::unique_ptr<NonlinearSolver> solver_;

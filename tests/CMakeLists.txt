@@ -3,7 +3,8 @@ include(GoogleTest)
 file(GLOB PARA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(para_tests ${PARA_TEST_SOURCES})
 target_include_directories(para_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(para_tests PRIVATE para::core GTest::gtest GTest::gtest_main PkgConfig::GSL)
+target_link_libraries(para_tests PRIVATE para::core GTest::gtest GTest::gtest_main PkgConfig::GSL
+                                         PkgConfig::HDF5)  # test_restart.cpp edits run files
 foreach(lib para::integrators para::problems)
   if(TARGET ${lib})
     target_link_libraries(para_tests PRIVATE ${lib})

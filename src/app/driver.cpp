@@ -21,7 +21,9 @@
 
 #include "para/cli/command_line.hpp"
 #include "para/excerpt.hpp"
+#include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
+#include "para/io/json.hpp"
 #include "para/io/scene_file.hpp"
 #include "para/problem.hpp"
 #include "para/run.hpp"
@@ -148,6 +150,8 @@ class CountingIntegrator final : public Integrator {
   }
   ParamSet describe() const override { return inner_.describe(); }
   double stable_step() const override { return inner_.stable_step(); }
+  IntegratorState save_state() const override { return inner_.save_state(); }
+  void load_state(const IntegratorState& saved) override { inner_.load_state(saved); }
   long steps = 0;
 
  private:
@@ -208,6 +212,10 @@ class DriverObserver final : public RunObserver {
     r_.resize(model.n_dofs());
   }
   std::string stop_reason() const override { return stop_; }
+  bool wants_checkpoints() const override { return writer_ != nullptr; }
+  void checkpoint(const RunCheckpoint& cp) override {
+    if (writer_) writer_->checkpoint(cp);
+  }
   double ke_ratio = NAN, residual_ratio = NAN;  ///< at the last output (steady mode)
 
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
@@ -518,7 +526,117 @@ std::string init_failure(const std::string& integrator, Status st, const std::st
          "): " + (note.empty() ? std::string("no reason given") : note);
 }
 
-int run_checked(const CommandLine& cl, const Io& io) {
+/// FNV-1a (64 bit) of a file's bytes, as 16 hex digits: recorded for the scene and the mesh, so
+/// that a restart can tell whether they changed.
+std::string file_fnv1a64(const std::string& path) {
+  const std::string bytes = json::read_text_file(path);
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+/// A JSON array of strings (run.arguments).
+std::string json_string_array(const std::vector<std::string>& items) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    o += i ? ", \"" : "\"";
+    for (const char c : items[i]) {
+      if (c == '"' || c == '\\') {
+        o += '\\';
+        o += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        o += fmt("\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      } else {
+        o += c;
+      }
+    }
+    o += '"';
+  }
+  return o + "]";
+}
+
+/// What a --restart continues from: the run file's recorded /run and its latest checkpoint.
+struct Restart {
+  std::string from;   ///< the run file
+  ParamSet recorded;  ///< its /run attributes
+  RunCheckpoint checkpoint;
+};
+
+int run_configured(const CommandLine& cl, const std::vector<std::string>& args, const Io& io,
+                   const Restart* restart);
+
+/// --restart RUN.h5: the recorded command line with the run-control options given now in place
+/// of the recorded ones, run from the latest checkpoint.
+int run_restart(const CommandLine& given, const std::vector<std::string>& args, const Io& io) {
+  namespace fs = std::filesystem;
+  const std::string opt = "--restart " + excerpt(given.restart);
+  Restart rs;
+  rs.from = given.restart;
+  {
+    std::error_code ec;
+    if (!fs::is_regular_file(given.restart, ec))
+      throw InputError(opt + ": " + (fs::exists(given.restart, ec) ? "not a regular file" : "no such file"));
+    const Hdf5Reader reader = with_option(opt, [&] { return Hdf5Reader(given.restart); });
+    if (!reader.exists("/run") || !reader.has_attribute("/run", "software.parabench"))
+      throw InputError(opt + ": not a parabench run file (no /run group with software.parabench)");
+    rs.recorded = reader.attributes("/run");
+    if (!rs.recorded.count("run.arguments"))
+      throw InputError(opt +
+                       ": the run file records no command line (run.arguments): written by a parabench "
+                       "without restart support");
+    std::optional<RunCheckpoint> cp = with_option(opt, [&] { return read_checkpoint(reader); });
+    if (!cp)
+      throw InputError(opt +
+                       ": the run file has no checkpoint (/checkpoint): the run was written without --out "
+                       "checkpoints or was killed before its first output");
+    rs.checkpoint = std::move(*cp);
+  }
+  std::vector<std::string> recorded;
+  {
+    const json::Value v =
+        with_option(opt, [&] { return json::parse(rs.recorded.at("run.arguments"), "run.arguments"); });
+    if (!v.is_array()) throw InputError(opt + ": run.arguments is not a JSON array");
+    for (const json::Value& item : v.items()) {
+      if (!item.is_string()) throw InputError(opt + ": run.arguments holds a non-string");
+      recorded.push_back(item.as_string());
+    }
+  }
+  // The recorded options, minus the ones given now (and the recorded output files), then those.
+  std::vector<std::string> drop = given.given;
+  for (const char* k : {"out", "force", "summary", "restart", "checkpoint_every"}) drop.emplace_back(k);
+  std::vector<std::string> effective = without_options(recorded, drop);
+  for (const std::string& a : without_options(args, {"restart"})) effective.push_back(a);
+  CommandLine cl =
+      with_option(opt + ": the recorded command line", [&] { return parse_command_line(effective); });
+  if (!cl.scene.empty()) {
+    // The recorded scene (by its absolute path), unchanged since the run.
+    const auto file = rs.recorded.find("input.scene_file");
+    const auto hash = rs.recorded.find("input.scene_fnv1a64");
+    if (file == rs.recorded.end() || hash == rs.recorded.end())
+      throw InputError(opt + ": the run file does not record its scene file's hash");
+    cl.scene = file->second;
+    const std::string now = with_option(opt + ": the recorded scene", [&] { return file_fnv1a64(cl.scene); });
+    if (now != hash->second)
+      throw InputError(opt + ": the scene file '" + excerpt(cl.scene) +
+                       "' has changed since the run (FNV-1a hash " + now + ", recorded " + hash->second +
+                       "): a restart needs the same model");
+  }
+  if (!cl.out.empty()) {
+    std::error_code ec;
+    if (fs::equivalent(cl.out, given.restart, ec) ||
+        fs::weakly_canonical(cl.out, ec) == fs::weakly_canonical(fs::path(given.restart), ec))
+      throw InputError("--out " + excerpt(cl.out) +
+                       ": the run file restarted from; a restart writes a new run file (give another --out)");
+  }
+  return run_configured(cl, effective, io, &rs);
+}
+
+int run_checked(const CommandLine& cl, const std::vector<std::string>& args, const Io& io) {
   if (cl.help) {
     io.out << command_line_usage() << "\nproblems (--problem NAME, parameters with --set NAME=VALUE):\n\n"
            << problems().help() << "integrators (--integrator NAME, parameters with --NAME VALUE):\n\n"
@@ -529,11 +647,52 @@ int run_checked(const CommandLine& cl, const Io& io) {
     io.out << with_option("--help-integrator", [&] { return integrators().help(cl.help_integrator); });
     return 0;
   }
+  if (!cl.restart.empty()) return run_restart(cl, args, io);
+  return run_configured(cl, args, io, nullptr);
+}
+
+int run_configured(const CommandLine& cl, const std::vector<std::string>& args, const Io& io,
+                   const Restart* restart) {
+  const RunCheckpoint* cp = restart ? &restart->checkpoint : nullptr;
 
   std::optional<ProblemFile> problem_file;
   if (!cl.scene.empty()) problem_file = with_option("--scene", [&] { return read_problem_file(cl.scene); });
   Setup su = cl.scene.empty() || problem_file ? setup_problem(cl, problem_file ? &*problem_file : nullptr)
                                               : setup_scene(cl);
+  std::string mesh_file;
+  if (const auto it = su.params.find("mesh_file"); it != su.params.end())
+    mesh_file = std::filesystem::absolute(it->second).string();
+  if (cp) {
+    const std::string opt = "--restart " + excerpt(restart->from);
+    if (!mesh_file.empty()) {
+      const auto hash = restart->recorded.find("input.mesh_fnv1a64");
+      const std::string now = file_fnv1a64(mesh_file);
+      if (hash == restart->recorded.end() || hash->second != now)
+        throw InputError(opt + ": the mesh file '" + excerpt(mesh_file) +
+                         "' has changed since the run (or its hash was not recorded): a restart needs the "
+                         "same model");
+    }
+    // The rebuilt model must be the recorded one: the same problem parameters and DOFs.
+    ParamSet rebuilt{{"problem", su.name}};
+    add_params(rebuilt, "problem", su.params);
+    for (const auto& [key, value] : rebuilt) {
+      // Paths may be spelled differently now (the scene by its absolute path); the hashes above
+      // identify the files.
+      if (key == "problem.file" || key == "problem.problem_file" || key == "problem.mesh_file") continue;
+      const auto it = restart->recorded.find(key);
+      if (it == restart->recorded.end() || it->second != value)
+        throw InputError(opt + ": the recorded configuration rebuilds another model: " + key + " = '" +
+                         excerpt(value) + "', recorded '" +
+                         excerpt(it == restart->recorded.end() ? std::string("(none)") : it->second) + "'");
+    }
+    if (cp->state.u.size() != su.model->n_dofs())
+      throw InputError(opt + ": the checkpoint has " + std::to_string(cp->state.u.size()) +
+                       " DOFs, the rebuilt model " + std::to_string(su.model->n_dofs()));
+    su.state.t = cp->state.t;
+    su.state.u = cp->state.u;
+    su.state.v = cp->state.v;
+    su.state.a = cp->state.a;
+  }
 
   // The integrator: --integrator, else the problem's default (its parameters overridden by the
   // command line's), else newmark. Every extra option must be one of its declared parameters.
@@ -574,13 +733,43 @@ int run_checked(const CommandLine& cl, const Io& io) {
   c.dt = cl.dt.value_or(su.span.dt);
   c.output_every = cl.output_every.value_or(su.span.output_every);
   if (!(c.dt > 0)) throw InputError("--dt: required (the scene file gives no time.dt)");
+  if (cp) {
+    // The step as the run used it (central difference: safety * dt_crit found at its t0).
+    c.dt = cp->dt;
+    if (c.output_every != cp->output_every)
+      throw InputError("--restart " + excerpt(restart->from) +
+                       ": the recorded configuration gives output_every " + format_param(c.output_every) +
+                       " s, the checkpoint " + format_param(cp->output_every) + " s");
+    if (!(c.t_end > su.state.t))
+      throw InputError(
+          "--t-end: the checkpoint of " + excerpt(restart->from) + " is at t = " + format_param(su.state.t) +
+          " s, not before t_end = " + format_param(c.t_end) + " s: give a later --t-end to extend the run");
+  }
   if (!(c.t_end > su.state.t))
     throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
                      format_param(su.state.t) + " s");
   apply_run_limits(cl, c);
+  c.checkpoint_every = cl.checkpoint_every.value_or(0.0);
 
   RunInfo info = make_run_info(su.name, su.params, *integ, c);
   info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
+  // What a restart needs to rebuild the run: the command line (without the output files), the
+  // working directory, the inputs with their hashes.
+  info.parameters["run.arguments"] =
+      json_string_array(without_options(args, {"out", "force", "summary", "restart", "checkpoint_every"}));
+  if (!cl.scene.empty()) {
+    info.parameters["input.scene_file"] = std::filesystem::absolute(cl.scene).string();
+    info.parameters["input.scene_fnv1a64"] = file_fnv1a64(cl.scene);
+  }
+  if (!mesh_file.empty()) {
+    info.parameters["input.mesh_file"] = mesh_file;
+    info.parameters["input.mesh_fnv1a64"] = file_fnv1a64(mesh_file);
+  }
+  if (cp) {
+    info.parameters["restart.from"] = std::filesystem::absolute(restart->from).string();
+    info.parameters["restart.t"] = format_param(cp->state.t);
+    info.parameters["restart.steps"] = std::to_string(cp->steps);
+  }
   const std::string summary_file = !cl.summary.empty() ? cl.summary
                                    : !cl.out.empty()   ? summary_path_for(cl.out)
                                                        : std::string();
@@ -609,6 +798,11 @@ int run_checked(const CommandLine& cl, const Io& io) {
          << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
          << ", summary = " << (summary_file.empty() ? "(none)" : summary_file) << "\n"
          << std::flush;  // a log shows the run header before the run starts
+  if (cp)
+    io.out << "restart: from " << restart->from << ", checkpoint at t = " << format_param(cp->state.t)
+           << " s after " << cp->steps << " steps (dt = " << format_param(cp->dt) << " s, current step "
+           << format_param(cp->h) << " s)\n"
+           << std::flush;
 
   // The summary is written on every way out of the run below: a failed run is a data point.
   const std::unique_ptr<QoiTracker> qoi = su.problem ? su.problem->make_qoi_tracker(*su.model) : nullptr;
@@ -655,7 +849,15 @@ int run_checked(const CommandLine& cl, const Io& io) {
   }
   // The integrator's own step limit (central difference: safety · Δt_crit), known after init():
   // the default step is at most the limit, a requested step above it is refused.
-  if (const double limit = counter.stable_step(); std::isfinite(limit) && c.dt > limit * (1 + 1e-12)) {
+  if (cp) {
+    // Continue as the run that wrote the checkpoint: its acceleration and integrator history.
+    su.state.a = cp->state.a;
+    with_option("--restart " + excerpt(restart->from), [&] {
+      counter.load_state(cp->integrator);
+      return 0;
+    });
+    c.resume = cp;
+  } else if (const double limit = counter.stable_step(); std::isfinite(limit) && c.dt > limit * (1 + 1e-12)) {
     if (cl.dt) {
       const std::string why = "--dt " + format_param(c.dt) + " s: above the stable step " +
                               format_param(limit) + " s of integrator " + integrator + " (" +
@@ -676,6 +878,18 @@ int run_checked(const CommandLine& cl, const Io& io) {
     resolved["run.dt"] = format_param(c.dt);
     resolved["run.min_dt"] = format_param(resolved_min_dt(c));
     for (const auto& [k, v] : resolved) info.parameters[k] = v;
+    if (cp) {
+      // The integrator must be the recorded one (its resolved parameters and, restored, its estimates).
+      for (const auto& [k, v] : resolved) {
+        const auto it = restart->recorded.find(k);
+        if (k.rfind("integrator.", 0) == 0 && k != "integrator.init_note" &&
+            (it == restart->recorded.end() || it->second != v))
+          throw InputError("--restart " + excerpt(restart->from) +
+                           ": the recorded configuration rebuilds another integrator: " + k + " = '" +
+                           excerpt(v) + "', recorded '" +
+                           excerpt(it == restart->recorded.end() ? std::string("(none)") : it->second) + "'");
+      }
+    }
     if (writer) writer->update_parameters(resolved);
     if (const auto it = resolved.find("integrator.dt_crit"); it != resolved.end())
       io.out << "integrator " << integrator << ": dt_crit = " << it->second << " s (omega_max "
@@ -759,7 +973,7 @@ int run_checked(const CommandLine& cl, const Io& io) {
 
 int run_command(const std::vector<std::string>& args, const Io& io) {
   try {
-    return run_checked(parse_command_line(args), io);
+    return run_checked(parse_command_line(args), args, io);
   } catch (const InputError& e) {
     // The places that quote user text cut it (excerpt); this bounds whatever a message collected.
     io.err << "parabench: " << bounded_message(e.what()) << "\n";

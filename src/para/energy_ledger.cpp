@@ -16,6 +16,19 @@ void EnergyLedger::start(const Model& model, const State& s) {
   started_ = true;
 }
 
+void EnergyLedger::resume(const Model& model, const State& s, const Sums& sums) {
+  model.energy_parts(s.t, s.u, s.v, now_);
+  prev_ = now_;
+  u_prev_ = s.u;
+  e0_ = sums.e0;
+  w_ext_ = sums.w_ext;
+  w_drag_ = sums.w_drag;
+  w_damp_ = sums.w_damp;
+  w_act_ = sums.w_act;
+  scale_ = sums.scale;
+  started_ = true;
+}
+
 void EnergyLedger::update(const Model& model, const State& s) {
   std::swap(prev_, now_);
   model.energy_parts(s.t, s.u, s.v, now_);

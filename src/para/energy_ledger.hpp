@@ -43,6 +43,16 @@ class EnergyLedger {
   const EnergyParts& parts() const { return now_; }
   bool started() const { return started_; }
 
+  /// The running sums: with the state, everything the ledger carries from step to step.
+  struct Sums {
+    double e0 = 0, w_ext = 0, w_drag = 0, w_damp = 0, w_act = 0, scale = 0;
+  };
+  Sums sums() const { return {e0_, w_ext_, w_drag_, w_damp_, w_act_, scale_}; }
+  /// Continues a ledger from a checkpoint: the energy parts at `s` (the state the sums were
+  /// taken at) are recomputed, the sums restored; the next update() then adds the same works as
+  /// the ledger that wrote the sums.
+  void resume(const Model& model, const State& s, const Sums& sums);
+
  private:
   EnergyParts prev_, now_;
   Vec u_prev_;

@@ -20,6 +20,19 @@ StepStats& StepStats::operator+=(const StepStats& o) {
   return *this;
 }
 
+const std::vector<double>& saved_entry(const IntegratorState& saved, std::string_view integrator,
+                                       std::string_view name, std::size_t size) {
+  const auto it = saved.find(name);
+  if (it == saved.end())
+    throw InputError("checkpoint of integrator '" + std::string(integrator) + "': no entry '" +
+                     std::string(name) + "'");
+  if (it->second.size() != size)
+    throw InputError("checkpoint of integrator '" + std::string(integrator) + "': entry '" +
+                     std::string(name) + "' has " + std::to_string(it->second.size()) + " values, expected " +
+                     std::to_string(size));
+  return it->second;
+}
+
 void add_solve_report(StepStats& s, const SolveReport& r) {
   s.newton_iters += r.iterations;
   s.residual_evals += r.residual_evals;

@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "para/model.hpp"
 #include "para/solve/nonlinear_solver.hpp"
@@ -52,6 +53,10 @@ struct StepResult {
   bool nonfinite = false;
 };
 
+/// What an integrator keeps between steps beyond (t, u, v, a), for a checkpoint: named arrays
+/// (scalars as arrays of one), written and read back bit for bit (docs/run-file.md, /checkpoint).
+using IntegratorState = std::map<std::string, std::vector<double>, std::less<>>;
+
 /// Advances a State of a Model.
 class Integrator {
  public:
@@ -72,6 +77,18 @@ class Integrator {
   /// +∞ for the unconditionally stable schemes. The driver's default step is at most this, and a
   /// requested step above it is refused (central difference: safety · Δt_crit).
   virtual double stable_step() const { return std::numeric_limits<double>::infinity(); }
+  /// The state beyond (t, u, v, a) a continuation needs to take the same steps as an
+  /// uninterrupted run (valid after init()); empty for schemes that need none.
+  virtual IntegratorState save_state() const { return {}; }
+  /// A continuation from a checkpoint: called after init() at the checkpoint's (t, u, v) and the
+  /// checkpoint's a put back into the state, with what save_state() returned then. Throws
+  /// InputError naming the entry if one is missing or has the wrong size.
+  virtual void load_state(const IntegratorState& saved) { (void)saved; }
 };
+
+/// The entry `name` of `saved` with `size` values; throws InputError naming the integrator and the
+/// entry if it is missing or has another size.
+const std::vector<double>& saved_entry(const IntegratorState& saved, std::string_view integrator,
+                                       std::string_view name, std::size_t size);
 
 }  // namespace para

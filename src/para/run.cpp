@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <sstream>
 
 namespace para {
@@ -57,6 +58,19 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   if (c.max_cuts_in_window < 0) throw InputError("run: max_cuts_in_window must be >= 0");
   if (!(std::isfinite(c.stability.energy_factor) && c.stability.energy_factor > 1))
     throw InputError("run: stability.energy_factor must be > 1 (got " + fmt(c.stability.energy_factor) + ")");
+  if (!(std::isfinite(c.checkpoint_every) && c.checkpoint_every >= 0))
+    throw InputError("run: checkpoint_every must be >= 0 (got " + fmt(c.checkpoint_every) + ")");
+  if (c.resume) {
+    const RunCheckpoint& r = *c.resume;
+    if (s.t != r.state.t || s.u.size() != r.state.u.size() || s.u != r.state.u || s.v != r.state.v ||
+        s.a != r.state.a)
+      throw InputError("run: the state is not the checkpoint's (t = " + fmt(r.state.t) + ")");
+    if (c.dt != r.dt || c.output_every != r.output_every)
+      throw InputError("run: dt and output_every must be the checkpoint's (" + fmt(r.dt) + ", " +
+                       fmt(r.output_every) + " s)");
+    if (!(r.h > 0 && r.h <= r.dt))
+      throw InputError("run: the checkpoint's step " + fmt(r.h) + " is not in (0, dt]");
+  }
   const double min_dt = resolved_min_dt(c);
   const auto wall_start = std::chrono::steady_clock::now();
   // The integrator's inner iterations see the same cancellation for the length of the run.
@@ -67,10 +81,24 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   integ.set_cancel(c.cancelled);
 
   constexpr double stretch = 1e-6;  // a step may grow by this fraction to land on a target time
-  const double t0 = s.t;
+  const RunCheckpoint* resume = c.resume;
+  const double t0 = resume ? resume->grid_t0 : s.t;  // origin of the output grid
   RunSummary sum;
   EnergyLedger ledger;
-  if (c.energy) ledger.start(model, s);
+  if (c.energy) {
+    if (resume && resume->energy)
+      ledger.resume(model, s, resume->ledger);
+    else
+      ledger.start(model, s);
+  }
+  if (resume) {
+    sum.steps = resume->steps;
+    sum.rejected = resume->rejected;
+    sum.outputs = resume->outputs;
+    sum.totals = resume->totals;
+    sum.max_energy_error = resume->max_energy_error;
+    sum.peak_energy_ratio = resume->peak_energy_ratio;
+  }
   StepStats since_output;
   auto emit = [&](const StepResult& r) {
     ++sum.outputs;
@@ -87,7 +115,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   double t_emitted = s.t;  // time of the last output
   StepResult last_accepted;
 
-  long k_out = 1;  // index of the next scheduled output
+  long k_out = resume ? resume->next_output : 1;  // index of the next scheduled output
   auto next_output = [&]() {
     if (c.output_every <= 0) return c.t_end;
     const double t = t0 + static_cast<double>(k_out) * c.output_every;
@@ -97,10 +125,20 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
 
   State saved;
   copy_state(s, saved);
-  double h = c.dt;  // current step size
-  int cuts_in_row = 0, good_in_row = 0;
+  double h = resume ? resume->h : c.dt;  // current step size
+  int cuts_in_row = resume ? resume->cuts_in_row : 0, good_in_row = resume ? resume->good_in_row : 0;
   std::deque<char> window;  // 1 per rejected, 0 per accepted attempt, the last cut_window of them
   int cuts_in_window = 0;
+  if (resume) {
+    for (const double w : resume->window) {
+      window.push_back(w != 0 ? 1 : 0);
+      cuts_in_window += w != 0 ? 1 : 0;
+    }
+    while (static_cast<int>(window.size()) > c.cut_window) {
+      cuts_in_window -= window.front();
+      window.pop_front();
+    }
+  }
   auto record_attempt = [&](bool rejected) {
     window.push_back(rejected ? 1 : 0);
     cuts_in_window += rejected ? 1 : 0;
@@ -117,7 +155,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   };
   // Blow-up detection: E_in, the most energy the loads, actuators and initial state supplied.
   const bool check_energy = c.stability.enabled && c.energy;
-  double e_in = c.energy ? ledger.initial_total() : 0;
+  double e_in = resume ? resume->e_in : c.energy ? ledger.initial_total() : 0;
   auto blew_up = [&]() -> std::string {
     e_in = std::max(e_in, ledger.initial_total() + std::abs(ledger.w_ext()) + std::abs(ledger.w_act()));
     const double e = ledger.kinetic() + ledger.strain();
@@ -132,10 +170,45 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
            fmt(c.stability.energy_factor) + "); largest velocity " + fmt(v_max) + " m/s at DOF " +
            std::to_string(dof);
   };
-  sum.min_dt = c.dt;
+  sum.min_dt = resume ? resume->min_dt : c.dt;
+
+  // Checkpoints: at t0, then at the first output at or after every checkpoint_every since the
+  // last one, at a cancellation and at the end.
+  const bool checkpoints = observer && observer->wants_checkpoints();
+  RunCheckpoint cp;
+  double t_checkpoint = -std::numeric_limits<double>::infinity();
+  long steps_checkpoint = -1;
+  auto write_checkpoint = [&] {
+    if (!checkpoints) return;
+    copy_state(s, cp.state);
+    cp.dt = c.dt;
+    cp.output_every = c.output_every;
+    cp.grid_t0 = t0;
+    cp.next_output = k_out;
+    cp.h = h;
+    cp.cuts_in_row = cuts_in_row;
+    cp.good_in_row = good_in_row;
+    cp.window.assign(window.begin(), window.end());
+    cp.e_in = e_in;
+    cp.steps = sum.steps;
+    cp.rejected = sum.rejected;
+    cp.outputs = sum.outputs;
+    cp.totals = sum.totals;
+    cp.max_energy_error = sum.max_energy_error;
+    cp.min_dt = sum.min_dt;
+    cp.peak_energy_ratio = sum.peak_energy_ratio;
+    cp.energy = ledger.started();
+    cp.ledger = ledger.sums();
+    cp.integrator = integ.save_state();
+    observer->checkpoint(cp);
+    t_checkpoint = s.t;
+    steps_checkpoint = sum.steps;
+  };
+  write_checkpoint();
   while (s.t < c.t_end && !sum.stopped) {
     if (cancel_requested(c.cancelled)) {
       cancel();
+      write_checkpoint();
       break;
     }
     if (c.max_steps > 0 && sum.steps >= c.max_steps) {
@@ -166,6 +239,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     if (r.status != Status::Ok && cancel_requested(c.cancelled)) {
       copy_state(saved, s);  // the step was cut short by the request
       cancel();
+      write_checkpoint();
       break;
     }
     if (r.status == Status::Fatal) {
@@ -239,8 +313,11 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       t_emitted = s.t;
       emit(r);
       if (c.output_every > 0) ++k_out;
+      if (s.t >= t_checkpoint + c.checkpoint_every * (1 - 1e-9)) write_checkpoint();
     }
   }
+  // The end: the last accepted state, unless it was just checkpointed or it blew up.
+  if (!sum.unstable && sum.steps != steps_checkpoint) write_checkpoint();
   sum.t_final = s.t;
   if (observer) observer->end(s, sum, ledger);
   return sum;

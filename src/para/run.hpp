@@ -22,7 +22,15 @@
 /// ≤ E_in (drag and damping only remove energy), so a total energy an order of magnitude above
 /// what the loads and the actuators supplied is energy the integrator made. A step that leaves
 /// a non-finite state is cut back; a run whose cut-backs end on non-finite states is unstable too.
+/// Checkpoints (RunObserver::checkpoint, if the observer wants_checkpoints()): the state and
+/// everything the loop, the ledger and the integrator carry from step to step, at t0, at the
+/// first output at or after every checkpoint_every of simulated time since the last one (0: at
+/// every output), at a cancellation and at the end (not after a blow-up). A run given
+/// RunControl::resume continues from one exactly as the run that wrote it would have: the same
+/// output grid (origin and index), step size, cut-back counters and window, ledger sums, E_in,
+/// summary counters (steps, rejected, totals, min_dt, max_energy_error: of the whole run).
 #include <string>
+#include <vector>
 
 #include "para/cancel.hpp"
 #include "para/energy_ledger.hpp"
@@ -31,6 +39,29 @@
 #include "para/state.hpp"
 
 namespace para {
+
+struct RunSummary;
+
+/// Everything a run needs to continue bit for bit from an accepted state (docs/run-file.md,
+/// /checkpoint). The schedules ψ(t), η(t), L0(t) are functions of t alone and need no state.
+struct RunCheckpoint {
+  State state;                 ///< t, u, v, a
+  double dt = 0;               ///< RunControl::dt as used (the largest step, s)
+  double output_every = 0;     ///< RunControl::output_every (s)
+  double grid_t0 = 0;          ///< origin of the output grid t0 + k·output_every (s)
+  long next_output = 1;        ///< k of the next scheduled output
+  double h = 0;                ///< the current step size (s)
+  int cuts_in_row = 0;         ///< rejected attempts in a row before this state
+  int good_in_row = 0;         ///< accepted steps in a row at a reduced step
+  std::vector<double> window;  ///< the cut window, oldest first: 1 rejected, 0 accepted attempt
+  double e_in = 0;             ///< blow-up detection: the energy supplied so far (J)
+  long steps = 0, rejected = 0, outputs = 0;
+  StepStats totals;
+  double max_energy_error = 0, min_dt = 0, peak_energy_ratio = 0;
+  bool energy = false;  ///< the ledger was kept (then `ledger` holds its sums)
+  EnergyLedger::Sums ledger;
+  IntegratorState integrator;  ///< Integrator::save_state()
+};
 
 struct RunControl {
   double t_end = 0;         ///< end time (s), > s.t
@@ -56,6 +87,12 @@ struct RunControl {
     double energy_factor = 10;  ///< > 1
   } stability;
   CancelCheck cancelled;  ///< true: stop at the last accepted state (RunSummary::cancelled)
+  /// Simulated time between checkpoints (s): one at the first output at or after each interval
+  /// since the last; 0 = at every output. Only for an observer that wants_checkpoints().
+  double checkpoint_every = 0;
+  /// Continue from this checkpoint (not owned): `s` must hold its state, the integrator must be
+  /// init()-ed there and load_state()-d, dt and output_every must be its own.
+  const RunCheckpoint* resume = nullptr;
 };
 
 /// RunControl::min_dt as used: the given value, or dt·2⁻¹⁰ if 0.
@@ -102,12 +139,18 @@ class RunObserver {
   virtual void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) {
     (void)s, (void)summary, (void)energy;
   }
+  /// Whether the loop should make checkpoints for checkpoint() (it costs a copy of the state).
+  virtual bool wants_checkpoints() const { return false; }
+  /// A checkpoint of the run at an accepted state (see above); the state was just passed to
+  /// output(), except the one at the end of a run that stopped between outputs.
+  virtual void checkpoint(const RunCheckpoint& cp) { (void)cp; }
 };
 
 /// Runs `integ` (already init()-ed on `model` and `s`) from s.t to c.t_end. Throws InputError on
 /// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1,
 /// min_dt < 0 or > dt, max_wall < 0, cut_window < 1, max_cuts_in_window < 0,
-/// stability.energy_factor ≤ 1).
+/// stability.energy_factor ≤ 1, checkpoint_every < 0, a resume whose state is not `s`, or whose dt or
+/// output_every differ from the control's).
 RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c,
                RunObserver* observer = nullptr);
 

@@ -1,5 +1,6 @@
 #include "para/cli/command_line.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <utility>
@@ -37,12 +38,67 @@ int parse_count(const std::string& opt, const std::string& text) {
   return static_cast<int>(*v);
 }
 
+bool is_flag(const std::string& k) {
+  return k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
+         k == "no_stability_check";
+}
+
+/// An option's normalized name as typed on a command line: '_' → '-'.
+std::string dashed(std::string k) {
+  std::replace(k.begin(), k.end(), '_', '-');
+  return k;
+}
+
 }  // namespace
+
+const std::vector<std::string>& restart_options() {
+  static const std::vector<std::string> names = {"t_end",
+                                                 "out",
+                                                 "force",
+                                                 "summary",
+                                                 "quiet",
+                                                 "max_steps",
+                                                 "max_wall",
+                                                 "min_dt",
+                                                 "max_snapshots",
+                                                 "snapshot_every",
+                                                 "checkpoint_every",
+                                                 "energy_tol",
+                                                 "no_stability_check",
+                                                 "unstable_energy_factor"};
+  return names;
+}
+
+std::vector<std::string> without_options(const std::vector<std::string>& args,
+                                         const std::vector<std::string>& names) {
+  std::vector<std::string> kept;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
+      kept.push_back(arg);
+      continue;
+    }
+    std::string key = arg.substr(2);
+    const bool inline_value = key.find('=') != std::string::npos;
+    if (inline_value) key.resize(key.find('='));
+    const std::string k = normalize_key(key);
+    const bool takes_value =
+        !inline_value && !is_flag(k) && i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0;
+    if (std::find(names.begin(), names.end(), k) != names.end()) {
+      if (takes_value) ++i;
+      continue;
+    }
+    kept.push_back(arg);
+    if (takes_value) kept.push_back(args[++i]);
+  }
+  return kept;
+}
 
 std::string command_line_usage() {
   return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
          "                 [--snapshot-every K] [--out FILE.h5 [--force]] [--summary FILE.json] [--quiet]\n"
+         "       parabench --restart RUN.h5 [--t-end S] [--out NEW.h5] [run-control options]\n"
          "       parabench --help | --help-integrator NAME\n"
          "\n"
          "run options:\n"
@@ -74,6 +130,15 @@ std::string command_line_usage() {
          "  --summary FILE.json   write the run summary (parameters, status, counters, timings, energy,\n"
          "                        quantities of interest); default with --out RUN.h5: RUN.summary.json\n"
          "  --quiet               no progress line\n"
+         "  --checkpoint-every S  with --out: a checkpoint (state, step, counters, ledger, integrator\n"
+         "                        history) in the run file at the first output at or after every S s of\n"
+         "                        simulated time; also at t0, on SIGINT/SIGTERM and at the end; default:\n"
+         "                        at every output\n"
+         "  --restart RUN.h5      continue the run recorded in RUN.h5 from its last checkpoint, with its\n"
+         "                        configuration (problem or scene, integrator, parameters, dt, output\n"
+         "                        interval); a new run file with --out (RUN.h5 itself is never written).\n"
+         "                        Only run-control options may be given with it (--t-end to extend the\n"
+         "                        run, --out, limits); the scene and mesh must be unchanged\n"
          "  --unstable-energy-factor X  stop a run as unstable (exit 1) when KE + SE exceeds X times\n"
          "                        the energy supplied (initial + |W_ext| + |W_act|); X > 1, default 10\n"
          "  --no-stability-check  no blow-up detection (a non-finite state still ends the run)\n"
@@ -108,8 +173,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
     const std::string opt = "--" + excerpt(key);
     const std::string k = normalize_key(key);
-    const bool flag = k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
-                      k == "no_stability_check";
+    const bool flag = is_flag(k);
+    c.given.push_back(k);
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
       if (!seen.insert(k).second) throw InputError(opt + ": given twice");
@@ -190,6 +255,11 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     } else if (k == "summary") {
       if (value.empty()) throw InputError("--summary: empty file name");
       c.summary = value;
+    } else if (k == "restart") {
+      if (value.empty()) throw InputError("--restart: empty file name");
+      c.restart = value;
+    } else if (k == "checkpoint_every") {
+      c.checkpoint_every = parse_nonnegative(opt, value);
     } else if (k == "help_integrator") {
       c.help_integrator = value;
     } else {
@@ -212,6 +282,22 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     if (seen.count(key) && !c.steady) throw InputError(std::string(option) + ": only with --steady");
   if (c.force && c.out.empty())
     throw InputError("--force: only with --out (it lets --out replace a run file)");
+  if (c.checkpoint_every && c.out.empty())
+    throw InputError("--checkpoint-every: only with --out (checkpoints are kept in the run file)");
+  if (!c.restart.empty()) {
+    // A restart continues the recorded configuration: only the run control may be given anew.
+    for (const std::string& k : c.given) {
+      if (k == "restart") continue;
+      const auto& ok = restart_options();
+      if (std::find(ok.begin(), ok.end(), k) == ok.end())
+        throw InputError("--restart: --" + excerpt(dashed(k)) +
+                         " would change the recorded configuration (a restart continues the problem or "
+                         "scene, integrator and parameters recorded in the run file); with --restart only "
+                         "--t-end, --out, --force, --summary, --quiet, --max-steps, --max-wall, --min-dt, "
+                         "--max-snapshots, --snapshot-every, --checkpoint-every, --energy-tol, "
+                         "--no-stability-check, --unstable-energy-factor may be given");
+    }
+  }
   if (c.problem_given && !c.scene.empty())
     throw InputError("--problem and --scene: give one of them, not both");
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");

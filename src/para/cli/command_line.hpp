@@ -47,7 +47,23 @@ struct CommandLine {
   double steady_residual_tol = 1e-6;  ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞
   bool help = false;
   std::string help_integrator;  ///< --help-integrator NAME
+  /// --restart RUN.h5: continue the run recorded in RUN.h5 from its last checkpoint.
+  std::string restart;
+  /// --checkpoint-every S: simulated time between checkpoints in the run file (s; default: at
+  /// every output).
+  std::optional<double> checkpoint_every;
+  /// Every option given, normalized ("t_end", "set", "gamma", …), in command-line order.
+  std::vector<std::string> given;
 };
+
+/// The options a --restart may be given with: the ones that control the run, not the model or
+/// the integrator (t_end, out, force, summary, quiet, max_steps, max_wall, min_dt, max_snapshots,
+/// snapshot_every, checkpoint_every, energy_tol, no_stability_check, unstable_energy_factor).
+const std::vector<std::string>& restart_options();
+
+/// `args` without the options whose normalized names are in `names` (with their values).
+std::vector<std::string> without_options(const std::vector<std::string>& args,
+                                         const std::vector<std::string>& names);
 
 /// The usage line and the run options, for --help.
 std::string command_line_usage();

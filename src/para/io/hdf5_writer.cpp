@@ -26,6 +26,7 @@
 
 #include "para/cli/params.hpp"
 #include "para/io/hdf5_handle.hpp"
+#include "para/io/hdf5_reader.hpp"
 #include "para/io/xdmf.hpp"
 #include "para/status.hpp"
 #include "para/structural_outputs.hpp"
@@ -375,6 +376,7 @@ struct Hdf5Writer::Impl {
   long long outputs = 0;
   double max_energy_error = 0;
   bool closed = false;
+  long long checkpoints = 0;  ///< checkpoints written (the next one's sequence number)
 
   Impl(std::filesystem::path p, const StructuralModel& m, SnapshotOptions s, RunFileOptions o)
       : path(std::move(p)),
@@ -1075,6 +1077,194 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
     throw h5::Error(m.where() + ": cannot write the run summary: " + e.what());
   }
   if (!m.close_all()) throw h5::Error(m.where() + ": cannot close the file: " + h5::error_stack());
+}
+
+namespace {
+
+/// The checkpoint's scalars, by attribute name (docs/run-file.md, /checkpoint).
+std::vector<std::pair<std::string, double*>> checkpoint_scalars(RunCheckpoint& cp, double* energy,
+                                                                std::array<double, 13>& totals) {
+  return {{"t", &cp.state.t},
+          {"dt", &cp.dt},
+          {"output_every", &cp.output_every},
+          {"grid_t0", &cp.grid_t0},
+          {"h", &cp.h},
+          {"e_in", &cp.e_in},
+          {"max_energy_error", &cp.max_energy_error},
+          {"min_dt", &cp.min_dt},
+          {"peak_energy_ratio", &cp.peak_energy_ratio},
+          {"energy", energy},
+          {"ledger.e0", &cp.ledger.e0},
+          {"ledger.w_ext", &cp.ledger.w_ext},
+          {"ledger.w_drag", &cp.ledger.w_drag},
+          {"ledger.w_damp", &cp.ledger.w_damp},
+          {"ledger.w_act", &cp.ledger.w_act},
+          {"ledger.scale", &cp.ledger.scale},
+          {"total.newton_iters", &totals[0]},
+          {"total.residual_evals", &totals[1]},
+          {"total.jacobian_evals", &totals[2]},
+          {"total.factorizations", &totals[3]},
+          {"total.linear_iters", &totals[4]},
+          {"total.solves", &totals[5]},
+          {"total.rejected", &totals[6]},
+          {"total.internal_steps", &totals[7]},
+          {"total.error_test_fails", &totals[8]},
+          {"total.nonlinear_fails", &totals[9]},
+          {"total.t_assembly", &totals[10]},
+          {"total.t_factor", &totals[11]},
+          {"total.t_solve", &totals[12]}};
+}
+
+std::array<double, 13> totals_array(const StepStats& t) {
+  return {double(t.newton_iters),
+          double(t.residual_evals),
+          double(t.jacobian_evals),
+          double(t.factorizations),
+          double(t.linear_iters),
+          double(t.solves),
+          double(t.rejected),
+          double(t.internal_steps),
+          double(t.error_test_fails),
+          double(t.nonlinear_fails),
+          t.t_assembly,
+          t.t_factor,
+          t.t_solve};
+}
+
+StepStats totals_from(const std::array<double, 13>& a) {
+  StepStats t;
+  t.newton_iters = static_cast<int>(a[0]);
+  t.residual_evals = static_cast<int>(a[1]);
+  t.jacobian_evals = static_cast<int>(a[2]);
+  t.factorizations = static_cast<int>(a[3]);
+  t.linear_iters = static_cast<int>(a[4]);
+  t.solves = static_cast<int>(a[5]);
+  t.rejected = static_cast<int>(a[6]);
+  t.internal_steps = static_cast<int>(a[7]);
+  t.error_test_fails = static_cast<int>(a[8]);
+  t.nonlinear_fails = static_cast<int>(a[9]);
+  t.t_assembly = a[10];
+  t.t_factor = a[11];
+  t.t_solve = a[12];
+  return t;
+}
+
+/// A 1-D float64 dataset `name` of `loc` holding `x`: written in place if it exists with that
+/// size, else (re)created.
+void put_array(hid_t loc, const std::string& name, const std::vector<double>& x) {
+  const hsize_t n = x.size();
+  if (H5Lexists(loc, name.c_str(), H5P_DEFAULT) > 0) {
+    h5::Handle d(h5::check_id(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "cannot open '" + name + "'"),
+                 H5Dclose);
+    h5::Handle space(h5::check_id(H5Dget_space(d.get()), "H5Dget_space '" + name + "'"), H5Sclose);
+    hsize_t dims[1] = {0};
+    if (H5Sget_simple_extent_ndims(space.get()) == 1 &&
+        H5Sget_simple_extent_dims(space.get(), dims, nullptr) == 1 && dims[0] == n) {
+      if (n > 0)
+        h5::check_ok(H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data()),
+                     "cannot write '" + name + "'");
+      return;
+    }
+    d.reset();
+    h5::check_ok(H5Ldelete(loc, name.c_str(), H5P_DEFAULT), "H5Ldelete '" + name + "'");
+  }
+  write_fixed(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, x.data());
+}
+
+h5::Handle open_or_create_group(hid_t loc, const std::string& name) {
+  if (H5Lexists(loc, name.c_str(), H5P_DEFAULT) > 0)
+    return h5::Handle(
+        h5::check_id(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), "cannot open group '" + name + "'"), H5Gclose);
+  return make_group(loc, name);
+}
+
+std::vector<double> as_vector(const Vec& x) {
+  return std::vector<double>(x.data(), x.data() + x.size());
+}
+
+}  // namespace
+
+void Hdf5Writer::checkpoint(const RunCheckpoint& given) {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  try {
+    h5::silence_errors();
+    const long long sequence = m.checkpoints;
+    h5::Handle group = open_or_create_group(m.file.get(), "checkpoint");
+    h5::Handle slot = open_or_create_group(group.get(), "slot" + std::to_string(sequence % 2));
+    put_int(slot.get(), "sequence", -1);  // incomplete until the data below are flushed
+    m.flush();
+    RunCheckpoint cp = given;
+    double energy = cp.energy ? 1 : 0;
+    std::array<double, 13> totals = totals_array(cp.totals);
+    for (const auto& [name, value] : checkpoint_scalars(cp, &energy, totals))
+      put_real(slot.get(), name, *value);
+    put_int(slot.get(), "next_output", cp.next_output);
+    put_int(slot.get(), "cuts_in_row", cp.cuts_in_row);
+    put_int(slot.get(), "good_in_row", cp.good_in_row);
+    put_int(slot.get(), "steps", cp.steps);
+    put_int(slot.get(), "rejected", cp.rejected);
+    put_int(slot.get(), "outputs", cp.outputs);
+    put_array(slot.get(), "u", as_vector(cp.state.u));
+    put_array(slot.get(), "v", as_vector(cp.state.v));
+    put_array(slot.get(), "a", as_vector(cp.state.a));
+    put_array(slot.get(), "window", cp.window);
+    h5::Handle integ = open_or_create_group(slot.get(), "integrator");
+    for (const auto& [name, values] : cp.integrator) put_array(integ.get(), name, values);
+    m.flush();
+    put_int(slot.get(), "sequence", sequence);
+    put_int(group.get(), "count", sequence + 1);
+    put_real(group.get(), "t", cp.state.t);
+    integ.reset();
+    slot.reset();
+    group.reset();
+    m.flush();
+    ++m.checkpoints;
+  } catch (const std::exception& e) {
+    m.abandon();
+    throw h5::Error(m.where() + ": cannot write the checkpoint: " + e.what() +
+                    " (the file was left as the last completed output flushed it)");
+  }
+}
+
+std::optional<RunCheckpoint> read_checkpoint(const Hdf5Reader& r) {
+  if (!r.exists("/checkpoint")) return std::nullopt;
+  std::string best;
+  double best_sequence = -1;
+  for (const std::string& slot : r.children("/checkpoint")) {
+    const std::string g = "/checkpoint/" + slot;
+    if (!r.has_attribute(g, "sequence")) continue;
+    const double seq = r.attribute_real(g, "sequence");
+    if (seq > best_sequence) best_sequence = seq, best = g;
+  }
+  if (best.empty()) return std::nullopt;
+  RunCheckpoint cp;
+  double energy = 0;
+  std::array<double, 13> totals{};
+  for (const auto& [name, value] : checkpoint_scalars(cp, &energy, totals))
+    *value = r.attribute_real(best, name);
+  cp.energy = energy != 0;
+  cp.totals = totals_from(totals);
+  cp.next_output = static_cast<long>(r.attribute_real(best, "next_output"));
+  cp.cuts_in_row = static_cast<int>(r.attribute_real(best, "cuts_in_row"));
+  cp.good_in_row = static_cast<int>(r.attribute_real(best, "good_in_row"));
+  cp.steps = static_cast<long>(r.attribute_real(best, "steps"));
+  cp.rejected = static_cast<long>(r.attribute_real(best, "rejected"));
+  cp.outputs = static_cast<long>(r.attribute_real(best, "outputs"));
+  auto vec = [&](const std::string& name) {
+    const std::vector<double> x = r.read(best + "/" + name);
+    return Vec(Eigen::Map<const Vec>(x.data(), static_cast<Eigen::Index>(x.size())));
+  };
+  cp.state.u = vec("u");
+  cp.state.v = vec("v");
+  cp.state.a = vec("a");
+  if (cp.state.v.size() != cp.state.u.size() || cp.state.a.size() != cp.state.u.size())
+    throw InputError(r.path().string() + ": " + best + ": u, v and a differ in size");
+  cp.window = r.read(best + "/window");
+  if (r.exists(best + "/integrator"))
+    for (const std::string& name : r.children(best + "/integrator"))
+      cp.integrator[name] = r.read(best + "/integrator/" + name);
+  return cp;
 }
 
 void Hdf5Writer::update_parameters(const ParamSet& parameters) {

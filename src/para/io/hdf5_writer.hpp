@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,6 +42,8 @@
 #include "para/structural_model.hpp"
 
 namespace para {
+
+class Hdf5Reader;
 
 /// Everything resolved about a run, written as string attributes of /run.
 struct RunInfo {
@@ -115,6 +118,13 @@ class Hdf5Writer final : public RunObserver {
   /// Writes the summary into /run (status, reason, steps, rejected, max_energy_error, t_final,
   /// min_dt, totals) and closes the file. Later calls do nothing.
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override;
+  /// The writer keeps the run's checkpoints in /checkpoint.
+  bool wants_checkpoints() const override { return true; }
+  /// Writes `cp` into /checkpoint (docs/run-file.md): two slots written in turn, each marked
+  /// incomplete (sequence −1, flushed) before its data are overwritten and complete (its
+  /// sequence number, flushed) after, so that a kill leaves the previous checkpoint readable.
+  /// Throws like output() on a write failure. Does nothing once closed.
+  void checkpoint(const RunCheckpoint& cp) override;
   /// Adds or replaces string attributes of /run after construction (what the integrator's init()
   /// resolved, e.g. integrator.dt_crit, and the step finally used). Throws InputError on a
   /// reserved name, h5::Error on a write failure.
@@ -143,6 +153,10 @@ class Hdf5Writer final : public RunObserver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The latest complete checkpoint of the run file `reader` reads (docs/run-file.md), or nothing if
+/// it has none. Throws InputError naming the item if a checkpoint is there but malformed.
+std::optional<RunCheckpoint> read_checkpoint(const Hdf5Reader& reader);
 
 /// The sidecar path of a run file: `h5` with its extension replaced by .xdmf.
 std::filesystem::path xdmf_path_for(const std::filesystem::path& h5);
