@@ -124,7 +124,10 @@ StepResult CentralDifference::step(State& s, double dt) {
   }
   double h = dt;
   const double limit = p_.safety * dt_crit_;
-  if (p_.dt_policy == DtPolicy::cap && std::isfinite(limit)) h = std::min(dt, limit);
+  // cap: equal sub-steps of at most the limit over the proposed step (a short last step repeated
+  // before every output can make the sequence unstable below the constant-step limit).
+  if (p_.dt_policy == DtPolicy::cap && std::isfinite(limit) && dt > limit)
+    h = dt / std::ceil(dt / limit - 1e-9);
   if (p_.dt_policy == DtPolicy::error && h > limit * (1 + 1e-12)) {
     r.status = Status::Fatal;
     r.note = "dt = " + format_param(h) + " s exceeds safety * dt_crit = " + format_param(limit) +

@@ -24,7 +24,7 @@ namespace para {
 /// The step against the limit, by `dt_policy` (safety ∈ (0, 1], default 0.9):
 ///   error: a step above safety·Δt_crit fails (Fatal, the limit in the note); stable_step()
 ///          is safety·Δt_crit, so the driver's default step is that and a larger --dt is refused;
-///   cap:   Δt = min(requested, safety·Δt_crit) (the studies' Δt levels);
+///   cap:   equal sub-steps of at most safety·Δt_crit over each requested step (the studies' Δt levels);
 ///   free:  the requested Δt (stability experiments); a step above Δt_crit carries a warning in
 ///          StepResult::note (once per step size).
 /// Ref: T. Belytschko, W. K. Liu & B. Moran (2000), Nonlinear Finite Elements, §6.2–6.3.

@@ -114,6 +114,32 @@ TEST(StabilityCheck, PhysicalRunsStayBelowTheSuppliedEnergy) {
   }
 }
 
+// Central difference at its default step on the taut string (ω_max = 2.5e5 rad/s): with the
+// problem's output interval 0.2 ms (28.1 steps of 0.9 Δt_crit) and with 2⁻¹² s, a run to 0.05 s
+// stays stable. Stepping at 0.9 Δt_crit and shortening the last step before each output went
+// unstable at t = 0.025 s and 0.014 s (KE + SE above 10 times the energy supplied).
+TEST(StabilityCheck, CentralDifferenceDefaultStepIsStableBetweenOutputs) {
+  for (const char* every : {"0.0002", "0.000244140625"}) {
+    const auto r = run_parabench({"--problem", "taut_string", "--integrator", "central", "--t-end", "0.05",
+                                  "--output-every", every, "--quiet"});
+    EXPECT_EQ(r.code, 0) << every << ": " << r.err;
+    EXPECT_EQ(r.err.find("unstable"), std::string::npos) << every << ": " << r.err;
+  }
+  // dt_policy cap (the studies' levels): each requested 0.2 ms in 29 equal sub-steps (0.2 ms over
+  // 0.9 Δt_crit = 28.1), so the smallest step is 0.2 ms / 29, not a short remainder.
+  const fs::path dir = fresh_dir("para_test_stability_cd_cap");
+  const std::string summary = (dir / "cap.json").string();
+  const auto r = run_parabench({"--problem", "taut_string", "--integrator", "central", "--dt-policy", "cap",
+                                "--dt", "0.0002", "--t-end", "0.05", "--quiet", "--summary", summary});
+  EXPECT_EQ(r.code, 0) << r.err;
+  const json::Value s = json::parse_file(summary);
+  const double dt_crit = std::stod(at(at(s, "parameters"), "integrator.dt_crit").as_string());
+  const double n = std::ceil(0.0002 / (0.9 * dt_crit));
+  EXPECT_EQ(n, 29.0);
+  EXPECT_NEAR(at(s, "min_dt").as_number(), 0.0002 / n, 1e-9 * 0.0002 / n);
+  EXPECT_EQ(at(at(s, "counters"), "steps").as_number(), 250 * n);
+}
+
 // Central difference: the default step is safety · Δt_crit (reported), a requested step above it
 // is refused (exit 2) unless dt_policy says otherwise.
 TEST(StabilityCheck, CentralDifferenceStepLimit) {
@@ -122,14 +148,17 @@ TEST(StabilityCheck, CentralDifferenceStepLimit) {
   const auto by_default = run_parabench({"--problem", "pendulum", "--integrator", "central", "--t-end", "0.2",
                                          "--quiet", "--out", (dir / "cd.h5").string()});
   ASSERT_EQ(by_default.code, 0) << by_default.err;
-  EXPECT_NE(by_default.out.find("the stable step of integrator central_difference"), std::string::npos)
-      << by_default.out;
+  EXPECT_NE(by_default.out.find("at most the stable step"), std::string::npos) << by_default.out;
   const json::Value s = json::parse_file((dir / "cd.summary.json").string());
   const json::Value& p = at(s, "parameters");
   const double dt_crit = std::stod(at(p, "integrator.dt_crit").as_string());
   const double dt = std::stod(at(p, "run.dt").as_string());
   EXPECT_NEAR(dt_crit, 2.0 / 1000.0, 0.2 * 2.0 / 1000.0);
-  EXPECT_NEAR(dt, 0.9 * dt_crit, 1e-9 * dt);
+  // The largest step ≤ 0.9 Δt_crit that divides the output interval: uniform steps.
+  const double every = std::stod(at(p, "run.output_every").as_string());
+  EXPECT_NEAR(dt, every / std::ceil(every / (0.9 * dt_crit)), 1e-12 * dt);
+  EXPECT_LE(dt, 0.9 * dt_crit * (1 + 1e-12));
+  EXPECT_GT(dt, 0.9 * dt_crit * (every / (every + 0.9 * dt_crit)));  // not one step less than it could
   const Hdf5Reader file(dir / "cd.h5");
   EXPECT_EQ(file.attribute("/run", "integrator.dt_crit"), at(p, "integrator.dt_crit").as_string());
   EXPECT_EQ(file.attribute("/run", "run.dt"), at(p, "run.dt").as_string());

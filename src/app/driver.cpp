@@ -886,10 +886,15 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
       if (writer) writer->interrupt(why);
       return finish("bad_input", why, 2, RunSummary{}, nullptr);
     }
-    io.out << "run: dt = " << format_param(limit) << " s, the stable step of integrator " << integrator
-           << " (" << stable_step_origin(counter) << "), instead of the problem's " << format_param(c.dt)
-           << " s\n";
-    c.dt = limit;
+    // Uniform steps: the largest step ≤ the limit that divides the output interval, so that no step
+    // is shortened to land on an output. A step sequence with a periodic short step can be unstable
+    // for central difference below its constant-step limit (the taut string at 0.9 Δt_crit with a
+    // 28.1-step output interval went unstable at t = 0.014 s).
+    const double dt = c.output_every > 0 ? c.output_every / std::ceil(c.output_every / limit) : limit;
+    io.out << "run: dt = " << format_param(dt) << " s, the largest step at most the stable step "
+           << format_param(limit) << " s of integrator " << integrator << " (" << stable_step_origin(counter)
+           << ") that divides output_every, instead of the problem's " << format_param(c.dt) << " s\n";
+    c.dt = dt;
   }
   {
     // What init() resolved (e.g. Δt_crit) and the step used, in the run file and the summary.
