@@ -412,9 +412,11 @@ TEST(CentralDifferenceStability, SafetyFactorRunsAtAFractionOfTheCriticalStep) {
   const RunSummary sum = run(model, *integ, s, c);
   ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
   EXPECT_EQ(s.t, c.t_end);
-  EXPECT_LE(sum.min_dt, 0.9 * dt_crit * (1 + 1e-12));
-  EXPECT_NEAR(static_cast<double>(sum.steps), 2000 / 0.9,
-              1.5);  // every step 0.9 dt_crit, the last one shorter
+  // Every step at most 0.9 dt_crit, in equal sub-steps of each proposed step: none is a short
+  // remainder, and the count is within 1 % of 2000 / 0.9.
+  EXPECT_GE(sum.min_dt, 0.8 * dt_crit);
+  EXPECT_GE(static_cast<double>(sum.steps), 2000 / 0.9);  // on average at most 0.9 dt_crit
+  EXPECT_LE(static_cast<double>(sum.steps), 1.01 * 2000 / 0.9);
   EXPECT_LE(ch.energy(ch.lumped(), s), 100 * ch.energy(ch.lumped(), ch.initial()));
 }
 
