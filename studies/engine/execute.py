@@ -6,7 +6,8 @@ point and not a workflow failure:
 writes DIR/run.h5 (not with --no-run-file), DIR/summary.json (parabench's own, or one written here for a run that
 crashed or hit the limit: status "crashed" / "cpu_limit" / "wall_limit"), DIR/log.txt. Exits 0 whatever the run
 did; non-zero only when the run could not be started at all (the workflow's own error: a missing
-binary, bad arguments).
+binary, bad arguments: 2) or was interrupted from outside (a signal not sent here: 3, no summary
+left, so that the workflow runs it again).
 
 The limit is on the run's CPU time (user + system, read from /proc/PID/stat), not its wall time:
 on a shared machine a run slowed down by other work must not turn into a failed data point. A
@@ -91,6 +92,13 @@ def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None
     if os.path.exists(summary):
         with open(summary, encoding="utf-8") as f:
             data = json.load(f)
+    if data is not None and data.get("status") == "interrupted" and not timed_out:
+        # A signal from outside (the workflow or its user stopped), not a result of the run: leave no
+        # summary, so that the job counts as failed and is run again next time.
+        os.remove(summary)
+        sys.stderr.write(f"engine.execute: {directory}: interrupted from outside ({data.get('reason')}), "
+                         "not a data point\n")
+        return 3
     if data is None or timed_out:
         data = data or {"format": "parabench-summary/1", "parameters": {}, "counters": {}, "qoi": {},
                         "timing": {"wall": wall}, "t_final": None}

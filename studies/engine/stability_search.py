@@ -57,6 +57,8 @@ class Searcher:
             return self.trials[key]
         dt = f * self.s.dt0
         code = execute.run(self.parabench, R.run_dir(key), [*self.s.args, "--dt", repr(dt)], self.s.cpu_limit)
+        if code == 3:
+            raise SystemExit(f"stability search {self.s.key}: trial at dt = {dt:g} s was interrupted from outside")
         if code != 0:
             raise SystemExit(f"stability search {self.s.key}: trial at dt = {dt:g} s is bad input (see its log)")
         summ = R.summary(key)

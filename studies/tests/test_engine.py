@@ -314,6 +314,16 @@ class Execute(unittest.TestCase):
         self.assertGreaterEqual(E.cpu_seconds(os.getpid()), 0.0)
         self.assertIsNone(E.cpu_seconds(2 ** 22 + 12345))
 
+    def test_a_run_interrupted_from_outside_is_not_a_data_point(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:  # writes the summary parabench writes on SIGTERM, exits 130
+                f.write("#!/bin/sh\nfor a; do [ \"$prev\" = --summary ] && s=$a; prev=$a; done\n"
+                        "printf '{\"status\": \"interrupted\", \"reason\": \"SIGTERM\"}' > \"$s\"\nexit 130\n")
+            os.chmod(fake, 0o755)
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), ["--problem", "x"], 10), 3)
+            self.assertFalse(os.path.exists(os.path.join(d, "r", "summary.json")))
+
     def test_bad_input_is_the_workflows_error(self):
         with tempfile.TemporaryDirectory() as d:
             fake = os.path.join(d, "fake")
