@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "background_process.hpp"
 #include "delegating_model.hpp"
 #include "demo_scene.hpp"
 #include "driver.hpp"
@@ -591,56 +592,7 @@ TEST(Reliability, WallTimeAndStepLimitsStopTheRunAndAreRecorded) {
 
 // --- 5. SIGINT/SIGTERM inside the step loop and inside Newton ------------------------------
 
-/// A parabench process running in the background; killed when destroyed.
-class Background {
- public:
-  Background(const std::vector<std::string>& args, const fs::path& log) : log_(log) {
-    std::vector<std::string> all = {PARABENCH_EXE};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, (log.string() + ".err").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (posix_spawn(&pid_, PARABENCH_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Background() {
-    if (pid_ > 0 && !reaped_) kill(pid_, SIGKILL), waitpid(pid_, nullptr, 0);
-  }
-  /// Waits until the run header ("run: ...", printed just before the loop) is in the log.
-  bool started() const {
-    for (int i = 0; i < 1200; ++i) {
-      if (contains(read_text(log_), "\nrun: ")) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    }
-    return false;
-  }
-  /// Waits at most `limit` for the process to end; its exit code, or -1 (still running or killed).
-  int wait(std::chrono::milliseconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        reaped_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-  pid_t pid() const { return pid_; }
-  std::string err() const { return read_text(log_.string() + ".err"); }
-
- private:
-  fs::path log_;
-  pid_t pid_ = -1;
-  bool reaped_ = false;
-};
+using test_support::Background;
 
 TEST(Reliability, SignalBetweenOutputsWritesTheLastAcceptedState) {
   // Outputs only at t0 (the next is 1e5 s away): SIGINT must still stop the run promptly, and

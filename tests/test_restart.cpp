@@ -21,10 +21,10 @@
 #include <thread>
 #include <vector>
 
+#include "background_process.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "run_parabench.hpp"
 
-extern char** environ;
 
 namespace para {
 namespace {
@@ -222,56 +222,7 @@ TEST(Restart, IdaRestartsAtOrderOneWithinItsTolerance) {
   EXPECT_NE(a, b);
 }
 
-/// A parabench process in the background; killed when destroyed.
-class Background {
- public:
-  Background(const std::vector<std::string>& args, const std::string& log) : log_(log) {
-    std::vector<std::string> all = {PARABENCH_EXE};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, (log + ".err").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (posix_spawn(&pid_, PARABENCH_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Background() {
-    if (pid_ > 0 && !reaped_) kill(pid_, SIGKILL), waitpid(pid_, nullptr, 0);
-  }
-  bool started() const {
-    for (int i = 0; i < 2400; ++i) {
-      std::ifstream in(log_);
-      std::stringstream s;
-      s << in.rdbuf();
-      if (contains(s.str(), "\nrun: ")) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    }
-    return false;
-  }
-  int wait(std::chrono::milliseconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        reaped_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-  pid_t pid() const { return pid_; }
-
- private:
-  std::string log_;
-  pid_t pid_ = -1;
-  bool reaped_ = false;
-};
+using test_support::Background;
 
 TEST(Restart, RunInterruptedBySigtermContinuesBitForBit) {
   // A long run stopped by SIGTERM between outputs: its checkpoint is the last accepted state,
