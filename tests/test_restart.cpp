@@ -25,7 +25,6 @@
 #include "para/io/hdf5_reader.hpp"
 #include "run_parabench.hpp"
 
-
 namespace para {
 namespace {
 
