@@ -378,14 +378,16 @@ class CrossProblem final : public Problem {
   static constexpr double kSmokeMeshSize = 0.3;
   static constexpr double kSmokeEnd = 2.0;
   static constexpr double kDt = 0.05;
-  // Smoke variant, 2 s (opening): Newmark gamma = 0.5 and 0.6 and generalized-alpha rho_inf = 0.5
+  // Smoke variant, 2 s (opening), SVK fabric: Newmark gamma = 0.5 and 0.6 and generalized-alpha rho_inf = 0.5
   // cut the step thousands of times and end with node speeds of 15 to 2000 m/s (energy error 2 to
   // 3) or not within 300 s; rho_inf = 0 takes about 90 steps, energy error 0.05; Newmark gamma = 0.9
   // and rho_inf = 0.2 also run, with 3 to 4 times that error.
   static constexpr const char* kWhyIntegrator =
-      "generalized-alpha with rho_inf = 0 (second order, high frequencies annihilated): the membrane "
-      "has no bending stiffness, wrinkles at the mesh scale where it is compressed while it opens, "
-      "and these modes grow without bound under Newmark gamma = 0.5 or 0.6 and rho_inf = 0.5";
+      "generalized-alpha with rho_inf = 0 (second order, high frequencies annihilated): with the "
+      "default tension-field fabric Newmark gamma >= 0.55 and rho_inf <= 0.5 also open the canopy, but "
+      "rho_inf = 0.25 and 0.5 overshoot the peak line tension 3 to 6 times and gamma = 0.55 to 0.7 cost "
+      "2 to 3 times the CPU; with St Venant-Kirchhoff fabric, which wrinkles at the mesh scale where it "
+      "is compressed, only gamma >= 0.8 and rho_inf <= 0.25 open it (docs/studies.md, wrinkling study)";
 
  private:
   ParamSet params_;
@@ -399,32 +401,43 @@ void register_cross_problem(Registry<Problem>& r) {
   using S = ParamSpec;
   r.add(
       "cross",
-      with_membrane_law({
-          S::real("mesh_size", 0.1, 0.01, 0.6,
-                  "element size (m); cells per square side = 2 round(0.6/mesh_size)"),
-          S::boolean("smoke", false, "coarse (mesh_size 0.3 unless given), short (2 s) variant for tests"),
-          S::real("eta", 300.0, 0, 1e5, "peak of the mass-proportional damping eta(t), while opening (1/s)"),
-          S::real("eta_final", 0.0, 0, 1e5, "eta after the ramp (1/s)"),
-          S::real("eta_hold", 1.0, 0, 1e4, "time eta(t) stays at its peak (s)"),
-          S::real("eta_ramp", 2.0, 0, 1e4, "duration of the linear ramp of eta(t) to eta_final (s)")
-              .open_min(),
-          S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
-          S::real("pressure", 24.3, 0, 1e4, "constant net canopy pressure (Pa)").open_min(),
-          S::real("payload_mass", 10.0, 0, 1e4, "payload point mass (kg)").open_min(),
-          S::real("payload_drag_area", 0.2, 0, 100, "payload drag area C_D S (m^2)"),
-          S::real("cable_drag_coefficient", 1.0, 0, 10, "normal-flow drag coefficient of lines and tapes"),
-          S::real("tape_width", 0.025, 0, 1, "width of the edge tapes, their drag diameter (m)"),
-          S::real("suspension_line_length", 3.6, 0, 100, "cut length of each suspension line (m)").open_min(),
-          S::real("control_line_length", 0.6, 0, 100, "cut length of each control line (m)").open_min(),
-          S::integer("line_segments", 8, 1, 1000, "cable elements per suspension line"),
-          S::real("control_extension", 0.3, 0, 10, "lengthening of a control line in its operation (m)"),
-          S::real("control_start", 20.0, 0, 1e4, "start of the first control operation (s)"),
-          S::real("control_duration", 10.0, 0, 1e4, "time to lengthen, then to retract, a control line (s)")
-              .open_min(),
-          S::real("initial_speed", 0.0, 0, 100, "initial descent speed of every node (m/s); eta(t) damps it"),
-          S::real("fold_gap", 0.02, 0, 0.1, "gap between folded layers (m); arm k is k gaps below the centre")
-              .open_min(),
-      }),
+      with_membrane_law(
+          {
+              S::real("mesh_size", 0.1, 0.01, 0.6,
+                      "element size (m); cells per square side = 2 round(0.6/mesh_size)"),
+              S::boolean("smoke", false,
+                         "coarse (mesh_size 0.3 unless given), short (2 s) variant for tests"),
+              S::real("eta", 300.0, 0, 1e5,
+                      "peak of the mass-proportional damping eta(t), while opening (1/s)"),
+              S::real("eta_final", 0.0, 0, 1e5, "eta after the ramp (1/s)"),
+              S::real("eta_hold", 1.0, 0, 1e4, "time eta(t) stays at its peak (s)"),
+              S::real("eta_ramp", 2.0, 0, 1e4, "duration of the linear ramp of eta(t) to eta_final (s)")
+                  .open_min(),
+              S::real("lambda", 0.0, 0, 1, "stiffness-proportional damping (s)"),
+              S::real("pressure", 24.3, 0, 1e4, "constant net canopy pressure (Pa)").open_min(),
+              S::real("payload_mass", 10.0, 0, 1e4, "payload point mass (kg)").open_min(),
+              S::real("payload_drag_area", 0.2, 0, 100, "payload drag area C_D S (m^2)"),
+              S::real("cable_drag_coefficient", 1.0, 0, 10,
+                      "normal-flow drag coefficient of lines and tapes"),
+              S::real("tape_width", 0.025, 0, 1, "width of the edge tapes, their drag diameter (m)"),
+              S::real("suspension_line_length", 3.6, 0, 100, "cut length of each suspension line (m)")
+                  .open_min(),
+              S::real("control_line_length", 0.6, 0, 100, "cut length of each control line (m)").open_min(),
+              S::integer("line_segments", 8, 1, 1000, "cable elements per suspension line"),
+              S::real("control_extension", 0.3, 0, 10, "lengthening of a control line in its operation (m)"),
+              S::real("control_start", 20.0, 0, 1e4, "start of the first control operation (s)"),
+              S::real("control_duration", 10.0, 0, 1e4,
+                      "time to lengthen, then to retract, a control line (s)")
+                  .open_min(),
+              S::real("initial_speed", 0.0, 0, 100,
+                      "initial descent speed of every node (m/s); eta(t) damps it"),
+              S::real("fold_gap", 0.02, 0, 0.1,
+                      "gap between folded layers (m); arm k is k gaps below the centre")
+                  .open_min(),
+          },
+          // The tension-field fabric: the canopy opens with less numerical damping
+          // and in half the CPU time of St Venant–Kirchhoff fabric (docs/studies.md).
+          "tension_field"),
       [](const ResolvedParams& p) { return std::make_unique<CrossProblem>(p); },
       "cross canopy (docs/problems.md A): opening from the folded state, descent, box-pattern control");
 }

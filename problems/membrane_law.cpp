@@ -4,17 +4,17 @@
 
 namespace para {
 
-std::vector<ParamSpec> membrane_law_params() {
+std::vector<ParamSpec> membrane_law_params(const std::string& default_law) {
   using S = ParamSpec;
-  return {S::choice("membrane_law", {"svk", "tension_field"}, "svk",
+  return {S::choice("membrane_law", {"svk", "tension_field"}, default_law,
                     "fabric law: St Venant-Kirchhoff, or tension field (wrinkling, no compression)"),
           S::real("membrane_residual_stiffness", 0.0, 0, 1,
                   "tension_field: fraction of the SVK energy kept in compression (regularisation)")
               .open_max()};
 }
 
-std::vector<ParamSpec> with_membrane_law(std::vector<ParamSpec> specs) {
-  for (auto& s : membrane_law_params()) specs.push_back(std::move(s));
+std::vector<ParamSpec> with_membrane_law(std::vector<ParamSpec> specs, const std::string& default_law) {
+  for (auto& s : membrane_law_params(default_law)) specs.push_back(std::move(s));
   return specs;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// The membrane law of a problem's fabric, chosen per run (docs/formulation.md §2.1):
 ///   --set membrane_law=svk|tension_field [--set membrane_residual_stiffness=ρ]
-/// St Venant–Kirchhoff is every problem's default; "tension_field" is the wrinkling law.
+/// "tension_field" is the wrinkling law; each problem names its default (the cross canopy:
+/// tension_field, docs/studies.md "wrinkling"; the others svk).
 #include <string>
 #include <vector>
 
@@ -15,11 +16,12 @@ struct MembraneLawChoice {
   double residual_stiffness = 0;  ///< ρ of the tension-field law (0 with svk)
 };
 
-/// The parameter specs `membrane_law` (svk | tension_field, default svk) and
+/// The parameter specs `membrane_law` (svk | tension_field, default `default_law`) and
 /// `membrane_residual_stiffness` (ρ ∈ [0, 1), default 0; tension_field only).
-std::vector<ParamSpec> membrane_law_params();
-/// `specs` followed by membrane_law_params().
-std::vector<ParamSpec> with_membrane_law(std::vector<ParamSpec> specs);
+std::vector<ParamSpec> membrane_law_params(const std::string& default_law = "svk");
+/// `specs` followed by membrane_law_params(default_law).
+std::vector<ParamSpec> with_membrane_law(std::vector<ParamSpec> specs,
+                                         const std::string& default_law = "svk");
 
 /// The choice from resolved parameters that include membrane_law_params(); throws InputError
 /// naming the problem if a residual stiffness is given with svk.

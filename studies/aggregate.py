@@ -373,6 +373,28 @@ def payload_speed(key):
         return float(sum(x * x for x in v) ** 0.5)
 
 
+def payload_mean_speed(key, span):
+    """Mean |v| of the payload probe over the last `span` seconds of outputs (m/s; the trapezoidal
+    mean of the output series), or None."""
+    f = R.h5(key)
+    if f is None:
+        return None
+    with f:
+        g = f.get("/probes/payload")
+        if g is None or "v" not in g or "t" not in g:
+            return None
+        t, v = g["t"][...], g["v"][...]
+    if len(t) < 2 or t[-1] - t[0] < span:
+        return None
+    speed = [float(sum(x * x for x in row) ** 0.5) for row in v]
+    start = t[-1] - span
+    area, i = 0.0, len(t) - 1
+    while i > 0 and t[i - 1] >= start - 1e-12:
+        area += 0.5 * (speed[i] + speed[i - 1]) * (t[i] - t[i - 1])
+        i -= 1
+    return area / (t[-1] - t[i]) if t[-1] > t[i] else None
+
+
 def spectral_rows(integrators, names, omegas, xi=0.0):
     """parabench_spectral's measured and closed-form ρ, ξ̄, PE per integrator and Ω (None if the tool
     is not built)."""
@@ -506,6 +528,8 @@ def variant_study(st, what):
     for problem in st.cfg["problems"]:
         qois = st.problems[problem]["qois"]
         variants = C.study_variants(st.cfg, problem, st.tier)
+        # the speed after the ramp: the payload's mean |v| over the window's last `span` seconds
+        span = ((st.cfg.get("speed_mean_over") or {}).get(st.tier) or {}).get(problem)
         rows, rep = [], {}
         for integ in C.study_integrators(st.cfg, problem):
             estimate = st.integrators[integ].get("args")  # the one-step Δt_crit runs
@@ -521,20 +545,23 @@ def variant_study(st, what):
                     formula = (2 / w) * ((1 + (lam * w / 2) ** 2) ** 0.5 - lam * w / 2) if w else None
                     rep.setdefault(integ, {})[v["name"]] = {"omega_max": w, "xi_max": xi, "dt_crit": dtc,
                                                             "dt_crit_formula": formula}
-                    rows.append([st.label(integ), v["name"], "estimate", None, None, None, w, xi, dtc, formula]
+                    rows.append([st.label(integ), v["name"], "estimate", None, None, None, None, w, xi, dtc, formula]
                                 + [None] * len(qois))
                     continue
                 steps, rejected, npi = counters(s)
                 devs = [A.relative_error(A.qoi_value(s, q), A.qoi_value(base, q)) if A.completed(s) and
                         A.completed(base) else None for q in qois]
                 speed = payload_speed(key) if A.completed(s) else None
+                mean = payload_mean_speed(key, span) if span and A.completed(s) else None
                 rep.setdefault(integ, {})[v["name"]] = {"status": s.get("status"), "steps": steps,
                                                         "newton_per_step": npi, "cpu": st.cpu(s),
                                                         "qoi": {q: A.qoi_value(s, q) for q in qois},
-                                                        "deviation": dict(zip(qois, devs)), "final_speed": speed}
-                rows.append([st.label(integ), v["name"], st.status_cell(s), npi, st.cpu(s), speed, None, None, None,
-                             None] + devs)
-        cols = ["integrator", "variant", "status", "N/step", "CPU (s)", "payload |v| end (m/s)", "ω_max (rad/s)",
+                                                        "deviation": dict(zip(qois, devs)), "final_speed": speed,
+                                                        "mean_speed": mean}
+                rows.append([st.label(integ), v["name"], st.status_cell(s), npi, st.cpu(s), speed, mean, None, None,
+                             None, None] + devs)
+        cols = ["integrator", "variant", "status", "N/step", "CPU (s)", "payload |v| end (m/s)",
+                f"payload |v| mean, last {fmt(span)} s (m/s)" if span else "-", "ω_max (rad/s)",
                 "ξ_max", "Δt_crit (s)", "Δt_crit formula (s)"] + [f"{q} dev" for q in qois]
         keep = [i for i, c in enumerate(cols) if any(r[i] is not None for r in rows)]
         notes = [st.problems[problem]["description"],
@@ -542,13 +569,21 @@ def variant_study(st, what):
                  "accepted step; window end t = " + fmt(variants[0].get("t_end") or st.setting(problem, "t_end")) +
                  " s; " + ", ".join(f"{v['name']}: " + ", ".join(f"{k} = {x}" for k, x in v["set"].items())
                                     for v in variants)]
+        means = [r["mean_speed"] for r in rep.get(C.study_integrators(st.cfg, problem)[0], {}).values()
+                 if r.get("mean_speed") is not None]
+        if len(means) > 1:
+            notes.append(f"payload |v| mean over the last {fmt(span)} s: {fmt(min(means))} to {fmt(max(means))} m/s "
+                         f"across the completed variants (spread {fmt(100 * (max(means) - min(means)) / max(means))} "
+                         "% of the largest)")
         if what == "lambda":
             notes.append("Δt_crit formula: (2/ω_max)(√(1+ξ²) − ξ), ξ = λ ω_max / 2 with the same ω_max")
         tables.append(Table(f"{problem}: {what}", [cols[i] for i in keep], [[r[i] for i in keep] for r in rows],
                             notes))
         integ = C.study_integrators(st.cfg, problem)[0]
-        parameter_figure(st, problem, [(v["name"], rep[integ][v["name"]].get("final_speed"),
+        speed_key = "mean_speed" if span else "final_speed"
+        parameter_figure(st, problem, [(v["name"], rep[integ][v["name"]].get(speed_key),
                                         rep[integ][v["name"]].get("deviation", {})) for v in variants], qois,
+                         f"payload |v|, mean over the last {fmt(span)} s (m/s)" if span else
                          "payload |v| at the end (m/s)", f"relative QoI deviation from {baseline}")
         report["problems"][problem] = rep
     st_ = st.stamp()
@@ -575,16 +610,22 @@ def variant_reference_note(st, ref_key, check_key, label, level, check_level, qo
             "QoIs differ from it by (relative) " + ", ".join(diffs))
 
 
+def run_membrane_law(st, keys):
+    """The membrane law the runs `keys` used (their recorded problem.membrane_law): the problem's
+    default law for a case that sets none."""
+    for k in keys:
+        law = (st.summaries.get(k) or {}).get("parameters", {}).get("problem.membrane_law")
+        if law:
+            return law
+    return "the problem's default"
+
+
 def wrinkling(st):
     tables, report = [], {"cases": {}}
     side = {}  # problem -> [(case, variant, rep)]
     for case, problem, v in C.study_cases(st.cfg, st.tier):
         integs = v.get("integrators") or C.study_integrators(st.cfg, problem)
         qois = st.problems[problem]["qois"]
-        law = v.get("set", {}).get("membrane_law", "svk")
-        what = f"; membrane law {law}" + (f", mesh {v['set']['mesh_size']} m" if "mesh_size" in v.get("set", {})
-                                           else ", default mesh") + (f", window 0–{fmt(v['t_end'])} s" if
-                                                                     v.get("t_end") else "")
         if v.get("as_problem"):
             key_of = lambda integ, p=problem: st.key(p, integ, "dt1")  # noqa: E731
             error_of = lambda s, q, p=problem: st.qoi_error(p, s, q)  # noqa: E731
@@ -597,6 +638,10 @@ def wrinkling(st):
             error_of = lambda s, q, r=rs: A.qoi_error(s, q, r) if A.completed(r) else None  # noqa: E731
             note = variant_reference_note(st, rk, ck, st.label(ref["integrator"]), ref["level"], ref["check_level"],
                                           qois)
+        law = v.get("set", {}).get("membrane_law") or run_membrane_law(st, [key_of(i) for i in integs])
+        what = f"; membrane law {law}" + (f", mesh {v['set']['mesh_size']} m" if "mesh_size" in v.get("set", {})
+                                           else ", default mesh") + (f", window 0–{fmt(v['t_end'])} s" if
+                                                                     v.get("t_end") else "")
         table, rep = damping_case(st, case, problem, integs, key_of, error_of, note, what)
         tables.append(table)
         rep["law"], rep["mesh_size"] = law, v.get("set", {}).get("mesh_size")

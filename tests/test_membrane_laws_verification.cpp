@@ -4,6 +4,8 @@
 // tension-field run ends taut everywhere (there the two laws are one function).
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "para/jacobian_check.hpp"
 #include "para/run.hpp"
 #include "para/structural_model.hpp"
@@ -99,11 +101,29 @@ TEST(MembraneLaws, HenckyIsTheSameWithEitherLaw) {
 }
 
 TEST(MembraneLaws, ProblemsTakeTheLawAsAParameter) {
-  for (const char* name : {"cross", "parafoil", "ringslot", "hencky", "cushion"}) {
-    EXPECT_EQ(problems().make(name, {})->describe().at("membrane_law"), "svk") << name;
+  // The cross canopy's fabric is a tension field by default (its wrinkling study), the others' SVK.
+  const std::map<std::string, std::string> default_law = {{"cross", "tension_field"},
+                                                          {"parafoil", "svk"},
+                                                          {"ringslot", "svk"},
+                                                          {"hencky", "svk"},
+                                                          {"cushion", "svk"}};
+  for (const auto& [name, law] : default_law) {
+    EXPECT_EQ(problems().make(name, {})->describe().at("membrane_law"), law) << name;
     EXPECT_NO_THROW(problems().make(name, {{"membrane_law", "tension_field"}})) << name;
+    EXPECT_NO_THROW(problems().make(name, {{"membrane_law", "svk"}})) << name;
     EXPECT_THROW(problems().make(name, {{"membrane_law", "hookean"}}), InputError) << name;
-    EXPECT_THROW(problems().make(name, {{"membrane_residual_stiffness", "0.01"}}), InputError) << name;
+    EXPECT_THROW(problems().make(name, {{"membrane_law", "svk"}, {"membrane_residual_stiffness", "0.01"}}),
+                 InputError)
+        << name;
+  }
+  {  // and the default reaches the cross's model
+    auto m = problems().make("cross", {{"smoke", "true"}})->make_model();
+    const auto& sm = dynamic_cast<const StructuralModel&>(*m);
+    ASSERT_FALSE(sm.scene().membrane_properties.empty());
+    for (const auto& mp : sm.scene().membrane_properties) {
+      ASSERT_TRUE(mp.material);
+      EXPECT_EQ(mp.material->name(), "tension_field") << mp.name;
+    }
   }
   // The law reaches the model: the tension field carries no stress in the flat, unstrained
   // cushion under a small compression, SVK does.

@@ -4,8 +4,9 @@
 # mesh-scale compressive modes. Each case (problem, membrane law, mesh) gets the α table: does the
 # run complete at the default step dt0, steps, rejected steps, Newton iterations per step, CPU
 # time, numerical dissipation, peak E/E_in, and the QoI deviation from the case's own reference
-# (generalized-α ρ∞ = 0 at dt0/8 with the same law and mesh, checked at dt0/4); the SVK case at
-# the default mesh is the alpha study's own runs (as_problem). The closing table sets the laws
+# (generalized-α ρ∞ = 0 at dt0/8 with the same law and mesh, checked at dt0/4); the case of the
+# problem's default law at the default mesh (the cross: tension field; the parafoil: SVK) is the
+# alpha study's own runs (as_problem). The closing table sets the laws
 # side by side: which integrators open the canopy, the smallest Newmark γ and the largest ρ∞.
 study: wrinkling
 title: "Tension-field law against St Venant–Kirchhoff: the numerical damping each case needs"
@@ -20,9 +21,9 @@ cpu_limits:
   quick: {cross: 8, parafoil: 8}
   full: {cross: 60, parafoil: 60}
 variants:
-  cross:
-    svk: {as_problem: true}
-    tension_field: {set: {membrane_law: tension_field}}
+  cross:  # its default law is the tension field
+    tension_field: {as_problem: true}
+    svk: {set: {membrane_law: svk}}
   parafoil:
     svk: {as_problem: true}
     tension_field: {set: {membrane_law: tension_field}}

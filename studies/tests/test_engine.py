@@ -167,25 +167,29 @@ class Config(unittest.TestCase):
         runs = C.study_runs("eta", "full")
         r = runs["full/cross~eta_x3/genalpha_0/dt1"]
         self.assertIn("eta=1000", r.args)
-        self.assertEqual(r.args[r.args.index("--t-end") + 1], "3.5")  # the study's window
-        ramp = runs["full/cross~ramp_x2/genalpha_0/dt1"]
-        self.assertEqual(ramp.args[ramp.args.index("--t-end") + 1], "5.5")  # its own: past its ramp
+        self.assertEqual(float(r.args[r.args.index("--t-end") + 1]), 20)  # the study's window: a steady descent
+        ramp = C.study_runs("eta", "quick")["quick/cross~ramp_x2/genalpha_0/dt1"]
+        self.assertIn("eta_ramp=0.6", ramp.args)  # the variant's own setting in the tier
         quick = C.study_runs("eta", "quick")["quick/cross~eta_x1/genalpha_0/dt1"]
         self.assertIn("eta_ramp=0.4", quick.args)  # the tier's common setting
         self.assertEqual(C.base_problem("cross~eta_x3"), "cross")
 
-    def test_wrinkling_cases_share_the_svk_runs_and_have_their_own_references(self):
+    def test_wrinkling_cases_share_the_default_law_runs_and_have_their_own_references(self):
         cfg = C.load_yaml("wrinkling.yaml")
         quick, full = C.study_cases(cfg, "quick"), C.study_cases(cfg, "full")
-        self.assertEqual([c for c, _, _ in quick], ["cross", "cross~tension_field", "parafoil",
+        self.assertEqual([c for c, _, _ in quick], ["cross", "cross~svk", "parafoil",
                                                     "parafoil~tension_field"])  # finer meshes: full only
         self.assertIn("parafoil~tension_field_0.1m", [c for c, _, _ in full])
         runs = C.study_runs("wrinkling", "full")
         alpha = C.study_runs("alpha", "full")
-        self.assertEqual(runs["full/cross/newmark_0.6/dt1"], alpha["full/cross/newmark_0.6/dt1"])  # as_problem
-        tf = runs["full/cross~tension_field/newmark_0.6/dt1"]
+        # as_problem: the cross's default (tension-field) case is the α study's runs
+        self.assertEqual(runs["full/cross/newmark_0.6/dt1"], alpha["full/cross/newmark_0.6/dt1"])
+        self.assertNotIn("membrane_law=", " ".join(runs["full/cross/newmark_0.6/dt1"].args))
+        svk = runs["full/cross~svk/newmark_0.6/dt1"]
+        self.assertIn("membrane_law=svk", svk.args)
+        self.assertEqual(svk.cpu_limit, 60)  # the study's limit for the problem
+        tf = runs["full/parafoil~tension_field/newmark_0.6/dt1"]
         self.assertIn("membrane_law=tension_field", tf.args)
-        self.assertEqual(tf.cpu_limit, 60)  # the study's limit for the problem
         fine = runs["full/parafoil~tension_field_0.1m/genalpha_0/dt2"]  # its reference (dt0/2)
         self.assertIn("mesh_size=0.1", fine.args)
         self.assertEqual(fine.args[fine.args.index("--t-end") + 1], "0.5")
