@@ -22,7 +22,8 @@ Newmark::Newmark(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet set
 }
 
 Status Newmark::init(const Model& model, State& s) {
-  return stepper_.init(model, s, {p_.gamma, p_.beta, 0.0, 0.0}, {p_.load_stiffness, p_.length_floor});
+  return stepper_.init(model, s, {p_.gamma, p_.beta, 0.0, 0.0},
+                       {p_.load_stiffness, p_.length_floor, p_.predictor});
 }
 
 StepResult Newmark::step(State& s, double dt) {
@@ -44,6 +45,7 @@ ParamSet Newmark::describe() const {
   }
   d["load_stiffness"] = std::string(p_.load_stiffness ? "true" : "false (load iterated)");
   d["length_floor"] = format_param(p_.length_floor);
+  d["predictor"] = std::string(NewmarkSystem::predictor_name(p_.predictor));
   d["newton_scales"] =
       "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(c_a m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
   if (!stepper_.init_note().empty()) d["init_note"] = stepper_.init_note();

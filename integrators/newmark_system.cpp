@@ -6,6 +6,25 @@
 
 namespace para {
 
+std::string_view NewmarkSystem::predictor_name(Predictor p) {
+  switch (p) {
+    case Predictor::Displacement:
+      return "displacement";
+    case Predictor::Velocity:
+      return "velocity";
+    case Predictor::Acceleration:
+      return "acceleration";
+  }
+  return "?";
+}
+
+NewmarkSystem::Predictor NewmarkSystem::predictor_from_name(std::string_view name) {
+  for (Predictor p : {Predictor::Displacement, Predictor::Velocity, Predictor::Acceleration})
+    if (predictor_name(p) == name) return p;
+  throw InputError("Newmark system: unknown predictor '" + std::string(name) +
+                   "' (displacement, velocity, acceleration)");
+}
+
 void NewmarkSystem::bind(const Model& model, const State& s, Coefficients c, Options o) {
   if (!(std::isfinite(o.length_floor) && o.length_floor > 0))
     throw InputError("Newmark system: length_floor must be > 0");
@@ -39,7 +58,17 @@ Status NewmarkSystem::begin_step(const State& s, double h) {
   jc_.c_a = (1 - c_.alpha_m) / (b * h * h);
   x_scale_ = std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
                        h * h * s.a.lpNorm<Eigen::Infinity>(), o_.length_floor});
-  x0_ = u_n_ + h * v_n_ + (0.5 * h * h) * a_n_;
+  switch (o_.predictor) {
+    case Predictor::Displacement:
+      x0_ = u_n_;
+      break;
+    case Predictor::Velocity:
+      x0_ = u_n_ + h * v_n_;
+      break;
+    case Predictor::Acceleration:
+      x0_ = u_n_ + h * v_n_ + (0.5 * h * h) * a_n_;
+      break;
+  }
   g0_fresh_ = false;
   g0_status_ = eval(x0_, g0_);
   const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;

@@ -6,8 +6,20 @@
 ///   g(x) = r(t_n + (1 − α_f) h,  (1 − α_f) x + α_f u_n,  (1 − α_f) v(x) + α_f v_n,
 ///            (1 − α_m) a(x) + α_m a_n),
 ///   ∂g/∂x = J(c_u = 1 − α_f, c_v = (1 − α_f) γ/(β h), c_a = (1 − α_m)/(β h²)).
-/// Newmark is α_m = α_f = 0; HHT-α is α_m = 0. The initial guess keeps the acceleration,
-/// a(x₀) = a_n, i.e. x₀ = u_n + h v_n + ½ h² a_n.
+/// Newmark is α_m = α_f = 0; HHT-α is α_m = 0.
+///
+/// Initial guess x₀ of Newton (Options::predictor; the scheme and its solution do not depend on
+/// it, only the iteration count and, where the residual is not smooth, which nearby root Newton
+/// finds):
+///   displacement  x₀ = u_n                      (the default)
+///   velocity      x₀ = u_n + h v_n
+///   acceleration  x₀ = u_n + h v_n + ½ h² a_n   (a(x₀) = a_n kept; O(h³) on smooth motion)
+/// The acceleration guess extrapolates a_n over the whole step; where a_n is a transient spike (a
+/// fabric that snaps taut, an opening canopy: a_n ~ 10³ m/s²) it lands metres from the solution,
+/// in the cubic regime of the membrane energy where Newton contracts only linearly, and its
+/// ‖g(x₀)‖ inflates g_scale. On the membrane problems u_n needs 2–3× fewer iterations, and the
+/// parafoil's trapezoidal run completes only from it; on a smooth rigid-body swing (the pendulum)
+/// it needs a third more (docs/integrators.md §2.9).
 ///
 /// Scales for the convergence tests (‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale), fixed
 /// for the step in begin_step():
@@ -32,6 +44,7 @@
 /// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; docs/formulation.md §8.
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "para/integrator.hpp"
 #include "para/solve/nonlinear_solver.hpp"
@@ -46,11 +59,17 @@ class NewmarkSystem final : public NonlinearSystem {
     double alpha_m = 0.0;
     double alpha_f = 0.0;
   };
+  enum class Predictor { Displacement, Velocity, Acceleration };
+  /// The names of Predictor values as the command line spells them.
+  static std::string_view predictor_name(Predictor p);
+  /// Predictor from its name; throws InputError naming the valid ones.
+  static Predictor predictor_from_name(std::string_view name);
   struct Options {
     /// false leaves the follower-pressure load stiffness out of J (symmetric linear solvers;
     /// Newton then iterates on that load).
     bool load_stiffness = true;
     double length_floor = 1e-3;  ///< ℓ_floor (m), > 0
+    Predictor predictor = Predictor::Displacement;
   };
 
   /// Binds to `model` at the initial state `s` (f_ref from the energy parts there) and sizes
@@ -59,7 +78,7 @@ class NewmarkSystem final : public NonlinearSystem {
   /// Predictors, the initial guess x₀, g(x₀) and the scales for a step of size h from s.
   /// Returns the status of the evaluation of g(x₀). No allocation.
   Status begin_step(const State& s, double h);
-  /// x₀ = u_n + h v_n + ½ h² a_n (the acceleration kept).
+  /// x₀ chosen by begin_step() (Options::predictor).
   void initial_guess(Vec& x) const { x = x0_; }
   /// Writes the step's end state for the solution x: u = x, a = a(x), v = v(x), t = t_n + h.
   void finish(const Vec& x, State& s) const;

@@ -49,6 +49,9 @@ std::vector<ParamSpec> implicit_specs() {
       ParamSpec::real("length_floor", NewmarkSystem::Options{}.length_floor, 0, 1e6,
                       "floor of the Newton length scale x_scale = max(|u|, dt|v|, dt^2|a|, length_floor) (m)")
           .open_min(),
+      ParamSpec::choice("predictor", {"displacement", "velocity", "acceleration"}, "displacement",
+                        "Newton's initial guess of u_{n+1}: u (displacement), u + dt v (velocity) or "
+                        "u + dt v + dt^2/2 a (acceleration); see newmark_system.hpp"),
   };
 }
 
@@ -61,6 +64,7 @@ struct ImplicitParts {
   std::unique_ptr<NonlinearSolver> solver;
   bool load_stiffness = true;
   double length_floor = 1e-3;
+  NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Displacement;
   ParamSet settings;
 };
 
@@ -75,6 +79,7 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   const std::string& ls = r.choice("linear_solver");
   ImplicitParts parts;
   parts.length_floor = r.real("length_floor");
+  parts.predictor = NewmarkSystem::predictor_from_name(r.choice("predictor"));
   const ParamSet all = r.as_param_set();
   for (const char* k : {"linear_solver", "max_iters", "residual_tol", "increment_tol", "line_search",
                         "max_backtracks", "length_floor"})
@@ -110,6 +115,7 @@ std::unique_ptr<Integrator> make_generalized_alpha(const ResolvedParams& r,
   p.variant = variant;
   p.load_stiffness = parts.load_stiffness;
   p.length_floor = parts.length_floor;
+  p.predictor = parts.predictor;
   return std::make_unique<GeneralizedAlpha>(p, std::move(parts.solver), std::move(parts.settings));
 }
 
@@ -139,6 +145,7 @@ void register_integrators(Registry<Integrator>& reg) {
         p.beta = r.real("beta");
         p.load_stiffness = parts.load_stiffness;
         p.length_floor = parts.length_floor;
+        p.predictor = parts.predictor;
         parts.settings["beta_from"] = r.given("beta") ? "given" : "default (1/2 + gamma)^2 / 4";
         if (r.given("gamma")) parts.settings["gamma_from"] = "given as " + r.given_as("gamma");
         return std::make_unique<Newmark>(p, std::move(parts.solver), std::move(parts.settings));

@@ -1,7 +1,7 @@
 // Central finite-difference checks of J = c_u ∂r/∂u + c_v ∂r/∂v + c_a ∂r/∂a for every element and
 // load term and for an assembled model mixing all of them (docs/formulation.md §7), at random
 // non-trivial states: large rotations, stretched and compressed membranes, taut and slack cables,
-// and with stiffness-proportional damping λ > 0, whose u-derivative λ ∂(K(u) v)/∂u J includes.
+// and with stiffness-proportional (Kelvin–Voigt) damping λ > 0, whose u-derivative J includes.
 // FD step: h_j = 1e-6 (1 + |x_j|) in m for u and in m/s for v; r is linear in a, so for a the
 // step is 0.1 (1 + |a_j|) m/s², which only keeps round-off (ε |r| / h) small.
 // Pass: max |J_fd − J| ≤ 1e-6 max |J_fd|, and every FD entry above 1e-9 max |J_fd| has a slot.
@@ -176,64 +176,42 @@ TEST(JacobianFd, RayleighMassDampingAndGravityAndNodalLoads) {
   expect_jacobian_ok(m, 0.3, random_state(m, gen, stretch(1.03, 0.99, 0.01), 2.2, 2.0), "eta");
 }
 
-/// λ ∂(K(u) v)/∂u by central differences of the stiffness of `k_only` (the same structure without
-/// damping or loads) times the fixed v: an independent measure of the Rayleigh term's u-derivative.
-MatX fd_damping_stiffness(const StructuralModel& k_only, double lambda, const Probe& p) {
-  const int n = k_only.n_dofs();
-  MatX dKv(n, n);
-  PatternMatrix K(k_only.pattern());
-  Vec up = p.u, Kvp(n), Kvm(n);
-  for (int j = 0; j < n; ++j) {
-    const double hj = 1e-6 * (1 + std::abs(p.u[j]));
-    up[j] = p.u[j] + hj;
-    k_only.jacobian(0, up, p.v, p.a, {1, 0, 0}, K);
-    K.multiply(p.v, Kvp);
-    up[j] = p.u[j] - hj;
-    k_only.jacobian(0, up, p.v, p.a, {1, 0, 0}, K);
-    K.multiply(p.v, Kvm);
-    up[j] = p.u[j];
-    dKv.col(j) = (Kvp - Kvm) / (2 * hj);
-  }
-  return lambda * dKv;
-}
-
-/// The scene without damping, loads, air or gravity: its J_u is K(u) alone.
-Scene stiffness_only(Scene s) {
-  s.damping = {};
-  s.pressure_groups.clear();
-  s.air.density = 0;
-  s.gravity.setZero();
-  return s;
-}
-
-/// With λ > 0 the full J (including c_u λ ∂(K(u) v)/∂u) matches finite differences, and the
-/// Rayleigh term's u-derivative is large enough at this state that leaving it out would fail.
-void expect_rayleigh_exact(const Scene& s, const Probe& p, const std::string& what) {
+/// With λ > 0 the full J (the Kelvin–Voigt force's u- and v-derivatives, docs/formulation.md §6)
+/// matches finite differences, and the damping changes J_u by more than the tolerance (so the
+/// check sees its u-derivative). With load_stiffness = false (the symmetric linear solver) the
+/// stiffness-only J_u is symmetric.
+void expect_kelvin_voigt_exact(const Scene& s, const Probe& p, const std::string& what) {
   const StructuralModel m(s);
   expect_jacobian_ok(m, 0, p, what);
-  const StructuralModel k_only(stiffness_only(s));
-  const MatX dKv = fd_damping_stiffness(k_only, s.damping.lambda, p);
   const double scale = verify::fd_jacobian(m, 0, p.u, p.v, p.a, Wrt::U, 1e-6).cwiseAbs().maxCoeff();
-  EXPECT_GT(dKv.cwiseAbs().maxCoeff(), 1e3 * kTol * scale) << what << ": λ ∂(K v)/∂u is negligible here";
-  // λ K enters J through c_v only, so J_u differs from the undamped J_u by λ ∂(K v)/∂u alone.
   Scene undamped = s;
   undamped.damping.lambda = 0;
   const StructuralModel m0(undamped);
   PatternMatrix J(m.pattern()), J0(m0.pattern());
   m.jacobian(0, p.u, p.v, p.a, {1, 0, 0}, J);
   m0.jacobian(0, p.u, p.v, p.a, {1, 0, 0}, J0);
-  EXPECT_LE((J.to_dense() - J0.to_dense() - dKv).cwiseAbs().maxCoeff(), kTol * scale) << what;
+  EXPECT_GT((J.to_dense() - J0.to_dense()).cwiseAbs().maxCoeff(), 1e3 * kTol * scale)
+      << what << ": the damping's u-derivative is negligible here";
+  Scene bare = s;
+  bare.pressure_groups.clear();
+  bare.air.density = 0;
+  const StructuralModel mb(bare);
+  PatternMatrix Js(mb.pattern());
+  mb.jacobian(0, p.u, p.v, p.a, {1, 0, 0, false}, Js);
+  const MatX d = Js.to_dense();
+  EXPECT_LE((d - d.transpose()).cwiseAbs().maxCoeff(), 1e-12 * d.cwiseAbs().maxCoeff())
+      << what << ": symmetric";
 }
 
-TEST(JacobianFd, RayleighStiffnessDampingIsExact) {
+TEST(JacobianFd, KelvinVoigtDampingIsExact) {
   // Demo scene: quads, triangles, taut tapes and slack lines (SVK), pressure, drag, λ = 2e-3 s.
   Scene s = demo_scene({.cells = 3, .line_segments = 2, .lambda = 2e-3});
   std::mt19937 gen(17);
   const Probe p = random_state(StructuralModel(s), gen, stretch(1.01, 1.005, 0.0), 0.7, 1.0, 0.002);
-  expect_rayleigh_exact(s, p, "demo scene");
+  expect_kelvin_voigt_exact(s, p, "demo scene");
 }
 
-TEST(JacobianFd, RayleighStiffnessDampingSvkTriangleAndQuad) {
+TEST(JacobianFd, KelvinVoigtDampingSvkTriangleAndQuad) {
   Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.3, -0.02, 0.01), Vec3(0.35, 0.27, -0.03),
                               Vec3(-0.03, 0.22, 0), Vec3(0.55, 0.12, 0.02)});
   s.membranes.push_back({{0, 1, 2, 3}, 0});
@@ -241,12 +219,12 @@ TEST(JacobianFd, RayleighStiffnessDampingSvkTriangleAndQuad) {
   s.damping.lambda = 1e-3;
   std::mt19937 gen(19);
   const StructuralModel m(s);
-  expect_rayleigh_exact(s, random_state(m, gen, stretch(1.04, 0.98, 0.05), 1.7, 1.0),
-                        "svk stretched/compressed");
-  expect_rayleigh_exact(s, random_state(m, gen, stretch(0.96, 0.94, 0.0), 2.9, 1.0), "svk compressed");
+  expect_kelvin_voigt_exact(s, random_state(m, gen, stretch(1.04, 0.98, 0.05), 1.7, 1.0),
+                            "svk stretched/compressed");
+  expect_kelvin_voigt_exact(s, random_state(m, gen, stretch(0.96, 0.94, 0.0), 2.9, 1.0), "svk compressed");
 }
 
-TEST(JacobianFd, RayleighStiffnessDampingCablesTautAndSlack) {
+TEST(JacobianFd, KelvinVoigtDampingCablesTautAndSlack) {
   // Taut, slack, taut chain (cut lengths set from the state, clear of the kink at ε = 0).
   Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.5, 0.1, 0), Vec3(1.0, 0.0, 0.2), Vec3(1.4, 0.3, 0.1)});
   for (int k = 0; k < 3; ++k) s.cables.push_back({{k, k + 1}, 0, 1.0, -1});
@@ -257,7 +235,7 @@ TEST(JacobianFd, RayleighStiffnessDampingCablesTautAndSlack) {
   StructuralModel(s).positions(p.u, x);
   const double factor[3] = {0.97, 1.05, 0.9};
   for (int k = 0; k < 3; ++k) s.cables[k].cut_length = factor[k] * (x.col(k + 1) - x.col(k)).norm();
-  expect_rayleigh_exact(s, p, "cables");
+  expect_kelvin_voigt_exact(s, p, "cables");
   // All slack: no force, no damping, J_u exactly zero.
   for (auto& c : s.cables) c.cut_length *= 1.2;
   const StructuralModel slack(s);
@@ -266,7 +244,7 @@ TEST(JacobianFd, RayleighStiffnessDampingCablesTautAndSlack) {
   EXPECT_EQ(J.to_dense().cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(JacobianFd, RayleighStiffnessDampingTensionFieldTautAndWrinkled) {
+TEST(JacobianFd, KelvinVoigtDampingTensionFieldTautAndWrinkled) {
   // The tension-field law (state-dependent tangent): every element taut, then every element
   // wrinkled (uniaxial stretch with lateral contraction beyond ν), small jitter so no
   // difference step crosses a state boundary; with a residual stiffness in the second run.
@@ -286,7 +264,7 @@ TEST(JacobianFd, RayleighStiffnessDampingTensionFieldTautAndWrinkled) {
       std::vector<MembraneStressState> st;
       m.membrane_stress_states(p.u, st);
       for (const auto& e : st) ASSERT_EQ(e.law_state, state);
-      expect_rayleigh_exact(s, p, state == 0 ? "tension field taut" : "tension field wrinkled");
+      expect_kelvin_voigt_exact(s, p, state == 0 ? "tension field taut" : "tension field wrinkled");
     }
   }
 }

@@ -287,62 +287,99 @@ TEST(Cable, CutLengthScheduleChangesTheModelForce) {
   EXPECT_NEAR(m.total_mass(), test::kRho * test::kCableArea * 0.99, 1e-15);
 }
 
-/// Central differences of K(x) v in x, step h in every coordinate: the check of ∂(K v)/∂x.
-template <int NN>
-MembraneMat<NN> fd_stiffness_derivative(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
-                                        const std::array<Vec3, NN>& x, const MembraneVec<NN>& v, double h) {
-  MembraneMat<NN> Kd, K;
-  MembraneVec<NN> R, Kv_plus;
-  for (int j = 0; j < 3 * NN; ++j) {
-    auto xp = x, xm = x;
-    xp[j / 3][j % 3] += h;
-    xm[j / 3][j % 3] -= h;
-    membrane_internal<NN>(g, mat, xp, R, &K);
-    Kv_plus = K * v;
-    membrane_internal<NN>(g, mat, xm, R, &K);
-    Kd.col(j) = (Kv_plus - K * v) / (2 * h);
-  }
-  return Kd;
-}
-
 /// One element stretched by F (in its plane), rotated, moved out of plane and jittered, with a
-/// random v: the closed form of ∂(K v)/∂x against differences of the analytic K, and its
-/// symmetry (a third derivative of the energy). `states` (if given) receives the law's state at
-/// each stiffness point.
+/// random velocity of size `speed`.
 template <int NN>
-void expect_stiffness_derivative_ok(const MembraneMaterial& mat, const Mat3& F, unsigned seed,
-                                    const char* what, std::vector<int>* states = nullptr) {
+struct ElementProbe {
+  MembraneGeometry<NN> g;
+  std::array<Vec3, NN> x;
+  MembraneVec<NN> v;
+};
+
+template <int NN>
+ElementProbe<NN> element_probe(const Mat3& F, unsigned seed, double speed, const char* what) {
   std::array<Vec3, NN> Y;
   if constexpr (NN == 3)
     Y = {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.1, 0.25, 0.02)};
   else
     Y = {Vec3(0, 0, 0), Vec3(0.3, -0.02, 0.01), Vec3(0.35, 0.27, -0.03), Vec3(-0.03, 0.22, 0)};
-  const auto g = MembraneGeometry<NN>::make(Y, what);
+  ElementProbe<NN> p{MembraneGeometry<NN>::make(Y, what), {}, {}};
   std::mt19937 gen(seed);
   std::normal_distribution<double> nd;
   const Mat3 Q = verify::random_rotation(gen, 1.9);
-  std::array<Vec3, NN> x;
-  MembraneVec<NN> v;
   for (int N = 0; N < NN; ++N) {
-    x[N] = Q * (F * Y[N]) + Vec3(0.5, -0.2, 0.1) + 1e-4 * Vec3(nd(gen), nd(gen), nd(gen));
-    v.template segment<3>(3 * N) = Vec3(nd(gen), nd(gen), nd(gen));
+    p.x[N] = Q * (F * Y[N]) + Vec3(0.5, -0.2, 0.1) + 1e-4 * Vec3(nd(gen), nd(gen), nd(gen));
+    p.v.template segment<3>(3 * N) = speed * Vec3(nd(gen), nd(gen), nd(gen));
   }
-  MembraneMat<NN> Kd;
-  membrane_stiffness_derivative<NN>(g, mat, x, v, Kd);
-  const MembraneMat<NN> Kd_fd = fd_stiffness_derivative<NN>(g, mat, x, v, 1e-7);
-  const double scale = Kd_fd.cwiseAbs().maxCoeff();
-  EXPECT_GT(scale, 0.0) << what;
-  EXPECT_LE((Kd - Kd_fd).cwiseAbs().maxCoeff(), 1e-6 * scale) << what << "\n" << Kd << "\nfd\n" << Kd_fd;
-  EXPECT_LE((Kd - Kd.transpose()).cwiseAbs().maxCoeff(), 1e-12 * scale) << what << ": symmetric";
-  if (states) {
-    states->clear();
-    for (const auto& p : g.stiffness) {
-      Vec3 g1 = Vec3::Zero(), g2 = Vec3::Zero();
-      for (int N = 0; N < NN; ++N) g1 += p.dH(N, 0) * x[N], g2 += p.dH(N, 1) * x[N];
-      const Vec3 e(0.5 * (g1.dot(g1) - p.A(0, 0)), 0.5 * (g2.dot(g2) - p.A(1, 1)), g1.dot(g2) - p.A(0, 1));
-      states->push_back(mat.state_code(p.A_contra, e));
+  return p;
+}
+
+/// The law's state at each stiffness point for the strain e + λ ė (what the damped force uses).
+template <int NN>
+std::vector<int> damped_states(const ElementProbe<NN>& q, const MembraneMaterial& mat, double lambda) {
+  std::vector<int> states;
+  for (const auto& p : q.g.stiffness) {
+    Vec3 g1 = Vec3::Zero(), g2 = Vec3::Zero(), h1 = Vec3::Zero(), h2 = Vec3::Zero();
+    for (int N = 0; N < NN; ++N) {
+      g1 += p.dH(N, 0) * q.x[N], g2 += p.dH(N, 1) * q.x[N];
+      h1 += p.dH(N, 0) * q.v.template segment<3>(3 * N), h2 += p.dH(N, 1) * q.v.template segment<3>(3 * N);
     }
+    const Vec3 e(0.5 * (g1.dot(g1) - p.A(0, 0)), 0.5 * (g2.dot(g2) - p.A(1, 1)), g1.dot(g2) - p.A(0, 1));
+    const Vec3 rate(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));
+    states.push_back(mat.state_code(p.A_contra, e + lambda * rate));
   }
+  return states;
+}
+
+/// The Kelvin–Voigt membrane force (membrane_internal_damped): ∂R/∂x and ∂R/∂v against central
+/// differences of R; at λ = 0 it is membrane_internal; the damping part R − R_el dissipates
+/// (R_damp·v ≥ 0); the tangent without the rate term is symmetric and differs from the full one.
+template <int NN>
+void expect_damped_membrane_ok(const MembraneMaterial& mat, const Mat3& F, unsigned seed, const char* what,
+                               std::vector<int>* states = nullptr) {
+  const double lambda = 1e-3;
+  const auto q = element_probe<NN>(F, seed, 1.0, what);
+  MembraneVec<NN> R, Rd, Rp, Rm, tmp;
+  MembraneMat<NN> Ku, Kv, Ku_sym, Ku_fd, Kv_fd;
+  const double energy = membrane_internal_damped<NN>(q.g, mat, q.x, q.v, lambda, R, Rd, &Ku, &Kv);
+  const double hx = 1e-7, hv = 1e-5;
+  for (int j = 0; j < 3 * NN; ++j) {
+    auto xp = q.x, xm = q.x;
+    xp[j / 3][j % 3] += hx;
+    xm[j / 3][j % 3] -= hx;
+    membrane_internal_damped<NN>(q.g, mat, xp, q.v, lambda, Rp, tmp, nullptr, nullptr);
+    membrane_internal_damped<NN>(q.g, mat, xm, q.v, lambda, Rm, tmp, nullptr, nullptr);
+    Ku_fd.col(j) = (Rp - Rm) / (2 * hx);
+    auto vp = q.v, vm = q.v;
+    vp[j] += hv;
+    vm[j] -= hv;
+    membrane_internal_damped<NN>(q.g, mat, q.x, vp, lambda, Rp, tmp, nullptr, nullptr);
+    membrane_internal_damped<NN>(q.g, mat, q.x, vm, lambda, Rm, tmp, nullptr, nullptr);
+    Kv_fd.col(j) = (Rp - Rm) / (2 * hv);
+  }
+  const double su = Ku_fd.cwiseAbs().maxCoeff(), sv = Kv_fd.cwiseAbs().maxCoeff();
+  EXPECT_GT(su, 0.0) << what;
+  EXPECT_LE((Ku - Ku_fd).cwiseAbs().maxCoeff(), 1e-6 * su) << what << "\n" << Ku << "\nfd\n" << Ku_fd;
+  EXPECT_GT(sv, 0.0) << what;
+  EXPECT_LE((Kv - Kv_fd).cwiseAbs().maxCoeff(), 1e-6 * sv) << what << " (d/dv)\n" << Kv << "\nfd\n" << Kv_fd;
+  // λ = 0: the undamped element, no damping part.
+  MembraneVec<NN> R0, Rd0, R_el;
+  MembraneMat<NN> K0, K_el;
+  const double e0 = membrane_internal_damped<NN>(q.g, mat, q.x, q.v, 0.0, R0, Rd0, &K0, nullptr);
+  const double e_el = membrane_internal<NN>(q.g, mat, q.x, R_el, &K_el);
+  EXPECT_EQ(e0, e_el) << what;
+  EXPECT_EQ(energy, e_el) << what << ": the energy is the elastic one";
+  EXPECT_LE((R0 - R_el).cwiseAbs().maxCoeff(), 1e-14 * R_el.cwiseAbs().maxCoeff()) << what;
+  EXPECT_LE((K0 - K_el).cwiseAbs().maxCoeff(), 1e-14 * K_el.cwiseAbs().maxCoeff()) << what;
+  EXPECT_EQ(Rd0.cwiseAbs().maxCoeff(), 0.0) << what;
+  EXPECT_LE((R - Rd - R_el).cwiseAbs().maxCoeff(), 1e-12 * R.cwiseAbs().maxCoeff())
+      << what << ": R = R_el + R_damp";
+  EXPECT_GE(Rd.dot(q.v), 0.0) << what << ": the damping force dissipates";
+  // Symmetric-solver variant: the rate term λ Bᵀ D B_v left out.
+  membrane_internal_damped<NN>(q.g, mat, q.x, q.v, lambda, R, Rd, &Ku_sym, nullptr, false);
+  EXPECT_LE((Ku_sym - Ku_sym.transpose()).cwiseAbs().maxCoeff(), 1e-12 * su) << what;
+  EXPECT_GT((Ku - Ku_sym).cwiseAbs().maxCoeff(), 1e-4 * su) << what << ": the rate term matters here";
+  if (states) *states = damped_states<NN>(q, mat, lambda);
 }
 
 Mat3 in_plane_stretch(double a, double b, double shear) {
@@ -351,69 +388,129 @@ Mat3 in_plane_stretch(double a, double b, double shear) {
   return F;
 }
 
-TEST(Membrane, StiffnessDerivativeMatchesFiniteDifferencesSvk) {
+TEST(Membrane, KelvinVoigtForceAndTangentsSvk) {
   const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
   for (const auto& [F, what] : {std::pair{in_plane_stretch(1.04, 0.98, 0.03), "stretched/compressed"},
                                 std::pair{in_plane_stretch(0.95, 0.97, -0.02), "compressed"},
                                 std::pair{in_plane_stretch(1.2, 1.1, 0.1), "large strain"}}) {
-    expect_stiffness_derivative_ok<3>(svk, F, 21, what);
-    expect_stiffness_derivative_ok<4>(svk, F, 22, what);
+    expect_damped_membrane_ok<3>(svk, F, 21, what);
+    expect_damped_membrane_ok<4>(svk, F, 22, what);
   }
+  // SVK: n(e + λ ė) = n(e) + λ D ė, so the damping force λ ∫ Bᵀ D B v √A dξ is linear in v and in λ.
+  const auto q = element_probe<3>(in_plane_stretch(1.04, 0.98, 0.03), 31, 1.0, "svk linear");
+  MembraneVec<3> R, Rd1, Rd2, Rd3;
+  membrane_internal_damped<3>(q.g, svk, q.x, q.v, 1e-3, R, Rd1, nullptr, nullptr);
+  membrane_internal_damped<3>(q.g, svk, q.x, MembraneVec<3>(2.5 * q.v), 1e-3, R, Rd2, nullptr, nullptr);
+  membrane_internal_damped<3>(q.g, svk, q.x, q.v, 2.5e-3, R, Rd3, nullptr, nullptr);
+  EXPECT_LE((Rd2 - 2.5 * Rd1).cwiseAbs().maxCoeff(), 1e-12 * Rd2.cwiseAbs().maxCoeff());
+  EXPECT_LE((Rd3 - 2.5 * Rd1).cwiseAbs().maxCoeff(), 1e-12 * Rd3.cwiseAbs().maxCoeff());
 }
 
-TEST(Membrane, StiffnessDerivativeMatchesFiniteDifferencesTensionField) {
-  // Taut (both principal stresses > 0) and wrinkled (E2 + ν E1 < 0 < E1) at every stiffness
-  // point, well inside the state (the differences never cross a boundary); with and without a
-  // residual stiffness. Slack carries no stiffness: Kd = 0 (ρ = 0) or ρ times the SVK one.
+TEST(Membrane, KelvinVoigtForceAndTangentsTensionField) {
+  // Taut and wrinkled at every stiffness point of the strain e + λ ė (the differences never cross
+  // a boundary); with and without a residual stiffness; slack (with ρ > 0, else all is zero).
   for (const double rho : {0.0, 0.1}) {
     const TensionFieldMembrane tf(test::kE, test::kNu, test::kH, rho);
     std::vector<int> states;
     const Mat3 taut = in_plane_stretch(1.03, 1.02, 0.01), wrinkled = in_plane_stretch(1.03, 0.97, 0.02);
-    expect_stiffness_derivative_ok<3>(tf, taut, 23, "tension field taut (tri)", &states);
+    expect_damped_membrane_ok<3>(tf, taut, 23, "tension field taut (tri)", &states);
     for (int st : states) EXPECT_EQ(st, 0);
-    expect_stiffness_derivative_ok<4>(tf, taut, 24, "tension field taut (quad)", &states);
+    expect_damped_membrane_ok<4>(tf, taut, 24, "tension field taut (quad)", &states);
     for (int st : states) EXPECT_EQ(st, 0);
-    expect_stiffness_derivative_ok<3>(tf, wrinkled, 25, "tension field wrinkled (tri)", &states);
+    expect_damped_membrane_ok<3>(tf, wrinkled, 25, "tension field wrinkled (tri)", &states);
     for (int st : states) EXPECT_EQ(st, 1);
-    expect_stiffness_derivative_ok<4>(tf, wrinkled, 26, "tension field wrinkled (quad)", &states);
+    expect_damped_membrane_ok<4>(tf, wrinkled, 26, "tension field wrinkled (quad)", &states);
     for (int st : states) EXPECT_EQ(st, 1);
     if (rho > 0) {
-      expect_stiffness_derivative_ok<3>(tf, in_plane_stretch(0.97, 0.98, 0.0), 27, "tension field slack",
-                                        &states);
+      expect_damped_membrane_ok<3>(tf, in_plane_stretch(0.97, 0.98, 0.0), 27, "tension field slack", &states);
       for (int st : states) EXPECT_EQ(st, 2);
     }
   }
 }
 
-TEST(Cable, StiffnessDerivativeMatchesFiniteDifferences) {
-  const double EA = test::kE * test::kCableArea;
-  const Vec3 x1(0.1, -0.2, 0.3), x2(0.7, 0.2, -0.1);
-  const double l = (x2 - x1).norm();
-  CableVec v;
-  v << 0.3, -1.2, 0.7, -0.4, 0.9, 1.1;
-  CableVec R, Kv_plus;
-  CableMat K, Kd, Kd_fd;
-  // Taut: against central differences of the analytic K times v.
-  const double L0 = 0.98 * l, h = 1e-7;
-  ASSERT_TRUE(cable_stiffness_derivative(x1, x2, EA, L0, v, Kd));
+TEST(Membrane, KelvinVoigtTensionFieldDampingStressObeysTheLaw) {
+  // A slack element (no residual stiffness) stretched fast enough that e + λ ė is taut carries a
+  // stress; one compressed further carries none: the viscous stress is never compressive.
+  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH, 0.0);
+  const auto q = element_probe<3>(in_plane_stretch(0.99, 0.99, 0.0), 41, 0.0, "slack");
+  MembraneVec<3> v;
+  for (int N = 0; N < 3; ++N)
+    v.segment<3>(3 * N) = q.x[N] - q.x[0];  // ẋ = x − x₀: uniform expansion rate 1/s
+  MembraneVec<3> R, Rd;
+  membrane_internal_damped<3>(q.g, tf, q.x, v, 0.5, R, Rd, nullptr, nullptr);  // e + λė ≈ −0.01 + 0.5
+  EXPECT_GT(R.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(Rd.dot(v), 0.0);
+  membrane_internal_damped<3>(q.g, tf, q.x, MembraneVec<3>(-v), 0.5, R, Rd, nullptr, nullptr);
+  EXPECT_EQ(R.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(Rd.cwiseAbs().maxCoeff(), 0.0);
+}
+
+/// The Kelvin–Voigt cable (cable_internal_damped): ∂R/∂x and ∂R/∂v against central differences.
+void expect_damped_cable_ok(const Vec3& x1, const Vec3& x2, const CableVec& v, double EA, double L0,
+                            double lambda, bool expect_force, const char* what) {
+  CableVec R, Rd, Rp, Rm, tmp;
+  CableMat Ku, Kv, Ku_fd, Kv_fd;
+  const auto resp = cable_internal_damped(x1, x2, v.head<3>(), v.tail<3>(), EA, L0, lambda, R, Rd, &Ku, &Kv);
+  ASSERT_EQ(resp.carries_force, expect_force) << what;
+  const double hx = 1e-7, hv = 1e-5;
   for (int j = 0; j < 6; ++j) {
     Vec3 p1 = x1, p2 = x2, m1 = x1, m2 = x2;
-    (j < 3 ? p1 : p2)[j % 3] += h;
-    (j < 3 ? m1 : m2)[j % 3] -= h;
-    cable_internal(p1, p2, EA, L0, R, &K);
-    Kv_plus = K * v;
-    cable_internal(m1, m2, EA, L0, R, &K);
-    Kd_fd.col(j) = (Kv_plus - K * v) / (2 * h);
+    (j < 3 ? p1 : p2)[j % 3] += hx;
+    (j < 3 ? m1 : m2)[j % 3] -= hx;
+    cable_internal_damped(p1, p2, v.head<3>(), v.tail<3>(), EA, L0, lambda, Rp, tmp, nullptr, nullptr);
+    cable_internal_damped(m1, m2, v.head<3>(), v.tail<3>(), EA, L0, lambda, Rm, tmp, nullptr, nullptr);
+    Ku_fd.col(j) = (Rp - Rm) / (2 * hx);
+    CableVec vp = v, vm = v;
+    vp[j] += hv;
+    vm[j] -= hv;
+    cable_internal_damped(x1, x2, vp.head<3>(), vp.tail<3>(), EA, L0, lambda, Rp, tmp, nullptr, nullptr);
+    cable_internal_damped(x1, x2, vm.head<3>(), vm.tail<3>(), EA, L0, lambda, Rm, tmp, nullptr, nullptr);
+    Kv_fd.col(j) = (Rp - Rm) / (2 * hv);
   }
-  const double scale = Kd_fd.cwiseAbs().maxCoeff();
-  EXPECT_GT(scale, 0.0);
-  EXPECT_LE((Kd - Kd_fd).cwiseAbs().maxCoeff(), 1e-6 * scale) << Kd << "\nfd\n" << Kd_fd;
-  EXPECT_LE((Kd - Kd.transpose()).cwiseAbs().maxCoeff(), 1e-12 * scale);
-  // Slack (and exactly unstretched): zero, as the force and K are.
-  for (double L0s : {l, 1.001 * l, 1.5 * l}) {
-    EXPECT_FALSE(cable_stiffness_derivative(x1, x2, EA, L0s, v, Kd));
-    EXPECT_EQ(Kd.norm(), 0.0);
+  if (!expect_force) {
+    EXPECT_EQ(R.norm() + Ku.norm() + Kv.norm() + Ku_fd.norm() + Kv_fd.norm(), 0.0) << what;
+  } else {
+    const double su = Ku_fd.cwiseAbs().maxCoeff(), sv = Kv_fd.cwiseAbs().maxCoeff();
+    EXPECT_GT(sv, 0.0) << what;
+    EXPECT_LE((Ku - Ku_fd).cwiseAbs().maxCoeff(), 1e-6 * su) << what << "\n" << Ku << "\nfd\n" << Ku_fd;
+    EXPECT_LE((Kv - Kv_fd).cwiseAbs().maxCoeff(), 1e-6 * sv) << what << "\n" << Kv << "\nfd\n" << Kv_fd;
   }
+  CableVec R_el;
+  cable_internal(x1, x2, EA, L0, R_el, nullptr);
+  EXPECT_LE((R - Rd - R_el).cwiseAbs().maxCoeff(), 1e-12 * (R.norm() + R_el.norm())) << what;
+  EXPECT_GE(Rd.dot(v), 0.0) << what << ": dissipative";
+}
+
+TEST(Cable, KelvinVoigtForceAndTangents) {
+  const double EA = test::kE * test::kCableArea, lambda = 1e-3;
+  const Vec3 x1(0.1, -0.2, 0.3), x2(0.7, 0.2, -0.1);
+  const double l = (x2 - x1).norm();
+  const Vec3 e = (x2 - x1) / l;
+  CableVec v;
+  v << 0.3, -1.2, 0.7, -0.4, 0.9, 1.1;
+  expect_damped_cable_ok(x1, x2, v, EA, 0.98 * l, lambda, true, "taut");
+  expect_damped_cable_ok(x1, x2, CableVec(-v), EA, 0.98 * l, lambda, true, "taut, shortening");
+  // Slack but stretching fast (ε + λ ε̇ > 0): the force picks up before ε = 0.
+  CableVec pull;
+  pull << -2.0 * e, 2.0 * e;  // ε̇ ≈ 4/l ≈ 5.2 /s
+  expect_damped_cable_ok(x1, x2, pull, EA, 1.002 * l, lambda, true, "slack, pulled taut");
+  expect_damped_cable_ok(x1, x2, CableVec(-pull), EA, 1.002 * l, lambda, false, "slack, shortening");
+  expect_damped_cable_ok(x1, x2, CableVec(-pull), EA, 0.9999 * l, lambda, false, "taut, recoiling fast");
+  // Continuity across ε = 0 at fixed v: λ K(u) v jumped by λ EA ε̇ there; this force does not.
+  CableVec Ra, Rb, Rd;
+  cable_internal_damped(x1, x2, pull.head<3>(), pull.tail<3>(), EA, l * (1 - 1e-12), lambda, Ra, Rd, nullptr,
+                        nullptr);
+  cable_internal_damped(x1, x2, pull.head<3>(), pull.tail<3>(), EA, l * (1 + 1e-12), lambda, Rb, Rd, nullptr,
+                        nullptr);
+  EXPECT_GT(Ra.norm(), 0.0);
+  EXPECT_LE((Ra - Rb).norm(), 1e-9 * Ra.norm());
+  // λ = 0: cable_internal.
+  CableVec R0, R_el;
+  CableMat K0, K_el;
+  cable_internal_damped(x1, x2, v.head<3>(), v.tail<3>(), EA, 0.98 * l, 0.0, R0, Rd, &K0, nullptr);
+  cable_internal(x1, x2, EA, 0.98 * l, R_el, &K_el);
+  EXPECT_LE((R0 - R_el).norm(), 1e-14 * R_el.norm());
+  EXPECT_LE((K0 - K_el).norm(), 1e-14 * K_el.norm());
 }
 
 }  // namespace

@@ -46,7 +46,8 @@ struct StepSolve {
 /// Binds a NewmarkSystem at the consistent start (a₀ from r = 0, by KLU Newton) and solves the
 /// step with a Newton solver on `linear`.
 StepSolve solve_step(const StructuralModel& model, NewmarkSystem::Coefficients c, const std::string& linear,
-                     int max_iters = 50) {
+                     int max_iters = 50,
+                     NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Displacement) {
   State s = at_rest(model);
   {  // consistent a₀
     NewtonSolver init({}, make_linear_solver("klu"));
@@ -56,7 +57,7 @@ StepSolve solve_step(const StructuralModel& model, NewmarkSystem::Coefficients c
   }
   NewmarkSystem sys;
   auto ls = make_linear_solver(linear);
-  sys.bind(model, s, c, {!ls->symmetric(), 1e-3});
+  sys.bind(model, s, c, {!ls->symmetric(), 1e-3, predictor});
   NewtonOptions o;
   o.max_iters = max_iters;
   NewtonSolver newton(o, std::move(ls));
@@ -64,6 +65,10 @@ StepSolve solve_step(const StructuralModel& model, NewmarkSystem::Coefficients c
   StepSolve out;
   out.x.resize(model.n_dofs());
   sys.initial_guess(out.x);
+  // The guess is the one asked for (from rest: u = v = 0, a = a₀ ≠ 0).
+  const Vec expected = predictor == NewmarkSystem::Predictor::Acceleration ? Vec(0.5 * dt * dt * s.a)
+                                                                           : Vec(Vec::Zero(model.n_dofs()));
+  EXPECT_EQ((out.x - expected).lpNorm<Eigen::Infinity>(), 0.0) << NewmarkSystem::predictor_name(predictor);
   out.report = newton.solve(sys, out.x);
   out.x_scale = sys.x_scale();
   out.g_scale = sys.g_scale();
@@ -144,6 +149,35 @@ TEST(NewtonStep, SymmetricAndIterativeSolversReachTheKluSolution) {
   const auto q = quadratic_ratios(sym.report, 1e-11);
   ASSERT_FALSE(q.empty());
   EXPECT_GT(*std::max_element(q.begin(), q.end()), 10.0) << history(sym.report);
+}
+
+TEST(NewtonStep, EveryPredictorReachesTheSameStepSolution) {
+  // The initial guess changes the path, not the answer: displacement, velocity and acceleration
+  // guesses (the last 1.2 cm away here, a₀ from the 50 Pa pressure) end at the same root.
+  const StructuralModel model = demo();
+  const NewmarkSystem::Coefficients c{0.5, 0.25, 0.0, 0.0};
+  using P = NewmarkSystem::Predictor;
+  const StepSolve ref = solve_step(model, c, "klu", 50, P::Displacement);
+  ASSERT_EQ(ref.report.status, Status::Ok) << ref.report.note;
+  for (const P p : {P::Velocity, P::Acceleration}) {
+    const StepSolve other = solve_step(model, c, "klu", 50, p);
+    ASSERT_EQ(other.report.status, Status::Ok) << other.report.note;
+    EXPECT_LE((other.x - ref.x).lpNorm<Eigen::Infinity>(), 1e-9 * ref.x_scale)
+        << NewmarkSystem::predictor_name(p);
+  }
+  // By name, through the registry; an unknown name is an error that lists the valid ones.
+  for (const std::string name : {"displacement", "velocity", "acceleration"}) {
+    EXPECT_EQ(NewmarkSystem::predictor_name(NewmarkSystem::predictor_from_name(name)), name);
+    auto integ = integrators().make("generalized_alpha", {{"predictor", name}});
+    EXPECT_EQ(integ->describe().at("predictor"), name);
+  }
+  EXPECT_EQ(integrators().make("newmark", {})->describe().at("predictor"), "displacement");
+  try {
+    integrators().make("newmark", {{"predictor", "extrapolate"}});
+    ADD_FAILURE() << "an unknown predictor was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("displacement"), std::string::npos) << e.what();
+  }
 }
 
 TEST(NewtonStep, RegistryPathUsesTheChosenSolverForTheSameStep) {

@@ -147,55 +147,6 @@ TEST(TensionField, TangentOnEachSideOfTheStateBoundaries) {
   EXPECT_LE((D_w2 - D_s2 - jump_1).cwiseAbs().maxCoeff(), 1e-3 * jump_1.cwiseAbs().maxCoeff());
 }
 
-TEST(TensionField, TangentDerivativeMatchesFiniteDifferencesInEveryState) {
-  // dD = (∂D/∂e)[de] (the linearisation of λ K(u) v) against central differences of D along de,
-  // in each state and with a residual stiffness; nonzero only where wrinkled (taut: D = D_SVK,
-  // slack: ρ D_SVK, both constant), and zero for St Venant–Kirchhoff.
-  const Frame f = frame(1.1, 0.03, 0.05);
-  const StVenantKirchhoff svk(kE, kNu, kH);
-  struct Case {
-    double E1, E2, theta;
-    TfState state;
-  };
-  const Case cases[] = {{0.02, 0.01, 0.3, TfState::taut},
-                        {0.02, -0.01, 0.7, TfState::wrinkled},
-                        {0.001, -0.05, -0.4, TfState::wrinkled},
-                        {0.03, -0.015, 2.4, TfState::wrinkled},
-                        {-0.001, -0.02, 1.3, TfState::slack}};
-  for (const double rho : {0.0, 0.2}) {
-    const TensionFieldMembrane tf(kE, kNu, kH, rho);
-    for (const Case& c : cases) {
-      const Vec3 e = strain(f, c.E1, c.E2, c.theta);
-      ASSERT_EQ(tf.state(f.A_contra, e), c.state);
-      // A direction of the size of the strain, not along any special axis.
-      const double size = std::max(std::abs(c.E1), std::abs(c.E2));
-      const Vec3 de = strain(f, 0.7 * size, -0.4 * size, c.theta + 0.9);
-      Mat3 dD, D_plus, D_minus;
-      Vec3 n;
-      tf.tangent_derivative(f.A_contra, e, de, dD);
-      const double h = 1e-5;  // relative to de: far below the distance to a state boundary
-      tf.evaluate(f.A_contra, e + h * de, n, D_plus);
-      tf.evaluate(f.A_contra, e - h * de, n, D_minus);
-      const Mat3 dD_fd = (D_plus - D_minus) / (2 * h);
-      Mat3 D;
-      tf.evaluate(f.A_contra, e, n, D);
-      EXPECT_LE((dD - dD_fd).cwiseAbs().maxCoeff(), 1e-6 * D.cwiseAbs().maxCoeff())
-          << "rho " << rho << " E1 " << c.E1 << " E2 " << c.E2 << "\n"
-          << dD << "\nfd\n"
-          << dD_fd;
-      EXPECT_LE((dD - dD.transpose()).cwiseAbs().maxCoeff(), 1e-12 * D.cwiseAbs().maxCoeff());
-      if (c.state == TfState::wrinkled) {
-        // The state-dependent tangent changes at first order along de: the check has teeth.
-        EXPECT_GT(dD_fd.cwiseAbs().maxCoeff(), 1e-2 * D.cwiseAbs().maxCoeff());
-      } else {
-        EXPECT_EQ(dD.cwiseAbs().maxCoeff(), 0.0);
-      }
-      svk.tangent_derivative(f.A_contra, e, de, dD);
-      EXPECT_EQ(dD.cwiseAbs().maxCoeff(), 0.0);
-    }
-  }
-}
-
 TEST(TensionField, ClosedFormsOfEachState) {
   const TensionFieldMembrane tf(kE, kNu, kH);
   const StVenantKirchhoff svk(kE, kNu, kH);

@@ -411,15 +411,16 @@ template <int NN>
 void StructuralModel::add_membrane_reactions(const MembraneSet<NN>& set, const std::vector<int>& elements,
                                              double eta, Eigen::Matrix3Xd& f) const {
   const double lambda = scene_.damping.lambda;
-  MembraneVec<NN> R, ve;
-  MembraneMat<NN> K;
+  MembraneVec<NN> R, damp, ve;
   for (const int e : elements) {
     const auto& nodes = set.nodes[e];
     const auto x = gather_nodes<NN>(x_, nodes);
-    membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, lambda > 0 ? &K : nullptr);
     if (lambda > 0) {
       for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(nodes[N]);
-      R.noalias() += lambda * (K * ve);
+      membrane_internal_damped<NN>(set.geometry[e], *set.material[e], x, ve, lambda, R, damp, nullptr,
+                                   nullptr);
+    } else {
+      membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, nullptr);
     }
     // Inertia, mass damping and weight: Σ_M m_NM (a_M + η v_M) − (Σ_M m_NM) g (lumped: row sums).
     const auto& prop = scene_.membrane_properties[scene_.membranes[set.scene_index[e]].property];
@@ -446,17 +447,17 @@ void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, co
   const double eta = s.damping.eta(t), lambda = s.damping.lambda;
   add_membrane_reactions(tri_, reaction_tri_, eta, f);
   add_membrane_reactions(quad_, reaction_quad_, eta, f);
-  CableVec R;
-  CableMat K;
+  CableVec R, damp;
   for (const int k : reaction_cables_) {
     const auto& c = s.cables[k];
     const auto& prop = s.cable_properties[c.property];
     const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
     const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
-    const CableResponse resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, lambda > 0 ? &K : nullptr);
-    CableVec ve;
-    ve << vel_.col(c.nodes[0]), vel_.col(c.nodes[1]);
-    if (lambda > 0 && resp.taut) R.noalias() += lambda * (K * ve);
+    if (lambda > 0)
+      cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0,
+                            lambda, R, damp, nullptr, nullptr);
+    else
+      cable_internal(x1, x2, prop.axial_stiffness, L0, R, nullptr);
     // Mass from the cut length at t = 0, as in the mass matrix (lumped: half to each node).
     const double L00 = c.cut_length * (c.schedule >= 0 ? s.schedules[c.schedule](0.0) : 1.0);
     const double m = prop.linear_density * L00;
@@ -576,9 +577,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   positions(u, x_);
   const double eta = s.damping.eta(t);
   const double lambda = s.damping.lambda;
-  const bool want_forces = out.r || out.e;
-  const bool damping_tangent = lambda > 0 && out.J && out.c->c_u != 0;  // c_u λ ∂(K(u) v)/∂u
-  if (features_.drag || (lambda > 0 && (want_forces || damping_tangent))) dofs_.scatter(v, vel_);
+  if (features_.drag || lambda > 0) dofs_.scatter(v, vel_);
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   for (std::size_t g = 0; g < s.pressure_groups.size(); ++g)
     pressure_values_[g] = s.pressure_groups[g].pressure * s.pressure_groups[g].factor(t);
@@ -622,35 +621,40 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   status = worst(status, assemble_membranes(tri_, v, out));
   status = worst(status, assemble_membranes(quad_, v, out));
 
-  // Cables: tension-only force, Rayleigh term, normal-flow drag.
-  const double stiff_coef = out.J ? out.c->c_u + out.c->c_v * lambda : 0.0;
-  const bool need_cable_K = (out.J && stiff_coef != 0) || (lambda > 0 && want_forces);
-  CableVec R, damp, drag, ve;
-  CableMat K, Jd, Kd;
+  // Cables: tension-only force (Kelvin–Voigt damped for λ > 0, docs/formulation.md §6), drag.
+  const bool cable_K = out.J && (out.c->c_u != 0 || (lambda > 0 && out.c->c_v != 0));
+  CableVec R, damp, drag;
+  CableMat K, Kv, Jd;
   for (std::size_t k = 0; k < s.cables.size(); ++k) {
     const auto& c = s.cables[k];
     const auto& prop = s.cable_properties[c.property];
     const auto& dofs = cable_dofs_[k];
     const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
     const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
-    const CableResponse resp =
-        cable_internal(x1, x2, prop.axial_stiffness, L0, R, need_cable_K ? &K : nullptr);
-    const bool damped = lambda > 0 && resp.taut && want_forces;
-    if (damped || (damping_tangent && resp.taut)) ve << vel_.col(c.nodes[0]), vel_.col(c.nodes[1]);
-    if (damped) damp.noalias() = lambda * (K * ve);
-    if (out.r) {
-      add_local(*out.r, dofs, R);
-      if (damped) add_local(*out.r, dofs, damp);
+    CableResponse resp;
+    bool carries_force = false;
+    if (lambda > 0) {
+      const DampedCableResponse d = cable_internal_damped(
+          x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0, lambda, R, damp,
+          cable_K ? &K : nullptr, cable_K ? &Kv : nullptr, out.J && out.c->load_stiffness);
+      resp = d.elastic;
+      carries_force = d.carries_force;
+      if (cable_K && carries_force) {
+        K *= out.c->c_u;
+        K.noalias() += out.c->c_v * Kv;
+      }
+    } else {
+      resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr);
+      carries_force = resp.taut;
+      if (cable_K) K *= out.c->c_u;
     }
-    if (out.J && resp.taut && stiff_coef != 0)
-      out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K, stiff_coef);
-    if (damping_tangent && resp.taut && cable_stiffness_derivative(x1, x2, prop.axial_stiffness, L0, ve, Kd))
-      out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), Kd, out.c->c_u * lambda);
+    if (out.r) add_local(*out.r, dofs, R);
+    if (cable_K && carries_force) out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K);
     if (out.e) {
       out.e->strain_cable += resp.energy;
       out.e->cut_length[k] = L0;
       out.e->dPi_dL0[k] = resp.dPi_dL0;
-      if (damped) add_local(out.e->f_damp, dofs, damp);
+      if (lambda > 0) add_local(out.e->f_damp, dofs, damp);
     }
     if (features_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
       const Vec3 d = x2 - x1;
@@ -712,34 +716,32 @@ template <int NN>
 Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec& v,
                                            const Outputs& out) const {
   if (set.geometry.empty()) return Status::Ok;
-  const double lambda = scene_.damping.lambda;
-  const bool want_forces = out.r || out.e;
-  const double stiff_coef = out.J ? out.c->c_u + out.c->c_v * lambda : 0.0;
-  const bool need_K = (out.J && stiff_coef != 0) || (lambda > 0 && want_forces);
-  const bool damping_tangent = lambda > 0 && out.J && out.c->c_u != 0;  // c_u λ ∂(K(u) v)/∂u
-  const bool damped = lambda > 0 && want_forces;
-  MembraneVec<NN> R, damp, ve;
-  MembraneMat<NN> K, Kd;
   (void)v;
+  const double lambda = scene_.damping.lambda;
+  const bool need_K = out.J && (out.c->c_u != 0 || (lambda > 0 && out.c->c_v != 0));
+  MembraneVec<NN> R, damp, ve;
+  MembraneMat<NN> K, Kv;
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     const auto x = gather_nodes<NN>(x_, set.nodes[e]);
-    const double energy =
-        membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
-    if (damped || damping_tangent)
+    double energy = 0;
+    if (lambda > 0) {  // Kelvin–Voigt (docs/formulation.md §6)
       for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(set.nodes[e][N]);
-    if (damped) damp.noalias() = lambda * (K * ve);
-    if (out.r) {
-      add_local(*out.r, set.dofs[e], R);
-      if (damped) add_local(*out.r, set.dofs[e], damp);
+      energy = membrane_internal_damped<NN>(set.geometry[e], *set.material[e], x, ve, lambda, R, damp,
+                                            need_K ? &K : nullptr, need_K ? &Kv : nullptr,
+                                            out.J && out.c->load_stiffness);
+      if (need_K) {
+        K *= out.c->c_u;
+        K.noalias() += out.c->c_v * Kv;
+      }
+    } else {
+      energy = membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
+      if (need_K) K *= out.c->c_u;
     }
-    if (out.J && stiff_coef != 0) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K, stiff_coef);
-    if (damping_tangent) {
-      membrane_stiffness_derivative<NN>(set.geometry[e], *set.material[e], x, ve, Kd);
-      out.J->scatter(set.scatter.slots(static_cast<int>(e)), Kd, out.c->c_u * lambda);
-    }
+    if (out.r) add_local(*out.r, set.dofs[e], R);
+    if (need_K) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K);
     if (out.e) {
       out.e->strain_membrane += energy;
-      if (damped) add_local(out.e->f_damp, set.dofs[e], damp);
+      if (lambda > 0) add_local(out.e->f_damp, set.dofs[e], damp);
     }
   }
   return Status::Ok;

@@ -1,12 +1,12 @@
 #pragma once
 /// The cable–membrane model of docs/formulation.md §§1–7 assembled from a Scene:
-///   r = M a + R(u) + (η(t) M + λ K(u)) v − F_drag(u, v) − ψ_g(t) F_p(u) − F_g − F_nodal(t).
-/// J = c_u ∂r/∂u + c_v ∂r/∂v + c_a M, exact: it includes the follower-pressure load stiffness,
-/// the cable-drag dependence on the cable's direction and length, and c_u λ ∂(K(u) v)/∂u, the
-/// u-derivative of the stiffness-proportional damping force (cable_stiffness_derivative,
-/// membrane_stiffness_derivative; symmetric, in the element blocks of K). Terms a scene lacks
-/// cost nothing: no pressure groups, no pressure loop; no air, no drag; λ = 0, no K in the
-/// residual and no ∂(K v)/∂u in J (the λ = 0 path is unchanged).
+///   r = M a + R(u, v) + η(t) M v − F_drag(u, v) − ψ_g(t) F_p(u) − F_g − F_nodal(t),
+/// with R the elastic force plus, for λ > 0, the Kelvin–Voigt damping force (each element's law at
+/// its strain advanced by λ times the strain rate, §6: cable_internal_damped,
+/// membrane_internal_damped). J = c_u ∂r/∂u + c_v ∂r/∂v + c_a M, exact: it includes the
+/// follower-pressure load stiffness, the cable-drag dependence on the cable's direction and
+/// length, and both derivatives of the damping force. Terms a scene lacks cost nothing: no
+/// pressure groups, no pressure loop; no air, no drag; λ = 0, the undamped element kernels.
 #include <array>
 #include <string>
 #include <vector>

@@ -49,28 +49,60 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
   return c;
 }
 
-/// Kd = ∂(K(x) v)/∂x, the derivative of the tangent times a fixed nodal vector v = [v₁, v₂]
-/// (Kd overwritten). With Δv = v₂ − v₁, K v = [−k Δv, k Δv] and ∂(k Δv)/∂d = m with
-///   m = (EA/L0³) ((d·Δv) I + d Δvᵀ + Δv dᵀ)   (from ∂S/∂d = EA d/L0²),
-/// so Kd₁₁ = Kd₂₂ = −Kd₁₂ = −Kd₂₁ = m while taut and Kd = 0 while slack (K v is switched off
-/// with the force). Returns whether the cable is taut.
-inline bool cable_stiffness_derivative(const Vec3& x1, const Vec3& x2, double EA, double L0,
-                                       const CableVec& v, CableMat& Kd) {
-  const Vec3 d = x2 - x1;
+/// The cable with Kelvin–Voigt (strain-rate) damping and a tension cutoff on the total force
+/// (docs/formulation.md §6), for stiffness-proportional damping λ > 0:
+///   ε̇ = (d·Δv)/L0²  (Δv = v₂ − v₁),   S = max(0, EA (ε + λ ε̇)),   R₂ = −R₁ = (S/L0) d,
+///   ∂R₂/∂d  = k_u = (EA/L0³) d (d + λ Δv)ᵀ + (S/L0) I,   ∂R₂/∂Δv = k_v = (λ EA/L0³) d dᵀ   (S > 0),
+/// both zero where S = 0. S is continuous in (x, v): a slack cable that is pulled taut picks up its
+/// force continuously, where λ K(u) v jumps by λ EA ε̇ at ε = 0 (and Newton cycles across it). The
+/// elastic part is cable_internal's S_el = EA ε⁺; the rest, ((S − S_el)/L0) d, is the damping
+/// force (ledger: f_damp), and its power (S − S_el) L0 ε̇ is ≥ 0 in every case (S_el ≤ S when
+/// ε̇ > 0, S ≤ S_el when ε̇ < 0). At λ = 0 this is cable_internal. Local DOFs: [x₁, x₂].
+struct DampedCableResponse {
+  CableResponse elastic;       ///< cable_internal's response (strain, S_el, energy, ∂Π/∂L0)
+  double tension = 0;          ///< S = max(0, EA (ε + λ ε̇)) (N)
+  bool carries_force = false;  ///< S > 0
+};
+
+/// Total force R (elastic + damping), the damping part R_damp, and if Ku/Kv are non-null
+/// ∂R/∂x and ∂R/∂v (overwritten; zero where S = 0). `rate_term = false` leaves the
+/// nonsymmetric (EA λ/L0³) d Δvᵀ out of Ku (for a symmetric linear solver; Newton iterates on it).
+inline DampedCableResponse cable_internal_damped(const Vec3& x1, const Vec3& x2, const Vec3& v1,
+                                                 const Vec3& v2, double EA, double L0, double lambda,
+                                                 CableVec& R, CableVec& R_damp, CableMat* Ku, CableMat* Kv,
+                                                 bool rate_term = true) {
+  DampedCableResponse c;
+  CableVec R_el;
+  c.elastic = cable_internal(x1, x2, EA, L0, R_el, nullptr);
+  const Vec3 d = x2 - x1, dv = v2 - v1;
   const double L02 = L0 * L0;
-  if (!(0.5 * (d.squaredNorm() - L02) / L02 > 0)) {  // ε ≤ 0: slack, the test of cable_internal
-    Kd.setZero();
-    return false;
+  const double strain_rate = d.dot(dv) / L02;
+  const double S = EA * (c.elastic.strain + lambda * strain_rate);
+  c.carries_force = S > 0;
+  c.tension = c.carries_force ? S : 0.0;
+  const Vec3 f = (c.tension / L0) * d;
+  R.head<3>() = -f;
+  R.tail<3>() = f;
+  R_damp = R - R_el;
+  const auto put = [](CableMat& K, const Mat3& k) {
+    K.topLeftCorner<3, 3>() = k;
+    K.bottomRightCorner<3, 3>() = k;
+    K.topRightCorner<3, 3>() = -k;
+    K.bottomLeftCorner<3, 3>() = -k;
+  };
+  if (!c.carries_force) {
+    if (Ku) Ku->setZero();
+    if (Kv) Kv->setZero();
+    return c;
   }
-  const Vec3 dv = v.tail<3>() - v.head<3>();
-  Mat3 m = d * dv.transpose() + dv * d.transpose();
-  m.diagonal().array() += d.dot(dv);
-  m *= EA / (L02 * L0);
-  Kd.topLeftCorner<3, 3>() = m;
-  Kd.bottomRightCorner<3, 3>() = m;
-  Kd.topRightCorner<3, 3>() = -m;
-  Kd.bottomLeftCorner<3, 3>() = -m;
-  return true;
+  const double k0 = EA / (L02 * L0);
+  if (Ku) {
+    Mat3 k = k0 * (d * (rate_term ? Vec3(d + lambda * dv) : d).transpose());
+    k.diagonal().array() += c.tension / L0;
+    put(*Ku, k);
+  }
+  if (Kv) put(*Kv, (lambda * k0) * (d * d.transpose()));
+  return c;
 }
 
 /// Quadratic drag on a point body (docs/formulation.md §5), w = v − wind, c = ½ ρ_air C_D S:

@@ -48,11 +48,6 @@ double StVenantKirchhoff::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3&
   return 0.5 * n.dot(e);
 }
 
-void StVenantKirchhoff::tangent_derivative(const Mat2& Ac, const Vec3& e, const Vec3& de, Mat3& dD) const {
-  (void)Ac, (void)e, (void)de;
-  dD.setZero();
-}
-
 void principal_green_strains(const Mat2& Ac, const Vec3& e, double& E1, double& E2) {
   // Mixed components γ^α_β = A^αλ γ_λβ; r = ½(E1 − E2) = √(¼(Γ11 − Γ22)² + Γ12 Γ21), which has
   // no cancellation between ¼ I1² and I2 when the two strains are close.
@@ -116,31 +111,6 @@ double TensionFieldMembrane::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Ma
     D = (1 - rho_) * D + rho_ * D_svk;
   }
   return W;
-}
-
-void TensionFieldMembrane::tangent_derivative(const Mat2& Ac, const Vec3& e, const Vec3& de, Mat3& dD) const {
-  dD.setZero();
-  double E1, E2;
-  principal_green_strains(Ac, e, E1, E2);
-  const double nu = svk_.poisson_ratio();
-  // Taut: D = D_SVK; slack: D = ρ D_SVK; both constant in e.
-  if (!(E1 > 0) || E2 + nu * E1 > 0) return;
-  // Wrinkled: the quantities of evaluate(), then their derivatives along de.
-  const double hE = svk_.youngs_modulus() * svk_.thickness();
-  const double r = 0.5 * (E1 - E2), I1 = E1 + E2, detA = Ac.determinant();
-  const Vec3 a(Ac(0, 0), Ac(1, 1), Ac(0, 1));
-  const Vec3 q = 0.5 * I1 * a - detA * Vec3(e[1], e[0], -0.5 * e[2]);
-  const Vec3 g = 0.5 * a + q / (2 * r);
-  Mat3 H;
-  H << 0, 1, 0, 1, 0, 0, 0, 0, -0.5;
-  const Mat3 P = 0.5 * a * a.transpose() - detA * H;
-  const double r2 = r * r, r3 = r2 * r;
-  const Mat3 S = P / (2 * r) - q * q.transpose() / (4 * r3);
-  const Vec3 dq = P * de, Sde = S * de;
-  const double dr = q.dot(de) / (2 * r);
-  const Mat3 dS = -P * (dr / (2 * r2)) - (dq * q.transpose() + q * dq.transpose()) / (4 * r3) +
-                  q * q.transpose() * (3 * dr / (4 * r2 * r2));
-  dD = ((1 - rho_) * hE) * (Sde * g.transpose() + g * Sde.transpose() + g.dot(de) * S + E1 * dS);
 }
 
 const std::vector<std::string_view>& membrane_law_names() {

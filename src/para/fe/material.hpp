@@ -17,10 +17,6 @@ class MembraneMaterial {
   /// Stress resultant n (N/m), tangent D = dn/de and strain energy per unit reference area
   /// (J/m²) at Green strain e, for the reference contravariant metric A^αβ.
   virtual double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const = 0;
-  /// Directional derivative of the tangent, dD = Σ_k (∂D/∂e_k) de_k (symmetric: D = ∂²W/∂e²),
-  /// on the same side of any state boundary as evaluate(). It enters the linearisation of the
-  /// stiffness-proportional damping force λ K(u) v (docs/formulation.md §7).
-  virtual void tangent_derivative(const Mat2& A_contra, const Vec3& e, const Vec3& de, Mat3& dD) const = 0;
   /// The law's own state at e, 0 taut, 1 wrinkled, 2 slack, or −1 if it has none (then the
   /// outputs flag the state from the principal stresses).
   virtual int state_code(const Mat2& A_contra, const Vec3& e) const {
@@ -39,8 +35,6 @@ class StVenantKirchhoff final : public MembraneMaterial {
                     std::string_view where = "membrane material");
   std::string_view name() const override { return "stvk"; }
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
-  /// Zero: D does not depend on e.
-  void tangent_derivative(const Mat2& A_contra, const Vec3& e, const Vec3& de, Mat3& dD) const override;
   /// The tangent D(A^αβ) in Voigt form (constant for this law).
   Mat3 tangent(const Mat2& A_contra) const;
   double youngs_modulus() const { return E_; }
@@ -78,12 +72,6 @@ class TensionFieldMembrane final : public MembraneMaterial {
                        double residual_stiffness = 0, std::string_view where = "membrane material");
   std::string_view name() const override { return "tension_field"; }
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
-  /// Zero when taut or slack (D is D_SVK or 0 there, times the blend); wrinkled, in closed form
-  /// with g = ∂E1/∂e, S = ∂²E1/∂e², P = ∂²(r²)/∂e² = ½ a aᵀ − det(A^αβ) H (constant),
-  /// dq = P de, dr = q·de/(2r):
-  ///   dD = (1 − ρ) hE (S de gᵀ + g (S de)ᵀ + (g·de) S + E1 dS),
-  ///   dS = −P dr/(2r²) − (dq qᵀ + q dqᵀ)/(4r³) + 3 q qᵀ dr/(4r⁴).
-  void tangent_derivative(const Mat2& A_contra, const Vec3& e, const Vec3& de, Mat3& dD) const override;
   /// The state at Green strain e (taut: E2 + ν E1 > 0; slack: E1 ≤ 0; else wrinkled).
   State state(const Mat2& A_contra, const Vec3& e) const;
   int state_code(const Mat2& A_contra, const Vec3& e) const override {

@@ -106,23 +106,30 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
 }
 
 template <int NN>
-void membrane_stiffness_derivative(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
-                                   const std::array<Vec3, NN>& x, const MembraneVec<NN>& v,
-                                   MembraneMat<NN>& Kd) {
-  Kd.setZero();
+double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                const std::array<Vec3, NN>& x, const MembraneVec<NN>& v, double lambda,
+                                MembraneVec<NN>& R, MembraneVec<NN>& R_damp, MembraneMat<NN>* Ku,
+                                MembraneMat<NN>* Kv, bool rate_term) {
+  R.setZero();
+  R_damp.setZero();
+  if (Ku) Ku->setZero();
+  if (Kv) Kv->setZero();
+  double energy = 0;
   Eigen::Matrix<double, 3, 3 * NN> B, Bv;
-  Vec3 g1, g2, h1, h2, e, n;
-  Mat3 D, dD;
+  Vec3 g1, g2, h1, h2, e, n, n_el;
+  Mat3 D, D_el;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
     h1.setZero();
     h2.setZero();
     for (int N = 0; N < NN; ++N) {
-      h1 += p.dH(N, 0) * v.template segment<3>(3 * N);  // δg_α(v)
+      h1 += p.dH(N, 0) * v.template segment<3>(3 * N);  // v_,α
       h2 += p.dH(N, 1) * v.template segment<3>(3 * N);
     }
     e = green_strain(p.A, g1, g2);
-    mat.evaluate(p.A_contra, e, n, D);
+    const Vec3 e_rate(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // ė = B v
+    energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n_el, D_el);
+    mat.evaluate(p.A_contra, e + lambda * e_rate, n, D);
     for (int N = 0; N < NN; ++N) {
       B.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * g1.transpose();
       B.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * g2.transpose();
@@ -131,20 +138,26 @@ void membrane_stiffness_derivative(const MembraneGeometry<NN>& g, const Membrane
       Bv.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * h2.transpose();
       Bv.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * h2 + p.dH(N, 1) * h1).transpose();
     }
-    const Vec3 de_v(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // δe(v) = B v
-    const Vec3 s = D * de_v;
-    mat.tangent_derivative(p.A_contra, e, de_v, dD);
-    // Bᵀ D B_v + B_vᵀ D B = X + Xᵀ with X = Bᵀ (D B_v); Bᵀ dD B only where the law's tangent varies.
-    const MembraneMat<NN> X = B.transpose() * (D * Bv);
-    Kd.noalias() += p.w_sqrtA * (X + X.transpose());
-    if (!dD.isZero(0.0)) Kd.noalias() += p.w_sqrtA * (B.transpose() * dD * B);
-    for (int N = 0; N < NN; ++N)
-      for (int M = 0; M < NN; ++M) {
-        const double sg = s[0] * p.dH(N, 0) * p.dH(M, 0) + s[1] * p.dH(N, 1) * p.dH(M, 1) +
-                          s[2] * (p.dH(N, 0) * p.dH(M, 1) + p.dH(N, 1) * p.dH(M, 0));
-        Kd.template block<3, 3>(3 * N, 3 * M).diagonal().array() += p.w_sqrtA * sg;
+    R.noalias() += p.w_sqrtA * (B.transpose() * n);
+    R_damp.noalias() += p.w_sqrtA * (B.transpose() * (n - n_el));
+    if (Ku || Kv) {
+      const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
+      if (Kv) Kv->noalias() += (p.w_sqrtA * lambda) * (BtD * B);
+      if (Ku) {
+        if (rate_term)
+          Ku->noalias() += p.w_sqrtA * (BtD * (B + lambda * Bv));
+        else
+          Ku->noalias() += p.w_sqrtA * (BtD * B);
+        for (int N = 0; N < NN; ++N)
+          for (int M = 0; M < NN; ++M) {
+            const double s = n[0] * p.dH(N, 0) * p.dH(M, 0) + n[1] * p.dH(N, 1) * p.dH(M, 1) +
+                             n[2] * (p.dH(N, 0) * p.dH(M, 1) + p.dH(N, 1) * p.dH(M, 0));
+            Ku->template block<3, 3>(3 * N, 3 * M).diagonal().array() += p.w_sqrtA * s;
+          }
       }
+    }
   }
+  return energy;
 }
 
 template <int NN>
@@ -285,22 +298,23 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
   }
 }
 
-#define PARA_INSTANTIATE_MEMBRANE(NN)                                                                      \
-  template struct MembraneGeometry<NN>;                                                                    \
-  template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,              \
-                                        const std::array<Vec3, NN>&, MembraneVec<NN>&, MembraneMat<NN>*);  \
-  template void membrane_stiffness_derivative<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,    \
-                                                  const std::array<Vec3, NN>&, const MembraneVec<NN>&,     \
-                                                  MembraneMat<NN>&);                                       \
-  template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                \
-                                      const std::array<Vec3, NN>&);                                        \
-  template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&); \
-  template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                             \
-      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                  \
-  template MembraneStressState membrane_stress_state<NN>(                                                  \
-      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                  \
-  template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);           \
-  template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,    \
+#define PARA_INSTANTIATE_MEMBRANE(NN)                                                                       \
+  template struct MembraneGeometry<NN>;                                                                     \
+  template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,               \
+                                        const std::array<Vec3, NN>&, MembraneVec<NN>&, MembraneMat<NN>*);   \
+  template double membrane_internal_damped<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,        \
+                                               const std::array<Vec3, NN>&, const MembraneVec<NN>&, double, \
+                                               MembraneVec<NN>&, MembraneVec<NN>&, MembraneMat<NN>*,        \
+                                               MembraneMat<NN>*, bool);                                     \
+  template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                 \
+                                      const std::array<Vec3, NN>&);                                         \
+  template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&);  \
+  template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                              \
+      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                   \
+  template MembraneStressState membrane_stress_state<NN>(                                                   \
+      const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                   \
+  template Eigen::Matrix<double, NN, NN> membrane_mass<NN>(const MembraneGeometry<NN>&, double);            \
+  template void membrane_pressure<NN>(const MembraneGeometry<NN>&, double, const std::array<Vec3, NN>&,     \
                                       MembraneVec<NN>&, MembraneMat<NN>*);
 
 PARA_INSTANTIATE_MEMBRANE(3)

@@ -86,20 +86,23 @@ template <int NN>
 double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                          const std::array<Vec3, NN>& x, MembraneVec<NN>& R, MembraneMat<NN>* K);
 
-/// Kd = ∂(K(x) v)/∂x, the derivative of the stiffness times a fixed nodal vector v (3NN; Kd is
-/// overwritten). With δe(w) = B(x) w (the strain variation, δγ_αβ = sym(g_α·δg_β)) and
-/// δ²e(v, w) = sym(δg_α(v)·δg_β(w)) (independent of x), (K v)_a = ∫ [δe_aᵀ D δe(v) + n·δ²e(e_a, v)]
-/// √A dξ, hence, for any direction w,
-///   Kd w|_a = ∫ [ (D δe(v))·δ²e(e_a, w) + δe_aᵀ D δ²e(v, w) + (D δe(w))·δ²e(e_a, v)
-///                 + δe_aᵀ dD[δe(w)] δe(v) ] √A dξ,
-/// i.e. Kd = ∫ [ G(D δe(v)) + Bᵀ D B_v + B_vᵀ D B + Bᵀ dD[δe(v)] B ] √A dξ, where B_v is B with the
-/// base vectors g_α replaced by δg_α(v) = H_N,α v_N, G(s) the geometric stiffness of stress s and
-/// dD the material's tangent_derivative (zero for St Venant–Kirchhoff). Kd is symmetric (a third
-/// derivative of the strain energy).
+/// The membrane with Kelvin–Voigt (strain-rate) damping (docs/formulation.md §6): the law is
+/// evaluated at the strain advanced by λ times its rate,
+///   ė = B(x) v   (Green strain rate, ė_αβ = sym(g_α·v_,β): objective),   e* = e + λ ė,
+///   R = ∫ Bᵀ n(e*) √A dξ,
+///   ∂R/∂x = ∫ [Bᵀ D(e*) (B + λ B_v) + G(n(e*))] √A dξ,    ∂R/∂v = λ ∫ Bᵀ D(e*) B √A dξ,
+/// with B_v = ∂(B v)/∂x (B with g_α replaced by v_,α) and G(n) the geometric stiffness of n. For
+/// St Venant–Kirchhoff n(e*) = n(e) + λ D ė, i.e. λ K_mat v, Rayleigh's material part; for the
+/// tension-field law the damping stress obeys the law too (no compressive viscous stress, and
+/// n is continuous across the taut/wrinkled/slack boundaries). The damping part
+/// R_damp = R − ∫ Bᵀ n(e) √A dξ goes to the ledger. Writes R, R_damp and, if non-null, Ku and Kv
+/// (overwritten); returns the elastic strain energy ∫ W(e) √A dξ. `rate_term = false` leaves the
+/// nonsymmetric λ Bᵀ D B_v out of Ku (symmetric linear solver; Newton iterates on it).
 template <int NN>
-void membrane_stiffness_derivative(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
-                                   const std::array<Vec3, NN>& x, const MembraneVec<NN>& v,
-                                   MembraneMat<NN>& Kd);
+double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                const std::array<Vec3, NN>& x, const MembraneVec<NN>& v, double lambda,
+                                MembraneVec<NN>& R, MembraneVec<NN>& R_damp, MembraneMat<NN>* Ku,
+                                MembraneMat<NN>* Kv, bool rate_term = true);
 
 /// Strain energy only.
 template <int NN>
