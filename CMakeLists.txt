@@ -47,12 +47,7 @@ target_include_directories(para_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLU
 target_link_libraries(para_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
 add_library(SuiteSparse::klu_cholmod ALIAS para_suitesparse)
 
-# Source revision, recorded by every run.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE PARA_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT PARA_GIT_REVISION)
-  set(PARA_GIT_REVISION "unknown")
-endif()
+# Source revision, recorded by every run: stamped at build time (src/CMakeLists.txt, cmake/version_stamp.cmake).
 
 enable_testing()
 

@@ -32,8 +32,19 @@ target_include_directories(para_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(para_core PUBLIC Eigen3::Eigen)
 # KLU and CHOLMOD stay behind the solver classes (pImpl): no SuiteSparse header is public.
 target_link_libraries(para_core PRIVATE SuiteSparse::klu_cholmod)
-# The version and revision live in one generated source: a new commit recompiles only it.
-configure_file(para/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp @ONLY)
-target_sources(para_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+# The version and revision live in one header generated at build time (not configure time, so a
+# new commit or an edit is stamped without reconfiguring); only version.cpp and the run-file test
+# include it.
+set(PARA_VERSION_STAMP ${CMAKE_CURRENT_BINARY_DIR}/generated/para/version_stamp.hpp)
+add_custom_target(para_version_stamp ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/para/version_stamp.hpp.in -DDST=${PARA_VERSION_STAMP}
+          -DREPO=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version_stamp.cmake
+  BYPRODUCTS ${PARA_VERSION_STAMP}
+  COMMENT "version stamp"
+  VERBATIM)
+add_dependencies(para_core para_version_stamp)
+target_sources(para_core PRIVATE para/version.cpp)
+set_source_files_properties(para/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(PARA_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/generated PARENT_SCOPE)
 # The HDF5 run file (writer, reader): HDF5 stays behind para/io/hdf5_*.cpp (no public header includes it).
 target_link_libraries(para_core PRIVATE PkgConfig::HDF5)

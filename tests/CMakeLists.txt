@@ -13,10 +13,9 @@ endforeach()
 if(TARGET para_app)
   target_link_libraries(para_tests PRIVATE para_app)
 endif()
-# The run file records the version and revision: checked against CMake's own values (this one file
-# only, so that a new commit does not recompile every test).
-set_source_files_properties(test_hdf5_writer.cpp PROPERTIES COMPILE_DEFINITIONS
-                            "EXPECTED_VERSION=\"${PROJECT_VERSION}\";EXPECTED_GIT_REVISION=\"${PARA_GIT_REVISION}\"")
+# The run file records the version and revision: checked against the build's stamp header (this
+# one file only, so that a new commit does not recompile every test).
+set_source_files_properties(test_hdf5_writer.cpp PROPERTIES INCLUDE_DIRECTORIES ${PARA_GENERATED_INCLUDE})
 gtest_discover_tests(para_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # The interrupted-run test starts the real executable.
 if(TARGET parabench)

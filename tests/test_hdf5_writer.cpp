@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "para/io/xdmf.hpp"
 #include "para/run.hpp"
 #include "para/structural_model.hpp"
+#include "para/version_stamp.hpp"  // generated at build time
 #include "register.hpp"
 
 namespace para {
@@ -201,8 +203,10 @@ TEST(Hdf5Writer, RunAttributesHoldParametersVersionsAndTheSummary) {
   EXPECT_EQ(a.at("integrator.linear_solver"), "klu");
   EXPECT_EQ(a.at("run.dt"), "0.01");
   EXPECT_EQ(a.at("run.t_end"), "0.2");
-  EXPECT_EQ(a.at("software.parabench"), EXPECTED_VERSION);
-  EXPECT_EQ(a.at("software.git_revision"), EXPECTED_GIT_REVISION);
+  EXPECT_EQ(a.at("software.parabench"), PARA_VERSION_STRING);
+  EXPECT_EQ(a.at("software.git_revision"), PARA_GIT_REVISION_STRING);
+  EXPECT_TRUE(std::regex_match(a.at("software.git_revision"), std::regex("[0-9a-f]{12}(-dirty)?|unknown")))
+      << a.at("software.git_revision");
   EXPECT_EQ(a.at("software.hdf5").substr(0, 5), "1.10.");
   EXPECT_EQ(a.at("software.eigen").substr(0, 4), "3.4.");
   EXPECT_FALSE(a.at("software.sundials").empty());
