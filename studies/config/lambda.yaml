@@ -1,8 +1,9 @@
-# λ (stiffness-proportional damping, C = η M + λ K): λ ∈ {0, 1e-5, 1e-4, 1e-3} s with each
-# problem's default integrator at its default step: QoI deviation from λ = 0, Newton iterations
-# per step (J includes ∂(λ K(u) v)/∂u), cost; and central difference's critical step, which λ
-# lowers, from its power iteration at t0 (a one-step run): ω_max, ξ_max = λ ω_max / 2 and
-# Δt_crit = (2/ω_max)(√(1 + ξ²) − ξ), against the λ = 0 value.
+# λ (stiffness-proportional damping: the Kelvin–Voigt strain-rate stress of docs/formulation.md §6,
+# ξ = λω/2 about a static state): λ ∈ {0, 1e-5, 1e-4, 1e-3} s with each problem's default
+# integrator at its default step: QoI deviation from λ = 0, Newton iterations per step (exact J),
+# cost; and central difference's critical step, which λ lowers, from its power iteration at t0
+# (a one-step run): ω_max, ξ_max = λ ω_max / 2 and Δt_crit = (2/ω_max)(√(1 + ξ²) − ξ), against the
+# λ = 0 value.
 study: lambda
 title: "λ: stiffness-proportional damping"
 problems: [cross, parafoil, ringslot]
