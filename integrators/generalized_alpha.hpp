@@ -29,7 +29,7 @@ class GeneralizedAlpha final : public Integrator {
     Variant variant = Variant::ChungHulbert;
     bool load_stiffness = true;  ///< false: follower-pressure load stiffness left out of J
     double length_floor = 1e-3;  ///< NewmarkSystem::Options::length_floor (m)
-    NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Displacement;  ///< Newton's initial guess
+    NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Acceleration;  ///< Newton's initial guess
   };
   /// The coefficients of a variant and ρ∞. Throws InputError if ρ∞ is outside [0, 1]
   /// (Chung–Hulbert) or [½, 1] (HHT).

@@ -20,7 +20,7 @@ class Newmark final : public Integrator {
     double beta = 0.25;
     bool load_stiffness = true;  ///< false: follower-pressure load stiffness left out of J
     double length_floor = 1e-3;  ///< NewmarkSystem::Options::length_floor (m)
-    NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Displacement;  ///< Newton's initial guess
+    NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Acceleration;  ///< Newton's initial guess
   };
   /// `settings` are echoed by describe() (linear solver, Newton options, where β came from).
   /// Throws InputError if γ < ½ or β ≤ 0.

@@ -11,15 +11,15 @@
 /// Initial guess x₀ of Newton (Options::predictor; the scheme and its solution do not depend on
 /// it, only the iteration count and, where the residual is not smooth, which nearby root Newton
 /// finds):
-///   displacement  x₀ = u_n                      (the default)
+///   acceleration  x₀ = u_n + h v_n + ½ h² a_n   (the default: a(x₀) = a_n kept, O(h³) on smooth motion)
 ///   velocity      x₀ = u_n + h v_n
-///   acceleration  x₀ = u_n + h v_n + ½ h² a_n   (a(x₀) = a_n kept; O(h³) on smooth motion)
-/// The acceleration guess extrapolates a_n over the whole step; where a_n is a transient spike (a
-/// fabric that snaps taut, an opening canopy: a_n ~ 10³ m/s²) it lands metres from the solution,
-/// in the cubic regime of the membrane energy where Newton contracts only linearly, and its
-/// ‖g(x₀)‖ inflates g_scale. On the membrane problems u_n needs 2–3× fewer iterations, and the
-/// parafoil's trapezoidal run completes only from it; on a smooth rigid-body swing (the pendulum)
-/// it needs a third more (docs/integrators.md §2.9).
+///   displacement  x₀ = u_n
+/// No one guess is best on every problem (docs/integrators.md §2.9): where a_n is a transient
+/// spike (the cross canopy opening from rest under pressure, a₀ ~ 10³ m/s²) the extrapolation lands
+/// far from the solution, in the cubic regime of the membrane energy where Newton contracts only
+/// linearly, and u_n needs 3× fewer iterations; where the structure moves fast and smoothly (the
+/// ring-slot canopy entering at 30 m/s, a swinging pendulum) the extrapolation is the good guess and
+/// u_n or u_n + h v_n make the full ring-slot run 4× dearer, with step cuts.
 ///
 /// Scales for the convergence tests (‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale), fixed
 /// for the step in begin_step():
@@ -69,7 +69,7 @@ class NewmarkSystem final : public NonlinearSystem {
     /// Newton then iterates on that load).
     bool load_stiffness = true;
     double length_floor = 1e-3;  ///< ℓ_floor (m), > 0
-    Predictor predictor = Predictor::Displacement;
+    Predictor predictor = Predictor::Acceleration;
   };
 
   /// Binds to `model` at the initial state `s` (f_ref from the energy parts there) and sizes

@@ -49,9 +49,9 @@ std::vector<ParamSpec> implicit_specs() {
       ParamSpec::real("length_floor", NewmarkSystem::Options{}.length_floor, 0, 1e6,
                       "floor of the Newton length scale x_scale = max(|u|, dt|v|, dt^2|a|, length_floor) (m)")
           .open_min(),
-      ParamSpec::choice("predictor", {"displacement", "velocity", "acceleration"}, "displacement",
-                        "Newton's initial guess of u_{n+1}: u (displacement), u + dt v (velocity) or "
-                        "u + dt v + dt^2/2 a (acceleration); see newmark_system.hpp"),
+      ParamSpec::choice("predictor", {"acceleration", "velocity", "displacement"}, "acceleration",
+                        "Newton's initial guess of u_{n+1}: u + dt v + dt^2/2 a (acceleration), u + dt v "
+                        "(velocity) or u (displacement); see newmark_system.hpp"),
   };
 }
 
@@ -64,7 +64,7 @@ struct ImplicitParts {
   std::unique_ptr<NonlinearSolver> solver;
   bool load_stiffness = true;
   double length_floor = 1e-3;
-  NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Displacement;
+  NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Acceleration;
   ParamSet settings;
 };
 

@@ -365,6 +365,9 @@ def main():
         figs = {"%s_%s" % (n, f): os.path.join(a.figures, "%s_%s.png" % (n, f)) for f in fig_names}
         numbers = fn(run, figs)
         numbers["run"] = summary_row(log)
+        summary = os.path.splitext(path)[0] + ".summary.json"
+        if os.path.exists(summary):  # CPU time: the number that does not depend on the machine's load
+            numbers["run"]["cpu"] = json.load(open(summary)).get("timing", {}).get("cpu")
         numbers["parameters"] = {k: v for k, v in run.attrs.items() if k.startswith("problem.")
                                  or k.startswith("integrator.") or k.startswith("run.")}
         results[n] = numbers

@@ -47,7 +47,7 @@ struct StepSolve {
 /// step with a Newton solver on `linear`.
 StepSolve solve_step(const StructuralModel& model, NewmarkSystem::Coefficients c, const std::string& linear,
                      int max_iters = 50,
-                     NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Displacement) {
+                     NewmarkSystem::Predictor predictor = NewmarkSystem::Predictor::Acceleration) {
   State s = at_rest(model);
   {  // consistent a₀
     NewtonSolver init({}, make_linear_solver("klu"));
@@ -171,12 +171,12 @@ TEST(NewtonStep, EveryPredictorReachesTheSameStepSolution) {
     auto integ = integrators().make("generalized_alpha", {{"predictor", name}});
     EXPECT_EQ(integ->describe().at("predictor"), name);
   }
-  EXPECT_EQ(integrators().make("newmark", {})->describe().at("predictor"), "displacement");
+  EXPECT_EQ(integrators().make("newmark", {})->describe().at("predictor"), "acceleration");
   try {
     integrators().make("newmark", {{"predictor", "extrapolate"}});
     ADD_FAILURE() << "an unknown predictor was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("displacement"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("acceleration"), std::string::npos) << e.what();
   }
 }
 
