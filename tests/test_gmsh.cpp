@@ -243,21 +243,35 @@ TEST(Gmsh, NulInAPhysicalNameIsAnError) {
   expect_mesh_error(nul, line_of(base, "2 1 \"canopy\""), {"NUL", "physical name"});
 }
 
-TEST(Gmsh, ManyPhysicalNamesAreReadInLinearTime) {
-  // 200 000 named groups (all but five on no entity): the duplicate check and the grouping must not
-  // compare every name with every other (that took 12.6 s).
-  const int n = 200000;
+/// Seconds to parse the square mesh with `n` extra physical names (on no entity); the best of two.
+double parse_seconds_with_names(int n) {
   std::string names = "$PhysicalNames\n" + std::to_string(n + 5) + "\n";
   for (int i = 0; i < n; ++i) names += "2 " + std::to_string(100 + i) + " \"g" + std::to_string(i) + "\"\n";
   const std::string text = replaced(square_text(), "$PhysicalNames\n5\n", names);
-  const auto start = std::chrono::steady_clock::now();
-  const GmshMesh m = GmshMesh::parse(text, "many.msh");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_EQ(m.groups().size(), static_cast<std::size_t>(n + 5));
-  ASSERT_NE(m.find_group("g199999", 2), nullptr);
-  EXPECT_EQ(m.find_group("g199999", 2)->tag, 100 + n - 1);
-  EXPECT_EQ(m.find_group("canopy", 2)->elements.size(), 3u);
-  EXPECT_LT(seconds, 5.0) << "200 000 physical names took " << seconds << " s";
+  double best = 1e300;
+  for (int k = 0; k < 2; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    const GmshMesh m = GmshMesh::parse(text, "many.msh");
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    EXPECT_EQ(m.groups().size(), static_cast<std::size_t>(n + 5));
+    const auto* last = m.find_group("g" + std::to_string(n - 1), 2);
+    EXPECT_NE(last, nullptr);
+    if (last) {
+      EXPECT_EQ(last->tag, 100 + n - 1);
+    }
+    EXPECT_EQ(m.find_group("canopy", 2)->elements.size(), 3u);
+  }
+  return best;
+}
+
+TEST(Gmsh, ManyPhysicalNamesAreReadInLinearTime) {
+  // 200 000 named groups (all but five on no entity): the duplicate check and the grouping must not
+  // compare every name with every other (that took 12.6 s). A complexity check, not a speed limit:
+  // ten times the names must cost about ten times as much (a quadratic reader: a hundred times),
+  // measured as a ratio so that the machine's speed and load cancel.
+  const double small = parse_seconds_with_names(20000), large = parse_seconds_with_names(200000);
+  EXPECT_LT(large, 40 * std::max(small, 1e-3))
+      << "20 000 names: " << small << " s, 200 000: " << large << " s";
 }
 
 TEST(Gmsh, MessagesCutLongTokens) {
