@@ -366,7 +366,7 @@ class CrossProblem final : public Problem {
   }
 
   IntegratorChoice default_integrator() const override {
-    return {"generalized_alpha", {{"rho_inf", "0"}}, kWhyIntegrator};
+    return {"generalized_alpha", {{"rho_inf", "0"}, {"predictor", "displacement"}}, kWhyIntegrator};
   }
 
   ParamSet describe() const override {
@@ -387,7 +387,10 @@ class CrossProblem final : public Problem {
       "default tension-field fabric Newmark gamma >= 0.55 and rho_inf <= 0.5 also open the canopy, but "
       "rho_inf = 0.25 and 0.5 overshoot the peak line tension 3 to 6 times and gamma = 0.55 to 0.7 cost "
       "2 to 3 times the CPU; with St Venant-Kirchhoff fabric, which wrinkles at the mesh scale where it "
-      "is compressed, only gamma >= 0.8 and rho_inf <= 0.25 open it (docs/studies.md, wrinkling study)";
+      "is compressed, only gamma >= 0.8 and rho_inf <= 0.25 open it (docs/studies.md, wrinkling study); "
+      "Newton starts from u_n (predictor = displacement): the canopy opens from rest under a pressure "
+      "impulse, where the constant-acceleration guess costs 3 times the iterations "
+      "(docs/integrators.md 2.9)";
 
  private:
   ParamSet params_;
