@@ -72,6 +72,28 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
   return g;
 }
 
+/// δe = B w, δγ_αβ = sym(g_α·δg_β(w)) in Voigt form, for base vectors (a1, a2) (g_α for B; v,α
+/// for B_v = ∂(B v)/∂x).
+template <int NN, typename Dh>
+void strain_variation(const Dh& dH, const Vec3& a1, const Vec3& a2, Eigen::Matrix<double, 3, 3 * NN>& B) {
+  for (int N = 0; N < NN; ++N) {
+    B.template block<1, 3>(0, 3 * N) = dH(N, 0) * a1.transpose();
+    B.template block<1, 3>(1, 3 * N) = dH(N, 1) * a2.transpose();
+    B.template block<1, 3>(2, 3 * N) = (dH(N, 0) * a2 + dH(N, 1) * a1).transpose();
+  }
+}
+
+/// K_NM += w n^αβ H_N,α H_M,β I₃: the geometric stiffness of the stress resultant n.
+template <int NN, typename Dh>
+void add_geometric_stiffness(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K) {
+  for (int N = 0; N < NN; ++N)
+    for (int M = 0; M < NN; ++M) {
+      const double s = n[0] * dH(N, 0) * dH(M, 0) + n[1] * dH(N, 1) * dH(M, 1) +
+                       n[2] * (dH(N, 0) * dH(M, 1) + dH(N, 1) * dH(M, 0));
+      K.template block<3, 3>(3 * N, 3 * M).diagonal().array() += w * s;
+    }
+}
+
 template <int NN>
 double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                          const std::array<Vec3, NN>& x, MembraneVec<NN>& R, MembraneMat<NN>* K) {
@@ -86,20 +108,11 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
     // Green strain against the stored reference metric A_αβ.
     e = green_strain(p.A, g1, g2);
     energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
-    for (int N = 0; N < NN; ++N) {
-      B.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * g1.transpose();
-      B.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * g2.transpose();
-      B.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * g2 + p.dH(N, 1) * g1).transpose();
-    }
+    strain_variation<NN>(p.dH, g1, g2, B);
     R.noalias() += p.w_sqrtA * (B.transpose() * n);
     if (K) {
       K->noalias() += p.w_sqrtA * (B.transpose() * D * B);
-      for (int N = 0; N < NN; ++N)
-        for (int M = 0; M < NN; ++M) {
-          const double s = n[0] * p.dH(N, 0) * p.dH(M, 0) + n[1] * p.dH(N, 1) * p.dH(M, 1) +
-                           n[2] * (p.dH(N, 0) * p.dH(M, 1) + p.dH(N, 1) * p.dH(M, 0));
-          K->template block<3, 3>(3 * N, 3 * M).diagonal().array() += p.w_sqrtA * s;
-        }
+      add_geometric_stiffness<NN>(p.dH, n, p.w_sqrtA, *K);
     }
   }
   return energy;
@@ -130,14 +143,8 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
     const Vec3 e_rate(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // ė = B v
     energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n_el, D_el);
     mat.evaluate(p.A_contra, e + lambda * e_rate, n, D);
-    for (int N = 0; N < NN; ++N) {
-      B.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * g1.transpose();
-      B.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * g2.transpose();
-      B.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * g2 + p.dH(N, 1) * g1).transpose();
-      Bv.template block<1, 3>(0, 3 * N) = p.dH(N, 0) * h1.transpose();
-      Bv.template block<1, 3>(1, 3 * N) = p.dH(N, 1) * h2.transpose();
-      Bv.template block<1, 3>(2, 3 * N) = (p.dH(N, 0) * h2 + p.dH(N, 1) * h1).transpose();
-    }
+    strain_variation<NN>(p.dH, g1, g2, B);
+    strain_variation<NN>(p.dH, h1, h2, Bv);
     R.noalias() += p.w_sqrtA * (B.transpose() * n);
     R_damp.noalias() += p.w_sqrtA * (B.transpose() * (n - n_el));
     if (Ku || Kv) {
@@ -148,12 +155,7 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
           Ku->noalias() += p.w_sqrtA * (BtD * (B + lambda * Bv));
         else
           Ku->noalias() += p.w_sqrtA * (BtD * B);
-        for (int N = 0; N < NN; ++N)
-          for (int M = 0; M < NN; ++M) {
-            const double s = n[0] * p.dH(N, 0) * p.dH(M, 0) + n[1] * p.dH(N, 1) * p.dH(M, 1) +
-                             n[2] * (p.dH(N, 0) * p.dH(M, 1) + p.dH(N, 1) * p.dH(M, 0));
-            Ku->template block<3, 3>(3 * N, 3 * M).diagonal().array() += p.w_sqrtA * s;
-          }
+        add_geometric_stiffness<NN>(p.dH, n, p.w_sqrtA, *Ku);
       }
     }
   }
