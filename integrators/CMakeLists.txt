@@ -6,6 +6,7 @@ add_library(para_integrators
   newmark.cpp
   generalized_alpha.cpp
   central_difference.cpp
+  static_equilibrium.cpp
   spectral.cpp
   gsl_reference.cpp
   sundials/ida_integrator.cpp

@@ -7,6 +7,7 @@
 #include "newmark_system.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
+#include "static_equilibrium.hpp"
 #include "sundials/ida_integrator.hpp"
 #include "sundials/kinsol_solver.hpp"
 
@@ -234,6 +235,46 @@ void register_integrators(Registry<Integrator>& reg) {
           return std::make_unique<GslReference>(q);
         },
         "GSL odeiv2 explicit Runge-Kutta reference (small, non-stiff problems; tight tolerances)");
+  }
+  {
+    const StaticEquilibrium::Params d;
+    reg.add(
+        "static",
+        {ParamSpec::real(
+             "load_ramp", d.load_ramp, 0, 1e12,
+             "pseudo-time over which the load factor rises from 0 to 1 (s; 0: full loads from t0)"),
+         ParamSpec::integer("max_iters", d.max_iters, 2, 100000, "iterations per increment"),
+         ParamSpec::real("residual_tol", d.residual_tol, 0, 1, "||g||_inf <= residual_tol * g_scale (force)")
+             .open_min()
+             .open_max(),
+         ParamSpec::real("increment_tol", d.increment_tol, 0, 1,
+                         "Newton increment ||dx||_inf <= increment_tol * x_scale (length)")
+             .open_min()
+             .open_max(),
+         ParamSpec::integer("max_backtracks", d.max_backtracks, 0, 60,
+                            "halvings of a Newton step before the regularisation is raised"),
+         ParamSpec::real("regularization", d.regularization, 0, 1,
+                         "mu_0 / (max K_ii / max M_ii): the pseudo-transient term mu M of a singular or "
+                         "hard increment")
+             .open_min(),
+         ParamSpec::real("length_floor", d.length_floor, 0, 1e6, "floor of the length scale x_scale (m)")
+             .open_min(),
+         ParamSpec::choice("linear_solver", {"klu", "iterative"}, "klu", "linear solver of K + mu M")
+             .alias("linear")},
+        [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+          StaticEquilibrium::Params p;
+          p.load_ramp = r.real("load_ramp");
+          p.max_iters = r.integer("max_iters");
+          p.residual_tol = r.real("residual_tol");
+          p.increment_tol = r.real("increment_tol");
+          p.max_backtracks = r.integer("max_backtracks");
+          p.regularization = r.real("regularization");
+          p.length_floor = r.real("length_floor");
+          return std::make_unique<StaticEquilibrium>(p, make_linear_solver(r.choice("linear_solver")));
+        },
+        "quasi-static continuation (--static): the equilibrium at every pseudo-time t, load factor "
+        "ramped over load_ramp, Newton with a pseudo-transient regularisation K + mu M (docs/integrators.md "
+        "7)");
   }
   reg.alias("genalpha", "generalized_alpha");
   reg.alias("central", "central_difference");

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/mount.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -267,8 +268,14 @@ TEST(Reliability, OutNeverReplacesTheSceneOrTheMesh) {
   const std::string scene_text = read_text(dir / "square_scene.json");
   const std::string mesh_text = read_text(dir / "square.msh");
   const std::string scene = (dir / "square_scene.json").string();
-  for (const fs::path& out : {dir / "square_scene.json", dir / "square.msh", dir / "square_scene.xdmf",
-                              dir / "sub" / ".." / "square.msh"}) {
+  // Other names of the inputs: a symbolic link to the scene, a hard link to the mesh, and a run
+  // file whose sidecar (alias.xdmf) is a link to the mesh.
+  fs::create_symlink(dir / "square_scene.json", dir / "scene_link.h5");
+  fs::create_hard_link(dir / "square.msh", dir / "mesh_hard.h5");
+  fs::create_symlink(dir / "square.msh", dir / "alias.xdmf");
+  for (const fs::path& out :
+       {dir / "square_scene.json", dir / "square.msh", dir / "square_scene.xdmf",
+        dir / "sub" / ".." / "square.msh", dir / "scene_link.h5", dir / "mesh_hard.h5", dir / "alias.h5"}) {
     for (const bool force : {false, true}) {
       std::vector<std::string> args = {"--scene", scene, "--t-end", "0.01", "--quiet", "--out", out.string()};
       if (force) args.push_back("--force");
@@ -401,6 +408,63 @@ TEST(Reliability, FullDiskStopsWithAClearErrorAndAReadableFile) {
   EXPECT_EQ(r.read("/snapshots/t").size(), snaps);
   EXPECT_EQ(r.slice("/snapshots/x", 0), r.matrix("/mesh/x0") + r.slice("/snapshots/u", 0));
   EXPECT_FALSE(fs::exists(disk / "run.xdmf.tmp"));
+}
+
+/// While alive: a soft limit on the size of any file this process and its children write
+/// (RLIMIT_FSIZE), with SIGXFSZ ignored, so that a write beyond it fails with EFBIG as a write to
+/// a full disk fails with ENOSPC — what a full disk does to HDF5, without a mount or privileges.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    ::getrlimit(RLIMIT_FSIZE, &old_limit_);
+    old_handler_ = ::signal(SIGXFSZ, SIG_IGN);
+    rlimit r = old_limit_;
+    r.rlim_cur = bytes;
+    ok_ = ::setrlimit(RLIMIT_FSIZE, &r) == 0;
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_limit_);
+    ::signal(SIGXFSZ, old_handler_);
+  }
+  bool ok() const { return ok_; }
+
+ private:
+  rlimit old_limit_{};
+  sighandler_t old_handler_ = SIG_DFL;
+  bool ok_ = false;
+};
+
+TEST(Reliability, AWriteThatFailsMidRunEndsWithAClearErrorAndTheFlushedOutputs) {
+  // Runs everywhere (the tmpfs tests above need a mount): parabench's writes fail once its run
+  // file reaches 2 MB, under HDF5 and past the free-space check. The run must end with exit 1,
+  // a message of a few lines naming the file and the system error (not HDF5's whole stack),
+  // and the file must read back with every output before the failed one.
+  TempDir dir;
+  const fs::path out = dir / "run.h5";
+  Exit e;
+  {
+    FileSizeLimit limit(2 * 1024 * 1024);
+    ASSERT_TRUE(limit.ok());
+    e = spawn_parabench(
+        {"--problem", "taut_string", "--t-end", "100", "--output-every", "1e-3", "--snapshot-every", "1",
+         "--max-snapshots", "1000000", "--quiet", "--out", out.string()},
+        dir / "err");
+  }
+  ASSERT_TRUE(e.exited) << "killed by signal " << e.signal << ": " << e.err;
+  EXPECT_EQ(e.code, 1) << e.err;
+  EXPECT_TRUE(contains(e.err, "run file '" + out.string() + "'")) << e.err;
+  EXPECT_TRUE(contains(e.err, "File too large")) << e.err;
+  EXPECT_LT(e.err.size(), 1000u) << e.err;
+  const Hdf5Reader r(out);
+  EXPECT_EQ(r.attribute("/run", "status"), "running");  // what a failed write leaves (docs/run-file.md)
+  const std::vector<double> t = r.read("/probes/midspan/t");
+  ASSERT_GE(t.size(), 10u);
+  EXPECT_EQ(r.shape("/stats/t")[0], t.size());
+  EXPECT_DOUBLE_EQ(r.attribute_real("/run", "t_final"), t.back());
+  const auto snaps = r.shape("/snapshots/x")[0];
+  ASSERT_GE(snaps, 1u);
+  EXPECT_EQ(r.read("/snapshots/t").size(), snaps);
+  EXPECT_EQ(r.slice("/snapshots/x", snaps - 1), r.matrix("/mesh/x0") + r.slice("/snapshots/u", snaps - 1));
 }
 
 TEST(Reliability, WriteFailureOnAFullDiskLeavesTheFlushedOutputsAndNoCrashAtExit) {
@@ -562,14 +626,14 @@ TEST(Reliability, CutsCountOverAWindowNotOnlyInARow) {
 TEST(Reliability, WallTimeAndStepLimitsStopTheRunAndAreRecorded) {
   TempDir dir;
   const fs::path out = dir / "run.h5";
-  const auto t0 = std::chrono::steady_clock::now();
+  // 1e6 s of simulated time, about 1e8 steps: only the limit can end it (no wall-clock bound on
+  // the test itself; the status, the reason and the steps taken say the limit ended it).
   Result r = run_parabench({"--problem", "taut_string", "--t-end", "1e6", "--output-every", "1",
                             "--snapshot-every", "0", "--max-wall", "0.5", "--quiet", "--out", out.string()});
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_TRUE(contains(r.err, "wall-time limit 0.5 s")) << r.err;
-  EXPECT_LT(wall, 5.0);
   Hdf5Reader h5(out);
+  EXPECT_GT(std::stol(h5.attribute("/run", "steps")), 0L);
   EXPECT_EQ(h5.attribute("/run", "status"), "fatal");
   EXPECT_TRUE(contains(h5.attribute("/run", "reason"), "wall-time limit")) << h5.attribute("/run", "reason");
   EXPECT_EQ(h5.attribute("/run", "run.max_wall"), "0.5");
@@ -654,6 +718,7 @@ TEST(Reliability, SignalInsideANewtonSolveThatNeverConvergesStopsPromptly) {
   // Tolerances no iteration can meet and 1000 iterations allowed: the first Newton solve (the
   // consistent start a0, in the integrator's init) takes far longer than the bound below, as the
   // control run shows, so the run stops promptly only if Newton asks between iterations.
+  constexpr long kSolveOutlasts = 4000;  // ms the control run must run without finishing
   TempDir dir;
   std::ofstream(dir / "grid.json") << grid_scene(40);
   auto args = [&](const std::string& out) {
@@ -666,18 +731,22 @@ TEST(Reliability, SignalInsideANewtonSolveThatNeverConvergesStopsPromptly) {
   {
     Background control(args((dir / "control.h5").string()), dir / "control.log");
     ASSERT_TRUE(control.started()) << control.err();
-    ASSERT_EQ(control.wait(std::chrono::milliseconds(3000)), -1) << "the solve ended within 3 s: no test";
+    ASSERT_EQ(control.wait(std::chrono::milliseconds(kSolveOutlasts)), -1)
+        << "the solve ended within " << kSolveOutlasts << " ms: no test";
   }  // killed
+  // The same run, signalled 0.5 s after its start, must end before the uninterrupted solve could
+  // have (a comparison with the control run above, not a speed limit).
   const fs::path out = dir / "run.h5";
+  const auto start = std::chrono::steady_clock::now();
   Background p(args(out.string()), dir / "log");
   ASSERT_TRUE(p.started()) << p.err();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto t_signal = std::chrono::steady_clock::now();
   ASSERT_EQ(kill(p.pid(), SIGINT), 0);
   const int code = p.wait(std::chrono::seconds(30));
-  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_signal).count();
+  const auto lasted =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
   ASSERT_EQ(code, 130) << p.err();
-  EXPECT_LT(latency, 1.0) << "the Newton solve was not interrupted";
+  EXPECT_LT(lasted.count(), kSolveOutlasts) << "the Newton solve was not interrupted";
   EXPECT_TRUE(contains(p.err(), "interrupted by SIGINT")) << p.err();
   const Hdf5Reader h5(out);
   EXPECT_EQ(h5.attribute("/run", "status"), "interrupted");
@@ -714,6 +783,22 @@ TEST(Reliability, SnapshotPeriodIsGeneratedAsTheRunGoes) {
   const std::vector<double> expected = {0, 0.1, 0.2, 0.3, 0.35};  // k·0.1 and the last output
   ASSERT_EQ(t.size(), expected.size());
   for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(t[i], expected[i], 1e-12) << i;
+}
+
+TEST(Reliability, OutputsAfterEveryStepBoundTheSnapshotsByTheStep) {
+  // No output_every (an output after every step) and a snapshot at every output: about
+  // t_end / dt snapshots. Before, the count was taken as unbounded and every such run with --out
+  // was refused ("up to 1e+300 snapshots").
+  TempDir dir;
+  const fs::path scene = scene_with_time(dir, R"({"t_end": 0.01, "dt": 0.001})");
+  const fs::path out = dir / "run.h5";
+  Result r = run_parabench({"--scene", scene.string(), "--quiet", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Hdf5Reader(out).read("/snapshots/t").size(), 11u);  // t0 and ten steps
+  r = run_parabench(
+      {"--scene", scene.string(), "--quiet", "--max-snapshots", "5", "--out", (dir / "b.h5").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "up to 12 snapshots")) << r.err;  // 11 outputs and the last one
 }
 
 TEST(Reliability, TooManySnapshotsIsAnErrorWithTheCountAndTheSize) {

@@ -167,6 +167,52 @@ INSTANTIATE_TEST_SUITE_P(
                     Scheme{"central_difference", {"--safety", "0.5"}}),
     [](const testing::TestParamInfo<Scheme>& i) { return i.param.name + std::to_string(i.index); });
 
+TEST(Restart, ARunInTheMiddleOfACutBackContinuesBitForBit) {
+  // Newton limited to 2 iterations at one step per output: a quarter of the steps fail and are
+  // cut to half. At T/2 the run is on a halved step, so the continuation must take the saved
+  // step size and cut-back counters (not the nominal step) to repeat the uninterrupted run.
+  const Scheme s{"newmark", {"--dt", "0.000244140625", "--max-iters", "2"}};
+  TempDir dir;
+  ASSERT_EQ(run_parabench(args_for(s, kT, dir / "whole.h5")).code, 0);
+  ASSERT_EQ(run_parabench(args_for(s, kHalf, dir / "half.h5")).code, 0);
+  const Result rest = run_parabench(
+      {"--restart", dir / "half.h5", "--t-end", "0.01953125", "--out", dir / "rest.h5", "--quiet"});
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const Hdf5Reader half(dir / "half.h5"), whole(dir / "whole.h5"), rr(dir / "rest.h5");
+  double h_at_half = 0;
+  for (const char* slot : {"/checkpoint/slot0", "/checkpoint/slot1"})
+    if (half.attribute_real(slot, "t") == kHalf) h_at_half = half.attribute_real(slot, "h");
+  EXPECT_EQ(h_at_half, 0.000244140625 / 2) << "the case must stop on a cut step";
+  EXPECT_GT(std::stol(whole.attribute("/run", "rejected")), 10L);
+  const Rows w = read_rows(dir / "whole.h5"), r = read_rows(dir / "rest.h5");
+  expect_same_rows(w, r, 0, "the restarted half");
+  EXPECT_EQ(r.t.back(), kT);
+  EXPECT_EQ(whole.attribute("/run", "steps"), rr.attribute("/run", "steps"));
+  EXPECT_EQ(whole.attribute("/run", "rejected"), rr.attribute("/run", "rejected"));
+}
+
+TEST(Restart, ARestartedRunCanItselfBeRestarted) {
+  // T/4 → T/2 → T in two restarts: the same rows as one run to T (the counters carry over twice).
+  const Scheme s{"newmark", {"--dt", "0.00006103515625", "--gamma", "0.6"}};
+  TempDir dir;
+  ASSERT_EQ(run_parabench(args_for(s, kT, dir / "whole.h5")).code, 0);
+  ASSERT_EQ(run_parabench(args_for(s, kHalf / 2, dir / "quarter.h5")).code, 0);
+  Result r = run_parabench(
+      {"--restart", dir / "quarter.h5", "--t-end", "0.009765625", "--out", dir / "half.h5", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_parabench(
+      {"--restart", dir / "half.h5", "--t-end", "0.01953125", "--out", dir / "rest.h5", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Rows w = read_rows(dir / "whole.h5");
+  expect_same_rows(w, read_rows(dir / "half.h5"), 0, "the second quarter");
+  expect_same_rows(w, read_rows(dir / "rest.h5"), 0, "the second half");
+  const Hdf5Reader rw(dir / "whole.h5"), rr(dir / "rest.h5");
+  EXPECT_EQ(rw.attribute("/run", "steps"), rr.attribute("/run", "steps"));
+  EXPECT_EQ(rr.attribute("/run", "restart.t"), "0.009765625");
+  const std::size_t n_w = rw.shape("/snapshots/u")[0], n_r = rr.shape("/snapshots/u")[0];
+  EXPECT_EQ(rw.slice("/snapshots/u", n_w - 1), rr.slice("/snapshots/u", n_r - 1));
+}
+
 TEST(Restart, SceneWithEveryLoadContinuesBitForBit) {
   // tests/data/square_scene.json (Gmsh mesh, follower pressure and a nodal load on schedules,
   // a cut-length schedule, drag with wind, a damping ramp). (Its Newton force scale f_ref is the

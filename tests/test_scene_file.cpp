@@ -519,6 +519,23 @@ TEST(SceneFile, BadMeshReferences) {
                  "10}", "probes.p", {"node tag 10", "in no membrane, cable or point mass"});
 }
 
+TEST(SceneFile, DuplicateMeshElementsAreErrors) {
+  // A Gmsh element on the nodes of an earlier one (turned over, or a line given b -> a) would
+  // count its stiffness, mass and pressure twice: refused, naming both elements.
+  const std::string square = json::read_text_file(data_path("square.msh"));
+  const std::string tri =
+      write("dup_tri.msh",
+            edited(square, {{"8 14 1 30", "8 15 1 30"},
+                            {"2 1 2 2\n11 1 5 7\n12 1 7 4\n", "2 1 2 3\n11 1 5 7\n12 1 7 4\n14 7 5 1\n"}}));
+  expect_scene_error(mesh_scene(tri), "\"canopy\": \"fabric\"", "mesh.membranes.canopy",
+                     {"expected distinct elements", "Gmsh element 11", "in Gmsh element 14"});
+  const std::string line = write("dup_line.msh", edited(square, {{"8 14 1 30", "8 15 1 30"},
+                                                                 {"1 5 1 4\n", "1 5 1 5\n"},
+                                                                 {"24 4 10\n", "24 4 10\n25 10 1\n"}}));
+  expect_scene_error(mesh_scene(line), "\"lines\": \"line\"", "mesh.cables.lines",
+                     {"expected distinct elements", "Gmsh element 21", "in Gmsh element 25"});
+}
+
 TEST(SceneFile, ModelErrorsOnMeshScenesNameTheGmshTag) {
   // Massless fabric: the edge mid-nodes (tags 5, 7) are only in membranes, so they carry no mass.
   const std::string text =
@@ -571,32 +588,50 @@ TEST(SceneFile, NulInANameIsAnError) {
              "membrane_properties.fab\\x00ric", {"NUL"});
 }
 
-TEST(SceneFile, MessagesCutLongStrings) {
-  // 10 MB strings where names and numbers belong: the message keeps its place and meaning.
-  const std::string big(10'000'000, 'k');
+/// The four long-string cases of MessagesCutLongStrings with strings of n bytes: each must be
+/// refused with a short message that keeps its place and meaning. Returns the seconds the slowest
+/// case took (best of two).
+double seconds_to_refuse_long_strings(std::size_t n) {
+  const std::string big(n, 'k');
+  double slowest = 0;
   auto check = [&](const std::string& text, const std::string& anchor, const std::string& key_path,
                    const std::string& word) {
     const std::string file = write("big.json", text);
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      load_scene_file(file);
-      ADD_FAILURE() << "accepted " << word;
-    } catch (const InputError& e) {
-      const std::string msg = e.what();
-      EXPECT_LT(msg.size(), 600u) << msg.substr(0, 600);
-      const std::string where = file + ":" + place_of(text, anchor) + ": " + key_path;
-      EXPECT_EQ(msg.rfind(where, 0), 0u) << msg.substr(0, 600) << "\nwanted prefix: " << where;
-      EXPECT_NE(msg.find(word), std::string::npos) << msg.substr(0, 600);
+    double best = 1e300;
+    for (int k = 0; k < 2; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      try {
+        load_scene_file(file);
+        ADD_FAILURE() << "accepted " << word;
+      } catch (const InputError& e) {
+        const std::string msg = e.what();
+        EXPECT_LT(msg.size(), 600u) << msg.substr(0, 600);
+        const std::string where = file + ":" + place_of(text, anchor) + ": " + key_path;
+        EXPECT_EQ(msg.rfind(where, 0), 0u) << msg.substr(0, 600) << "\nwanted prefix: " << where;
+        EXPECT_NE(msg.find(word), std::string::npos) << msg.substr(0, 600);
+      }
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+    slowest = std::max(slowest, best);
   };
   check(edited(kInline, {{"\"units\": \"SI\"", "\"" + big + "\": 1"}}), "\"kkk", "kkkk", "unknown key");
   check(edited(kInline, {{"\"property\": \"fabric\"", "\"property\": \"" + big + "\""}}), "\"kkk",
         "membranes[0].property", "unknown membrane property");
-  check(edited(kInline, {{"\"mass\": 2", "\"mass\": 1" + std::string(10'000'000, '0')}}), "10000000000", "",
+  check(edited(kInline, {{"\"mass\": 2", std::string("\"mass\": 1").append(n, '0')}}), "10000000000", "",
         "the range of a double");
   check(edited(kInline, {{"{\"tip\": 4}", "{\"tip\": 4, \"" + big + "\": 4,\n \"" + big + "\": 3}"}}),
         "\"" + big + "\": 3", "", "is repeated");
+  return slowest;
+}
+
+TEST(SceneFile, MessagesCutLongStrings) {
+  // 1 MB and 10 MB strings where names and numbers belong (a 10 MB key once took seconds: the
+  // "did you mean" distance to every candidate). A complexity check, not a speed limit: ten times
+  // the bytes must cost about ten times as much (a quadratic reader: a hundred times), measured
+  // as a ratio so that the machine's speed and load cancel.
+  const double small = seconds_to_refuse_long_strings(1'000'000);
+  const double large = seconds_to_refuse_long_strings(10'000'000);
+  EXPECT_LT(large, 40 * std::max(small, 1e-3)) << "1 MB: " << small << " s, 10 MB: " << large << " s";
 }
 
 }  // namespace

@@ -61,10 +61,16 @@ TEST(StabilityCheck, TrapezoidalStiffPendulumBlowUpEndsUnstable) {
   EXPECT_EQ(Hdf5Reader(dir / "run.h5").attribute("/run", "status"), "unstable");
 
   // Without the check the same run goes on to t_end and exits 0: the check is what stopped it.
+  // It does not pass silently: the blow-up is flagged in the log (its energy error at the end is
+  // small, relative to the blown-up energy the ledger has seen), and the summary has the ratio.
   args = base;
-  args.push_back("--no-stability-check");
+  args.insert(args.end(), {"--no-stability-check", "--summary", (dir / "unchecked.json").string()});
   const auto unchecked = run_parabench(args);
   EXPECT_EQ(unchecked.code, 0) << unchecked.err;
+  EXPECT_NE(unchecked.err.find("warning: KE + SE reached"), std::string::npos) << unchecked.err;
+  EXPECT_NE(unchecked.err.find("times the energy supplied"), std::string::npos) << unchecked.err;
+  const json::Value su = json::parse_file((dir / "unchecked.json").string());
+  EXPECT_GT(at(at(su, "energy"), "peak_energy_ratio").as_number(), 10.0);
   // A larger factor lets it run further before it trips.
   args = base;
   args.insert(args.end(), {"--unstable-energy-factor", "1e6"});
@@ -164,10 +170,16 @@ TEST(StabilityCheck, CentralDifferenceStepLimit) {
   EXPECT_EQ(file.attribute("/run", "run.dt"), at(p, "run.dt").as_string());
 
   const std::string above = std::to_string(3 * dt_crit);
-  const auto refused = run_parabench(
-      {"--problem", "pendulum", "--integrator", "central", "--dt", above, "--t-end", "0.2", "--quiet"});
+  const auto refused = run_parabench({"--problem", "pendulum", "--integrator", "central", "--dt", above,
+                                      "--t-end", "0.2", "--quiet", "--out", (dir / "refused.h5").string()});
   EXPECT_EQ(refused.code, 2);
   EXPECT_NE(refused.err.find("above the stable step"), std::string::npos) << refused.err;
+  // Known only after init, when the run file exists: it says the run was refused and why (before,
+  // "interrupted"), as the summary does.
+  const Hdf5Reader refused_file(dir / "refused.h5");
+  EXPECT_EQ(refused_file.attribute("/run", "status"), "bad_input");
+  EXPECT_NE(refused_file.attribute("/run", "reason").find("above the stable step"), std::string::npos);
+  EXPECT_EQ(at(json::parse_file((dir / "refused.summary.json").string()), "status").as_string(), "bad_input");
   // dt_policy free runs it, warns above Δt_crit, and the blow-up ends the run as unstable.
   const auto forced = run_parabench({"--problem", "pendulum", "--integrator", "central", "--dt-policy",
                                      "free", "--dt", above, "--t-end", "1", "--quiet"});

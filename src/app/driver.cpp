@@ -31,6 +31,7 @@
 #include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
+#include "static_equilibrium.hpp"
 #include "summary.hpp"
 
 namespace para::app {
@@ -240,9 +241,23 @@ class DriverObserver final : public RunObserver {
         err_ << "parabench: " << e.what() << "\n";  // the writer has abandoned the file; the run goes on
       }
     }
+    if (final_parameters && !summary.cancelled && summary.status == Status::Ok) {
+      verdict = final_parameters(s);  // /run: e.g. static.verdict beside the status
+      if (writer_) {
+        try {
+          writer_->update_parameters(verdict);
+        } catch (const std::exception& e) {
+          err_ << "parabench: " << e.what() << "\n";  // the writer has abandoned the file
+        }
+      }
+    }
     if (writer_) writer_->end(s, with_signal_reason(summary), energy);
     if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
   }
+  /// Parameters computed from the final state of a run that ended Ok (written into /run before
+  /// the file is closed, kept in `verdict`).
+  std::function<ParamSet(const State&)> final_parameters;
+  ParamSet verdict;
   double t_last = 0;
   EnergyLedger ledger;  ///< the run's ledger at its end (not started before)
 
@@ -456,7 +471,11 @@ void print_summary(std::ostream& out, const std::string& integrator, const RunSu
 /// output) and the bytes it would take (u, v, x: 72 bytes a node).
 void check_snapshot_count(const CommandLine& cl, const Setup& su, const RunControl& c, int n_nodes) {
   const double span = c.t_end - su.state.t;
-  const double outputs = c.output_every > 0 ? std::floor(span / c.output_every) + 2 : 1e300;  // steps unknown
+  // Outputs every output_every, or (output_every = 0) after every step: about span / dt of them
+  // (cut-backs add steps; the bound is meant for absurd schedules, not to count exactly).
+  const double outputs = c.output_every > 0 ? std::floor(span / c.output_every) + 2
+                         : c.dt > 0         ? std::ceil(span / c.dt) + 1
+                                            : 1;
   const SnapshotOptions& o = su.snapshots;
   double count = 1;  // the last output
   if (o.every > 0) count += std::ceil(outputs / o.every);
@@ -471,8 +490,8 @@ void check_snapshot_count(const CommandLine& cl, const Setup& su, const RunContr
             count, count * 72.0 * n_nodes / 1e9, n_nodes, limit));
 }
 
-/// --out may not name an input: neither the run file nor its XDMF sidecar may be the scene (or
-/// problem) file or the mesh, even with --force (compared as files: links and other spellings of
+/// --out may not name an input: neither the run file nor its XDMF sidecar may be the scene file
+/// or its mesh, even with --force (compared as files: links and other spellings of
 /// the same path count).
 void check_out_is_not_an_input(const CommandLine& cl, const Setup& su) {
   namespace fs = std::filesystem;
@@ -742,6 +761,13 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
                        "' (neither a run option nor a parameter of integrator '" + integrator +
                        "'; try --help)");
   }
+  // The static continuation: the loads rise over the whole run unless --load-ramp says otherwise.
+  const bool static_solve = integrator == "static";
+  if (static_solve && find_spec(specs, "load_ramp") >= 0 &&
+      std::none_of(iparams.begin(), iparams.end(), [&](const auto& kv) {
+        return find_spec(specs, kv.first) == find_spec(specs, "load_ramp");
+      }))
+    iparams["load_ramp"] = format_param(cl.t_end.value_or(su.span.t_end) - su.state.t);
   const ResolvedParams ir =
       with_option("--integrator " + integrator, [&] { return integrators().resolve(integrator, iparams); });
   std::unique_ptr<Integrator> integ = integrators().make(integrator, iparams);
@@ -750,6 +776,11 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   c.t_end = cl.t_end.value_or(su.span.t_end);
   c.dt = cl.dt.value_or(su.span.dt);
   c.output_every = cl.output_every.value_or(su.span.output_every);
+  if (static_solve) {
+    // Increments, not time steps: a tenth of the run by default, an output after each.
+    c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);
+    c.output_every = cl.output_every.value_or(c.dt);
+  }
   if (!(c.dt > 0)) throw InputError("--dt: required (the scene file gives no time.dt)");
   if (cp) {
     // The step as the run used it (central difference: safety * dt_crit found at its t0).
@@ -767,6 +798,9 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
     throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
                      format_param(su.state.t) + " s");
   apply_run_limits(cl, c);
+  // At rest there is no kinetic energy to blow up, and the ledger's W_ext (the full loads' work)
+  // is not the work of the ramped loads: the equilibrium residual is the static run's check.
+  if (static_solve) c.stability.enabled = false;
   c.checkpoint_every = cl.checkpoint_every.value_or(0.0);
 
   RunInfo info = make_run_info(su.name, su.params, *integ, c);
@@ -864,7 +898,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
                     report_interrupted_init(io, writer.get(), cl.out), RunSummary{}, nullptr);
     const std::string why = init_failure(integrator, st, counter.init_note());
     io.err << "parabench: " << why << "\n";
-    if (writer) writer->interrupt(why);
+    if (writer) writer->interrupt(why, "init_failed");
     return finish("init_failed", why, 1, RunSummary{}, nullptr);
   }
   // The integrator's own step limit (central difference: safety · Δt_crit), known after init():
@@ -883,7 +917,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
                               format_param(limit) + " s of integrator " + integrator + " (" +
                               stable_step_origin(counter) + ")";
       io.err << "parabench: " << why << "\n";
-      if (writer) writer->interrupt(why);
+      if (writer) writer->interrupt(why, "bad_input");
       return finish("bad_input", why, 2, RunSummary{}, nullptr);
     }
     // Uniform steps: the largest step ≤ the limit that divides the output interval, so that no step
@@ -924,6 +958,23 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
              << "\n";
   }
   DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get(), qoi.get());
+  if (const auto* st = dynamic_cast<const StaticEquilibrium*>(integ.get())) {
+    // The verdict of a static run: the load factor reached and the residual at full load,
+    // ‖r(t, u, 0, 0)‖∞ / ‖F_ext‖∞.
+    obs.final_parameters = [st, &su](const State& s) {
+      const Vec zero = Vec::Zero(su.model->n_dofs());
+      Vec r(su.model->n_dofs());
+      EnergyParts e;
+      su.model->energy_parts(s.t, s.u, zero, e);
+      const double f = std::max(e.f_ext.size() ? e.f_ext.cwiseAbs().maxCoeff() : 0.0, 1.0);  // as --steady
+      const double ratio =
+          su.model->residual(s.t, s.u, zero, zero, r) == Status::Ok ? r.cwiseAbs().maxCoeff() / f : NAN;
+      const double lf = st->load_factor(s.t);
+      return ParamSet{{"static.verdict", lf >= 1.0 ? "converged" : "partial_load"},
+                      {"static.load_factor", format_param(lf)},
+                      {"static.residual_ratio", format_param(ratio)}};
+    };
+  }
   if (cl.steady) {
     obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
     steady_verdict = [&obs] { return obs.steady_verdict(); };
@@ -981,8 +1032,28 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
       return finish("not_converged", "steady state not reached by t_end", 1, summary, &obs.ledger);
     }
   }
+  if (static_solve && summary.status == Status::Ok) {
+    const ParamSet& v = obs.verdict;
+    const bool full = v.at("static.verdict") == "converged";
+    io.out << "static equilibrium: " << (full ? "converged" : "PARTIAL LOAD")
+           << " at t = " << format_param(summary.t_final) << " s, load factor " << v.at("static.load_factor")
+           << " (|r(u, 0, 0)|/|F_ext| = " << v.at("static.residual_ratio") << " at full load) after "
+           << summary.steps << " increments\n";
+    for (const auto& [k, value] : v) info.parameters[k] = value;
+    if (!full) {
+      io.err << "parabench: the load ramp (" << ir.as_param_set().at("load_ramp")
+             << " s) did not end by t_end: the final state is at load factor " << v.at("static.load_factor")
+             << "\n";
+      return finish("not_converged", "static: the load ramp did not end by t_end", 1, summary, &obs.ledger);
+    }
+  }
   if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";
-  if (obs.ledger.started() && obs.ledger.energy_error() > cl.energy_tol)
+  if (!static_solve && cl.no_stability_check && summary.peak_energy_ratio > c.stability.energy_factor)
+    io.err << "parabench: warning: KE + SE reached " << fmt("%.3g", summary.peak_energy_ratio)
+           << " times the energy supplied (a blow-up; with the stability check off the run went on: the "
+              "check would have stopped it at "
+           << format_param(c.stability.energy_factor) << ")\n";
+  if (!static_solve && obs.ledger.started() && obs.ledger.energy_error() > cl.energy_tol)
     io.err << "parabench: warning: energy error " << fmt("%.3g", obs.ledger.energy_error())
            << " at the end exceeds --energy-tol " << format_param(cl.energy_tol)
            << fmt(" (balance %.4g J against the largest energy %.4g J)", obs.ledger.balance(),

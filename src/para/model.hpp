@@ -5,6 +5,7 @@
 /// on one sparsity pattern fixed at set-up, plus the consistent and lumped mass. A Model knows
 /// elements, loads and assembly; it knows nothing about time stepping. Implementations list the
 /// terms they leave out of J. Models keep work buffers: one Model serves one caller at a time.
+#include <string>
 #include <vector>
 
 #include "para/sparse/sparsity.hpp"
@@ -66,9 +67,27 @@ class Model {
     const Status s = residual(t, u, v, a, r);
     return s == Status::Ok ? jacobian(t, u, v, a, c, J) : s;
   }
+  /// The static residual of a load-stepping continuation (integrators/static_equilibrium.hpp):
+  ///   g(u) = r(t, u, 0, 0) with the external loads (gravity, nodal loads, pressure) scaled by
+  ///   load_factor, i.e. R(u) − load_factor (F_p(t, u) + F_g + F_nodal(t))
+  /// (drag and damping vanish at rest; cut-length schedules are taken at t), and, if J is given,
+  /// J = c.c_u ∂g/∂u + c.c_a M (c.c_v is not used). The default evaluates residual() and
+  /// jacobian() at v = a = 0 and accepts load_factor = 1 only (Fatal otherwise): models whose
+  /// loads cannot be scaled.
+  virtual Status static_residual(double t, double load_factor, const Vec& u, JacobianCoeffs c, Vec& g,
+                                 PatternMatrix* J) const {
+    if (load_factor != 1.0) return Status::Fatal;
+    const Vec zero = Vec::Zero(u.size());
+    const Status s = residual(t, u, zero, zero, g);
+    if (s != Status::Ok || !J) return s;
+    c.c_v = 0;
+    return jacobian(t, u, zero, zero, c, *J);
+  }
   /// Energy parts at (t, u, v) for the §9 ledger (vectors are resized on first use only).
   virtual void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const = 0;
   virtual ModelFeatures features() const { return {}; }
+  /// What unknown `dof` is, for messages ("node 12 z"; the default: "DOF 7").
+  virtual std::string dof_name(int dof) const { return "DOF " + std::to_string(dof); }
   /// Corners of the model's schedules (pressure, damping, cut lengths): stop times for IDA.
   virtual std::vector<double> schedule_breakpoints() const { return {}; }
 };

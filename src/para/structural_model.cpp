@@ -564,6 +564,25 @@ Status StructuralModel::residual_and_jacobian(double t, const Vec& u, const Vec&
   return assemble(t, u, v, a, out);
 }
 
+std::string StructuralModel::dof_name(int dof) const {
+  if (dof < 0 || dof >= n_dofs()) return "DOF " + std::to_string(dof);
+  const auto [node, component] = dofs_.owner(dof);
+  return "node " + std::to_string(node) + " " + "xyz"[component];
+}
+
+Status StructuralModel::static_residual(double t, double load_factor, const Vec& u, JacobianCoeffs c, Vec& g,
+                                        PatternMatrix* J) const {
+  if (!std::isfinite(load_factor)) return Status::Fatal;
+  if (at_rest_.size() != n_dofs()) at_rest_ = Vec::Zero(n_dofs());
+  c.c_v = 0;
+  Outputs out;
+  out.r = &g;
+  out.c = &c;
+  out.J = J;
+  out.load_factor = load_factor;
+  return assemble(t, u, at_rest_, at_rest_, out);
+}
+
 void StructuralModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const {
   Outputs out;
   out.e = &e;
@@ -579,17 +598,18 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   const double lambda = s.damping.lambda;
   if (features_.drag || lambda > 0) dofs_.scatter(v, vel_);
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
+  const double lf = out.load_factor;
   for (std::size_t g = 0; g < s.pressure_groups.size(); ++g)
-    pressure_values_[g] = s.pressure_groups[g].pressure * s.pressure_groups[g].factor(t);
+    pressure_values_[g] = lf * s.pressure_groups[g].pressure * s.pressure_groups[g].factor(t);
 
   // Mass, mass damping, gravity and nodal loads (no element loop: M is stored).
   if (out.r) {
     Vec& r = *out.r;
     work_ = a + eta * v;
     mass_.multiply(work_, r);
-    r -= gravity_force_;
+    r -= lf * gravity_force_;
     for (const auto& f : s.nodal_loads) {
-      const double scale = f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0;
+      const double scale = lf * (f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0);
       for (int i = 0; i < 3; ++i)
         if (const int d = dofs_.dof(f.node, i); d >= 0) r[d] -= scale * f.force[i];
     }
@@ -605,9 +625,9 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     mass_.multiply(v, e.f_damp);
     e.kinetic = 0.5 * v.dot(e.f_damp);
     e.f_damp *= eta;
-    e.f_ext = gravity_force_;
+    e.f_ext = lf * gravity_force_;
     for (const auto& f : s.nodal_loads) {
-      const double scale = f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0;
+      const double scale = lf * (f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0);
       for (int i = 0; i < 3; ++i)
         if (const int d = dofs_.dof(f.node, i); d >= 0) e.f_ext[d] += scale * f.force[i];
     }

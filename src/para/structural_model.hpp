@@ -39,8 +39,14 @@ class StructuralModel final : public Model {
                   PatternMatrix& J) const override;
   Status residual_and_jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c, Vec& r,
                                PatternMatrix& J) const override;
+  /// r(t, u, 0, 0) with gravity, nodal loads and pressure scaled by load_factor (and their
+  /// follower-pressure load stiffness with them); J = c_u ∂/∂u + c_a M. Any finite load_factor.
+  Status static_residual(double t, double load_factor, const Vec& u, JacobianCoeffs c, Vec& g,
+                         PatternMatrix* J) const override;
   void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
   ModelFeatures features() const override { return features_; }
+  /// "node N x|y|z" (N: the scene's node index).
+  std::string dof_name(int dof) const override;
   std::vector<double> schedule_breakpoints() const override;
 
   const Scene& scene() const { return scene_; }
@@ -91,6 +97,7 @@ class StructuralModel final : public Model {
     const JacobianCoeffs* c = nullptr;
     PatternMatrix* J = nullptr;
     EnergyParts* e = nullptr;
+    double load_factor = 1.0;  ///< scales gravity, nodal loads and pressure (static continuation)
   };
 
   void validate_and_build();
@@ -129,7 +136,7 @@ class StructuralModel final : public Model {
 
   // Work buffers (sized at set-up; a model serves one caller at a time).
   mutable Eigen::Matrix3Xd x_, vel_, acc_;
-  mutable Vec work_, schedule_values_, pressure_values_;
+  mutable Vec work_, schedule_values_, pressure_values_, at_rest_;
 };
 
 }  // namespace para

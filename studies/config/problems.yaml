@@ -66,8 +66,10 @@ problems:
     tiers:
       quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, cpu_limit: 60,
-             reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
+      # 150 s: the α runs of γ = 0.7 and ρ∞ = 0.5 take 40-60 s CPU and sat at a 60 s limit, so
+      # whether they completed depended on the machine's load; the reference keeps its 240 s.
+      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, cpu_limit: 150,
+             reference: {integrator: newmark_0.6, level: 16, check_level: 8, cpu_limit: 240}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
     qois: [inflation_time, peak_line_tension, path_angle]

@@ -40,7 +40,7 @@ int parse_count(const std::string& opt, const std::string& text) {
 
 bool is_flag(const std::string& k) {
   return k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
-         k == "no_stability_check";
+         k == "no_stability_check" || k == "static";
 }
 
 /// An option's normalized name as typed on a command line: '_' → '-'.
@@ -143,6 +143,10 @@ std::string command_line_usage() {
          "                        the energy supplied (initial + |W_ext| + |W_act|); X > 1, default 10\n"
          "  --no-stability-check  no blow-up detection (a non-finite state still ends the run)\n"
          "  --energy-tol X        flag a final energy error above X (log, summary); default 0.05\n"
+         "  --static              the static equilibrium by Newton with load stepping (integrator 'static':\n"
+         "                        the run's time is the continuation parameter, the loads rise over\n"
+         "                        --load-ramp, default the whole run; --dt the increment, default a tenth\n"
+         "                        of the run; an output after every increment unless --output-every)\n"
          "  --steady              steady-state mode: run the (damped) dynamics until KE and the static\n"
          "                        residual are small (dynamic relaxation), and report whether it converged\n"
          "  --steady-ke-tol X     KE <= X * max(SE, |W_ext|) (default 1e-10)\n"
@@ -183,6 +187,7 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
        : k == "steady" ? c.steady
        : k == "force"  ? c.force
        : k == "smoke"  ? c.smoke
+       : k == "static" ? c.static_solve
                        : c.no_stability_check) = true;
       continue;
     }
@@ -280,6 +285,19 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
   for (const auto& [key, option] : {std::pair{"steady_ke_tol", "--steady-ke-tol"},
                                     std::pair{"steady_residual_tol", "--steady-residual-tol"}})
     if (seen.count(key) && !c.steady) throw InputError(std::string(option) + ": only with --steady");
+  if (c.static_solve) {
+    // --static is the integrator "static"; --integrator static says the same.
+    if (c.steady)
+      throw InputError(
+          "--static and --steady: two ways to the equilibrium (Newton with load stepping, or "
+          "the damped dynamics); give one");
+    if (c.integrator_given && c.integrator != "static")
+      throw InputError("--static and --integrator " + excerpt(c.integrator) +
+                       ": --static solves for the static equilibrium (integrator 'static'), without a time "
+                       "integrator");
+    c.integrator = "static";
+    c.integrator_given = true;
+  }
   if (c.force && c.out.empty())
     throw InputError("--force: only with --out (it lets --out replace a run file)");
   if (c.checkpoint_every && c.out.empty())

@@ -42,7 +42,10 @@ struct CommandLine {
   std::optional<double> unstable_energy_factor;
   /// --energy-tol X (> 0): a final energy error above X is flagged in the log and the summary.
   double energy_tol = 0.05;
-  bool steady = false;                ///< --steady: stop at the steady state (dynamic relaxation)
+  bool steady = false;  ///< --steady: stop at the steady state (dynamic relaxation)
+  /// --static: the quasi-static continuation (integrator "static"; the run's time is the
+  /// continuation parameter).
+  bool static_solve = false;
   double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
   double steady_residual_tol = 1e-6;  ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞
   bool help = false;

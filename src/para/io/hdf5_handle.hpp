@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace para::h5 {
 
@@ -68,18 +69,38 @@ inline void silence_errors() {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 
-/// The current default error stack as text ("H5Dcreate2: unable to create dataset; …"),
-/// outermost call first; clears the stack. Empty if nothing was recorded.
+/// The current default error stack as text, outermost call first and the innermost (where the
+/// system error is) last, the frames between elided ("H5Fflush: unable to flush file's cached
+/// information; …; H5FD__sec2_write: file write failed: errno = 27, error message = 'File too
+/// large'"); clears the stack. Empty if nothing was recorded.
 inline std::string error_stack() {
-  std::string text;
+  std::vector<std::string> frames;
   auto walk = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
-    auto& out = *static_cast<std::string*>(data);
-    if (!out.empty()) out += "; ";
-    out += std::string(e->func_name ? e->func_name : "?") + ": " + (e->desc ? e->desc : "");
+    std::string desc = e->desc ? e->desc : "";
+    // A system call's frame: "file write failed: time = …, filename = …, errno = 27, error
+    // message = 'File too large', buf = …": keep what failed and the errno.
+    if (const auto at = desc.find("errno = "); at != std::string::npos) {
+      const auto colon = desc.find(':');
+      auto end = desc.find("', ", at);
+      end = end == std::string::npos ? desc.size() : end + 1;
+      desc = desc.substr(0, colon == std::string::npos ? 0 : colon) + ": " + desc.substr(at, end - at);
+    }
+    for (char& c : desc)
+      if (c == '\n') c = ' ';
+    static_cast<std::vector<std::string>*>(data)->push_back(std::string(e->func_name ? e->func_name : "?") +
+                                                            ": " + desc);
     return 0;
   };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &text);
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &frames);
   H5Eclear2(H5E_DEFAULT);
+  std::string text;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (frames.size() > 3 && i > 0 && i + 1 < frames.size()) {
+      if (i == 1) text += "; …";
+      continue;
+    }
+    text += (text.empty() ? "" : "; ") + frames[i];
+  }
   return text;
 }
 

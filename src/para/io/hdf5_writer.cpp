@@ -1283,12 +1283,12 @@ void Hdf5Writer::update_parameters(const ParamSet& parameters) {
   }
 }
 
-bool Hdf5Writer::interrupt(std::string_view reason) noexcept {
+bool Hdf5Writer::interrupt(std::string_view reason, std::string_view status) noexcept {
   if (!impl_ || impl_->closed) return false;
   Impl& m = *impl_;
   try {
     if (m.pending.valid && m.space_shortage(true).empty()) m.write_pending_snapshot();
-    put_string(m.run.get(), "status", "interrupted");
+    put_string(m.run.get(), "status", std::string(status));
     put_string(m.run.get(), "reason", std::string(reason));
     m.flush();
   } catch (...) {

@@ -129,9 +129,10 @@ class Hdf5Writer final : public RunObserver {
   /// resolved, e.g. integrator.dt_crit, and the step finally used). Throws InputError on a
   /// reserved name, h5::Error on a write failure.
   void update_parameters(const ParamSet& parameters);
-  /// Marks /run status "interrupted" with `reason` (a signal, an exception) and closes the file.
-  /// Does nothing once closed. Never throws; returns whether the file was marked.
-  bool interrupt(std::string_view reason) noexcept;
+  /// Marks /run status `status` ("interrupted": a signal, an exception; "init_failed" or
+  /// "bad_input": the run ended before its first step) with `reason` and closes the file. Does
+  /// nothing once closed. Never throws; returns whether the file was marked.
+  bool interrupt(std::string_view reason, std::string_view status = "interrupted") noexcept;
 
   /// Writes the quantities of interest into /qoi: per QoI a float64 attribute NAME (NaN: not
   /// reached) and string attributes NAME.unit, NAME.definition, and NAME.known (float64) when the
