@@ -186,6 +186,45 @@ TEST(Static, TheLoadRampIsTheContinuationAndMustEndByTEnd) {
   EXPECT_EQ(at(json::parse_file((dir / "part.json").string()), "status").as_string(), "not_converged");
 }
 
+TEST(Static, TwoStagesOwnWeightThenAShortenedLineInOneRun) {
+  // A 2 kg mass on a 4 m line of four links (EA = 1000 N, nearly massless), hanging from a fixed
+  // point: its weight rises over [0, 1] (--load-ramp 1), then the schedule shortens the line by
+  // 10 % over [1, 2]. Each link carries W = m g; its true force EA ε l/L0 with the Green strain
+  // ε = (λ² − 1)/2, λ = l/L0, gives EA (λ³ − λ)/2 = W, so the mass hangs at 4 L0 λ below the
+  // support: L0 = 1 m at t = 1, 0.9 m at t = 2.
+  const fs::path dir = fresh_dir("para_test_static_stages");
+  std::ofstream(dir / "line.json") << R"({
+  "nodes": [[0, 0, 0], [0, 0, -1], [0, 0, -2], [0, 0, -3], [0, 0, -4]],
+  "cable_properties": {"line": {"EA": 1000, "linear_density": 1e-9}},
+  "cables": [{"nodes": [0, 1], "property": "line", "cut_length": "distance", "schedule": "reel"},
+             {"nodes": [1, 2], "property": "line", "cut_length": "distance", "schedule": "reel"},
+             {"nodes": [2, 3], "property": "line", "cut_length": "distance", "schedule": "reel"},
+             {"nodes": [3, 4], "property": "line", "cut_length": "distance", "schedule": "reel"}],
+  "schedules": {"reel": {"times": [0, 1, 2], "values": [1, 1, 0.9]}},
+  "point_masses": [{"node": 4, "mass": 2}],
+  "gravity": [0, 0, -9.81],
+  "fixed": [{"node": 0}],
+  "probes": {"mass": 4},
+  "time": {"t_end": 2, "dt": 0.1}
+})";
+  const fs::path out = dir / "line.h5";
+  const Result r = run_parabench({"--scene", (dir / "line.json").string(), "--static", "--load-ramp", "1",
+                                  "--dt", "0.1", "--output-every", "0.5", "--quiet", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "static equilibrium: converged")) << r.out;
+  const double EA = 1000, W = 2 * 9.81 + 4 * 1e-9 * 9.81;  // the links' own weight: negligible
+  double lambda = 1;
+  for (int k = 0; k < 50; ++k)
+    lambda -= (0.5 * EA * (lambda * lambda * lambda - lambda) - W) / (0.5 * EA * (3 * lambda * lambda - 1));
+  const Hdf5Reader h5(out);
+  const std::vector<double> t = h5.read("/probes/mass/t"), x = h5.read("/probes/mass/x");
+  ASSERT_EQ(t.size(), 5u);  // 0, 0.5, 1, 1.5, 2
+  EXPECT_EQ(t[2], 1.0);
+  EXPECT_NEAR(x[3 * 2 + 2], -4 * 1.0 * lambda, 1e-6);  // own weight, line at full length
+  EXPECT_NEAR(x[3 * 4 + 2], -4 * 0.9 * lambda, 1e-6);  // then shortened by 10 %
+  EXPECT_NEAR(x[3 * 4 + 0], 0.0, 1e-12);               // straight below the support
+}
+
 TEST(Static, AMechanismIsReportedByTheDOFsOfItsMode) {
   // Two links at their cut length in a straight line between fixed ends: in equilibrium, but at
   // zero tension the middle node has no stiffness (a tension-only link at ε = 0 is slack): no
