@@ -384,10 +384,11 @@ class CrossProblem final : public Problem {
   // and rho_inf = 0.2 also run, with 3 to 4 times that error.
   static constexpr const char* kWhyIntegrator =
       "generalized-alpha with rho_inf = 0 (second order, high frequencies annihilated): with the "
-      "default tension-field fabric Newmark gamma >= 0.55 and rho_inf <= 0.5 also open the canopy, but "
-      "rho_inf = 0.25 and 0.5 overshoot the peak line tension 3 to 6 times and gamma = 0.55 to 0.7 cost "
-      "2 to 3 times the CPU; with St Venant-Kirchhoff fabric, which wrinkles at the mesh scale where it "
-      "is compressed, only gamma >= 0.8 and rho_inf <= 0.25 open it (docs/studies.md, wrinkling study); "
+      "default tension-field fabric Newmark gamma >= 0.6 and rho_inf <= 0.5 also open the canopy, but "
+      "rho_inf = 0.25 and 0.5 overshoot the peak line tension 2 to 5 times and gamma = 0.6 costs 1.8 "
+      "times the Newton iterations; with St Venant-Kirchhoff fabric, which wrinkles at the mesh scale "
+      "where it is compressed, only the strongly damped gamma >= 0.8 and rho_inf <= 0.25 open it, slowly "
+      "(docs/studies.md, wrinkling study); "
       "Newton starts from u_n (predictor = displacement): the canopy opens from rest under a pressure "
       "impulse, where the constant-acceleration guess costs 3 times the iterations "
       "(docs/integrators.md 2.9)";

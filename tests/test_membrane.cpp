@@ -447,24 +447,29 @@ TEST(Membrane, KelvinVoigtTensionFieldDampingStressObeysTheLaw) {
 
 /// The Kelvin–Voigt cable (cable_internal_damped): ∂R/∂x and ∂R/∂v against central differences.
 void expect_damped_cable_ok(const Vec3& x1, const Vec3& x2, const CableVec& v, double EA, double L0,
-                            double lambda, bool expect_force, const char* what) {
+                            double lambda, bool expect_force, const char* what, bool tension_only = true) {
   CableVec R, Rd, Rp, Rm, tmp;
   CableMat Ku, Kv, Ku_fd, Kv_fd;
-  const auto resp = cable_internal_damped(x1, x2, v.head<3>(), v.tail<3>(), EA, L0, lambda, R, Rd, &Ku, &Kv);
+  const auto resp = cable_internal_damped(x1, x2, v.head<3>(), v.tail<3>(), EA, L0, lambda, R, Rd, &Ku, &Kv,
+                                          true, tension_only);
   ASSERT_EQ(resp.carries_force, expect_force) << what;
   const double hx = 1e-7, hv = 1e-5;
   for (int j = 0; j < 6; ++j) {
     Vec3 p1 = x1, p2 = x2, m1 = x1, m2 = x2;
     (j < 3 ? p1 : p2)[j % 3] += hx;
     (j < 3 ? m1 : m2)[j % 3] -= hx;
-    cable_internal_damped(p1, p2, v.head<3>(), v.tail<3>(), EA, L0, lambda, Rp, tmp, nullptr, nullptr);
-    cable_internal_damped(m1, m2, v.head<3>(), v.tail<3>(), EA, L0, lambda, Rm, tmp, nullptr, nullptr);
+    cable_internal_damped(p1, p2, v.head<3>(), v.tail<3>(), EA, L0, lambda, Rp, tmp, nullptr, nullptr, true,
+                          tension_only);
+    cable_internal_damped(m1, m2, v.head<3>(), v.tail<3>(), EA, L0, lambda, Rm, tmp, nullptr, nullptr, true,
+                          tension_only);
     Ku_fd.col(j) = (Rp - Rm) / (2 * hx);
     CableVec vp = v, vm = v;
     vp[j] += hv;
     vm[j] -= hv;
-    cable_internal_damped(x1, x2, vp.head<3>(), vp.tail<3>(), EA, L0, lambda, Rp, tmp, nullptr, nullptr);
-    cable_internal_damped(x1, x2, vm.head<3>(), vm.tail<3>(), EA, L0, lambda, Rm, tmp, nullptr, nullptr);
+    cable_internal_damped(x1, x2, vp.head<3>(), vp.tail<3>(), EA, L0, lambda, Rp, tmp, nullptr, nullptr, true,
+                          tension_only);
+    cable_internal_damped(x1, x2, vm.head<3>(), vm.tail<3>(), EA, L0, lambda, Rm, tmp, nullptr, nullptr, true,
+                          tension_only);
     Kv_fd.col(j) = (Rp - Rm) / (2 * hv);
   }
   if (!expect_force) {
@@ -476,7 +481,7 @@ void expect_damped_cable_ok(const Vec3& x1, const Vec3& x2, const CableVec& v, d
     EXPECT_LE((Kv - Kv_fd).cwiseAbs().maxCoeff(), 1e-6 * sv) << what << "\n" << Kv << "\nfd\n" << Kv_fd;
   }
   CableVec R_el;
-  cable_internal(x1, x2, EA, L0, R_el, nullptr);
+  cable_internal(x1, x2, EA, L0, R_el, nullptr, tension_only);
   EXPECT_LE((R - Rd - R_el).cwiseAbs().maxCoeff(), 1e-12 * (R.norm() + R_el.norm())) << what;
   EXPECT_GE(Rd.dot(v), 0.0) << what << ": dissipative";
 }
@@ -511,6 +516,55 @@ TEST(Cable, KelvinVoigtForceAndTangents) {
   cable_internal(x1, x2, EA, 0.98 * l, R_el, &K_el);
   EXPECT_LE((R0 - R_el).norm(), 1e-14 * R_el.norm());
   EXPECT_LE((K0 - K_el).norm(), 1e-14 * K_el.norm());
+}
+
+TEST(Cable, ABarCarriesCompressionWithItsExactTangent) {
+  // tension_only = false: S = EA ε in both signs. Compressed (L0 > l): the end forces push the
+  // nodes apart with N = EA ε l/L0 < 0, R = ∂Π/∂x with Π = ½ EA L0 ε², K = ∂R/∂x (finite
+  // differences), whose geometric part (S/L0) I is negative. In tension it is the cable.
+  const double EA = test::kE * test::kCableArea;
+  const Vec3 x1(0.1, -0.2, 0.3), x2(0.7, 0.2, -0.1);
+  const double l = (x2 - x1).norm();
+  const Vec3 e = (x2 - x1) / l;
+  for (const double L0 : {1.02 * l, l, 0.98 * l}) {
+    CableVec R, Rp, Rm;
+    CableMat K, K_fd;
+    const auto c = cable_internal(x1, x2, EA, L0, R, &K, false);
+    EXPECT_TRUE(c.carries_force);
+    const double eps = (l * l - L0 * L0) / (2 * L0 * L0);
+    EXPECT_NEAR(R.tail<3>().dot(e), EA * eps * l / L0, 1e-12 * EA);
+    EXPECT_LE((R.head<3>() + R.tail<3>()).norm(), 1e-12 * EA);
+    const double h = 1e-7;
+    double scale = 0;
+    for (int j = 0; j < 6; ++j) {
+      Vec3 p1 = x1, p2 = x2, m1 = x1, m2 = x2;
+      (j < 3 ? p1 : p2)[j % 3] += h;
+      (j < 3 ? m1 : m2)[j % 3] -= h;
+      const double Pp = cable_internal(p1, p2, EA, L0, Rp, nullptr, false).energy;
+      const double Pm = cable_internal(m1, m2, EA, L0, Rm, nullptr, false).energy;
+      EXPECT_NEAR(R[j], (Pp - Pm) / (2 * h), 1e-6 * EA) << "L0/l " << L0 / l << " R_" << j;
+      K_fd.col(j) = (Rp - Rm) / (2 * h);
+      scale = std::max(scale, K_fd.col(j).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LE((K - K_fd).cwiseAbs().maxCoeff(), 1e-6 * scale) << "L0/l " << L0 / l;
+    if (L0 > l) {
+      EXPECT_LT(c.tension, 0.0);
+      EXPECT_LT(K(1, 1) - (EA / (L0 * L0 * L0)) * (x2 - x1)[1] * (x2 - x1)[1], 0.0);  // (S/L0) < 0
+      CableVec Rc;
+      EXPECT_FALSE(cable_internal(x1, x2, EA, L0, Rc, nullptr).carries_force);  // the cable: slack
+    } else if (L0 < l) {
+      CableVec Rc;
+      CableMat Kc;
+      cable_internal(x1, x2, EA, L0, Rc, &Kc);
+      EXPECT_EQ(R, Rc);
+      EXPECT_EQ(K, Kc);
+    }
+  }
+  // With Kelvin–Voigt damping: the total force S = EA (ε + λ ε̇) has no cutoff; ∂/∂x, ∂/∂v exact.
+  CableVec v;
+  v << 0.3, -1.2, 0.7, -0.4, 0.9, 1.1;
+  expect_damped_cable_ok(x1, x2, v, EA, 1.02 * l, 1e-3, true, "bar, compressed", false);
+  expect_damped_cable_ok(x1, x2, CableVec(-v), EA, 1.02 * l, 1e-3, true, "bar, compressed, reversed", false);
 }
 
 }  // namespace

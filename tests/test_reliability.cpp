@@ -634,6 +634,7 @@ TEST(Reliability, WallTimeAndStepLimitsStopTheRunAndAreRecorded) {
   EXPECT_TRUE(contains(r.err, "wall-time limit 0.5 s")) << r.err;
   Hdf5Reader h5(out);
   EXPECT_GT(std::stol(h5.attribute("/run", "steps")), 0L);
+  EXPECT_DOUBLE_EQ(h5.read("/probes/midspan/t").back(), h5.attribute_real("/run", "t_final"));
   EXPECT_EQ(h5.attribute("/run", "status"), "fatal");
   EXPECT_TRUE(contains(h5.attribute("/run", "reason"), "wall-time limit")) << h5.attribute("/run", "reason");
   EXPECT_EQ(h5.attribute("/run", "run.max_wall"), "0.5");
@@ -647,6 +648,9 @@ TEST(Reliability, WallTimeAndStepLimitsStopTheRunAndAreRecorded) {
   EXPECT_TRUE(contains(r.err, "step limit 7")) << r.err;
   const Hdf5Reader h5s(dir / "steps.h5");
   EXPECT_EQ(h5s.attribute("/run", "steps"), "7");
+  // The state reached is the file's last output (7 steps of 1e-4 s, between the 2e-4 s outputs).
+  EXPECT_DOUBLE_EQ(h5s.read("/probes/midspan/t").back(), h5s.attribute_real("/run", "t_final"));
+  EXPECT_NEAR(h5s.attribute_real("/run", "t_final"), 7e-4, 1e-12);
   EXPECT_EQ(h5s.attribute("/run", "run.min_dt"), "1e-06");
   EXPECT_EQ(h5s.attribute("/run", "run.max_steps"), "7");
   EXPECT_EQ(run_parabench({"--problem", "taut_string", "--min-dt", "1", "--quiet"}).code, 2);  // > dt

@@ -225,6 +225,76 @@ TEST(Static, TwoStagesOwnWeightThenAShortenedLineInOneRun) {
   EXPECT_NEAR(x[3 * 4 + 0], 0.0, 1e-12);               // straight below the support
 }
 
+TEST(Static, ABarInCompressionMatchesItsClosedFormAndACableCannot) {
+  // A bar (tension_only: false) from a fixed node along x, its free end held in y and z and
+  // pushed back by P = 50 N: N = EA ε λ = −P with ε = (λ² − 1)/2, λ = l/L0 < 1. A cable cannot
+  // push back: its only equilibrium is on the other side of the anchor, pulled taut by the load
+  // (N = +P at x = −2 λ_t).
+  const fs::path dir = fresh_dir("para_test_static_bar");
+  auto scene = [&](const char* tension_only) {
+    const fs::path p = dir / (std::string("bar_") + tension_only + ".json");
+    std::ofstream(p) << R"({
+  "nodes": [[0, 0, 0], [2, 0, 0]],
+  "cable_properties": {"strut": {"EA": 1000, "linear_density": 0.5, "tension_only": )"
+                     << tension_only << R"(}},
+  "cables": [{"nodes": [0, 1], "property": "strut", "cut_length": "distance"}],
+  "fixed": [{"node": 0}, {"node": 1, "components": "yz"}],
+  "nodal_loads": [{"node": 1, "force": [-50, 0, 0]}],
+  "probes": {"end": 1},
+  "time": {"t_end": 1, "dt": 0.1}
+})";
+    return p.string();
+  };
+  const Result bar =
+      run_parabench({"--scene", scene("false"), "--static", "--quiet", "--out", (dir / "bar.h5").string()});
+  ASSERT_EQ(bar.code, 0) << bar.out << bar.err;
+  double lambda = 1;
+  for (int k = 0; k < 50; ++k)
+    lambda -=
+        (0.5 * 1000 * (lambda * lambda * lambda - lambda) + 50) / (0.5 * 1000 * (3 * lambda * lambda - 1));
+  const Hdf5Reader h5(dir / "bar.h5");
+  const std::vector<double> x = h5.read("/probes/end/x");
+  EXPECT_NEAR(x[x.size() - 3], 2 * lambda, 1e-9);
+  EXPECT_LT(lambda, 1.0);
+  const Result cable =
+      run_parabench({"--scene", scene("true"), "--static", "--quiet", "--out", (dir / "cable.h5").string()});
+  ASSERT_EQ(cable.code, 0) << cable.err;
+  double lambda_t = 1;
+  for (int k = 0; k < 50; ++k)
+    lambda_t -= (0.5 * 1000 * (lambda_t * lambda_t * lambda_t - lambda_t) - 50) /
+                (0.5 * 1000 * (3 * lambda_t * lambda_t - 1));
+  const std::vector<double> xc = Hdf5Reader(dir / "cable.h5").read("/probes/end/x");
+  EXPECT_NEAR(xc[xc.size() - 3], -2 * lambda_t, 1e-9);
+  // A value that is not a boolean names the key.
+  std::ofstream(dir / "bad.json") << R"({"nodes": [[0, 0, 0], [1, 0, 0]],
+  "cable_properties": {"strut": {"EA": 1000, "linear_density": 0.5, "tension_only": "no"}},
+  "cables": [{"nodes": [0, 1], "property": "strut", "cut_length": "distance"}], "fixed": [{"node": 0}],
+  "time": {"t_end": 1, "dt": 0.1}})";
+  const Result bad = run_parabench({"--scene", (dir / "bad.json").string(), "--quiet"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(contains(bad.err, "cable_properties.strut.tension_only")) << bad.err;
+}
+
+TEST(StaticResidual, ABarInTheAssembledModelHasAnExactJacobian) {
+  // A compressed, rotated bar among cables: the model's J against finite differences, pattern
+  // included (the bar's geometric stiffness is negative).
+  Scene s;
+  s.nodes = {Vec3(0, 0, 0), Vec3(1.0, 0.2, 0.1), Vec3(0.3, 1.1, -0.2)};
+  s.cable_properties.push_back({"bar", 2000, 0.3, 0, 0, false});
+  s.cable_properties.push_back({"cable", 1500, 0.2, 0, 0, true});
+  s.cables.push_back({{0, 1}, 0, 1.1 * (s.nodes[1] - s.nodes[0]).norm(), -1});   // compressed bar
+  s.cables.push_back({{1, 2}, 1, 0.95 * (s.nodes[2] - s.nodes[1]).norm(), -1});  // taut cable
+  s.cables.push_back({{0, 2}, 0, 0.97 * (s.nodes[2] - s.nodes[0]).norm(), -1});  // bar in tension
+  s.fixed.assign(3, {false, false, false});
+  s.fixed[0] = {true, true, true};
+  const StructuralModel m(std::move(s));
+  const Vec u = 0.01 * Vec::LinSpaced(m.n_dofs(), -1, 1);
+  const Vec z = Vec::Zero(m.n_dofs());
+  const auto rep = verify::check_jacobian(m, 0, u, z, z, verify::Wrt::U);
+  EXPECT_LE(rep.rel_error, 1e-6) << rep.worst;
+  EXPECT_EQ(rep.missing_slots, 0);
+}
+
 TEST(Static, AMechanismIsReportedByTheDOFsOfItsMode) {
   // Two links at their cut length in a straight line between fixed ends: in equilibrium, but at
   // zero tension the middle node has no stiffness (a tension-only link at ε = 0 is slack): no

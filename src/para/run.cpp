@@ -211,15 +211,19 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       write_checkpoint();
       break;
     }
+    // A limit ends the run at the state reached, which is written as its last output (as after a
+    // signal), so that the file's last row is the run's t_final.
     if (c.max_steps > 0 && sum.steps >= c.max_steps) {
       sum.status = Status::Fatal;
       sum.reason = "step limit " + std::to_string(c.max_steps) + " reached at t = " + fmt(s.t);
+      if (s.t != t_emitted) emit(last_accepted);
       break;
     }
     if (c.max_wall > 0 &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >= c.max_wall) {
       sum.status = Status::Fatal;
       sum.reason = "wall-time limit " + fmt(c.max_wall) + " s reached at t = " + fmt(s.t);
+      if (s.t != t_emitted) emit(last_accepted);
       break;
     }
     const double target = next_output();

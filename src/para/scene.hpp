@@ -28,6 +28,7 @@ struct CableProperties {
   double linear_density = 0;    ///< ρ_c A_c (kg/m)
   double diameter = 0;          ///< d_c (m), for drag
   double drag_coefficient = 0;  ///< C_D,n of the normal flow (0: no drag)
+  bool tension_only = true;     ///< false: a bar that also carries compression (fe/cable.hpp)
 };
 
 struct MembraneElement {

@@ -391,8 +391,9 @@ void StructuralModel::cable_axial_forces(double t, const Vec& u, Vec& force) con
     const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
     const double l = (x_.col(c.nodes[1]) - x_.col(c.nodes[0])).norm();
     const double strain = 0.5 * (l * l - L0 * L0) / (L0 * L0);
+    const auto& prop = s.cable_properties[c.property];
     force[static_cast<Eigen::Index>(k)] =
-        strain > 0 ? s.cable_properties[c.property].axial_stiffness * strain * l / L0 : 0.0;
+        strain > 0 || !prop.tension_only ? prop.axial_stiffness * strain * l / L0 : 0.0;
   }
 }
 
@@ -455,9 +456,9 @@ void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, co
     const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
     if (lambda > 0)
       cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0,
-                            lambda, R, damp, nullptr, nullptr);
+                            lambda, R, damp, nullptr, nullptr, true, prop.tension_only);
     else
-      cable_internal(x1, x2, prop.axial_stiffness, L0, R, nullptr);
+      cable_internal(x1, x2, prop.axial_stiffness, L0, R, nullptr, prop.tension_only);
     // Mass from the cut length at t = 0, as in the mass matrix (lumped: half to each node).
     const double L00 = c.cut_length * (c.schedule >= 0 ? s.schedules[c.schedule](0.0) : 1.0);
     const double m = prop.linear_density * L00;
@@ -656,7 +657,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     if (lambda > 0) {
       const DampedCableResponse d = cable_internal_damped(
           x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0, lambda, R, damp,
-          cable_K ? &K : nullptr, cable_K ? &Kv : nullptr, out.J && out.c->load_stiffness);
+          cable_K ? &K : nullptr, cable_K ? &Kv : nullptr, out.J && out.c->load_stiffness, prop.tension_only);
       resp = d.elastic;
       carries_force = d.carries_force;
       if (cable_K && carries_force) {
@@ -664,8 +665,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
         K.noalias() += out.c->c_v * Kv;
       }
     } else {
-      resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr);
-      carries_force = resp.taut;
+      resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr, prop.tension_only);
+      carries_force = resp.carries_force;
       if (cable_K) K *= out.c->c_u;
     }
     if (out.r) add_local(*out.r, dofs, R);

@@ -3,7 +3,9 @@
 ///   d = x₂ − x₁, l = |d|, ε = (l² − L0²)/(2L0²), S = EA ε if ε > 0 else 0,
 ///   R₂ = −R₁ = (S/L0) d,  K₂₂ = K₁₁ = −K₁₂ = −K₂₁ = (EA/L0³) d dᵀ + (S/L0) I  (taut only),
 ///   Π = ½ EA L0 ε² (taut),  ∂Π/∂L0 = ½ EA ε² − EA ε l²/L0²  (energy put in by changing L0).
-/// Local DOFs: [x₁, x₂].
+/// With tension_only = false the same element is a bar that also carries compression: S = EA ε
+/// for every ε, and the formulas above hold in both signs (the geometric term (S/L0) I is then
+/// negative: a compressed bar softens transversely and can buckle). Local DOFs: [x₁, x₂].
 #include "para/types.hpp"
 
 namespace para {
@@ -12,22 +14,24 @@ using CableVec = Eigen::Matrix<double, 6, 1>;
 using CableMat = Eigen::Matrix<double, 6, 6>;
 
 struct CableResponse {
-  double strain = 0;   ///< Green strain ε
-  double tension = 0;  ///< S = EA ε⁺ (2nd P-K force, N); the true axial force is S l/L0
-  double energy = 0;   ///< Π (J)
-  double dPi_dL0 = 0;  ///< ∂Π/∂L0 at fixed x (N)
-  bool taut = false;
+  double strain = 0;           ///< Green strain ε
+  double tension = 0;          ///< S = EA ε⁺ (2nd P-K force, N); the true axial force is S l/L0
+  double energy = 0;           ///< Π (J)
+  double dPi_dL0 = 0;          ///< ∂Π/∂L0 at fixed x (N)
+  bool taut = false;           ///< ε > 0
+  bool carries_force = false;  ///< taut, or a bar (tension_only = false)
 };
 
-/// Internal force R and, if K != nullptr, the tangent (overwritten; zero while slack).
+/// Internal force R and, if K != nullptr, the tangent (overwritten; zero while a cable is slack).
 inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, double L0, CableVec& R,
-                                    CableMat* K) {
+                                    CableMat* K, bool tension_only = true) {
   const Vec3 d = x2 - x1;
   const double l2 = d.squaredNorm(), L02 = L0 * L0;
   CableResponse c;
   c.strain = 0.5 * (l2 - L02) / L02;
   c.taut = c.strain > 0;
-  if (!c.taut) {
+  c.carries_force = c.taut || !tension_only;
+  if (!c.carries_force) {
     R.setZero();
     if (K) K->setZero();
     return c;
@@ -60,8 +64,8 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
 /// ε̇ > 0, S ≤ S_el when ε̇ < 0). At λ = 0 this is cable_internal. Local DOFs: [x₁, x₂].
 struct DampedCableResponse {
   CableResponse elastic;       ///< cable_internal's response (strain, S_el, energy, ∂Π/∂L0)
-  double tension = 0;          ///< S = max(0, EA (ε + λ ε̇)) (N)
-  bool carries_force = false;  ///< S > 0
+  double tension = 0;          ///< S = max(0, EA (ε + λ ε̇)) (N); a bar: EA (ε + λ ε̇)
+  bool carries_force = false;  ///< S > 0, or a bar
 };
 
 /// Total force R (elastic + damping), the damping part R_damp, and if Ku/Kv are non-null
@@ -70,15 +74,15 @@ struct DampedCableResponse {
 inline DampedCableResponse cable_internal_damped(const Vec3& x1, const Vec3& x2, const Vec3& v1,
                                                  const Vec3& v2, double EA, double L0, double lambda,
                                                  CableVec& R, CableVec& R_damp, CableMat* Ku, CableMat* Kv,
-                                                 bool rate_term = true) {
+                                                 bool rate_term = true, bool tension_only = true) {
   DampedCableResponse c;
   CableVec R_el;
-  c.elastic = cable_internal(x1, x2, EA, L0, R_el, nullptr);
+  c.elastic = cable_internal(x1, x2, EA, L0, R_el, nullptr, tension_only);
   const Vec3 d = x2 - x1, dv = v2 - v1;
   const double L02 = L0 * L0;
   const double strain_rate = d.dot(dv) / L02;
   const double S = EA * (c.elastic.strain + lambda * strain_rate);
-  c.carries_force = S > 0;
+  c.carries_force = S > 0 || !tension_only;  // a bar: S in both signs, no cutoff
   c.tension = c.carries_force ? S : 0.0;
   const Vec3 f = (c.tension / L0) * d;
   R.head<3>() = -f;

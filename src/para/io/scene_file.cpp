@@ -623,7 +623,8 @@ class SceneBuilder {
       const std::string path = child("cable_properties", v->key(i));
       const Value& p = r_.object(v->items()[i], path, "an object {\"EA\" or \"E\" and \"area\", ...}");
       r_.keys(p, path,
-              {"material", "E", "area", "EA", "density", "linear_density", "diameter", "drag_coefficient"});
+              {"material", "E", "area", "EA", "density", "linear_density", "diameter", "drag_coefficient",
+               "tension_only"});
       CableProperties cp;
       cp.name = v->key(i);
       auto given = [&](const char* k) { return p.find(k) != nullptr; };
@@ -676,6 +677,10 @@ class SceneBuilder {
           r_.fail(*c, child(path, "drag_coefficient"),
                   "expected a \"diameter\" > 0 with a drag coefficient (drag acts on the diameter)");
       }
+      if (const Value* t = p.find("tension_only"))
+        cp.tension_only =
+            r_.boolean(*t, child(path, "tension_only"),
+                       "true (a cable: no compression) or false (a bar: tension and compression)");
       cable_property_names_.push_back(cp.name);
       s_.cable_properties.push_back(std::move(cp));
     }
