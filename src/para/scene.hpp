@@ -20,6 +20,9 @@ struct MembraneProperties {
   double density = 0;         ///< ρ (kg/m³)
   /// Optional constitutive law; St Venant–Kirchhoff from (E, ν, h) when null.
   std::shared_ptr<const MembraneMaterial> material;
+  /// Isotropic prestretch s > 0 of the mesh over the stress-free fabric (1: the mesh is stress-free;
+  /// MembraneGeometry::make).
+  double prestretch = 1.0;
 };
 
 struct CableProperties {

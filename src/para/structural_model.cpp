@@ -136,7 +136,8 @@ void StructuralModel::validate_and_build() {
         for (int i = 0; i < 3; ++i) dofs[3 * N + i] = dofs_.dof(nodes[N], i);
       }
       membrane_slot[e] = static_cast<int>(set.geometry.size());
-      set.geometry.push_back(MembraneGeometry<NN>::make(Y, what));
+      set.geometry.push_back(
+          MembraneGeometry<NN>::make(Y, what, s.membrane_properties[m.property].prestretch));
       set.nodes.push_back(nodes);
       set.dofs.push_back(dofs);
       set.material.push_back(property_material_[m.property]);

@@ -30,7 +30,11 @@ Vec3 green_strain(const Mat2& A, const Vec3& g1, const Vec3& g2) {
 }  // namespace
 
 template <int NN>
-MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, const std::string& where) {
+MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, const std::string& where,
+                                                double prestretch) {
+  if (!(std::isfinite(prestretch) && prestretch > 0))
+    throw InputError(where + ": prestretch must be > 0 (got " + std::to_string(prestretch) + ")");
+  const double s = prestretch, s2 = prestretch * prestretch;
   MembraneGeometry g;
   double h2 = 0;  // squared longest edge: the scale of the degeneracy test
   for (int a = 0; a < NN; ++a) h2 = std::max(h2, (Y[(a + 1) % NN] - Y[a]).squaredNorm());
@@ -49,7 +53,8 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
     A << G1.dot(G1), G1.dot(G2), G1.dot(G2), G2.dot(G2);
     const double sqrtA = G1.cross(G2).norm();
     check(sqrtA, "a quadrature point");
-    g.stiffness[q] = {dH, G1, G2, A, A.inverse(), pt[2] * sqrtA};
+    const Mat2 A0 = A / s2;  // the stress-free metric
+    g.stiffness[q] = {dH, Vec3(G1 / s), Vec3(G2 / s), A0, A0.inverse(), pt[2] * sqrtA / s2};
   }
   for (int q = 0; q < Rule::kLoad; ++q) {
     const auto& pt = Rule::load_points[q];
@@ -57,8 +62,8 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
     base_vectors<NN>(dH, Y, G1, G2);
     const double sqrtA = G1.cross(G2).norm();
     check(sqrtA, "a quadrature point");
-    g.load[q] = {H, dH, pt[2], pt[2] * sqrtA};
-    g.area += pt[2] * sqrtA;
+    g.load[q] = {H, dH, pt[2], pt[2] * sqrtA / s2};
+    g.area += pt[2] * sqrtA / s2;
   }
   if constexpr (NN == 4) {
     // A bow-tie or re-entrant quadrilateral has a corner where the surface normal flips.

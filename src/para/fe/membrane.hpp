@@ -72,7 +72,12 @@ struct MembraneGeometry {
 
   /// Throws InputError (naming `where`) if the element is degenerate or inverted in the
   /// reference configuration (zero or negative √A at a quadrature point or a corner).
-  static MembraneGeometry make(const std::array<Vec3, NN>& Y, const std::string& where);
+  /// `prestretch` s > 0: the mesh Y is the fabric stretched isotropically by s from its stress-free
+  /// (cut) state, whose metric A_αβ/s², base vectors G_α/s and area are what is stored: at u = 0
+  /// the element carries the Green strain ½(s² − 1) in every direction, and its mass and gravity
+  /// come from the stress-free area (ρ h A/s²), as a cable's from its cut length.
+  static MembraneGeometry make(const std::array<Vec3, NN>& Y, const std::string& where,
+                               double prestretch = 1.0);
 };
 
 template <int NN>

@@ -561,7 +561,8 @@ class SceneBuilder {
       const std::string path = child("membrane_properties", v->key(i));
       const Value& p =
           r_.object(v->items()[i], path, "an object {\"E\", \"nu\", \"thickness\", \"density\"}");
-      r_.keys(p, path, {"material", "E", "nu", "thickness", "density", "law", "residual_stiffness"});
+      r_.keys(p, path,
+              {"material", "E", "nu", "thickness", "density", "law", "residual_stiffness", "prestretch"});
       MembraneProperties mp;
       mp.name = v->key(i);
       if (const Value* m = p.find("material")) {
@@ -586,6 +587,9 @@ class SceneBuilder {
       }
       mp.thickness =
           r_.positive(r_.required(p, path, "thickness", "m"), child(path, "thickness"), "a thickness (m)");
+      if (const Value* ps = p.find("prestretch"))
+        mp.prestretch = r_.positive(*ps, child(path, "prestretch"),
+                                    "an isotropic prestretch s > 0 of the mesh over the stress-free fabric");
       read_membrane_law(p, path, mp);
       membrane_property_names_.push_back(mp.name);
       s_.membrane_properties.push_back(std::move(mp));
