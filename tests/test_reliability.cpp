@@ -35,6 +35,7 @@
 #include "para/cli/params.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
+#include "para/io/json.hpp"
 #include "para/run.hpp"
 #include "para/structural_model.hpp"
 #include "problem_registry.hpp"
@@ -653,6 +654,19 @@ TEST(Reliability, WallTimeAndStepLimitsStopTheRunAndAreRecorded) {
   EXPECT_NEAR(h5s.attribute_real("/run", "t_final"), 7e-4, 1e-12);
   EXPECT_EQ(h5s.attribute("/run", "run.min_dt"), "1e-06");
   EXPECT_EQ(h5s.attribute("/run", "run.max_steps"), "7");
+  // A Newton-iteration limit: the same bound on any machine.
+  r = run_parabench(
+      {"--problem", "taut_string", "--max-newton", "50", "--quiet", "--out", (dir / "newton.h5").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.err, "Newton-iteration limit 50")) << r.err;
+  const Hdf5Reader h5n(dir / "newton.h5");
+  EXPECT_EQ(h5n.attribute("/run", "run.max_newton"), "50");
+  const json::Value sn = json::parse_file((dir / "newton.summary.json").string());
+  const double newton = sn.find("counters")->find("newton_iters")->as_number();
+  EXPECT_GE(newton, 50);
+  EXPECT_LT(newton, 50 + 25);  // at most one step (max_iters 25) beyond the limit
+  EXPECT_DOUBLE_EQ(h5n.read("/probes/midspan/t").back(), h5n.attribute_real("/run", "t_final"));
+  EXPECT_EQ(run_parabench({"--problem", "taut_string", "--max-newton", "0", "--quiet"}).code, 2);
   EXPECT_EQ(run_parabench({"--problem", "taut_string", "--min-dt", "1", "--quiet"}).code, 2);  // > dt
   EXPECT_EQ(run_parabench({"--problem", "taut_string", "--max-wall", "-1", "--quiet"}).code, 2);
   EXPECT_EQ(run_parabench({"--problem", "taut_string", "--max-steps", "0", "--quiet"}).code, 2);

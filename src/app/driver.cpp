@@ -73,6 +73,7 @@ void apply_run_limits(const CommandLine& cl, RunControl& c) {
     c.min_dt = *cl.min_dt;
   }
   if (cl.max_steps) c.max_steps = *cl.max_steps;
+  if (cl.max_newton) c.max_newton = *cl.max_newton;
   if (cl.max_wall) c.max_wall = *cl.max_wall;
   c.stability.enabled = !cl.no_stability_check;
   if (cl.unstable_energy_factor) c.stability.energy_factor = *cl.unstable_energy_factor;

@@ -50,6 +50,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   if (c.max_cuts < 0) throw InputError("run: max_cuts must be >= 0");
   if (c.grow_after < 1) throw InputError("run: grow_after must be >= 1");
   if (c.max_steps < 0) throw InputError("run: max_steps must be >= 0");
+  if (c.max_newton < 0) throw InputError("run: max_newton must be >= 0");
   if (!(std::isfinite(c.min_dt) && c.min_dt >= 0 && c.min_dt <= c.dt))
     throw InputError("run: min_dt must be in [0, dt = " + fmt(c.dt) + "] (got " + fmt(c.min_dt) + ")");
   if (!(std::isfinite(c.max_wall) && c.max_wall >= 0))
@@ -216,6 +217,13 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     if (c.max_steps > 0 && sum.steps >= c.max_steps) {
       sum.status = Status::Fatal;
       sum.reason = "step limit " + std::to_string(c.max_steps) + " reached at t = " + fmt(s.t);
+      if (s.t != t_emitted) emit(last_accepted);
+      break;
+    }
+    if (c.max_newton > 0 && sum.totals.newton_iters >= c.max_newton) {
+      sum.status = Status::Fatal;
+      sum.reason = "Newton-iteration limit " + std::to_string(c.max_newton) + " reached at t = " + fmt(s.t) +
+                   " (" + std::to_string(sum.totals.newton_iters) + " iterations)";
       if (s.t != t_emitted) emit(last_accepted);
       break;
     }

@@ -6,7 +6,8 @@
 ///   after grow_after accepted steps in a row at a reduced h → h ← min(2h, dt);
 ///   Fatal, or more than max_cuts cuts in a row, or a cut below min_dt, or more than
 ///   max_cuts_in_window cuts among the last cut_window attempts → stop with the reason;
-///   max_steps accepted steps or max_wall seconds of wall time → stop with the reason.
+///   max_steps accepted steps, max_newton Newton iterations or max_wall seconds of wall time →
+///   stop with the reason.
 /// Cancellation (RunControl::cancelled, asked before every step attempt and, through
 /// Integrator::set_cancel, by Newton before every iteration) ends the run at the last accepted
 /// state, which is passed to the observer as an output if it is not one already.
@@ -70,6 +71,9 @@ struct RunControl {
   int max_cuts = 10;        ///< halvings of the step in a row before the run stops
   int grow_after = 4;       ///< accepted steps in a row at a reduced step before it doubles
   long max_steps = 0;       ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
+  /// Newton-iteration limit over the whole run (0 = none): a bound on the work that, unlike
+  /// max_wall or a CPU-time limit, does not depend on the machine or its load (Fatal).
+  long max_newton = 0;
   /// Smallest step a cut may make (s): a cut below it stops the run (Recoverable). 0: dt·2⁻¹⁰
   /// (the depth max_cuts = 10 halvings reach from dt).
   double min_dt = 0;

@@ -58,6 +58,7 @@ const std::vector<std::string>& restart_options() {
                                                  "summary",
                                                  "quiet",
                                                  "max_steps",
+                                                 "max_newton",
                                                  "max_wall",
                                                  "min_dt",
                                                  "max_snapshots",
@@ -120,6 +121,8 @@ std::string command_line_usage() {
          "  --min-dt S            smallest step a cut-back may make (s); a step failing there stops the\n"
          "                        run (exit 1); default dt * 2^-10\n"
          "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
+         "  --max-newton N        stop the run (exit 1) once it has taken N Newton iterations (a work\n"
+         "                        bound independent of the machine); default none\n"
          "  --max-wall S          stop the run (exit 1) after S seconds of wall time; default none\n"
          "  --max-snapshots N     with --out: refuse a snapshot schedule of more than N snapshots\n"
          "                        (default 10000)\n"
@@ -254,6 +257,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     } else if (k == "max_steps") {
       c.max_steps = parse_count(opt, value);
       if (*c.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
+    } else if (k == "max_newton") {
+      c.max_newton = parse_count(opt, value);
+      if (*c.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
     } else if (k == "out") {
       if (value.empty()) throw InputError("--out: empty file name");
       c.out = value;
@@ -308,12 +314,13 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       if (k == "restart") continue;
       const auto& ok = restart_options();
       if (std::find(ok.begin(), ok.end(), k) == ok.end())
-        throw InputError("--restart: --" + excerpt(dashed(k)) +
-                         " would change the recorded configuration (a restart continues the problem or "
-                         "scene, integrator and parameters recorded in the run file); with --restart only "
-                         "--t-end, --out, --force, --summary, --quiet, --max-steps, --max-wall, --min-dt, "
-                         "--max-snapshots, --snapshot-every, --checkpoint-every, --energy-tol, "
-                         "--no-stability-check, --unstable-energy-factor may be given");
+        throw InputError(
+            "--restart: --" + excerpt(dashed(k)) +
+            " would change the recorded configuration (a restart continues the problem or "
+            "scene, integrator and parameters recorded in the run file); with --restart only "
+            "--t-end, --out, --force, --summary, --quiet, --max-steps, --max-newton, --max-wall, --min-dt, "
+            "--max-snapshots, --snapshot-every, --checkpoint-every, --energy-tol, "
+            "--no-stability-check, --unstable-energy-factor may be given");
     }
   }
   if (c.problem_given && !c.scene.empty())

@@ -31,6 +31,7 @@ struct CommandLine {
   std::optional<double> min_dt;                   ///< --min-dt S: smallest cut step (default dt·2⁻¹⁰)
   std::optional<double> max_wall;                 ///< --max-wall S: wall-time limit (default none)
   std::optional<int> max_steps;                   ///< --max-steps N: accepted-step limit (default none)
+  std::optional<int> max_newton;                  ///< --max-newton N: Newton-iteration limit (default none)
   std::optional<int> max_snapshots;               ///< --max-snapshots N: snapshot bound (default 10000)
   std::string out;                                ///< --out FILE.h5 (empty: no run file)
   std::string summary;  ///< --summary FILE.json (empty: RUN.summary.json beside --out RUN.h5, else none)

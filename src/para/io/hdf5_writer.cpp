@@ -291,6 +291,7 @@ ParamSet describe_run_control(const RunControl& c) {
           {"run.max_cuts", std::to_string(c.max_cuts)},
           {"run.grow_after", std::to_string(c.grow_after)},
           {"run.max_steps", std::to_string(c.max_steps)},
+          {"run.max_newton", std::to_string(c.max_newton)},
           {"run.min_dt", format_param(resolved_min_dt(c))},
           {"run.max_wall", format_param(c.max_wall)},
           {"run.cut_window", std::to_string(c.cut_window)},
