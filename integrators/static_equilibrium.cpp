@@ -79,15 +79,18 @@ void StaticEquilibrium::load_state(const IntegratorState& saved) {
   f_ref_ = saved_entry(saved, name(), "force_reference", 1)[0];
 }
 
-Status StaticEquilibrium::factor_at(double t, double lf, const Vec& u, double mu, StepResult& res) {
-  const auto t_asm = Clock::now();
-  JacobianCoeffs c;
-  c.c_u = 1, c.c_v = 0, c.c_a = mu;
-  const Status st = model_->static_residual(t, lf, u, c, g_trial_, &J_);
-  res.stats.t_assembly += seconds_since(t_asm);
-  ++res.stats.jacobian_evals;
-  ++res.stats.residual_evals;
-  if (st != Status::Ok) return st;
+Status StaticEquilibrium::factor_at(double t, double lf, const Vec& u, double mu, StepResult& res,
+                                    bool assemble) {
+  if (assemble) {
+    const auto t_asm = Clock::now();
+    JacobianCoeffs c;
+    c.c_u = 1, c.c_v = 0, c.c_a = mu;
+    const Status st = model_->static_residual(t, lf, u, c, g_trial_, &J_);
+    res.stats.t_assembly += seconds_since(t_asm);
+    ++res.stats.jacobian_evals;
+    ++res.stats.residual_evals;
+    if (st != Status::Ok) return st;
+  }
   const auto t_fac = Clock::now();
   const Status fs = linear_->factor(J_);
   res.stats.t_factor += seconds_since(t_fac);
@@ -151,7 +154,11 @@ StepResult StaticEquilibrium::step(State& s, double dt) {
   double mu0 = 0;
   {
     JacobianCoeffs c;
-    if (model_->static_residual(t1, lf, u_, c, g_trial_, &J_) != Status::Ok) {
+    ++res.stats.jacobian_evals;
+    const auto t_asm = Clock::now();
+    const Status st = model_->static_residual(t1, lf, u_, c, g_trial_, &J_);
+    res.stats.t_assembly += seconds_since(t_asm);
+    if (st != Status::Ok) {
       res.status = Status::Recoverable;
       res.note = "static: the tangent at the start of the increment could not be evaluated";
       return res;
@@ -173,7 +180,8 @@ StepResult StaticEquilibrium::step(State& s, double dt) {
       return res;
     }
     ++res.stats.newton_iters;
-    const Status fs = factor_at(t1, lf, u_, mu, res);
+    // The first Newton tangent is K(u_n), assembled above for μ₀: factor it as it is.
+    const Status fs = factor_at(t1, lf, u_, mu, res, /*assemble=*/!(it == 0 && mu == 0));
     if (fs != Status::Ok) {
       last_failure = fs == Status::Fatal ? "the tangent could not be evaluated" : linear_->last_error();
       if (fs == Status::Fatal) break;

@@ -75,8 +75,9 @@ class StaticEquilibrium final : public Integrator {
   double load_factor(double t) const;
 
  private:
-  /// K + μM at u into J_, factored; Recoverable (with the solver's reason) if singular.
-  Status factor_at(double t, double lf, const Vec& u, double mu, StepResult& res);
+  /// K + μM at u into J_ (unless `assemble` is false: J_ holds it already), factored;
+  /// Recoverable (with the solver's reason) if singular.
+  Status factor_at(double t, double lf, const Vec& u, double mu, StepResult& res, bool assemble = true);
   /// The DOFs (node, component) carrying most of the near-null mode of K at u, for the message.
   std::string null_mode_dofs(double t, double lf, const Vec& u, double mu, StepResult& res);
 

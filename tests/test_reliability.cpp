@@ -385,6 +385,21 @@ class SmallDisk {
   std::string why_;
 };
 
+/// What a run file stopped by a full disk must still hold: at least ten probe rows, as many
+/// stats rows, t_final at the last probe row, the snapshot times, and the first (or the last)
+/// snapshot's positions equal to x0 + u.
+void expect_outputs_read_back(const Hdf5Reader& r, bool last_snapshot) {
+  const std::vector<double> t = r.read("/probes/midspan/t");
+  ASSERT_GE(t.size(), 10u);
+  EXPECT_EQ(r.shape("/stats/t")[0], t.size());
+  EXPECT_DOUBLE_EQ(r.attribute_real("/run", "t_final"), t.back());
+  const auto snaps = r.shape("/snapshots/x")[0];
+  ASSERT_GE(snaps, 1u);
+  EXPECT_EQ(r.read("/snapshots/t").size(), snaps);
+  const std::size_t k = last_snapshot ? snaps - 1 : 0;
+  EXPECT_EQ(r.slice("/snapshots/x", k), r.matrix("/mesh/x0") + r.slice("/snapshots/u", k));
+}
+
 TEST(Reliability, FullDiskStopsWithAClearErrorAndAReadableFile) {
   SmallDisk disk(2 * 1024 * 1024);
   if (!disk.mounted()) GTEST_SKIP() << "cannot mount a small tmpfs here: " << disk.why();
@@ -400,14 +415,7 @@ TEST(Reliability, FullDiskStopsWithAClearErrorAndAReadableFile) {
   const Hdf5Reader r(out);
   EXPECT_EQ(r.attribute("/run", "status"), "interrupted");
   EXPECT_TRUE(contains(r.attribute("/run", "reason"), "free space")) << r.attribute("/run", "reason");
-  const std::vector<double> t = r.read("/probes/midspan/t");
-  ASSERT_GE(t.size(), 10u);
-  EXPECT_EQ(r.shape("/stats/t")[0], t.size());
-  EXPECT_DOUBLE_EQ(r.attribute_real("/run", "t_final"), t.back());
-  const auto snaps = r.shape("/snapshots/x")[0];
-  ASSERT_GE(snaps, 1u);
-  EXPECT_EQ(r.read("/snapshots/t").size(), snaps);
-  EXPECT_EQ(r.slice("/snapshots/x", 0), r.matrix("/mesh/x0") + r.slice("/snapshots/u", 0));
+  expect_outputs_read_back(r, /*last_snapshot=*/false);
   EXPECT_FALSE(fs::exists(disk / "run.xdmf.tmp"));
 }
 
@@ -458,14 +466,7 @@ TEST(Reliability, AWriteThatFailsMidRunEndsWithAClearErrorAndTheFlushedOutputs) 
   EXPECT_LT(e.err.size(), 1000u) << e.err;
   const Hdf5Reader r(out);
   EXPECT_EQ(r.attribute("/run", "status"), "running");  // what a failed write leaves (docs/run-file.md)
-  const std::vector<double> t = r.read("/probes/midspan/t");
-  ASSERT_GE(t.size(), 10u);
-  EXPECT_EQ(r.shape("/stats/t")[0], t.size());
-  EXPECT_DOUBLE_EQ(r.attribute_real("/run", "t_final"), t.back());
-  const auto snaps = r.shape("/snapshots/x")[0];
-  ASSERT_GE(snaps, 1u);
-  EXPECT_EQ(r.read("/snapshots/t").size(), snaps);
-  EXPECT_EQ(r.slice("/snapshots/x", snaps - 1), r.matrix("/mesh/x0") + r.slice("/snapshots/u", snaps - 1));
+  expect_outputs_read_back(r, /*last_snapshot=*/true);
 }
 
 TEST(Reliability, WriteFailureOnAFullDiskLeavesTheFlushedOutputsAndNoCrashAtExit) {
