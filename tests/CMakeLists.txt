@@ -26,6 +26,9 @@ endif()
 # The study engine's own logic (studies/engine: order fitting, errors, tables, failed runs).
 add_test(NAME studies.engine COMMAND /usr/bin/python3 -m unittest tests/test_engine.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/studies)
+if(TARGET parabench)  # the Newton-iteration limit is also tested on the real binary
+  set_tests_properties(studies.engine PROPERTIES ENVIRONMENT PARABENCH=$<TARGET_FILE:parabench>)
+endif()
 # The XDMF sidecar read by a real reader: meshio (Debian python3-meshio) through /usr/bin/python3.
 if(TARGET parabench AND EXISTS /usr/bin/python3)
   add_test(NAME xdmf.meshio

@@ -24,6 +24,9 @@ speed_mean_over:
 cpu_limits:
   quick: {cross: 20, parafoil: 20, ringslot: 20}
   full: {cross: 300, parafoil: 300, ringslot: 120}
+newton_limits:  # the CPU limits at the problems' iteration costs (problems.yaml)
+  quick: {cross: 15000, parafoil: 6000, ringslot: 2000}
+  full: {cross: 20000, parafoil: 100000, ringslot: 5000}
 common:
   quick:
     cross: {eta_hold: 0.3, eta_ramp: 0.4}

@@ -3,6 +3,10 @@
 # and the order theory gives for its global error (null: not a fixed-order scheme).
 # Central difference runs at min(dt, safety * dt_crit): where dt_crit is below the level's step,
 # the level's step is the critical one (see the tables' dt column).
+# newton_scale multiplies a problem's Newton-iteration limit (problems.yaml) for an integrator
+# whose iterations cost less: IDA's reuse its Jacobian (a residual and a solve, no factorization),
+# measured 2-5 times cheaper than an in-house iteration (smoke cross 0.23-0.6 against 1.3 ms,
+# default parafoil 0.86 against 1.6 ms).
 integrators:
   newmark_0.5:
     integrator: newmark
@@ -85,12 +89,14 @@ integrators:
   ida_o2:
     integrator: ida
     params: {max_order: 2}
+    newton_scale: 4
     label: "IDA, max order 2"
     vary: rtol
     order: null
   ida_o5:
     integrator: ida
     params: {max_order: 5}
+    newton_scale: 4
     label: "IDA, max order 5"
     vary: rtol
     order: null

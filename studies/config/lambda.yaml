@@ -12,6 +12,9 @@ baseline: lambda_0
 cpu_limits:
   quick: {cross: 20, parafoil: 20, ringslot: 20}
   full: {cross: 120, parafoil: 120, ringslot: 120}
+newton_limits:  # the CPU limits at the problems' iteration costs (problems.yaml)
+  quick: {cross: 15000, parafoil: 6000, ringslot: 2000}
+  full: {cross: 9000, parafoil: 50000, ringslot: 5000}
 variants:
   cross:
     lambda_0: {set: {lambda: 0.0}}

@@ -4,8 +4,14 @@
 # step, so no step is cut to land on an output), the base step dt0 (levels dt0/2^k), IDA's
 # tolerances, the QoIs that enter the tables, the probe whose time series gives the L2 error, and
 # the reference: the known answers (verification problems) or a stated finer run (an integrator at
-# dt0/level, and its convergence check at dt0/check_level), and the CPU-time limit of one run
-# (s; a run that exceeds it enters the tables as failed). A tier's keys replace the problem's.
+# dt0/level, and its convergence check at dt0/check_level), and the limits of one run: on the
+# parachute problems a Newton-iteration limit (newton_limit, parabench --max-newton: a run that
+# reaches it enters the tables as "newton_limit", the same on any machine under any load), with
+# the CPU-time limit (cpu_limit, s) as a backstop at three times its value; on the verification
+# problems, which finish in seconds, the CPU-time limit alone. The Newton limits are the CPU
+# limits at the iteration costs measured here (cross 13-18 ms, parafoil 1.6-3.5 ms, ring-slot
+# 13-29 ms per iteration on the default meshes; smoke: 1.3, 3.8, 12 ms). The reference runs get
+# four times a level's limits. A tier's keys replace the problem's.
 problems:
   sdof:
     kind: verification
@@ -38,9 +44,9 @@ problems:
     kind: parachute
     description: "cross canopy, opening from the folded state"
     tiers:
-      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
+      quick: {set: {smoke: true}, t_end: 1.5, output_every: 0.05, dt0: 0.05, cpu_limit: 8, newton_limit: 6000, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: genalpha_0, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, cpu_limit: 60,
+      full: {set: {}, t_end: 2.0, output_every: 0.05, dt0: 0.05, cpu_limit: 60, newton_limit: 4500,
              reference: {integrator: genalpha_0, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
@@ -51,9 +57,9 @@ problems:
     kind: parachute
     description: "ram-air parafoil, inflation from the cut pattern"
     tiers:
-      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
+      quick: {set: {smoke: true}, t_end: 0.5, output_every: 0.02, dt0: 0.005, cpu_limit: 8, newton_limit: 2500, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      full: {set: {}, t_end: 1.0, output_every: 0.02, dt0: 0.005, cpu_limit: 60,
+      full: {set: {}, t_end: 1.0, output_every: 0.02, dt0: 0.005, cpu_limit: 60, newton_limit: 25000,
              reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
@@ -64,12 +70,12 @@ problems:
     kind: parachute
     description: "ring-slot canopy, inflation from the folded bundle"
     tiers:
-      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, cpu_limit: 8, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
+      quick: {set: {smoke: true}, t_end: 0.05, output_every: 0.004, dt0: 0.002, cpu_limit: 8, newton_limit: 1000, rtol: [1.0e-2, 1.0e-3, 1.0e-4],
               reference: {integrator: newmark_0.6, level: 16, check_level: 8}}
-      # 150 s: the α runs of γ = 0.7 and ρ∞ = 0.5 take 40-60 s CPU and sat at a 60 s limit, so
-      # whether they completed depended on the machine's load; the reference keeps its 240 s.
-      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, cpu_limit: 150,
-             reference: {integrator: newmark_0.6, level: 16, check_level: 8, cpu_limit: 240}}
+      # 150 s: the α runs of γ = 0.7 and ρ∞ = 0.5 take 40-60 s CPU (2 000-2 600 iterations) and
+      # sat at a 60 s limit; the reference keeps its 240 s (10 000 iterations).
+      full: {set: {}, t_end: 0.1, output_every: 0.004, dt0: 0.002, cpu_limit: 150, newton_limit: 6000,
+             reference: {integrator: newmark_0.6, level: 16, check_level: 8, cpu_limit: 240, newton_limit: 10000}}
     levels: [1, 2, 4, 8]
     rtol: [1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5]
     qois: [inflation_time, peak_line_tension, path_angle]

@@ -5,7 +5,8 @@
 # free, so that it may step above its limit) starts at its own Δt_crit estimate, and its trials
 # use the shorter window cd_t_end (thousands of explicit steps). A search is bounded above by
 # max_factor and by t_end / 8 (at least eight steps in the window). Output only at the end: an
-# output interval would cap the step.
+# output interval would cap the step. A trial's limits: newton_limit (parachute problems; the
+# CPU limit then a backstop at three times) or cpu_limit, as in problems.yaml.
 study: stability
 title: "Stability: the largest step that completes the window"
 problems: [pendulum, taut_string, cross, parafoil, ringslot]
@@ -23,14 +24,14 @@ windows:
   quick:
     pendulum: {t_end: 3.2, cpu_limit: 10}
     taut_string: {t_end: 0.04, cpu_limit: 10}
-    cross: {set: {smoke: true}, t_end: 1.0, cd_t_end: 0.05, cpu_limit: 10}
-    parafoil: {set: {smoke: true}, t_end: 0.3, cd_t_end: 0.02, cpu_limit: 10}
-    ringslot: {set: {smoke: true}, t_end: 0.04, cd_t_end: 0.004, cpu_limit: 10}
+    cross: {set: {smoke: true}, t_end: 1.0, cd_t_end: 0.05, cpu_limit: 10, newton_limit: 8000}
+    parafoil: {set: {smoke: true}, t_end: 0.3, cd_t_end: 0.02, cpu_limit: 10, newton_limit: 3000}
+    ringslot: {set: {smoke: true}, t_end: 0.04, cd_t_end: 0.004, cpu_limit: 10, newton_limit: 1000}
   # The parachute windows cover the start of the opening / inflation, where the blow-ups happen
   # (every failure of the Δt-convergence study's full tier happened before t = 0.06 s).
   full:
     pendulum: {t_end: 6.4, cpu_limit: 60}
     taut_string: {t_end: 0.1, cpu_limit: 60}
-    cross: {t_end: 0.5, cd_t_end: 0.05, cpu_limit: 40}
-    parafoil: {t_end: 0.5, cd_t_end: 0.05, cpu_limit: 40}
-    ringslot: {t_end: 0.03, cd_t_end: 0.005, cpu_limit: 40}
+    cross: {t_end: 0.5, cd_t_end: 0.05, cpu_limit: 40, newton_limit: 3000}
+    parafoil: {t_end: 0.5, cd_t_end: 0.05, cpu_limit: 40, newton_limit: 15000}
+    ringslot: {t_end: 0.03, cd_t_end: 0.005, cpu_limit: 40, newton_limit: 1600}

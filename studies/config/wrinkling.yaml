@@ -20,6 +20,11 @@ variant_reference:
 cpu_limits:
   quick: {cross: 8, parafoil: 8}
   full: {cross: 60, parafoil: 60}
+# The Newton-iteration limits: the problems' own (problems.yaml); the finer parafoil meshes' below
+# are their CPU limits at 20 ms (0.15 m) and 68 ms (0.1 m) per iteration.
+newton_limits:
+  quick: {cross: 6000, parafoil: 2500}
+  full: {cross: 4500, parafoil: 25000}
 variants:
   cross:  # its default law is the tension field
     tension_field: {as_problem: true}
@@ -30,12 +35,12 @@ variants:
     # The finer meshes on a 0.5 s window (inflation ends at about 0.31 s), their references at
     # dt0/4 (0.15 m) and dt0/2 (0.1 m, checked against dt0 itself), and on the 0.1 m mesh a subset
     # of the integrators: these runs are the study's cost.
-    svk_0.15m: {set: {membrane_law: svk, mesh_size: 0.15}, t_end: 0.5, only: [full], cpu_limit: 120,
+    svk_0.15m: {set: {membrane_law: svk, mesh_size: 0.15}, t_end: 0.5, only: [full], cpu_limit: 120, newton_limit: 6000,
                 reference: {level: 4, check_level: 2}}
     tension_field_0.15m: {set: {membrane_law: tension_field, mesh_size: 0.15}, t_end: 0.5, only: [full],
-                          cpu_limit: 120, reference: {level: 4, check_level: 2}}
-    svk_0.1m: {set: {membrane_law: svk, mesh_size: 0.1}, t_end: 0.5, only: [full], cpu_limit: 150,
+                          cpu_limit: 120, newton_limit: 6000, reference: {level: 4, check_level: 2}}
+    svk_0.1m: {set: {membrane_law: svk, mesh_size: 0.1}, t_end: 0.5, only: [full], cpu_limit: 150, newton_limit: 2200,
                reference: {level: 2, check_level: 1}, integrators: &fine [newmark_0.5, newmark_0.6, newmark_0.7,
                newmark_1.0, genalpha_0, genalpha_0.5, genalpha_0.8]}
     tension_field_0.1m: {set: {membrane_law: tension_field, mesh_size: 0.1}, t_end: 0.5, only: [full],
-                         cpu_limit: 150, reference: {level: 2, check_level: 1}, integrators: *fine}
+                         cpu_limit: 150, newton_limit: 2200, reference: {level: 2, check_level: 1}, integrators: *fine}

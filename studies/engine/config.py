@@ -40,6 +40,7 @@ class Run:
     args: tuple  # parabench arguments (without --out/--summary)
     cpu_limit: float = 600.0  # s
     run_file: bool = True  # False for a model without a structural mesh (no --out)
+    newton_limit: int | None = None  # Newton iterations (parabench --max-newton); None: the CPU limit decides
 
     @property
     def key(self):
@@ -96,7 +97,26 @@ def make_run(tier, problems, integrators, problem, integrator, level, variant=No
         args += [str(a) for a in variant.get("args", [])]
     name = f"{problem}~{variant['name']}" if variant else problem
     cpu = float(variant.get("cpu_limit") or t.get("cpu_limit", 600)) if variant else float(t.get("cpu_limit", 600))
-    return Run(tier, name, integrator, level, dt, rtol, tuple(args), cpu, bool(t.get("run_file", True)))
+    newton = (variant or {}).get("newton_limit") or t.get("newton_limit")
+    return Run(tier, name, integrator, level, dt, rtol, tuple(args), cpu, bool(t.get("run_file", True)),
+               scaled_newton_limit(spec, newton))
+
+
+def scaled_newton_limit(spec, limit):
+    """A run's Newton-iteration limit: the problem's, times the integrator's newton_scale (IDA's
+    iterations reuse its Jacobian and cost a fraction of an in-house one; integrators.yaml)."""
+    if limit is None:
+        return None
+    return int(round(float(limit) * float(spec.get("newton_scale", 1))))
+
+
+def with_reference_limits(run, ref):
+    """A reference run's limits: its own (cpu_limit, newton_limit) or four times a level's."""
+    newton = ref.get("newton_limit")
+    if newton is None and run.newton_limit is not None:
+        newton = 4 * run.newton_limit
+    return dataclasses.replace(run, cpu_limit=float(ref.get("cpu_limit", 4 * run.cpu_limit)),
+                               newton_limit=None if newton is None else int(newton))
 
 
 def base_problem(name):
@@ -137,9 +157,10 @@ def study_variants(cfg, problem, tier):
         v["set"] = {**common, **v.get("set", {})}
         if t_end is not None and "t_end" not in v:
             v["t_end"] = t_end
-        limit = ((cfg.get("cpu_limits") or {}).get(tier) or {}).get(problem)
-        if limit is not None:
-            v.setdefault("cpu_limit", limit)
+        for key in ("cpu_limit", "newton_limit"):
+            limit = ((cfg.get(key + "s") or {}).get(tier) or {}).get(problem)
+            if limit is not None:
+                v.setdefault(key, limit)
         out.append(v)
     return out
 
@@ -167,7 +188,7 @@ def variant_references(cfg, tier, problems, integrators, problem, variant):
     ref = {**ref, **(variant.get("reference") or {})}
     runs = [make_run(tier, problems, integrators, problem, ref["integrator"], f"dt{ref[k]}", variant)
             for k in ("level", "check_level")]
-    return [dataclasses.replace(r, cpu_limit=float(ref.get("cpu_limit", 4 * r.cpu_limit))) for r in runs]
+    return [with_reference_limits(r, ref) for r in runs]
 
 
 def levels_of(problems, integrators, problem, integrator, tier):
@@ -186,9 +207,9 @@ def reference_runs(tier, problems, integrators, problem):
         return []
     runs = [make_run(tier, problems, integrators, problem, ref["integrator"], f"dt{ref[k]}")
             for k in ("level", "check_level")]
-    # The reference must finish: it gets four times a level's CPU-time limit (or its own). The
-    # check level may also be one of the study's levels: the same run, with the longer limit.
-    return [dataclasses.replace(r, cpu_limit=float(ref.get("cpu_limit", 4 * r.cpu_limit))) for r in runs]
+    # The reference must finish: it gets four times a level's limits (or its own). The check
+    # level may also be one of the study's levels: the same run, with the longer limits.
+    return [with_reference_limits(r, ref) for r in runs]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -202,6 +223,7 @@ class Search:
     cpu_limit: float  # per trial (s)
     start_from_estimate: bool  # central difference: start at its Δt_crit estimate
     max_factor: float  # the search's upper bound on f (max_factor, and t_end / (8 dt0))
+    newton_limit: int | None = None  # per trial (Newton iterations); None: the CPU limit decides
 
     @property
     def key(self):
@@ -231,7 +253,7 @@ def stability_searches(tier):
             dt0 = float(w.get("dt0", t["dt0"]))
             bound = float((cfg.get(tier) or {}).get("max_factor", cfg.get("max_factor", 64)))
             s = Search(tier, problem, integ, tuple(args), dt0, float(w["cpu_limit"]), explicit,
-                       min(bound, t_end / (8 * dt0)))
+                       min(bound, t_end / (8 * dt0)), scaled_newton_limit(integrators[integ], w.get("newton_limit")))
             out[s.key] = s
     return out
 

@@ -1,17 +1,22 @@
 """Runs one parabench run of a study and always leaves its summary, so that a failed run is a data
 point and not a workflow failure:
 
-  /usr/bin/python3 -m engine.execute --parabench BIN --dir DIR --cpu-limit S -- ARGS...
+  /usr/bin/python3 -m engine.execute --parabench BIN --dir DIR --cpu-limit S [--newton-limit N] -- ARGS...
 
 writes DIR/run.h5 (not with --no-run-file), DIR/summary.json (parabench's own, or one written here for a run that
-crashed or hit the limit: status "crashed" / "cpu_limit" / "wall_limit"), DIR/log.txt. Exits 0 whatever the run
+crashed or hit the limit: status "crashed" / "cpu_limit" / "wall_limit"; a run stopped by its Newton-iteration
+limit keeps parabench's summary with status "newton_limit"), DIR/log.txt. Exits 0 whatever the run
 did; non-zero only when the run could not be started at all (the workflow's own error: a missing
 binary, bad arguments: 2) or was interrupted from outside (a signal not sent here: 3, no summary
 left, so that the workflow runs it again).
 
-The limit is on the run's CPU time (user + system, read from /proc/PID/stat), not its wall time:
-on a shared machine a run slowed down by other work must not turn into a failed data point. A
-wall-clock backstop (HANG_FACTOR times the limit, at least HANG_MIN s) stops a run that sleeps.
+A run's work is bounded by its Newton-iteration limit where the study gives one (parabench
+--max-newton N: the same run stops at the same iteration on any machine and under any load, so
+its status is reproducible). The CPU-time limit (user + system, read from /proc/PID/stat, not
+wall time: a run slowed down by other work must not turn into a failed data point) is then a
+backstop at BACKSTOP_FACTOR times the study's CPU limit, for runs whose iterations are unusually
+expensive, and for explicit runs (no Newton iterations) the limit itself. A wall-clock backstop
+(HANG_FACTOR times the CPU limit, at least HANG_MIN s) stops a run that sleeps.
 """
 import argparse
 import json
@@ -23,6 +28,8 @@ import time
 
 POLL = 0.05  # s between CPU-time readings
 HANG_FACTOR, HANG_MIN = 10.0, 300.0
+BACKSTOP_FACTOR = 3.0  # the CPU limit of a run with a Newton-iteration limit, in units of the study's
+NEWTON_LIMIT_REASON = "Newton-iteration limit"  # how parabench's reason starts (src/para/run.cpp)
 
 
 def cpu_seconds(pid):
@@ -60,8 +67,13 @@ def wait_within(proc, cpu_limit, wall_backstop):
             return None, "wall", cpu
 
 
-def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None):
+def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None, newton_limit=None):
     os.makedirs(directory, exist_ok=True)
+    if newton_limit is not None:
+        if int(newton_limit) < 1:
+            raise ValueError(f"engine.execute: newton_limit must be >= 1 (got {newton_limit})")
+        args = [*args, "--max-newton", str(int(newton_limit))]
+        cpu_limit = BACKSTOP_FACTOR * cpu_limit
     out, summary, log = (os.path.join(directory, n) for n in ("run.h5", "summary.json", "log.txt"))
     for stale in (out, summary, os.path.join(directory, "run.xdmf")):
         if os.path.exists(stale):
@@ -113,6 +125,13 @@ def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None
             data["reason"] = f"parabench ended with exit code {code} and no summary"
         data["exit_code"] = code
         write_json(summary, data)
+    elif newton_limit is not None and data.get("status") == "fatal" and \
+            (data.get("reason") or "").startswith(NEWTON_LIMIT_REASON):
+        data["status"] = "newton_limit"  # the study's work bound, not a failure of the scheme
+        data["reason"] = f"no result within the study's limit of {int(newton_limit)} Newton iterations " \
+                         f"({data['reason']})"
+        data["exit_code"] = code
+        write_json(summary, data)
     return 0
 
 
@@ -121,11 +140,13 @@ def main(argv=None):
     ap.add_argument("--parabench", required=True)
     ap.add_argument("--dir", required=True)
     ap.add_argument("--cpu-limit", type=float, default=600, help="CPU-time limit of the run (s)")
+    ap.add_argument("--newton-limit", type=int, default=None,
+                    help="Newton-iteration limit of the run (parabench --max-newton; the CPU limit becomes a backstop)")
     ap.add_argument("--no-run-file", action="store_true", help="no --out (a model without a structural mesh)")
     ap.add_argument("args", nargs=argparse.REMAINDER)
     a = ap.parse_args(argv)
     args = a.args[1:] if a.args[:1] == ["--"] else a.args
-    return run(a.parabench, a.dir, args, a.cpu_limit, not a.no_run_file)
+    return run(a.parabench, a.dir, args, a.cpu_limit, not a.no_run_file, newton_limit=a.newton_limit)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ outcome changes, then bisecting (geometrically) the bracket to `resolution` (5 %
 Every trial is an ordinary run (engine.execute) in <key>/f<factor>/, so its summary, log and
 run file stay for inspection; the search writes <key>/search.json: the trials, the largest
 completing factor, the smallest failing one, and the failure mode there (Newton divergence,
-cut-back exhaustion, energy growth, non-finite state, CPU-time limit). Central difference starts
+cut-back exhaustion, energy growth, non-finite state, Newton-iteration or CPU-time limit). Central difference starts
 at its own Δt_crit estimate (from a one-step run), so that the bracket is found in a few trials.
 """
 import argparse
@@ -31,6 +31,8 @@ def failure_mode(summary):
         return "non-finite state" if "non-finite" in reason else "energy growth"
     if status == "cpu_limit":
         return "CPU-time limit"
+    if status == "newton_limit":
+        return "Newton-iteration limit"
     if status == "wall_limit":
         return "hang (wall-time backstop)"
     if status == "recoverable":
@@ -56,7 +58,8 @@ class Searcher:
         if key in self.trials:
             return self.trials[key]
         dt = f * self.s.dt0
-        code = execute.run(self.parabench, R.run_dir(key), [*self.s.args, "--dt", repr(dt)], self.s.cpu_limit)
+        code = execute.run(self.parabench, R.run_dir(key), [*self.s.args, "--dt", repr(dt)], self.s.cpu_limit,
+                           newton_limit=self.s.newton_limit)
         if code == 3:
             raise SystemExit(f"stability search {self.s.key}: trial at dt = {dt:g} s was interrupted from outside")
         if code != 0:
@@ -74,7 +77,7 @@ class Searcher:
         """Central difference's Δt_crit from a one-step run (its init estimates it)."""
         key = f"{self.s.key}/estimate"
         args = [*self.s.args, "--dt", repr(self.s.dt0), "--max-steps", "1"]  # dt_policy free (stability.yaml)
-        execute.run(self.parabench, R.run_dir(key), args, self.s.cpu_limit)
+        execute.run(self.parabench, R.run_dir(key), args, self.s.cpu_limit, newton_limit=self.s.newton_limit)
         return _num(R.summary(key).get("parameters", {}).get("integrator.dt_crit"))
 
     def run(self):

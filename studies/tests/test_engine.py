@@ -198,6 +198,31 @@ class Config(unittest.TestCase):
         self.assertIn("full/parafoil~tension_field_0.15m/newmark_0.55/dt1", runs)
         self.assertIn("full/parafoil/newmark_0.6/dt16", runs)  # the SVK case's reference
 
+    def test_newton_limits_come_from_the_problem_the_study_the_variant_and_scale_for_ida(self):
+        problems = C.load_yaml("problems.yaml")["problems"]
+        integrators = C.load_yaml("integrators.yaml")["integrators"]
+        for tier in ("quick", "full"):
+            _, t = C.problem_tier(problems, "cross", tier)
+            r = C.make_run(tier, problems, integrators, "cross", "newmark_0.6", "dt1")
+            self.assertEqual(r.newton_limit, t["newton_limit"])
+            ida = C.make_run(tier, problems, integrators, "cross", "ida_o2", "rtol1")
+            self.assertEqual(ida.newton_limit, round(t["newton_limit"] * integrators["ida_o2"]["newton_scale"]))
+        sdof = C.make_run("full", problems, integrators, "sdof", "newmark_0.5", "dt1")
+        self.assertIsNone(sdof.newton_limit)  # a verification problem: the CPU limit alone
+        runs = C.study_runs("dt_convergence", "full")
+        ref = runs["full/ringslot/newmark_0.6/dt16"]  # its own limits (problems.yaml)
+        self.assertEqual((ref.cpu_limit, ref.newton_limit), (240, 10000))
+        cross_ref = runs["full/cross/genalpha_0/dt16"]  # four times a level's
+        self.assertEqual(cross_ref.newton_limit, 4 * problems["cross"]["tiers"]["full"]["newton_limit"])
+        eta = C.study_runs("eta", "full")["full/cross~eta_x3/genalpha_0/dt1"]
+        self.assertEqual(eta.newton_limit, C.load_yaml("eta.yaml")["newton_limits"]["full"]["cross"])
+        fine = C.study_runs("wrinkling", "full")
+        self.assertEqual(fine["full/parafoil~svk_0.1m/newmark_0.6/dt1"].newton_limit, 2200)  # the variant's own
+        self.assertEqual(fine["full/parafoil~svk_0.1m/genalpha_0/dt2"].newton_limit, 4 * 2200)  # its reference
+        searches = C.stability_searches("full")
+        self.assertEqual(searches["full/ringslot/newmark_0.5/stability"].newton_limit, 1600)
+        self.assertIsNone(searches["full/pendulum/newmark_0.5/stability"].newton_limit)
+
     def test_stability_search_brackets_and_bisects_to_the_resolution(self):
         from engine import stability_search as S
 
@@ -244,6 +269,7 @@ class Config(unittest.TestCase):
         self.assertIn("Newton divergence", S.failure_mode({"status": "recoverable", "reason": "Newton: no convergence"}))
         self.assertEqual(S.failure_mode({"status": "cpu_limit", "reason": ""}), "CPU-time limit")
         self.assertEqual(S.failure_mode({"status": "wall_limit", "reason": ""}), "hang (wall-time backstop)")
+        self.assertEqual(S.failure_mode({"status": "newton_limit", "reason": ""}), "Newton-iteration limit")
         self.assertIsNone(S.failure_mode({"status": "ok"}))
 
     def test_levels_halve_the_step_and_ida_varies_rtol(self):
@@ -327,6 +353,59 @@ class Execute(unittest.TestCase):
             os.chmod(fake, 0o755)
             self.assertEqual(E.run(fake, os.path.join(d, "r"), ["--problem", "x"], 10), 3)
             self.assertFalse(os.path.exists(os.path.join(d, "r", "summary.json")))
+
+    def test_a_newton_limit_is_passed_on_and_its_stop_is_a_status_of_its_own(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:  # records its arguments; stops as parabench does at --max-newton
+                f.write("#!/bin/sh\necho \"$@\" > \"$(dirname \"$0\")/args\"\n"
+                        "for a; do [ \"$prev\" = --summary ] && s=$a; prev=$a; done\n"
+                        "printf '{\"status\": \"fatal\", \"reason\": \"Newton-iteration limit 7 reached at t = 0.1 "
+                        "(7 iterations)\"}' > \"$s\"\nexit 1\n")
+            os.chmod(fake, 0o755)
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), ["--problem", "x"], 10, newton_limit=7), 0)
+            with open(os.path.join(d, "args")) as f:
+                self.assertIn("--max-newton 7", f.read())
+            with open(os.path.join(d, "r", "summary.json")) as f:
+                s = json.load(f)
+            self.assertEqual(s["status"], "newton_limit")
+            self.assertIn("limit of 7 Newton iterations", s["reason"])
+            # Without a Newton limit the same stop is parabench's fatal status, untouched.
+            self.assertEqual(E.run(fake, os.path.join(d, "q"), ["--problem", "x"], 10), 0)
+            with open(os.path.join(d, "q", "summary.json")) as f:
+                self.assertEqual(json.load(f)["status"], "fatal")
+            with self.assertRaises(ValueError):
+                E.run(fake, os.path.join(d, "z"), [], 10, newton_limit=0)
+
+    def test_the_cpu_limit_is_a_backstop_at_three_times_with_a_newton_limit(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\nwhile :; do :; done\n")
+            os.chmod(fake, 0o755)
+            self.assertEqual(E.run(fake, os.path.join(d, "r"), [], 0.2, wall_backstop=60, newton_limit=5), 0)
+            with open(os.path.join(d, "r", "summary.json")) as f:
+                s = json.load(f)
+            self.assertEqual(s["status"], "cpu_limit")
+            self.assertGreater(s["timing"]["cpu"], E.BACKSTOP_FACTOR * 0.2)
+
+    @unittest.skipUnless(os.environ.get("PARABENCH"), "PARABENCH (the built binary) not set: CTest sets it")
+    def test_the_real_binary_stops_at_the_same_iteration_every_time(self):
+        exe = os.environ["PARABENCH"]
+        with tempfile.TemporaryDirectory() as d:
+            finals = []
+            for name in ("a", "b"):
+                args = ["--problem", "pendulum", "--integrator", "newmark", "--t-end", "6.4", "--dt", "0.01"]
+                self.assertEqual(E.run(exe, os.path.join(d, name), args, 60, run_file=False, newton_limit=50), 0)
+                with open(os.path.join(d, name, "summary.json")) as f:
+                    s = json.load(f)
+                self.assertEqual(s["status"], "newton_limit", s.get("reason"))
+                n = s["counters"]["newton_iters"]
+                self.assertGreaterEqual(n, 50)  # checked between steps: at most one step's iterations more
+                self.assertLess(n, 50 + 25)
+                self.assertLess(s["t_final"], 6.4)
+                finals.append((n, s["t_final"], s["counters"]["steps"]))
+            self.assertEqual(finals[0], finals[1])
 
     def test_bad_input_is_the_workflows_error(self):
         with tempfile.TemporaryDirectory() as d:
