@@ -36,11 +36,11 @@ class ParachuteQoi final : public QoiTracker {
         finals_(std::move(finals)) {}
 
   void sample(const State& s) override {
-    m_.positions(s.u, x_);
+    m_.positions(s.t, s.u, x_);
     opening_series_.add(s.t, opening_(x_));
     m_.cable_axial_forces(s.t, s.u, force_);
     peak_.add(s.t, max_over(force_, group_));
-    m_.dofs().scatter(s.v, v_);
+    m_.nodal_motion(s.t, s.u, s.v, nullptr, &v_);
     v_payload_ = v_.col(payload_);
   }
 

@@ -6,8 +6,11 @@
 
 For each problem: `parabench --problem NAME --out RUNS/NAME.h5` with the problem's default
 integrator (its log in RUNS/NAME.log), then the figures (PNG, in FIGURES) that correspond to the
-paper's Figs. 2-5 (cross), 6-9 (parafoil) and 10-14 (ring-slot), and the observed numbers in
-RUNS/parachutes.json (the numbers of the README's problems section).
+paper's Figs. 2-5 (cross), 6-9 (parafoil) and 10-14 (ring-slot), for each problem its opening
+shock (NAME_opening_shock.png: the largest element tension of each cable group and the canopy's
+taut / wrinkled / slack area fractions during the opening) and a canopy coloured by its major
+principal stress (NAME_stress.png), and the observed numbers in RUNS/parachutes.json (the
+numbers of the README's problems section).
 --reuse skips a run whose run file exists with status "ok". Exits non-zero if a run fails.
 Uses Debian's python3-numpy, python3-matplotlib and python3-h5py.
 """
@@ -90,8 +93,8 @@ def run_problem(parabench, name, runs, reuse):
     print("%s: running parabench --problem %s ..." % (name, name), flush=True)
     start = time.time()
     with open(log, "w") as lf:
-        code = subprocess.call([parabench, "--problem", name, "--out", out, "--force", "--quiet"], stdout=lf,
-                               stderr=subprocess.STDOUT)
+        code = subprocess.call([parabench, "--problem", name, "--out", out, "--force", "--quiet", "--summary",
+                                os.path.splitext(out)[0] + ".summary.json"], stdout=lf, stderr=subprocess.STDOUT)
     print("%s: done in %.0f s (exit %d)" % (name, time.time() - start, code), flush=True)
     if code != 0:
         sys.exit("parachute_figures.py: parabench --problem %s failed (exit %d); see %s" % (name, code, log))
@@ -138,6 +141,62 @@ def velocity_figure(run, names, out, title, components=(0, 1, 2), marks=()):
 
 def position_figure(run, names, out, title, components=(0, 2), marks=()):
     probe_figure(run, names, out, title, "x", components, marks)
+
+
+def opening_shock(path, out, title, window):
+    """The opening-shock figure of a run and its numbers: per cable group (/cables/groups) the
+    largest element tension against t over [0, window] with its peak marked, and the membranes'
+    taut / wrinkled / slack area fractions (/membranes/area_fraction). Returns {group: {peak
+    within the window, its time, the run's peak and its time}}."""
+    p = pyplot()
+    with h5py.File(path, "r") as f:
+        t = np.asarray(f["/cables/t"][...])
+        groups = {name: np.asarray(g["max_tension"][...]) for name, g in f["/cables/groups"].items()}
+        tm = np.asarray(f["/membranes/t"][...]) if "/membranes/area_fraction" in f else None
+        frac = np.asarray(f["/membranes/area_fraction"][...]) if tm is not None else None
+    fig, axes = p.subplots(1, 2, figsize=(11, 3.8))
+    sel = t <= window
+    numbers = {}
+    for i, (name, n) in enumerate(sorted(groups.items())):
+        k = int(np.argmax(np.where(sel, n, -np.inf)))
+        kk = int(np.argmax(n))
+        numbers[name] = {"peak_in_opening": float(n[k]), "t_peak_in_opening": float(t[k]),
+                         "peak_of_run": float(n[kk]), "t_peak_of_run": float(t[kk])}
+        axes[0].plot(t[sel], n[sel], color="C%d" % i, lw=1, label=name.replace("_", " "))
+        axes[0].plot(t[k], n[k], "o", color="C%d" % i, ms=4)
+        axes[0].annotate("%.3g N at %.3g s" % (n[k], t[k]), (t[k], n[k]), fontsize=7, xytext=(4, 4),
+                         textcoords="offset points")
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("largest element tension (N)")
+    axes[0].set_title("line tensions during the opening", fontsize=9)
+    axes[0].grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    if frac is not None:
+        ms = tm <= window
+        for j, label in enumerate(("taut", "wrinkled", "slack")):
+            axes[1].plot(tm[ms], frac[ms, j], label=label)
+        axes[1].set_ylim(-0.02, 1.02)
+        axes[1].set_ylabel("fraction of canopy area")
+        axes[1].legend(fontsize=8)
+    axes[1].set_xlabel("t (s)")
+    axes[1].set_title("canopy state", fontsize=9)
+    axes[1].grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    p.close(fig)
+    return numbers
+
+
+def shock_and_stress(name, label, figs, window, stress_times, **render_options):
+    """The opening-shock and the stress-coloured canopy figures of a problem."""
+    numbers = opening_shock(RUNPATH[name], figs[name + "_opening_shock"],
+                            "%s: opening shock (largest cable tension per group) and canopy state" % label, window)
+    render_snapshots.render(RUNPATH[name], stress_times, figs[name + "_stress"], columns=len(stress_times),
+                            colour_by="stress", canopy_only=True, elev=35.0,
+                            title="%s: major principal stress resultant σ1 (grey: slack; dark edges: wrinkled; "
+                            "scale clipped at its 95th percentile)" % label, **render_options)
+    return numbers
 
 
 # --- cross ---------------------------------------------------------------------------------
@@ -190,6 +249,8 @@ def cross(run, figs):
     fig.tight_layout()
     fig.savefig(figs["cross_fig4"], dpi=110)
     p.close(fig)
+    numbers["opening_shock"] = shock_and_stress("cross", "Cross canopy", figs, 5.0,
+                                                [1.0, 3.0, t_control - 1, t_control + op])
     return numbers
 
 
@@ -221,6 +282,8 @@ def parafoil(run, figs):
                     "Parafoil: positions (cf. paper Fig. 8)", marks=marks)
     velocity_figure(run, ["payload", "node_A"], figs["parafoil_fig9"],
                     "Parafoil: velocities (cf. paper Fig. 9)", components=(0, 2), marks=marks)
+    numbers["opening_shock"] = shock_and_stress("parafoil", "Parafoil", figs, 3.0, [0.3, 1.0, t_flare - 1],
+                                                mirror_y=True)
     return numbers
 
 
@@ -329,12 +392,14 @@ def ringslot(run, figs):
                     "Ring-slot: velocities (cf. paper Fig. 13)", components=(0, 2))
     render_snapshots.render(RUNPATH["ringslot"], [float(run.snap_t[-1])], figs["ringslot_fig14"], columns=1,
                             title="Ring-slot: final shape (cf. paper Fig. 14)")
+    numbers["opening_shock"] = shock_and_stress("ringslot", "Ring-slot", figs, 0.6,
+                                                [0.06, 0.12, 0.3, float(run.snap_t[-1])])
     return numbers
 
 
-PROBLEMS = {"cross": (cross, ["fig2", "fig3", "fig4", "fig5"]),
-            "parafoil": (parafoil, ["fig6", "fig7", "fig8", "fig9"]),
-            "ringslot": (ringslot, ["fig10", "fig11", "fig12", "fig13", "fig14"])}
+PROBLEMS = {"cross": (cross, ["fig2", "fig3", "fig4", "fig5", "opening_shock", "stress"]),
+            "parafoil": (parafoil, ["fig6", "fig7", "fig8", "fig9", "opening_shock", "stress"]),
+            "ringslot": (ringslot, ["fig10", "fig11", "fig12", "fig13", "fig14", "opening_shock", "stress"])}
 RUNPATH = {}
 
 

@@ -124,7 +124,7 @@ double tension(double EA, double l, double L0) {
 Eigen::Matrix3Xd initial_positions(const Made& m) {
   const State s = m.problem->initial_state(*m.model);
   Eigen::Matrix3Xd x;
-  m.sm().positions(s.u, x);
+  m.sm().positions(s.t, s.u, x);
   return x;
 }
 
@@ -134,7 +134,7 @@ TEST(Cross, FoldedStateIsStrainFree) {
     const Made m = make({{"smoke", smoke ? "true" : "false"}});
     const Scene& s = m.sm().scene();
     const State st = m.problem->initial_state(*m.model);
-    EXPECT_LT(m.sm().max_green_strain(st.u), 1e-3);
+    EXPECT_LT(m.sm().max_green_strain(st.t, st.u), 1e-3);
     // Stronger: each element is moved rigidly, so every distance between two of its nodes (edges
     // and diagonals) is kept, and each tape keeps its cut length.
     const Eigen::Matrix3Xd x = initial_positions(m);
@@ -365,7 +365,7 @@ class SmokeObserver final : public RunObserver {
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && s.u.allFinite() && s.v.allFinite();
     Eigen::Matrix3Xd x;
-    m_.positions(s.u, x);
+    m_.positions(s.t, s.u, x);
     area.push_back(projected_area(m_.scene(), x));
     t.push_back(s.t);
     // Tension of the payload end of each control line, and its vertical part at the payload.

@@ -294,12 +294,13 @@ TEST(Hdf5Writer, ProbesEqualSnapshotsAndTheModelsPositions) {
       EXPECT_LE((v.row(node) - pv.row(row)).norm(), 0) << name << " " << i;
       // Against the state the run loop handed out at that output.
       Eigen::Matrix3Xd xs;
-      model.positions(r.tee.states[static_cast<std::size_t>(row)].u, xs);
+      model.positions(r.tee.states[static_cast<std::size_t>(row)].t,
+                      r.tee.states[static_cast<std::size_t>(row)].u, xs);
       EXPECT_LE((xs.col(node).transpose() - px.row(row)).norm(), 1e-12 * (1 + xs.col(node).norm()));
     }
     // At the final state returned by run().
     Eigen::Matrix3Xd xf;
-    model.positions(r.final_state.u, xf);
+    model.positions(r.final_state.t, r.final_state.u, xf);
     const Eigen::Index last = px.rows() - 1;
     EXPECT_LE((xf.col(node).transpose() - px.row(last)).norm(), 1e-12 * xf.col(node).norm()) << name;
     for (int c = 0; c < 3; ++c) {
@@ -445,7 +446,7 @@ TEST(Hdf5Writer, FatalRunLeavesAReadableFileWithTheReason) {
   EXPECT_NEAR(h5.read("/stats/t").back(), 0.1, 1e-15);
   EXPECT_EQ(h5.read_int("/snapshots/output"), (std::vector<long long>{0, 2, 4, 5}));
   Eigen::Matrix3Xd xf;
-  model.positions(r.final_state.u, xf);
+  model.positions(r.final_state.t, r.final_state.u, xf);
   EXPECT_LE((h5.slice("/snapshots/x", 3).row(payload_node) - xf.col(payload_node).transpose()).norm(), 1e-14);
 }
 

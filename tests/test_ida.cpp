@@ -168,7 +168,7 @@ TEST(Ida, IterationMatrixMatchesFiniteDifferences) {
   for (int i = 0; i < n; ++i) y[i] = 0.01 * nd(gen), y[n + i] = nd(gen), yp[i] = nd(gen), yp[n + i] = nd(gen);
   // Stretch the canopy 1 % so the tapes are taut away from their kink.
   Eigen::Matrix3Xd x;
-  m.positions(Vec::Zero(n), x);
+  m.positions(0.0, Vec::Zero(n), x);
   for (int N = 0; N < m.n_nodes(); ++N)
     for (int i = 0; i < 2; ++i)
       if (int d = m.dofs().dof(N, i); d >= 0) y[d] = 0.01 * x(i, N) + 1e-4 * nd(gen);

@@ -104,7 +104,7 @@ TEST(JacobianFd, CablesTautAndSlack) {
     const StructuralModel m0(s);
     p = random_state(m0, gen, Mat3::Identity(), 2.4, 1.0, 0.05);
     Eigen::Matrix3Xd x;
-    m0.positions(p.u, x);
+    m0.positions(0.0, p.u, x);
     const double factor[3] = {0.97, 1.05, 0.9};
     for (int k = 0; k < 3; ++k) s.cables[k].cut_length = factor[k] * (x.col(k + 1) - x.col(k)).norm();
   }
@@ -232,7 +232,7 @@ TEST(JacobianFd, KelvinVoigtDampingCablesTautAndSlack) {
   std::mt19937 gen(20);
   const Probe p = random_state(StructuralModel(s), gen, Mat3::Identity(), 2.4, 1.0, 0.05);
   Eigen::Matrix3Xd x;
-  StructuralModel(s).positions(p.u, x);
+  StructuralModel(s).positions(0.0, p.u, x);
   const double factor[3] = {0.97, 1.05, 0.9};
   for (int k = 0; k < 3; ++k) s.cables[k].cut_length = factor[k] * (x.col(k + 1) - x.col(k)).norm();
   expect_kelvin_voigt_exact(s, p, "cables");
@@ -262,7 +262,7 @@ TEST(JacobianFd, KelvinVoigtDampingTensionFieldTautAndWrinkled) {
          {std::pair{stretch(1.03, 1.02, 0.01), 0}, std::pair{stretch(1.03, 0.97, 0.02), 1}}) {
       const Probe p = random_state(m, gen, F, 1.1, 1.0, 1e-5);
       std::vector<MembraneStressState> st;
-      m.membrane_stress_states(p.u, st);
+      m.membrane_stress_states(0.0, p.u, st);
       for (const auto& e : st) ASSERT_EQ(e.law_state, state);
       expect_kelvin_voigt_exact(s, p, state == 0 ? "tension field taut" : "tension field wrinkled");
     }

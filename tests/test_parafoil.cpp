@@ -66,11 +66,11 @@ TEST(Parafoil, CutPatternIsStrainFreeAndLinesSlack) {
   for (const ParamSet& p : {ParamSet{}, ParamSet{{"smoke", "true"}}, ParamSet{{"mesh_size", "0.1"}}}) {
     const Built b = make(p);
     const State s = b.problem->initial_state(*b.model);
-    EXPECT_LT(b.sm().max_green_strain(s.u), 1e-3) << (p.empty() ? "default" : p.begin()->first);
+    EXPECT_LT(b.sm().max_green_strain(s.t, s.u), 1e-3) << (p.empty() ? "default" : p.begin()->first);
     EXPECT_EQ(s.u.norm(), 0.0);
     // No cable is stretched at the start; every suspension and brake line is strictly slack.
     Eigen::Matrix3Xd x;
-    b.sm().positions(s.u, x);
+    b.sm().positions(s.t, s.u, x);
     Vec L0;
     b.sm().cut_lengths(0.0, L0);
     const int payload = probe(*b.problem, "payload");
@@ -149,7 +149,7 @@ class Watch final : public RunObserver {
   void output(const State& s, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && s.u.allFinite() && s.v.allFinite();
     Eigen::Matrix3Xd x;
-    m_.positions(s.u, x);
+    m_.positions(s.t, s.u, x);
     if (first) arc0 = x(2, centre_) - x(2, tip_), first = false;
     arc = x(2, centre_) - x(2, tip_);
     Vec L0;

@@ -53,7 +53,7 @@ TEST(Prestress, UniformIsotropicStressAndStrainAtRest) {
   const StructuralModel m(prestressed_square(6, a, s));
   const Vec zero = Vec::Zero(m.n_dofs());
   std::vector<MembraneStressState> st;
-  m.membrane_stress_states(zero, st);
+  m.membrane_stress_states(0.0, zero, st);
   const double E = 0.5 * (s * s - 1), T = kH * kE / (1 - kNu) * E;
   for (const MembraneStressState& e : st) {
     EXPECT_NEAR(e.stress[0], T, 1e-10 * T);
@@ -68,7 +68,7 @@ TEST(Prestress, UniformIsotropicStressAndStrainAtRest) {
   EXPECT_NEAR(m.total_mass(), kRho * kH * a * a / (s * s), 1e-12 * kRho * kH);
   // s = 1: stress-free.
   const StructuralModel free(prestressed_square(6, a, 1.0));
-  free.membrane_stress_states(zero, st);
+  free.membrane_stress_states(0.0, zero, st);
   EXPECT_EQ(st[0].stress[0], 0.0);
 }
 

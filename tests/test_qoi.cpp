@@ -76,7 +76,7 @@ TEST(Qoi, ProjectedAreaOfATiltedSquare) {
   for (double tilt : {0.0, std::numbers::pi / 3}) {
     const StructuralModel m = unit_square(tilt);
     Eigen::Matrix3Xd x;
-    m.positions(Vec::Zero(m.n_dofs()), x);
+    m.positions(0.0, Vec::Zero(m.n_dofs()), x);
     EXPECT_NEAR(projected_area(m, x, {0}, Vec3::UnitZ()), std::cos(tilt), 1e-14);
     EXPECT_NEAR(projected_area(m, x, {0}, -Vec3::UnitZ()), -std::cos(tilt), 1e-14);
   }
@@ -104,7 +104,7 @@ TEST(Qoi, VolumeWithSymmetryPlaneOfAHalfBox) {
     fixed.fixed.assign(8, {true, true, true});
     const StructuralModel m(fixed);
     Eigen::Matrix3Xd x;
-    m.positions(Vec::Zero(m.n_dofs()), x);
+    m.positions(0.0, Vec::Zero(m.n_dofs()), x);
     std::vector<int> all(m.scene().membranes.size());
     for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
     EXPECT_NEAR(volume_with_symmetry_plane(m, x, all), a * b * c, 1e-13);

@@ -30,7 +30,7 @@ struct Case {
     auto m = problem->make_model();
     model.reset(dynamic_cast<StructuralModel*>(m.release()));
     s0 = problem->initial_state(*model);
-    model->positions(s0.u, x0);
+    model->positions(s0.t, s0.u, x0);
     for (const Probe& p : problem->probes()) probe[p.name] = p.node;
     const Scene& sc = model->scene();
     for (const auto& e : sc.membranes) canopy.insert(e.nodes.begin(), e.nodes.end());
@@ -120,7 +120,7 @@ class RingSlotMesh : public ::testing::TestWithParam<bool> {};
 
 TEST_P(RingSlotMesh, FoldedBundleIsStrainFree) {
   const Case s(ParamSet{{"smoke", GetParam() ? "true" : "false"}});
-  EXPECT_LT(s.model->max_green_strain(s.s0.u), 1e-3);
+  EXPECT_LT(s.model->max_green_strain(s.s0.t, s.s0.u), 1e-3);
   // Stronger and independent of the strain measure: the fold keeps every distance between the
   // nodes of each membrane element (it is a rigid motion of each half gore), every canopy tape
   // and vent line is at its cut length, and so is every line and riser element (straight).
@@ -290,7 +290,7 @@ class SmokeRecorder final : public RunObserver {
   void output(const State& st, const StepResult&, const StepStats&, const EnergyLedger& e) override {
     finite = finite && st.u.allFinite() && st.v.allFinite();
     Eigen::Matrix3Xd x;
-    s_.model->positions(st.u, x);
+    s_.model->positions(st.t, st.u, x);
     diameter.push_back(projected_diameter(s_, x));
     const Scene& sc = s_.model->scene();
     std::vector<double> T(s_.lines.size(), 0.0);

@@ -128,7 +128,7 @@ TEST(StructuralOutputs, ReactionsBalanceLoadsWithPressureAndNodalLoads) {
   out.evaluate_reactions(st);
   // Applied loads: pressure resultant (each face: p · current area · normal), nodal loads, weight.
   Eigen::Matrix3Xd x;
-  model.positions(u, x);
+  model.positions(0.0, u, x);
   Vec3 applied = Vec3(1, 2, 3) + 0.5 * 2 * Vec3(0, 0, -7) + model.total_mass() * s.gravity;
   for (const auto& m : s.membranes) {
     const Vec3 a = x.col(m.nodes[0]), b = x.col(m.nodes[1]), c = x.col(m.nodes[2]);

@@ -25,7 +25,7 @@ class Recorder final : public RunObserver {
     t.push_back(s.t);
     if (const auto* sm = dynamic_cast<const StructuralModel*>(&model_)) {
       Eigen::Matrix3Xd x, v;
-      sm->positions(s.u, x);
+      sm->positions(s.t, s.u, x);
       sm->dofs().scatter(s.v, v);
       std::vector<Vec3> px, pv;
       for (const auto& p : probes_) px.push_back(x.col(p.node)), pv.push_back(v.col(p.node));

@@ -423,7 +423,7 @@ std::string final_velocities(const Setup& su, const State& s) {
   std::string out;
   if (const auto* sm = dynamic_cast<const StructuralModel*>(su.model.get()); sm && !su.probes.empty()) {
     Eigen::Matrix3Xd v;
-    sm->dofs().scatter(s.v, v);
+    sm->nodal_motion(s.t, s.u, s.v, nullptr, &v);
     for (const Probe& p : su.probes) {
       if (!out.empty()) out += "; ";
       out += fmt("%s (%.6g, %.6g, %.6g)", p.name.c_str(), v(0, p.node), v(1, p.node), v(2, p.node));
@@ -443,12 +443,12 @@ std::optional<double> measure(const Setup& su, const State& s, const Reference& 
   for (const Probe& p : su.probes) {
     if (sm && ref.quantity == p.name + " vertical velocity at t_end") {
       Eigen::Matrix3Xd v;
-      sm->dofs().scatter(s.v, v);
+      sm->nodal_motion(s.t, s.u, s.v, nullptr, &v);
       return v(2, p.node);
     }
     if (sm && ref.quantity == p.name + " vertical displacement at t_end") {
       Eigen::Matrix3Xd u;
-      sm->dofs().scatter(s.u, u);
+      sm->nodal_motion(s.t, s.u, s.v, &u, nullptr);
       return u(2, p.node);
     }
   }

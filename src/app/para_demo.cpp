@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   std::mt19937 gen(1);
   std::normal_distribution<double> nd;
   Eigen::Matrix3Xd x;
-  model.positions(Vec::Zero(n), x);
+  model.positions(0.0, Vec::Zero(n), x);
   for (int N = 0; N < model.n_nodes(); ++N) {
     const double r2 = x.col(N).head<2>().squaredNorm();
     if (x(2, N) > -1e-9) x.col(N) << 1.01 * x(0, N), 1.01 * x(1, N), 0.02 * (1.0 - r2);
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
               e.strain_membrane, e.strain_cable);
   std::printf("  power: external %.6g W, drag %.6g W, damping %.6g W\n", e.f_ext.dot(v), e.f_drag.dot(v),
               -e.f_damp.dot(v));
-  std::printf("  largest Green strain %.3e\n", model.max_green_strain(u));
+  std::printf("  largest Green strain %.3e\n", model.max_green_strain(0.0, u));
 
   // J for c = (1, γ/(βΔt), 1/(βΔt²)) with Δt = 1e-3, checked column by column.
   const JacobianCoeffs c{1.0, 2000.0, 4e6};

@@ -38,6 +38,10 @@ void EnergyLedger::update(const Model& model, const State& s) {
   w_damp_ += 0.5 * (prev_.f_damp + now_.f_damp).dot(du);
   if (now_.cut_length.size() > 0 && now_.cut_length.size() == prev_.cut_length.size())
     w_act_ += 0.5 * (prev_.dPi_dL0 + now_.dPi_dL0).dot(now_.cut_length - prev_.cut_length);
+  if (now_.support_displacement.size() > 0 &&
+      now_.support_displacement.size() == prev_.support_displacement.size())
+    w_act_ += 0.5 * (prev_.support_force + now_.support_force)
+                        .dot(now_.support_displacement - prev_.support_displacement);
   u_prev_ = s.u;
   update_scale();
 }

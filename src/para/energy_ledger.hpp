@@ -5,6 +5,7 @@
 ///   W_drag += ½ (F_drag,n + F_drag,n+1) · (u_{n+1} − u_n)      (≤ 0)
 ///   W_damp += ½ ((C v)_n + (C v)_{n+1}) · (u_{n+1} − u_n)      (≥ 0)
 ///   W_act  += Σ_cables ½ (∂Π/∂L0_n + ∂Π/∂L0_{n+1}) (L0_{n+1} − L0_n)
+///           + Σ_supports ½ (∂Π/∂u_p,n + ∂Π/∂u_p,n+1) (u_p,n+1 − u_p,n)   (prescribed motions)
 ///   balance = KE + SE − (KE + SE)_0 − W_ext − W_drag + W_damp − W_act,
 ///   energy error = |balance| / E_scale,
 ///   E_scale = max over the accepted states so far of max(KE + SE, |W_ext|, |W_drag|, W_damp, |W_act|)
@@ -32,7 +33,7 @@ class EnergyLedger {
   double w_ext() const { return w_ext_; }          ///< work of external loads (J)
   double w_drag() const { return w_drag_; }        ///< work of drag (J, ≤ 0)
   double w_damp() const { return w_damp_; }        ///< energy dissipated by C v (J, ≥ 0)
-  double w_act() const { return w_act_; }          ///< energy put in by changing cut lengths (J)
+  double w_act() const { return w_act_; }          ///< energy put in by cut lengths and moving supports (J)
   /// KE + SE − (KE + SE)_0 − W_ext − W_drag + W_damp − W_act (J).
   double balance() const;
   /// |balance| / energy_scale(); 0 when the scale is 0.

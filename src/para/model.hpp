@@ -34,6 +34,8 @@ struct EnergyParts {
   Vec f_damp;                  ///< C v (Rayleigh)
   Vec cut_length;              ///< L0(t) per cable element
   Vec dPi_dL0;                 ///< ∂Π/∂L0 per cable element
+  Vec support_displacement;    ///< u_p(t) per prescribed motion (moving support component)
+  Vec support_force;           ///< ∂Π/∂u_p per prescribed motion (the elements' elastic force there)
   double strain() const { return strain_membrane + strain_cable; }
 };
 

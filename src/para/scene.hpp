@@ -80,6 +80,16 @@ struct Air {
   Vec3 wind = Vec3::Zero();  ///< m/s
 };
 
+/// A prescribed displacement of one constrained component: u(t) = amplitude · ψ(t), velocity
+/// amplitude · ψ'(t) (the slope of the segment ending at t), acceleration 0 between the
+/// schedule's breakpoints (docs/scene-format.md, "fixed").
+struct PrescribedMotion {
+  int node = 0;
+  int component = 0;     ///< 0 x, 1 y, 2 z
+  double amplitude = 0;  ///< m
+  int schedule = -1;     ///< index into Scene::schedules; -1 = constant 1
+};
+
 /// Rayleigh damping C = η(t) M + λ K(u) (docs/formulation.md §6).
 struct Damping {
   TimeFunction eta{0.0};  ///< η(t) (1/s)
@@ -87,8 +97,9 @@ struct Damping {
 };
 
 struct Scene {
-  std::vector<Vec3> nodes;                 ///< reference (cut-pattern) coordinates Y
-  std::vector<std::array<bool, 3>> fixed;  ///< per node (empty: all free)
+  std::vector<Vec3> nodes;                   ///< reference (cut-pattern) coordinates Y
+  std::vector<std::array<bool, 3>> fixed;    ///< per node (empty: all free)
+  std::vector<PrescribedMotion> prescribed;  ///< non-zero motions of fixed components (others stay at 0)
   std::vector<MembraneProperties> membrane_properties;
   std::vector<CableProperties> cable_properties;
   std::vector<MembraneElement> membranes;

@@ -61,6 +61,25 @@ void StructuralModel::validate_and_build() {
     throw InputError("scene: fixed flags given for " + std::to_string(s.fixed.size()) + " nodes, expected " +
                      std::to_string(n_nodes));
   dofs_ = DofMap(n_nodes, s.fixed);
+  for (std::size_t k = 0; k < s.prescribed.size(); ++k) {
+    const PrescribedMotion& p = s.prescribed[k];
+    const std::string what = "prescribed motion " + std::to_string(k);
+    if (p.node < 0 || p.node >= n_nodes)
+      throw InputError(what + ": node " + std::to_string(p.node) + " out of range [0, " +
+                       std::to_string(n_nodes) + ")");
+    if (p.component < 0 || p.component > 2)
+      throw InputError(what + ": component " + std::to_string(p.component) + " out of range (0 x, 1 y, 2 z)");
+    const std::string dof = "node " + std::to_string(p.node) + " " + "xyz"[p.component];
+    if (dofs_.dof(p.node, p.component) >= 0)
+      throw InputError(what + ": " + dof + " is free (a prescribed displacement needs a fixed component)");
+    if (!std::isfinite(p.amplitude)) throw InputError(what + ": " + dof + ": amplitude is not finite");
+    if (p.schedule < -1 || p.schedule >= static_cast<int>(s.schedules.size()))
+      throw InputError(what + ": schedule " + std::to_string(p.schedule) + " out of range");
+    for (std::size_t j = 0; j < k; ++j)
+      if (s.prescribed[j].node == p.node && s.prescribed[j].component == p.component)
+        throw InputError(what + ": " + dof + " is already prescribed by prescribed motion " +
+                         std::to_string(j));
+  }
 
   auto check_node = [&](const std::string& what, int node) {
     if (node < 0 || node >= n_nodes)
@@ -328,6 +347,52 @@ void StructuralModel::validate_and_build() {
   for (const auto& c : s.cables) features_.cut_length_schedule |= c.schedule >= 0;
 
   prescribed_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
+  prescribed_velocity_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
+  // Moving supports: the elements on them (their work) and the consistent-mass entries M_fp that
+  // couple free DOFs to them (the damping η M_fp v_p; a lumped mass has none).
+  std::vector<int> moving_of(3 * static_cast<std::size_t>(n_nodes), -1);
+  std::vector<char> moving_node(static_cast<std::size_t>(n_nodes), 0);
+  for (std::size_t k = 0; k < s.prescribed.size(); ++k) {
+    moving_of[3 * static_cast<std::size_t>(s.prescribed[k].node) +
+              static_cast<std::size_t>(s.prescribed[k].component)] = static_cast<int>(k);
+    moving_node[static_cast<std::size_t>(s.prescribed[k].node)] = 1;
+  }
+  support_mass_.clear(), moving_tri_.clear(), moving_quad_.clear(), moving_cables_.clear();
+  auto on_moving = [&](const auto& nodes) {
+    return std::any_of(nodes.begin(), nodes.end(), [&](int N) { return moving_node[N] != 0; });
+  };
+  auto couple = [&](int row_node, int col_node, double m) {
+    for (int i = 0; i < 3; ++i) {
+      const int row = dofs_.dof(row_node, i);
+      const int mv = moving_of[3 * static_cast<std::size_t>(col_node) + static_cast<std::size_t>(i)];
+      if (row >= 0 && mv >= 0 && m != 0) support_mass_.push_back({row, mv, m});
+    }
+  };
+  auto moving_membranes = [&](const auto& set, std::vector<int>& list) {
+    constexpr int NN = std::tuple_size_v<typename std::decay_t<decltype(set.nodes)>::value_type>;
+    for (std::size_t e = 0; e < set.nodes.size(); ++e) {
+      if (!on_moving(set.nodes[e])) continue;
+      list.push_back(static_cast<int>(e));
+      if (s.lumped_mass) continue;
+      const auto& prop = s.membrane_properties[s.membranes[set.scene_index[e]].property];
+      const auto m = membrane_mass<NN>(set.geometry[e], prop.density * prop.thickness);
+      for (int N = 0; N < NN; ++N)
+        for (int M = 0; M < NN; ++M)
+          if (M != N) couple(set.nodes[e][N], set.nodes[e][M], m(N, M));
+    }
+  };
+  moving_membranes(tri_, moving_tri_);
+  moving_membranes(quad_, moving_quad_);
+  for (std::size_t k = 0; k < s.cables.size(); ++k) {
+    const auto& c = s.cables[k];
+    if (!on_moving(c.nodes)) continue;
+    moving_cables_.push_back(static_cast<int>(k));
+    if (s.lumped_mass || s.lumped_cable_mass) continue;
+    const double L0 = c.cut_length * (c.schedule >= 0 ? s.schedules[c.schedule](0.0) : 1.0);
+    const double m = s.cable_properties[c.property].linear_density * L0;
+    couple(c.nodes[0], c.nodes[1], m / 6);
+    couple(c.nodes[1], c.nodes[0], m / 6);
+  }
   membrane_area_.assign(s.membranes.size(), 0.0);
   for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
     membrane_area_[tri_.scene_index[e]] = tri_.geometry[e].area;
@@ -369,9 +434,55 @@ void StructuralModel::mass(PatternMatrix& M) const {
   std::copy(mass_.values().begin(), mass_.values().end(), M.values().begin());
 }
 
-void StructuralModel::positions(const Vec& u, Eigen::Matrix3Xd& x) const {
+void StructuralModel::update_prescribed(double t) const {
+  for (const PrescribedMotion& p : scene_.prescribed) {
+    const TimeFunction* f =
+        p.schedule >= 0 ? &scene_.schedules[static_cast<std::size_t>(p.schedule)] : nullptr;
+    prescribed_(p.component, p.node) = p.amplitude * (f ? (*f)(t) : 1.0);
+    prescribed_velocity_(p.component, p.node) = f ? p.amplitude * f->derivative_before(t) : 0.0;
+  }
+}
+
+void StructuralModel::positions(double t, const Vec& u, Eigen::Matrix3Xd& x) const {
+  if (!scene_.prescribed.empty()) update_prescribed(t);
   dofs_.scatter(u, x, &prescribed_);
   for (int N = 0; N < n_nodes(); ++N) x.col(N) += scene_.nodes[N];
+}
+
+void StructuralModel::nodal_motion(double t, const Vec& u, const Vec& v, Eigen::Matrix3Xd* U,
+                                   Eigen::Matrix3Xd* V) const {
+  if (!scene_.prescribed.empty()) update_prescribed(t);
+  if (U) dofs_.scatter(u, *U, &prescribed_);
+  if (V) dofs_.scatter(v, *V, &prescribed_velocity_);
+}
+
+void StructuralModel::support_elastic_forces(const Vec& cut_length, Vec& force) const {
+  const Scene& s = scene_;
+  force.setZero(static_cast<Eigen::Index>(s.prescribed.size()));
+  auto add = [&](int node, const Vec3& f) {
+    for (std::size_t k = 0; k < s.prescribed.size(); ++k)
+      if (s.prescribed[k].node == node) force[static_cast<Eigen::Index>(k)] += f[s.prescribed[k].component];
+  };
+  auto membranes = [&](const auto& set, const std::vector<int>& list) {
+    constexpr int NN = std::tuple_size_v<typename std::decay_t<decltype(set.nodes)>::value_type>;
+    MembraneVec<NN> R;
+    for (const int e : list) {
+      membrane_internal<NN>(set.geometry[e], *set.material[e], gather_nodes<NN>(x_, set.nodes[e]), R,
+                            nullptr);
+      for (int N = 0; N < NN; ++N) add(set.nodes[e][N], R.template segment<3>(3 * N));
+    }
+  };
+  membranes(tri_, moving_tri_);
+  membranes(quad_, moving_quad_);
+  CableVec R;
+  for (const int k : moving_cables_) {
+    const auto& c = s.cables[k];
+    const auto& prop = s.cable_properties[c.property];
+    cable_internal(x_.col(c.nodes[0]), x_.col(c.nodes[1]), prop.axial_stiffness, cut_length[k], R, nullptr,
+                   prop.tension_only);
+    add(c.nodes[0], R.segment<3>(0));
+    add(c.nodes[1], R.segment<3>(3));
+  }
 }
 
 void StructuralModel::cut_lengths(double t, Vec& L0) const {
@@ -384,7 +495,7 @@ void StructuralModel::cut_lengths(double t, Vec& L0) const {
 
 void StructuralModel::cable_axial_forces(double t, const Vec& u, Vec& force) const {
   const Scene& s = scene_;
-  positions(u, x_);
+  positions(t, u, x_);
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   force.resize(static_cast<Eigen::Index>(s.cables.size()));
   for (std::size_t k = 0; k < s.cables.size(); ++k) {
@@ -398,8 +509,9 @@ void StructuralModel::cable_axial_forces(double t, const Vec& u, Vec& force) con
   }
 }
 
-void StructuralModel::membrane_stress_states(const Vec& u, std::vector<MembraneStressState>& out) const {
-  positions(u, x_);
+void StructuralModel::membrane_stress_states(double t, const Vec& u,
+                                             std::vector<MembraneStressState>& out) const {
+  positions(t, u, x_);
   out.resize(scene_.membranes.size());
   for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
     out[tri_.scene_index[e]] =
@@ -441,9 +553,9 @@ void StructuralModel::add_membrane_reactions(const MembraneSet<NN>& set, const s
 void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, const Vec& a,
                                         Eigen::Matrix3Xd& f) const {
   const Scene& s = scene_;
-  positions(u, x_);
-  dofs_.scatter(v, vel_);
-  dofs_.scatter(a, acc_);
+  positions(t, u, x_);
+  dofs_.scatter(v, vel_, &prescribed_velocity_);
+  dofs_.scatter(a, acc_);  // a prescribed component's acceleration is 0 between breakpoints
   f.setZero(3, n_nodes());
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   const double eta = s.damping.eta(t), lambda = s.damping.lambda;
@@ -514,8 +626,8 @@ void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, co
       if (dofs_.dof(N, i) >= 0) f(i, N) = 0;
 }
 
-double StructuralModel::max_green_strain(const Vec& u) const {
-  positions(u, x_);
+double StructuralModel::max_green_strain(double t, const Vec& u) const {
+  positions(t, u, x_);
   double emax = -std::numeric_limits<double>::infinity();
   for (std::size_t e = 0; e < tri_.geometry.size(); ++e)
     emax = std::max(emax, membrane_max_green_strain<3>(tri_.geometry[e], gather_nodes<3>(x_, tri_.nodes[e])));
@@ -523,7 +635,7 @@ double StructuralModel::max_green_strain(const Vec& u) const {
     emax =
         std::max(emax, membrane_max_green_strain<4>(quad_.geometry[e], gather_nodes<4>(x_, quad_.nodes[e])));
   Vec L0;
-  cut_lengths(0.0, L0);
+  cut_lengths(t, L0);
   for (std::size_t k = 0; k < scene_.cables.size(); ++k) {
     const auto& c = scene_.cables[k];
     const double l2 = (x_.col(c.nodes[1]) - x_.col(c.nodes[0])).squaredNorm();
@@ -595,10 +707,10 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
                                  const Outputs& out) const {
   const Scene& s = scene_;
   const int n = n_dofs();
-  positions(u, x_);
+  positions(t, u, x_);
   const double eta = s.damping.eta(t);
   const double lambda = s.damping.lambda;
-  if (features_.drag || lambda > 0) dofs_.scatter(v, vel_);
+  if (features_.drag || lambda > 0) dofs_.scatter(v, vel_, &prescribed_velocity_);
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   const double lf = out.load_factor;
   for (std::size_t g = 0; g < s.pressure_groups.size(); ++g)
@@ -609,6 +721,11 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     Vec& r = *out.r;
     work_ = a + eta * v;
     mass_.multiply(work_, r);
+    if (eta != 0)  // η M_fp v_p of moving supports (their acceleration is 0)
+      for (const SupportMass& sm : support_mass_) {
+        const PrescribedMotion& p = s.prescribed[static_cast<std::size_t>(sm.moving)];
+        r[sm.row] += eta * sm.m * prescribed_velocity_(p.component, p.node);
+      }
     r -= lf * gravity_force_;
     for (const auto& f : s.nodal_loads) {
       const double scale = lf * (f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0);
@@ -627,6 +744,11 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     mass_.multiply(v, e.f_damp);
     e.kinetic = 0.5 * v.dot(e.f_damp);
     e.f_damp *= eta;
+    if (eta != 0)
+      for (const SupportMass& sm : support_mass_) {
+        const PrescribedMotion& p = s.prescribed[static_cast<std::size_t>(sm.moving)];
+        e.f_damp[sm.row] += eta * sm.m * prescribed_velocity_(p.component, p.node);
+      }
     e.f_ext = lf * gravity_force_;
     for (const auto& f : s.nodal_loads) {
       const double scale = lf * (f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0);
@@ -698,6 +820,18 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
         out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), Jd);
       }
     }
+  }
+
+  if (out.e) {  // the work of moving supports: ∂Π/∂u_p and u_p (EnergyLedger's W_act)
+    EnergyParts& e = *out.e;
+    e.support_displacement.resize(static_cast<Eigen::Index>(s.prescribed.size()));
+    for (std::size_t k = 0; k < s.prescribed.size(); ++k)
+      e.support_displacement[static_cast<Eigen::Index>(k)] =
+          prescribed_(s.prescribed[k].component, s.prescribed[k].node);
+    if (s.prescribed.empty())
+      e.support_force.resize(0);
+    else
+      support_elastic_forces(e.cut_length, e.support_force);
   }
 
   // Follower pressure per face group (docs/formulation.md §3).

@@ -7,6 +7,11 @@
 /// follower-pressure load stiffness, the cable-drag dependence on the cable's direction and
 /// length, and both derivatives of the damping force. Terms a scene lacks cost nothing: no
 /// pressure groups, no pressure loop; no air, no drag; λ = 0, the undamped element kernels.
+/// Prescribed motions of fixed components (Scene::prescribed) enter through the positions and
+/// velocities of their nodes, and through the mass coupling η M_fp v_p of the damping (their
+/// acceleration is 0 between breakpoints: a piecewise-linear motion's velocity jumps there, and
+/// that impulse is not applied); their work on the structure, Σ ∂Π/∂u_p Δu_p, is reported as
+/// EnergyParts::support_force / support_displacement.
 #include <array>
 #include <string>
 #include <vector>
@@ -52,10 +57,14 @@ class StructuralModel final : public Model {
   const Scene& scene() const { return scene_; }
   const DofMap& dofs() const { return dofs_; }
   int n_nodes() const { return static_cast<int>(scene_.nodes.size()); }
-  /// Current nodal positions x = Y + D(u) (3 × n_nodes).
-  void positions(const Vec& u, Eigen::Matrix3Xd& x) const;
+  /// Current nodal positions x = Y + D(u) at time t (3 × n_nodes; prescribed components at
+  /// their displacement at t).
+  void positions(double t, const Vec& u, Eigen::Matrix3Xd& x) const;
+  /// Nodal displacements and velocities at time t (3 × n_nodes each, either may be null):
+  /// the free components from u and v, the constrained ones their prescribed motion.
+  void nodal_motion(double t, const Vec& u, const Vec& v, Eigen::Matrix3Xd* U, Eigen::Matrix3Xd* V) const;
   /// Largest principal Green strain over all membrane quadrature points and cables.
-  double max_green_strain(const Vec& u) const;
+  double max_green_strain(double t, const Vec& u) const;
   /// Σ of all mass (membranes, cables, point masses), kg.
   double total_mass() const { return total_mass_; }
   /// Cut length of every cable element at time t.
@@ -66,7 +75,7 @@ class StructuralModel final : public Model {
   void cable_axial_forces(double t, const Vec& u, Vec& force) const;
   /// Principal stresses and strains of every membrane element, in scene order (`out` is resized
   /// to the number of membranes; nothing is allocated once it has that size).
-  void membrane_stress_states(const Vec& u, std::vector<MembraneStressState>& out) const;
+  void membrane_stress_states(double t, const Vec& u, std::vector<MembraneStressState>& out) const;
   /// Reference (cut-pattern) area of every membrane element, in scene order (m²).
   const std::vector<double>& membrane_reference_areas() const { return membrane_area_; }
   /// Support reactions: the force the supports exert on each node (3 × n_nodes, N), nonzero
@@ -109,6 +118,10 @@ class StructuralModel final : public Model {
                               Eigen::Matrix3Xd& f) const;
   template <int NN>
   void assemble_pressure_face(const MembraneSet<NN>& set, int local, double p, const Outputs& out) const;
+  /// prescribed_ and prescribed_velocity_ at time t (only the moving components change).
+  void update_prescribed(double t) const;
+  /// ∂Π/∂u_p at the moving components (elastic element forces, x_ current), in Scene::prescribed order.
+  void support_elastic_forces(const Vec& cut_length, Vec& force) const;
 
   Scene scene_;
   DofMap dofs_;
@@ -127,9 +140,18 @@ class StructuralModel final : public Model {
   Vec gravity_force_;   ///< F_g on the free DOFs
   double total_mass_ = 0;
   ModelFeatures features_;
-  Eigen::Matrix3Xd prescribed_;         ///< displacement of constrained components (zero)
-  std::vector<double> membrane_area_;   ///< reference area per scene membrane
-  std::vector<char> constrained_node_;  ///< per node: any component constrained
+  /// A consistent-mass entry coupling a free DOF to a moving prescribed component.
+  struct SupportMass {
+    int row;     ///< free DOF
+    int moving;  ///< index into Scene::prescribed
+    double m;    ///< kg
+  };
+  std::vector<SupportMass> support_mass_;
+  std::vector<int> moving_tri_, moving_quad_, moving_cables_;  ///< elements on a moving node
+  mutable Eigen::Matrix3Xd prescribed_;           ///< displacement of constrained components at the last t
+  mutable Eigen::Matrix3Xd prescribed_velocity_;  ///< their velocity
+  std::vector<double> membrane_area_;             ///< reference area per scene membrane
+  std::vector<char> constrained_node_;            ///< per node: any component constrained
   /// Elements (set-local), cables, point masses, nodal loads and pressure faces on a constrained node.
   std::vector<int> reaction_tri_, reaction_quad_, reaction_cables_, reaction_masses_, reaction_loads_,
       reaction_faces_;

@@ -100,7 +100,7 @@ void StructuralOutputs::evaluate_cables(const State& s) {
 }
 
 void StructuralOutputs::evaluate_membranes(const State& s) {
-  model_.membrane_stress_states(s.u, membranes_);
+  model_.membrane_stress_states(s.t, s.u, membranes_);
   const auto& area = model_.membrane_reference_areas();
   double by_state[3] = {0, 0, 0}, total = 0;
   for (std::size_t e = 0; e < membranes_.size(); ++e) {

@@ -44,6 +44,13 @@ double TimeFunction::derivative(double t) const {
   return (values_[i + 1] - values_[i]) / (times_[i + 1] - times_[i]);
 }
 
+double TimeFunction::derivative_before(double t) const {
+  if (times_.size() == 1 || t <= times_.front() || t > times_.back()) return 0.0;
+  const auto it = std::lower_bound(times_.begin(), times_.end(), t);  // first t_i >= t, i >= 1
+  const std::size_t i = static_cast<std::size_t>(it - times_.begin()) - 1;
+  return (values_[i + 1] - values_[i]) / (times_[i + 1] - times_[i]);
+}
+
 double TimeFunction::min_value() const {
   return *std::min_element(values_.begin(), values_.end());
 }

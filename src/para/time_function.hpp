@@ -21,6 +21,8 @@ class TimeFunction {
   double operator()(double t) const;
   /// df/dt (right derivative at a breakpoint).
   double derivative(double t) const;
+  /// df/dt (left derivative at a breakpoint: the slope of the segment that ends at t).
+  double derivative_before(double t) const;
   bool is_constant() const { return times_.size() <= 1; }
   std::span<const double> breakpoints() const { return times_; }
   std::span<const double> values() const { return values_; }

@@ -793,9 +793,7 @@ void Hdf5Writer::Impl::write_results(const State& s) {
 }
 
 void Hdf5Writer::Impl::write_snapshot(const State& s, long long output) {
-  const DofMap& dofs = model.dofs();
-  dofs.scatter(s.u, u);
-  dofs.scatter(s.v, v);
+  model.nodal_motion(s.t, s.u, s.v, &u, &v);  // constrained components: their prescribed motion
   x = x0 + u;
   // Column-major 3 × n is row-major n × 3: the rows of the k × n × 3 datasets.
   snap_u.append(static_cast<const void*>(u.data()));
@@ -952,9 +950,7 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
     throw h5::Error(m.where() + ": " + reason);
   }
   try {
-    const DofMap& dofs = m.model.dofs();
-    dofs.scatter(s.u, m.u);  // constrained components: their prescribed displacement 0
-    dofs.scatter(s.v, m.v);  // constrained components: velocity 0
+    m.model.nodal_motion(s.t, s.u, s.v, &m.u, &m.v);  // constrained components: their prescribed motion
     m.x = m.x0 + m.u;
     m.write_results(s);
     const double t = s.t;

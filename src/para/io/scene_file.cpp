@@ -1182,13 +1182,37 @@ class SceneBuilder {
       const std::string path = child("fixed", i);
       const Value& f = r_.object(v->items()[i], path,
                                  "an object {\"node\", \"nodes\", \"group\" or \"all\"; \"components\"}");
-      r_.keys(f, path, {"node", "nodes", "group", "all", "components"});
+      r_.keys(f, path, {"node", "nodes", "group", "all", "components", "displacement", "schedule"});
       std::array<bool, 3> comp{true, true, true};
       if (const Value* c = f.find("components")) comp = components(*c, child(path, "components"));
+      Vec3 d = Vec3::Zero();
+      if (const Value* dv = f.find("displacement"))
+        d = r_.vec3(*dv, child(path, "displacement"), "a displacement [dx, dy, dz] (m)");
+      const Value* sv = f.find("schedule");
+      if (sv && !f.find("displacement"))
+        r_.fail(*sv, child(path, "schedule"),
+                "a schedule needs a \"displacement\" (u = displacement · ψ(t))");
+      const int sched = sv ? schedule_index(*sv, child(path, "schedule")) : -1;
+      for (int k = 0; k < 3; ++k)
+        if (d[k] != 0 && !comp[static_cast<std::size_t>(k)])
+          r_.fail(*f.find("displacement"), child(path, "displacement"),
+                  std::string("component ") + "xyz"[k] + " is not among this entry's \"components\"");
       for (int N : select_nodes(f, path, true))
-        for (int k = 0; k < 3; ++k)
-          s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)] |=
-              comp[static_cast<std::size_t>(k)];
+        for (int k = 0; k < 3; ++k) {
+          if (!comp[static_cast<std::size_t>(k)]) continue;
+          for (const auto& p : s_.prescribed)
+            if (p.node == N && p.component == k)
+              r_.fail(f, path,
+                      "node " + std::to_string(N) + " " + "xyz"[k] +
+                          " already has a prescribed displacement from an earlier entry (entries may overlap "
+                          "only where both prescribe 0)");
+          if (d[k] != 0 && s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)])
+            r_.fail(f, path,
+                    "node " + std::to_string(N) + " " + "xyz"[k] +
+                        " is fixed by an earlier entry; a prescribed displacement needs its own entry");
+          s_.fixed[static_cast<std::size_t>(N)][static_cast<std::size_t>(k)] = true;
+          if (d[k] != 0) s_.prescribed.push_back({N, k, d[k], sched});
+        }
     }
   }
 
