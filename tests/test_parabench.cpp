@@ -13,6 +13,7 @@
 #include "driver.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
+#include "para/version.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
 
@@ -50,6 +51,26 @@ TEST(Parabench, HelpIntegrator) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("rho_inf"), std::string::npos);
   EXPECT_EQ(run_parabench({"--help-integrator", "nope"}).code, 2);
+}
+
+TEST(Parabench, HelpProblemListsItsParametersAndANearMissIsSuggested) {
+  const Result r = run_parabench({"--help-problem", "cross"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* p : {"mesh_size", "membrane_law", "control_start", "eta_ramp"})
+    EXPECT_NE(r.out.find(p), std::string::npos) << p << "\n" << r.out;
+  EXPECT_EQ(r.out.find("parafoil"), std::string::npos) << "one problem only";
+  const Result bad = run_parabench({"--help-problem", "cros"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--help-problem"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("cross"), std::string::npos) << "did you mean\n" << bad.err;
+}
+
+TEST(Parabench, VersionNamesTheReleaseAndTheRevision) {
+  const Result r = run_parabench({"--version"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("parabench ") + para::kVersion + " (" + para::kGitRevision + ")\n");
+  EXPECT_NE(r.out.find('.'), std::string::npos);      // "0.1.0"
+  EXPECT_EQ(run_parabench({"--version=1"}).code, 2);  // a flag takes no value
 }
 
 TEST(Parabench, AlphaIsGammaAndBetaFollows) {

@@ -1,5 +1,6 @@
 // The README's small complete scene example is a real scene: it is read from README.md, parsed,
-// built and run for a short time through parabench.
+// built and run for a short time through parabench; and the README's first command (the cross
+// canopy's smoke opening) runs as written and reports what the README says it reports.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -7,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "driver.hpp"
 #include "para/io/scene_file.hpp"
@@ -46,6 +49,43 @@ TEST(Readme, SceneExampleParsesAndRuns) {
       app::run_command({"--scene", path.string(), "--t-end", "0.05", "--quiet"}, app::Io{out, err, false});
   EXPECT_EQ(code, 0) << err.str();
   fs::remove(path);
+}
+
+/// The arguments of the first `build/src/app/parabench` command in README.md's first code block.
+std::vector<std::string> readme_first_command() {
+  const fs::path readme = fs::path(__FILE__).parent_path().parent_path() / "README.md";
+  std::ifstream in(readme);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  const auto block = s.find("```sh\n");
+  const std::string exe = "build/src/app/parabench";
+  const auto at = s.find(exe, block);
+  if (block == std::string::npos || at == std::string::npos) return {};
+  std::istringstream line(s.substr(at + exe.size(), s.find('\n', at) - at - exe.size()));
+  std::vector<std::string> args;
+  for (std::string w; line >> w && w != "#";) args.push_back(w);
+  return args;
+}
+
+TEST(Readme, TheFirstCommandOpensACrossCanopyAndReportsWhatHappened) {
+  std::vector<std::string> args = readme_first_command();
+  ASSERT_FALSE(args.empty()) << "README.md's first code block has no parabench command";
+  EXPECT_EQ(args.front(), "--problem");
+  const fs::path dir = fs::temp_directory_path() / ("parabench_readme_first_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (std::size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == "--out") args[i + 1] = (dir / args[i + 1]).string();
+  std::ostringstream out, err;
+  const int code = app::run_command(args, app::Io{out, err, false});
+  ASSERT_EQ(code, 0) << err.str();
+  for (const char* what : {"problem cross", "opening_time", "peak_line_tension", "descent_speed", "max E err",
+                           "run file:", "summary:"})
+    EXPECT_NE(out.str().find(what), std::string::npos) << what << "\n" << out.str();
+  EXPECT_TRUE(fs::exists(dir / "cross.h5"));
+  EXPECT_TRUE(fs::exists(dir / "cross.xdmf"));
+  EXPECT_TRUE(fs::exists(dir / "cross.summary.json"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -685,6 +685,14 @@ int run_checked(const CommandLine& cl, const std::vector<std::string>& args, con
     io.out << with_option("--help-integrator", [&] { return integrators().help(cl.help_integrator); });
     return 0;
   }
+  if (!cl.help_problem.empty()) {
+    io.out << with_option("--help-problem", [&] { return problems().help(cl.help_problem); });
+    return 0;
+  }
+  if (cl.version) {
+    io.out << "parabench " << kVersion << " (" << kGitRevision << ")\n";
+    return 0;
+  }
   if (!cl.restart.empty()) return run_restart(cl, args, io);
   return run_configured(cl, args, io, nullptr);
 }

@@ -40,7 +40,7 @@ int parse_count(const std::string& opt, const std::string& text) {
 
 bool is_flag(const std::string& k) {
   return k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
-         k == "no_stability_check" || k == "static";
+         k == "no_stability_check" || k == "static" || k == "version";
 }
 
 /// An option's normalized name as typed on a command line: '_' → '-'.
@@ -100,7 +100,7 @@ std::string command_line_usage() {
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
          "                 [--snapshot-every K] [--out FILE.h5 [--force]] [--summary FILE.json] [--quiet]\n"
          "       parabench --restart RUN.h5 [--t-end S] [--out NEW.h5] [run-control options]\n"
-         "       parabench --help | --help-integrator NAME\n"
+         "       parabench --help | --help-integrator NAME | --help-problem NAME | --version\n"
          "\n"
          "run options:\n"
          "  --problem NAME        registered problem (default pendulum)\n"
@@ -156,6 +156,8 @@ std::string command_line_usage() {
          "  --steady-residual-tol X  |r(t, u, 0, 0)|_inf <= X * |F_ext|_inf (default 1e-6)\n"
          "  --help                this text, every problem and integrator with its parameters\n"
          "  --help-integrator N   the parameters of integrator N\n"
+         "  --help-problem N      the parameters of problem N (--set NAME=VALUE) and its description\n"
+         "  --version             the version and the source revision of this build\n"
          "exit codes: 0 success, 1 run stopped early, 2 bad input, 130/143 interrupted (SIGINT/SIGTERM)\n";
 }
 
@@ -185,13 +187,14 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     if (flag) {
       if (inline_value) throw InputError(opt + ": takes no value");
       if (!seen.insert(k).second) throw InputError(opt + ": given twice");
-      (k == "quiet"    ? c.quiet
-       : k == "help"   ? c.help
-       : k == "steady" ? c.steady
-       : k == "force"  ? c.force
-       : k == "smoke"  ? c.smoke
-       : k == "static" ? c.static_solve
-                       : c.no_stability_check) = true;
+      (k == "quiet"     ? c.quiet
+       : k == "help"    ? c.help
+       : k == "steady"  ? c.steady
+       : k == "force"   ? c.force
+       : k == "smoke"   ? c.smoke
+       : k == "static"  ? c.static_solve
+       : k == "version" ? c.version
+                        : c.no_stability_check) = true;
       continue;
     }
     std::string value;
@@ -273,6 +276,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       c.checkpoint_every = parse_nonnegative(opt, value);
     } else if (k == "help_integrator") {
       c.help_integrator = value;
+    } else if (k == "help_problem") {
+      c.help_problem = value;
     } else {
       c.integrator_params.emplace(key, value);
     }

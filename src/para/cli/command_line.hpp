@@ -50,7 +50,9 @@ struct CommandLine {
   double steady_ke_tol = 1e-10;       ///< --steady-ke-tol: KE ≤ tol · max(SE, |W_ext|)
   double steady_residual_tol = 1e-6;  ///< --steady-residual-tol: ‖r(t, u, 0, 0)‖∞ ≤ tol · ‖F_ext‖∞
   bool help = false;
+  bool version = false;         ///< --version: the version and the source revision
   std::string help_integrator;  ///< --help-integrator NAME
+  std::string help_problem;     ///< --help-problem NAME
   /// --restart RUN.h5: continue the run recorded in RUN.h5 from its last checkpoint.
   std::string restart;
   /// --checkpoint-every S: simulated time between checkpoints in the run file (s; default: at
