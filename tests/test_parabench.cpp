@@ -73,6 +73,32 @@ TEST(Parabench, VersionNamesTheReleaseAndTheRevision) {
   EXPECT_EQ(run_parabench({"--version=1"}).code, 2);  // a flag takes no value
 }
 
+TEST(Parabench, WithoutATerminalProgressIsALogLineAtIntervalsAndQuietSilencesIt) {
+  const std::vector<std::string> args = {"--problem", "pendulum", "--t-end", "2", "--dt", "0.001"};
+  std::ostringstream out, err;
+  ASSERT_EQ(para::app::run_command(args, para::app::Io{out, err, false, 1e-9}), 0) << err.str();
+  const std::string log = err.str();
+  EXPECT_EQ(log.find('\r'), std::string::npos) << "no terminal redraws in a log";
+  std::size_t lines = 0;
+  for (std::size_t at = log.find("parabench: t = "); at != std::string::npos;
+       at = log.find("parabench: t = ", at + 1)) {
+    ++lines;
+    const std::string line = log.substr(at, log.find('\n', at) - at);
+    EXPECT_NE(line.find(" of 2 s ("), std::string::npos) << line;
+    EXPECT_NE(line.find("steps/s, ETA "), std::string::npos) << line;
+    EXPECT_NE(line.find("s elapsed"), std::string::npos) << line;
+  }
+  EXPECT_GT(lines, 10u) << log;
+  std::vector<std::string> quiet = args;
+  quiet.push_back("--quiet");
+  std::ostringstream out2, err2;
+  ASSERT_EQ(para::app::run_command(quiet, para::app::Io{out2, err2, false, 1e-9}), 0);
+  EXPECT_EQ(err2.str().find("parabench: t = "), std::string::npos) << err2.str();
+  std::ostringstream out3, err3;  // the default of an Io: no log lines
+  ASSERT_EQ(para::app::run_command(args, para::app::Io{out3, err3, false}), 0);
+  EXPECT_EQ(err3.str().find("parabench: t = "), std::string::npos) << err3.str();
+}
+
 TEST(Parabench, AlphaIsGammaAndBetaFollows) {
   const Result r = run_parabench(
       {"--integrator", "newmark", "--alpha", "0.6", "--problem", "sdof", "--t-end", "0.2", "--quiet"});

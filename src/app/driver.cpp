@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -163,13 +164,19 @@ class CountingIntegrator final : public Integrator {
   std::set<std::string> warned_;
 };
 
-/// Progress line on a terminal, the run file, and the interruption check at every output.
+/// Progress (a line redrawn in place on a terminal, or a log line every `log_every` seconds), the
+/// run file, and the interruption check at every output. The rate and the ETA are measured over
+/// the last kRateWindow seconds of wall time (the opening of a parachute is slower than its
+/// descent: a rate from the first steps would mislead).
 class DriverObserver final : public RunObserver {
  public:
-  DriverObserver(std::ostream& err, bool progress, const CountingIntegrator& counter, double t0, double t_end,
-                 Hdf5Writer* writer, QoiTracker* qoi)
+  static constexpr double kRateWindow = 20;  ///< s of wall time
+  DriverObserver(std::ostream& err, bool terminal, double log_every, const CountingIntegrator& counter,
+                 double t0, double t_end, Hdf5Writer* writer, QoiTracker* qoi)
       : err_(err),
-        progress_(progress),
+        progress_(terminal || log_every > 0),
+        terminal_(terminal),
+        log_every_(log_every),
         counter_(counter),
         t0_(t0),
         t_end_(t_end),
@@ -194,16 +201,27 @@ class DriverObserver final : public RunObserver {
     }
     if (!progress_) return;
     const auto now = Clock::now();
-    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    const double since = std::chrono::duration<double>(now - last_draw_).count();
+    if (drawn_ && since < (terminal_ ? 0.1 : log_every_)) return;
     last_draw_ = now;
     drawn_ = true;
-    const double wall = std::chrono::duration<double>(now - start_).count();
+    recent_.push_back({wall, s.t, counter_.steps});
+    while (recent_.size() > 2 && wall - recent_[1].wall >= kRateWindow) recent_.pop_front();
+    const Sample& from = recent_.size() > 1 ? recent_.front() : Sample{0.0, t0_, 0};
+    const double dw = wall - from.wall;
     const double frac = t_end_ > t0_ ? (s.t - t0_) / (t_end_ - t0_) : 1.0;
-    const double rate = wall > 0 ? counter_.steps / wall : 0.0;
-    const double eta = frac > 0 ? wall * (1 - frac) / frac : 0.0;
-    err_ << fmt("\r  t = %-10.5g / %-10.5g s  %5.1f %%  %9.0f steps/s  ETA %7.1f s ", s.t, t_end_, 100 * frac,
-                rate, eta)
-         << std::flush;
+    const double rate = dw > 0 ? static_cast<double>(counter_.steps - from.steps) / dw : 0.0;
+    const double sim_rate = dw > 0 ? (s.t - from.t) / dw : 0.0;  // simulated s per wall s
+    const double eta = sim_rate > 0 ? (t_end_ - s.t) / sim_rate : NAN;
+    if (terminal_)
+      err_ << fmt("\r  t = %-10.5g / %-10.5g s  %5.1f %%  %9.0f steps/s  ETA %7.1f s ", s.t, t_end_,
+                  100 * frac, rate, eta)
+           << std::flush;
+    else
+      err_ << fmt("parabench: t = %.6g of %.6g s (%.1f %%), %.0f steps/s, ETA %.0f s, %.0f s elapsed\n", s.t,
+                  t_end_, 100 * frac, rate, eta, wall)
+           << std::flush;
   }
   /// Steady-state mode (dynamic relaxation): stop once KE ≤ ke_tol·max(SE, |W_ext|) and the static
   /// residual ‖r(t, u, 0, 0)‖∞ ≤ residual_tol·‖F_ext‖∞ (a floor of 1 N if there is no load).
@@ -253,7 +271,7 @@ class DriverObserver final : public RunObserver {
       }
     }
     if (writer_) writer_->end(s, with_signal_reason(summary), energy);
-    if (progress_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
+    if (terminal_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
   }
   /// Parameters computed from the final state of a run that ended Ok (written into /run before
   /// the file is closed, kept in `verdict`).
@@ -264,7 +282,13 @@ class DriverObserver final : public RunObserver {
 
  private:
   std::ostream& err_;
-  bool progress_;
+  bool progress_, terminal_;
+  double log_every_;
+  struct Sample {
+    double wall, t;
+    long steps;
+  };
+  std::deque<Sample> recent_;  ///< progress samples over the last kRateWindow s of wall time
   const CountingIntegrator& counter_;
   double t0_, t_end_;
   Hdf5Writer* writer_;
@@ -966,7 +990,8 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
              << (std::isfinite(counter.stable_step()) ? format_param(counter.stable_step()) + " s" : "none")
              << "\n";
   }
-  DriverObserver obs(io.err, io.terminal && !cl.quiet, counter, su.state.t, c.t_end, writer.get(), qoi.get());
+  DriverObserver obs(io.err, io.terminal && !cl.quiet, cl.quiet ? 0.0 : io.log_every, counter, su.state.t,
+                     c.t_end, writer.get(), qoi.get());
   if (const auto* st = dynamic_cast<const StaticEquilibrium*>(integ.get())) {
     // The verdict of a static run: the load factor reached and the residual at full load,
     // ‖r(t, u, 0, 0)‖∞ / ‖F_ext‖∞.
@@ -1094,7 +1119,8 @@ int run_command(const std::vector<std::string>& args, const Io& io) {
 
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
-  return run_command(args, Io{std::cout, std::cerr, isatty(STDERR_FILENO) != 0});
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  return run_command(args, Io{std::cout, std::cerr, terminal, terminal ? 0.0 : 5.0});
 }
 
 }  // namespace para::app

@@ -9,17 +9,19 @@
 
 namespace para::app {
 
-/// Where the driver writes, and whether a progress line may be drawn (stderr is a terminal).
+/// Where the driver writes, and how it shows progress (not with --quiet): on a terminal a line
+/// redrawn in place; otherwise, if log_every > 0, a log line every log_every seconds of wall time.
 struct Io {
   std::ostream& out;
   std::ostream& err;
   bool terminal = false;
+  double log_every = 0;  ///< s; 0: no progress log lines
 };
 
 /// Runs parabench with `args` (without the program name); returns the exit code.
 int run_command(const std::vector<std::string>& args, const Io& io);
 
-/// main(): std::cout / std::cerr, progress only if isatty(2).
+/// main(): std::cout / std::cerr; the progress line if isatty(2), else a log line every 5 s.
 int main(int argc, char** argv);
 
 }  // namespace para::app
