@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -97,6 +99,34 @@ TEST(Parabench, WithoutATerminalProgressIsALogLineAtIntervalsAndQuietSilencesIt)
   std::ostringstream out3, err3;  // the default of an Io: no log lines
   ASSERT_EQ(para::app::run_command(args, para::app::Io{out3, err3, false}), 0);
   EXPECT_EQ(err3.str().find("parabench: t = "), std::string::npos) << err3.str();
+}
+
+TEST(Parabench, IdasOwnStepsAndFailuresAreInTheSummaryRow) {
+  const fs::path summary =
+      fs::temp_directory_path() / ("parabench_ida_row_" + std::to_string(::getpid()) + ".json");
+  const Result r = run_parabench({"--problem", "pendulum", "--integrator", "ida", "--t-end", "2", "--quiet",
+                                  "--summary", summary.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::size_t at = r.out.find("own step control: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  long steps = -1, fails = -1, nonlinear = -1;
+  ASSERT_EQ(
+      std::sscanf(r.out.c_str() + at, "own step control: %ld internal steps, %ld error-test failures, %ld",
+                  &steps, &fails, &nonlinear),
+      3)
+      << r.out.substr(at, 120);
+  std::ifstream in(summary);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string js = text.str();
+  EXPECT_NE(js.find("\"internal_steps\": " + std::to_string(steps)), std::string::npos) << js;
+  EXPECT_NE(js.find("\"error_test_fails\": " + std::to_string(fails)), std::string::npos) << js;
+  EXPECT_GT(steps, 300) << "IDA takes many more steps than the 200 output intervals";
+  fs::remove(summary);
+  // A fixed-step scheme has no such line.
+  EXPECT_EQ(
+      run_parabench({"--problem", "pendulum", "--t-end", "0.2", "--quiet"}).out.find("own step control"),
+      std::string::npos);
 }
 
 TEST(Parabench, AlphaIsGammaAndBetaFollows) {

@@ -489,6 +489,13 @@ void print_summary(std::ostream& out, const std::string& integrator, const RunSu
   out << fmt("%-20s %8ld %8ld %8d %8d %9d %10.3g %10.3g %10.3g %10.3g %10.3g  %s\n", integrator.c_str(),
              r.steps, r.rejected, t.newton_iters, t.factorizations, t.residual_evals, t.t_assembly,
              t.t_factor, t.t_solve, wall, r.max_energy_error, velocities.c_str());
+  // An integrator with its own step control (IDA): its steps and failures, which the run loop's
+  // columns (one "step" per output interval, no rejections) do not show.
+  if (t.internal_steps > 0)
+    out << fmt(
+        "%-20s own step control: %d internal steps, %d error-test failures, %d nonlinear failures, %d "
+        "Jacobian evaluations, order %d at the end\n",
+        "", t.internal_steps, t.error_test_fails, t.nonlinear_fails, t.jacobian_evals, t.order);
 }
 
 /// The most snapshots a run may write (--max-snapshots), and the check against the schedule:
