@@ -289,8 +289,7 @@ class CrossProblem final : public Problem {
  public:
   explicit CrossProblem(const ResolvedParams& p) : params_(p.as_param_set()) {
     o_.smoke = p.boolean("smoke");
-    // The smoke variant is coarse unless a mesh size is given with it.
-    o_.mesh_size = o_.smoke && !p.given("mesh_size") ? kSmokeMeshSize : p.real("mesh_size");
+    o_.mesh_size = p.real("mesh_size");  // the smoke variant's 0.3 m unless given (derived default)
     o_.eta = p.real("eta");
     o_.eta_final = p.real("eta_final");
     o_.eta_hold = p.real("eta_hold");
@@ -407,10 +406,15 @@ void register_cross_problem(Registry<Problem>& r) {
       "cross",
       with_membrane_law(
           {
-              S::real("mesh_size", 0.1, 0.01, 0.6,
-                      "element size (m); cells per square side = 2 round(0.6/mesh_size)"),
               S::boolean("smoke", false,
                          "coarse (mesh_size 0.3 unless given), short (2 s) variant for tests"),
+              S::real("mesh_size", 0.1, 0.01, 0.6,
+                      "element size (m); cells per square side = 2 round(0.6/mesh_size)")
+                  .derived_default(
+                      [](const ResolvedParams& r) {
+                        return r.boolean("smoke") ? CrossProblem::kSmokeMeshSize : 0.1;
+                      },
+                      "0.3 if smoke, else 0.1"),
               S::real("eta", 300.0, 0, 1e5,
                       "peak of the mass-proportional damping eta(t), while opening (1/s)"),
               S::real("eta_final", 0.0, 0, 1e5, "eta after the ramp (1/s)"),

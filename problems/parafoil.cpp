@@ -484,7 +484,6 @@ class Parafoil final : public Problem {
   ParamSet describe() const override {
     ParamSet d = params_;
     d["problem"] = "parafoil";
-    // The smoke variant's effective values.
     d["mesh_size"] = format_param(c_.mesh_size);
     d["line_segments"] = std::to_string(c_.line_segments);
     d["t_end"] = format_param(c_.t_end);
@@ -555,7 +554,10 @@ void register_parafoil_problem(Registry<Problem>& r) {
           S::real("brake_pull", 0.2, 0, 3, "flare: shortening of each brake line (m)"),
           S::real("flare_start", 45.0, 0, inf, "flare start (s)"),
           S::real("flare_duration", 5.0, 0, 100, "time over which the brakes shorten (s)").open_min(),
-          S::real("t_end", 60.0, 0, inf, "end time (s); smoke: 1 unless given").open_min(),
+          S::real("t_end", 60.0, 0, inf, "end time (s)")
+              .open_min()
+              .derived_default([](const ResolvedParams& r) { return r.boolean("smoke") ? 1.0 : 60.0; },
+                               "1 if smoke, else 60"),
           S::real("dt", 0.005, 0, 1, "suggested step (s)").open_min(),
           S::real("output_every", 0.05, 0, 10, "output interval (s)").open_min(),
       }),
@@ -583,7 +585,7 @@ void register_parafoil_problem(Registry<Problem>& r) {
         c.initial_slack = p.real("initial_slack"), c.brake_slack = p.real("brake_slack");
         c.brake_pull = p.real("brake_pull"), c.flare_start = p.real("flare_start");
         c.flare_duration = p.real("flare_duration");
-        c.t_end = c.smoke && !p.given("t_end") ? 1.0 : p.real("t_end");
+        c.t_end = p.real("t_end");
         c.dt = p.real("dt"), c.output_every = p.real("output_every");
         return std::make_unique<Parafoil>(c, p);
       },

@@ -129,6 +129,22 @@ TEST(Parabench, IdasOwnStepsAndFailuresAreInTheSummaryRow) {
       std::string::npos);
 }
 
+TEST(Parabench, TheParameterEchoShowsTheValuesASmokeRunUses) {
+  // --smoke changes defaults (the cross's mesh 0.3 m, the parafoil's and the ring-slot's window):
+  // the echo names the value used, not the full run's.
+  const Result cross = run_parabench({"--problem", "cross", "--smoke", "--max-steps", "1"});
+  EXPECT_NE(cross.out.find("mesh_size = 0.3 ("), std::string::npos) << cross.out.substr(0, 300);
+  const Result given =
+      run_parabench({"--problem", "cross", "--smoke", "--set", "mesh_size=0.2", "--max-steps", "1"});
+  EXPECT_NE(given.out.find("mesh_size = 0.2 (given)"), std::string::npos) << given.out.substr(0, 300);
+  const Result full = run_parabench({"--problem", "cross", "--max-steps", "1"});
+  EXPECT_NE(full.out.find("mesh_size = 0.1 ("), std::string::npos) << full.out.substr(0, 300);
+  const Result foil = run_parabench({"--problem", "parafoil", "--smoke", "--max-steps", "1"});
+  EXPECT_NE(foil.out.find("t_end = 1 ("), std::string::npos) << foil.out.substr(0, 600);
+  const Result ring = run_parabench({"--problem", "ringslot", "--smoke", "--max-steps", "1"});
+  EXPECT_NE(ring.out.find("mesh_size = 0.16 ("), std::string::npos) << ring.out.substr(0, 600);
+}
+
 TEST(Parabench, AlphaIsGammaAndBetaFollows) {
   const Result r = run_parabench(
       {"--integrator", "newmark", "--alpha", "0.6", "--problem", "sdof", "--t-end", "0.2", "--quiet"});
