@@ -458,16 +458,53 @@ class Catenary final : public VerificationProblem {
   State initial_state(const Model& m) const override { return at_rest(m); }
   TimeSpan time_span() const override { return {0.0, 40.0 / eta_, 0.01, 0.5, {}}; }
   std::vector<Probe> probes() const override { return {{"midspan", n_ / 2}}; }
+  /// The sag (midspan, from its DOF) and the horizontal tension H = N dx/l of the first
+  /// element at the last sample (the support's horizontal pull; constant along the cable at rest).
+  class Tracker final : public QoiTracker {
+   public:
+    Tracker(const StructuralModel& m, SignalTracker sag, double known_h)
+        : m_(m), sag_(std::move(sag)), known_h_(known_h) {}
+    void sample(const State& s) override {
+      sag_.sample(s);
+      t_ = s.t;
+      u_ = s.u;
+    }
+    std::vector<QoiValue> values() const override {
+      std::vector<QoiValue> out = sag_.values();
+      QoiValue h{"horizontal_tension", std::numeric_limits<double>::quiet_NaN(), "N",
+                 "horizontal component of the end element's axial force at t_end; known: Irvine's elastic "
+                 "catenary",
+                 known_h_};
+      if (u_.size() > 0) {
+        Vec force;
+        Eigen::Matrix3Xd x;
+        m_.cable_axial_forces(t_, u_, force);
+        m_.positions(t_, u_, x);
+        const Vec3 d = x.col(1) - x.col(0);
+        h.value = force[0] * std::abs(d.x()) / d.norm();
+      }
+      out.push_back(std::move(h));
+      return out;
+    }
+
+   private:
+    const StructuralModel& m_;
+    SignalTracker sag_;
+    double known_h_;
+    double t_ = 0;
+    Vec u_;
+  };
   std::unique_ptr<QoiTracker> make_qoi_tracker(const Model& model) const override {
     // The midspan's sag below the supports (at z = 0): −(z_ref + u_z).
     const auto& sm = dynamic_cast<const StructuralModel&>(model);
     const double z_ref = sm.scene().nodes[n_ / 2].z();
-    return std::make_unique<SignalTracker>(
+    SignalTracker sag(
         free_dof(model, n_ / 2, 2), 0.0,
         std::vector<SignalTracker::Quantity>{{"sag", SignalTracker::Measure::Final, answer().sag, "m",
-                                              "midspan sag below the supports at t_end; known: Irvine's "
-                                              "elastic catenary",
+                                              "midspan sag below the supports at t_end; known: "
+                                              "Irvine's elastic catenary",
                                               -1.0, z_ref}});
+    return std::make_unique<Tracker>(sm, std::move(sag), answer().horizontal_tension);
   }
   std::vector<Reference> references() const override {
     const auto c = answer();

@@ -145,6 +145,34 @@ TEST(Parabench, TheParameterEchoShowsTheValuesASmokeRunUses) {
   EXPECT_NE(ring.out.find("mesh_size = 0.16 ("), std::string::npos) << ring.out.substr(0, 600);
 }
 
+TEST(Parabench, EveryVerificationProblemsKnownAnswerIsComparedByTheRun) {
+  // Each reference line ends with its measured value and whether it is within its tolerance (the
+  // Hencky membrane by --static: its dynamic run takes half a minute).
+  for (const auto& args : std::vector<std::vector<std::string>>{{"--problem", "sdof"},
+                                                                {"--problem", "terminal_velocity"},
+                                                                {"--problem", "taut_string"},
+                                                                {"--problem", "pendulum"},
+                                                                {"--problem", "catenary"},
+                                                                {"--problem", "hencky", "--static"}}) {
+    std::vector<std::string> a = args;
+    a.push_back("--quiet");
+    const Result r = run_parabench(a);
+    ASSERT_EQ(r.code, 0) << args[1] << "\n" << r.err;
+    const std::size_t refs = r.out.find("\nreferences (");
+    ASSERT_NE(refs, std::string::npos) << args[1] << "\n" << r.out;
+    std::istringstream lines(r.out.substr(refs + 1));
+    std::string line;
+    std::getline(lines, line);  // the heading
+    int compared = 0;
+    while (std::getline(lines, line) && line.rfind("  ", 0) == 0) {
+      EXPECT_NE(line.find("; measured "), std::string::npos) << args[1] << ": " << line;
+      EXPECT_EQ(line.find("OUTSIDE"), std::string::npos) << args[1] << ": " << line;
+      ++compared;
+    }
+    EXPECT_GE(compared, 1) << args[1];
+  }
+}
+
 TEST(Parabench, AlphaIsGammaAndBetaFollows) {
   const Result r = run_parabench(
       {"--integrator", "newmark", "--alpha", "0.6", "--problem", "sdof", "--t-end", "0.2", "--quiet"});

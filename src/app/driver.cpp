@@ -1045,16 +1045,25 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
       io.out << "  " << ref.quantity << ": " << format_param(ref.value) << " " << ref.unit << " ("
              << ref.source << ")";
       const bool comparable = summary.status == Status::Ok && c.t_end == su.span.t_end;
-      const std::optional<double> m = comparable ? measure(su, su.state, ref) : std::nullopt;
+      std::optional<double> m = comparable ? measure(su, su.state, ref) : std::nullopt;
+      std::string from;  // a reference measured by one of the problem's QoIs (the same known answer)
+      if (comparable && !m && qoi)
+        for (const QoiValue& q : qoi->values())
+          if (!std::isnan(q.known) && !std::isnan(q.value) &&
+              std::abs(q.known - ref.value) <= 1e-12 * std::max(std::abs(ref.value), 1e-300)) {
+            m = q.value;
+            from = " (QoI " + q.name + ")";
+            break;
+          }
       if (!comparable) {
         io.out << "; not compared (the run did not reach the problem's own t_end)";
       } else if (m) {
         const double rel = ref.value != 0 ? std::abs(*m - ref.value) / std::abs(ref.value) : std::abs(*m);
-        io.out << fmt("; measured %.10g, relative error %.3g", *m, rel);
+        io.out << fmt("; measured %.10g%s, relative error %.3g", *m, from.c_str(), rel);
         if (ref.tolerance > 0)
           io.out << (rel <= ref.tolerance ? " (within " : " (OUTSIDE ") << format_param(ref.tolerance) << ")";
       } else {
-        io.out << "; see tests";
+        io.out << "; not measured by this run (tests/ check it)";
       }
       io.out << "\n";
     }
