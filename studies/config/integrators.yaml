@@ -5,8 +5,10 @@
 # the level's step is the critical one (see the tables' dt column).
 # newton_scale multiplies a problem's Newton-iteration limit (problems.yaml) for an integrator
 # whose iterations cost less: IDA's reuse its Jacobian (a residual and a solve, no factorization),
-# measured 2-5 times cheaper than an in-house iteration (smoke cross 0.23-0.6 against 1.3 ms,
-# default parafoil 0.86 against 1.6 ms).
+# measured 1.3 to 6 times cheaper than an in-house iteration depending on the problem (default
+# meshes: ring-slot 16 against 13-29 ms, cross 6.6 against 13-18 ms, parafoil 0.9 against 1.6-3.5
+# ms). IDA's limit is checked between output intervals (its run-loop steps), so a run may
+# overshoot it by one interval's iterations.
 integrators:
   newmark_0.5:
     integrator: newmark
@@ -89,14 +91,14 @@ integrators:
   ida_o2:
     integrator: ida
     params: {max_order: 2}
-    newton_scale: 4
+    newton_scale: 2
     label: "IDA, max order 2"
     vary: rtol
     order: null
   ida_o5:
     integrator: ida
     params: {max_order: 5}
-    newton_scale: 4
+    newton_scale: 2
     label: "IDA, max order 5"
     vary: rtol
     order: null
