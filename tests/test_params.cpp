@@ -240,3 +240,19 @@ TEST(Params, LinearIsAnAliasOfLinearSolver) {
 
 }  // namespace
 }  // namespace para
+
+namespace para {
+namespace {
+
+TEST(Params, TimesInMessagesCarryNoAccumulatedRoundOff) {
+  double t = 0;
+  for (int k = 0; k < 26; ++k) t += 0.0001;  // 0.0026000000000000003 or so: not exactly 0.0026
+  EXPECT_NE(t, 0.0026);
+  EXPECT_EQ(format_time(t), "0.0026");
+  EXPECT_EQ(format_time(100.0), "100");
+  EXPECT_EQ(format_time(1.25e-7), "1.25e-07");
+  EXPECT_EQ(format_param(0.1), "0.1");  // parameters keep their digits
+}
+
+}  // namespace
+}  // namespace para

@@ -85,9 +85,8 @@ void apply_run_limits(const CommandLine& cl, RunControl& c) {
 int report_interrupted(const Io& io, const RunSummary& summary, const Hdf5Writer* writer,
                        const std::string& out) {
   const int sig = g_signal != 0 ? static_cast<int>(g_signal) : SIGINT;
-  io.err << "parabench: run interrupted by " << signal_name(sig)
-         << " at t = " << format_param(summary.t_final) << " s"
-         << (writer ? "; " + out + " holds everything up to that state" : std::string()) << "\n";
+  io.err << "parabench: run interrupted by " << signal_name(sig) << " at t = " << format_time(summary.t_final)
+         << " s" << (writer ? "; " + out + " holds everything up to that state" : std::string()) << "\n";
   return 128 + sig;
 }
 
@@ -148,7 +147,7 @@ class CountingIntegrator final : public Integrator {
     if (r.status == Status::Ok) {
       ++steps;
       if (!r.note.empty() && warned_.size() < 20 && warned_.insert(r.note).second)
-        warn_ << "parabench: warning at t = " << format_param(s.t) << " s: " << r.note << "\n";
+        warn_ << "parabench: warning at t = " << format_time(s.t) << " s: " << r.note << "\n";
     }
     return r;
   }
@@ -197,7 +196,7 @@ class DriverObserver final : public RunObserver {
       const Status st = steady_model_->residual(s.t, s.u, zero_, zero_, r_);
       residual_ratio = st == Status::Ok ? r_.cwiseAbs().maxCoeff() / f_scale : NAN;
       if (ke_ratio <= ke_tol_ && residual_ratio <= residual_tol_)
-        stop_ = "steady state reached at t = " + format_param(s.t) + " s";
+        stop_ = "steady state reached at t = " + format_time(s.t) + " s";
     }
     if (!progress_) return;
     const auto now = Clock::now();
@@ -1070,7 +1069,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   }
   if (cl.steady) {
     if (summary.stopped) {
-      io.out << "steady state: converged at t = " << format_param(summary.t_final)
+      io.out << "steady state: converged at t = " << format_time(summary.t_final)
              << fmt(" s (KE/max(SE, |W_ext|) = %.3g <= %.3g, |r(u, 0, 0)|/|F_ext| = %.3g <= %.3g)\n",
                     obs.ke_ratio, cl.steady_ke_tol, obs.residual_ratio, cl.steady_residual_tol);
     } else if (summary.status == Status::Ok) {
@@ -1086,7 +1085,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
     const ParamSet& v = obs.verdict;
     const bool full = v.at("static.verdict") == "converged";
     io.out << "static equilibrium: " << (full ? "converged" : "PARTIAL LOAD")
-           << " at t = " << format_param(summary.t_final) << " s, load factor " << v.at("static.load_factor")
+           << " at t = " << format_time(summary.t_final) << " s, load factor " << v.at("static.load_factor")
            << " (|r(u, 0, 0)|/|F_ext| = " << v.at("static.residual_ratio") << " at full load) after "
            << summary.steps << " increments\n";
     for (const auto& [k, value] : v) info.parameters[k] = value;
@@ -1110,7 +1109,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
                   obs.ledger.energy_scale())
            << "\n";
   if (summary.status != Status::Ok) {
-    io.err << "parabench: the run stopped early at t = " << format_param(summary.t_final) << " s ("
+    io.err << "parabench: the run stopped early at t = " << format_time(summary.t_final) << " s ("
            << status_name(summary) << "): " << summary.reason << "\n";
     return finish(status_name(summary), summary.reason, 1, summary, &obs.ledger);
   }

@@ -183,6 +183,12 @@ std::string format_param(double x) {
   return buf;
 }
 
+std::string format_time(double t) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.12g", t);
+  return buf;
+}
+
 // --- ResolvedParams ----------------------------------------------------------------------
 
 const ResolvedParams::Entry& ResolvedParams::entry(std::string_view name) const {

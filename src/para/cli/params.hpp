@@ -66,6 +66,9 @@ struct ParamSpec {
 
 /// Shortest clear text of a resolved real: 15 significant digits ("0.3025", "1e-08").
 std::string format_param(double x);
+/// A time for a message (%.12g): t accumulated over many steps prints as 0.0026, not as
+/// 0.00260000000000001; recorded parameters keep format_param's digits.
+std::string format_time(double t);
 
 /// Parameters after resolution: every declared one has a value.
 class ResolvedParams {

@@ -934,7 +934,7 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
   }
   if (const std::string why = m.space_shortage(snapshot_due); !why.empty()) {
     // Stop while there is still room for the status: the file keeps every output so far.
-    const std::string reason = why + "; stopped before the output at t = " + format_param(s.t) + " s";
+    const std::string reason = why + "; stopped before the output at t = " + format_time(s.t) + " s";
     bool marked = false;
     try {
       put_string(m.run.get(), "status", "interrupted");
