@@ -13,6 +13,7 @@
 #include "demo_scene.hpp"
 #include "gsl_reference.hpp"
 #include "para/linear_model.hpp"
+#include "para/run.hpp"
 #include "para/structural_model.hpp"
 #include "sundials/ida_integrator.hpp"
 
@@ -61,6 +62,28 @@ TEST(Ida, ErrorFallsWithToleranceAndStaysWithinAMultipleOfRtol) {
   // Maximum order 5: far fewer steps but the error is not monotone in rtol on this undamped
   // oscillator (measured 1.1e-4, 5.4e-5, 1.2e-6); it stays within 500 rtol.
   for (double rtol : {1e-4, 1e-6, 1e-8}) EXPECT_LT(ida_error(rtol, 5), 500 * rtol) << "rtol " << rtol;
+}
+
+TEST(Ida, ACancellationEndsTheRunWithinAStepAtItsLastAcceptedState) {
+  // One output interval for the whole run: the run loop asks before its single step only, so
+  // only IDA's own check (at every residual) can stop it early.
+  const LinearModel m = oscillator();
+  IdaIntegrator ida({.rtol = 1e-10, .max_order = 2});
+  State s = start(1.0, 0.0);
+  ASSERT_EQ(ida.init(m, s), Status::Ok);
+  int asked = 0;
+  RunControl c;
+  c.t_end = 100.0;
+  c.dt = 100.0;
+  c.output_every = 100.0;
+  c.cancelled = [&] { return ++asked > 200; };
+  const RunSummary r = run(m, ida, s, c);
+  EXPECT_TRUE(r.cancelled) << r.reason;
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_EQ(s.t, 0.0);  // the last accepted state: the start
+  EXPECT_EQ(s.u[0], 1.0);
+  EXPECT_GT(asked, 200);
+  EXPECT_LT(asked, 400);  // stopped at the first residual after the request, not at t_end
 }
 
 TEST(Ida, ReportsItsOwnCountersAsSuch) {

@@ -151,6 +151,10 @@ Status IdaIntegrator::init(const Model& model, State& s) {
 
 int IdaIntegrator::residual_cb(double t, const double* y, const double* yp, double* F) {
   return sundials::guarded(parked_, [&] {
+    if (cancel_requested(cancel_)) {
+      message_ = "cancelled";
+      return Status::Fatal;  // IDA stops (unrecoverable residual failure); the step is not taken
+    }
     const int n = n_;
     u_ = Eigen::Map<const Vec>(y, n);
     v_ = Eigen::Map<const Vec>(y + n, n);

@@ -42,6 +42,10 @@ class IdaIntegrator final : public Integrator {
   /// Advances to s.t + dt (interpolated output); an IDA failure is Fatal with its flag name.
   StepResult step(State& s, double dt) override;
   ParamSet describe() const override;
+  /// Asked at every residual evaluation: a request ends the step (IDA stops with a residual
+  /// failure, the run loop then ends the run at its last accepted state), so that a signal or a
+  /// wall-time limit does not wait for an output interval that may take minutes at tight rtol.
+  void set_cancel(CancelCheck check) override { cancel_ = std::move(check); }
 
   /// IDA's own counters since init().
   struct Counters {
@@ -72,6 +76,7 @@ class IdaIntegrator final : public Integrator {
   sundials::LinearSolverPtr ls_;
   void* mem_ = nullptr;
   std::exception_ptr parked_;
+  CancelCheck cancel_;
   std::string message_;  ///< last SUNDIALS error message
   std::vector<double> stop_times_;
   std::vector<sunindextype> colptr_, rowval_;  ///< the fixed 2n × 2n CSC pattern
