@@ -4,11 +4,13 @@
 # Central difference runs at min(dt, safety * dt_crit): where dt_crit is below the level's step,
 # the level's step is the critical one (see the tables' dt column).
 # newton_scale multiplies a problem's Newton-iteration limit (problems.yaml) for an integrator
-# whose iterations cost less: IDA's reuse its Jacobian (a residual and a solve, no factorization),
-# measured 1.3 to 6 times cheaper than an in-house iteration depending on the problem (default
-# meshes: ring-slot 16 against 13-29 ms, cross 6.6 against 13-18 ms, parafoil 0.9 against 1.6-3.5
-# ms). IDA's limit is checked between output intervals (its run-loop steps), so a run may
-# overshoot it by one interval's iterations.
+# whose iterations cost less (a number, or {problem: scale, default: scale}): IDA's reuse its
+# Jacobian (a residual and a solve, no factorization), measured 2 to 6 times cheaper than an
+# in-house iteration on the cross (6.6 against 13-18 ms) and the parafoil (0.9 against 1.6-3.5
+# ms), but not on the ring-slot (16-37 ms against 13-29 ms: at rtol 1e-2 its runs reached the
+# 450 s CPU backstop with twice the problem's limit), which keeps the problem's. IDA's limit is
+# checked between output intervals (its run-loop steps), so a run may overshoot it by one
+# interval's iterations.
 integrators:
   newmark_0.5:
     integrator: newmark
@@ -91,14 +93,14 @@ integrators:
   ida_o2:
     integrator: ida
     params: {max_order: 2}
-    newton_scale: 2
+    newton_scale: {default: 2, ringslot: 1}
     label: "IDA, max order 2"
     vary: rtol
     order: null
   ida_o5:
     integrator: ida
     params: {max_order: 5}
-    newton_scale: 2
+    newton_scale: {default: 2, ringslot: 1}
     label: "IDA, max order 5"
     vary: rtol
     order: null

@@ -99,15 +99,19 @@ def make_run(tier, problems, integrators, problem, integrator, level, variant=No
     cpu = float(variant.get("cpu_limit") or t.get("cpu_limit", 600)) if variant else float(t.get("cpu_limit", 600))
     newton = (variant or {}).get("newton_limit") or t.get("newton_limit")
     return Run(tier, name, integrator, level, dt, rtol, tuple(args), cpu, bool(t.get("run_file", True)),
-               scaled_newton_limit(spec, newton))
+               scaled_newton_limit(spec, newton, problem))
 
 
-def scaled_newton_limit(spec, limit):
+def scaled_newton_limit(spec, limit, problem):
     """A run's Newton-iteration limit: the problem's, times the integrator's newton_scale (IDA's
-    iterations reuse its Jacobian and cost a fraction of an in-house one; integrators.yaml)."""
+    iterations reuse its Jacobian and cost a fraction of an in-house one; integrators.yaml): a
+    number, or {problem: scale, default: scale}."""
     if limit is None:
         return None
-    return int(round(float(limit) * float(spec.get("newton_scale", 1))))
+    scale = spec.get("newton_scale", 1)
+    if isinstance(scale, dict):
+        scale = scale.get(problem, scale.get("default", 1))
+    return int(round(float(limit) * float(scale)))
 
 
 def with_reference_limits(run, ref):
@@ -253,7 +257,7 @@ def stability_searches(tier):
             dt0 = float(w.get("dt0", t["dt0"]))
             bound = float((cfg.get(tier) or {}).get("max_factor", cfg.get("max_factor", 64)))
             s = Search(tier, problem, integ, tuple(args), dt0, float(w["cpu_limit"]), explicit,
-                       min(bound, t_end / (8 * dt0)), scaled_newton_limit(integrators[integ], w.get("newton_limit")))
+                       min(bound, t_end / (8 * dt0)), scaled_newton_limit(integrators[integ], w.get("newton_limit"), problem))
             out[s.key] = s
     return out
 

@@ -206,7 +206,10 @@ class Config(unittest.TestCase):
             r = C.make_run(tier, problems, integrators, "cross", "newmark_0.6", "dt1")
             self.assertEqual(r.newton_limit, t["newton_limit"])
             ida = C.make_run(tier, problems, integrators, "cross", "ida_o2", "rtol1")
-            self.assertEqual(ida.newton_limit, round(t["newton_limit"] * integrators["ida_o2"]["newton_scale"]))
+            self.assertEqual(ida.newton_limit, round(t["newton_limit"] * integrators["ida_o2"]["newton_scale"]["default"]))
+            ring = C.make_run(tier, problems, integrators, "ringslot", "ida_o5", "rtol1")
+            _, rt = C.problem_tier(problems, "ringslot", tier)
+            self.assertEqual(ring.newton_limit, rt["newton_limit"])  # the ring-slot's own scale, 1
         sdof = C.make_run("full", problems, integrators, "sdof", "newmark_0.5", "dt1")
         self.assertIsNone(sdof.newton_limit)  # a verification problem: the CPU limit alone
         runs = C.study_runs("dt_convergence", "full")
