@@ -130,6 +130,9 @@ TEST(VerificationCli, SteadyStateNotReachedIsReportedAndNonZero) {
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.str().find("steady state: NOT reached"), std::string::npos) << out.str();
   EXPECT_NE(err.str().find("steady state not reached"), std::string::npos) << err.str();
+  // The last lines name both files of the run, as a converged run's do.
+  EXPECT_NE(out.str().find("run file: " + path.string() + " (and "), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find(".xdmf)"), std::string::npos) << out.str();
   // Not "ok": the summary's status says the steady state was not reached, and so does /run.
   const json::Value s = json::parse_file(summary);
   EXPECT_EQ(s.find("status")->as_string(), "not_converged");

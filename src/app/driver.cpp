@@ -1067,6 +1067,9 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
       io.out << "\n";
     }
   }
+  auto print_run_file = [&] {
+    if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";
+  };
   if (cl.steady) {
     if (summary.stopped) {
       io.out << "steady state: converged at t = " << format_time(summary.t_final)
@@ -1076,7 +1079,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
       io.out << fmt(
           "steady state: NOT reached by t_end (KE/max(SE, |W_ext|) = %.3g, |r(u, 0, 0)|/|F_ext| = %.3g)\n",
           obs.ke_ratio, obs.residual_ratio);
-      if (writer) io.out << "run file: " << cl.out << "\n";
+      print_run_file();
       io.err << "parabench: steady state not reached by t_end = " << format_param(c.t_end) << " s\n";
       return finish("not_converged", "steady state not reached by t_end", 1, summary, &obs.ledger);
     }
@@ -1090,13 +1093,14 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
            << summary.steps << " increments\n";
     for (const auto& [k, value] : v) info.parameters[k] = value;
     if (!full) {
+      print_run_file();
       io.err << "parabench: the load ramp (" << ir.as_param_set().at("load_ramp")
              << " s) did not end by t_end: the final state is at load factor " << v.at("static.load_factor")
              << "\n";
       return finish("not_converged", "static: the load ramp did not end by t_end", 1, summary, &obs.ledger);
     }
   }
-  if (writer) io.out << "run file: " << cl.out << " (and " << writer->xdmf_path().string() << ")\n";
+  print_run_file();
   if (!static_solve && cl.no_stability_check && summary.peak_energy_ratio > c.stability.energy_factor)
     io.err << "parabench: warning: KE + SE reached " << fmt("%.3g", summary.peak_energy_ratio)
            << " times the energy supplied (a blow-up; with the stability check off the run went on: the "
