@@ -217,6 +217,35 @@ TEST(PrescribedMotion, MassDampingCouplesTheFreeNodesToTheSupportsVelocity) {
   EXPECT_GT(e.support_force.norm(), 0.0);  // the moved corner strains the triangle
 }
 
+TEST(PrescribedMotion, TheStaticResidualHasTheSupportsAtRest) {
+  // r(t, u, 0, 0) of a static solve: a moving support's velocity must not add drag or damping
+  // forces. The same scene with the support held at the same displacement (a constant schedule)
+  // gives the same static residual and Jacobian.
+  Scene moving = moving_corner_scene();
+  Scene held = moving_corner_scene();
+  const double t = 0.4;
+  held.schedules.push_back(TimeFunction(t));  // ψ = 0.4 for all t: the same u_p, no velocity
+  for (auto& p : held.prescribed) p.schedule = 1;
+  const StructuralModel a(std::move(moving)), b(std::move(held));
+  const int n = a.n_dofs();
+  const Vec u = 0.01 * Vec::LinSpaced(n, -1, 1);
+  Vec ga(n), gb(n);
+  PatternMatrix Ja(a.pattern()), Jb(b.pattern());
+  JacobianCoeffs c;
+  c.c_a = 3.0;
+  ASSERT_EQ(a.static_residual(t, 0.7, u, c, ga, &Ja), Status::Ok);
+  ASSERT_EQ(b.static_residual(t, 0.7, u, c, gb, &Jb), Status::Ok);
+  EXPECT_LE((ga - gb).cwiseAbs().maxCoeff(), 1e-12 * (1 + gb.cwiseAbs().maxCoeff()));
+  EXPECT_LE((Ja.to_dense() - Jb.to_dense()).cwiseAbs().maxCoeff(),
+            1e-9 * (1 + Jb.to_dense().cwiseAbs().maxCoeff()));
+  // ... while the dynamic residual does feel the support's velocity (drag, η M_fp v_p).
+  const Vec z = Vec::Zero(n);
+  Vec ra(n), rb(n);
+  ASSERT_EQ(a.residual(t, u, z, z, ra), Status::Ok);
+  ASSERT_EQ(b.residual(t, u, z, z, rb), Status::Ok);
+  EXPECT_GT((ra - rb).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 TEST(PrescribedMotion, BadInputNamesWhereItIs) {
   const fs::path dir = fresh_dir("para_test_prescribed_bad");
   auto run = [&](const std::string& fixed) {

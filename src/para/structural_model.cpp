@@ -708,6 +708,9 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   const Scene& s = scene_;
   const int n = n_dofs();
   positions(t, u, x_);
+  // static_residual passes the model's own zero vector: the state is at rest, the moving supports
+  // included (no drag or damping from their velocity); the next positions() refills it.
+  if (&v == &at_rest_ && !s.prescribed.empty()) prescribed_velocity_.setZero();
   const double eta = s.damping.eta(t);
   const double lambda = s.damping.lambda;
   if (features_.drag || lambda > 0) dofs_.scatter(v, vel_, &prescribed_velocity_);
