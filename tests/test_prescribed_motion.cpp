@@ -25,22 +25,9 @@ namespace fs = std::filesystem;
 using test_support::Result;
 using test_support::run_parabench;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-const json::Value& at(const json::Value& v, const std::string& key) {
-  const json::Value* p = v.find(key);
-  if (!p) throw std::runtime_error("summary: no '" + key + "'");
-  return *p;
-}
+using test_support::at;
+using test_support::contains;
+using test_support::fresh_dir;
 
 TEST(PrescribedMotion, AMassOnABarFollowsItsMovingSupportAsBaseExcitationPredicts) {
   // Support (node 0) moved along x at V from t = 0; the mass m at node 1 on a bar of stiffness

@@ -20,12 +20,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readme_scene_example() {
-  const fs::path readme = fs::path(__FILE__).parent_path().parent_path() / "README.md";
-  std::ifstream in(readme);
+std::string readme_text() {
+  std::ifstream in(fs::path(__FILE__).parent_path().parent_path() / "README.md");
   std::stringstream text;
   text << in.rdbuf();
-  const std::string s = text.str();
+  return text.str();
+}
+
+std::string readme_scene_example() {
+  const std::string s = readme_text();
   const auto section = s.find("A small complete example");
   if (section == std::string::npos) return {};
   const auto begin = s.find("```json\n", section);
@@ -53,11 +56,7 @@ TEST(Readme, SceneExampleParsesAndRuns) {
 
 /// The arguments of the first `build/src/app/parabench` command in README.md's first code block.
 std::vector<std::string> readme_first_command() {
-  const fs::path readme = fs::path(__FILE__).parent_path().parent_path() / "README.md";
-  std::ifstream in(readme);
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string s = text.str();
+  const std::string s = readme_text();
   const auto block = s.find("```sh\n");
   const std::string exe = "build/src/app/parabench";
   const auto at = s.find(exe, block);
