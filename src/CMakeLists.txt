@@ -15,12 +15,14 @@ add_library(para_core
   para/run.cpp
   para/cli/params.cpp
   para/cli/command_line.cpp
+  para/cli/run_config.cpp
   para/solve/klu_solver.cpp
   para/solve/symmetric_solver.cpp
   para/solve/iterative_solver.cpp
   para/solve/newton.cpp
   para/solve/make_linear_solver.cpp
   para/io/json.cpp
+  para/io/json_reader.cpp
   para/io/gmsh.cpp
   para/io/scene_file.cpp
   para/io/hdf5_writer.cpp

@@ -26,6 +26,7 @@
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
 #include "para/io/json.hpp"
+#include "para/io/json_reader.hpp"
 #include "para/io/scene_file.hpp"
 #include "para/problem.hpp"
 #include "para/run.hpp"
@@ -301,6 +302,22 @@ class DriverObserver final : public RunObserver {
   bool drawn_ = false;
 };
 
+/// A string as a JSON string literal (quotes, backslashes and control characters escaped).
+std::string json_quoted(const std::string& text) {
+  std::string o = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      o += fmt("\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    } else {
+      o += c;
+    }
+  }
+  return o + '"';
+}
+
 /// What is run: from a registered problem or a scene file.
 struct Setup {
   std::string name;                  ///< problem name, or "scene"
@@ -313,7 +330,33 @@ struct Setup {
   std::vector<Reference> references;
   SnapshotOptions snapshots;
   std::string echo;  ///< the line printed for this component
+  /// The problem parameters as a run configuration gives them: name → JSON value text.
+  std::vector<std::pair<std::string, std::string>> config_parameters;
 };
+
+/// A resolved parameter as a JSON value: a number that reads back as the same double, true/false
+/// or a string.
+std::string json_value(const ResolvedParams& r, const ParamSpec& p) {
+  switch (p.kind) {
+    case ParamSpec::Kind::Real:
+      return json::number_text(r.real(p.name));
+    case ParamSpec::Kind::Integer:
+      return std::to_string(r.integer(p.name));
+    case ParamSpec::Kind::Boolean:
+      return r.boolean(p.name) ? "true" : "false";
+    case ParamSpec::Kind::Choice:
+      return json_quoted(r.choice(p.name));
+  }
+  return "null";
+}
+
+/// Every declared parameter of `r` as (name, JSON value).
+std::vector<std::pair<std::string, std::string>> json_parameters(const ResolvedParams& r,
+                                                                 const std::vector<ParamSpec>& specs) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const ParamSpec& p : specs) out.emplace_back(p.name, json_value(r, p));
+  return out;
+}
 
 /// "name = value (given | given as X | default ...)" for every resolved parameter.
 std::string describe_resolved(const ResolvedParams& r, const std::vector<ParamSpec>& specs) {
@@ -345,7 +388,22 @@ auto with_option(const std::string& opt, F&& f) {
   }
 }
 
-/// The problem parameters: the problem file's, overridden by --set, overridden by the shorthands
+/// `base` with the values of `over` in place of the same parameters (by name or any alias, per
+/// `specs`; by name for keys that are not declared, which resolution then rejects).
+ParamSet with_overrides(const ParamSet& base, const ParamSet& over, const std::vector<ParamSpec>& specs) {
+  ParamSet out = over;
+  for (const auto& [key, value] : base) {
+    const int spec = find_spec(specs, key);
+    const bool overridden = std::any_of(over.begin(), over.end(), [&](const auto& kv) {
+      return spec >= 0 ? find_spec(specs, kv.first) == spec : normalize_key(kv.first) == normalize_key(key);
+    });
+    if (!overridden) out[key] = value;
+  }
+  return out;
+}
+
+/// The problem parameters: the problem file's, overridden by the run configuration's, by --set, by by the
+/// shorthands
 /// --eta, --lambda, --mesh-size, --smoke (each checked to be a parameter of the problem).
 ParamSet problem_parameters(const CommandLine& cl, const std::string& name, const ProblemFile* file) {
   const std::vector<ParamSpec>& specs = problems().specs(name);
@@ -363,6 +421,12 @@ ParamSet problem_parameters(const CommandLine& cl, const std::string& name, cons
       }
       put(key, value);
     }
+  }
+  for (const auto& [key, value] : cl.config_problem_params) {
+    with_option(cl.config_where.at("parameters." + key), [&] {
+      return problems().resolve(name, {{key, value}});
+    });
+    put(key, value);
   }
   for (const auto& [key, value] : cl.problem_params) put(key, value);
   auto shorthand = [&](const char* option, const std::string& key, const std::string& value) {
@@ -392,6 +456,7 @@ Setup setup_problem(const CommandLine& cl, const ProblemFile* file) {
   s.problem = with_option(opt, [&] { return problems().make(s.name, params); });
   s.echo = "problem " + s.name + (file ? " (from " + file->path + ")" : std::string()) + ": " +
            describe_resolved(r, problems().specs(s.name));
+  s.config_parameters = json_parameters(r, problems().specs(s.name));
   s.params = s.problem->describe();
   if (file) s.params["problem_file"] = file->path;
   s.model = s.problem->make_model();
@@ -410,15 +475,31 @@ Setup setup_scene(const CommandLine& cl) {
     throw InputError("--mesh-size: a scene file's mesh is its own (only for registered problems)");
   if (cl.smoke) throw InputError("--smoke: only for registered problems, not for a scene file");
   SceneFile f = with_option("--scene", [&] { return load_scene_file(cl.scene); });
-  if (cl.eta) f.scene.damping.eta = TimeFunction(*cl.eta);
-  if (cl.lambda) f.scene.damping.lambda = *cl.lambda;
+  // A run configuration's parameters for a scene: only eta and lambda, as --eta and --lambda.
+  std::optional<double> eta = cl.eta, lambda = cl.lambda;
+  for (const auto& [key, value] : cl.config_problem_params) {
+    const std::string& where = cl.config_where.at("parameters." + key);
+    const std::string k = normalize_key(key);
+    if (k != "eta" && k != "lambda")
+      throw InputError(where +
+                       ": a scene file has no problem parameters (only eta and lambda, which replace "
+                       "its damping as --eta and --lambda do)");
+    const std::optional<double> x = parse_decimal(value);
+    if (!x || *x < 0) throw InputError(where + ": '" + excerpt(value) + "' is not a number >= 0");
+    std::optional<double>& slot = k == "eta" ? eta : lambda;
+    if (!slot) slot = *x;  // the command line's value wins
+  }
+  if (eta) f.scene.damping.eta = TimeFunction(*eta);
+  if (lambda) f.scene.damping.lambda = *lambda;
   Setup s;
   s.name = "scene";
   s.params = {{"file", f.path}};
   if (!f.description.empty()) s.params["description"] = f.description;
   if (!f.mesh_file.empty()) s.params["mesh_file"] = f.mesh_file;
-  if (cl.eta) s.params["eta"] = format_param(*cl.eta) + " (--eta)";
-  if (cl.lambda) s.params["lambda"] = format_param(*cl.lambda) + " (--lambda)";
+  if (eta) s.params["eta"] = format_param(*eta) + (cl.eta ? " (--eta)" : " (--config)");
+  if (lambda) s.params["lambda"] = format_param(*lambda) + (cl.lambda ? " (--lambda)" : " (--config)");
+  if (eta) s.config_parameters.emplace_back("eta", json::number_text(*eta));
+  if (lambda) s.config_parameters.emplace_back("lambda", json::number_text(*lambda));
   auto model = std::make_unique<StructuralModel>(f.scene);
   s.state = initial_state(f, model->dofs());
   s.echo = fmt("scene %s: %d nodes, %zu membranes, %zu cables, %d DOFs, t_end = %s s", f.path.c_str(),
@@ -611,21 +692,53 @@ std::string file_fnv1a64(const std::string& path) {
 /// A JSON array of strings (run.arguments).
 std::string json_string_array(const std::vector<std::string>& items) {
   std::string o = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    o += i ? ", \"" : "\"";
-    for (const char c : items[i]) {
-      if (c == '"' || c == '\\') {
-        o += '\\';
-        o += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        o += fmt("\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      } else {
-        o += c;
-      }
-    }
-    o += '"';
-  }
+  for (std::size_t i = 0; i < items.size(); ++i) o += (i ? ", " : "") + json_quoted(items[i]);
   return o + "]";
+}
+
+/// The configuration a run resolved to, as a --config file (docs/run-config.md): the problem or
+/// scene, every parameter of the problem and of the integrator as the run used it, and the run
+/// options that decide its result (not the output files).
+std::string resolved_config(const CommandLine& cl, const Setup& su, const std::string& integrator,
+                            const ResolvedParams& ir, const RunControl& c, double configured_dt) {
+  using Members = std::vector<std::pair<std::string, std::string>>;
+  auto object = [](const Members& members) {
+    if (members.empty()) return std::string("{}");
+    std::string o = "{";
+    for (std::size_t i = 0; i < members.size(); ++i)
+      o += (i ? ",\n    " : "\n    ") + json_quoted(members[i].first) + ": " + members[i].second;
+    return o + "\n  }";
+  };
+  Members run{{"dt", json::number_text(configured_dt)},
+              {"t_end", json::number_text(c.t_end)},
+              {"output_every", json::number_text(c.output_every)}};
+  if (cl.snapshot_every) run.emplace_back("snapshot_every", std::to_string(*cl.snapshot_every));
+  if (cl.min_dt) run.emplace_back("min_dt", json::number_text(*cl.min_dt));
+  if (cl.max_steps) run.emplace_back("max_steps", std::to_string(*cl.max_steps));
+  if (cl.max_newton) run.emplace_back("max_newton", std::to_string(*cl.max_newton));
+  if (cl.max_wall) run.emplace_back("max_wall", json::number_text(*cl.max_wall));
+  run.emplace_back("energy_tol", json::number_text(cl.energy_tol));
+  run.emplace_back("stability_check", cl.no_stability_check ? "false" : "true");
+  if (!cl.no_stability_check)
+    run.emplace_back("unstable_energy_factor", json::number_text(c.stability.energy_factor));
+  run.emplace_back("steady", cl.steady ? "true" : "false");
+  if (cl.steady) {
+    run.emplace_back("steady_ke_tol", json::number_text(cl.steady_ke_tol));
+    run.emplace_back("steady_residual_tol", json::number_text(cl.steady_residual_tol));
+  }
+  std::string o = "{\n  \"description\": " +
+                  json_quoted("the resolved configuration of a run of parabench " + std::string(kVersion) +
+                              " (" + kGitRevision + ")") +
+                  ",\n";
+  if (cl.scene.empty())
+    o += "  \"problem\": " + json_quoted(su.name) + ",\n";
+  else
+    o += "  \"scene\": " + json_quoted(std::filesystem::absolute(cl.scene).string()) + ",\n";
+  o += "  \"parameters\": " + object(su.config_parameters) + ",\n";
+  o += "  \"integrator\": " + json_quoted(integrator) + ",\n";
+  o += "  \"integrator_parameters\": " + object(json_parameters(ir, integrators().specs(integrator))) + ",\n";
+  o += "  \"run\": " + object(run) + "\n}\n";
+  return o;
 }
 
 /// What a --restart continues from: the run file's recorded /run and its latest checkpoint.
@@ -677,6 +790,17 @@ int run_restart(const CommandLine& given, const std::vector<std::string>& args, 
   // The recorded options, minus the ones given now (and the recorded output files), then those.
   std::vector<std::string> drop = given.given;
   for (const char* k : {"out", "force", "summary", "restart", "checkpoint_every"}) drop.emplace_back(k);
+  if (const auto file = rs.recorded.find("input.config_file"); file != rs.recorded.end()) {
+    // The run configuration it was started with, unchanged since the run.
+    const auto hash = rs.recorded.find("input.config_fnv1a64");
+    const std::string now =
+        with_option(opt + ": the recorded run configuration", [&] { return file_fnv1a64(file->second); });
+    if (hash == rs.recorded.end() || now != hash->second)
+      throw InputError(opt + ": the run configuration '" + excerpt(file->second) +
+                       "' has changed since the run (FNV-1a hash " + now + ", recorded " +
+                       (hash == rs.recorded.end() ? std::string("none") : hash->second) +
+                       "): a restart needs the same configuration");
+  }
   std::vector<std::string> effective = without_options(recorded, drop);
   for (const std::string& a : without_options(args, {"restart"})) effective.push_back(a);
   CommandLine cl =
@@ -721,6 +845,23 @@ int run_checked(const CommandLine& cl, const std::vector<std::string>& args, con
   }
   if (cl.version) {
     io.out << "parabench " << kVersion << " (" << kGitRevision << ")\n";
+    return 0;
+  }
+  if (!cl.write_config.empty()) {
+    const std::string opt = "--write-config " + excerpt(cl.write_config);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(cl.write_config, ec))
+      throw InputError(
+          opt + ": " +
+          (std::filesystem::exists(cl.write_config, ec) ? "not a regular file" : "no such file"));
+    const Hdf5Reader reader = with_option(opt, [&] { return Hdf5Reader(cl.write_config); });
+    if (!reader.exists("/run") || !reader.has_attribute("/run", "software.parabench"))
+      throw InputError(opt + ": not a parabench run file (no /run group with software.parabench)");
+    if (!reader.has_attribute("/run", "run.config"))
+      throw InputError(opt +
+                       ": the run file records no configuration (run.config): written by a parabench "
+                       "without --write-config");
+    io.out << reader.attribute("/run", "run.config");
     return 0;
   }
   if (!cl.restart.empty()) return run_restart(cl, args, io);
@@ -773,25 +914,17 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   // The integrator: --integrator, else the problem's default (its parameters overridden by the
   // command line's), else newmark. Every extra option must be one of its declared parameters.
   std::string integrator = cl.integrator;
-  ParamSet iparams = cl.integrator_params;
+  ParamSet choice_params;
   std::string integrator_origin;
   if (const IntegratorChoice choice = su.problem ? su.problem->default_integrator() : IntegratorChoice{};
       !cl.integrator_given && !choice.name.empty()) {
     integrator = choice.name;
-    // A parameter the user gave, by its name or any alias, replaces the problem's value of it.
-    const std::vector<ParamSpec>& choice_specs = integrators().specs(integrators().canonical(integrator));
-    for (const auto& [key, value] : choice.params) {
-      const int spec = find_spec(choice_specs, key);
-      const bool overridden = std::any_of(iparams.begin(), iparams.end(), [&](const auto& kv) {
-        return spec >= 0 ? find_spec(choice_specs, kv.first) == spec
-                         : normalize_key(kv.first) == normalize_key(key);
-      });
-      if (!overridden) iparams[key] = value;
-    }
+    choice_params = choice.params;
     integrator_origin = " [problem " + su.name + "'s default: " + choice.why + "]";
   }
   if (!integrators().contains(integrator))
-    with_option("--integrator", [&] { return integrators().resolve(integrator, {}); });
+    with_option(cl.integrator_from_config ? cl.config_where.at("integrator") : std::string("--integrator"),
+                [&] { return integrators().resolve(integrator, {}); });
   integrator = integrators().canonical(integrator);  // "genalpha" → "generalized_alpha"
   const std::vector<ParamSpec>& specs = integrators().specs(integrator);
   for (const auto& [key, value] : cl.integrator_params) {
@@ -800,6 +933,21 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
                        "' (neither a run option nor a parameter of integrator '" + integrator +
                        "'; try --help)");
   }
+  // The configuration's parameters, each checked alone so that the message points into the file.
+  for (const auto& [key, value] : cl.config_integrator_params) {
+    const std::string& where = cl.config_where.at("integrator_parameters." + key);
+    if (find_spec(specs, key) < 0) {
+      std::vector<std::string> names;
+      for (const ParamSpec& p : specs) names.push_back(p.name);
+      throw InputError(where + ": not a parameter of integrator '" + integrator + "'" +
+                       json::suggestion(key, names) + " (its parameters: " + join_names(names) + ")");
+    }
+    with_option(where, [&] { return integrators().resolve(integrator, {{key, value}}); });
+  }
+  // The problem's choice, then the configuration's, then the command line's: a parameter given by
+  // a later one, by its name or any alias, replaces the earlier value.
+  ParamSet iparams = with_overrides(with_overrides(choice_params, cl.config_integrator_params, specs),
+                                    cl.integrator_params, specs);
   // The static continuation: the loads rise over the whole run unless --load-ramp says otherwise.
   const bool static_solve = integrator == "static";
   if (static_solve && find_spec(specs, "load_ramp") >= 0 &&
@@ -821,6 +969,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
     c.output_every = cl.output_every.value_or(c.dt);
   }
   if (!(c.dt > 0)) throw InputError("--dt: required (the scene file gives no time.dt)");
+  const double configured_dt = c.dt;  // the step asked for (a restart continues with the one used)
   if (cp) {
     // The step as the run used it (central difference: safety * dt_crit found at its t0).
     c.dt = cp->dt;
@@ -846,8 +995,17 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   info.parameters["run.snapshot_every"] = std::to_string(su.snapshots.every);
   // What a restart needs to rebuild the run: the command line (without the output files), the
   // working directory, the inputs with their hashes.
-  info.parameters["run.arguments"] =
-      json_string_array(without_options(args, {"out", "force", "summary", "restart", "checkpoint_every"}));
+  // The configuration file by its absolute path (a restart reads it again, checked by its hash).
+  std::vector<std::string> recorded_args =
+      without_options(args, {"out", "force", "summary", "restart", "checkpoint_every", "config"});
+  if (!cl.config.empty()) {
+    recorded_args.push_back("--config=" + std::filesystem::absolute(cl.config).string());
+    info.parameters["input.config_file"] = std::filesystem::absolute(cl.config).string();
+    info.parameters["input.config_fnv1a64"] = file_fnv1a64(cl.config);
+  }
+  info.parameters["run.arguments"] = json_string_array(recorded_args);
+  // The same run again: parabench --write-config RUN.h5 > run.json; parabench --config run.json.
+  info.parameters["run.config"] = resolved_config(cl, su, integrator, ir, c, configured_dt);
   if (!cl.scene.empty()) {
     info.parameters["input.scene_file"] = std::filesystem::absolute(cl.scene).string();
     info.parameters["input.scene_fnv1a64"] = file_fnv1a64(cl.scene);

@@ -5,6 +5,7 @@
 #include <set>
 #include <utility>
 
+#include "para/cli/run_config.hpp"
 #include "para/excerpt.hpp"
 
 namespace para {
@@ -99,6 +100,8 @@ std::string command_line_usage() {
   return "usage: parabench [--problem NAME | --scene FILE.json] [--integrator NAME] [--<param> VALUE ...]\n"
          "                 [--set NAME=VALUE ...] [--dt S] [--t-end S] [--output-every S]\n"
          "                 [--snapshot-every K] [--out FILE.h5 [--force]] [--summary FILE.json] [--quiet]\n"
+         "       parabench --config RUN.json [any option above, replacing the file's value]\n"
+         "       parabench --write-config RUN.h5 > RUN.json\n"
          "       parabench --restart RUN.h5 [--t-end S] [--out NEW.h5] [run-control options]\n"
          "       parabench --help | --help-integrator NAME | --help-problem NAME | --version\n"
          "\n"
@@ -137,6 +140,11 @@ std::string command_line_usage() {
          "                        history) in the run file at the first output at or after every S s of\n"
          "                        simulated time; also at t0, on SIGINT/SIGTERM and at the end; default:\n"
          "                        at every output\n"
+         "  --config FILE.json    a run configuration: problem or scene, integrator, their parameters and\n"
+         "                        the run options in one JSON file (docs/run-config.md); the command line's\n"
+         "                        options replace its values\n"
+         "  --write-config RUN.h5 print the resolved configuration a run file records (every parameter\n"
+         "                        as the run used it), for --config: the run again from its own output\n"
          "  --restart RUN.h5      continue the run recorded in RUN.h5 from its last checkpoint, with its\n"
          "                        configuration (problem or scene, integrator, parameters, dt, output\n"
          "                        interval); a new run file with --out (RUN.h5 itself is never written).\n"
@@ -161,127 +169,214 @@ std::string command_line_usage() {
          "exit codes: 0 success, 1 run stopped early, 2 bad input, 130/143 interrupted (SIGINT/SIGTERM)\n";
 }
 
-CommandLine parse_command_line(const std::vector<std::string>& args) {
-  CommandLine c;
-  std::set<std::string> seen;                    // normalized option names
-  std::map<std::string, std::string> set_names;  // normalized --set name → as typed
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
-      if (arg == "-h") {
-        c.help = true;
-        continue;
-      }
-      throw InputError("unexpected argument '" + excerpt(arg) + "' (options start with --; try --help)");
-    }
-    std::string key = arg.substr(2);
-    std::optional<std::string> inline_value;
-    if (const auto eq = key.find('='); eq != std::string::npos) {
-      inline_value = key.substr(eq + 1);
-      key.resize(eq);
-    }
-    const std::string opt = "--" + excerpt(key);
+namespace {
+
+/// Applies the options of one source to a CommandLine: the run configuration's (--config),
+/// then the command line's, whose values replace the configuration's. `opt` names the option in
+/// messages: "--dt" on the command line, "run.json:7:13: run.dt" from a configuration.
+class OptionParser {
+ public:
+  /// `valued` collects the options with a value given by any source.
+  OptionParser(CommandLine& c, bool from_config, std::set<std::string>& valued)
+      : c_(c), from_config_(from_config), valued_(valued) {}
+
+  /// `key` as typed; `value` empty for a flag given on the command line.
+  void apply(const std::string& key, const std::optional<std::string>& value, const std::string& opt) {
     const std::string k = normalize_key(key);
-    const bool flag = is_flag(k);
-    c.given.push_back(k);
-    if (flag) {
-      if (inline_value) throw InputError(opt + ": takes no value");
-      if (!seen.insert(k).second) throw InputError(opt + ": given twice");
-      (k == "quiet"     ? c.quiet
-       : k == "help"    ? c.help
-       : k == "steady"  ? c.steady
-       : k == "force"   ? c.force
-       : k == "smoke"   ? c.smoke
-       : k == "static"  ? c.static_solve
-       : k == "version" ? c.version
-                        : c.no_stability_check) = true;
-      continue;
+    if (!from_config_) c_.given.push_back(k);
+    if (is_flag(k)) {
+      if (value && !from_config_) throw InputError(opt + ": takes no value");
+      if (!seen_.insert(k).second) throw InputError(opt + ": given twice");
+      const bool on = !value || *value == "true";
+      (k == "quiet"     ? c_.quiet
+       : k == "help"    ? c_.help
+       : k == "steady"  ? c_.steady
+       : k == "force"   ? c_.force
+       : k == "smoke"   ? c_.smoke
+       : k == "static"  ? c_.static_solve
+       : k == "version" ? c_.version
+                        : c_.no_stability_check) = on;
+      return;
     }
-    std::string value;
-    if (inline_value) {
-      value = *inline_value;
-    } else {
-      if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0) throw InputError(opt + ": missing value");
-      value = args[++i];
-    }
+    if (!value) throw InputError(opt + ": missing value");
+    option(key, k, *value, opt);
+  }
+
+ private:
+  void option(const std::string& key, const std::string& k, const std::string& value,
+              const std::string& opt) {
     if (k == "set") {
       const auto eq = value.find('=');
       if (eq == std::string::npos || eq == 0)
         throw InputError("--set: expected NAME=VALUE, got '" + excerpt(value) + "'");
       const std::string name = value.substr(0, eq);
       // One parameter, one value: "mesh-size" and "mesh_size" are the same name.
-      if (const auto [it, fresh] = set_names.emplace(normalize_key(name), name); !fresh)
+      if (const auto [it, fresh] = set_names_.emplace(normalize_key(name), name); !fresh)
         throw InputError("--set: problem parameter '" + excerpt(it->first) + "' given twice" +
                          (it->second == name
                               ? std::string()
                               : " (as '" + excerpt(it->second) + "' and '" + excerpt(name) + "')"));
-      c.problem_params.emplace(name, value.substr(eq + 1));
-      continue;
+      c_.problem_params.emplace(name, value.substr(eq + 1));
+      return;
     }
-    if (!seen.insert(k).second) throw InputError(opt + ": given twice");
+    if (!seen_.insert(k).second) throw InputError(opt + ": given twice");
+    valued_.insert(k);
+    if (k == "problem" || k == "scene") {
+      // The command line's problem or scene replaces the configuration's (either of them).
+      if (!from_config_ && c_.target_from_config) {
+        c_.problem_given = false;
+        c_.scene.clear();
+        c_.target_from_config = false;
+      }
+      if (from_config_) c_.target_from_config = true;
+    }
     if (k == "problem") {
-      c.problem = value;
-      c.problem_given = true;
+      c_.problem = value;
+      c_.problem_given = true;
     } else if (k == "scene") {
-      c.scene = value;
+      c_.scene = value;
     } else if (k == "integrator") {
-      c.integrator = value;
-      c.integrator_given = true;
+      c_.integrator = value;
+      c_.integrator_given = true;
+      c_.integrator_from_config = from_config_;
     } else if (k == "eta") {
-      c.eta = parse_nonnegative(opt, value);
+      c_.eta = parse_nonnegative(opt, value);
     } else if (k == "lambda") {
-      c.lambda = parse_nonnegative(opt, value);
+      c_.lambda = parse_nonnegative(opt, value);
     } else if (k == "mesh_size") {
-      c.mesh_size = parse_positive(opt, value);
+      c_.mesh_size = parse_positive(opt, value);
     } else if (k == "dt") {
-      c.dt = parse_positive(opt, value);
+      c_.dt = parse_positive(opt, value);
     } else if (k == "t_end") {
-      c.t_end = parse_positive(opt, value);
+      c_.t_end = parse_positive(opt, value);
     } else if (k == "steady_ke_tol") {
-      c.steady_ke_tol = parse_positive(opt, value);
+      c_.steady_ke_tol = parse_positive(opt, value);
     } else if (k == "steady_residual_tol") {
-      c.steady_residual_tol = parse_positive(opt, value);
+      c_.steady_residual_tol = parse_positive(opt, value);
     } else if (k == "output_every") {
-      c.output_every = parse_positive(opt, value);
+      c_.output_every = parse_positive(opt, value);
     } else if (k == "snapshot_every") {
-      c.snapshot_every = parse_count(opt, value);
+      c_.snapshot_every = parse_count(opt, value);
     } else if (k == "min_dt") {
-      c.min_dt = parse_positive(opt, value);
+      c_.min_dt = parse_positive(opt, value);
     } else if (k == "unstable_energy_factor") {
-      c.unstable_energy_factor = parse_positive(opt, value);
-      if (!(*c.unstable_energy_factor > 1))
+      c_.unstable_energy_factor = parse_positive(opt, value);
+      if (!(*c_.unstable_energy_factor > 1))
         throw InputError(opt + ": " + value + " is out of range (expected > 1)");
     } else if (k == "energy_tol") {
-      c.energy_tol = parse_positive(opt, value);
+      c_.energy_tol = parse_positive(opt, value);
     } else if (k == "max_wall") {
-      c.max_wall = parse_positive(opt, value);
+      c_.max_wall = parse_positive(opt, value);
     } else if (k == "max_snapshots") {
-      c.max_snapshots = parse_count(opt, value);
+      c_.max_snapshots = parse_count(opt, value);
     } else if (k == "max_steps") {
-      c.max_steps = parse_count(opt, value);
-      if (*c.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
+      c_.max_steps = parse_count(opt, value);
+      if (*c_.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
     } else if (k == "max_newton") {
-      c.max_newton = parse_count(opt, value);
-      if (*c.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
+      c_.max_newton = parse_count(opt, value);
+      if (*c_.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
     } else if (k == "out") {
       if (value.empty()) throw InputError("--out: empty file name");
-      c.out = value;
+      c_.out = value;
     } else if (k == "summary") {
       if (value.empty()) throw InputError("--summary: empty file name");
-      c.summary = value;
+      c_.summary = value;
     } else if (k == "restart") {
       if (value.empty()) throw InputError("--restart: empty file name");
-      c.restart = value;
+      c_.restart = value;
+    } else if (k == "config") {
+      if (value.empty()) throw InputError("--config: empty file name");
+      c_.config = value;
+    } else if (k == "write_config") {
+      if (value.empty()) throw InputError("--write-config: empty file name");
+      c_.write_config = value;
     } else if (k == "checkpoint_every") {
-      c.checkpoint_every = parse_nonnegative(opt, value);
+      c_.checkpoint_every = parse_nonnegative(opt, value);
     } else if (k == "help_integrator") {
-      c.help_integrator = value;
+      c_.help_integrator = value;
     } else if (k == "help_problem") {
-      c.help_problem = value;
+      c_.help_problem = value;
     } else {
-      c.integrator_params.emplace(key, value);
+      c_.integrator_params.emplace(key, value);
     }
   }
+
+  CommandLine& c_;
+  bool from_config_;
+  std::set<std::string>& valued_;
+  std::set<std::string> seen_;                    // normalized option names
+  std::map<std::string, std::string> set_names_;  // normalized --set name → as typed
+};
+
+/// The configuration's values, applied before the command line's.
+void apply_config(CommandLine& c, const RunConfig& f, std::set<std::string>& valued) {
+  OptionParser config(c, true, valued);
+  if (f.problem) config.apply("problem", f.problem->value, f.problem->where);
+  if (f.scene) config.apply("scene", f.scene->value, f.scene->where);
+  if (f.integrator) {
+    config.apply("integrator", f.integrator->value, f.integrator->where);
+    c.config_where["integrator"] = f.integrator->where;
+  }
+  for (const ConfigEntry& e : f.run) {
+    if (e.key == "stability_check")  // the file says what is checked; the command line what is not
+      config.apply("no_stability_check", e.value == "true" ? "false" : "true", e.where);
+    else
+      config.apply(e.key, e.value, e.where);
+  }
+  for (const ConfigEntry& e : f.parameters) {
+    c.config_problem_params[e.key] = e.value;
+    c.config_where["parameters." + e.key] = e.where;
+  }
+  for (const ConfigEntry& e : f.integrator_parameters) {
+    c.config_integrator_params[e.key] = e.value;
+    c.config_where["integrator_parameters." + e.key] = e.where;
+  }
+}
+
+}  // namespace
+
+CommandLine parse_command_line(const std::vector<std::string>& args) {
+  // Split into (key, value) first: --config is read before every other option.
+  struct Typed {
+    std::string key;
+    std::optional<std::string> value;
+    std::string opt;
+  };
+  std::vector<Typed> typed;
+  std::optional<std::string> config_file;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
+      if (arg == "-h") {
+        typed.push_back({"help", std::nullopt, "-h"});
+        continue;
+      }
+      throw InputError("unexpected argument '" + excerpt(arg) + "' (options start with --; try --help)");
+    }
+    Typed t;
+    t.key = arg.substr(2);
+    if (const auto eq = t.key.find('='); eq != std::string::npos) {
+      t.value = t.key.substr(eq + 1);
+      t.key.resize(eq);
+    }
+    t.opt = "--" + excerpt(t.key);
+    if (!t.value && !is_flag(normalize_key(t.key))) {
+      if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0)
+        throw InputError(t.opt + ": missing value");
+      t.value = args[++i];
+    }
+    if (normalize_key(t.key) == "config") {
+      if (config_file) throw InputError("--config: given twice");
+      if (t.value->empty()) throw InputError("--config: empty file name");
+      config_file = *t.value;
+    }
+    typed.push_back(std::move(t));
+  }
+  CommandLine c;
+  std::set<std::string> seen;  // the options with a value, from the configuration or the command line
+  if (config_file) apply_config(c, read_run_config(*config_file), seen);
+  OptionParser command_line(c, false, seen);
+  for (const Typed& t : typed) command_line.apply(t.key, t.value, t.opt);
   // The shorthands are problem parameters too: one name, one value.
   for (const auto& [name, value] : c.problem_params) {
     const std::string n = normalize_key(name);
@@ -302,7 +397,7 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       throw InputError(
           "--static and --steady: two ways to the equilibrium (Newton with load stepping, or "
           "the damped dynamics); give one");
-    if (c.integrator_given && c.integrator != "static")
+    if (c.integrator_given && c.integrator != "static" && !c.integrator_from_config)
       throw InputError("--static and --integrator " + excerpt(c.integrator) +
                        ": --static solves for the static equilibrium (integrator 'static'), without a time "
                        "integrator");
@@ -328,6 +423,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
             "--no-stability-check, --unstable-energy-factor may be given");
     }
   }
+  if (!c.write_config.empty() && c.given.size() != 1)
+    throw InputError("--write-config: given alone (it prints the configuration recorded in a run file)");
   if (c.problem_given && !c.scene.empty())
     throw InputError("--problem and --scene: give one of them, not both");
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");

@@ -3,6 +3,7 @@
 /// are checked here; every other `--key VALUE` is kept as an integrator parameter, to be checked
 /// against the chosen integrator's declared parameters by the driver. Every error is an
 /// InputError whose message names the option.
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,7 +59,19 @@ struct CommandLine {
   /// --checkpoint-every S: simulated time between checkpoints in the run file (s; default: at
   /// every output).
   std::optional<double> checkpoint_every;
-  /// Every option given, normalized ("t_end", "set", "gamma", …), in command-line order.
+  /// --config FILE.json: a run configuration (run_config.hpp) read before the command line, whose
+  /// options replace its values. Its problem and integrator parameters are kept apart from the
+  /// command line's (which replace them by name or alias when the problem and the integrator are
+  /// known); config_where["parameters.eta"] is "FILE:LINE:COL: parameters.eta" for messages.
+  std::string config;
+  ParamSet config_problem_params, config_integrator_params;
+  std::map<std::string, std::string> config_where;
+  bool target_from_config = false;      ///< the problem or scene is the configuration's
+  bool integrator_from_config = false;  ///< the integrator is the configuration's
+  /// --write-config RUN.h5: print the resolved configuration recorded in a run file (as JSON, for
+  /// --config) and exit.
+  std::string write_config;
+  /// Every option given on the command line, normalized ("t_end", "set", "gamma", …), in command-line order.
   std::vector<std::string> given;
 };
 
