@@ -13,6 +13,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(PARA_WERROR "Treat compiler warnings as errors" OFF)
+# A consumer of the installed libraries needs neither GoogleTest nor Google Benchmark.
+option(PARA_BUILD_TESTS "Build the test suite (GoogleTest)" ON)
+option(PARA_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
+include(GNUInstallDirs)
 add_compile_options(-Wall -Wextra)
 if(PARA_WERROR)
   add_compile_options(-Werror)
@@ -31,8 +35,12 @@ find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(MPI COMPONENTS C QUIET)   # Debian's SUNDIALS config names MPI::MPI_C in its PETSc target
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida kinsol sunlinsolklu sunmatrixsparse nvecserial)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
+if(PARA_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(PARA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 
@@ -52,19 +60,46 @@ add_library(SuiteSparse::klu_cholmod ALIAS para_suitesparse)
 enable_testing()
 
 # --- libraries, in dependency order ----------------------------------------------------
-add_subdirectory(src)            # para::core
-add_subdirectory(integrators)    # para::integrators (links para::core only)
-add_subdirectory(problems)       # para::problems    (links para::core only)
+add_subdirectory(src)            # para::base, para::fe, para::io, para::cli
+add_subdirectory(integrators)    # para::integrators (links para::base only)
+add_subdirectory(problems)       # para::problems    (links para::fe)
 add_subdirectory(src/app)        # thin executables
-add_subdirectory(tests)          # para_tests
-add_subdirectory(bench)          # para_bench
-if(PARA_FUZZ)
-  add_subdirectory(tests/fuzz)   # fuzz_json, fuzz_gmsh, fuzz_scene
+if(PARA_BUILD_TESTS)
+  add_subdirectory(tests)        # para_tests
 endif()
+if(PARA_BUILD_BENCH)
+  add_subdirectory(bench)        # para_bench
+endif()
+if(PARA_FUZZ)
+  add_subdirectory(tests/fuzz)   # fuzz_json, fuzz_gmsh, fuzz_scene, fuzz_config
+endif()
+
+# --- install: libraries, headers, parabench, and find_package(parabench) -----------------
+# The headers as include/para/... (src/para), include/para/integrators/, include/para/problems/.
+foreach(layer base fe io cli integrators problems suitesparse)  # para_fe is para::fe, ...
+  set_target_properties(para_${layer} PROPERTIES EXPORT_NAME ${layer})
+endforeach()
+install(TARGETS para_base para_fe para_io para_cli para_integrators para_problems para_suitesparse
+        EXPORT parabenchTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS parabench parabench_spectral RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY src/para DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY integrators/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/para/integrators
+        FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY problems/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/para/problems FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT parabenchTargets NAMESPACE para:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/parabench)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/parabenchConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/parabenchConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/parabench)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/parabenchConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/parabenchConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/parabenchConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/parabench)
 
 # The sources follow .clang-format (a test, so CI checks it).
 find_program(PARA_CLANG_FORMAT NAMES clang-format clang-format-14)
 add_test(NAME format.clang_format
-         COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${PARA_CLANG_FORMAT} -DROOT=${CMAKE_SOURCE_DIR}
-                 -P ${CMAKE_SOURCE_DIR}/scripts/check_format.cmake)
+         COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${PARA_CLANG_FORMAT} -DROOT=${PROJECT_SOURCE_DIR}
+                 -P ${PROJECT_SOURCE_DIR}/scripts/check_format.cmake)
 # studies/ holds scripts run with Debian's /usr/bin/python3 on run files; nothing to build.

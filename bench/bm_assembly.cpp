@@ -5,7 +5,7 @@
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"
 #include "para/fe/membrane.hpp"
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 
 namespace para {
 namespace {

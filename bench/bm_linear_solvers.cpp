@@ -15,10 +15,10 @@
 #include <random>
 
 #include "demo_scene.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/solve/iterative_solver.hpp"
 #include "para/solve/klu_solver.hpp"
 #include "para/solve/symmetric_solver.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "demo_scene.hpp"
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 #include "register.hpp"
 
 namespace para {

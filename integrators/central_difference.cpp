@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 
 namespace para {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 
 namespace para {
 

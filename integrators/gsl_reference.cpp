@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "para/cli/params.hpp"  // format_param
+#include "para/params.hpp"  // format_param
 #include "para/solve/make_linear_solver.hpp"
 
 namespace para {

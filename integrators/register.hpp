@@ -10,8 +10,8 @@
 /// length_floor of the Newton length scale (NewmarkSystem). With the
 /// symmetric solver the follower-pressure load stiffness is left out of J
 /// (JacobianCoeffs::load_stiffness = false) and Newton iterates on that load.
-#include "para/cli/params.hpp"
 #include "para/integrator.hpp"
+#include "para/params.hpp"
 
 namespace para {
 

@@ -6,7 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "register.hpp"
 
 namespace para::spectral {

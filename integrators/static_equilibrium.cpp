@@ -6,7 +6,7 @@
 #include <numeric>
 #include <vector>
 
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 
 namespace para {
 

@@ -1,4 +1,4 @@
-# para::problems — scenes and registered problems; links para::core only.
+# para::problems — scenes and registered problems; links para::fe (not the file formats).
 add_library(para_problems
   demo_scene.cpp
   verification.cpp
@@ -10,5 +10,7 @@ add_library(para_problems
   problem_registry.cpp
 )
 add_library(para::problems ALIAS para_problems)
-target_include_directories(para_problems PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(para_problems PUBLIC para::core PRIVATE PkgConfig::GSL)
+# Installed as include/para/problems/ (#include "para/problems/cross.hpp").
+target_include_directories(para_problems PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/para/problems>)
+target_link_libraries(para_problems PUBLIC para::fe PRIVATE PkgConfig::GSL)

@@ -51,7 +51,7 @@
 #include <vector>
 
 #include "membrane_law.hpp"
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 #include "parachute_qoi.hpp"
 
 namespace para {

@@ -5,7 +5,7 @@
 /// pattern by lengthening one control line after the other (cut-length schedules L0(t)).
 /// Probes: "payload" and "node_A" (the apex). The values the paper does not give, and why, are in
 /// cross.cpp.
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "para/problem.hpp"
 
 namespace para {

@@ -3,7 +3,7 @@
 /// quadrilaterals and triangles, edge tapes, four suspension lines to a payload with drag,
 /// follower pressure, gravity, air drag and Rayleigh damping. Used by the demo program, the
 /// assembled-model tests and the benchmarks (its size scales with `cells`).
-#include "para/scene.hpp"
+#include "para/fe/scene.hpp"
 
 namespace para {
 

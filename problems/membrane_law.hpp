@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "para/cli/params.hpp"
-#include "para/scene.hpp"
+#include "para/fe/scene.hpp"
+#include "para/params.hpp"
 
 namespace para {
 

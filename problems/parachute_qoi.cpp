@@ -7,7 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "para/structural_model.hpp"
+#include "para/fe/scene_measures.hpp"
+#include "para/fe/structural_model.hpp"
 
 namespace para {
 

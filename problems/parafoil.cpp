@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "membrane_law.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/status.hpp"
-#include "para/structural_model.hpp"
 #include "parachute_qoi.hpp"
 
 // Half model of a ram-air parafoil (docs/problems.md B, paper Sec. V.B). Coordinates: x forward (flight

@@ -1,6 +1,6 @@
 #pragma once
 /// Problem 'parafoil' (docs/problems.md B. ram-air parafoil: inflation from the cut pattern, glide, flare).
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "para/problem.hpp"
 
 namespace para {

@@ -1,6 +1,6 @@
 #pragma once
 /// The problem registry: every registered problem by name, with declared parameters.
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "para/problem.hpp"
 
 namespace para {

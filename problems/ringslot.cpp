@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "membrane_law.hpp"
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 #include "parachute_qoi.hpp"
 
 namespace para {

@@ -1,6 +1,6 @@
 #pragma once
 /// Problem 'ringslot' (docs/problems.md C. ring-slot round canopy: inflation from a folded bundle).
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "para/problem.hpp"
 
 namespace para {

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "membrane_law.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/linear_model.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 

@@ -8,7 +8,7 @@
 ///   hencky             a clamped circular membrane under pressure: Hencky's centre deflection
 /// Each problem states its parameters (with ranges) and references; they are registered in the
 /// problem registry by register_verification_problems().
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "para/problem.hpp"
 
 namespace para {

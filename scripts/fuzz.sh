@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes the readers of user input (JSON, Gmsh MSH, scene files) with libFuzzer for a bounded time
+# Fuzzes the readers of user input (JSON, Gmsh MSH, scene files, run configurations) with libFuzzer for a bounded time
 # each: builds tests/fuzz with clang (-fsanitize=fuzzer,address,undefined) in its own folder, then
 # runs every target from its seed corpus (tests/fuzz/corpus/<reader>/, read only: new inputs go to
 # a scratch corpus in the build folder). A crash, a sanitizer finding or an exception other than
@@ -16,12 +16,12 @@ command -v clang++ >/dev/null || { echo "fuzz: clang++ is needed (scripts/setup.
 start=$(date +%s)
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DPARA_FUZZ=ON \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
-cmake --build "$build" -j "$jobs" --target fuzz_json fuzz_gmsh fuzz_scene
+cmake --build "$build" -j "$jobs" --target fuzz_json fuzz_gmsh fuzz_scene fuzz_config
 echo "fuzz: build took $(( $(date +%s) - start )) s"
 
 mkdir -p "$build/artifacts"
 status=0
-for reader in json gmsh scene; do
+for reader in json gmsh scene config; do
   scratch="$build/corpus/$reader"
   mkdir -p "$scratch"
   dict=()

@@ -3,7 +3,7 @@ include(GoogleTest)
 file(GLOB PARA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(para_tests ${PARA_TEST_SOURCES})
 target_include_directories(para_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(para_tests PRIVATE para::core GTest::gtest GTest::gtest_main PkgConfig::GSL
+target_link_libraries(para_tests PRIVATE para::cli GTest::gtest GTest::gtest_main PkgConfig::GSL
                                          PkgConfig::HDF5)  # test_restart.cpp edits run files
 foreach(lib para::integrators para::problems)
   if(TARGET ${lib})
@@ -50,3 +50,11 @@ if(TARGET parabench_spectral AND EXISTS /usr/bin/python3)
                    $<TARGET_FILE:parabench_spectral>)
   set_tests_properties(spectral.cli PROPERTIES TIMEOUT 60)
 endif()
+# The layers by their symbols: para::integrators needs nothing of para::fe, io or cli (and
+# parabench_spectral links para::integrators alone: a link error would say the same).
+add_test(NAME layers.symbols
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh ${CMAKE_NM} ${PROJECT_BINARY_DIR})
+# A downstream project against the installed tree (cmake --install, find_package(parabench)).
+add_test(NAME consumer.installed
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+set_tests_properties(consumer.installed PROPERTIES TIMEOUT 300)

@@ -1,6 +1,6 @@
 #pragma once
 // Small scenes for the FE tests, in the paper's material (docs/formulation.md; docs/problems.md).
-#include "para/scene.hpp"
+#include "para/fe/scene.hpp"
 
 namespace para::test {
 

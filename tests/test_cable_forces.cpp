@@ -4,7 +4,7 @@
 #include <cmath>
 #include <functional>
 
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "scenes.hpp"
 

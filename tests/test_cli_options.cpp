@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "driver.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
-#include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "run_parabench.hpp"
 

@@ -8,8 +8,8 @@
 #include <map>
 #include <set>
 
+#include "para/fe/structural_model.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"  // integrators()
 

@@ -23,11 +23,11 @@
 #include <vector>
 
 #include "demo_scene.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
 #include "para/io/xdmf.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "para/version_stamp.hpp"  // generated at build time
 #include "register.hpp"
 

@@ -12,9 +12,9 @@
 #include "delegating_model.hpp"
 #include "demo_scene.hpp"
 #include "gsl_reference.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/linear_model.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "sundials/ida_integrator.hpp"
 
 namespace para {

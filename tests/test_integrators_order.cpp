@@ -18,9 +18,9 @@
 #include <Eigen/Eigenvalues>
 
 #include "central_difference.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/linear_model.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "register.hpp"
 
 namespace para {

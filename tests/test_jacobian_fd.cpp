@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "demo_scene.hpp"
-#include "para/jacobian_check.hpp"
+#include "para/fe/jacobian_check.hpp"
 #include "scenes.hpp"
 
 namespace para {

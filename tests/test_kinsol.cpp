@@ -120,7 +120,7 @@ TEST(Kinsol, RejectsBadOptions) {
 }  // namespace para
 
 #include "demo_scene.hpp"
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 #include "register.hpp"
 
 namespace para {

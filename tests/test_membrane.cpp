@@ -6,7 +6,7 @@
 
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"
-#include "para/jacobian_check.hpp"
+#include "para/fe/jacobian_check.hpp"
 #include "scenes.hpp"
 
 namespace para {

@@ -6,10 +6,10 @@
 
 #include <map>
 
-#include "para/jacobian_check.hpp"
+#include "para/fe/jacobian_check.hpp"
+#include "para/fe/structural_model.hpp"
+#include "para/fe/structural_outputs.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
-#include "para/structural_outputs.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"  // integrators()
 

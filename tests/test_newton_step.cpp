@@ -16,9 +16,9 @@
 #include "demo_scene.hpp"
 #include "generalized_alpha.hpp"
 #include "newmark_system.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
-#include "para/structural_model.hpp"
 #include "register.hpp"
 
 namespace para {

@@ -12,8 +12,8 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "para/cli/params.hpp"
 #include "para/linear_model.hpp"
+#include "para/params.hpp"
 #include "register.hpp"
 
 namespace para {

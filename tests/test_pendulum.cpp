@@ -27,8 +27,8 @@
 #include <string>
 #include <vector>
 
+#include "para/fe/structural_model.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "register.hpp"
 
 namespace para {

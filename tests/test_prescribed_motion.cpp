@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "para/fe/jacobian_check.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/json.hpp"
-#include "para/jacobian_check.hpp"
-#include "para/structural_model.hpp"
 #include "run_parabench.hpp"
 
 namespace para {

@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "para/jacobian_check.hpp"
+#include "para/fe/jacobian_check.hpp"
 #include "scenes.hpp"
 
 namespace para {

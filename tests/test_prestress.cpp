@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "para/fe/jacobian_check.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/hdf5_reader.hpp"
-#include "para/jacobian_check.hpp"
-#include "para/structural_model.hpp"
 #include "run_parabench.hpp"
 
 namespace para {

@@ -13,10 +13,11 @@
 #include <sstream>
 
 #include "driver.hpp"
+#include "para/fe/scene_measures.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/json.hpp"
 #include "para/qoi.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
 #include "run_parabench.hpp"

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "driver.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/scene_file.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 namespace {

@@ -10,8 +10,8 @@
 #include <numbers>
 #include <set>
 
+#include "para/fe/structural_model.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"  // integrators()
 

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "para/fe/structural_model.hpp"
 #include "para/io/json.hpp"
 #include "para/io/scene_file.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 namespace {

@@ -5,8 +5,8 @@
 #include <random>
 
 #include "demo_scene.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/sparse/sparsity.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 namespace {

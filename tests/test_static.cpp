@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "demo_scene.hpp"
+#include "para/fe/jacobian_check.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/json.hpp"
-#include "para/jacobian_check.hpp"
 #include "run_parabench.hpp"
 
 namespace para {

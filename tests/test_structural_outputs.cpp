@@ -8,7 +8,7 @@
 #include <map>
 #include <vector>
 
-#include "para/structural_outputs.hpp"
+#include "para/fe/structural_outputs.hpp"
 #include "scenes.hpp"
 
 namespace para {

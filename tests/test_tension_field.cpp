@@ -6,10 +6,10 @@
 
 #include <random>
 
+#include "para/fe/jacobian_check.hpp"
 #include "para/fe/material.hpp"
 #include "para/fe/membrane.hpp"
-#include "para/jacobian_check.hpp"
-#include "para/structural_outputs.hpp"
+#include "para/fe/structural_outputs.hpp"
 #include "scenes.hpp"
 
 namespace para {

@@ -5,7 +5,8 @@
 #include <functional>
 #include <limits>
 
-#include "para/structural_model.hpp"
+#include "para/fe/scene_error.hpp"
+#include "para/fe/structural_model.hpp"
 #include "scenes.hpp"
 
 namespace para {
@@ -31,6 +32,39 @@ void expect_error(const std::function<void(Scene&)>& spoil, const std::vector<st
     for (const auto& w : words)
       EXPECT_NE(msg.find(w), std::string::npos) << "message: " << msg << "\nmissing: " << w;
   }
+}
+
+/// The subject of the SceneError a spoiled scene raises (all -1 if it raises none).
+SceneError::Subject subject_of(const std::function<void(Scene&)>& spoil) {
+  Scene s = good_scene();
+  spoil(s);
+  try {
+    StructuralModel m(s);
+  } catch (const SceneError& e) {
+    return e.subject();
+  }
+  ADD_FAILURE() << "no SceneError";
+  return {};
+}
+
+TEST(Validation, ErrorsSayWhichElementAndNodeTheyAreAbout) {
+  // A repeated node in cable element 1: the cable and the node.
+  SceneError::Subject s = subject_of([](Scene& sc) { sc.cables[1].nodes = {2, 2}; });
+  EXPECT_EQ(s.cable, 1);
+  EXPECT_EQ(s.node, 2);
+  EXPECT_EQ(s.membrane, -1);
+  // Node 2 moved onto the x axis (the geometry throws): the quadrilateral, no node.
+  s = subject_of([](Scene& sc) { sc.nodes[2] = Vec3(2, 0, 0); });
+  EXPECT_EQ(s.membrane, 0);
+  EXPECT_EQ(s.cable, -1);
+  // A massless free node: the node alone.
+  s = subject_of([](Scene& sc) { sc.nodes.push_back(Vec3(3, 3, 3)); });
+  EXPECT_EQ(s.node, 5);
+  EXPECT_EQ(s.membrane, -1);
+  EXPECT_EQ(s.cable, -1);
+  // A non-finite coordinate.
+  s = subject_of([](Scene& sc) { sc.nodes[3].x() = std::numeric_limits<double>::quiet_NaN(); });
+  EXPECT_EQ(s.node, 3);
 }
 
 TEST(Validation, GoodSceneIsAccepted) {

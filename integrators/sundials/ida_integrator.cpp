@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "para/cli/params.hpp"  // format_param
+#include "para/params.hpp"  // format_param
 #include "para/solve/make_linear_solver.hpp"
 
 namespace para {

@@ -1,11 +1,11 @@
 # Thin executables over the libraries.
 add_executable(para_demo para_demo.cpp)
-target_link_libraries(para_demo PRIVATE para::core para::problems)
+target_link_libraries(para_demo PRIVATE para::problems)
 
 # The parabench driver as a library, so that tests can call para::app::run_command().
 add_library(para_app driver.cpp summary.cpp)
 target_include_directories(para_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(para_app PUBLIC para::core para::integrators para::problems)
+target_link_libraries(para_app PUBLIC para::cli para::integrators para::problems)
 add_executable(parabench parabench.cpp)
 target_link_libraries(parabench PRIVATE para_app)
 

@@ -23,6 +23,7 @@
 
 #include "para/cli/command_line.hpp"
 #include "para/excerpt.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/hdf5_writer.hpp"
 #include "para/io/json.hpp"
@@ -30,7 +31,6 @@
 #include "para/io/scene_file.hpp"
 #include "para/problem.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 #include "problem_registry.hpp"
 #include "register.hpp"
 #include "static_equilibrium.hpp"

@@ -11,7 +11,7 @@
 #include "para/version.hpp"
 
 #include "demo_scene.hpp"
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 
 namespace {
 

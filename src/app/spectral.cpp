@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 #include "register.hpp"
 #include "spectral.hpp"
 

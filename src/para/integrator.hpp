@@ -12,14 +12,12 @@
 #include <vector>
 
 #include "para/model.hpp"
+#include "para/params.hpp"  // ParamSet
 #include "para/solve/nonlinear_solver.hpp"
 #include "para/state.hpp"
 #include "para/status.hpp"
 
 namespace para {
-
-/// Resolved parameters and properties of a run component, as strings (logs, HDF5 /run).
-using ParamSet = std::map<std::string, std::string, std::less<>>;
 
 /// Work done in one step (or accumulated over a run).
 struct StepStats {

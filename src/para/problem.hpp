@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "para/integrator.hpp"  // ParamSet
 #include "para/model.hpp"
+#include "para/params.hpp"  // ParamSet
 #include "para/qoi.hpp"
 #include "para/state.hpp"
 

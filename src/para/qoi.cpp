@@ -4,8 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "para/structural_model.hpp"
-
 namespace para {
 
 double first_reach_time(const SampledSignal& s, double fraction) {
@@ -49,39 +47,6 @@ double mean_period(const std::vector<double>& crossings) {
   return (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
 }
 
-namespace {
-
-/// ½ (x₂ − x₀) × (x₃ − x₁) of a triangle (x₃ = x₂) or quadrilateral: its vector area.
-Vec3 vector_area(const Eigen::Matrix3Xd& x, const std::vector<int>& n) {
-  const int last = n.size() == 4 ? n[3] : n[2];
-  return 0.5 * (x.col(n[2]) - x.col(n[0])).cross(x.col(last) - x.col(n[1]));
-}
-
-}  // namespace
-
-double projected_area(const StructuralModel& m, const Eigen::Matrix3Xd& x, const std::vector<int>& elements,
-                      const Vec3& n) {
-  Vec3 a = Vec3::Zero();
-  for (int e : elements) a += vector_area(x, m.scene().membranes[e].nodes);
-  return a.dot(n);
-}
-
-double volume_with_symmetry_plane(const StructuralModel& m, const Eigen::Matrix3Xd& x,
-                                  const std::vector<int>& elements) {
-  double v = 0;
-  for (int e : elements) {
-    const std::vector<int>& n = m.scene().membranes[e].nodes;
-    if (n.size() == 3) {
-      v += (x(1, n[0]) + x(1, n[1]) + x(1, n[2])) / 3 * vector_area(x, n)(1);
-    } else {  // two triangles (0, 1, 2) and (0, 2, 3)
-      const std::vector<int> t1{n[0], n[1], n[2]}, t2{n[0], n[2], n[3]};
-      v += (x(1, n[0]) + x(1, n[1]) + x(1, n[2])) / 3 * vector_area(x, t1)(1);
-      v += (x(1, n[0]) + x(1, n[2]) + x(1, n[3])) / 3 * vector_area(x, t2)(1);
-    }
-  }
-  return v;
-}
-
 double width_across_axis(const Eigen::Matrix3Xd& x, const std::vector<int>& nodes, int apex, int base) {
   const Vec3 axis = (x.col(apex) - x.col(base)).normalized();
   double r2 = 0;
@@ -90,12 +55,6 @@ double width_across_axis(const Eigen::Matrix3Xd& x, const std::vector<int>& node
     r2 = std::max(r2, (rel - rel.dot(axis) * axis).squaredNorm());
   }
   return 2 * std::sqrt(r2);
-}
-
-const std::vector<int>& cable_group(const StructuralModel& m, const std::string& name) {
-  for (const CableGroup& g : m.scene().cable_groups)
-    if (g.name == name) return g.cables;
-  throw std::logic_error("QoI: the scene has no cable group '" + name + "'");
 }
 
 double max_over(const Vec& force, const std::vector<int>& elements) {

@@ -13,8 +13,6 @@
 
 namespace para {
 
-class StructuralModel;
-
 struct QoiValue {
   std::string name;                                         ///< identifier ("opening_time")
   double value = std::numeric_limits<double>::quiet_NaN();  ///< NaN: not reached in the run
@@ -64,26 +62,9 @@ std::vector<double> zero_crossings(const std::vector<double>& t, const std::vect
 /// Mean period from crossings in one direction: (last − first)/(count − 1); NaN for fewer than two.
 double mean_period(const std::vector<double>& crossings);
 
-/// Signed area of the membranes `elements` (scene indices) projected on the plane normal to the
-/// unit vector `n`: Σ_e a_e · n, a_e = ½ (x₂ − x₀) × (x₃ − x₁) the element's vector area (a
-/// triangle repeats its last node); positive where the elements' normals point along n.
-double projected_area(const StructuralModel& m, const Eigen::Matrix3Xd& x, const std::vector<int>& elements,
-                      const Vec3& n);
-
-/// Volume enclosed by the membranes `elements` and the symmetry plane y = 0, by the divergence
-/// theorem with the field (0, y, 0): V = Σ_e ȳ_e a_e,y (ȳ the centroid; exact for flat
-/// triangles, a quadrilateral split into two; faces on y = 0 contribute nothing). The
-/// elements' normals must point out of the volume.
-double volume_with_symmetry_plane(const StructuralModel& m, const Eigen::Matrix3Xd& x,
-                                  const std::vector<int>& elements);
-
 /// Width of the point set `nodes` across the axis from x_base to x_apex: twice the largest
 /// distance of a node from that axis (m).
 double width_across_axis(const Eigen::Matrix3Xd& x, const std::vector<int>& nodes, int apex, int base);
-
-/// The cable elements of the scene's cable group `name`; throws std::logic_error if the scene
-/// has no such group (a problem's own error).
-const std::vector<int>& cable_group(const StructuralModel& m, const std::string& name);
 
 /// max_e force[e] over `elements` (0 if empty).
 double max_over(const Vec& force, const std::vector<int>& elements);

@@ -8,7 +8,9 @@ crashed or hit the limit: status "crashed" / "cpu_limit" / "wall_limit"; a run s
 limit keeps parabench's summary with status "newton_limit"), DIR/log.txt. Exits 0 whatever the run
 did; non-zero only when the run could not be started at all (the workflow's own error: a missing
 binary, bad arguments: 2) or was interrupted from outside (a signal not sent here: 3, no summary
-left, so that the workflow runs it again).
+left, so that the workflow runs it again). A SIGTERM or SIGINT to this process (the workflow
+stopped, or its user) is passed on to the run, which runs in its own session, and counts as an
+interruption from outside too.
 
 A run's work is bounded by its Newton-iteration limit where the study gives one (parabench
 --max-newton N: the same run stops at the same iteration on any machine and under any load, so
@@ -24,6 +26,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 POLL = 0.05  # s between CPU-time readings
@@ -67,6 +70,34 @@ def wait_within(proc, cpu_limit, wall_backstop):
             return None, "wall", cpu
 
 
+class ForwardSignals:
+    """While a run is on: SIGTERM and SIGINT to this process go on to the run's process group (it
+    has a session of its own, so a signal to the workflow does not reach it) and are remembered, so
+    that the run is not taken for a data point."""
+
+    def __init__(self):
+        self.proc, self.received, self.saved = None, None, {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGTERM, signal.SIGINT):
+                self.saved[sig] = signal.signal(sig, self.on_signal)
+        return self
+
+    def on_signal(self, signum, _frame):
+        self.received = signum
+        if self.proc is not None and self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+
+    def __exit__(self, *exc):
+        for sig, handler in self.saved.items():
+            signal.signal(sig, handler)
+        return False
+
+
 def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None, newton_limit=None):
     os.makedirs(directory, exist_ok=True)
     if newton_limit is not None:
@@ -81,10 +112,11 @@ def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None
     cmd = [parabench, *args, *(["--out", out, "--snapshot-every", "0"] if run_file else []), "--summary", summary,
            "--quiet"]
     t0 = time.monotonic()
-    with open(log, "w", encoding="utf-8") as f:
+    with open(log, "w", encoding="utf-8") as f, ForwardSignals() as forward:
         f.write("$ " + " ".join(cmd) + "\n")
         f.flush()
         proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+        forward.proc = proc
         backstop = wall_backstop if wall_backstop is not None else max(HANG_FACTOR * cpu_limit, HANG_MIN)
         code, hit, cpu_used = wait_within(proc, cpu_limit, backstop)
         timed_out = hit is not None
@@ -96,6 +128,13 @@ def run(parabench, directory, args, cpu_limit, run_file=True, wall_backstop=None
                 os.killpg(proc.pid, signal.SIGKILL)
                 code = proc.wait()
     wall = time.monotonic() - t0
+    if forward.received is not None:
+        # This process was stopped (the workflow, its user): the run's summary is not a result.
+        if os.path.exists(summary):
+            os.remove(summary)
+        sys.stderr.write(f"engine.execute: {directory}: interrupted from outside "
+                         f"({signal.Signals(forward.received).name}), not a data point\n")
+        return 3
     if code == 2:  # bad input: the study's configuration is wrong, not the integrator
         with open(log, encoding="utf-8") as f:
             sys.stderr.write(f.read())

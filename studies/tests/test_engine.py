@@ -4,6 +4,8 @@ Every expected value is computed here independently (closed forms, hand-made dat
 import json
 import math
 import os
+import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -355,6 +357,28 @@ class Execute(unittest.TestCase):
                         "printf '{\"status\": \"interrupted\", \"reason\": \"SIGTERM\"}' > \"$s\"\nexit 130\n")
             os.chmod(fake, 0o755)
             self.assertEqual(E.run(fake, os.path.join(d, "r"), ["--problem", "x"], 10), 3)
+            self.assertFalse(os.path.exists(os.path.join(d, "r", "summary.json")))
+
+    def test_a_signal_to_the_engine_reaches_the_run_and_leaves_no_data_point(self):
+        with tempfile.TemporaryDirectory() as d:
+            fake = os.path.join(d, "fake")
+            with open(fake, "w") as f:  # on SIGTERM writes the summary parabench writes then, exits 143
+                f.write("#!/bin/sh\nfor a; do [ \"$prev\" = --summary ] && s=$a; prev=$a; done\n"
+                        "trap 'printf \"{\\\"status\\\": \\\"interrupted\\\"}\" > \"$s\"; exit 143' TERM\n"
+                        "touch \"$(dirname \"$0\")/started\"\nwhile :; do sleep 0.05; done\n")
+            os.chmod(fake, 0o755)
+            engine = subprocess.Popen([sys.executable, "-m", "engine.execute", "--parabench", fake, "--dir",
+                                       os.path.join(d, "r"), "--cpu-limit", "60", "--", "--problem", "x"],
+                                      cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                      stderr=subprocess.PIPE, text=True)
+            for _ in range(200):  # until the run is on
+                if os.path.exists(os.path.join(d, "started")):
+                    break
+                time.sleep(0.05)
+            engine.send_signal(signal.SIGTERM)
+            _, err = engine.communicate(timeout=30)
+            self.assertEqual(engine.returncode, 3, err)
+            self.assertIn("interrupted from outside (SIGTERM)", err)
             self.assertFalse(os.path.exists(os.path.join(d, "r", "summary.json")))
 
     def test_a_newton_limit_is_passed_on_and_its_stop_is_a_status_of_its_own(self):

@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
+#include "para/fe/structural_model.hpp"
 #include "para/io/scene_file.hpp"
 #include "para/status.hpp"
-#include "para/structural_model.hpp"
 
 #ifndef PARA_FUZZ_DATA_DIR
 #error "PARA_FUZZ_DATA_DIR (the folder of the seed meshes) must be defined"

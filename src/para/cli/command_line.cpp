@@ -335,7 +335,21 @@ void apply_config(CommandLine& c, const RunConfig& f, std::set<std::string>& val
 
 }  // namespace
 
+namespace {
+CommandLine parse(const std::vector<std::string>& args, const RunConfig* given_config);
+}
+
 CommandLine parse_command_line(const std::vector<std::string>& args) {
+  return parse(args, nullptr);
+}
+
+CommandLine parse_command_line(const std::vector<std::string>& args, const RunConfig& config) {
+  return parse(args, &config);
+}
+
+namespace {
+
+CommandLine parse(const std::vector<std::string>& args, const RunConfig* given_config) {
   // Split into (key, value) first: --config is read before every other option.
   struct Typed {
     std::string key;
@@ -374,6 +388,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
   }
   CommandLine c;
   std::set<std::string> seen;  // the options with a value, from the configuration or the command line
+  if (config_file && given_config) throw InputError("--config: a configuration is given already");
+  if (given_config) apply_config(c, *given_config, seen);
   if (config_file) apply_config(c, read_run_config(*config_file), seen);
   OptionParser command_line(c, false, seen);
   for (const Typed& t : typed) command_line.apply(t.key, t.value, t.opt);
@@ -430,5 +446,7 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
   if (c.scene.empty() && c.problem.empty()) throw InputError("--problem: empty name");
   return c;
 }
+
+}  // namespace
 
 }  // namespace para

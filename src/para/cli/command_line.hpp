@@ -8,8 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "para/cli/params.hpp"  // normalize_key
-#include "para/integrator.hpp"  // ParamSet
+#include "para/params.hpp"  // normalize_key
 #include "para/status.hpp"
 
 namespace para {
@@ -91,5 +90,10 @@ std::string command_line_usage();
 /// are the same in option names. Throws InputError naming the option on a missing, unparsable
 /// or out-of-range value, an option given twice, or both --problem and --scene.
 CommandLine parse_command_line(const std::vector<std::string>& args);
+
+struct RunConfig;
+/// The same with the values of a run configuration (run_config.hpp) under those of `args` (what
+/// --config FILE does; `args` may not give --config again).
+CommandLine parse_command_line(const std::vector<std::string>& args, const RunConfig& config);
 
 }  // namespace para

@@ -60,7 +60,11 @@ std::vector<ConfigEntry> parameter_entries(const json::Reader& r, const Value& o
 }  // namespace
 
 RunConfig read_run_config(const std::string& path) {
-  const Value root = json::parse_file(path);
+  return parse_run_config(json::read_text_file(path), path);
+}
+
+RunConfig parse_run_config(std::string_view text, const std::string& path) {
+  const Value root = json::parse(text, path);
   const json::Reader r(path);
   r.object(root, "(top level)", "a JSON object at the top level");
   json::reject_nul(r, root, "");

@@ -14,6 +14,7 @@
 /// ("run.json:7:13: run.dt: ..."). The command line overrides the file (command_line.hpp).
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace para {
@@ -43,6 +44,10 @@ struct RunConfigKey {
   enum class Kind { Real, Count, Flag } kind;
 };
 const std::vector<RunConfigKey>& run_config_keys();
+
+/// Checks the configuration `text`, named `path` in messages (relative scene paths are taken
+/// relative to `path`'s folder).
+RunConfig parse_run_config(std::string_view text, const std::string& path);
 
 /// Reads and checks `path`: unknown keys (with the nearest known one), wrong types, both
 /// "problem" and "scene", are InputErrors naming the file, line, column and key path.

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "para/integrator.hpp"  // ParamSet
+#include "para/params.hpp"  // ParamSet
 #include "para/types.hpp"
 
 namespace para {

@@ -24,12 +24,12 @@
 #include <sundials/sundials_config.h>
 #endif
 
-#include "para/cli/params.hpp"
+#include "para/fe/structural_outputs.hpp"
 #include "para/io/hdf5_handle.hpp"
 #include "para/io/hdf5_reader.hpp"
 #include "para/io/xdmf.hpp"
+#include "para/params.hpp"
 #include "para/status.hpp"
-#include "para/structural_outputs.hpp"
 
 namespace para {
 

@@ -36,10 +36,10 @@
 #include <string_view>
 #include <vector>
 
+#include "para/fe/structural_model.hpp"
 #include "para/integrator.hpp"
 #include "para/qoi.hpp"
 #include "para/run.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 

@@ -5,16 +5,16 @@
 #include <filesystem>
 #include <initializer_list>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 
 #include "para/excerpt.hpp"
+#include "para/fe/scene_error.hpp"
+#include "para/fe/structural_model.hpp"
 #include "para/io/gmsh.hpp"
 #include "para/io/json.hpp"
 #include "para/io/json_reader.hpp"
 #include "para/status.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 
@@ -1145,35 +1145,31 @@ class SceneBuilder {
     }
   }
 
-  /// Builds the StructuralModel so that its own checks run; its errors are prefixed with the file.
+  /// Builds the StructuralModel so that its own checks run; its errors are prefixed with the file,
+  /// and a SceneError's subject with where it came from.
   void validate() {
     try {
       StructuralModel model(s_);
+    } catch (const SceneError& e) {
+      throw InputError(path_ + ": " + e.what() + origin_hint(e.subject()));
     } catch (const InputError& e) {
-      throw InputError(path_ + ": " + e.what() + origin_hint(e.what()));
+      throw InputError(path_ + ": " + e.what());
     }
   }
 
-  /// Where the model's "membrane element k", "cable element k" and "node N" come from.
-  std::string origin_hint(const std::string& msg) const {
+  /// Where the model's membrane element, cable element and node an error is about come from.
+  std::string origin_hint(const SceneError::Subject& subject) const {
     std::string hint;
-    std::smatch m;
-    static const std::regex membrane(R"(membrane element (\d+))"), cable(R"(cable element (\d+))"),
-        node(R"(\bnode (\d+))");
-    auto index = [&](const std::regex& re, std::size_t n) -> long {
-      if (!std::regex_search(msg, m, re)) return -1;
-      const long k = std::stol(m[1].str());
-      return k >= 0 && static_cast<std::size_t>(k) < n ? k : -1;
-    };
-    if (const long k = index(membrane, membrane_origin_.size()); k >= 0)
-      hint +=
-          "; membrane element " + std::to_string(k) + " is " + membrane_origin_[static_cast<std::size_t>(k)];
-    if (const long k = index(cable, cable_origin_.size()); k >= 0)
-      hint += "; cable element " + std::to_string(k) + " is " + cable_origin_[static_cast<std::size_t>(k)];
-    if (from_mesh())
-      if (const long k = index(node, out_.node_tags.size()); k >= 0)
-        hint += "; model node " + std::to_string(k) + " is Gmsh node tag " +
-                std::to_string(out_.node_tags[static_cast<std::size_t>(k)]);
+    auto in = [](int k, std::size_t n) { return k >= 0 && static_cast<std::size_t>(k) < n; };
+    if (in(subject.membrane, membrane_origin_.size()))
+      hint += "; membrane element " + std::to_string(subject.membrane) + " is " +
+              membrane_origin_[static_cast<std::size_t>(subject.membrane)];
+    if (in(subject.cable, cable_origin_.size()))
+      hint += "; cable element " + std::to_string(subject.cable) + " is " +
+              cable_origin_[static_cast<std::size_t>(subject.cable)];
+    if (from_mesh() && in(subject.node, out_.node_tags.size()))
+      hint += "; model node " + std::to_string(subject.node) + " is Gmsh node tag " +
+              std::to_string(out_.node_tags[static_cast<std::size_t>(subject.node)]);
     return hint.empty() ? "" : " (" + hint.substr(2) + ")";
   }
 };

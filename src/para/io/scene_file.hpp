@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "para/fe/dof_map.hpp"
+#include "para/fe/scene.hpp"
 #include "para/problem.hpp"  // Probe (node = Scene node index)
-#include "para/scene.hpp"
 #include "para/state.hpp"
 
 namespace para {

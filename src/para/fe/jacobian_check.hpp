@@ -6,8 +6,8 @@
 #include <sstream>
 #include <string>
 
+#include "para/fe/structural_model.hpp"
 #include "para/model.hpp"
-#include "para/structural_model.hpp"
 
 namespace para::verify {
 

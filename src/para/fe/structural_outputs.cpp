@@ -1,4 +1,4 @@
-#include "para/structural_outputs.hpp"
+#include "para/fe/structural_outputs.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "para/structural_model.hpp"
+#include "para/fe/structural_model.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "para/fe/cable.hpp"
+#include "para/fe/scene_error.hpp"
 
 namespace para {
 
@@ -38,6 +39,23 @@ void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<D
     if (dofs[k] >= 0) r[dofs[k]] += scale * f[static_cast<Eigen::Index>(k)];
 }
 
+/// Runs `f`; an InputError from it becomes a SceneError about `subject`, keeping what a SceneError
+/// from inside already names.
+template <class F>
+void about(SceneError::Subject subject, F&& f) {
+  try {
+    f();
+  } catch (const SceneError& e) {
+    SceneError::Subject inner = e.subject();
+    if (inner.membrane < 0) inner.membrane = subject.membrane;
+    if (inner.cable < 0) inner.cable = subject.cable;
+    if (inner.node < 0) inner.node = subject.node;
+    throw SceneError(e.what(), inner);
+  } catch (const InputError& e) {
+    throw SceneError(e.what(), subject);
+  }
+}
+
 }  // namespace
 
 bool valid_group_name(const std::string& name) {
@@ -56,7 +74,8 @@ void StructuralModel::validate_and_build() {
   const int n_nodes = static_cast<int>(s.nodes.size());
   if (n_nodes == 0) throw InputError("scene: no nodes");
   for (int N = 0; N < n_nodes; ++N)
-    if (!finite3(s.nodes[N])) throw InputError("node " + std::to_string(N) + ": coordinate is not finite");
+    if (!finite3(s.nodes[N]))
+      throw SceneError("node " + std::to_string(N) + ": coordinate is not finite", {.node = N});
   if (!s.fixed.empty() && static_cast<int>(s.fixed.size()) != n_nodes)
     throw InputError("scene: fixed flags given for " + std::to_string(s.fixed.size()) + " nodes, expected " +
                      std::to_string(n_nodes));
@@ -71,14 +90,17 @@ void StructuralModel::validate_and_build() {
       throw InputError(what + ": component " + std::to_string(p.component) + " out of range (0 x, 1 y, 2 z)");
     const std::string dof = "node " + std::to_string(p.node) + " " + "xyz"[p.component];
     if (dofs_.dof(p.node, p.component) >= 0)
-      throw InputError(what + ": " + dof + " is free (a prescribed displacement needs a fixed component)");
-    if (!std::isfinite(p.amplitude)) throw InputError(what + ": " + dof + ": amplitude is not finite");
+      throw SceneError(what + ": " + dof + " is free (a prescribed displacement needs a fixed component)",
+                       {.node = p.node});
+    if (!std::isfinite(p.amplitude))
+      throw SceneError(what + ": " + dof + ": amplitude is not finite", {.node = p.node});
     if (p.schedule < -1 || p.schedule >= static_cast<int>(s.schedules.size()))
       throw InputError(what + ": schedule " + std::to_string(p.schedule) + " out of range");
     for (std::size_t j = 0; j < k; ++j)
       if (s.prescribed[j].node == p.node && s.prescribed[j].component == p.component)
-        throw InputError(what + ": " + dof + " is already prescribed by prescribed motion " +
-                         std::to_string(j));
+        throw SceneError(
+            what + ": " + dof + " is already prescribed by prescribed motion " + std::to_string(j),
+            {.node = p.node});
   }
 
   auto check_node = [&](const std::string& what, int node) {
@@ -131,70 +153,78 @@ void StructuralModel::validate_and_build() {
   quad_ = {};
   std::vector<int> membrane_slot(s.membranes.size());  // index within its set
   for (std::size_t e = 0; e < s.membranes.size(); ++e) {
-    const auto& m = s.membranes[e];
-    const int nn = static_cast<int>(m.nodes.size());
-    const std::string what = "membrane element " + std::to_string(e);
-    if (nn != 3 && nn != 4) throw InputError(what + ": needs 3 or 4 nodes (got " + std::to_string(nn) + ")");
-    for (int N = 0; N < nn; ++N) {
-      check_node(what, m.nodes[N]);
-      for (int M = 0; M < N; ++M)
-        if (m.nodes[M] == m.nodes[N])
-          throw InputError(what + ": repeated node " + std::to_string(m.nodes[N]) + " (degenerate element)");
-    }
-    if (m.property < 0 || m.property >= static_cast<int>(s.membrane_properties.size()))
-      throw InputError(what + ": membrane property " + std::to_string(m.property) + " out of range (" +
-                       std::to_string(s.membrane_properties.size()) + " properties)");
-    auto add = [&](auto& set, auto tag) {
-      constexpr int NN = decltype(tag)::value;
-      std::array<int, NN> nodes;
-      std::array<Vec3, NN> Y;
-      std::array<int, 3 * NN> dofs;
-      for (int N = 0; N < NN; ++N) {
-        nodes[N] = m.nodes[N];
-        Y[N] = s.nodes[nodes[N]];
-        for (int i = 0; i < 3; ++i) dofs[3 * N + i] = dofs_.dof(nodes[N], i);
+    about({.membrane = static_cast<int>(e)}, [&] {
+      const auto& m = s.membranes[e];
+      const int nn = static_cast<int>(m.nodes.size());
+      const std::string what = "membrane element " + std::to_string(e);
+      if (nn != 3 && nn != 4)
+        throw InputError(what + ": needs 3 or 4 nodes (got " + std::to_string(nn) + ")");
+      for (int N = 0; N < nn; ++N) {
+        check_node(what, m.nodes[N]);
+        for (int M = 0; M < N; ++M)
+          if (m.nodes[M] == m.nodes[N])
+            throw SceneError(what + ": repeated node " + std::to_string(m.nodes[N]) + " (degenerate element)",
+                             {.node = m.nodes[N]});
       }
-      membrane_slot[e] = static_cast<int>(set.geometry.size());
-      set.geometry.push_back(
-          MembraneGeometry<NN>::make(Y, what, s.membrane_properties[m.property].prestretch));
-      set.nodes.push_back(nodes);
-      set.dofs.push_back(dofs);
-      set.material.push_back(property_material_[m.property]);
-      set.scene_index.push_back(static_cast<int>(e));
-    };
-    if (nn == 3)
-      add(tri_, std::integral_constant<int, 3>{});
-    else
-      add(quad_, std::integral_constant<int, 4>{});
+      if (m.property < 0 || m.property >= static_cast<int>(s.membrane_properties.size()))
+        throw InputError(what + ": membrane property " + std::to_string(m.property) + " out of range (" +
+                         std::to_string(s.membrane_properties.size()) + " properties)");
+      auto add = [&](auto& set, auto tag) {
+        constexpr int NN = decltype(tag)::value;
+        std::array<int, NN> nodes;
+        std::array<Vec3, NN> Y;
+        std::array<int, 3 * NN> dofs;
+        for (int N = 0; N < NN; ++N) {
+          nodes[N] = m.nodes[N];
+          Y[N] = s.nodes[nodes[N]];
+          for (int i = 0; i < 3; ++i) dofs[3 * N + i] = dofs_.dof(nodes[N], i);
+        }
+        membrane_slot[e] = static_cast<int>(set.geometry.size());
+        set.geometry.push_back(
+            MembraneGeometry<NN>::make(Y, what, s.membrane_properties[m.property].prestretch));
+        set.nodes.push_back(nodes);
+        set.dofs.push_back(dofs);
+        set.material.push_back(property_material_[m.property]);
+        set.scene_index.push_back(static_cast<int>(e));
+      };
+      if (nn == 3)
+        add(tri_, std::integral_constant<int, 3>{});
+      else
+        add(quad_, std::integral_constant<int, 4>{});
+    });
   }
 
   // Cables.
   cable_dofs_.clear();
   for (std::size_t k = 0; k < s.cables.size(); ++k) {
-    const auto& c = s.cables[k];
-    const std::string what = "cable element " + std::to_string(k);
-    check_node(what, c.nodes[0]);
-    check_node(what, c.nodes[1]);
-    if (c.nodes[0] == c.nodes[1])
-      throw InputError(what + ": repeated node " + std::to_string(c.nodes[0]) + " (zero length)");
-    if (c.property < 0 || c.property >= static_cast<int>(s.cable_properties.size()))
-      throw InputError(what + ": cable property " + std::to_string(c.property) + " out of range (" +
-                       std::to_string(s.cable_properties.size()) + " properties)");
-    require(std::isfinite(c.cut_length) && c.cut_length > 0, what, "cut length L0 must be > 0", c.cut_length);
-    const double l_ref = (s.nodes[c.nodes[1]] - s.nodes[c.nodes[0]]).norm();
-    if (!(l_ref > 1e-12 * c.cut_length))
-      throw InputError(what + ": zero length in the reference configuration (nodes " +
-                       std::to_string(c.nodes[0]) + ", " + std::to_string(c.nodes[1]) + " coincide)");
-    check_schedule(what, c.schedule);
-    if (c.schedule >= 0 && !(s.schedules[c.schedule].min_value() > 0))
-      throw InputError(what + ": cut-length schedule " + std::to_string(c.schedule) +
-                       " must stay > 0 (minimum " + num(s.schedules[c.schedule].min_value()) + ")");
-    std::array<int, 6> d;
-    for (int i = 0; i < 3; ++i) {
-      d[i] = dofs_.dof(c.nodes[0], i);
-      d[3 + i] = dofs_.dof(c.nodes[1], i);
-    }
-    cable_dofs_.push_back(d);
+    about({.cable = static_cast<int>(k)}, [&] {
+      const auto& c = s.cables[k];
+      const std::string what = "cable element " + std::to_string(k);
+      check_node(what, c.nodes[0]);
+      check_node(what, c.nodes[1]);
+      if (c.nodes[0] == c.nodes[1])
+        throw SceneError(what + ": repeated node " + std::to_string(c.nodes[0]) + " (zero length)",
+                         {.node = c.nodes[0]});
+      if (c.property < 0 || c.property >= static_cast<int>(s.cable_properties.size()))
+        throw InputError(what + ": cable property " + std::to_string(c.property) + " out of range (" +
+                         std::to_string(s.cable_properties.size()) + " properties)");
+      require(std::isfinite(c.cut_length) && c.cut_length > 0, what, "cut length L0 must be > 0",
+              c.cut_length);
+      const double l_ref = (s.nodes[c.nodes[1]] - s.nodes[c.nodes[0]]).norm();
+      if (!(l_ref > 1e-12 * c.cut_length))
+        throw InputError(what + ": zero length in the reference configuration (nodes " +
+                         std::to_string(c.nodes[0]) + ", " + std::to_string(c.nodes[1]) + " coincide)");
+      check_schedule(what, c.schedule);
+      if (c.schedule >= 0 && !(s.schedules[c.schedule].min_value() > 0))
+        throw InputError(what + ": cut-length schedule " + std::to_string(c.schedule) +
+                         " must stay > 0 (minimum " + num(s.schedules[c.schedule].min_value()) + ")");
+      std::array<int, 6> d;
+      for (int i = 0; i < 3; ++i) {
+        d[i] = dofs_.dof(c.nodes[0], i);
+        d[3 + i] = dofs_.dof(c.nodes[1], i);
+      }
+      cable_dofs_.push_back(d);
+    });
   }
 
   // Cable groups: names usable as HDF5 group names, unique; elements in range, each once.
@@ -323,8 +353,9 @@ void StructuralModel::validate_and_build() {
     lumped_[d] = nodal_mass[node];
     gravity_force_[d] = nodal_mass[node] * s.gravity[comp];
     if (!(lumped_[d] > 0))
-      throw InputError("node " + std::to_string(node) + ": free component " + "xyz"[comp] +
-                       " carries no mass (the mass matrix would be singular)");
+      throw SceneError("node " + std::to_string(node) + ": free component " + "xyz"[comp] +
+                           " carries no mass (the mass matrix would be singular)",
+                       {.node = node});
   }
   if (s.lumped_mass) {
     mass_.set_zero();

@@ -1,6 +1,6 @@
 #pragma once
-/// Declared parameters of run components (integrators, problems) and the registry that makes a
-/// component from user-given strings (docs/architecture.md §2.8):
+/// The parameter schema: declared parameters of run components (integrators, problems) and the
+/// registry that makes a component from user-given strings (docs/architecture.md §2.8):
 ///   given {key: text}  →  resolve against the specs  →  ResolvedParams  →  factory.
 /// Rules: keys match a spec's name or one of its aliases ('-' and '_' are the same character);
 /// an unknown key, an unparsable or non-finite value, a value out of range, a key given twice
@@ -19,10 +19,12 @@
 #include <vector>
 
 #include "para/excerpt.hpp"
-#include "para/integrator.hpp"  // ParamSet
 #include "para/status.hpp"
 
 namespace para {
+
+/// Resolved parameters and properties of a run component, as strings (logs, HDF5 /run).
+using ParamSet = std::map<std::string, std::string, std::less<>>;
 
 class ResolvedParams;
 

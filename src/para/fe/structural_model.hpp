@@ -18,8 +18,8 @@
 
 #include "para/fe/dof_map.hpp"
 #include "para/fe/membrane.hpp"
+#include "para/fe/scene.hpp"
 #include "para/model.hpp"
-#include "para/scene.hpp"
 
 namespace para {
 

@@ -1,4 +1,4 @@
-#include "para/time_function.hpp"
+#include "para/fe/time_function.hpp"
 
 #include <algorithm>
 #include <cmath>

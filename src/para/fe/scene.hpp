@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "para/fe/material.hpp"
-#include "para/time_function.hpp"
+#include "para/fe/time_function.hpp"
 #include "para/types.hpp"
 
 namespace para {

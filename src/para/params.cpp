@@ -1,4 +1,4 @@
-#include "para/cli/params.hpp"
+#include "para/params.hpp"
 
 #include <algorithm>
 #include <cctype>

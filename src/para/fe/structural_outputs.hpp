@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "para/fe/structural_model.hpp"
 #include "para/state.hpp"
-#include "para/structural_model.hpp"
 
 namespace para {
 
