@@ -260,6 +260,7 @@ StepResult IdaIntegrator::step(State& s, double dt) {
   res.stats.rejected = res.stats.error_test_fails + res.stats.nonlinear_fails;
   res.stats.internal_steps = static_cast<int>(c.steps - last_.steps);
   res.stats.order = c.last_order;
+  res.stats.last_internal_step = c.last_step;
   last_ = c;
   if (flag < 0) {
     res.status = Status::Fatal;

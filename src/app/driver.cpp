@@ -562,20 +562,33 @@ std::optional<double> measure(const Setup& su, const State& s, const Reference& 
 
 void print_summary(std::ostream& out, const std::string& integrator, const RunSummary& r, double wall,
                    const std::string& velocities) {
-  out << fmt("%-20s %8s %8s %8s %8s %9s %10s %10s %10s %10s %10s  %s\n", "integrator", "steps", "rejected",
-             "newton", "factor", "residuals", "t_asm [s]", "t_fac [s]", "t_sol [s]", "total [s]", "max E err",
-             "final probe velocity");
+  // The columns: the run loop's steps and rejections, the counters with a column (integrator.hpp's
+  // table, in its order), the wall time, the energy error, the probes.
+  std::string head = fmt("%-20s %8s %8s", "integrator", "steps", "rejected");
+  std::string row = fmt("%-20s %8ld %8ld", integrator.c_str(), r.steps, r.rejected);
   const StepStats& t = r.totals;
-  out << fmt("%-20s %8ld %8ld %8d %8d %9d %10.3g %10.3g %10.3g %10.3g %10.3g  %s\n", integrator.c_str(),
-             r.steps, r.rejected, t.newton_iters, t.factorizations, t.residual_evals, t.t_assembly,
-             t.t_factor, t.t_solve, wall, r.max_energy_error, velocities.c_str());
+  for (const CounterSpec& c : step_counters()) {
+    if (c.column.empty()) continue;
+    const std::string heading(c.column);
+    const int width = std::max<int>(9, static_cast<int>(heading.size()));
+    head += fmt(" %*s", width, heading.c_str());
+    row += c.count ? fmt(" %*d", width, t.*c.count) : fmt(" %*.3g", width, t.*c.value);
+  }
+  out << head << fmt(" %10s %10s  %s\n", "total [s]", "max E err", "final probe velocity");
+  out << row << fmt(" %10.3g %10.3g  %s\n", wall, r.max_energy_error, velocities.c_str());
   // An integrator with its own step control (IDA): its steps and failures, which the run loop's
   // columns (one "step" per output interval, no rejections) do not show.
-  if (t.internal_steps > 0)
-    out << fmt(
-        "%-20s own step control: %d internal steps, %d error-test failures, %d nonlinear failures, %d "
-        "Jacobian evaluations, order %d at the end\n",
-        "", t.internal_steps, t.error_test_fails, t.nonlinear_fails, t.jacobian_evals, t.order);
+  if (t.internal_steps > 0) {
+    std::string line;
+    for (const CounterSpec& c : step_counters()) {
+      if (c.own_step_phrase.empty()) continue;
+      const std::string value = c.count ? std::to_string(t.*c.count) : fmt("%.3g", t.*c.value);
+      const std::string phrase(c.own_step_phrase);
+      line += (line.empty() ? "" : ", ") +
+              (c.merge == CounterSpec::Merge::Sum ? value + " " + phrase : phrase + " " + value);
+    }
+    out << fmt("%-20s own step control: %s (at the end)\n", "", line.c_str());
+  }
 }
 
 /// The most snapshots a run may write (--max-snapshots), and the check against the schedule:

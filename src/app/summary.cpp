@@ -120,22 +120,17 @@ std::string summary_json(const SummaryData& d) {
   Object counters;
   counters.integer("steps", d.run.steps)
       .integer("rejected", d.run.rejected)
-      .integer("outputs", d.run.outputs)
-      .integer("newton_iters", t.newton_iters)
-      .integer("residual_evals", t.residual_evals)
-      .integer("jacobian_evals", t.jacobian_evals)
-      .integer("factorizations", t.factorizations)
-      .integer("linear_iters", t.linear_iters)
-      .integer("solves", t.solves)
-      .integer("internal_steps", t.internal_steps)
-      .integer("error_test_fails", t.error_test_fails)
-      .integer("nonlinear_fails", t.nonlinear_fails);
+      .integer("outputs", d.run.outputs);
   Object timing;
-  timing.num("wall", d.wall)
-      .num("cpu", d.cpu)
-      .num("assembly", t.t_assembly)
-      .num("factor", t.t_factor)
-      .num("solve", t.t_solve);
+  timing.num("wall", d.wall).num("cpu", d.cpu);
+  for (const CounterSpec& c : step_counters()) {  // every counter, in its group (integrator.hpp)
+    Object& group = c.summary_group == "timing" ? timing : counters;
+    const std::string key(c.summary_key);
+    if (c.count)
+      group.integer(key, t.*c.count);
+    else
+      group.num(key, t.*c.value);
+  }
   Object qoi;
   for (const QoiValue& q : d.qois) {
     Object o;

@@ -2,21 +2,79 @@
 
 namespace para {
 
+const std::vector<CounterSpec>& step_counters() {
+  using M = CounterSpec::Merge;
+  using S = StepStats;
+  static const std::vector<CounterSpec> table = {
+      {"newton_iters", "1", "Newton (nonlinear) iterations", M::Sum, &S::newton_iters, nullptr, "counters",
+       "newton_iters", "newton", ""},
+      {"factorizations", "1", "sparse LU (or Cholesky) factorizations", M::Sum, &S::factorizations, nullptr,
+       "counters", "factorizations", "factor", ""},
+      {"residual_evals", "1", "residual evaluations", M::Sum, &S::residual_evals, nullptr, "counters",
+       "residual_evals", "residuals", ""},
+      {"internal_steps", "1", "internal steps of an integrator with its own step control (IDA)", M::Sum,
+       &S::internal_steps, nullptr, "counters", "internal_steps", "", "internal steps"},
+      {"error_test_fails", "1", "its local error-test failures", M::Sum, &S::error_test_fails, nullptr,
+       "counters", "error_test_fails", "", "error-test failures"},
+      {"nonlinear_fails", "1", "its nonlinear convergence failures", M::Sum, &S::nonlinear_fails, nullptr,
+       "counters", "nonlinear_fails", "", "nonlinear failures"},
+      {"jacobian_evals", "1", "Jacobian evaluations", M::Sum, &S::jacobian_evals, nullptr, "counters",
+       "jacobian_evals", "", "Jacobian evaluations"},
+      {"order", "1", "its method order at the last internal step (0: a fixed-order scheme)", M::Latest,
+       &S::order, nullptr, "counters", "order", "", "order"},
+      {"last_internal_step", "s", "its last internal step size (0: none)", M::Latest, nullptr,
+       &S::last_internal_step, "counters", "last_internal_step", "", "last step (s)"},
+      {"linear_iters", "1", "iterations of an iterative linear solver (0 with a direct one)", M::Sum,
+       &S::linear_iters, nullptr, "counters", "linear_iters", "", ""},
+      {"solves", "1", "linear solves", M::Sum, &S::solves, nullptr, "counters", "solves", "", ""},
+      {"rejected", "1", "step attempts cut back inside the integrator's steps", M::Sum, &S::rejected, nullptr,
+       "counters", "rejected_inside_steps", "", ""},
+      {"t_assembly", "s", "wall time in residual and Jacobian assembly", M::Sum, nullptr, &S::t_assembly,
+       "timing", "assembly", "t_asm [s]", ""},
+      {"t_factor", "s", "wall time in factorizations", M::Sum, nullptr, &S::t_factor, "timing", "factor",
+       "t_fac [s]", ""},
+      {"t_solve", "s", "wall time in linear solves", M::Sum, nullptr, &S::t_solve, "timing", "solve",
+       "t_sol [s]", ""},
+  };
+  return table;
+}
+
+std::string counters_markdown() {
+  std::string md =
+      "| counter | unit | over steps | JSON summary | summary row | meaning |\n"
+      "| --- | --- | --- | --- | --- | --- |\n";
+  for (const CounterSpec& c : step_counters()) {
+    const bool sum = c.merge == CounterSpec::Merge::Sum;
+    std::string row = "`" + std::string(c.column) + "`";
+    if (c.column.empty()) row = c.own_step_phrase.empty() ? "" : "own step control";
+    md += "| `" + std::string(c.name) + "` | " + std::string(c.unit) + " | " +
+          (sum ? "summed (`total." + std::string(c.name) + "`)" : "latest non-zero") + " | `" +
+          std::string(c.summary_group) + "." + std::string(c.summary_key) + "` | " + row + " | " +
+          std::string(c.meaning) + " |\n";
+  }
+  return md;
+}
+
+double counter_value(const StepStats& s, const CounterSpec& c) {
+  return c.count ? static_cast<double>(s.*c.count) : s.*c.value;
+}
+
+void set_counter(StepStats& s, const CounterSpec& c, double value) {
+  if (c.count)
+    s.*c.count = static_cast<int>(value);
+  else
+    s.*c.value = value;
+}
+
 StepStats& StepStats::operator+=(const StepStats& o) {
-  newton_iters += o.newton_iters;
-  residual_evals += o.residual_evals;
-  jacobian_evals += o.jacobian_evals;
-  factorizations += o.factorizations;
-  linear_iters += o.linear_iters;
-  solves += o.solves;
-  rejected += o.rejected;
-  internal_steps += o.internal_steps;
-  error_test_fails += o.error_test_fails;
-  nonlinear_fails += o.nonlinear_fails;
-  if (o.order > 0) order = o.order;  // the latest order, not a sum
-  t_assembly += o.t_assembly;
-  t_factor += o.t_factor;
-  t_solve += o.t_solve;
+  for (const CounterSpec& c : step_counters()) {
+    if (c.merge == CounterSpec::Merge::Sum) {
+      if (c.count) this->*c.count += o.*c.count;
+      if (c.value) this->*c.value += o.*c.value;
+    } else if (const double x = counter_value(o, c); x != 0) {
+      set_counter(*this, c, x);  // the latest value, not a sum
+    }
+  }
   return *this;
 }
 

@@ -19,7 +19,9 @@
 
 namespace para {
 
-/// Work done in one step (or accumulated over a run).
+/// Work done in one step (or accumulated over a run). Every field is a counter of the table
+/// step_counters() below, which the accumulation, the run file, the checkpoint, the summary row
+/// and the JSON summary are all made from: a new counter is a field here and a line there.
 struct StepStats {
   int newton_iters = 0;
   int residual_evals = 0;
@@ -29,14 +31,44 @@ struct StepStats {
   int solves = 0;
   int rejected = 0;  ///< step attempts cut back inside this step
   // Integrators with their own step control (IDA) report these as such:
-  int internal_steps = 0;    ///< internal steps taken
-  int error_test_fails = 0;  ///< local error-test failures
-  int nonlinear_fails = 0;   ///< nonlinear (Newton) convergence failures
-  int order = 0;             ///< method order of the last internal step (0: fixed-order scheme)
+  int internal_steps = 0;         ///< internal steps taken
+  int error_test_fails = 0;       ///< local error-test failures
+  int nonlinear_fails = 0;        ///< nonlinear (Newton) convergence failures
+  int order = 0;                  ///< method order of the last internal step (0: fixed-order scheme)
+  double last_internal_step = 0;  ///< size of the last internal step (s; 0: none)
   double t_assembly = 0, t_factor = 0, t_solve = 0;  ///< seconds
-  /// Field-by-field sum.
+  /// Per step_counters(): sums, and the latest non-zero value of the "latest" counters.
   StepStats& operator+=(const StepStats& o);
 };
+
+/// One counter of StepStats, with what it means and where it is shown.
+struct CounterSpec {
+  enum class Merge { Sum, Latest };  ///< over steps: summed, or the latest non-zero value
+  std::string_view name;             ///< /stats/<name>, total.<name> (Sum only), the JSON summary's key
+  std::string_view unit;             ///< "1" (a count) or "s"
+  std::string_view meaning;          ///< for the docs (docs/run-file.md lists the table)
+  Merge merge = Merge::Sum;
+  int StepStats::*count = nullptr;     ///< an int counter, or
+  double StepStats::*value = nullptr;  ///< a real one
+  std::string_view summary_group;      ///< the JSON summary's group: "counters" or "timing"
+  std::string_view summary_key;        ///< its key there
+  std::string_view column;             ///< heading in the summary row ("": not in the row)
+  /// In the summary's "own step control" line (integrators with their own step control): the
+  /// phrase after (Sum) or before (Latest) the value, "": not in the line.
+  std::string_view own_step_phrase;
+};
+
+/// The counters, in the order of the run file's /stats and the summary row.
+const std::vector<CounterSpec>& step_counters();
+
+/// The table as the Markdown table docs/run-file.md shows (tests/test_counters.cpp keeps the two
+/// equal).
+std::string counters_markdown();
+
+/// The value of counter `c` in `s` (an int counter as a double).
+double counter_value(const StepStats& s, const CounterSpec& c);
+/// Sets counter `c` of `s` (an int counter from a double that holds an integer).
+void set_counter(StepStats& s, const CounterSpec& c, double value);
 
 /// Adds the work reported by one nonlinear solve (iterations, evaluations, factorizations,
 /// linear iterations, phase times) to `s`; each Newton iteration counts as one linear solve.

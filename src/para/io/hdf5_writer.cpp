@@ -352,9 +352,8 @@ struct Hdf5Writer::Impl {
   h5::Handle run, mesh, probes_group, snapshots_group, stats_group, energy_group;
   std::vector<Probe> probes;
   Series snap_t, snap_output, snap_u, snap_v, snap_x;
-  Series st_internal, st_errtest, st_nlfail, st_order;
-  Series st_t, st_newton, st_residual, st_jacobian, st_factor, st_linear, st_solves, st_rejected, st_dt,
-      st_assembly, st_tfactor, st_tsolve;
+  Series st_t, st_dt;
+  std::vector<Series> st_counters;  // one per step_counters() entry, in its order
   Series en_t, en_ke, en_se, en_ext, en_drag, en_damp, en_act, en_balance, en_error;
   // Engineering outputs (structural_outputs.hpp).
   StructuralOutputs results;
@@ -431,13 +430,12 @@ struct Hdf5Writer::Impl {
   }
   std::vector<Series*> all_series() {
     std::vector<Series*> all{
-        &snap_t,      &snap_output,  &snap_u,      &snap_v,         &snap_x,       &st_t,        &st_newton,
-        &st_residual, &st_jacobian,  &st_factor,   &st_linear,      &st_solves,    &st_rejected, &st_dt,
-        &st_assembly, &st_tfactor,   &st_tsolve,   &st_internal,    &st_errtest,   &st_nlfail,   &st_order,
-        &en_t,        &en_ke,        &en_se,       &en_ext,         &en_drag,      &en_damp,     &en_act,
-        &en_balance,  &en_error,     &cab_t,       &mem_t,          &mem_fraction, &re_t,        &re_force,
-        &re_sum,      &snap_tension, &snap_stress, &snap_direction, &snap_strain,  &snap_state};
+        &snap_t,     &snap_output,  &snap_u,      &snap_v,         &snap_x,       &st_t,      &st_dt,
+        &en_t,       &en_ke,        &en_se,       &en_ext,         &en_drag,      &en_damp,   &en_act,
+        &en_balance, &en_error,     &cab_t,       &mem_t,          &mem_fraction, &re_t,      &re_force,
+        &re_sum,     &snap_tension, &snap_stress, &snap_direction, &snap_strain,  &snap_state};
     for (auto& g : group_series) all.push_back(&g.max_tension), all.push_back(&g.end_tension);
+    for (auto& c : st_counters) all.push_back(&c);
     return all;
   }
   /// Closes every handle, the file last. Returns whether the file closed cleanly.
@@ -600,21 +598,12 @@ void Hdf5Writer::Impl::create(const RunInfo& info, const std::map<std::string, i
     return Series(loc, name, H5T_STD_I32LE, H5T_NATIVE_INT, {});
   };
   st_t = real_series(g, "t");
-  st_newton = int_series(g, "newton_iters");
-  st_residual = int_series(g, "residual_evals");
-  st_jacobian = int_series(g, "jacobian_evals");
-  st_factor = int_series(g, "factorizations");
-  st_linear = int_series(g, "linear_iters");
-  st_solves = int_series(g, "solves");
-  st_rejected = int_series(g, "rejected");
-  st_internal = int_series(g, "internal_steps");
-  st_errtest = int_series(g, "error_test_fails");
-  st_nlfail = int_series(g, "nonlinear_fails");
-  st_order = int_series(g, "order");
   st_dt = real_series(g, "dt");
-  st_assembly = real_series(g, "t_assembly");
-  st_tfactor = real_series(g, "t_factor");
-  st_tsolve = real_series(g, "t_solve");
+  st_counters.clear();
+  for (const CounterSpec& c : step_counters()) {
+    const std::string name(c.name);
+    st_counters.push_back(c.count ? int_series(g, name.c_str()) : real_series(g, name.c_str()));
+  }
 
   energy_group = make_group(file.get(), "/energy");
   const hid_t e = energy_group.get();
@@ -964,21 +953,14 @@ void Hdf5Writer::output(const State& s, const StepResult& last, const StepStats&
     }
 
     m.st_t.append(t);
-    m.st_newton.append(since.newton_iters);
-    m.st_residual.append(since.residual_evals);
-    m.st_jacobian.append(since.jacobian_evals);
-    m.st_factor.append(since.factorizations);
-    m.st_linear.append(since.linear_iters);
-    m.st_solves.append(since.solves);
-    m.st_rejected.append(since.rejected);
-    m.st_internal.append(since.internal_steps);
-    m.st_errtest.append(since.error_test_fails);
-    m.st_nlfail.append(since.nonlinear_fails);
-    m.st_order.append(last.stats.order);
     m.st_dt.append(last.dt_taken);
-    m.st_assembly.append(since.t_assembly);
-    m.st_tfactor.append(since.t_factor);
-    m.st_tsolve.append(since.t_solve);
+    for (std::size_t k = 0; k < step_counters().size(); ++k) {
+      const CounterSpec& c = step_counters()[k];
+      if (c.count)
+        m.st_counters[k].append(since.*c.count);
+      else
+        m.st_counters[k].append(since.*c.value);
+    }
 
     const bool on = energy.started();
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -1055,19 +1037,14 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
     put_real(r, "min_dt", sum.min_dt);
     put_int(r, "outputs", m.outputs);
     const StepStats& t = sum.totals;
-    put_int(r, "total.newton_iters", t.newton_iters);
-    put_int(r, "total.residual_evals", t.residual_evals);
-    put_int(r, "total.jacobian_evals", t.jacobian_evals);
-    put_int(r, "total.factorizations", t.factorizations);
-    put_int(r, "total.linear_iters", t.linear_iters);
-    put_int(r, "total.solves", t.solves);
-    put_int(r, "total.rejected", t.rejected);
-    put_int(r, "total.internal_steps", t.internal_steps);
-    put_int(r, "total.error_test_fails", t.error_test_fails);
-    put_int(r, "total.nonlinear_fails", t.nonlinear_fails);
-    put_real(r, "total.t_assembly", t.t_assembly);
-    put_real(r, "total.t_factor", t.t_factor);
-    put_real(r, "total.t_solve", t.t_solve);
+    for (const CounterSpec& c : step_counters()) {
+      if (c.merge != CounterSpec::Merge::Sum) continue;
+      const std::string name = "total." + std::string(c.name);
+      if (c.count)
+        put_int(r, name, t.*c.count);
+      else
+        put_real(r, name, t.*c.value);
+    }
     m.flush();
   } catch (const std::exception& e) {
     m.abandon();
@@ -1079,8 +1056,7 @@ void Hdf5Writer::end(const State& s, const RunSummary& sum, const EnergyLedger& 
 namespace {
 
 /// The checkpoint's scalars, by attribute name (docs/run-file.md, /checkpoint).
-std::vector<std::pair<std::string, double*>> checkpoint_scalars(RunCheckpoint& cp, double* energy,
-                                                                std::array<double, 13>& totals) {
+std::vector<std::pair<std::string, double*>> checkpoint_scalars(RunCheckpoint& cp, double* energy) {
   return {{"t", &cp.state.t},
           {"dt", &cp.dt},
           {"output_every", &cp.output_every},
@@ -1096,54 +1072,7 @@ std::vector<std::pair<std::string, double*>> checkpoint_scalars(RunCheckpoint& c
           {"ledger.w_drag", &cp.ledger.w_drag},
           {"ledger.w_damp", &cp.ledger.w_damp},
           {"ledger.w_act", &cp.ledger.w_act},
-          {"ledger.scale", &cp.ledger.scale},
-          {"total.newton_iters", &totals[0]},
-          {"total.residual_evals", &totals[1]},
-          {"total.jacobian_evals", &totals[2]},
-          {"total.factorizations", &totals[3]},
-          {"total.linear_iters", &totals[4]},
-          {"total.solves", &totals[5]},
-          {"total.rejected", &totals[6]},
-          {"total.internal_steps", &totals[7]},
-          {"total.error_test_fails", &totals[8]},
-          {"total.nonlinear_fails", &totals[9]},
-          {"total.t_assembly", &totals[10]},
-          {"total.t_factor", &totals[11]},
-          {"total.t_solve", &totals[12]}};
-}
-
-std::array<double, 13> totals_array(const StepStats& t) {
-  return {double(t.newton_iters),
-          double(t.residual_evals),
-          double(t.jacobian_evals),
-          double(t.factorizations),
-          double(t.linear_iters),
-          double(t.solves),
-          double(t.rejected),
-          double(t.internal_steps),
-          double(t.error_test_fails),
-          double(t.nonlinear_fails),
-          t.t_assembly,
-          t.t_factor,
-          t.t_solve};
-}
-
-StepStats totals_from(const std::array<double, 13>& a) {
-  StepStats t;
-  t.newton_iters = static_cast<int>(a[0]);
-  t.residual_evals = static_cast<int>(a[1]);
-  t.jacobian_evals = static_cast<int>(a[2]);
-  t.factorizations = static_cast<int>(a[3]);
-  t.linear_iters = static_cast<int>(a[4]);
-  t.solves = static_cast<int>(a[5]);
-  t.rejected = static_cast<int>(a[6]);
-  t.internal_steps = static_cast<int>(a[7]);
-  t.error_test_fails = static_cast<int>(a[8]);
-  t.nonlinear_fails = static_cast<int>(a[9]);
-  t.t_assembly = a[10];
-  t.t_factor = a[11];
-  t.t_solve = a[12];
-  return t;
+          {"ledger.scale", &cp.ledger.scale}};
 }
 
 /// A 1-D float64 dataset `name` of `loc` holding `x`: written in place if it exists with that
@@ -1193,9 +1122,10 @@ void Hdf5Writer::checkpoint(const RunCheckpoint& given) {
     m.flush();
     RunCheckpoint cp = given;
     double energy = cp.energy ? 1 : 0;
-    std::array<double, 13> totals = totals_array(cp.totals);
-    for (const auto& [name, value] : checkpoint_scalars(cp, &energy, totals))
-      put_real(slot.get(), name, *value);
+    for (const auto& [name, value] : checkpoint_scalars(cp, &energy)) put_real(slot.get(), name, *value);
+    for (const CounterSpec& c : step_counters())
+      if (c.merge == CounterSpec::Merge::Sum)
+        put_real(slot.get(), "total." + std::string(c.name), counter_value(cp.totals, c));
     put_int(slot.get(), "next_output", cp.next_output);
     put_int(slot.get(), "cuts_in_row", cp.cuts_in_row);
     put_int(slot.get(), "good_in_row", cp.good_in_row);
@@ -1237,11 +1167,14 @@ std::optional<RunCheckpoint> read_checkpoint(const Hdf5Reader& r) {
   if (best.empty()) return std::nullopt;
   RunCheckpoint cp;
   double energy = 0;
-  std::array<double, 13> totals{};
-  for (const auto& [name, value] : checkpoint_scalars(cp, &energy, totals))
-    *value = r.attribute_real(best, name);
+  for (const auto& [name, value] : checkpoint_scalars(cp, &energy)) *value = r.attribute_real(best, name);
   cp.energy = energy != 0;
-  cp.totals = totals_from(totals);
+  for (const CounterSpec& c : step_counters()) {
+    // A counter added after the checkpoint was written starts from 0.
+    const std::string name = "total." + std::string(c.name);
+    if (c.merge == CounterSpec::Merge::Sum && r.has_attribute(best, name))
+      set_counter(cp.totals, c, r.attribute_real(best, name));
+  }
   cp.next_output = static_cast<long>(r.attribute_real(best, "next_output"));
   cp.cuts_in_row = static_cast<int>(r.attribute_real(best, "cuts_in_row"));
   cp.good_in_row = static_cast<int>(r.attribute_real(best, "good_in_row"));
