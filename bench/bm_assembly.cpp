@@ -135,8 +135,8 @@ void BM_AbsentTerms(benchmark::State& st) {
     benchmark::DoNotOptimize(model.residual_and_jacobian(0.4, u, v, a, {1.0, 200.0, 4e4}, r, J));
     benchmark::ClobberMemory();
   }
-  st.counters["pressure"] = model.features().pressure;
-  st.counters["drag"] = model.features().drag;
+  st.counters["pressure"] = model.terms().pressure;
+  st.counters["drag"] = model.terms().drag;
 }
 BENCHMARK(BM_AbsentTerms)
     ->ArgsProduct({{40}, {0, 1}})

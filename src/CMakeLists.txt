@@ -15,6 +15,7 @@ add_library(para_base
   para/qoi.cpp
   para/run.cpp
   para/params.cpp
+  para/observers.cpp
   para/solve/klu_solver.cpp
   para/solve/symmetric_solver.cpp
   para/solve/iterative_solver.cpp

@@ -149,7 +149,6 @@ class FailingModel final : public Model {
   void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
     inner_.energy_parts(t, u, v, e);
   }
-  ModelFeatures features() const override { return inner_.features(); }
   std::vector<double> schedule_breakpoints() const override { return inner_.schedule_breakpoints(); }
 
  private:

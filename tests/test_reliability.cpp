@@ -794,7 +794,7 @@ fs::path scene_with_time(const TempDir& dir, const std::string& time) {
 TEST(Reliability, SnapshotPeriodIsGeneratedAsTheRunGoes) {
   TempDir dir;
   const fs::path scene =
-      scene_with_time(dir, R"({"t_end": 0.35, "dt": 0.01, "output_every": 0.01, "snapshot_every": 0.1})");
+      scene_with_time(dir, R"({"t_end": 0.35, "dt": 0.01, "output_every": 0.01, "snapshot_interval": 0.1})");
   const fs::path out = dir / "run.h5";
   const Result r = run_parabench({"--scene", scene.string(), "--quiet", "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -825,7 +825,7 @@ TEST(Reliability, TooManySnapshotsIsAnErrorWithTheCountAndTheSize) {
   // (5e9 entries: std::bad_alloc); now it is refused with the count and the size.
   TempDir dir;
   const fs::path scene =
-      scene_with_time(dir, R"({"t_end": 5, "dt": 0.001, "output_every": 0.01, "snapshot_every": 1e-9})");
+      scene_with_time(dir, R"({"t_end": 5, "dt": 0.001, "output_every": 0.01, "snapshot_interval": 1e-9})");
   Result r = run_parabench({"--scene", scene.string(), "--quiet", "--out", (dir / "run.h5").string()});
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(contains(r.err, "up to 5e+09 snapshots")) << r.err;

@@ -175,7 +175,7 @@ TEST(SceneFile, MeshSceneLoads) {
   ASSERT_TRUE(f.dt.has_value());
   EXPECT_EQ(*f.dt, 0.01);
   EXPECT_EQ(f.output_every, 0.1);
-  EXPECT_EQ(f.snapshot_every, 0.0);
+  EXPECT_EQ(f.snapshot_interval, 0.0);
   EXPECT_EQ(f.snapshot_times, (std::vector<double>{0, 1, 5}));
   EXPECT_EQ(Vec3(f.initial_displacement.col(6)), Vec3(0.1, 0, 0));
   EXPECT_EQ(Vec3(f.initial_velocity.col(6)), Vec3(0, 0, -5));
@@ -196,9 +196,9 @@ TEST(SceneFile, MeshSceneGivesTheExpectedModel) {
   const double expected =
       kRho * kH * 2.0 + kRho * kTapeArea * 6.0 + 0.004 * 4 * 1.02 * std::sqrt(5.25) + 10.0;
   EXPECT_NEAR(m.total_mass(), expected, 1e-12 * expected);
-  EXPECT_TRUE(m.features().pressure);
-  EXPECT_TRUE(m.features().drag);
-  EXPECT_TRUE(m.features().cut_length_schedule);
+  EXPECT_TRUE(m.terms().pressure);
+  EXPECT_TRUE(m.terms().drag);
+  EXPECT_TRUE(m.terms().cut_length_schedule);
   // The initial state on the free DOFs: payload x displaced by 0.1, payload z moving at −5 m/s.
   const State st = initial_state(f, m.dofs());
   ASSERT_EQ(st.u.size(), m.n_dofs());
@@ -225,7 +225,7 @@ TEST(SceneFile, InlineSceneLoads) {
   EXPECT_EQ(s.pressure_groups[0].factor(3.0), 1.0);  // no factor: constant 1
   EXPECT_EQ(s.damping.eta(0.0), 0.5);
   EXPECT_FALSE(f.dt.has_value());
-  EXPECT_EQ(f.snapshot_every, 0.25);
+  EXPECT_EQ(f.snapshot_interval, 0.25);
   // "all" first, then the "top" set overrides its two nodes.
   for (int N : {0, 1, 4}) EXPECT_EQ(Vec3(f.initial_velocity.col(N)), Vec3(-30, 0, 0)) << N;
   for (int N : {2, 3}) EXPECT_EQ(Vec3(f.initial_velocity.col(N)), Vec3(-30, 0, 1)) << N;
@@ -364,8 +364,11 @@ TEST(SceneFile, ConflictingKeys) {
   bad_inline({{"{\"group\": \"corners\"}", "{\"group\": \"corners\", \"nodes\": [0]}"}},
              "{\"group\": \"corners\", \"nodes\"", "fixed[0]",
              {"exactly one of 'node', 'nodes', 'group' or 'all'", "got 2"});
-  bad_inline({{"\"dt\": 0.01}", "\"dt\": 0.01, \"snapshot_every\": 1, \"snapshot_times\": [0]}"}}, "[0]}",
-             "time.snapshot_times", {"either \"snapshot_every\" or \"snapshot_times\""});
+  bad_inline({{"\"dt\": 0.01}", "\"dt\": 0.01, \"snapshot_interval\": 1, \"snapshot_times\": [0]}"}}, "[0]}",
+             "time.snapshot_times", {"either \"snapshot_interval\" or \"snapshot_times\""});
+  // The old name of the interval is named with its new one (it meant seconds, --snapshot-every counts).
+  bad_inline({{"\"dt\": 0.01}", "\"dt\": 0.01, \"snapshot_every\": 1}"}}, "\"snapshot_every\"",
+             "time.snapshot_every", {"renamed \"snapshot_interval\"", "counts outputs"});
   bad_inline(
       {{"\"probes\"", "\"initial\": {\"velocity\": [{\"all\": true, \"value\": [2, 0, 0]}]},\n  \"probes\""}},
       "[2, 0, 0]", "initial.velocity[0].value",

@@ -10,7 +10,6 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -29,6 +28,7 @@
 #include "para/io/json.hpp"
 #include "para/io/json_reader.hpp"
 #include "para/io/scene_file.hpp"
+#include "para/observers.hpp"
 #include "para/problem.hpp"
 #include "para/run.hpp"
 #include "problem_registry.hpp"
@@ -164,142 +164,60 @@ class CountingIntegrator final : public Integrator {
   std::set<std::string> warned_;
 };
 
-/// Progress (a line redrawn in place on a terminal, or a log line every `log_every` seconds), the
-/// run file, and the interruption check at every output. The rate and the ETA are measured over
-/// the last kRateWindow seconds of wall time (the opening of a parachute is slower than its
-/// descent: a rate from the first steps would mislead).
-class DriverObserver final : public RunObserver {
+/// The run file's part of a run (the library's observers, para/observers.hpp, do progress, the
+/// steady-state test and the QoIs): every output and checkpoint into the writer and, at the end,
+/// the QoIs, the steady-state or static verdict and the final state; keeps the run's ledger.
+class RunFileObserver final : public RunObserver {
  public:
-  static constexpr double kRateWindow = 20;  ///< s of wall time
-  DriverObserver(std::ostream& err, bool terminal, double log_every, const CountingIntegrator& counter,
-                 double t0, double t_end, Hdf5Writer* writer, QoiTracker* qoi)
-      : err_(err),
-        progress_(terminal || log_every > 0),
-        terminal_(terminal),
-        log_every_(log_every),
-        counter_(counter),
-        t0_(t0),
-        t_end_(t_end),
-        writer_(writer),
-        qoi_(qoi) {}
+  RunFileObserver(std::ostream& err, Hdf5Writer* writer, const QoiTracker* qoi)
+      : err_(err), writer_(writer), qoi_(qoi) {}
 
   void output(const State& s, const StepResult& last, const StepStats& since_output,
               const EnergyLedger& energy) override {
     if (writer_) writer_->output(s, last, since_output, energy);
-    if (qoi_) qoi_->sample(s);
-    t_last = s.t;
-    sampled_ = true;
-    if (steady_model_ && energy.started() && s.t > t0_) {
-      const double e_scale = std::max({energy.strain(), std::abs(energy.w_ext()), 1e-300});
-      ke_ratio = energy.kinetic() / e_scale;
-      const double f_scale =
-          std::max(energy.parts().f_ext.size() ? energy.parts().f_ext.cwiseAbs().maxCoeff() : 0.0, 1.0);
-      const Status st = steady_model_->residual(s.t, s.u, zero_, zero_, r_);
-      residual_ratio = st == Status::Ok ? r_.cwiseAbs().maxCoeff() / f_scale : NAN;
-      if (ke_ratio <= ke_tol_ && residual_ratio <= residual_tol_)
-        stop_ = "steady state reached at t = " + format_time(s.t) + " s";
-    }
-    if (!progress_) return;
-    const auto now = Clock::now();
-    const double wall = std::chrono::duration<double>(now - start_).count();
-    const double since = std::chrono::duration<double>(now - last_draw_).count();
-    if (drawn_ && since < (terminal_ ? 0.1 : log_every_)) return;
-    last_draw_ = now;
-    drawn_ = true;
-    recent_.push_back({wall, s.t, counter_.steps});
-    while (recent_.size() > 2 && wall - recent_[1].wall >= kRateWindow) recent_.pop_front();
-    const Sample& from = recent_.size() > 1 ? recent_.front() : Sample{0.0, t0_, 0};
-    const double dw = wall - from.wall;
-    const double frac = t_end_ > t0_ ? (s.t - t0_) / (t_end_ - t0_) : 1.0;
-    const double rate = dw > 0 ? static_cast<double>(counter_.steps - from.steps) / dw : 0.0;
-    const double sim_rate = dw > 0 ? (s.t - from.t) / dw : 0.0;  // simulated s per wall s
-    const double eta = sim_rate > 0 ? (t_end_ - s.t) / sim_rate : NAN;
-    if (terminal_)
-      err_ << fmt("\r  t = %-10.5g / %-10.5g s  %5.1f %%  %9.0f steps/s  ETA %7.1f s ", s.t, t_end_,
-                  100 * frac, rate, eta)
-           << std::flush;
-    else
-      err_ << fmt("parabench: t = %.6g of %.6g s (%.1f %%), %.0f steps/s, ETA %.0f s, %.0f s elapsed\n", s.t,
-                  t_end_, 100 * frac, rate, eta, wall)
-           << std::flush;
   }
-  /// Steady-state mode (dynamic relaxation): stop once KE ≤ ke_tol·max(SE, |W_ext|) and the static
-  /// residual ‖r(t, u, 0, 0)‖∞ ≤ residual_tol·‖F_ext‖∞ (a floor of 1 N if there is no load).
-  void set_steady(const Model& model, double ke_tol, double residual_tol) {
-    steady_model_ = &model;
-    ke_tol_ = ke_tol;
-    residual_tol_ = residual_tol;
-    zero_ = Vec::Zero(model.n_dofs());
-    r_.resize(model.n_dofs());
-  }
-  std::string stop_reason() const override { return stop_; }
   bool wants_checkpoints() const override { return writer_ != nullptr; }
   void checkpoint(const RunCheckpoint& cp) override {
     if (writer_) writer_->checkpoint(cp);
   }
-  double ke_ratio = NAN, residual_ratio = NAN;  ///< at the last output (steady mode)
-
-  /// --steady: the verdict and the ratios measured at the last output.
-  SummaryData::Steady steady_verdict() const {
-    return {!stop_.empty(), ke_ratio, residual_ratio, ke_tol_, residual_tol_};
-  }
-
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
-    if (qoi_ && (!sampled_ || s.t > t_last)) qoi_->sample(s);  // a run that stopped between outputs
     ledger = energy;  // a copy: the run's own ledger ends with the run
     if (writer_ && qoi_) writer_->write_qois(qoi_->values());
-    if (writer_ && steady_model_ && !summary.cancelled && summary.status == Status::Ok) {
-      const SummaryData::Steady v = steady_verdict();  // /run: steady.verdict beside the status
-      try {
-        writer_->update_parameters({{"steady.verdict", v.converged ? "converged" : "not_converged"},
-                                    {"steady.ke_ratio", format_param(v.ke_ratio)},
-                                    {"steady.ke_tol", format_param(v.ke_tol)},
-                                    {"steady.residual_ratio", format_param(v.residual_ratio)},
-                                    {"steady.residual_tol", format_param(v.residual_tol)}});
-      } catch (const std::exception& e) {
-        err_ << "parabench: " << e.what() << "\n";  // the writer has abandoned the file; the run goes on
-      }
+    const bool ok = !summary.cancelled && summary.status == Status::Ok;
+    if (ok && steady) {
+      const SteadyStateObserver::Verdict v = steady->verdict();  // /run: steady.verdict beside the status
+      update({{"steady.verdict", v.converged ? "converged" : "not_converged"},
+              {"steady.ke_ratio", format_param(v.ke_ratio)},
+              {"steady.ke_tol", format_param(v.ke_tol)},
+              {"steady.residual_ratio", format_param(v.residual_ratio)},
+              {"steady.residual_tol", format_param(v.residual_tol)}});
     }
-    if (final_parameters && !summary.cancelled && summary.status == Status::Ok) {
+    if (ok && final_parameters) {
       verdict = final_parameters(s);  // /run: e.g. static.verdict beside the status
-      if (writer_) {
-        try {
-          writer_->update_parameters(verdict);
-        } catch (const std::exception& e) {
-          err_ << "parabench: " << e.what() << "\n";  // the writer has abandoned the file
-        }
-      }
+      update(verdict);
     }
     if (writer_) writer_->end(s, with_signal_reason(summary), energy);
-    if (terminal_ && drawn_) err_ << "\r" << std::string(78, ' ') << "\r" << std::flush;
   }
+  /// --steady: the observer whose verdict goes into /run.
+  const SteadyStateObserver* steady = nullptr;
   /// Parameters computed from the final state of a run that ended Ok (written into /run before
   /// the file is closed, kept in `verdict`).
   std::function<ParamSet(const State&)> final_parameters;
   ParamSet verdict;
-  double t_last = 0;
   EnergyLedger ledger;  ///< the run's ledger at its end (not started before)
 
  private:
+  void update(const ParamSet& p) {
+    if (!writer_) return;
+    try {
+      writer_->update_parameters(p);
+    } catch (const std::exception& e) {
+      err_ << "parabench: " << e.what() << "\n";  // the writer has abandoned the file; the run goes on
+    }
+  }
   std::ostream& err_;
-  bool progress_, terminal_;
-  double log_every_;
-  struct Sample {
-    double wall, t;
-    long steps;
-  };
-  std::deque<Sample> recent_;  ///< progress samples over the last kRateWindow s of wall time
-  const CountingIntegrator& counter_;
-  double t0_, t_end_;
   Hdf5Writer* writer_;
-  QoiTracker* qoi_;
-  bool sampled_ = false;
-  const Model* steady_model_ = nullptr;
-  double ke_tol_ = 0, residual_tol_ = 0;
-  Vec zero_, r_;
-  std::string stop_;
-  Clock::time_point start_ = Clock::now(), last_draw_{};
-  bool drawn_ = false;
+  const QoiTracker* qoi_;
 };
 
 /// A string as a JSON string literal (quotes, backslashes and control characters escaped).
@@ -513,10 +431,10 @@ Setup setup_scene(const CommandLine& cl) {
   s.probes = f.probes;
   if (cl.snapshot_every) {
     s.snapshots.every = *cl.snapshot_every;
-  } else if (f.snapshot_every > 0 || !f.snapshot_times.empty()) {
+  } else if (f.snapshot_interval > 0 || !f.snapshot_times.empty()) {
     s.snapshots.every = 0;
     s.snapshots.times = f.snapshot_times;
-    s.snapshots.period = f.snapshot_every;  // k·snapshot_every, generated as the run goes
+    s.snapshots.period = f.snapshot_interval;  // k·snapshot_interval, generated as the run goes
   }
   return s;
 }
@@ -1167,8 +1085,19 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
              << (std::isfinite(counter.stable_step()) ? format_param(counter.stable_step()) + " s" : "none")
              << "\n";
   }
-  DriverObserver obs(io.err, io.terminal && !cl.quiet, cl.quiet ? 0.0 : io.log_every, counter, su.state.t,
-                     c.t_end, writer.get(), qoi.get());
+  // The observers, in the order they see each output and the end: the QoIs, the steady-state
+  // test, the run file (which writes the QoIs and the verdicts at the end), the progress.
+  ObserverChain chain;
+  std::optional<QoiObserver> qoi_observer;
+  if (qoi) chain.add(qoi_observer.emplace(*qoi));
+  std::optional<SteadyStateObserver> steady_observer;
+  if (cl.steady)
+    chain.add(steady_observer.emplace(*su.model, su.state.t, cl.steady_ke_tol, cl.steady_residual_tol));
+  RunFileObserver obs(io.err, writer.get(), qoi.get());
+  chain.add(obs);
+  ProgressObserver progress(io.err, {io.terminal && !cl.quiet, cl.quiet ? 0.0 : io.log_every}, su.state.t,
+                            c.t_end, [&counter] { return counter.steps; });
+  chain.add(progress);
   if (const auto* st = dynamic_cast<const StaticEquilibrium*>(integ.get())) {
     // The verdict of a static run: the load factor reached and the residual at full load,
     // ‖r(t, u, 0, 0)‖∞ / ‖F_ext‖∞.
@@ -1186,11 +1115,14 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
                       {"static.residual_ratio", format_param(ratio)}};
     };
   }
-  if (cl.steady) {
-    obs.set_steady(*su.model, cl.steady_ke_tol, cl.steady_residual_tol);
-    steady_verdict = [&obs] { return obs.steady_verdict(); };
+  if (steady_observer) {
+    obs.steady = &*steady_observer;
+    steady_verdict = [&steady_observer] {
+      const SteadyStateObserver::Verdict v = steady_observer->verdict();
+      return SummaryData::Steady{v.converged, v.ke_ratio, v.residual_ratio, v.ke_tol, v.residual_tol};
+    };
   }
-  const RunSummary summary = run(*su.model, counter, su.state, c, &obs);
+  const RunSummary summary = run(*su.model, counter, su.state, c, &chain);
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
   if (summary.cancelled) {
     const int code = report_interrupted(io, summary, writer.get(), cl.out);
@@ -1211,27 +1143,21 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   }
   if (!su.references.empty()) {
     io.out << "\nreferences (" << su.name << "):\n";
-    for (const Reference& ref : su.references) {
+    const std::vector<ReferenceCheck> checks = compare_references(
+        su.references, summary.status == Status::Ok && c.t_end == su.span.t_end,
+        [&](const Reference& ref) { return measure(su, su.state, ref); },
+        qoi ? qoi->values() : std::vector<QoiValue>{});
+    for (const ReferenceCheck& k : checks) {
+      const Reference& ref = k.reference;
       io.out << "  " << ref.quantity << ": " << format_param(ref.value) << " " << ref.unit << " ("
              << ref.source << ")";
-      const bool comparable = summary.status == Status::Ok && c.t_end == su.span.t_end;
-      std::optional<double> m = comparable ? measure(su, su.state, ref) : std::nullopt;
-      std::string from;  // a reference measured by one of the problem's QoIs (the same known answer)
-      if (comparable && !m && qoi)
-        for (const QoiValue& q : qoi->values())
-          if (!std::isnan(q.known) && !std::isnan(q.value) &&
-              std::abs(q.known - ref.value) <= 1e-12 * std::max(std::abs(ref.value), 1e-300)) {
-            m = q.value;
-            from = " (QoI " + q.name + ")";
-            break;
-          }
-      if (!comparable) {
+      if (!k.compared) {
         io.out << "; not compared (the run did not reach the problem's own t_end)";
-      } else if (m) {
-        const double rel = ref.value != 0 ? std::abs(*m - ref.value) / std::abs(ref.value) : std::abs(*m);
-        io.out << fmt("; measured %.10g%s, relative error %.3g", *m, from.c_str(), rel);
+      } else if (k.measured) {
+        const std::string from = k.measured_by.empty() ? "" : " (QoI " + k.measured_by + ")";
+        io.out << fmt("; measured %.10g%s, relative error %.3g", *k.measured, from.c_str(), k.relative_error);
         if (ref.tolerance > 0)
-          io.out << (rel <= ref.tolerance ? " (within " : " (OUTSIDE ") << format_param(ref.tolerance) << ")";
+          io.out << (k.within_tolerance ? " (within " : " (OUTSIDE ") << format_param(ref.tolerance) << ")";
       } else {
         io.out << "; not measured by this run (tests/ check it)";
       }
@@ -1245,11 +1171,12 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
     if (summary.stopped) {
       io.out << "steady state: converged at t = " << format_time(summary.t_final)
              << fmt(" s (KE/max(SE, |W_ext|) = %.3g <= %.3g, |r(u, 0, 0)|/|F_ext| = %.3g <= %.3g)\n",
-                    obs.ke_ratio, cl.steady_ke_tol, obs.residual_ratio, cl.steady_residual_tol);
+                    steady_observer->verdict().ke_ratio, cl.steady_ke_tol,
+                    steady_observer->verdict().residual_ratio, cl.steady_residual_tol);
     } else if (summary.status == Status::Ok) {
       io.out << fmt(
           "steady state: NOT reached by t_end (KE/max(SE, |W_ext|) = %.3g, |r(u, 0, 0)|/|F_ext| = %.3g)\n",
-          obs.ke_ratio, obs.residual_ratio);
+          steady_observer->verdict().ke_ratio, steady_observer->verdict().residual_ratio);
       print_run_file();
       io.err << "parabench: steady state not reached by t_end = " << format_param(c.t_end) << " s\n";
       return finish("not_converged", "steady state not reached by t_end", 1, summary, &obs.ledger);

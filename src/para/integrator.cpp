@@ -40,17 +40,38 @@ const std::vector<CounterSpec>& step_counters() {
 }
 
 std::string counters_markdown() {
+  // Appended piece by piece (GCC 12 warns falsely, -Wrestrict, on "literal" + std::string&&).
   std::string md =
       "| counter | unit | over steps | JSON summary | summary row | meaning |\n"
       "| --- | --- | --- | --- | --- | --- |\n";
+  auto code = [&md](std::string_view text) {
+    md += '`';
+    md += text;
+    md += '`';
+  };
   for (const CounterSpec& c : step_counters()) {
-    const bool sum = c.merge == CounterSpec::Merge::Sum;
-    std::string row = "`" + std::string(c.column) + "`";
-    if (c.column.empty()) row = c.own_step_phrase.empty() ? "" : "own step control";
-    md += "| `" + std::string(c.name) + "` | " + std::string(c.unit) + " | " +
-          (sum ? "summed (`total." + std::string(c.name) + "`)" : "latest non-zero") + " | `" +
-          std::string(c.summary_group) + "." + std::string(c.summary_key) + "` | " + row + " | " +
-          std::string(c.meaning) + " |\n";
+    md += "| ";
+    code(c.name);
+    md += " | ";
+    md += c.unit;
+    md += " | ";
+    if (c.merge == CounterSpec::Merge::Sum) {
+      md += "summed (";
+      code(std::string("total.") + std::string(c.name));
+      md += ")";
+    } else {
+      md += "latest non-zero";
+    }
+    md += " | ";
+    code(std::string(c.summary_group) + "." + std::string(c.summary_key));
+    md += " | ";
+    if (!c.column.empty())
+      code(c.column);
+    else if (!c.own_step_phrase.empty())
+      md += "own step control";
+    md += " | ";
+    md += c.meaning;
+    md += " |\n";
   }
   return md;
 }

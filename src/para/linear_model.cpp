@@ -123,10 +123,4 @@ void LinearModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyParts
   e.dPi_dL0.resize(0);
 }
 
-ModelFeatures LinearModel::features() const {
-  ModelFeatures f;
-  f.stiffness_damping = damped_;  // C is constant: reported as damping present
-  return f;
-}
-
 }  // namespace para

@@ -38,9 +38,6 @@ class LinearModel final : public Model {
   Status jacobian(double t, const Vec& u, const Vec& v, const Vec& a, JacobianCoeffs c,
                   PatternMatrix& J) const override;
   void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
-  /// stiffness_damping = true when C ≠ 0 (a general constant C counts as damping present).
-  ModelFeatures features() const override;
-
   /// The stored matrices (dense copies; tests and small problems only).
   MatX mass_dense() const { return M_.to_dense(); }
   MatX damping_dense() const { return C_.to_dense(); }

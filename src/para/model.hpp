@@ -39,15 +39,6 @@ struct EnergyParts {
   double strain() const { return strain_membrane + strain_cable; }
 };
 
-/// Which terms a model has; integrators skip what is absent.
-struct ModelFeatures {
-  bool pressure = false;           ///< follower pressure (nonsymmetric load stiffness)
-  bool drag = false;               ///< velocity-dependent drag
-  bool mass_damping = false;       ///< η(t) M
-  bool stiffness_damping = false;  ///< λ K(u)
-  bool cut_length_schedule = false;
-};
-
 class Model {
  public:
   virtual ~Model() = default;
@@ -87,7 +78,6 @@ class Model {
   }
   /// Energy parts at (t, u, v) for the §9 ledger (vectors are resized on first use only).
   virtual void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const = 0;
-  virtual ModelFeatures features() const { return {}; }
   /// What unknown `dof` is, for messages ("node 12 z"; the default: "DOF 7").
   virtual std::string dof_name(int dof) const { return "DOF " + std::to_string(dof); }
   /// Corners of the model's schedules (pressure, damping, cut lengths): stop times for IDA.

@@ -362,8 +362,8 @@ void StructuralModel::validate_and_build() {
     for (int d = 0; d < n; ++d) mass_.values()[diagonal_slots_[d]] = lumped_[d];
   }
 
-  features_ = {};
-  features_.pressure = !pressure_faces_.empty();
+  terms_ = {};
+  terms_.pressure = !pressure_faces_.empty();
   bool any_drag = false;
   if (s.air.density > 0) {
     for (const auto& pm : s.point_masses) any_drag |= pm.drag_area > 0;
@@ -372,10 +372,10 @@ void StructuralModel::validate_and_build() {
       any_drag |= p.drag_coefficient > 0 && p.diameter > 0;
     }
   }
-  features_.drag = any_drag;
-  features_.mass_damping = s.damping.eta.max_value() > 0;
-  features_.stiffness_damping = s.damping.lambda > 0;
-  for (const auto& c : s.cables) features_.cut_length_schedule |= c.schedule >= 0;
+  terms_.drag = any_drag;
+  terms_.mass_damping = s.damping.eta.max_value() > 0;
+  terms_.stiffness_damping = s.damping.lambda > 0;
+  for (const auto& c : s.cables) terms_.cut_length_schedule |= c.schedule >= 0;
 
   prescribed_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
   prescribed_velocity_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
@@ -614,7 +614,7 @@ void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, co
                 off * (acc_.col(other) + eta * vel_.col(other)) - 0.5 * m * s.gravity;
       f.col(me) += fj;
     }
-    if (features_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
+    if (terms_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
       const Vec3 d = x2 - x1;
       if (!(d.norm() > 1e-12 * L0)) continue;
       const double cd = 0.5 * s.air.density * prop.drag_coefficient * prop.diameter;
@@ -627,7 +627,7 @@ void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, co
   for (const int k : reaction_masses_) {
     const auto& pm = s.point_masses[k];
     f.col(pm.node) += pm.mass * (acc_.col(pm.node) + eta * vel_.col(pm.node) - s.gravity);
-    if (features_.drag && pm.drag_area > 0)
+    if (terms_.drag && pm.drag_area > 0)
       f.col(pm.node) -=
           point_drag(0.5 * s.air.density * pm.drag_area, vel_.col(pm.node) - s.air.wind, nullptr);
   }
@@ -744,7 +744,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   if (&v == &at_rest_ && !s.prescribed.empty()) prescribed_velocity_.setZero();
   const double eta = s.damping.eta(t);
   const double lambda = s.damping.lambda;
-  if (features_.drag || lambda > 0) dofs_.scatter(v, vel_, &prescribed_velocity_);
+  if (terms_.drag || lambda > 0) dofs_.scatter(v, vel_, &prescribed_velocity_);
   for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   const double lf = out.load_factor;
   for (std::size_t g = 0; g < s.pressure_groups.size(); ++g)
@@ -834,7 +834,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
       out.e->dPi_dL0[k] = resp.dPi_dL0;
       if (lambda > 0) add_local(out.e->f_damp, dofs, damp);
     }
-    if (features_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
+    if (terms_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
       const Vec3 d = x2 - x1;
       if (!(d.norm() > 1e-12 * L0)) {
         status = worst(status, Status::Recoverable);  // collapsed cable: its direction is undefined
@@ -879,7 +879,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   }
 
   // Point-mass drag.
-  if (features_.drag) {
+  if (terms_.drag) {
     for (std::size_t k = 0; k < s.point_masses.size(); ++k) {
       const auto& pm = s.point_masses[k];
       if (pm.drag_area <= 0) continue;

@@ -49,10 +49,20 @@ class StructuralModel final : public Model {
   Status static_residual(double t, double load_factor, const Vec& u, JacobianCoeffs c, Vec& g,
                          PatternMatrix* J) const override;
   void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
-  ModelFeatures features() const override { return features_; }
   /// "node N x|y|z" (N: the scene's node index).
   std::string dof_name(int dof) const override;
   std::vector<double> schedule_breakpoints() const override;
+
+  /// Which terms the scene has: the kernels skip the absent ones (no pressure loop without
+  /// pressure groups, no velocity scatter without drag or stiffness damping).
+  struct Terms {
+    bool pressure = false;           ///< follower pressure (nonsymmetric load stiffness)
+    bool drag = false;               ///< velocity-dependent drag
+    bool mass_damping = false;       ///< η(t) M
+    bool stiffness_damping = false;  ///< λ K(u)
+    bool cut_length_schedule = false;
+  };
+  const Terms& terms() const { return terms_; }
 
   const Scene& scene() const { return scene_; }
   const DofMap& dofs() const { return dofs_; }
@@ -139,7 +149,7 @@ class StructuralModel final : public Model {
   Vec lumped_;          ///< row sums of the consistent mass (free DOFs)
   Vec gravity_force_;   ///< F_g on the free DOFs
   double total_mass_ = 0;
-  ModelFeatures features_;
+  Terms terms_;
   /// A consistent-mass entry coupling a free DOF to a moving prescribed component.
   struct SupportMass {
     int row;     ///< free DOF

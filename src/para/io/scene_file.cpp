@@ -1114,20 +1114,26 @@ class SceneBuilder {
     const Value& t = r_.object(
         r_.required(root_, "(top level)", "time", "{\"t_end\": ..., \"dt\": ..., \"output_every\": ...}"),
         "time",
-        "an object {\"t_end\": ..., \"dt\": ..., \"output_every\": ..., \"snapshot_every\" or "
+        "an object {\"t_end\": ..., \"dt\": ..., \"output_every\": ..., \"snapshot_interval\" or "
         "\"snapshot_times\"}");
-    r_.keys(t, "time", {"t_end", "dt", "output_every", "snapshot_every", "snapshot_times"});
+    if (const int k = t.find_index("snapshot_every");
+        k >= 0)  // the name until 0.1: a period, unlike --snapshot-every
+      r_.fail(t.key_location(static_cast<std::size_t>(k)), "time.snapshot_every",
+              "renamed \"snapshot_interval\" (the simulated time between snapshots, s; --snapshot-every K on "
+              "the command line counts outputs)");
+    r_.keys(t, "time", {"t_end", "dt", "output_every", "snapshot_interval", "snapshot_times"});
     out_.t_end =
         r_.positive(r_.required(t, "time", "t_end", "end time in s"), "time.t_end", "an end time (s)");
     if (const Value* dt = t.find("dt")) out_.dt = r_.positive(*dt, "time.dt", "a time step (s)");
     if (const Value* o = t.find("output_every"))
       out_.output_every = r_.non_negative(*o, "time.output_every", "an output interval (s; 0 = every step)");
-    const Value* every = t.find("snapshot_every");
+    const Value* every = t.find("snapshot_interval");
     const Value* times = t.find("snapshot_times");
     if (every && times)
       r_.fail(*times, "time.snapshot_times",
-              "expected either \"snapshot_every\" or \"snapshot_times\", not both");
-    if (every) out_.snapshot_every = r_.positive(*every, "time.snapshot_every", "a snapshot interval (s)");
+              "expected either \"snapshot_interval\" or \"snapshot_times\", not both");
+    if (every)
+      out_.snapshot_interval = r_.positive(*every, "time.snapshot_interval", "a snapshot interval (s)");
     if (times) {
       r_.nonempty_array(*times, "time.snapshot_times", "a non-empty array of times (s)");
       for (std::size_t i = 0; i < times->size(); ++i) {

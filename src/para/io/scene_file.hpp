@@ -36,7 +36,7 @@ struct SceneFile {
   double t_end = 0;                    ///< end time (s), > 0
   std::optional<double> dt;            ///< step (s), > 0, if given
   double output_every = 0;             ///< output interval (s); 0 = after every accepted step
-  double snapshot_every = 0;           ///< full-field snapshot interval (s); 0 = none or snapshot_times
+  double snapshot_interval = 0;        ///< full-field snapshot interval (s); 0 = none or snapshot_times
   std::vector<double> snapshot_times;  ///< explicit snapshot times (s), increasing, in [0, t_end]
   // Initial state ("initial"), per node; zero where not given.
   Eigen::Matrix3Xd initial_displacement;  ///< 3 × n_nodes (m)
