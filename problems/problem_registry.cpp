@@ -16,7 +16,7 @@ void register_problems(Registry<Problem>& r) {
 
 Registry<Problem>& problems() {
   static Registry<Problem> r = [] {
-    Registry<Problem> reg("problem");
+    Registry<Problem> reg("problem", ParamSyntax::Set);
     register_problems(reg);
     return reg;
   }();

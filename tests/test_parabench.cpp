@@ -60,6 +60,10 @@ TEST(Parabench, HelpProblemListsItsParametersAndANearMissIsSuggested) {
   EXPECT_EQ(r.code, 0) << r.err;
   for (const char* p : {"mesh_size", "membrane_law", "control_start", "eta_ramp"})
     EXPECT_NE(r.out.find(p), std::string::npos) << p << "\n" << r.out;
+  // Written as they are given (--set NAME=VALUE), and given so they work.
+  EXPECT_NE(r.out.find("--set eta_ramp=VALUE"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("  --eta_ramp "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--mesh-size"), std::string::npos) << "the shorthands are named\n" << r.out;
   EXPECT_EQ(r.out.find("parafoil"), std::string::npos) << "one problem only";
   const Result bad = run_parabench({"--help-problem", "cros"});
   EXPECT_EQ(bad.code, 2);

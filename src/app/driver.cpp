@@ -771,7 +771,9 @@ int run_checked(const CommandLine& cl, const std::vector<std::string>& args, con
     return 0;
   }
   if (!cl.help_problem.empty()) {
-    io.out << with_option("--help-problem", [&] { return problems().help(cl.help_problem); });
+    io.out << with_option("--help-problem", [&] { return problems().help(cl.help_problem); })
+           << "(--eta X, --lambda X, --mesh-size H and --smoke are shorthands of --set eta=X, lambda=X,\n"
+              " mesh_size=H and smoke=true, for a problem that has the parameter)\n";
     return 0;
   }
   if (cl.version) {

@@ -357,12 +357,13 @@ void check_specs(const std::string& component, const std::vector<ParamSpec>& spe
   }
 }
 
-std::string params_help(const std::string& name, const std::string& doc,
-                        const std::vector<ParamSpec>& specs) {
+std::string params_help(const std::string& name, const std::string& doc, const std::vector<ParamSpec>& specs,
+                        ParamSyntax syntax) {
   std::string out = name + ": " + doc + "\n";
+  const bool set = syntax == ParamSyntax::Set;
   for (const auto& p : specs) {
-    out += "  --" + p.name;
-    for (const auto& a : p.aliases) out += " (alias --" + a + ")";
+    out += set ? "  --set " + p.name + "=VALUE" : "  --" + p.name;
+    for (const auto& a : p.aliases) out += set ? " (alias " + a + ")" : " (alias --" + a + ")";
     out += "  " + p.range_text() + ", default ";
     if (p.kind == ParamSpec::Kind::Choice)
       out += p.default_choice;

@@ -128,8 +128,13 @@ ResolvedParams resolve_params(std::string component, const std::vector<ParamSpec
 /// Throws std::logic_error (a programming error, not user input).
 void check_specs(const std::string& component, const std::vector<ParamSpec>& specs);
 
-/// Help text of one component: its doc, then one line per parameter.
-std::string params_help(const std::string& name, const std::string& doc, const std::vector<ParamSpec>& specs);
+/// How a component's parameters are given on the command line: `--name VALUE` (integrators) or
+/// `--set name=VALUE` (problems).
+enum class ParamSyntax { Option, Set };
+
+/// Help text of one component: its doc, then one line per parameter, written as it is given.
+std::string params_help(const std::string& name, const std::string& doc, const std::vector<ParamSpec>& specs,
+                        ParamSyntax syntax = ParamSyntax::Option);
 
 /// Named factories of T with declared parameters (integrators(), problems()).
 template <class T>
@@ -137,8 +142,10 @@ class Registry {
  public:
   using Factory = std::function<std::unique_ptr<T>(const ResolvedParams&)>;
 
-  /// `kind` names the family in messages ("integrator", "problem").
-  explicit Registry(std::string kind) : kind_(std::move(kind)) {}
+  /// `kind` names the family in messages ("integrator", "problem"); `syntax` is how its
+  /// parameters are given (help texts show them so).
+  explicit Registry(std::string kind, ParamSyntax syntax = ParamSyntax::Option)
+      : kind_(std::move(kind)), syntax_(syntax) {}
 
   /// Registers `name`. Throws std::logic_error on a duplicate name or inconsistent specs.
   void add(std::string name, std::vector<ParamSpec> specs, Factory make, std::string doc) {
@@ -180,13 +187,13 @@ class Registry {
   /// Every registered name with its doc and parameters.
   std::string help() const {
     std::string out;
-    for (const auto& [k, v] : entries_) out += params_help(k + also(k), v.doc, v.specs) + "\n";
+    for (const auto& [k, v] : entries_) out += params_help(k + also(k), v.doc, v.specs, syntax_) + "\n";
     return out;
   }
   /// One registered name.
   std::string help(std::string_view name) const {
     const Entry& e = find(name);
-    return params_help(canonical(name) + also(canonical(name)), e.doc, e.specs);
+    return params_help(canonical(name) + also(canonical(name)), e.doc, e.specs, syntax_);
   }
 
  private:
@@ -213,6 +220,7 @@ class Registry {
     return it->second;
   }
   std::string kind_;
+  ParamSyntax syntax_;
   std::map<std::string, Entry, std::less<>> entries_;
   std::map<std::string, std::string, std::less<>> aliases_;  ///< alias → registered name
 };
