@@ -61,6 +61,7 @@ add_library(para_io
   para/io/json_reader.cpp
   para/io/gmsh.cpp
   para/io/scene_file.cpp
+  para/io/scene_mesh.cpp
   para/io/hdf5_writer.cpp
   para/io/hdf5_reader.cpp
   para/io/xdmf.cpp

@@ -14,6 +14,7 @@
 #include "para/io/gmsh.hpp"
 #include "para/io/json.hpp"
 #include "para/io/json_reader.hpp"
+#include "para/io/scene_mesh.hpp"
 #include "para/status.hpp"
 
 namespace para {
@@ -109,7 +110,7 @@ class SceneBuilder {
   SceneFile out_;
   Scene& s_ = out_.scene;
 
-  std::optional<GmshMesh> mesh_;
+  std::optional<SceneMesh> mesh_;  ///< the Gmsh mesh and its groups' mapping (scene_mesh.hpp)
   const Value* mesh_value_ = nullptr;
   std::vector<Vec3> raw_nodes_;                        ///< inline nodes, or all mesh nodes
   std::vector<int> final_of_raw_;                      ///< Scene node index of each raw node, -1 if dropped
@@ -125,7 +126,6 @@ class SceneBuilder {
   };
   std::map<std::string, Material> materials_;
   std::vector<std::string> membrane_property_names_, cable_property_names_;
-  std::vector<int> membrane_of_element_;  ///< mesh element → Scene membrane, -1
   std::map<std::vector<int>, int> membrane_of_nodes_, cable_of_nodes_;  ///< sorted raw nodes → element
   std::vector<std::string> membrane_origin_, cable_origin_;  ///< where each Scene element came from
   int n_mesh_membranes_ = 0;
@@ -133,13 +133,15 @@ class SceneBuilder {
   bool from_mesh() const { return mesh_.has_value(); }
 
   std::string node_what() const {
-    return from_mesh() ? "a node: a Gmsh node tag of " + mesh_->source() + " or the name of a one-node group"
-                       : "a node: an index in [0, " + std::to_string(raw_nodes_.size()) +
-                             ") into \"nodes\" or the name of a one-node set";
+    return from_mesh()
+               ? "a node: a Gmsh node tag of " + mesh_->mesh().source() + " or the name of a one-node group"
+               : "a node: an index in [0, " + std::to_string(raw_nodes_.size()) +
+                     ") into \"nodes\" or the name of a one-node set";
   }
 
   std::string node_name(int raw) const {
-    return from_mesh() ? "node tag " + std::to_string(mesh_->node_tag(raw)) : "node " + std::to_string(raw);
+    return from_mesh() ? "node tag " + std::to_string(mesh_->mesh().node_tag(raw))
+                       : "node " + std::to_string(raw);
   }
 
   // ---- nodes and groups -----------------------------------------------------------------
@@ -166,17 +168,13 @@ class SceneBuilder {
     const Value& file =
         r_.required(m, "mesh", "file", "the Gmsh .msh file, relative to the scene file's folder");
     const std::string& name = r_.string(file, "mesh.file", "a file name (a string)");
-    const std::filesystem::path base = std::filesystem::path(path_).parent_path();
-    const std::string resolved = (base / name).lexically_normal().string();
     try {
-      mesh_ = GmshMesh::read(resolved);
+      mesh_ = SceneMesh::read(name, path_);
     } catch (const InputError& e) {
       r_.fail(file, "mesh.file", e.what());
     }
-    out_.mesh_file = resolved;
-    raw_nodes_ = mesh_->nodes();
-    if (raw_nodes_.empty()) r_.fail(file, "mesh.file", resolved + ": expected at least one node, found none");
-    membrane_of_element_.assign(mesh_->elements().size(), -1);
+    out_.mesh_file = mesh_->path();
+    raw_nodes_ = mesh_->mesh().nodes();
   }
 
   /// Raw node id of a reference.
@@ -191,11 +189,11 @@ class SceneBuilder {
     }
     const long k = r_.integer(v, path, node_what());
     if (from_mesh()) {
-      const int i = k >= 1 ? mesh_->node_index(k) : -1;
+      const int i = k >= 1 ? mesh_->mesh().node_index(k) : -1;
       if (i < 0)
-        r_.fail(
-            v, path,
-            "expected a node tag of " + mesh_->source() + ", got " + std::to_string(k) + " (no such node)");
+        r_.fail(v, path,
+                "expected a node tag of " + mesh_->mesh().source() + ", got " + std::to_string(k) +
+                    " (no such node)");
       return i;
     }
     if (k < 0 || k >= static_cast<long>(raw_nodes_.size())) r_.expected(v, path, node_what());
@@ -218,7 +216,7 @@ class SceneBuilder {
     for (const auto& [n, _] : node_sets_) names.push_back(n);
     if (from_mesh()) {
       std::set<std::string_view> seen;
-      for (const auto& g : mesh_->groups())
+      for (const auto& g : mesh_->mesh().groups())
         if (seen.insert(g.name).second) names.push_back(g.name);
     }
     return names;
@@ -231,7 +229,7 @@ class SceneBuilder {
     std::set<int> nodes;
     bool found = false;
     if (from_mesh())
-      for (const GmshGroup* g : mesh_->groups_named(name)) {
+      for (const GmshGroup* g : mesh_->mesh().groups_named(name)) {
         found = true;
         usable(*g, v.location(), path);
         nodes.insert(g->nodes.begin(), g->nodes.end());
@@ -246,7 +244,7 @@ class SceneBuilder {
 
   void usable(const GmshGroup& g, json::Location at, const std::string& path) const {
     try {
-      mesh_->check_usable(g);
+      mesh_->mesh().check_usable(g);
     } catch (const InputError& e) {
       r_.fail(at, path, e.what());
     }
@@ -260,7 +258,7 @@ class SceneBuilder {
       const std::string& name = sets->key(i);
       const std::string path = child("node_sets", name);
       const Value& list = r_.nonempty_array(sets->items()[i], path, "a non-empty array of nodes");
-      if (from_mesh() && mesh_->find_group(name))
+      if (from_mesh() && mesh_->mesh().find_group(name))
         r_.fail(sets->key_location(i), path,
                 "expected a name not used by a mesh group, got \"" + excerpt(name) + "\"");
       std::vector<int> raw;
@@ -572,30 +570,15 @@ class SceneBuilder {
   /// The mesh group `name` of dimension `dim`, usable and not empty; errors reported at `at`.
   const GmshGroup& mesh_group(const std::string& name, json::Location at, const std::string& path, int dim,
                               const std::string& kind) const {
-    const GmshGroup* g = mesh_->find_group(name, dim);
-    if (!g) {
-      if (const GmshGroup* other = mesh_->find_group(name))
-        r_.fail(at, path,
-                "expected a " + kind + " group (dimension " + std::to_string(dim) + "), got group \"" +
-                    excerpt(name) + "\" of dimension " + std::to_string(other->dim));
-      std::vector<std::string> names;
-      for (const auto& gg : mesh_->groups())
-        if (gg.dim == dim) names.push_back(gg.name);
-      r_.fail(at, path,
-              "unknown " + kind + " group \"" + excerpt(name) + "\" in " + mesh_->source() +
-                  suggestion(name, names) + " (groups of dimension " + std::to_string(dim) + ": " +
-                  join(names) + ")");
+    try {
+      return mesh_->group(name, dim, kind);
+    } catch (const InputError& e) {
+      r_.fail(at, path, e.what());
     }
-    usable(*g, at, path);
-    if (g->elements.empty())
-      r_.fail(at, path,
-              "expected a group with elements, got group \"" + excerpt(name) + "\" with none in the mesh");
-    return *g;
   }
 
   void read_mesh_elements() {
     const Value& m = *mesh_value_;
-    std::map<int, std::string> cable_of_element;
     if (const Value* mem = m.find("membranes")) {
       r_.object(*mem, "mesh.membranes", "an object {group: property}");
       for (std::size_t i = 0; i < mem->size(); ++i) {
@@ -611,22 +594,18 @@ class SceneBuilder {
         const int p = property(*prop, spec.is_object() ? child(path, "property") : path,
                                membrane_property_names_, "membrane property");
         const GmshGroup& g = mesh_group(mem->key(i), mem->key_location(i), path, 2, "surface");
-        for (const int e : g.elements) {
-          const GmshElement& el = mesh_->elements()[static_cast<std::size_t>(e)];
-          if (membrane_of_element_[static_cast<std::size_t>(e)] >= 0)
-            r_.fail(mem->key_location(i), path,
-                    "expected each mesh element in one membrane group, got element " +
-                        std::to_string(el.tag) + " again (" +
-                        membrane_origin_[static_cast<std::size_t>(
-                            membrane_of_element_[static_cast<std::size_t>(e)])] +
-                        ")");
+        std::vector<SceneMesh::Element> elements;
+        try {
+          elements = mesh_->claim_membranes(g, static_cast<int>(s_.membranes.size()));
+        } catch (const InputError& e) {
+          r_.fail(mem->key_location(i), path, e.what());
+        }
+        for (const SceneMesh::Element& el : elements) {
           distinct_element(membrane_of_nodes_, el.nodes, static_cast<int>(s_.membranes.size()),
                            membrane_origin_, mem->key_location(i), path,
                            " in Gmsh element " + std::to_string(el.tag));
-          membrane_of_element_[static_cast<std::size_t>(e)] = static_cast<int>(s_.membranes.size());
           s_.membranes.push_back({el.nodes, p});
-          membrane_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" +
-                                     excerpt(g.name) + "'");
+          membrane_origin_.push_back(SceneMesh::origin(el, g));
         }
       }
     }
@@ -652,13 +631,13 @@ class SceneBuilder {
                                cable_property_names_, "cable property");
         const int sched = cable_schedule(schedule, child(path, "schedule"));
         const GmshGroup& g = mesh_group(cab->key(i), cab->key_location(i), path, 1, "curve");
-        for (const int e : g.elements) {
-          const GmshElement& el = mesh_->elements()[static_cast<std::size_t>(e)];
-          if (const auto it = cable_of_element.find(e); it != cable_of_element.end())
-            r_.fail(cab->key_location(i), path,
-                    "expected each mesh element in one cable group, got element " + std::to_string(el.tag) +
-                        " again (also in group '" + excerpt(it->second) + "')");
-          cable_of_element.emplace(e, g.name);
+        std::vector<SceneMesh::Element> elements;
+        try {
+          elements = mesh_->claim_cables(g);
+        } catch (const InputError& e) {
+          r_.fail(cab->key_location(i), path, e.what());
+        }
+        for (const SceneMesh::Element& el : elements) {
           CableElement c;
           c.nodes = {el.nodes[0], el.nodes[1]};
           c.property = p;
@@ -671,15 +650,14 @@ class SceneBuilder {
           if (!(c.cut_length > 0))
             r_.fail(cab->key_location(i), path,
                     "expected elements of non-zero length, got Gmsh element " + std::to_string(el.tag) +
-                        " (line " + std::to_string(el.line) + " of " + mesh_->source() +
+                        " (line " + std::to_string(el.line) + " of " + mesh_->mesh().source() +
                         ") whose nodes coincide");
           distinct_element(cable_of_nodes_, {c.nodes[0], c.nodes[1]}, static_cast<int>(s_.cables.size()),
                            cable_origin_, cab->key_location(i), path,
                            " in Gmsh element " + std::to_string(el.tag));
           add_to_cable_group(g.name, cab->key_location(i), path);
           s_.cables.push_back(c);
-          cable_origin_.push_back("Gmsh element " + std::to_string(el.tag) + " of group '" + excerpt(g.name) +
-                                  "'");
+          cable_origin_.push_back(SceneMesh::origin(el, g));
         }
       }
     }
@@ -829,7 +807,7 @@ class SceneBuilder {
       if (!used[i]) continue;
       final_of_raw_[i] = static_cast<int>(s_.nodes.size());
       s_.nodes.push_back(raw_nodes_[i]);
-      if (from_mesh()) out_.node_tags.push_back(mesh_->node_tag(static_cast<int>(i)));
+      if (from_mesh()) out_.node_tags.push_back(mesh_->mesh().node_tag(static_cast<int>(i)));
     }
     if (s_.nodes.empty())
       r_.fail(*mesh_value_, "mesh",
@@ -930,11 +908,11 @@ class SceneBuilder {
         const GmshGroup& mg = mesh_group(r_.string(*group, child(path, "group"), "a group name"),
                                          group->location(), child(path, "group"), 2, "surface");
         for (int e : mg.elements) {
-          const int m = membrane_of_element_[static_cast<std::size_t>(e)];
+          const int m = mesh_->membrane_of(e);
           if (m < 0)
             r_.fail(*group, child(path, "group"),
                     "expected a group of membrane elements, got Gmsh element " +
-                        std::to_string(mesh_->elements()[static_cast<std::size_t>(e)].tag) +
+                        std::to_string(mesh_->mesh().elements()[static_cast<std::size_t>(e)].tag) +
                         ", which no group in mesh.membranes makes a membrane");
           pg.membranes.push_back(m);
         }
