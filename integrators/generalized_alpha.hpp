@@ -45,6 +45,10 @@ class GeneralizedAlpha final : public Integrator {
   ParamSet describe() const override;
   IntegratorState save_state() const override { return stepper_.save_state(); }
   void load_state(const IntegratorState& saved) override { stepper_.load_state(saved, name()); }
+  bool has_local_error() const override { return true; }
+  void local_error(const State& before, const State& after, LocalError& e) const override {
+    stepper_.local_error(before, after, e);
+  }
   const NewmarkSystem::Coefficients& coefficients() const { return c_; }
   NewmarkStepper& stepper() { return stepper_; }
 

@@ -33,6 +33,10 @@ class Newmark final : public Integrator {
   ParamSet describe() const override;
   IntegratorState save_state() const override { return stepper_.save_state(); }
   void load_state(const IntegratorState& saved) override { stepper_.load_state(saved, name()); }
+  bool has_local_error() const override { return true; }
+  void local_error(const State& before, const State& after, LocalError& e) const override {
+    stepper_.local_error(before, after, e);
+  }
   const Params& params() const { return p_; }
   /// The shared implicit step (its NewmarkSystem and solver), for tests and benchmarks.
   NewmarkStepper& stepper() { return stepper_; }

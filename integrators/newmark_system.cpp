@@ -193,6 +193,10 @@ Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coeffic
   if (s.a.size() != n) s.a = Vec::Zero(n);
   if (!solver_) throw InputError("implicit integrator constructed without a nonlinear solver");
   system_.bind(model, s, c, o);
+  model_ = &model;
+  start_t_ = s.t;
+  model.lumped_mass(lumped_mass_);
+  for (auto& slot : physical_) slot.t = std::numeric_limits<double>::quiet_NaN();
   x_.setZero(n);
   init_note_.clear();
   StepStats stats;
@@ -235,6 +239,43 @@ StepResult NewmarkStepper::step(State& s, double h) {
   system_.finish(x_, s);
   r.dt_taken = h;
   return r;
+}
+
+const Vec& NewmarkStepper::physical_acceleration(const State& x) const {
+  for (int k = 0; k < 2; ++k) {
+    const PhysicalAcceleration& slot = physical_[k];
+    if (slot.t == x.t && slot.u.size() == x.u.size() && slot.u == x.u) {
+      next_slot_ = 1 - k;  // a new state replaces the other slot, not the one just returned
+      return slot.a;
+    }
+  }
+  PhysicalAcceleration& slot = physical_[next_slot_];
+  next_slot_ = 1 - next_slot_;
+  slot.t = x.t;
+  slot.u = x.u;
+  zero_.setZero(x.u.size());
+  // ā = −r(t, u, v, 0)/m_l; where the model cannot evaluate r, or a DOF has no mass, the scheme's a.
+  if (model_->residual(x.t, x.u, x.v, zero_, slot.a) != Status::Ok || !slot.a.allFinite()) {
+    slot.a = x.a;
+    return slot.a;
+  }
+  for (Eigen::Index i = 0; i < slot.a.size(); ++i)
+    slot.a[i] = lumped_mass_[i] > 0 ? -slot.a[i] / lumped_mass_[i] : x.a[i];
+  return slot.a;
+}
+
+void NewmarkStepper::local_error(const State& before, const State& after, LocalError& e) const {
+  const NewmarkSystem::Coefficients& c = system_.coefficients();
+  const double h = after.t - before.t, delta = c.alpha_m - c.alpha_f;
+  // From init()'s consistent a₀ (unshifted) to a shifted a₁, or between two shifted ones.
+  const bool first = before.t == start_t_;
+  const double cu = first ? c.beta * (1 + delta) - 1.0 / 6.0 : c.beta + 0.5 * delta - 1.0 / 6.0;
+  const double cv = first ? c.gamma * (1 + delta) - 0.5 : c.gamma + delta - 0.5;
+  const Vec& a0 = physical_acceleration(before);
+  const Vec& a1 = physical_acceleration(after);
+  e.u = (cu * h * h) * (a1 - a0);
+  e.v = (cv * h) * (a1 - a0);
+  e.order = std::abs(cv) > 1e-12 ? 2 : 3;
 }
 
 }  // namespace para

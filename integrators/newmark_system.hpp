@@ -42,6 +42,7 @@
 /// the solver's first evaluation at x₀ reuses it. For KINSOL: uscale = 1/x_scale,
 /// fscale = 1/g_scale.
 /// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; docs/formulation.md §8.
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -151,14 +152,47 @@ class NewmarkStepper {
   /// ("force_reference"). The linear solver's factorization is not part of it: a continuation
   /// factorizes afresh (KLU: the pivots of a fresh factorization of the same matrices).
   IntegratorState save_state() const { return {{"force_reference", {system_.force_reference()}}}; }
+  /// The local error of the step from `before` to `after` (h = after.t − before.t), from the
+  /// difference of the scheme's update and the cubic that matches the accelerations at both ends
+  /// (Zienkiewicz & Xie 1991):
+  ///   e_u = (β + δ/2 − 1/6) h² (ā_{n+1} − ā_n),   e_v = (γ + δ − ½) h (ā_{n+1} − ā_n),
+  /// δ = α_m − α_f the shift of the scheme's acceleration variable, a_n ≈ ü(t_n + δh) (Arnold &
+  /// Brüls 2007; 0 for Newmark), which sets the error constants, and ā the physical acceleration
+  /// of the state, ā = −r(t, u, v, 0)/m_l (m_l the lumped mass), not the scheme's a: at steps
+  /// that leave a mode unresolved the scheme's a carries that mode's algorithmic oscillation (with
+  /// ρ∞ near 1 it hardly decays, and a smaller retry from the same a_n cannot remove it), which
+  /// the state's own acceleration does not. Order 3 (e_v = 0 for the second-order schemes), or 2
+  /// where γ + δ ≠ ½ (Newmark γ > ½, first order). The first step from init() starts from the
+  /// consistent a₀ = ü(t₀), not from the shifted one, and has the constants of a_n unshifted and
+  /// a_{n+1} shifted: e_u = (β(1 + δ) − 1/6) h² Δā, e_v = (γ(1 + δ) − ½) h Δā (order 2 where
+  /// δ ≠ 0: the start-up error of generalized-α and HHT, which a first step of the largest size
+  /// would leave in v for the whole run). One residual evaluation per step (ā of the step's end;
+  /// that of its start is kept from the step before). docs/adaptive-steps.md §1.
+  /// Ref: O. C. Zienkiewicz & Y. M. Xie (1991), Earthq. Eng. Struct. Dyn. 20, 871–887;
+  ///      M. Arnold & O. Brüls (2007), Multibody Syst. Dyn. 18, 185–202.
+  void local_error(const State& before, const State& after, LocalError& e) const;
   /// Restores save_state() after init(); `integrator` names the scheme in errors.
   void load_state(const IntegratorState& saved, std::string_view integrator) {
+    start_t_ = std::numeric_limits<double>::quiet_NaN();  // a continuation's a is the scheme's own
     system_.set_force_reference(saved_entry(saved, integrator, "force_reference", 1)[0]);
   }
 
  private:
+  /// ā of a state (see local_error), kept for the last two states asked about.
+  const Vec& physical_acceleration(const State& x) const;
+  struct PhysicalAcceleration {
+    double t = 0;
+    Vec u, a;
+  };
+
   std::unique_ptr<NonlinearSolver> solver_;
   NewmarkSystem system_;
+  const Model* model_ = nullptr;
+  Vec lumped_mass_;
+  double start_t_ = 0;  ///< t of init()'s consistent state (NaN after a continuation)
+  mutable PhysicalAcceleration physical_[2];
+  mutable int next_slot_ = 0;
+  mutable Vec zero_;
   Vec x_;
   std::string init_note_;
   bool bound_ = false;

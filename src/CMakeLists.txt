@@ -14,6 +14,7 @@ add_library(para_base
   para/energy_ledger.cpp
   para/qoi.cpp
   para/run.cpp
+  para/step_control.cpp
   para/params.cpp
   para/observers.cpp
   para/solve/klu_solver.cpp

@@ -80,6 +80,10 @@ void apply_run_limits(const CommandLine& cl, RunControl& c) {
   c.stability.enabled = !cl.no_stability_check;
   if (cl.unstable_energy_factor) c.stability.energy_factor = *cl.unstable_energy_factor;
   c.cancelled = signal_received;
+  c.adaptive.enabled = cl.adaptive;
+  if (cl.rtol) c.adaptive.rtol = *cl.rtol;
+  if (cl.atol) c.adaptive.atol = *cl.atol;
+  if (cl.error_per) c.adaptive.per = error_per_from_name(*cl.error_per);
 }
 
 /// After a run cancelled by SIGINT/SIGTERM: the message, and the exit code 128 + signal.
@@ -156,7 +160,11 @@ class CountingIntegrator final : public Integrator {
   double stable_step() const override { return inner_.stable_step(); }
   IntegratorState save_state() const override { return inner_.save_state(); }
   void load_state(const IntegratorState& saved) override { inner_.load_state(saved); }
-  long steps = 0;
+  bool has_local_error() const override { return inner_.has_local_error(); }
+  void local_error(const State& before, const State& after, LocalError& e) const override {
+    inner_.local_error(before, after, e);
+  }
+  long steps = 0;  ///< Ok steps (with --adaptive, also those the error test then rejects)
 
  private:
   Integrator& inner_;
@@ -179,6 +187,9 @@ class RunFileObserver final : public RunObserver {
   bool wants_checkpoints() const override { return writer_ != nullptr; }
   void checkpoint(const RunCheckpoint& cp) override {
     if (writer_) writer_->checkpoint(cp);
+  }
+  void attempt(const StepAttempt& a) override {
+    if (writer_) writer_->attempt(a);
   }
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override {
     ledger = energy;  // a copy: the run's own ledger ends with the run
@@ -479,7 +490,7 @@ std::optional<double> measure(const Setup& su, const State& s, const Reference& 
 }
 
 void print_summary(std::ostream& out, const std::string& integrator, const RunSummary& r, double wall,
-                   const std::string& velocities) {
+                   const std::string& velocities, const AdaptiveControl& adaptive) {
   // The columns: the run loop's steps and rejections, the counters with a column (integrator.hpp's
   // table, in its order), the wall time, the energy error, the probes.
   std::string head = fmt("%-20s %8s %8s", "integrator", "steps", "rejected");
@@ -507,6 +518,12 @@ void print_summary(std::ostream& out, const std::string& integrator, const RunSu
     }
     out << fmt("%-20s own step control: %s (at the end)\n", "", line.c_str());
   }
+  if (adaptive.enabled)
+    out << fmt(
+        "%-20s adaptive steps: %ld accepted, %d rejected by the local error test (rtol %g, atol %g, "
+        "error per %s), smallest step %.3g s\n",
+        "", r.steps, t.error_test_fails, adaptive.rtol, adaptive.atol,
+        std::string(error_per_name(adaptive.per)).c_str(), r.min_dt);
 }
 
 /// The most snapshots a run may write (--max-snapshots), and the check against the schedule:
@@ -648,6 +665,12 @@ std::string resolved_config(const CommandLine& cl, const Setup& su, const std::s
   if (cl.max_steps) run.emplace_back("max_steps", std::to_string(*cl.max_steps));
   if (cl.max_newton) run.emplace_back("max_newton", std::to_string(*cl.max_newton));
   if (cl.max_wall) run.emplace_back("max_wall", json::number_text(*cl.max_wall));
+  run.emplace_back("adaptive", cl.adaptive ? "true" : "false");
+  if (cl.adaptive) {
+    run.emplace_back("rtol", json::number_text(c.adaptive.rtol));
+    run.emplace_back("atol", json::number_text(c.adaptive.atol));
+    run.emplace_back("error_per", json_quoted(std::string(error_per_name(c.adaptive.per))));
+  }
   run.emplace_back("energy_tol", json::number_text(cl.energy_tol));
   run.emplace_back("stability_check", cl.no_stability_check ? "false" : "true");
   if (!cl.no_stability_check)
@@ -919,6 +942,11 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
     throw InputError("--t-end: " + format_param(c.t_end) + " s is not after the start time " +
                      format_param(su.state.t) + " s");
   apply_run_limits(cl, c);
+  if (c.adaptive.enabled && !integ->has_local_error())
+    throw InputError("--adaptive: integrator '" + integrator +
+                     "' has no local error estimate to control the step by (newmark, generalized_alpha "
+                     "and hht have one; ida and kinsol control their own steps by their --rtol, "
+                     "--atol-u, --atol-v)");
   // At rest there is no kinetic energy to blow up, and the ledger's W_ext (the full loads' work)
   // is not the work of the ramped loads: the equilibrium residual is the static run's check.
   if (static_solve) c.stability.enabled = false;
@@ -1132,7 +1160,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   }
 
   io.out << "\n";
-  print_summary(io.out, integrator, summary, wall, final_velocities(su, su.state));
+  print_summary(io.out, integrator, summary, wall, final_velocities(su, su.state), c.adaptive);
   if (qoi) {
     io.out << "\nquantities of interest (" << su.name << "):\n";
     for (const QoiValue& q : qoi->values()) {

@@ -16,6 +16,7 @@
 #include "para/solve/nonlinear_solver.hpp"
 #include "para/state.hpp"
 #include "para/status.hpp"
+#include "para/step_control.hpp"
 
 namespace para {
 
@@ -114,6 +115,15 @@ class Integrator {
   /// checkpoint's a put back into the state, with what save_state() returned then. Throws
   /// InputError naming the entry if one is missing or has the wrong size.
   virtual void load_state(const IntegratorState& saved) { (void)saved; }
+  /// Whether local_error() gives an estimate (then the run loop can control the step by it).
+  virtual bool has_local_error() const { return false; }
+  /// The local error of the step just taken from `before` to `after` (an Ok step; the run loop
+  /// may still reject it and restart from `before`, so a scheme that has this keeps no state of
+  /// its own from step to step beyond the State). e.order = 0: no estimate.
+  virtual void local_error(const State& before, const State& after, LocalError& e) const {
+    (void)before, (void)after;
+    e.order = 0;
+  }
 };
 
 /// The entry `name` of `saved` with `size` values; throws InputError naming the integrator and the

@@ -46,6 +46,10 @@ void ObserverChain::checkpoint(const RunCheckpoint& cp) {
     if (o->wants_checkpoints()) o->checkpoint(cp);
 }
 
+void ObserverChain::attempt(const StepAttempt& a) {
+  for (RunObserver* o : observers_) o->attempt(a);
+}
+
 // --- ProgressObserver ------------------------------------------------------------------------
 
 ProgressObserver::ProgressObserver(std::ostream& err, Options options, double t0, double t_end,

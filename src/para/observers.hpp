@@ -30,6 +30,7 @@ class ObserverChain final : public RunObserver {
   void end(const State& s, const RunSummary& summary, const EnergyLedger& energy) override;
   bool wants_checkpoints() const override;
   void checkpoint(const RunCheckpoint& cp) override;
+  void attempt(const StepAttempt& a) override;
 
  private:
   std::vector<RunObserver*> observers_;

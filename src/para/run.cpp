@@ -38,7 +38,7 @@ std::string status_name(const RunSummary& s) {
 }
 
 double resolved_min_dt(const RunControl& c) {
-  return c.min_dt > 0 ? c.min_dt : std::ldexp(c.dt, -10);
+  return c.min_dt > 0 ? c.min_dt : std::ldexp(c.dt, c.adaptive.enabled ? -30 : -10);
 }
 
 RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c, RunObserver* observer) {
@@ -61,6 +61,12 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     throw InputError("run: stability.energy_factor must be > 1 (got " + fmt(c.stability.energy_factor) + ")");
   if (!(std::isfinite(c.checkpoint_every) && c.checkpoint_every >= 0))
     throw InputError("run: checkpoint_every must be >= 0 (got " + fmt(c.checkpoint_every) + ")");
+  if (c.adaptive.enabled) {
+    validate(c.adaptive);
+    if (!integ.has_local_error())
+      throw InputError("run: adaptive steps need a local error estimate, which integrator '" +
+                       std::string(integ.name()) + "' does not give (the Newmark family does)");
+  }
   if (c.resume) {
     const RunCheckpoint& r = *c.resume;
     if (s.t != r.state.t || s.u.size() != r.state.u.size() || s.u != r.state.u || s.v != r.state.v ||
@@ -126,6 +132,13 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
 
   State saved;
   copy_state(s, saved);
+  const bool adaptive = c.adaptive.enabled;
+  StepSizeController controller(c.adaptive);
+  if (resume) controller.restore(resume->error_prev, resume->error_rejected);
+  LocalError local_error;
+  auto report_attempt = [&](double t, double dt, double error, StepAttempt::Outcome outcome) {
+    if (adaptive && observer) observer->attempt(StepAttempt{t, dt, error, outcome});
+  };
   double h = resume ? resume->h : c.dt;  // current step size
   int cuts_in_row = resume ? resume->cuts_in_row : 0, good_in_row = resume ? resume->good_in_row : 0;
   std::deque<char> window;  // 1 per rejected, 0 per accepted attempt, the last cut_window of them
@@ -201,6 +214,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     cp.energy = ledger.started();
     cp.ledger = ledger.sums();
     cp.integrator = integ.save_state();
+    cp.error_prev = controller.previous_error();
+    cp.error_rejected = controller.after_rejection();
     observer->checkpoint(cp);
     t_checkpoint = s.t;
     steps_checkpoint = sum.steps;
@@ -237,7 +252,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     const double target = next_output();
     const double remaining = target - s.t;
     const bool lands = remaining <= h * (1 + stretch);
-    const double h_try = lands ? remaining : h;
+    // Adaptive steps: two equal steps to the output instead of a step and a sliver.
+    const double h_try = lands ? remaining : (adaptive && remaining < 2 * h) ? 0.5 * remaining : h;
 
     copy_state(s, saved);
     StepResult r = integ.step(s, h_try);
@@ -262,8 +278,47 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
                    "): " + r.note;
       break;
     }
+    // The local error test (adaptive steps): E > 1 rejects the step, the controller sets the next.
+    double h_next = h, error = std::numeric_limits<double>::quiet_NaN();
+    if (adaptive && r.status == Status::Ok) {
+      integ.local_error(saved, s, local_error);
+      error = controller.scaled_error(weighted_error_norm(c.adaptive, saved, s, local_error), r.dt_taken);
+      const double f = controller.factor(error, local_error.order);
+      if (!(error <= 1)) {
+        copy_state(saved, s);
+        ++sum.totals.error_test_fails;
+        ++since_output.error_test_fails;
+        good_in_row = 0;
+        record_attempt(true);
+        report_attempt(s.t, h_try, error, StepAttempt::Outcome::ErrorTest);
+        const std::string why = "the local error test failed (E = " + fmt(error) + ")";
+        // Not bounded by max_cuts (the controller's retries shrink the step by a factor each, and
+        // min_dt and the window bound them); a Newton failure still is.
+        if (c.max_cuts_in_window > 0 && cuts_in_window > c.max_cuts_in_window) {
+          sum.status = Status::Recoverable;
+          sum.reason = "step rejected too often: " + std::to_string(cuts_in_window) + " of the last " +
+                       std::to_string(window.size()) + " attempts rejected (more than " +
+                       std::to_string(c.max_cuts_in_window) + ") at t = " + fmt(s.t) +
+                       " (dt = " + fmt(h_try) + "): " + why;
+          break;
+        }
+        if (f * h_try < min_dt * (1 - 1e-12)) {
+          sum.status = Status::Recoverable;
+          sum.reason = "step at t = " + fmt(s.t) + ": " + why + " at dt = " + fmt(h_try) +
+                       " and the controller's step " + fmt(f * h_try) +
+                       " would go below min_dt = " + fmt(min_dt) + " s";
+          break;
+        }
+        h = f * h_try;
+        continue;
+      }
+      // A step shortened to land on an output says nothing against the step before it.
+      h_next = std::min(c.dt, (h_try < h && f >= 1) ? std::max(h, f * h_try) : f * h_try);
+    }
     if (r.status == Status::Recoverable) {
       copy_state(saved, s);
+      if (adaptive) controller.note_failure();
+      report_attempt(s.t, h_try, error, StepAttempt::Outcome::Failed);
       ++sum.rejected;
       ++cuts_in_row;
       good_in_row = 0;
@@ -296,6 +351,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     }
 
     // Accepted.
+    report_attempt(saved.t, r.dt_taken, error, StepAttempt::Outcome::Accepted);
     const bool landed = lands && r.dt_taken >= remaining * (1 - 1e-12);
     if (landed) s.t = target;  // snap the last ulp: output times are hit exactly
     ++sum.steps;
@@ -303,7 +359,9 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     cuts_in_row = 0;
     record_attempt(false);
     last_accepted = r;
-    if (h < c.dt) {
+    if (adaptive) {
+      h = h_next;
+    } else if (h < c.dt) {
       if (++good_in_row >= c.grow_after) {
         h = std::min(2 * h, c.dt);
         good_in_row = 0;

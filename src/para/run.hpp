@@ -30,6 +30,14 @@
 /// RunControl::resume continues from one exactly as the run that wrote it would have: the same
 /// output grid (origin and index), step size, cut-back counters and window, ledger sums, E_in,
 /// summary counters (steps, rejected, totals, min_dt, max_energy_error: of the whole run).
+/// Adaptive steps (RunControl::adaptive, para/step_control.hpp; docs/adaptive-steps.md): after
+/// every Ok step the integrator's local error estimate is measured (scaled error E); E > 1
+/// rejects the step (the state is restored, StepStats::error_test_fails counts it) and the
+/// controller's ratio sets the retry's step, E ≤ 1 accepts it and sets the next step (≤ dt, the
+/// largest step; grow_after does not apply). A Newton failure still halves the step (and counts
+/// towards max_cuts); the rejections of both kinds count towards the cut window, and a step
+/// below min_dt stops the run. Every attempt is passed to RunObserver::attempt (the run file's /steps).
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -61,7 +69,9 @@ struct RunCheckpoint {
   double max_energy_error = 0, min_dt = 0, peak_energy_ratio = 0;
   bool energy = false;  ///< the ledger was kept (then `ledger` holds its sums)
   EnergyLedger::Sums ledger;
-  IntegratorState integrator;  ///< Integrator::save_state()
+  IntegratorState integrator;   ///< Integrator::save_state()
+  double error_prev = 0;        ///< adaptive steps: the controller's E_(n−1) (0: none)
+  bool error_rejected = false;  ///< adaptive steps: the last attempt was rejected
 };
 
 struct RunControl {
@@ -75,7 +85,8 @@ struct RunControl {
   /// max_wall or a CPU-time limit, does not depend on the machine or its load (Fatal).
   long max_newton = 0;
   /// Smallest step a cut may make (s): a cut below it stops the run (Recoverable). 0: dt·2⁻¹⁰
-  /// (the depth max_cuts = 10 halvings reach from dt).
+  /// (the depth max_cuts = 10 halvings reach from dt); with adaptive steps dt·2⁻³⁰ (≈ 1e-9 dt:
+  /// the controller goes where the error takes it, dt is only the largest step).
   double min_dt = 0;
   double max_wall = 0;  ///< wall-time limit of the loop (s, 0 = none); reaching it stops the run (Fatal)
   /// Cut-back budget over a window: more than max_cuts_in_window rejected attempts among the
@@ -97,9 +108,21 @@ struct RunControl {
   /// Continue from this checkpoint (not owned): `s` must hold its state, the integrator must be
   /// init()-ed there and load_state()-d, dt and output_every must be its own.
   const RunCheckpoint* resume = nullptr;
+  /// Error-controlled steps (off by default); needs an integrator with has_local_error().
+  AdaptiveControl adaptive;
 };
 
-/// RunControl::min_dt as used: the given value, or dt·2⁻¹⁰ if 0.
+/// One step attempt of an adaptive run (RunObserver::attempt).
+struct StepAttempt {
+  enum class Outcome { Failed = -1, ErrorTest = 0, Accepted = 1 };
+  double t = 0;   ///< start of the attempt (s)
+  double dt = 0;  ///< its size (s)
+  /// The scaled local error E (NaN: not measured, the step failed before).
+  double error = std::numeric_limits<double>::quiet_NaN();
+  Outcome outcome = Outcome::Accepted;
+};
+
+/// RunControl::min_dt as used: the given value, or dt·2⁻¹⁰ (adaptive: dt·2⁻³⁰) if 0.
 double resolved_min_dt(const RunControl& c);
 
 struct RunSummary {
@@ -148,12 +171,15 @@ class RunObserver {
   /// A checkpoint of the run at an accepted state (see above); the state was just passed to
   /// output(), except the one at the end of a run that stopped between outputs.
   virtual void checkpoint(const RunCheckpoint& cp) { (void)cp; }
+  /// Every step attempt of an adaptive run, in order (not called without RunControl::adaptive).
+  virtual void attempt(const StepAttempt& a) { (void)a; }
 };
 
 /// Runs `integ` (already init()-ed on `model` and `s`) from s.t to c.t_end. Throws InputError on
 /// a bad control (t_end ≤ s.t, dt ≤ 0, negative output_every, max_cuts < 0, grow_after < 1,
 /// min_dt < 0 or > dt, max_wall < 0, cut_window < 1, max_cuts_in_window < 0,
-/// stability.energy_factor ≤ 1, checkpoint_every < 0, a resume whose state is not `s`, or whose dt or
+/// stability.energy_factor ≤ 1, checkpoint_every < 0, an adaptive control out of range or with
+/// an integrator without a local error estimate, a resume whose state is not `s`, or whose dt or
 /// output_every differ from the control's).
 RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl& c,
                RunObserver* observer = nullptr);

@@ -41,7 +41,7 @@ int parse_count(const std::string& opt, const std::string& text) {
 
 bool is_flag(const std::string& k) {
   return k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
-         k == "no_stability_check" || k == "static" || k == "version";
+         k == "no_stability_check" || k == "static" || k == "version" || k == "adaptive";
 }
 
 /// An option's normalized name as typed on a command line: '_' → '-'.
@@ -122,7 +122,14 @@ std::string command_line_usage() {
          "  --output-every S      output interval (s, > 0); default from the problem or scene\n"
          "  --snapshot-every K    full-field snapshot at every K-th output (0 = none; default 1)\n"
          "  --min-dt S            smallest step a cut-back may make (s); a step failing there stops the\n"
-         "                        run (exit 1); default dt * 2^-10\n"
+         "                        run (exit 1); default dt * 2^-10 (with --adaptive dt * 2^-30)\n"
+         "  --adaptive            error-controlled steps (newmark, generalized_alpha, hht): a local error\n"
+         "                        estimate and a PI controller choose each step, at most --dt\n"
+         "                        (docs/adaptive-steps.md)\n"
+         "  --rtol R, --atol A    with --adaptive: relative and absolute (m, m/s) tolerances of the local\n"
+         "                        error (default 1e-3, 1e-6); without it --rtol is IDA's own\n"
+         "  --error-per W         with --adaptive: the error per 'unit_step' (default: the global error\n"
+         "                        follows the tolerance) or per 'step' (as IDA)\n"
          "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
          "  --max-newton N        stop the run (exit 1) once it has taken N Newton iterations (a work\n"
          "                        bound independent of the machine); default none\n"
@@ -188,14 +195,15 @@ class OptionParser {
       if (value && !from_config_) throw InputError(opt + ": takes no value");
       if (!seen_.insert(k).second) throw InputError(opt + ": given twice");
       const bool on = !value || *value == "true";
-      (k == "quiet"     ? c_.quiet
-       : k == "help"    ? c_.help
-       : k == "steady"  ? c_.steady
-       : k == "force"   ? c_.force
-       : k == "smoke"   ? c_.smoke
-       : k == "static"  ? c_.static_solve
-       : k == "version" ? c_.version
-                        : c_.no_stability_check) = on;
+      (k == "quiet"      ? c_.quiet
+       : k == "help"     ? c_.help
+       : k == "steady"   ? c_.steady
+       : k == "force"    ? c_.force
+       : k == "smoke"    ? c_.smoke
+       : k == "static"   ? c_.static_solve
+       : k == "version"  ? c_.version
+       : k == "adaptive" ? c_.adaptive
+                         : c_.no_stability_check) = on;
       return;
     }
     if (!value) throw InputError(opt + ": missing value");
@@ -290,6 +298,16 @@ class OptionParser {
     } else if (k == "write_config") {
       if (value.empty()) throw InputError("--write-config: empty file name");
       c_.write_config = value;
+    } else if (k == "rtol" || k == "atol") {
+      // The run loop's tolerances with --adaptive; without it, --rtol on the command line is an
+      // integrator parameter again (IDA's), see parse().
+      const double x = parse_positive(opt, value);
+      (k == "rtol" ? c_.rtol : c_.atol) = x;
+      c_.tolerance_text[k] = {value, from_config_ ? opt : std::string()};
+    } else if (k == "error_per") {
+      if (value != "step" && value != "unit_step")
+        throw InputError(opt + ": '" + excerpt(value) + "' is not one of step, unit_step");
+      c_.error_per = value;
     } else if (k == "checkpoint_every") {
       c_.checkpoint_every = parse_nonnegative(opt, value);
     } else if (k == "help_integrator") {
@@ -419,6 +437,28 @@ CommandLine parse(const std::vector<std::string>& args, const RunConfig* given_c
                        "integrator");
     c.integrator = "static";
     c.integrator_given = true;
+  }
+  // Adaptive steps: --rtol and --atol are the run loop's tolerances. Without --adaptive they are
+  // integrator parameters given on the command line (IDA's own rtol); in a configuration's "run"
+  // they belong to the adaptive steps only (IDA's go into "integrator_parameters").
+  if (c.adaptive) {
+    if (c.rtol && !(*c.rtol < 1)) {
+      const auto& [text, where] = c.tolerance_text.at("rtol");
+      throw InputError((where.empty() ? "--rtol" : where) + ": " + text +
+                       " is out of range (expected 0 < rtol < 1)");
+    }
+  } else {
+    if (c.error_per) throw InputError("--error-per: only with --adaptive");
+    for (const auto& [k, given] : c.tolerance_text) {
+      const auto& [text, where] = given;
+      if (!where.empty())
+        throw InputError(where +
+                         ": only with run.adaptive = true (an integrator's own tolerances, such as "
+                         "IDA's, go into \"integrator_parameters\")");
+      c.integrator_params.emplace(k, text);
+    }
+    c.rtol.reset();
+    c.atol.reset();
   }
   if (c.force && c.out.empty())
     throw InputError("--force: only with --out (it lets --out replace a run file)");

@@ -55,6 +55,14 @@ struct CommandLine {
   std::string help_problem;     ///< --help-problem NAME
   /// --restart RUN.h5: continue the run recorded in RUN.h5 from its last checkpoint.
   std::string restart;
+  /// --adaptive: error-controlled steps (the Newmark family; RunControl::adaptive), with
+  /// --rtol R, --atol A (m, m/s) and --error-per step|unit_step; without --adaptive, --rtol is an
+  /// integrator parameter (IDA's).
+  bool adaptive = false;
+  std::optional<double> rtol, atol;
+  std::optional<std::string> error_per;
+  /// rtol, atol as given: the text, and where a configuration gave it ("" on the command line).
+  std::map<std::string, std::pair<std::string, std::string>> tolerance_text;
   /// --checkpoint-every S: simulated time between checkpoints in the run file (s; default: at
   /// every output).
   std::optional<double> checkpoint_every;

@@ -26,6 +26,10 @@ const std::vector<RunConfigKey>& run_config_keys() {
       {"steady", K::Flag},
       {"steady_ke_tol", K::Real},
       {"steady_residual_tol", K::Real},
+      {"adaptive", K::Flag},
+      {"rtol", K::Real},
+      {"atol", K::Real},
+      {"error_per", K::Text},
   };
   return keys;
 }
@@ -117,6 +121,9 @@ RunConfig parse_run_config(std::string_view text, const std::string& path) {
             break;
           case RunConfigKey::Kind::Flag:
             text = r.boolean(v, p, "true or false") ? "true" : "false";
+            break;
+          case RunConfigKey::Kind::Text:
+            text = r.string(v, p, "a string");
             break;
         }
       }

@@ -41,7 +41,7 @@ struct RunConfig {
 /// The keys of the file's "run" object and what each holds.
 struct RunConfigKey {
   const char* name;
-  enum class Kind { Real, Count, Flag } kind;
+  enum class Kind { Real, Count, Flag, Text } kind;
 };
 const std::vector<RunConfigKey>& run_config_keys();
 

@@ -285,18 +285,20 @@ ParamSet software_versions() {
 }
 
 ParamSet describe_run_control(const RunControl& c) {
-  return {{"run.t_end", format_param(c.t_end)},
-          {"run.dt", format_param(c.dt)},
-          {"run.output_every", format_param(c.output_every)},
-          {"run.max_cuts", std::to_string(c.max_cuts)},
-          {"run.grow_after", std::to_string(c.grow_after)},
-          {"run.max_steps", std::to_string(c.max_steps)},
-          {"run.max_newton", std::to_string(c.max_newton)},
-          {"run.min_dt", format_param(resolved_min_dt(c))},
-          {"run.max_wall", format_param(c.max_wall)},
-          {"run.cut_window", std::to_string(c.cut_window)},
-          {"run.max_cuts_in_window", std::to_string(c.max_cuts_in_window)},
-          {"run.energy", c.energy ? "true" : "false"}};
+  ParamSet p{{"run.t_end", format_param(c.t_end)},
+             {"run.dt", format_param(c.dt)},
+             {"run.output_every", format_param(c.output_every)},
+             {"run.max_cuts", std::to_string(c.max_cuts)},
+             {"run.grow_after", std::to_string(c.grow_after)},
+             {"run.max_steps", std::to_string(c.max_steps)},
+             {"run.max_newton", std::to_string(c.max_newton)},
+             {"run.min_dt", format_param(resolved_min_dt(c))},
+             {"run.max_wall", format_param(c.max_wall)},
+             {"run.cut_window", std::to_string(c.cut_window)},
+             {"run.max_cuts_in_window", std::to_string(c.max_cuts_in_window)},
+             {"run.energy", c.energy ? "true" : "false"}};
+  for (const auto& [k, v] : describe(c.adaptive)) p["run." + k] = v;
+  return p;
 }
 
 void add_params(ParamSet& to, std::string_view prefix, const ParamSet& from) {
@@ -350,6 +352,8 @@ struct Hdf5Writer::Impl {
 
   h5::Handle file;  // declared first: closed last
   h5::Handle run, mesh, probes_group, snapshots_group, stats_group, energy_group;
+  h5::Handle steps_group;  // adaptive runs: every step attempt (created at the first)
+  Series sp_t, sp_dt, sp_error, sp_outcome;
   std::vector<Probe> probes;
   Series snap_t, snap_output, snap_u, snap_v, snap_x;
   Series st_t, st_dt;
@@ -421,7 +425,8 @@ struct Hdf5Writer::Impl {
       p.group.release();
     }
     for (Series* s : all_series()) s->abandon();
-    for (h5::Handle* g : {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group})
+    for (h5::Handle* g :
+         {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group, &steps_group})
       g->release();
     file.release();
     H5Eclear2(H5E_DEFAULT);
@@ -430,10 +435,11 @@ struct Hdf5Writer::Impl {
   }
   std::vector<Series*> all_series() {
     std::vector<Series*> all{
-        &snap_t,     &snap_output,  &snap_u,      &snap_v,         &snap_x,       &st_t,      &st_dt,
-        &en_t,       &en_ke,        &en_se,       &en_ext,         &en_drag,      &en_damp,   &en_act,
-        &en_balance, &en_error,     &cab_t,       &mem_t,          &mem_fraction, &re_t,      &re_force,
-        &re_sum,     &snap_tension, &snap_stress, &snap_direction, &snap_strain,  &snap_state};
+        &snap_t,     &snap_output,  &snap_u,      &snap_v,         &snap_x,       &st_t,       &st_dt,
+        &en_t,       &en_ke,        &en_se,       &en_ext,         &en_drag,      &en_damp,    &en_act,
+        &en_balance, &en_error,     &cab_t,       &mem_t,          &mem_fraction, &re_t,       &re_force,
+        &re_sum,     &snap_tension, &snap_stress, &snap_direction, &snap_strain,  &snap_state, &sp_t,
+        &sp_dt,      &sp_error,     &sp_outcome};
     for (auto& g : group_series) all.push_back(&g.max_tension), all.push_back(&g.end_tension);
     for (auto& c : st_counters) all.push_back(&c);
     return all;
@@ -447,8 +453,8 @@ struct Hdf5Writer::Impl {
     for (Series* s : all_series()) s->close();
     for (auto& g : group_series) g.group.reset();
     for (h5::Handle* g :
-         {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group, &cables_group,
-          &cable_groups_group, &membranes_group, &reactions_group, &xdmf_group})
+         {&run, &mesh, &probes_group, &snapshots_group, &stats_group, &energy_group, &steps_group,
+          &cables_group, &cable_groups_group, &membranes_group, &reactions_group, &xdmf_group})
       g->reset();
     closed = true;
     const bool ok = file.reset();
@@ -1110,6 +1116,34 @@ std::vector<double> as_vector(const Vec& x) {
 
 }  // namespace
 
+void Hdf5Writer::attempt(const StepAttempt& a) {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  try {
+    h5::silence_errors();
+    if (!m.steps_group.valid()) {
+      m.steps_group = make_group(m.file.get(), "/steps");
+      const hid_t g = m.steps_group.get();
+      m.sp_t = Series(g, "t", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {});
+      m.sp_dt = Series(g, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {});
+      m.sp_error = Series(g, "error", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {});
+      m.sp_outcome = Series(g, "outcome", H5T_STD_I32LE, H5T_NATIVE_INT, {});
+      put_string(g, "outcome",
+                 "1 accepted, 0 rejected by the local error test, -1 failed (Newton: the step halved)");
+      put_string(g, "error",
+                 "the scaled local error E of the attempt (accepted iff E <= 1; NaN: not measured)");
+    }
+    m.sp_t.append(a.t);
+    m.sp_dt.append(a.dt);
+    m.sp_error.append(a.error);
+    m.sp_outcome.append(static_cast<int>(a.outcome));
+  } catch (const std::exception& e) {
+    m.abandon();
+    throw h5::Error(m.where() + ": cannot record a step attempt: " + e.what() +
+                    " (the file was left as the last completed output flushed it)");
+  }
+}
+
 void Hdf5Writer::checkpoint(const RunCheckpoint& given) {
   Impl& m = *impl_;
   if (m.closed) return;
@@ -1129,6 +1163,8 @@ void Hdf5Writer::checkpoint(const RunCheckpoint& given) {
     put_int(slot.get(), "next_output", cp.next_output);
     put_int(slot.get(), "cuts_in_row", cp.cuts_in_row);
     put_int(slot.get(), "good_in_row", cp.good_in_row);
+    put_real(slot.get(), "error_prev", cp.error_prev);
+    put_int(slot.get(), "error_rejected", cp.error_rejected ? 1 : 0);
     put_int(slot.get(), "steps", cp.steps);
     put_int(slot.get(), "rejected", cp.rejected);
     put_int(slot.get(), "outputs", cp.outputs);
@@ -1178,6 +1214,10 @@ std::optional<RunCheckpoint> read_checkpoint(const Hdf5Reader& r) {
   cp.next_output = static_cast<long>(r.attribute_real(best, "next_output"));
   cp.cuts_in_row = static_cast<int>(r.attribute_real(best, "cuts_in_row"));
   cp.good_in_row = static_cast<int>(r.attribute_real(best, "good_in_row"));
+  if (r.has_attribute(best, "error_prev")) {  // absent in checkpoints written before adaptive steps
+    cp.error_prev = r.attribute_real(best, "error_prev");
+    cp.error_rejected = r.attribute_real(best, "error_rejected") != 0;
+  }
   cp.steps = static_cast<long>(r.attribute_real(best, "steps"));
   cp.rejected = static_cast<long>(r.attribute_real(best, "rejected"));
   cp.outputs = static_cast<long>(r.attribute_real(best, "outputs"));

@@ -125,6 +125,9 @@ class Hdf5Writer final : public RunObserver {
   /// sequence number, flushed) after, so that a kill leaves the previous checkpoint readable.
   /// Throws like output() on a write failure. Does nothing once closed.
   void checkpoint(const RunCheckpoint& cp) override;
+  /// Appends an adaptive run's step attempt to /steps (t, dt, error, outcome; docs/run-file.md),
+  /// flushed with the next output.
+  void attempt(const StepAttempt& a) override;
   /// Adds or replaces string attributes of /run after construction (what the integrator's init()
   /// resolved, e.g. integrator.dt_crit, and the step finally used). Throws InputError on a
   /// reserved name, h5::Error on a write failure.
