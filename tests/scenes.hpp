@@ -22,4 +22,18 @@ inline Scene bare_scene(std::vector<Vec3> nodes) {
   return s;
 }
 
+/// A point mass m on a massless tension-only cable (axial stiffness EA, rest length L) from a
+/// fixed node at the origin to `bob`, under gravity g along −z: the pendulum of the
+/// verification tests.
+inline Scene pendulum_scene(const Vec3& bob, double EA, double m, double L, double g) {
+  Scene s;
+  s.nodes = {Vec3(0, 0, 0), bob};
+  s.fixed = {{true, true, true}, {false, false, false}};
+  s.cable_properties.push_back({"rod", EA, 0.0, 0.0, 0.0});
+  s.cables.push_back({{0, 1}, 0, L, -1});
+  s.point_masses.push_back({1, m, 0.0});
+  s.gravity = Vec3(0, 0, -g);
+  return s;
+}
+
 }  // namespace para::test

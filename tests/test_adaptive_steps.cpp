@@ -33,6 +33,7 @@
 #include "para/fe/structural_model.hpp"
 #include "para/run.hpp"
 #include "register.hpp"
+#include "scenes.hpp"
 #include "spectral.hpp"
 
 namespace para {
@@ -190,14 +191,7 @@ TEST(AdaptiveSteps, EstimateMatchesTheTrueLocalErrorOfOneStep) {
 constexpr double L = 1.0, m = 1.0, g = 9.81, theta0 = M_PI / 3;
 
 Scene pendulum_scene(double EA) {
-  Scene s;
-  s.nodes = {Vec3(0, 0, 0), Vec3(L * std::sin(theta0), 0, -L * std::cos(theta0))};
-  s.fixed = {{true, true, true}, {false, false, false}};
-  s.cable_properties.push_back({"rod", EA, 0.0, 0.0, 0.0});
-  s.cables.push_back({{0, 1}, 0, L, -1});
-  s.point_masses.push_back({1, m, 0.0});
-  s.gravity = Vec3(0, 0, -g);
-  return s;
+  return test::pendulum_scene(Vec3(L * std::sin(theta0), 0, -L * std::cos(theta0)), EA, m, L, g);
 }
 
 /// The bob's displacement at every output.

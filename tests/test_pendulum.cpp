@@ -30,6 +30,7 @@
 #include "para/fe/structural_model.hpp"
 #include "para/run.hpp"
 #include "register.hpp"
+#include "scenes.hpp"
 
 namespace para {
 namespace {
@@ -41,14 +42,7 @@ double rigid_period() {
 }
 
 Scene pendulum_scene() {
-  Scene s;
-  s.nodes = {Vec3(0, 0, 0), Vec3(L, 0, 0)};
-  s.fixed = {{true, true, true}, {false, false, false}};
-  s.cable_properties.push_back({"rod", EA, 0.0, 0.0, 0.0});
-  s.cables.push_back({{0, 1}, 0, L, -1});
-  s.point_masses.push_back({1, m, 0.0});
-  s.gravity = Vec3(0, 0, -g);
-  return s;
+  return test::pendulum_scene(Vec3(L, 0, 0), EA, m, L, g);
 }
 
 /// Records x and ẋ of the mass after every step and finds the downward crossings of x = 0.
