@@ -695,6 +695,19 @@ std::string resolved_config(const CommandLine& cl, const Setup& su, const std::s
   return o;
 }
 
+/// A parabench run file opened for reading (--restart, --write-config): a regular file, an HDF5
+/// file, with /run and software.parabench; otherwise an InputError starting with `opt`.
+Hdf5Reader open_run_file(const std::string& opt, const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(opt + ": " +
+                     (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  Hdf5Reader reader = with_option(opt, [&] { return Hdf5Reader(path); });
+  if (!reader.exists("/run") || !reader.has_attribute("/run", "software.parabench"))
+    throw InputError(opt + ": not a parabench run file (no /run group with software.parabench)");
+  return reader;
+}
+
 /// What a --restart continues from: the run file's recorded /run and its latest checkpoint.
 struct Restart {
   std::string from;   ///< the run file
@@ -713,12 +726,7 @@ int run_restart(const CommandLine& given, const std::vector<std::string>& args, 
   Restart rs;
   rs.from = given.restart;
   {
-    std::error_code ec;
-    if (!fs::is_regular_file(given.restart, ec))
-      throw InputError(opt + ": " + (fs::exists(given.restart, ec) ? "not a regular file" : "no such file"));
-    const Hdf5Reader reader = with_option(opt, [&] { return Hdf5Reader(given.restart); });
-    if (!reader.exists("/run") || !reader.has_attribute("/run", "software.parabench"))
-      throw InputError(opt + ": not a parabench run file (no /run group with software.parabench)");
+    const Hdf5Reader reader = open_run_file(opt, given.restart);
     rs.recorded = reader.attributes("/run");
     if (!rs.recorded.count("run.arguments"))
       throw InputError(opt +
@@ -805,14 +813,7 @@ int run_checked(const CommandLine& cl, const std::vector<std::string>& args, con
   }
   if (!cl.write_config.empty()) {
     const std::string opt = "--write-config " + excerpt(cl.write_config);
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(cl.write_config, ec))
-      throw InputError(
-          opt + ": " +
-          (std::filesystem::exists(cl.write_config, ec) ? "not a regular file" : "no such file"));
-    const Hdf5Reader reader = with_option(opt, [&] { return Hdf5Reader(cl.write_config); });
-    if (!reader.exists("/run") || !reader.has_attribute("/run", "software.parabench"))
-      throw InputError(opt + ": not a parabench run file (no /run group with software.parabench)");
+    const Hdf5Reader reader = open_run_file(opt, cl.write_config);
     if (!reader.has_attribute("/run", "run.config"))
       throw InputError(opt +
                        ": the run file records no configuration (run.config): written by a parabench "

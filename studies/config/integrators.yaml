@@ -104,6 +104,23 @@ integrators:
     label: "IDA, max order 5"
     vary: rtol
     order: null
+  # Adaptive steps (docs/adaptive-steps.md): the error per unit step at IDA's tolerances (rtol,
+  # and IDA's atol_u = 1e-8 m for u and v), the problem's dt0 the largest step. Their "order" is
+  # the slope of the error against rtol: 1 where the global error follows the tolerance.
+  genalpha_0_adaptive:
+    integrator: generalized_alpha
+    params: {rho_inf: 0}
+    args: ["--adaptive", "--atol", "1e-8"]
+    label: "generalized-α ρ∞ = 0, adaptive"
+    vary: rtol
+    order: null
+  genalpha_0.5_adaptive:
+    integrator: generalized_alpha
+    params: {rho_inf: 0.5}
+    args: ["--adaptive", "--atol", "1e-8"]
+    label: "generalized-α ρ∞ = 0.5, adaptive"
+    vary: rtol
+    order: null
   cd_estimate:
     integrator: central_difference
     params: {dt_policy: free}

@@ -4,21 +4,14 @@
 #include <cctype>
 #include <cmath>
 #include <set>
-#include <sstream>
 
 #include "para/fe/cable.hpp"
 #include "para/fe/scene_error.hpp"
+#include "para/params.hpp"
 
 namespace para {
 
 namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(12);
-  s << x;
-  return s.str();
-}
 
 bool finite3(const Vec3& x) {
   return x.allFinite();
@@ -114,7 +107,7 @@ void StructuralModel::validate_and_build() {
                        std::to_string(s.schedules.size()) + " schedules)");
   };
   auto require = [](bool ok, const std::string& what, const std::string& rule, double value) {
-    if (!ok) throw InputError(what + ": " + rule + " (got " + num(value) + ")");
+    if (!ok) throw InputError(what + ": " + rule + " (got " + format_time(value) + ")");
   };
 
   // Properties.
@@ -144,7 +137,7 @@ void StructuralModel::validate_and_build() {
     require(std::isfinite(p.drag_coefficient) && p.drag_coefficient >= 0, what,
             "drag coefficient must be >= 0", p.drag_coefficient);
     if (p.drag_coefficient > 0 && !(p.diameter > 0))
-      throw InputError(what + ": drag coefficient " + num(p.drag_coefficient) +
+      throw InputError(what + ": drag coefficient " + format_time(p.drag_coefficient) +
                        " given but diameter is 0 (drag needs both)");
   }
 
@@ -217,7 +210,7 @@ void StructuralModel::validate_and_build() {
       check_schedule(what, c.schedule);
       if (c.schedule >= 0 && !(s.schedules[c.schedule].min_value() > 0))
         throw InputError(what + ": cut-length schedule " + std::to_string(c.schedule) +
-                         " must stay > 0 (minimum " + num(s.schedules[c.schedule].min_value()) + ")");
+                         " must stay > 0 (minimum " + format_time(s.schedules[c.schedule].min_value()) + ")");
       std::array<int, 6> d;
       for (int i = 0; i < 3; ++i) {
         d[i] = dofs_.dof(c.nodes[0], i);

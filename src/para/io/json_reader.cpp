@@ -3,24 +3,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include "para/excerpt.hpp"
+#include "para/params.hpp"
 #include "para/status.hpp"
 
 namespace para::json {
-
-namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(12);
-  s << x;
-  return s.str();
-}
-
-}  // namespace
 
 /// A short description of a value for "got ..." in messages.
 std::string describe(const Value& v) {
@@ -30,7 +19,7 @@ std::string describe(const Value& v) {
     case json::Type::Boolean:
       return v.as_bool() ? "true" : "false";
     case json::Type::Number:
-      return num(v.as_number());
+      return format_time(v.as_number());
     case json::Type::String: {
       std::string quoted(1, '"');  // not "\"" + ...: GCC 12 warns falsely (-Wrestrict) there
       quoted += excerpt(v.as_string(), 40);

@@ -15,6 +15,7 @@
 #include "para/io/json.hpp"
 #include "para/io/json_reader.hpp"
 #include "para/io/scene_mesh.hpp"
+#include "para/params.hpp"
 #include "para/status.hpp"
 
 namespace para {
@@ -22,13 +23,6 @@ namespace para {
 namespace {
 
 using json::Value;
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(12);
-  s << x;
-  return s.str();
-}
 
 using json::child;
 using json::describe;
@@ -295,9 +289,9 @@ class SceneBuilder {
       const std::string p = child(child(path, "times"), i);
       times.push_back(r_.number(t.items()[i], p, "a time (s)"));
       if (i > 0 && !(times[i] > times[i - 1]))
-        r_.fail(
-            t.items()[i], p,
-            "expected times that increase strictly, got " + num(times[i]) + " after " + num(times[i - 1]));
+        r_.fail(t.items()[i], p,
+                "expected times that increase strictly, got " + format_time(times[i]) + " after " +
+                    format_time(times[i - 1]));
       values.push_back(r_.number(f.items()[i], child(child(path, "values"), i), "a number"));
     }
     return TimeFunction(std::move(times), std::move(values), path);
@@ -563,7 +557,7 @@ class SceneBuilder {
     if (!(s_.schedules[static_cast<std::size_t>(k)].min_value() > 0))
       r_.fail(*v, path,
               "expected a cut-length factor that stays > 0, got a minimum of " +
-                  num(s_.schedules[static_cast<std::size_t>(k)].min_value()));
+                  format_time(s_.schedules[static_cast<std::size_t>(k)].min_value()));
     return k;
   }
 
@@ -963,7 +957,7 @@ class SceneBuilder {
         if (!(s_.damping.eta.min_value() >= 0))
           r_.fail(*eta, "damping.eta",
                   "expected a mass-proportional damping eta(t) >= 0 (1/s), got a minimum of " +
-                      num(s_.damping.eta.min_value()));
+                      format_time(s_.damping.eta.min_value()));
       }
       if (const Value* l = d->find("lambda"))
         s_.damping.lambda =
@@ -1066,7 +1060,7 @@ class SceneBuilder {
                 x[k] != 0)
               r_.fail(val, child(p, "value"),
                       "expected 0 in component " + std::string(1, "xyz"[k]) + " of " + model_node_name(N) +
-                          ", which is fixed, got " + num(x[k]));
+                          ", which is fixed, got " + format_time(x[k]));
           field.col(N) = x;
         }
       }
@@ -1119,11 +1113,11 @@ class SceneBuilder {
         const Value& x = times->items()[i];
         const double s = r_.number(x, p, "a time in [0, t_end] (s)");
         if (!(s >= 0 && s <= out_.t_end))
-          r_.expected(x, p, "a time in [0, t_end = " + num(out_.t_end) + "] (s)");
+          r_.expected(x, p, "a time in [0, t_end = " + format_time(out_.t_end) + "] (s)");
         if (i > 0 && !(s > out_.snapshot_times.back()))
           r_.fail(x, p,
-                  "expected times that increase strictly, got " + num(s) + " after " +
-                      num(out_.snapshot_times.back()));
+                  "expected times that increase strictly, got " + format_time(s) + " after " +
+                      format_time(out_.snapshot_times.back()));
         out_.snapshot_times.push_back(s);
       }
     }
