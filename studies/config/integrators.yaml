@@ -104,20 +104,25 @@ integrators:
     label: "IDA, max order 5"
     vary: rtol
     order: null
-  # Adaptive steps (docs/adaptive-steps.md): the error per unit step at IDA's tolerances (rtol,
-  # and IDA's atol_u = 1e-8 m for u and v), the problem's dt0 the largest step. Their "order" is
-  # the slope of the error against rtol: 1 where the global error follows the tolerance.
+  # Adaptive steps (docs/adaptive-steps.md): the error per unit step at IDA's relative
+  # tolerances, with atol = rtol (absolute tolerances on the motion's scale, 1 m and 1 m/s: the
+  # parachutes start at rest, u = v = 0, where IDA's atol_u = 1e-8 m would demand the first step's
+  # velocity error to 1e-8 m/s and stopped the cross and the parafoil at t = 0 below min_dt), the
+  # problem's dt0 the largest step. Their "order" is the slope of the error against rtol: 1 where
+  # the global error follows the tolerance.
   genalpha_0_adaptive:
     integrator: generalized_alpha
     params: {rho_inf: 0}
-    args: ["--adaptive", "--atol", "1e-8"]
+    args: ["--adaptive"]
+    atol_equals_rtol: true
     label: "generalized-α ρ∞ = 0, adaptive"
     vary: rtol
     order: null
   genalpha_0.5_adaptive:
     integrator: generalized_alpha
     params: {rho_inf: 0.5}
-    args: ["--adaptive", "--atol", "1e-8"]
+    args: ["--adaptive"]
+    atol_equals_rtol: true
     label: "generalized-α ρ∞ = 0.5, adaptive"
     vary: rtol
     order: null

@@ -84,6 +84,8 @@ def make_run(tier, problems, integrators, problem, integrator, level, variant=No
     elif level.startswith("rtol"):
         rtol = float(t["rtol"][int(level[4:])])
         params["rtol"] = rtol
+        if spec.get("atol_equals_rtol"):  # adaptive steps: atol on the motion's scale (1 m, 1 m/s)
+            params["atol"] = rtol
     else:
         raise ValueError(f"bad level '{level}'")
     args = ["--problem", problem, "--integrator", spec["integrator"]]

@@ -113,8 +113,6 @@ Status SymmetricSolver::factor_impl(const PatternMatrix& A) {
                                    ", nnz = " + std::to_string(p.nnz()) +
                                    ") differs from the analyzed one (n = " + std::to_string(n_) +
                                    ", nnz = " + std::to_string(nnz_) + ")");
-  const auto cp = p.col_ptr();
-  const auto ri = p.row_idx();
   const auto val = A.values();
   if (const auto bad = non_finite_entry(A, /*lower_only=*/true)) return fail(Status::Recoverable, *bad);
   ++stats_.factorizations;
