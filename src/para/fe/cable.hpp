@@ -6,6 +6,9 @@
 /// With tension_only = false the same element is a bar that also carries compression: S = EA ε
 /// for every ε, and the formulas above hold in both signs (the geometric term (S/L0) I is then
 /// negative: a compressed bar softens transversely and can buckle). Local DOFs: [x₁, x₂].
+#include <algorithm>
+#include <cmath>
+
 #include "para/types.hpp"
 
 namespace para {
@@ -51,6 +54,43 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
     K->bottomLeftCorner<3, 3>() = -k;
   }
   return c;
+}
+
+/// The discrete gradient of the cable's energy Π = ½ EA L0 (ε⁺)² between two configurations a
+/// and b (Gonzalez 1996), for an energy-conserving step: with d_m = (d_a + d_b)/2,
+///   R₂ = −R₁ = (Q/L0²) d_m,   Q = (Π_b − Π_a)/(ε_b − ε_a)   (Π'(ε̄) = EA L0 ε̄⁺ where ε_b ≈ ε_a).
+/// ε = (|d|² − L0²)/(2L0²) is quadratic in x, so ε_b − ε_a = d_m·(d_b − d_a)/L0² and R·Δx = Π_b − Π_a
+/// exactly, also when the cable goes from slack to taut or back within the step (where the
+/// midpoint force of the trapezoidal rule gains or loses energy). R is along d_m: equal, opposite
+/// and collinear, so linear and angular momentum are kept. With tension_only = false the bar's
+/// Π = ½ EA L0 ε² in both signs. Writes R and, if non-null, K = ∂R/∂x_b (overwritten;
+///   ∂Q/∂ε_b = (Π'(ε_b) − Q)/(ε_b − ε_a), or ½ Π''(ε̄) where ε_b ≈ ε_a);
+/// returns Π_b − Π_a.
+inline double cable_discrete_gradient(const Vec3& x1a, const Vec3& x2a, const Vec3& x1b, const Vec3& x2b,
+                                      double EA, double L0, CableVec& R, CableMat* K,
+                                      bool tension_only = true) {
+  const double L02 = L0 * L0;
+  const Vec3 da = x2a - x1a, db = x2b - x1b, dm = 0.5 * (da + db);
+  const double ea = 0.5 * (da.squaredNorm() - L02) / L02, eb = 0.5 * (db.squaredNorm() - L02) / L02;
+  auto energy = [&](double e) { return (e > 0 || !tension_only) ? 0.5 * EA * L0 * e * e : 0.0; };
+  auto slope = [&](double e) { return (e > 0 || !tension_only) ? EA * L0 * e : 0.0; };
+  const double Pa = energy(ea), Pb = energy(eb), de = eb - ea, ebar = 0.5 * (ea + eb);
+  const bool secant = std::abs(de) > 1e-12 * std::max({std::abs(ea), std::abs(eb), 1e-300});
+  const double Q = secant ? (Pb - Pa) / de : slope(ebar);
+  const Vec3 f = (Q / L02) * dm;
+  R.head<3>() = -f;
+  R.tail<3>() = f;
+  if (K) {
+    const double dQ = secant ? (slope(eb) - Q) / de : ((ebar > 0 || !tension_only) ? 0.5 * EA * L0 : 0.0);
+    // ∂f/∂d_b = (dQ/L0²) d_m (∂ε_b/∂d_b)ᵀ + (Q/L0²) ½ I,  ∂ε_b/∂d_b = d_b/L0².
+    Mat3 k = (dQ / (L02 * L02)) * (dm * db.transpose());
+    k.diagonal().array() += 0.5 * Q / L02;
+    K->topLeftCorner<3, 3>() = k;
+    K->bottomRightCorner<3, 3>() = k;
+    K->topRightCorner<3, 3>() = -k;
+    K->bottomLeftCorner<3, 3>() = -k;
+  }
+  return Pb - Pa;
 }
 
 /// The cable with Kelvin–Voigt (strain-rate) damping and a tension cutoff on the total force

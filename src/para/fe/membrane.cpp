@@ -305,6 +305,53 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
   }
 }
 
+template <int NN>
+double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                  const std::array<Vec3, NN>& xa, const std::array<Vec3, NN>& xb,
+                                  MembraneVec<NN>& R, MembraneMat<NN>* K) {
+  R.setZero();
+  if (K) K->setZero();
+  std::array<Vec3, NN> xm;
+  for (int N = 0; N < NN; ++N) xm[N] = 0.5 * (xa[N] + xb[N]);
+  double energy_change = 0;
+  Eigen::Matrix<double, 3, 3 * NN> Bm, Bb;
+  Vec3 a1, a2, b1, b2, m1, m2, na, nb, nbar;
+  Mat3 Da, Db, Dbar;
+  for (const auto& p : g.stiffness) {
+    base_vectors<NN>(p.dH, xa, a1, a2);
+    base_vectors<NN>(p.dH, xb, b1, b2);
+    base_vectors<NN>(p.dH, xm, m1, m2);
+    const Vec3 ea = green_strain(p.A, a1, a2), eb = green_strain(p.A, b1, b2);
+    const Vec3 de = eb - ea, ebar = 0.5 * (ea + eb);
+    const double Wa = mat.evaluate(p.A_contra, ea, na, Da);
+    const double Wb = mat.evaluate(p.A_contra, eb, nb, Db);
+    mat.evaluate(p.A_contra, ebar, nbar, Dbar);
+    energy_change += p.w_sqrtA * (Wb - Wa);
+    // n_alg = n̄ + c Δe, c = (W_b − W_a − n̄·Δe)/|Δe|² (0 for a quadratic W; n̄ where Δe ≈ 0).
+    const double de2 = de.squaredNorm();
+    const double scale2 = std::max({ea.squaredNorm(), eb.squaredNorm(), 1e-30});
+    const bool secant = de2 > 1e-24 * scale2;
+    const double c = secant ? (Wb - Wa - nbar.dot(de)) / de2 : 0.0;
+    const Vec3 n_alg = nbar + c * de;
+    strain_variation<NN>(p.dH, m1, m2, Bm);
+    R.noalias() += p.w_sqrtA * (Bm.transpose() * n_alg);
+    if (K) {
+      // ∂n_alg/∂e_b = ½ D̄ + Δe ⊗ ∂c/∂e_b + c I,  ∂c/∂e_b = (n_b − ½ D̄ Δe − n̄ − 2 c Δe)/|Δe|²;
+      // ∂R/∂x_b = ∫ [B_mᵀ (∂n_alg/∂e_b) B_b + ½ G(n_alg)] √A dξ.
+      Mat3 dn = 0.5 * Dbar;
+      if (secant) {
+        const Vec3 dc = (nb - 0.5 * Dbar * de - nbar - 2 * c * de) / de2;
+        dn += de * dc.transpose();
+        dn.diagonal().array() += c;
+      }
+      strain_variation<NN>(p.dH, b1, b2, Bb);
+      K->noalias() += p.w_sqrtA * (Bm.transpose() * dn * Bb);
+      add_geometric_stiffness<NN>(p.dH, n_alg, 0.5 * p.w_sqrtA, *K);
+    }
+  }
+  return energy_change;
+}
+
 #define PARA_INSTANTIATE_MEMBRANE(NN)                                                                       \
   template struct MembraneGeometry<NN>;                                                                     \
   template double membrane_internal<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,               \
@@ -315,6 +362,9 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
                                                MembraneMat<NN>*, bool);                                     \
   template double membrane_energy<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,                 \
                                       const std::array<Vec3, NN>&);                                         \
+  template double membrane_discrete_gradient<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,      \
+                                                 const std::array<Vec3, NN>&, const std::array<Vec3, NN>&,  \
+                                                 MembraneVec<NN>&, MembraneMat<NN>*);                       \
   template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&);  \
   template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                              \
       const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                   \

@@ -110,6 +110,22 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
                                 MembraneMat<NN>* Kv, bool rate_term = true);
 
 /// Strain energy only.
+/// The discrete gradient of the strain energy Π between two configurations xa and xb, for an
+/// energy-conserving step (Gonzalez 1996; Simo & Tarnow 1992 for St Venant–Kirchhoff). At each
+/// stiffness point, with the Green strains e_a, e_b, ē = (e_a + e_b)/2, Δe = e_b − e_a:
+///   n_alg = n(ē) + [(W(e_b) − W(e_a) − n(ē)·Δe)/(Δe·Δe)] Δe     (n(ē) where Δe ≈ 0),
+///   R = ∫ B(x_m)ᵀ n_alg √A dξ,   x_m = (xa + xb)/2.
+/// The Green strain is quadratic in x, so Δe = B(x_m)(xb − xa) exactly and R·(xb − xa) =
+/// Π(xb) − Π(xa) for any law (with the element's quadrature), across its taut/wrinkled/slack
+/// boundaries too; for St Venant–Kirchhoff (W quadratic in e) the bracket is 0 and n_alg = n(ē).
+/// R is the gradient of an invariant energy evaluated at x_m with a symmetric n_alg, so
+/// Σ_N R_N = 0 and Σ_N x_m,N × R_N = 0 (linear and angular momentum). Writes R and, if non-null,
+/// K = ∂R/∂xb (overwritten; not symmetric); returns Π(xb) − Π(xa).
+template <int NN>
+double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
+                                  const std::array<Vec3, NN>& xa, const std::array<Vec3, NN>& xb,
+                                  MembraneVec<NN>& R, MembraneMat<NN>* K);
+
 template <int NN>
 double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                        const std::array<Vec3, NN>& x);
