@@ -165,8 +165,8 @@ class NewmarkStepper {
   /// where γ + δ ≠ ½ (Newmark γ > ½, first order). The first step from init() starts from the
   /// consistent a₀ = ü(t₀), not from the shifted one, and has the constants of a_n unshifted and
   /// a_{n+1} shifted: e_u = (β(1 + δ) − 1/6) h² Δā, e_v = (γ(1 + δ) − ½) h Δā (order 2 where
-  /// δ ≠ 0: the start-up error of generalized-α and HHT, which a first step of the largest size
-  /// would leave in v for the whole run). One residual evaluation per step (ā of the step's end;
+  /// δ ≠ 0: the start-up error of generalized-α and HHT, an O(h₀²) error in v that later steps
+  /// do not remove). One residual evaluation per step (ā of the step's end;
   /// that of its start is kept from the step before). docs/adaptive-steps.md §1.
   /// Ref: O. C. Zienkiewicz & Y. M. Xie (1991), Earthq. Eng. Struct. Dyn. 20, 871–887;
   ///      M. Arnold & O. Brüls (2007), Multibody Syst. Dyn. 18, 185–202.

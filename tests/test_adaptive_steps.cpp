@@ -286,7 +286,7 @@ TEST(AdaptiveSteps, PendulumWithAStiffCableKeepsTheErrorBoundedByTheTolerance) {
   // EA = 1e6 N: the axial mode at 1 000 rad/s. Its ringing, nanometres that the steps excite and
   // that the state's acceleration shows at ω² times that, enters the estimate at tight tolerances,
   // so the steps shrink more slowly than tol^(1/2) and the error falls only about as tol^(2/3)
-  // (measured: 0.6 to 0.75); it stays within 20 times the tolerance (docs/adaptive-steps.md §3).
+  // (measured: 0.65 to 0.85); it stays within 20 times the tolerance (docs/adaptive-steps.md §3).
   const std::vector<double> tols = {1e-4, 1e-5, 1e-6, 1e-7};
   for (const Scheme& sc : {schemes[0], schemes[1], schemes[2]}) {
     const std::vector<double> errors = pendulum_errors(1e6, sc, tols);

@@ -64,7 +64,9 @@ struct Law {
 const StVenantKirchhoff svk(1e9, 0.3, 1e-4);
 const TensionFieldMembrane tension_field(1e9, 0.3, 1e-4);
 
-/// Pairs of stretch states (a, b): within taut, taut to wrinkled, wrinkled to slack, slack to taut.
+/// Pairs of stretch states (a, b); b is drawn 30 % of the way towards the second stretches (and
+/// moved), which with the tension-field law takes the element from taut to slack, taut to
+/// wrinkled, wrinkled to slack and within the wrinkled state (counted below).
 const std::vector<std::array<double, 4>> stretch_pairs = {{1.02, 1.01, 1.03, 1.02},
                                                           {1.02, 1.01, 1.03, 0.97},
                                                           {1.02, 0.97, 0.98, 0.96},
@@ -75,6 +77,7 @@ template <int NN>
 void check_membrane(const Law& law) {
   const auto Y = reference_element<NN>();
   const auto g = MembraneGeometry<NN>::make(Y, "test element");
+  int state_changes = 0;
   for (const auto& st : stretch_pairs) {
     for (int trial = 0; trial < 4; ++trial) {
       const std::string what = law.name + " NN=" + std::to_string(NN) + " stretches " +
@@ -88,6 +91,9 @@ void check_membrane(const Law& law) {
         const auto t = deformed<NN>(Y, st[2], st[3], 0.02);
         for (int N = 0; N < NN; ++N) xb[N] = xa[N] + 0.3 * (t[N] - xa[N]) + Vec3(0.01, 0.02, -0.01);
       }
+      if (membrane_stress_state<NN>(g, *law.material, xa).law_state !=
+          membrane_stress_state<NN>(g, *law.material, xb).law_state)
+        ++state_changes;
       MembraneVec<NN> R, Ra, Rb;
       MembraneMat<NN> K;
       const double dPi = membrane_discrete_gradient<NN>(g, *law.material, xa, xb, R, &K);
@@ -126,6 +132,8 @@ void check_membrane(const Law& law) {
                                                                 << Kfd;
     }
   }
+  // The tension-field law's steps cross its taut / wrinkled / slack boundaries.
+  if (law.material == &tension_field) EXPECT_GE(state_changes, 8) << "NN=" << NN;
 }
 
 TEST(DiscreteGradient, MembraneKeepsTheEnergyBalanceAndMomentumWithAnExactJacobian) {
