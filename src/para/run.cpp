@@ -161,6 +161,14 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       window.pop_front();
     }
   };
+  // The cut-back budget: more than max_cuts_in_window rejected attempts (Newton cut-backs and
+  // error-test rejections alike) among the last cut_window attempts.
+  auto window_exhausted = [&] { return c.max_cuts_in_window > 0 && cuts_in_window > c.max_cuts_in_window; };
+  auto window_reason = [&](const char* what, double dt, const std::string& why) {
+    return std::string(what) + " too often: " + std::to_string(cuts_in_window) + " of the last " +
+           std::to_string(window.size()) + " attempts rejected (more than " +
+           std::to_string(c.max_cuts_in_window) + ") at t = " + fmt(s.t) + " (dt = " + fmt(dt) + "): " + why;
+  };
   auto cancel = [&] {
     sum.status = Status::Fatal;
     sum.cancelled = true;
@@ -294,12 +302,9 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
         const std::string why = "the local error test failed (E = " + fmt(error) + ")";
         // Not bounded by max_cuts (the controller's retries shrink the step by a factor each, and
         // min_dt and the window bound them); a Newton failure still is.
-        if (c.max_cuts_in_window > 0 && cuts_in_window > c.max_cuts_in_window) {
+        if (window_exhausted()) {
           sum.status = Status::Recoverable;
-          sum.reason = "step rejected too often: " + std::to_string(cuts_in_window) + " of the last " +
-                       std::to_string(window.size()) + " attempts rejected (more than " +
-                       std::to_string(c.max_cuts_in_window) + ") at t = " + fmt(s.t) +
-                       " (dt = " + fmt(h_try) + "): " + why;
+          sum.reason = window_reason("step rejected", h_try, why);
           break;
         }
         if (f * h_try < min_dt * (1 - 1e-12)) {
@@ -330,13 +335,10 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
                      " cuts in a row (dt = " + fmt(h_try) + "): " + r.note;
         break;
       }
-      if (c.max_cuts_in_window > 0 && cuts_in_window > c.max_cuts_in_window) {
+      if (window_exhausted()) {
         sum.status = Status::Recoverable;
         sum.unstable = r.nonfinite;
-        sum.reason = "step cut too often: " + std::to_string(cuts_in_window) + " of the last " +
-                     std::to_string(window.size()) + " attempts rejected (more than " +
-                     std::to_string(c.max_cuts_in_window) + ") at t = " + fmt(s.t) + " (dt = " + fmt(h_try) +
-                     "): " + r.note;
+        sum.reason = window_reason("step cut", h_try, r.note);
         break;
       }
       if (0.5 * h_try < min_dt * (1 - 1e-12)) {
