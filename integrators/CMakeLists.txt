@@ -6,6 +6,7 @@ add_library(para_integrators
   newmark_system.cpp
   newmark.cpp
   generalized_alpha.cpp
+  energy_momentum.cpp
   central_difference.cpp
   static_equilibrium.cpp
   spectral.cpp

@@ -1,6 +1,7 @@
 #include "register.hpp"
 
 #include "central_difference.hpp"
+#include "energy_momentum.hpp"
 #include "generalized_alpha.hpp"
 #include "gsl_reference.hpp"
 #include "newmark.hpp"
@@ -15,8 +16,9 @@ namespace para {
 
 namespace {
 
-/// Parameters shared by the implicit integrators: linear solver and Newton options.
-std::vector<ParamSpec> implicit_specs() {
+/// Parameters shared by the implicit integrators: linear solver and Newton options (Newton's
+/// initial guess defaults to `predictor`).
+std::vector<ParamSpec> implicit_specs(const std::string& predictor = "acceleration") {
   const NewtonOptions d;
   return {
       ParamSpec::choice("nonlinear", {"newton", "kinsol"}, "newton",
@@ -50,14 +52,15 @@ std::vector<ParamSpec> implicit_specs() {
       ParamSpec::real("length_floor", NewmarkSystem::Options{}.length_floor, 0, 1e6,
                       "floor of the Newton length scale x_scale = max(|u|, dt|v|, dt^2|a|, length_floor) (m)")
           .open_min(),
-      ParamSpec::choice("predictor", {"acceleration", "velocity", "displacement"}, "acceleration",
+      ParamSpec::choice("predictor", {"acceleration", "velocity", "displacement"}, predictor,
                         "Newton's initial guess of u_{n+1}: u + dt v + dt^2/2 a (acceleration), u + dt v "
                         "(velocity) or u (displacement); see newmark_system.hpp"),
   };
 }
 
-std::vector<ParamSpec> with_implicit(std::vector<ParamSpec> own) {
-  for (auto& p : implicit_specs()) own.push_back(std::move(p));
+std::vector<ParamSpec> with_implicit(std::vector<ParamSpec> own,
+                                     const std::string& predictor = "acceleration") {
+  for (auto& p : implicit_specs(predictor)) own.push_back(std::move(p));
   return own;
 }
 
@@ -170,6 +173,24 @@ void register_integrators(Registry<Integrator>& reg) {
                                      "rho_inf) = -alpha_HHT in [0, 1/3]")}),
       [](const ResolvedParams& r) { return make_generalized_alpha(r, GeneralizedAlpha::Variant::Hht); },
       "HHT-alpha: the alpha_m = 0 preset of generalized-alpha, parameterised by rho_inf");
+
+  reg.add(
+      // Newton from u_n by default: with the tension-field law the discrete gradient's secant
+      // bends sharply where a step's strains cross the taut/wrinkled boundary, and from the
+      // extrapolated guess Newton cycled there on the cross opening (t = 4 ms, down to dt =
+      // 1.2e-5 s), where from u_n it opens the canopy; u_n was also the cheaper start on the
+      // parafoil and ring-slot smoke runs (0.78 against 1.3 s, 6.0 against 10.5 s).
+      "energy_momentum", with_implicit({}, "displacement"),
+      [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+        ImplicitParts parts = implicit_parts(r);
+        EnergyMomentum::Params p;
+        p.load_stiffness = parts.load_stiffness;
+        p.length_floor = parts.length_floor;
+        p.predictor = parts.predictor;
+        return std::make_unique<EnergyMomentum>(p, std::move(parts.solver), std::move(parts.settings));
+      },
+      "energy-momentum scheme: midpoint rule with the elastic force as a discrete gradient, exact "
+      "energy balance and momenta (docs/energy-momentum.md)");
 
   reg.add(
       "central_difference",

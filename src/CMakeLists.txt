@@ -9,6 +9,7 @@
 # keeps them from the FE code and the file formats.
 add_library(para_base
   para/sparse/sparsity.cpp
+  para/model.cpp
   para/linear_model.cpp
   para/integrator.cpp
   para/energy_ledger.cpp

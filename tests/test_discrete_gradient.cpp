@@ -133,7 +133,9 @@ void check_membrane(const Law& law) {
     }
   }
   // The tension-field law's steps cross its taut / wrinkled / slack boundaries.
-  if (law.material == &tension_field) EXPECT_GE(state_changes, 8) << "NN=" << NN;
+  if (law.material == &tension_field) {
+    EXPECT_GE(state_changes, 8) << "NN=" << NN;
+  }
 }
 
 TEST(DiscreteGradient, MembraneKeepsTheEnergyBalanceAndMomentumWithAnExactJacobian) {
@@ -194,7 +196,9 @@ TEST(DiscreteGradient, CableKeepsTheBalanceAcrossTheSlackTautSwitch) {
       EXPECT_NEAR(R.dot(dx), Pb - Pa, 1e-10 * std::max({Pa, Pb, 1e-12})) << what;
       // Where the cable switches between slack and taut, the trapezoidal force misses it.
       const bool switches = tension_only && (c.la < L0) != (c.lb < L0);
-      if (switches) EXPECT_GT(std::abs(0.5 * (Ra + Rb).dot(dx) - (Pb - Pa)), 1e-3 * std::max(Pa, Pb)) << what;
+      if (switches) {
+        EXPECT_GT(std::abs(0.5 * (Ra + Rb).dot(dx) - (Pb - Pa)), 1e-3 * std::max(Pa, Pb)) << what;
+      }
       // Momentum: equal and opposite, along the mean chord.
       const Vec3 f = R.tail<3>();
       EXPECT_LT((R.head<3>() + f).norm(), 1e-14 * (f.norm() + 1));
@@ -213,10 +217,11 @@ TEST(DiscreteGradient, CableKeepsTheBalanceAcrossTheSlackTautSwitch) {
         Kfd.col(j) = (Rp - Rm) / (2 * h);
       }
       const double kscale = Kfd.cwiseAbs().maxCoeff() + 1e-300;
-      if (Kfd.cwiseAbs().maxCoeff() > 0 || K.cwiseAbs().maxCoeff() > 0)
+      if (Kfd.cwiseAbs().maxCoeff() > 0 || K.cwiseAbs().maxCoeff() > 0) {
         EXPECT_LT((K - Kfd).cwiseAbs().maxCoeff(), 1e-5 * kscale) << what << "\nK =\n"
                                                                   << K << "\nFD =\n"
                                                                   << Kfd;
+      }
     }
   }
   // As b → a the discrete gradient is the internal force at a.

@@ -160,6 +160,9 @@ class CountingIntegrator final : public Integrator {
   double stable_step() const override { return inner_.stable_step(); }
   IntegratorState save_state() const override { return inner_.save_state(); }
   void load_state(const IntegratorState& saved) override { inner_.load_state(saved); }
+  bool step_works(const State& before, const State& after, StepWorks& w) const override {
+    return inner_.step_works(before, after, w);
+  }
   bool has_local_error() const override { return inner_.has_local_error(); }
   void local_error(const State& before, const State& after, LocalError& e) const override {
     inner_.local_error(before, after, e);

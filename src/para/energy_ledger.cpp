@@ -29,9 +29,18 @@ void EnergyLedger::resume(const Model& model, const State& s, const Sums& sums) 
   started_ = true;
 }
 
-void EnergyLedger::update(const Model& model, const State& s) {
+void EnergyLedger::update(const Model& model, const State& s, const StepWorks* exact) {
   std::swap(prev_, now_);
   model.energy_parts(s.t, s.u, s.v, now_);
+  if (exact) {
+    w_ext_ += exact->ext;
+    w_drag_ += exact->drag;
+    w_damp_ += exact->damp;
+    w_act_ += exact->act;
+    u_prev_ = s.u;
+    update_scale();
+    return;
+  }
   const auto du = s.u - u_prev_;
   w_ext_ += 0.5 * (prev_.f_ext + now_.f_ext).dot(du);
   w_drag_ += 0.5 * (prev_.f_drag + now_.f_drag).dot(du);

@@ -12,6 +12,8 @@
 ///   (0 while all are 0). The scale is the largest energy or work the run has seen, so it never
 ///   vanishes once the motion has started: divided by the instantaneous values instead, a correct
 ///   pendulum run reported 0.83 at its turning points, where KE and W_ext pass through zero.
+/// A scheme with works of its own (Integrator::step_works: the energy–momentum scheme's forces at
+/// the step's midpoint times Δu) has them summed instead, so that its exact balance shows.
 /// The balance measures what an integrator adds (> 0) or removes (< 0) that the physics does
 /// not: zero to round-off for the trapezoidal rule on a linear undamped model. The energy
 /// parts come from Model::energy_parts at each accepted (t, u, v).
@@ -24,8 +26,10 @@ class EnergyLedger {
  public:
   /// Starts the ledger at the initial state (all works zero). Sizes the work vectors.
   void start(const Model& model, const State& s);
-  /// Adds the works of the step from the previous accepted state to `s`. No allocation.
-  void update(const Model& model, const State& s);
+  /// Adds the works of the step from the previous accepted state to `s`: the trapezoidal rule
+  /// above, or, if `exact` is given, the scheme's own works of the step (Integrator::step_works;
+  /// a discrete-gradient scheme). No allocation.
+  void update(const Model& model, const State& s, const StepWorks* exact = nullptr);
 
   double kinetic() const { return now_.kinetic; }  ///< KE (J)
   double strain() const { return now_.strain(); }  ///< SE (J)

@@ -115,6 +115,13 @@ class Integrator {
   /// checkpoint's a put back into the state, with what save_state() returned then. Throws
   /// InputError naming the entry if one is missing or has the wrong size.
   virtual void load_state(const IntegratorState& saved) { (void)saved; }
+  /// The works of the step just taken from `before` to `after` as the scheme applies the forces
+  /// (a discrete-gradient scheme: exact, EnergyLedger::update takes them); false: the scheme has
+  /// none of its own and the ledger integrates the powers by the trapezoidal rule.
+  virtual bool step_works(const State& before, const State& after, StepWorks& w) const {
+    (void)before, (void)after, (void)w;
+    return false;
+  }
   /// Whether local_error() gives an estimate (then the run loop can control the step by it).
   virtual bool has_local_error() const { return false; }
   /// The local error of the step just taken from `before` to `after` (an Ok step; the run loop

@@ -39,6 +39,25 @@ struct EnergyParts {
   double strain() const { return strain_membrane + strain_cable; }
 };
 
+/// One step of a discrete-gradient (energy–momentum) scheme, from (t_a, u_a) to (t_a + h, u_b)
+/// (docs/energy-momentum.md §1).
+struct DiscreteStep {
+  double t_a = 0;
+  double h = 0;              ///< > 0
+  const Vec* u_a = nullptr;  ///< free DOFs at t_a
+};
+
+/// The work each force does over one step as a discrete-gradient scheme applies it (J), on the
+/// free DOFs: the force at the step's midpoint times Δu = u_b − u_a; `act` is what cut-length
+/// schedules and moving supports put into the strain energy. With these the ledger's balance is
+/// Δu·r̄ (the step residual, zero to Newton's tolerance) for a discrete gradient.
+struct StepWorks {
+  double ext = 0;   ///< pressure, gravity and nodal loads
+  double drag = 0;  ///< ≤ 0
+  double damp = 0;  ///< ≥ 0 (removed by η M v and Kelvin–Voigt damping)
+  double act = 0;   ///< cut lengths and moving supports
+};
+
 class Model {
  public:
   virtual ~Model() = default;
@@ -76,6 +95,17 @@ class Model {
     c.c_v = 0;
     return jacobian(t, u, zero, zero, c, *J);
   }
+  /// The residual of a discrete-gradient step (docs/energy-momentum.md §1):
+  ///   r̄ = M a + R̄(u_a, u_b) + F_damp(t_m, u_m, v) − F_drag(u_m, v) − F_p(t_m, u_m) − F_g − F_nodal(t_m),
+  /// t_m = t_a + h/2, u_m = (u_a + u_b)/2, with R̄ a discrete gradient of the strain energy,
+  /// R̄·(u_b − u_a) = Π(u_b) − Π(u_a) (at the cut lengths of t_m), and v, a the step's velocity
+  /// and acceleration as the scheme defines them (the midpoint rule: v = (u_b − u_a)/h).
+  ///   J = c.c_u ∂r̄/∂u_b + c.c_v ∂r̄/∂v + c.c_a M   (the midpoint terms give ½ c.c_u ∂/∂u).
+  /// r and J are written if non-null; `works` (if non-null) gets the step's StepWorks.
+  /// The default is the implicit midpoint rule, R̄ = R(u_m): a discrete gradient for energies
+  /// quadratic in u (linear models), not for others.
+  virtual Status discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a,
+                               JacobianCoeffs c, Vec* r, PatternMatrix* J, StepWorks* works) const;
   /// Energy parts at (t, u, v) for the §9 ledger (vectors are resized on first use only).
   virtual void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const = 0;
   /// What unknown `dof` is, for messages ("node 12 z"; the default: "DOF 7").

@@ -370,7 +370,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
       }
     }
     if (c.energy) {
-      ledger.update(model, s);
+      StepWorks works;
+      ledger.update(model, s, integ.step_works(saved, s, works) ? &works : nullptr);
       sum.max_energy_error = std::max(sum.max_energy_error, ledger.energy_error());
       if (std::string why = blew_up(); !why.empty()) {
         sum.status = Status::Fatal;

@@ -4,5 +4,5 @@
 study: energy_error
 title: "Energy error"
 problems: [sdof, pendulum, cross, parafoil, ringslot]
-integrators: [newmark_0.5, newmark_0.6, genalpha_0, genalpha_0.5, genalpha_0.8, hht_0.8, central, ida_o2, ida_o5, genalpha_0_adaptive, genalpha_0.5_adaptive]
+integrators: [newmark_0.5, newmark_0.6, genalpha_0, genalpha_0.5, genalpha_0.8, hht_0.8, energy_momentum, central, ida_o2, ida_o5, genalpha_0_adaptive, genalpha_0.5_adaptive]
 level: 1

@@ -84,6 +84,12 @@ integrators:
     label: "HHT ρ∞ = 0.8"
     vary: dt
     order: 2
+  energy_momentum:
+    integrator: energy_momentum
+    params: {}
+    label: "energy–momentum (discrete gradient)"
+    vary: dt
+    order: 2
   central:
     integrator: central_difference
     params: {safety: 0.9, dt_policy: cap}

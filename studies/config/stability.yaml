@@ -10,7 +10,7 @@
 study: stability
 title: "Stability: the largest step that completes the window"
 problems: [pendulum, taut_string, cross, parafoil, ringslot]
-integrators: [newmark_0.5, newmark_0.6, genalpha_0, genalpha_0.5, genalpha_0.8, hht_0.8, central]
+integrators: [newmark_0.5, newmark_0.6, genalpha_0, genalpha_0.5, genalpha_0.8, hht_0.8, energy_momentum, central]
 integrator_params:
   central: {dt_policy: free}
 labels:

@@ -153,7 +153,7 @@ class Config(unittest.TestCase):
                 runs = C.study_runs(study, tier) if study != "stability" else {}
                 if study == "stability":
                     searches = C.stability_searches(tier)
-                    self.assertEqual(len(searches), 35)
+                    self.assertEqual(len(searches), 40)  # 5 problems × 8 integrators
                     for key, srch in searches.items():
                         self.assertEqual(key, srch.key)
                         self.assertNotIn("--dt", srch.args)  # the search sets it

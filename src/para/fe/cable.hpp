@@ -58,13 +58,14 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
 
 /// The discrete gradient of the cable's energy Π = ½ EA L0 (ε⁺)² between two configurations a
 /// and b (Gonzalez 1996), for an energy-conserving step: with d_m = (d_a + d_b)/2,
-///   R₂ = −R₁ = (Q/L0²) d_m,   Q = (Π_b − Π_a)/(ε_b − ε_a)   (Π'(ε̄) = EA L0 ε̄⁺ where ε_b ≈ ε_a).
+///   R₂ = −R₁ = (Q/L0²) d_m,   Q = (Π_b − Π_a)/(ε_b − ε_a)
+/// across the slack/taut switch, and on one branch Π'(ε̄) = EA L0 ε̄⁺, which is that quotient exactly.
 /// ε = (|d|² − L0²)/(2L0²) is quadratic in x, so ε_b − ε_a = d_m·(d_b − d_a)/L0² and R·Δx = Π_b − Π_a
 /// exactly, also when the cable goes from slack to taut or back within the step (where the
 /// midpoint force of the trapezoidal rule gains or loses energy). R is along d_m: equal, opposite
 /// and collinear, so linear and angular momentum are kept. With tension_only = false the bar's
 /// Π = ½ EA L0 ε² in both signs. Writes R and, if non-null, K = ∂R/∂x_b (overwritten;
-///   ∂Q/∂ε_b = (Π'(ε_b) − Q)/(ε_b − ε_a), or ½ Π''(ε̄) where ε_b ≈ ε_a);
+///   ∂Q/∂ε_b = (Π'(ε_b) − Q)/(ε_b − ε_a) across the switch, ½ Π''(ε̄) on one branch);
 /// returns Π_b − Π_a.
 inline double cable_discrete_gradient(const Vec3& x1a, const Vec3& x2a, const Vec3& x1b, const Vec3& x2b,
                                       double EA, double L0, CableVec& R, CableMat* K,
@@ -75,7 +76,9 @@ inline double cable_discrete_gradient(const Vec3& x1a, const Vec3& x2a, const Ve
   auto energy = [&](double e) { return (e > 0 || !tension_only) ? 0.5 * EA * L0 * e * e : 0.0; };
   auto slope = [&](double e) { return (e > 0 || !tension_only) ? EA * L0 * e : 0.0; };
   const double Pa = energy(ea), Pb = energy(eb), de = eb - ea, ebar = 0.5 * (ea + eb);
-  const bool secant = std::abs(de) > 1e-12 * std::max({std::abs(ea), std::abs(eb), 1e-300});
+  // The secant only across the slack/taut switch: on one branch Π is quadratic (or 0) and the
+  // secant is Π'(ε̄) exactly, which the quotient would return with the round-off ε Π/|Δε|.
+  const bool secant = tension_only && (ea > 0) != (eb > 0);
   const double Q = secant ? (Pb - Pa) / de : slope(ebar);
   const Vec3 f = (Q / L02) * dm;
   R.head<3>() = -f;

@@ -23,6 +23,13 @@ class MembraneMaterial {
     (void)A_contra, (void)e;
     return -1;
   }
+  /// Whether W is one quadratic form of e on the whole segment from e_a to e_b: then the discrete
+  /// gradient is n((e_a + e_b)/2) exactly (membrane_discrete_gradient skips its secant
+  /// correction, which there is zero plus round-off divided by |e_b − e_a|²).
+  virtual bool quadratic_between(const Mat2& A_contra, const Vec3& ea, const Vec3& eb) const {
+    (void)A_contra, (void)ea, (void)eb;
+    return false;
+  }
 };
 
 /// St Venant–Kirchhoff plane stress, integrated through the thickness h:
@@ -35,6 +42,7 @@ class StVenantKirchhoff final : public MembraneMaterial {
                     std::string_view where = "membrane material");
   std::string_view name() const override { return "stvk"; }
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
+  bool quadratic_between(const Mat2&, const Vec3&, const Vec3&) const override { return true; }
   /// The tangent D(A^αβ) in Voigt form (constant for this law).
   Mat3 tangent(const Mat2& A_contra) const;
   double youngs_modulus() const { return E_; }
@@ -76,6 +84,12 @@ class TensionFieldMembrane final : public MembraneMaterial {
   State state(const Mat2& A_contra, const Vec3& e) const;
   int state_code(const Mat2& A_contra, const Vec3& e) const override {
     return static_cast<int>(state(A_contra, e));
+  }
+  /// Both ends taut, or both slack: the taut set (both principal stresses > 0) and the slack set
+  /// (E1 ≤ 0) are convex cones on which W is W_SVK, resp. ρ W_SVK.
+  bool quadratic_between(const Mat2& A_contra, const Vec3& ea, const Vec3& eb) const override {
+    const State a = state(A_contra, ea);
+    return a != State::wrinkled && a == state(A_contra, eb);
   }
   double residual_stiffness() const { return rho_; }
   const StVenantKirchhoff& taut_law() const { return svk_; }

@@ -327,10 +327,13 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
     const double Wb = mat.evaluate(p.A_contra, eb, nb, Db);
     mat.evaluate(p.A_contra, ebar, nbar, Dbar);
     energy_change += p.w_sqrtA * (Wb - Wa);
-    // n_alg = n̄ + c Δe, c = (W_b − W_a − n̄·Δe)/|Δe|² (0 for a quadratic W; n̄ where Δe ≈ 0).
+    // n_alg = n̄ + c Δe, c = (W_b − W_a − n̄·Δe)/|Δe|²: 0 where W is quadratic between the ends;
+    // elsewhere c carries the round-off ε W/|Δe|² (and ∂c/∂e_b ε W/|Δe|³), so below
+    // |Δe| = 1e-4 |e| (≈ ε^¼, where the O(|Δe|³) energy error of n̄ alone and that round-off are
+    // both ≈ 1e-12 W) the step takes n̄.
     const double de2 = de.squaredNorm();
     const double scale2 = std::max({ea.squaredNorm(), eb.squaredNorm(), 1e-30});
-    const bool secant = de2 > 1e-24 * scale2;
+    const bool secant = de2 > 1e-8 * scale2 && !mat.quadratic_between(p.A_contra, ea, eb);
     const double c = secant ? (Wb - Wa - nbar.dot(de)) / de2 : 0.0;
     const Vec3 n_alg = nbar + c * de;
     strain_variation<NN>(p.dH, m1, m2, Bm);

@@ -727,11 +727,46 @@ void StructuralModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyP
   (void)assemble(t, u, v, v, out);
 }
 
+Status StructuralModel::discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a,
+                                      JacobianCoeffs c, Vec* r, PatternMatrix* J, StepWorks* works) const {
+  const double t_b = step.t_a + step.h, t_m = step.t_a + 0.5 * step.h;
+  positions(step.t_a, *step.u_a, dg_xa_);
+  dg_support_a_ = prescribed_;
+  positions(t_b, u_b, dg_xb_);
+  dg_support_velocity_ = (prescribed_ - dg_support_a_) / step.h;
+  dg_um_ = 0.5 * (*step.u_a + u_b);
+  DiscreteGradient dg;
+  dg.c_b = c.c_u;
+  dg.works = works != nullptr;
+  dg.t_a = step.t_a;
+  dg.t_b = t_b;
+  c.c_u *= 0.5;  // the midpoint terms: ∂u_m/∂u_b = ½
+  Outputs out;
+  out.dg = &dg;
+  out.r = r;
+  out.c = &c;
+  out.J = J;
+  out.e = works ? &dg_parts_ : nullptr;
+  const Status status = assemble(t_m, dg_um_, v, a, out);
+  if (works) {
+    const Vec du = u_b - *step.u_a;
+    works->ext = dg_parts_.f_ext.dot(du);
+    works->drag = dg_parts_.f_drag.dot(du);
+    works->damp = dg_parts_.f_damp.dot(du);
+    works->act = dg.w_act;
+  }
+  return status;
+}
+
 Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec& a,
                                  const Outputs& out) const {
   const Scene& s = scene_;
   const int n = n_dofs();
   positions(t, u, x_);
+  if (out.dg) {  // the chord's midpoint, and the supports' mean velocity over the step
+    x_ = 0.5 * (dg_xa_ + dg_xb_);
+    if (!s.prescribed.empty()) prescribed_velocity_ = dg_support_velocity_;
+  }
   // static_residual passes the model's own zero vector: the state is at rest, the moving supports
   // included (no drag or damping from their velocity); the next positions() refills it.
   if (&v == &at_rest_ && !s.prescribed.empty()) prescribed_velocity_.setZero();
@@ -804,7 +839,44 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
     CableResponse resp;
     bool carries_force = false;
-    if (lambda > 0) {
+    if (out.dg) {  // discrete gradient at L0(t_m), Kelvin–Voigt force at (x_m, v)
+      const Vec3 x1a = dg_xa_.col(c.nodes[0]), x2a = dg_xa_.col(c.nodes[1]);
+      const Vec3 x1b = dg_xb_.col(c.nodes[0]), x2b = dg_xb_.col(c.nodes[1]);
+      cable_discrete_gradient(x1a, x2a, x1b, x2b, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr,
+                              prop.tension_only);
+      carries_force = true;
+      if (cable_K) K *= out.dg->c_b;
+      if (out.dg->works) {
+        if (c.schedule >= 0) {  // what the cut-length change puts in: Π(L0_b) − Π(L0_m) at x_b, …
+          const TimeFunction& f = s.schedules[static_cast<std::size_t>(c.schedule)];
+          const double L0a = c.cut_length * f(out.dg->t_a), L0b = c.cut_length * f(out.dg->t_b);
+          CableVec Rw;
+          auto Pi = [&](const Vec3& p, const Vec3& q, double L) {
+            return cable_internal(p, q, prop.axial_stiffness, L, Rw, nullptr, prop.tension_only).energy;
+          };
+          out.dg->w_act += Pi(x1b, x2b, L0b) - Pi(x1b, x2b, L0) + Pi(x1a, x2a, L0) - Pi(x1a, x2a, L0a);
+        }
+        for (int k = 0; k < 6;
+             ++k)  // R̄ at prescribed components times their motion (elastic: before damping)
+          if (dofs[k] < 0) {
+            const int node = c.nodes[k / 3], i = k % 3;
+            out.dg->w_act += R[k] * (dg_xb_(i, node) - dg_xa_(i, node));
+          }
+      }
+      if (lambda > 0) {
+        CableVec R_total, R_el;
+        CableMat Ku, Kel;
+        cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0,
+                              lambda, R_total, damp, cable_K ? &Ku : nullptr, cable_K ? &Kv : nullptr,
+                              out.J && out.c->load_stiffness, prop.tension_only);
+        R += damp;
+        if (cable_K) {
+          cable_internal(x1, x2, prop.axial_stiffness, L0, R_el, &Kel, prop.tension_only);
+          K.noalias() += out.c->c_u * (Ku - Kel) + out.c->c_v * Kv;
+        }
+        if (out.e) add_local(out.e->f_damp, dofs, damp);
+      }
+    } else if (lambda > 0) {
       const DampedCableResponse d = cable_internal_damped(
           x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0, lambda, R, damp,
           cable_K ? &K : nullptr, cable_K ? &Kv : nullptr, out.J && out.c->load_stiffness, prop.tension_only);
@@ -821,7 +893,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     }
     if (out.r) add_local(*out.r, dofs, R);
     if (cable_K && carries_force) out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K);
-    if (out.e) {
+    if (out.e && !out.dg) {
       out.e->strain_cable += resp.energy;
       out.e->cut_length[k] = L0;
       out.e->dPi_dL0[k] = resp.dPi_dL0;
@@ -849,7 +921,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     }
   }
 
-  if (out.e) {  // the work of moving supports: ∂Π/∂u_p and u_p (EnergyLedger's W_act)
+  if (out.e && !out.dg) {  // the work of moving supports: ∂Π/∂u_p and u_p (EnergyLedger's W_act)
     EnergyParts& e = *out.e;
     e.support_displacement.resize(static_cast<Eigen::Index>(s.prescribed.size()));
     for (std::size_t k = 0; k < s.prescribed.size(); ++k)
@@ -907,6 +979,31 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     const auto x = gather_nodes<NN>(x_, set.nodes[e]);
     double energy = 0;
+    if (out.dg) {  // discrete gradient between the step's ends, Kelvin–Voigt force at (x_m, v)
+      const auto xa = gather_nodes<NN>(dg_xa_, set.nodes[e]), xb = gather_nodes<NN>(dg_xb_, set.nodes[e]);
+      membrane_discrete_gradient<NN>(set.geometry[e], *set.material[e], xa, xb, R, need_K ? &K : nullptr);
+      if (need_K) K *= out.dg->c_b;
+      if (out.dg->works)  // R̄ at prescribed components times their motion (elastic: before damping)
+        for (int k = 0; k < 3 * NN; ++k)
+          if (set.dofs[e][k] < 0) out.dg->w_act += R[k] * (xb[k / 3][k % 3] - xa[k / 3][k % 3]);
+      if (lambda > 0) {
+        for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(set.nodes[e][N]);
+        MembraneVec<NN> R_total, R_el;
+        MembraneMat<NN> Ku, Kel;
+        membrane_internal_damped<NN>(set.geometry[e], *set.material[e], x, ve, lambda, R_total, damp,
+                                     need_K ? &Ku : nullptr, need_K ? &Kv : nullptr,
+                                     out.J && out.c->load_stiffness);
+        R += damp;
+        if (need_K) {
+          membrane_internal<NN>(set.geometry[e], *set.material[e], x, R_el, &Kel);
+          K.noalias() += out.c->c_u * (Ku - Kel) + out.c->c_v * Kv;
+        }
+        if (out.e) add_local(out.e->f_damp, set.dofs[e], damp);
+      }
+      if (out.r) add_local(*out.r, set.dofs[e], R);
+      if (need_K) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K);
+      continue;
+    }
     if (lambda > 0) {  // Kelvin–Voigt (docs/formulation.md §6)
       for (int N = 0; N < NN; ++N) ve.template segment<3>(3 * N) = vel_.col(set.nodes[e][N]);
       energy = membrane_internal_damped<NN>(set.geometry[e], *set.material[e], x, ve, lambda, R, damp,

@@ -49,6 +49,15 @@ class StructuralModel final : public Model {
   Status static_residual(double t, double load_factor, const Vec& u, JacobianCoeffs c, Vec& g,
                          PatternMatrix* J) const override;
   void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
+  /// The discrete-gradient step of Model::discrete_step (docs/energy-momentum.md §2): R̄ from
+  /// membrane_discrete_gradient and cable_discrete_gradient between the nodal positions x_a, x_b
+  /// of the step's ends (prescribed components at t_a and t_b) at the cut lengths of t_m; every
+  /// other term at x_m = (x_a + x_b)/2, with the supports' velocity (x_p,b − x_p,a)/h; the
+  /// Kelvin–Voigt force as R_damp of the damped kernels at (x_m, v). J exact (∂R̄/∂x_b, ½ the
+  /// load and drag stiffness, ½ ∂R_damp/∂x). works.act = Σ_cables [Π(x_b, L0_b) − Π(x_b, L0_m)
+  /// + Π(x_a, L0_m) − Π(x_a, L0_a)] + Σ R̄·Δx at the prescribed components.
+  Status discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a, JacobianCoeffs c,
+                       Vec* r, PatternMatrix* J, StepWorks* works) const override;
   /// "node N x|y|z" (N: the scene's node index).
   std::string dof_name(int dof) const override;
   std::vector<double> schedule_breakpoints() const override;
@@ -111,7 +120,15 @@ class StructuralModel final : public Model {
     int local;    ///< index within its MembraneSet
     int group;
   };
+  /// A discrete-gradient step's ends (discrete_step): positions in dg_xa_, dg_xb_.
+  struct DiscreteGradient {
+    double c_b = 0;      ///< coefficient of ∂R̄/∂u_b in J
+    bool works = false;  ///< accumulate w_act (cut lengths, moving supports)
+    double t_a = 0, t_b = 0;
+    mutable double w_act = 0;
+  };
   struct Outputs {
+    const DiscreteGradient* dg = nullptr;  ///< elastic forces as discrete gradients (x_ is x_m)
     Vec* r = nullptr;
     const JacobianCoeffs* c = nullptr;
     PatternMatrix* J = nullptr;
@@ -169,6 +186,9 @@ class StructuralModel final : public Model {
   // Work buffers (sized at set-up; a model serves one caller at a time).
   mutable Eigen::Matrix3Xd x_, vel_, acc_;
   mutable Vec work_, schedule_values_, pressure_values_, at_rest_;
+  mutable Eigen::Matrix3Xd dg_xa_, dg_xb_, dg_support_a_, dg_support_velocity_;  ///< discrete_step
+  mutable Vec dg_um_;
+  mutable EnergyParts dg_parts_;
 };
 
 }  // namespace para

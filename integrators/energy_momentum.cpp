@@ -1,0 +1,175 @@
+#include "energy_momentum.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "para/params.hpp"
+
+namespace para {
+
+void EnergyMomentumSystem::bind(const Model& model, const State& s, NewmarkSystem::Options o) {
+  if (!(std::isfinite(o.length_floor) && o.length_floor > 0))
+    throw InputError("energy-momentum system: length_floor must be > 0");
+  model_ = &model;
+  o_ = o;
+  jc_ = {};
+  jc_.load_stiffness = o.load_stiffness;
+  Vec m;
+  model.lumped_mass(m);
+  m_max_ = m.size() ? m.maxCoeff() : 0.0;
+  EnergyParts e;
+  model.energy_parts(s.t, s.u, s.v, e);
+  f_ref_ = e.f_ext.size() ? e.f_ext.lpNorm<Eigen::Infinity>() : 0.0;
+  const int n = model.n_dofs();
+  for (Vec* w : {&u_n_, &v_n_, &a_n_, &x0_, &g0_, &v_m_, &a_m_, &work_v_, &work_a_}) w->setZero(n);
+  g0_fresh_ = false;
+}
+
+Status EnergyMomentumSystem::begin_step(const State& s, double h) {
+  h_ = h;
+  u_n_ = s.u;
+  v_n_ = s.v;
+  a_n_ = s.a;
+  step_ = {s.t, h, &u_n_};
+  jc_.c_u = 1;
+  jc_.c_v = 1 / h;
+  jc_.c_a = 2 / (h * h);
+  x_scale_ = std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
+                       h * h * s.a.lpNorm<Eigen::Infinity>(), o_.length_floor});
+  switch (o_.predictor) {
+    case NewmarkSystem::Predictor::Displacement:
+      x0_ = u_n_;
+      break;
+    case NewmarkSystem::Predictor::Velocity:
+      x0_ = u_n_ + h * v_n_;
+      break;
+    case NewmarkSystem::Predictor::Acceleration:
+      x0_ = u_n_ + h * v_n_ + (0.5 * h * h) * a_n_;
+      break;
+  }
+  g0_fresh_ = false;
+  g0_status_ = eval(x0_, g0_);
+  const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;
+  g_scale_ = std::max({jc_.c_a * m_max_ * x_scale_, g0, f_ref_});
+  g0_fresh_ = true;
+  return g0_status_;
+}
+
+void EnergyMomentumSystem::rates(const Vec& x) {
+  v_m_ = (x - u_n_) / h_;
+  a_m_ = (2 / h_) * (v_m_ - v_n_);
+}
+
+Status EnergyMomentumSystem::eval(const Vec& x, Vec& g) {
+  if (g0_fresh_) {
+    g0_fresh_ = false;
+    if (x.size() == x0_.size() && x == x0_) {
+      g = g0_;
+      return g0_status_;
+    }
+  }
+  rates(x);
+  return model_->discrete_step(step_, x, v_m_, a_m_, jc_, &g, nullptr, nullptr);
+}
+
+Status EnergyMomentumSystem::eval_jacobian(const Vec& x, PatternMatrix& J) {
+  g0_fresh_ = false;
+  rates(x);
+  return model_->discrete_step(step_, x, v_m_, a_m_, jc_, nullptr, &J, nullptr);
+}
+
+void EnergyMomentumSystem::finish(const Vec& x, State& s) const {
+  const Vec v_next = (2 / h_) * (x - u_n_) - v_n_;
+  s.a = (v_next - v_n_) / h_;
+  s.v = v_next;
+  s.u = x;
+  s.t = s.t + h_;
+}
+
+void EnergyMomentumSystem::works(const State& before, const State& after, StepWorks& w) const {
+  const double h = after.t - before.t;
+  const DiscreteStep step{before.t, h, &before.u};
+  work_v_ = (after.u - before.u) / h;
+  work_a_ = (after.v - before.v) / h;
+  if (model_->discrete_step(step, after.u, work_v_, work_a_, jc_, nullptr, nullptr, &w) != Status::Ok)
+    w = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+}
+
+EnergyMomentum::EnergyMomentum(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet settings)
+    : p_(p), solver_(std::move(solver)), settings_(std::move(settings)) {
+  if (!p.load_stiffness)
+    throw InputError(
+        "integrator 'energy_momentum': the discrete gradient's Jacobian is not symmetric; "
+        "linear_solver=symmetric cannot be used with it (klu or iterative)");
+  if (!solver_) throw InputError("integrator 'energy_momentum': no nonlinear solver");
+}
+
+Status EnergyMomentum::init(const Model& model, State& s) {
+  const int n = model.n_dofs();
+  if (s.u.size() != n || s.v.size() != n)
+    throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
+                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
+                     " DOFs");
+  if (s.a.size() != n) s.a = Vec::Zero(n);
+  system_.bind(model, s, {p_.load_stiffness, p_.length_floor, p_.predictor});
+  x_.setZero(n);
+  init_note_.clear();
+  StepStats stats;
+  const Status st = consistent_acceleration(model, *solver_, s, stats, init_note_);
+  bound_ = st == Status::Ok;
+  return st;
+}
+
+StepResult EnergyMomentum::step(State& s, double h) {
+  StepResult r;
+  if (!bound_) {
+    r.status = Status::Fatal;
+    r.note = "step() before a successful init()";
+    return r;
+  }
+  if (!(std::isfinite(h) && h > 0)) {
+    r.status = Status::Fatal;
+    r.note = "step size must be finite and > 0";
+    return r;
+  }
+  if (const Status st = system_.begin_step(s, h); st != Status::Ok) {
+    r.status = st;
+    r.note = "residual could not be evaluated at the predictor";
+    r.stats.residual_evals = 1;
+    return r;
+  }
+  system_.initial_guess(x_);
+  const SolveReport rep = solver_->solve(system_, x_);
+  add_solve_report(r.stats, rep);
+  if (rep.status != Status::Ok) {
+    r.status = rep.status;
+    r.note = rep.note.empty() ? std::string("nonlinear solve failed") : rep.note;
+    return r;
+  }
+  if (!x_.allFinite()) {
+    r.status = Status::Recoverable;
+    r.note = "nonlinear solve returned a non-finite solution";
+    return r;
+  }
+  system_.finish(x_, s);
+  r.dt_taken = h;
+  return r;
+}
+
+ParamSet EnergyMomentum::describe() const {
+  ParamSet d = settings_;
+  d["integrator"] = std::string(name());
+  d["scheme"] =
+      "midpoint rule, elastic force as a discrete gradient (Simo-Tarnow for St Venant-Kirchhoff, "
+      "Gonzalez otherwise), loads and damping at the midpoint";
+  d["order"] = std::to_string(2);
+  d["stability"] = "unconditional (energy conserving: undamped linear rho = 1)";
+  d["length_floor"] = format_param(p_.length_floor);
+  d["predictor"] = std::string(NewmarkSystem::predictor_name(p_.predictor));
+  d["newton_scales"] =
+      "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(2/dt^2 m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
+  if (!init_note_.empty()) d["init_note"] = init_note_;
+  return d;
+}
+
+}  // namespace para

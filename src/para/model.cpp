@@ -1,0 +1,35 @@
+#include "para/model.hpp"
+
+namespace para {
+
+Status Model::discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a,
+                            JacobianCoeffs c, Vec* r, PatternMatrix* J, StepWorks* works) const {
+  const double t_m = step.t_a + 0.5 * step.h;
+  const Vec u_m = 0.5 * (*step.u_a + u_b);
+  Status s = Status::Ok;
+  if (r) s = residual(t_m, u_m, v, a, *r);
+  if (s == Status::Ok && J) {
+    c.c_u *= 0.5;  // ∂u_m/∂u_b
+    s = jacobian(t_m, u_m, v, a, c, *J);
+  }
+  if (works) {
+    // Forces at the midpoint times Δu; the actuator work from ∂Π/∂L0 and ∂Π/∂u_p there and the
+    // changes of L0 and u_p over the step (midpoint quadrature).
+    const Vec du = u_b - *step.u_a;
+    EnergyParts m, ea, eb;
+    energy_parts(t_m, u_m, v, m);
+    energy_parts(step.t_a, *step.u_a, v, ea);
+    energy_parts(step.t_a + step.h, u_b, v, eb);
+    works->ext = m.f_ext.dot(du);
+    works->drag = m.f_drag.size() ? m.f_drag.dot(du) : 0.0;
+    works->damp = m.f_damp.size() ? m.f_damp.dot(du) : 0.0;
+    works->act = 0;
+    if (m.cut_length.size() && eb.cut_length.size() == m.cut_length.size())
+      works->act += m.dPi_dL0.dot(eb.cut_length - ea.cut_length);
+    if (m.support_force.size() && eb.support_displacement.size() == m.support_force.size())
+      works->act += m.support_force.dot(eb.support_displacement - ea.support_displacement);
+  }
+  return s;
+}
+
+}  // namespace para
