@@ -7,11 +7,13 @@
 
 namespace para {
 
-void EnergyMomentumSystem::bind(const Model& model, const State& s, NewmarkSystem::Options o) {
+void EnergyMomentumSystem::bind(const Model& model, const State& s, NewmarkSystem::Options o,
+                                double dissipation) {
   if (!(std::isfinite(o.length_floor) && o.length_floor > 0))
     throw InputError("energy-momentum system: length_floor must be > 0");
   model_ = &model;
   o_ = o;
+  alpha_ = dissipation;
   jc_ = {};
   jc_.load_stiffness = o.load_stiffness;
   Vec m;
@@ -30,10 +32,10 @@ Status EnergyMomentumSystem::begin_step(const State& s, double h) {
   u_n_ = s.u;
   v_n_ = s.v;
   a_n_ = s.a;
-  step_ = {s.t, h, &u_n_};
+  step_ = {s.t, h, &u_n_, alpha_};
   jc_.c_u = 1;
   jc_.c_v = 1 / h;
-  jc_.c_a = 2 / (h * h);
+  jc_.c_a = 1 / ((0.5 + alpha_) * h * h);
   x_scale_ = std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
                        h * h * s.a.lpNorm<Eigen::Infinity>(), o_.length_floor});
   switch (o_.predictor) {
@@ -57,7 +59,7 @@ Status EnergyMomentumSystem::begin_step(const State& s, double h) {
 
 void EnergyMomentumSystem::rates(const Vec& x) {
   v_m_ = (x - u_n_) / h_;
-  a_m_ = (2 / h_) * (v_m_ - v_n_);
+  a_m_ = (v_m_ - v_n_) / ((0.5 + alpha_) * h_);  // (v_{n+1} − v_n)/h
 }
 
 Status EnergyMomentumSystem::eval(const Vec& x, Vec& g) {
@@ -79,7 +81,7 @@ Status EnergyMomentumSystem::eval_jacobian(const Vec& x, PatternMatrix& J) {
 }
 
 void EnergyMomentumSystem::finish(const Vec& x, State& s) const {
-  const Vec v_next = (2 / h_) * (x - u_n_) - v_n_;
+  const Vec v_next = ((x - u_n_) / h_ - (0.5 - alpha_) * v_n_) / (0.5 + alpha_);
   s.a = (v_next - v_n_) / h_;
   s.v = v_next;
   s.u = x;
@@ -88,7 +90,7 @@ void EnergyMomentumSystem::finish(const Vec& x, State& s) const {
 
 void EnergyMomentumSystem::works(const State& before, const State& after, StepWorks& w) const {
   const double h = after.t - before.t;
-  const DiscreteStep step{before.t, h, &before.u};
+  const DiscreteStep step{before.t, h, &before.u, alpha_};
   work_v_ = (after.u - before.u) / h;
   work_a_ = (after.v - before.v) / h;
   if (model_->discrete_step(step, after.u, work_v_, work_a_, jc_, nullptr, nullptr, &w) != Status::Ok)
@@ -97,6 +99,10 @@ void EnergyMomentumSystem::works(const State& before, const State& after, StepWo
 
 EnergyMomentum::EnergyMomentum(Params p, std::unique_ptr<NonlinearSolver> solver, ParamSet settings)
     : p_(p), solver_(std::move(solver)), settings_(std::move(settings)) {
+  if (!(std::isfinite(p.rho_inf) && p.rho_inf >= 0 && p.rho_inf <= 1))
+    throw InputError("integrator 'energy_momentum': rho_inf must be in [0, 1] (got " +
+                     format_param(p.rho_inf) + ")");
+  alpha_ = (1 - p.rho_inf) / (2 * (1 + p.rho_inf));
   if (!p.load_stiffness)
     throw InputError(
         "integrator 'energy_momentum': the discrete gradient's Jacobian is not symmetric; "
@@ -111,7 +117,7 @@ Status EnergyMomentum::init(const Model& model, State& s) {
                      std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
                      " DOFs");
   if (s.a.size() != n) s.a = Vec::Zero(n);
-  system_.bind(model, s, {p_.load_stiffness, p_.length_floor, p_.predictor});
+  system_.bind(model, s, {p_.load_stiffness, p_.length_floor, p_.predictor}, alpha_);
   x_.setZero(n);
   init_note_.clear();
   StepStats stats;
@@ -160,14 +166,20 @@ ParamSet EnergyMomentum::describe() const {
   ParamSet d = settings_;
   d["integrator"] = std::string(name());
   d["scheme"] =
-      "midpoint rule, elastic force as a discrete gradient (Simo-Tarnow for St Venant-Kirchhoff, "
-      "Gonzalez otherwise), loads and damping at the midpoint";
-  d["order"] = std::to_string(2);
-  d["stability"] = "unconditional (energy conserving: undamped linear rho = 1)";
+      "midpoint rule, elastic force as a discrete gradient (the stress averaged along the strain "
+      "segment: Simo-Tarnow for St Venant-Kirchhoff), loads and damping at the midpoint";
+  d["rho_inf"] = format_param(p_.rho_inf);
+  d["dissipation"] = format_param(alpha_);
+  d["kinematics"] = "(u1 - u0)/dt = (1/2 - dissipation) v0 + (1/2 + dissipation) v1";
+  d["order"] = std::to_string(alpha_ == 0 ? 2 : 1);
+  d["stability"] = alpha_ == 0
+                       ? "unconditional: energy conserved (undamped linear: rho = 1)"
+                       : "unconditional: energy decays (both eigenvalues -> -rho_inf as omega dt -> inf)";
   d["length_floor"] = format_param(p_.length_floor);
   d["predictor"] = std::string(NewmarkSystem::predictor_name(p_.predictor));
   d["newton_scales"] =
-      "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(2/dt^2 m_max x_scale, |g(x0)|, |F_ext(t0)|) N";
+      "x: max(|u|, dt|v|, dt^2|a|, length_floor) m; g: max(m_max x_scale/((1/2 + dissipation) dt^2), "
+      "|g(x0)|, |F_ext(t0)|) N";
   if (!init_note_.empty()) d["init_note"] = init_note_;
   return d;
 }

@@ -175,15 +175,18 @@ void register_integrators(Registry<Integrator>& reg) {
       "HHT-alpha: the alpha_m = 0 preset of generalized-alpha, parameterised by rho_inf");
 
   reg.add(
-      // Newton from u_n by default: with the tension-field law the discrete gradient's secant
-      // bends sharply where a step's strains cross the taut/wrinkled boundary, and from the
-      // extrapolated guess Newton cycled there on the cross opening (t = 4 ms, down to dt =
-      // 1.2e-5 s), where from u_n it opens the canopy; u_n was also the cheaper start on the
-      // parafoil and ring-slot smoke runs (0.78 against 1.3 s, 6.0 against 10.5 s).
-      "energy_momentum", with_implicit({}, "displacement"),
+      // Newton from u_n by default: on the smoke runs 2.6 against 10.5 s (cross), 0.64 against
+      // 0.93 s (parafoil), 4.9 against 8.4 s (ring-slot) from the extrapolated guess
+      // (docs/energy-momentum.md §6).
+      "energy_momentum",
+      with_implicit({ParamSpec::real("rho_inf", 1.0, 0.0, 1.0,
+                                     "spectral radius at infinite frequency: 1 conserves energy (second "
+                                     "order); below 1 the energy-decaying variant (first order)")},
+                    "displacement"),
       [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
         ImplicitParts parts = implicit_parts(r);
         EnergyMomentum::Params p;
+        p.rho_inf = r.real("rho_inf");
         p.load_stiffness = parts.load_stiffness;
         p.length_floor = parts.length_floor;
         p.predictor = parts.predictor;

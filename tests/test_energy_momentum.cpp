@@ -9,11 +9,15 @@
 //    γ = ½, β = ¼) gains energy at the same steps; linear and angular momentum to round-off;
 //  * with damping, drag, pressure, a cut-length schedule and a moving support the balance stays
 //    at Newton's tolerance (the scheme's own works of every force, W_act included);
-//  * second order on the pendulum against GSL's RK8(9) at 1e-12.
+//  * second order on the pendulum against GSL's RK8(9) at 1e-12;
+//  * the energy-decaying variant (ρ∞ < 1): its amplification matrix on the SDOF against the
+//    closed form, both eigenvalues → −ρ∞ as ωh → ∞; in free flight the energy never rises
+//    (to Newton's tolerance) and falls, linear momentum is kept; first order on the pendulum.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,6 +25,7 @@
 #include "energy_momentum.hpp"
 #include "para/energy_ledger.hpp"
 #include "para/fe/jacobian_check.hpp"
+#include "para/fe/material.hpp"
 #include "para/fe/structural_model.hpp"
 #include "para/linear_model.hpp"
 #include "para/run.hpp"
@@ -76,25 +81,27 @@ TEST(EnergyMomentum, DiscreteStepJacobianMatchesCentralDifferencesWithEveryTerm)
   const Vec ub = ua + Vec::NullaryExpr(n, [&] { return 2e-3 * nd(gen); });
   const Vec v = Vec::NullaryExpr(n, [&] { return 3.0 * nd(gen); });
   const Vec a = Vec::NullaryExpr(n, [&] { return 10.0 * nd(gen); });
-  const DiscreteStep st{0.3, 0.01, &ua};
-  for (Wrt w : {Wrt::Ub, Wrt::V, Wrt::A}) {
-    const JacobianCoeffs c{w == Wrt::Ub ? 1.0 : 0.0, w == Wrt::V ? 1.0 : 0.0, w == Wrt::A ? 1.0 : 0.0};
-    PatternMatrix J(m.pattern());
-    ASSERT_EQ(m.discrete_step(st, ub, v, a, c, nullptr, &J, nullptr), Status::Ok);
-    const MatX Ja = J.to_dense(), Jf = fd_discrete(m, st, ub, v, a, w, w == Wrt::A ? 0.1 : 1e-7);
-    const double scale = Jf.cwiseAbs().maxCoeff();
-    Eigen::Index i = 0, j = 0;
-    const double err = (Jf - Ja).cwiseAbs().maxCoeff(&i, &j);
-    const char* name = w == Wrt::Ub ? "u_b" : (w == Wrt::V ? "v" : "a");
-    EXPECT_LE(err, 1e-6 * scale) << name << " worst (" << i << ", " << j << "): fd " << Jf(i, j)
-                                 << " analytic " << Ja(i, j) << " (" << m.dof_name(static_cast<int>(i))
-                                 << ", " << m.dof_name(static_cast<int>(j)) << ")";
-    int missing = 0;
-    for (int col = 0; col < n; ++col)
-      for (int row = 0; row < n; ++row)
-        if (std::abs(Jf(row, col)) > 1e-9 * scale && m.pattern().slot(row, col) < 0) ++missing;
-    EXPECT_EQ(missing, 0) << name;
-  }
+  for (double alpha : {0.0, 0.3})
+    for (Wrt w : {Wrt::Ub, Wrt::V, Wrt::A}) {
+      const DiscreteStep st{0.3, 0.01, &ua, alpha};
+      const JacobianCoeffs c{w == Wrt::Ub ? 1.0 : 0.0, w == Wrt::V ? 1.0 : 0.0, w == Wrt::A ? 1.0 : 0.0};
+      PatternMatrix J(m.pattern());
+      ASSERT_EQ(m.discrete_step(st, ub, v, a, c, nullptr, &J, nullptr), Status::Ok);
+      const MatX Ja = J.to_dense(), Jf = fd_discrete(m, st, ub, v, a, w, w == Wrt::A ? 0.1 : 1e-7);
+      const double scale = Jf.cwiseAbs().maxCoeff();
+      Eigen::Index i = 0, j = 0;
+      const double err = (Jf - Ja).cwiseAbs().maxCoeff(&i, &j);
+      const std::string name =
+          std::string(w == Wrt::Ub ? "u_b" : (w == Wrt::V ? "v" : "a")) + " alpha " + std::to_string(alpha);
+      EXPECT_LE(err, 1e-6 * scale) << name << " worst (" << i << ", " << j << "): fd " << Jf(i, j)
+                                   << " analytic " << Ja(i, j) << " (" << m.dof_name(static_cast<int>(i))
+                                   << ", " << m.dof_name(static_cast<int>(j)) << ")";
+      int missing = 0;
+      for (int col = 0; col < n; ++col)
+        for (int row = 0; row < n; ++row)
+          if (std::abs(Jf(row, col)) > 1e-9 * scale && m.pattern().slot(row, col) < 0) ++missing;
+      EXPECT_EQ(missing, 0) << name;
+    }
   // As u_b → u_a with v and a fixed, r̄ tends to r(t_m, u_a, v, a) (the discrete gradient is a
   // gradient): the difference shrinks in proportion to the step.
   Vec r_dg(n), r_mid(n);
@@ -141,11 +148,15 @@ TEST(EnergyMomentum, LinearSdofIsTheTrapezoidalRuleClosedForm) {
 /// The canopy of the demo scene with its payload in free flight (no gravity, air, pressure or
 /// damping): the payload leaves at 8 m/s away from the canopy, which spins about the lines' axis,
 /// and the lines (slack at the start) snap taut and go slack again.
-Scene free_flight_scene() {
+Scene free_flight_scene(bool tension_field = false) {
   Scene s = demo_scene({.cells = 2, .line_segments = 1, .pressure = 0.0, .eta = 0.0});
   s.gravity = Vec3::Zero();
   s.air.density = 0;
   s.pressure_groups.clear();
+  if (tension_field) {
+    auto& f = s.membrane_properties[0];
+    f.material = std::make_shared<TensionFieldMembrane>(f.youngs_modulus, f.poisson_ratio, f.thickness);
+  }
   return s;
 }
 
@@ -258,6 +269,42 @@ TEST(EnergyMomentum, FreeFlightKeepsEnergyAndMomentaAcrossSlackTautSnaps) {
             << ", |dL|/|L| " << em.dL / em.L << "; trapezoidal |dL|/|L| " << tr.dL / tr.L << "\n";
 }
 
+TEST(EnergyMomentum, FreeFlightWithTheTensionFieldLawKeepsEnergyAcrossItsStates) {
+  // The same flight with the wrinkling law: the canopy's elements go taut, wrinkled and slack.
+  const StructuralModel m(free_flight_scene(true));
+  const double dt = 2e-3, t_end = 0.6;
+  const FlightResult em = fly(m, "energy_momentum", {}, dt, t_end);
+  const FlightResult tr = fly(m, "newmark", {{"gamma", "0.5"}, {"beta", "0.25"}}, dt, t_end);
+  ASSERT_EQ(em.sum.status, Status::Ok) << em.sum.reason;
+  // The states the elements passed through (counted over the outputs, all elements).
+  State s = free_flight_start(m);
+  auto integ = integrators().make("energy_momentum", {});
+  ASSERT_EQ(integ->init(m, s), Status::Ok);
+  std::vector<MembraneStressState> st;
+  std::set<int> seen;
+  int changes = 0;
+  std::vector<int> last;
+  for (int k = 0; k < static_cast<int>(t_end / dt); ++k) {
+    ASSERT_EQ(integ->step(s, dt).status, Status::Ok);
+    m.membrane_stress_states(s.t, s.u, st);
+    std::vector<int> now;
+    for (const auto& e : st) now.push_back(e.law_state), seen.insert(e.law_state);
+    if (!last.empty())
+      for (std::size_t i = 0; i < now.size(); ++i) changes += now[i] != last[i];
+    last = now;
+  }
+  EXPECT_EQ(seen.size(), 3u) << "taut, wrinkled and slack";
+  EXPECT_GE(changes, 20);
+  const double em_rel = em.worst_balance / em.scale, tr_rel = tr.worst_balance / tr.scale;
+  EXPECT_LT(em_rel, 1e-7) << "energy-momentum balance " << em.worst_balance << " J of " << em.scale;
+  EXPECT_LT(em.dP, 1e-9 * em.P);
+  EXPECT_LT(em.dL, 1e-9 * em.L);
+  ASSERT_EQ(tr.sum.status, Status::Ok) << tr.sum.reason;
+  EXPECT_GT(tr_rel, 1e3 * em_rel) << "trapezoidal " << tr_rel << ", energy-momentum " << em_rel;
+  std::cout << "tension field in free flight: " << changes << " element state changes; balance / scale "
+            << em_rel << " (trapezoidal " << tr_rel << "); |dL|/|L| " << em.dL / em.L << "\n";
+}
+
 TEST(EnergyMomentum, DampedDrivenBalanceIsTheSchemesOwnWorks) {
   // Pressure, gravity, drag with wind, η(t), Kelvin–Voigt λ, a reefing line (cut-length
   // schedule) and a moving support: every work term in the ledger is the scheme's own, so the
@@ -342,12 +389,116 @@ TEST(EnergyMomentum, SecondOrderOnThePendulum) {
   }
 }
 
+TEST(EnergyMomentum, DecayingVariantAmplificationMatrixIsTheClosedForm) {
+  // SDOF m = 1, k = ω²; with w = h v and α = (1 − ρ∞)/(2(1 + ρ∞)) one step is L [u1, w1] = R [u0, w0],
+  //   L = [[1, −(½ + α)], [Ω²(½ + α), 1]],   R = [[1, ½ − α], [−Ω²(½ − α), 1]],   Ω = ωh.
+  const double w = 3.0;
+  MatX M(1, 1), C(0, 0), K(1, 1);
+  M << 1.0;
+  K << w * w;
+  const LinearModel model(M, C, K);
+  for (double rho : {0.0, 0.5, 0.8, 1.0}) {
+    const double al = (1 - rho) / (2 * (1 + rho));
+    for (double Om : {0.1, 1.0, 10.0, 1e5}) {
+      const double h = Om / w;
+      Eigen::Matrix2d L, R, A;
+      L << 1, -(0.5 + al), Om * Om * (0.5 + al), 1;
+      R << 1, 0.5 - al, -Om * Om * (0.5 - al), 1;
+      const Eigen::Matrix2d expected = L.inverse() * R;
+      for (int col = 0; col < 2; ++col) {
+        auto integ = integrators().make("energy_momentum", {{"rho_inf", std::to_string(rho)}});
+        State s;
+        s.u = Vec::Constant(1, col == 0 ? 1.0 : 0.0);
+        s.v = Vec::Constant(1, col == 1 ? 1.0 / h : 0.0);
+        ASSERT_EQ(integ->init(model, s), Status::Ok);
+        ASSERT_EQ(integ->step(s, h).status, Status::Ok);
+        A(0, col) = s.u[0];
+        A(1, col) = h * s.v[0];
+      }
+      EXPECT_LT((A - expected).cwiseAbs().maxCoeff(), 1e-9 * (1 + expected.cwiseAbs().maxCoeff()))
+          << "rho_inf " << rho << " Omega " << Om << "\n"
+          << A << "\nexpected\n"
+          << expected;
+      const double radius = A.eigenvalues().cwiseAbs().maxCoeff();
+      if (Om == 1e5) {
+        EXPECT_NEAR(radius, rho, 1e-3) << "spectral radius at Omega = 1e5, rho_inf " << rho;
+      } else {
+        EXPECT_LE(radius, 1 + 1e-12) << "rho_inf " << rho << " Omega " << Om;
+      }
+    }
+  }
+}
+
+TEST(EnergyMomentum, DecayingVariantLosesEnergyEveryStepAndKeepsLinearMomentum) {
+  const StructuralModel m(free_flight_scene());
+  auto integ = integrators().make("energy_momentum", {{"rho_inf", "0.5"}});
+  State s = free_flight_start(m);
+  const auto [P, L] = momenta(m, s);
+  ASSERT_EQ(integ->init(m, s), Status::Ok);
+  Trace trace(m);
+  RunControl c;
+  c.t_end = 0.6;
+  c.dt = 2e-3;
+  const RunSummary sum = run(m, *integ, s, c, &trace);
+  ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
+  // No works: the balance is KE + SE − (KE + SE)_0, which the scheme may only lower.
+  double rise = 0;
+  for (std::size_t k = 1; k < trace.balance.size(); ++k)
+    rise = std::max(rise, trace.balance[k] - trace.balance[k - 1]);
+  EXPECT_LT(rise, 1e-9 * trace.scale) << "largest rise of the energy in one step";
+  // It removes what the high-frequency motion of the snaps carries (the payload's and the spin's
+  // rigid motion, most of the energy, it leaves): 0.6 % of the scale, measured; the conserving
+  // scheme's balance on the same flight is 1e-13.
+  EXPECT_LT(trace.balance.back(), -1e-3 * trace.scale) << "the variant dissipates";
+  EXPECT_LT(trace.dP, 1e-9 * P.norm());
+  std::cout << "rho_inf = 0.5 in free flight: energy " << trace.balance.back() / trace.scale
+            << " of the scale over 0.6 s; |dL|/|L| " << trace.dL / L.norm() << "\n";
+}
+
+TEST(EnergyMomentum, DecayingVariantIsFirstOrderOnThePendulum) {
+  const double L = 1.0, m = 1.0, g = 9.81, EA = 1e4;
+  const double stretch = 1 + m * g * std::cos(std::numbers::pi / 3) / EA;
+  const Vec3 bob = L * stretch * Vec3(std::sin(std::numbers::pi / 3), 0, -std::cos(std::numbers::pi / 3));
+  const StructuralModel model(test::pendulum_scene(bob, EA, m, L, g));
+  auto solve = [&](const std::string& scheme, const ParamSet& p, double h) {
+    auto integ = integrators().make(scheme, p);
+    State s;
+    s.u = Vec::Zero(model.n_dofs());
+    s.v = Vec::Zero(model.n_dofs());
+    EXPECT_EQ(integ->init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 1.0;
+    c.dt = h;
+    c.output_every = 1.0;
+    EXPECT_EQ(run(model, *integ, s, c).status, Status::Ok);
+    return s.u;
+  };
+  const Vec ref = solve("gsl", {{"rtol", "1e-12"}, {"atol", "1e-14"}}, 1.0 / 320);
+  std::vector<double> err;
+  for (double h : {1.0 / 80, 1.0 / 160, 1.0 / 320, 1.0 / 640})
+    err.push_back((solve("energy_momentum", {{"rho_inf", "0.5"}}, h) - ref).lpNorm<Eigen::Infinity>());
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    const double order = std::log2(err[k - 1] / err[k]);
+    std::cout << "rho_inf 0.5, h = 1/" << 80 * (1 << k) << ": error " << err[k] << ", observed order "
+              << order << "\n";
+    EXPECT_NEAR(order, 1.0, 0.15) << "errors " << err[k - 1] << " " << err[k];
+  }
+}
+
 TEST(EnergyMomentum, RefusesASymmetricLinearSolver) {
   try {
     (void)integrators().make("energy_momentum", {{"linear_solver", "symmetric"}});
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("linear_solver=symmetric"), std::string::npos) << e.what();
+  }
+  for (const char* bad : {"-0.1", "1.5", "nan"}) {
+    try {
+      (void)integrators().make("energy_momentum", {{"rho_inf", bad}});
+      FAIL() << "rho_inf " << bad << ": expected an InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("rho_inf"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -9,8 +9,25 @@ Status Model::discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec&
   Status s = Status::Ok;
   if (r) s = residual(t_m, u_m, v, a, *r);
   if (s == Status::Ok && J) {
-    c.c_u *= 0.5;  // ∂u_m/∂u_b
-    s = jacobian(t_m, u_m, v, a, c, *J);
+    JacobianCoeffs cm = c;
+    cm.c_u *= 0.5;  // ∂u_m/∂u_b
+    s = jacobian(t_m, u_m, v, a, cm, *J);
+  }
+  if (s == Status::Ok && step.dissipation != 0 && (r || J)) {
+    // α (r(t_m, u_b, 0, 0) − r(t_m, u_a, 0, 0)), and α c_u ∂r/∂u at u_b.
+    const Vec zero = Vec::Zero(u_b.size());
+    Vec rb, ra;
+    if (r) {
+      s = worst(residual(t_m, u_b, zero, zero, rb), residual(t_m, *step.u_a, zero, zero, ra));
+      *r += step.dissipation * (rb - ra);
+    }
+    if (s == Status::Ok && J) {
+      PatternMatrix Jb(pattern());
+      s = jacobian(t_m, u_b, zero, zero, {step.dissipation * c.c_u, 0, 0, c.load_stiffness}, Jb);
+      auto Jv = J->values();
+      const auto Bv = Jb.values();
+      for (std::size_t k = 0; k < Jv.size(); ++k) Jv[k] += Bv[k];
+    }
   }
   if (works) {
     // Forces at the midpoint times Δu; the actuator work from ∂Π/∂L0 and ∂Π/∂u_p there and the

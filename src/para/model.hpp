@@ -45,6 +45,9 @@ struct DiscreteStep {
   double t_a = 0;
   double h = 0;              ///< > 0
   const Vec* u_a = nullptr;  ///< free DOFs at t_a
+  /// α ≥ 0 of the energy-decaying variant: the elastic force gains α (R(u_b) − R(u_a)), a
+  /// monotone, moment-free term that removes energy (docs/energy-momentum.md §7); 0: conserving.
+  double dissipation = 0;
 };
 
 /// The work each force does over one step as a discrete-gradient scheme applies it (J), on the
@@ -103,7 +106,8 @@ class Model {
   ///   J = c.c_u ∂r̄/∂u_b + c.c_v ∂r̄/∂v + c.c_a M   (the midpoint terms give ½ c.c_u ∂/∂u).
   /// r and J are written if non-null; `works` (if non-null) gets the step's StepWorks.
   /// The default is the implicit midpoint rule, R̄ = R(u_m): a discrete gradient for energies
-  /// quadratic in u (linear models), not for others.
+  /// quadratic in u (linear models), not for others; its dissipative term is
+  /// α (r(t_m, u_b, 0, 0) − r(t_m, u_a, 0, 0)) (for a linear model α K Δu).
   virtual Status discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a,
                                JacobianCoeffs c, Vec* r, PatternMatrix* J, StepWorks* works) const;
   /// Energy parts at (t, u, v) for the §9 ledger (vectors are resized on first use only).

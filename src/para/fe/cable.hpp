@@ -66,10 +66,11 @@ inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, d
 /// and collinear, so linear and angular momentum are kept. With tension_only = false the bar's
 /// Π = ½ EA L0 ε² in both signs. Writes R and, if non-null, K = ∂R/∂x_b (overwritten;
 ///   ∂Q/∂ε_b = (Π'(ε_b) − Q)/(ε_b − ε_a) across the switch, ½ Π''(ε̄) on one branch);
-/// returns Π_b − Π_a.
+/// returns Π_b − Π_a. `dissipation` α ≥ 0 adds α (Π'(ε_b) − Π'(ε_a)) to Q (the energy-decaying
+/// variant): it removes α (ε_b − ε_a)(Π'(ε_b) − Π'(ε_a)) ≥ 0 and keeps both momenta.
 inline double cable_discrete_gradient(const Vec3& x1a, const Vec3& x2a, const Vec3& x1b, const Vec3& x2b,
                                       double EA, double L0, CableVec& R, CableMat* K,
-                                      bool tension_only = true) {
+                                      bool tension_only = true, double dissipation = 0) {
   const double L02 = L0 * L0;
   const Vec3 da = x2a - x1a, db = x2b - x1b, dm = 0.5 * (da + db);
   const double ea = 0.5 * (da.squaredNorm() - L02) / L02, eb = 0.5 * (db.squaredNorm() - L02) / L02;
@@ -79,12 +80,15 @@ inline double cable_discrete_gradient(const Vec3& x1a, const Vec3& x2a, const Ve
   // The secant only across the slack/taut switch: on one branch Π is quadratic (or 0) and the
   // secant is Π'(ε̄) exactly, which the quotient would return with the round-off ε Π/|Δε|.
   const bool secant = tension_only && (ea > 0) != (eb > 0);
-  const double Q = secant ? (Pb - Pa) / de : slope(ebar);
+  const double Q = (secant ? (Pb - Pa) / de : slope(ebar)) + dissipation * (slope(eb) - slope(ea));
   const Vec3 f = (Q / L02) * dm;
   R.head<3>() = -f;
   R.tail<3>() = f;
   if (K) {
-    const double dQ = secant ? (slope(eb) - Q) / de : ((ebar > 0 || !tension_only) ? 0.5 * EA * L0 : 0.0);
+    const double Q_dg = Q - dissipation * (slope(eb) - slope(ea));
+    const double dQ =
+        (secant ? (slope(eb) - Q_dg) / de : ((ebar > 0 || !tension_only) ? 0.5 * EA * L0 : 0.0)) +
+        dissipation * ((eb > 0 || !tension_only) ? EA * L0 : 0.0);
     // ∂f/∂d_b = (dQ/L0²) d_m (∂ε_b/∂d_b)ᵀ + (Q/L0²) ½ I,  ∂ε_b/∂d_b = d_b/L0².
     Mat3 k = (dQ / (L02 * L02)) * (dm * db.transpose());
     k.diagonal().array() += 0.5 * Q / L02;

@@ -1,6 +1,7 @@
 #include "para/fe/membrane.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -305,45 +306,138 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
   }
 }
 
+namespace {
+
+/// The points s ∈ (0, 1) where the law's state (MembraneMaterial::state_code) changes along
+/// e(s) = e_a + s Δe: 16 samples, each change bisected to 1e-13 (a change and its return within
+/// one sample interval is not seen; the discrete gradient's correction keeps it exact anyway).
+int state_breaks(const MembraneMaterial& mat, const Mat2& Ac, const Vec3& ea, const Vec3& de,
+                 std::array<double, 16>& breaks) {
+  constexpr int kSamples = 16;
+  int n = 0, prev = mat.state_code(Ac, ea);
+  if (prev < 0) return 0;
+  for (int k = 1; k <= kSamples; ++k) {
+    const double s1 = static_cast<double>(k) / kSamples;
+    const int st = mat.state_code(Ac, ea + s1 * de);
+    if (st != prev) {
+      double lo = s1 - 1.0 / kSamples, hi = s1;
+      while (hi - lo > 1e-13) {
+        const double mid = 0.5 * (lo + hi);
+        (mat.state_code(Ac, ea + mid * de) == prev ? lo : hi) = mid;
+      }
+      breaks[static_cast<std::size_t>(n++)] = 0.5 * (lo + hi);
+      prev = st;
+    }
+  }
+  return n;
+}
+
+/// Five-point Gauss–Legendre of ∫ n ds and ∫ s D ds over [s0, s1] of e(s) = e_a + s Δe.
+void gauss5(const MembraneMaterial& mat, const Mat2& Ac, const Vec3& ea, const Vec3& de, double s0, double s1,
+            Vec3& n_int, Mat3& sD_int) {
+  static const double r1 = std::sqrt(5.0 - 2.0 * std::sqrt(10.0 / 7.0)) / 3.0;
+  static const double r2 = std::sqrt(5.0 + 2.0 * std::sqrt(10.0 / 7.0)) / 3.0;
+  static const double w1 = (322.0 + 13.0 * std::sqrt(70.0)) / 900.0,
+                      w2 = (322.0 - 13.0 * std::sqrt(70.0)) / 900.0;
+  const double xs[5] = {-r2, -r1, 0.0, r1, r2}, ws[5] = {w2, w1, 128.0 / 225.0, w1, w2};
+  const double mid = 0.5 * (s0 + s1), half = 0.5 * (s1 - s0);
+  n_int.setZero();
+  sD_int.setZero();
+  Vec3 n;
+  Mat3 D;
+  for (int q = 0; q < 5; ++q) {
+    const double s = mid + half * xs[q];
+    mat.evaluate(Ac, ea + s * de, n, D);
+    n_int += (half * ws[q]) * n;
+    sD_int += (half * ws[q] * s) * D;
+  }
+}
+
+/// Adds ∫ n ds and ∫ s D ds over [s0, s1] (one state: n smooth) to n_avg, J_avg: Gauss on halves
+/// until the work ∫ n·Δe ds of the halves matches the whole's to `tol` (J; halved per level,
+/// depth ≤ 6: near e = 0 the wrinkled stress turns with the principal direction).
+void average_stress(const MembraneMaterial& mat, const Mat2& Ac, const Vec3& ea, const Vec3& de, double s0,
+                    double s1, double tol, Vec3& n_avg, Mat3& J_avg, int depth = 0) {
+  Vec3 n_whole, n_left, n_right;
+  Mat3 J_whole, J_left, J_right;
+  gauss5(mat, Ac, ea, de, s0, s1, n_whole, J_whole);
+  const double sm = 0.5 * (s0 + s1);
+  gauss5(mat, Ac, ea, de, s0, sm, n_left, J_left);
+  gauss5(mat, Ac, ea, de, sm, s1, n_right, J_right);
+  if (depth >= 6 || std::abs((n_left + n_right - n_whole).dot(de)) <= tol) {
+    n_avg += n_left + n_right;
+    J_avg += J_left + J_right;
+    return;
+  }
+  average_stress(mat, Ac, ea, de, s0, sm, 0.5 * tol, n_avg, J_avg, depth + 1);
+  average_stress(mat, Ac, ea, de, sm, s1, 0.5 * tol, n_avg, J_avg, depth + 1);
+}
+
+}  // namespace
+
 template <int NN>
 double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                                   const std::array<Vec3, NN>& xa, const std::array<Vec3, NN>& xb,
-                                  MembraneVec<NN>& R, MembraneMat<NN>* K) {
+                                  MembraneVec<NN>& R, MembraneMat<NN>* K, double dissipation) {
   R.setZero();
   if (K) K->setZero();
   std::array<Vec3, NN> xm;
   for (int N = 0; N < NN; ++N) xm[N] = 0.5 * (xa[N] + xb[N]);
   double energy_change = 0;
   Eigen::Matrix<double, 3, 3 * NN> Bm, Bb;
-  Vec3 a1, a2, b1, b2, m1, m2, na, nb, nbar;
-  Mat3 Da, Db, Dbar;
+  Vec3 a1, a2, b1, b2, m1, m2, na, nb, nq;
+  Mat3 Da, Db, Dq;
+  std::array<double, 16> breaks;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, xa, a1, a2);
     base_vectors<NN>(p.dH, xb, b1, b2);
     base_vectors<NN>(p.dH, xm, m1, m2);
     const Vec3 ea = green_strain(p.A, a1, a2), eb = green_strain(p.A, b1, b2);
-    const Vec3 de = eb - ea, ebar = 0.5 * (ea + eb);
+    const Vec3 de = eb - ea;
     const double Wa = mat.evaluate(p.A_contra, ea, na, Da);
     const double Wb = mat.evaluate(p.A_contra, eb, nb, Db);
-    mat.evaluate(p.A_contra, ebar, nbar, Dbar);
     energy_change += p.w_sqrtA * (Wb - Wa);
-    // n_alg = n̄ + c Δe, c = (W_b − W_a − n̄·Δe)/|Δe|²: 0 where W is quadratic between the ends;
-    // elsewhere c carries the round-off ε W/|Δe|² (and ∂c/∂e_b ε W/|Δe|³), so below
-    // |Δe| = 1e-4 |e| (≈ ε^¼, where the O(|Δe|³) energy error of n̄ alone and that round-off are
-    // both ≈ 1e-12 W) the step takes n̄.
+    // The stress averaged along the strain segment (the averaged-vector-field discrete gradient,
+    // Quispel & McLaren 2008), n_avg = ∫₀¹ n(e_a + s Δe) ds, whose work on Δe is W_b − W_a, and
+    // ∂n_avg/∂e_b = ∫₀¹ s D ds. Where W is one quadratic form between the ends n is linear in s:
+    // n(ē) and ½ D(ē), exact (St Venant–Kirchhoff: Simo–Tarnow). Elsewhere Gauss on each piece
+    // between the law's state changes: exact on taut and slack pieces (n linear), adaptive to
+    // 1e-9 of the work on wrinkled ones (n smooth there, curved where E1 → 0). An average of
+    // admissible stresses, n_avg is admissible (never compressive for the tension-field law), and
+    // the remainder below makes the balance exact. Gonzalez's n(ē) + c Δe, with
+    // c = (W_b − W_a − n(ē)·Δe)/|Δe|² of the order of the tangent's jump, is not admissible, and
+    // Newton cycled on it where a step's strains crossed the taut/wrinkled boundary (the cross).
+    Vec3 n_avg = Vec3::Zero();
+    Mat3 J_avg = Mat3::Zero();
+    const bool quadratic = mat.quadratic_between(p.A_contra, ea, eb);
+    if (quadratic) {
+      mat.evaluate(p.A_contra, ea + 0.5 * de, n_avg, Dq);
+      J_avg = 0.5 * Dq;
+    } else {
+      const int n_breaks = state_breaks(mat, p.A_contra, ea, de, breaks);
+      const double work_scale = std::abs(na.dot(de)) + std::abs(nb.dot(de)) + std::abs(Wa) + std::abs(Wb);
+      double s0 = 0;
+      for (int piece = 0; piece <= n_breaks; ++piece) {
+        const double s1 = piece < n_breaks ? breaks[static_cast<std::size_t>(piece)] : 1.0;
+        average_stress(mat, p.A_contra, ea, de, s0, s1, 1e-9 * work_scale * (s1 - s0), n_avg, J_avg);
+        s0 = s1;
+      }
+    }
+    // The quadrature's remainder, c Δe with c = (W_b − W_a − n_avg·Δe)/|Δe|², makes the balance
+    // exact; c is of the quadrature's size (left out where |Δe| < 1e-4 |e|, ≈ ε^¼, as round-off).
     const double de2 = de.squaredNorm();
-    const double scale2 = std::max({ea.squaredNorm(), eb.squaredNorm(), 1e-30});
-    const bool secant = de2 > 1e-8 * scale2 && !mat.quadratic_between(p.A_contra, ea, eb);
-    const double c = secant ? (Wb - Wa - nbar.dot(de)) / de2 : 0.0;
-    const Vec3 n_alg = nbar + c * de;
+    const bool correct = !quadratic && de2 > 1e-8 * std::max({ea.squaredNorm(), eb.squaredNorm(), 1e-30});
+    const double c = correct ? (Wb - Wa - n_avg.dot(de)) / de2 : 0.0;
+    // The energy-decaying variant's stress α (n_b − n_a) (docs/energy-momentum.md §7).
+    const Vec3 n_alg = n_avg + c * de + dissipation * (nb - na);
     strain_variation<NN>(p.dH, m1, m2, Bm);
     R.noalias() += p.w_sqrtA * (Bm.transpose() * n_alg);
     if (K) {
-      // ∂n_alg/∂e_b = ½ D̄ + Δe ⊗ ∂c/∂e_b + c I,  ∂c/∂e_b = (n_b − ½ D̄ Δe − n̄ − 2 c Δe)/|Δe|²;
-      // ∂R/∂x_b = ∫ [B_mᵀ (∂n_alg/∂e_b) B_b + ½ G(n_alg)] √A dξ.
-      Mat3 dn = 0.5 * Dbar;
-      if (secant) {
-        const Vec3 dc = (nb - 0.5 * Dbar * de - nbar - 2 * c * de) / de2;
+      // ∂R/∂x_b = ∫ [B_mᵀ (J_avg + α D_b) B_b + ½ G(n_alg)] √A dξ (the state changes' motion with
+      // e_b does not enter: n is continuous across them).
+      Mat3 dn = J_avg + dissipation * Db;
+      if (correct) {  // ∂c/∂e_b = (n_b − n_avg − J_avgᵀ Δe − 2 c Δe)/|Δe|²
+        const Vec3 dc = (nb - n_avg - J_avg.transpose() * de - 2 * c * de) / de2;
         dn += de * dc.transpose();
         dn.diagonal().array() += c;
       }
@@ -367,7 +461,7 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
                                       const std::array<Vec3, NN>&);                                         \
   template double membrane_discrete_gradient<NN>(const MembraneGeometry<NN>&, const MembraneMaterial&,      \
                                                  const std::array<Vec3, NN>&, const std::array<Vec3, NN>&,  \
-                                                 MembraneVec<NN>&, MembraneMat<NN>*);                       \
+                                                 MembraneVec<NN>&, MembraneMat<NN>*, double);               \
   template double membrane_max_green_strain<NN>(const MembraneGeometry<NN>&, const std::array<Vec3, NN>&);  \
   template std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress<NN>(                              \
       const MembraneGeometry<NN>&, const MembraneMaterial&, const std::array<Vec3, NN>&);                   \

@@ -109,22 +109,27 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
                                 MembraneVec<NN>& R, MembraneVec<NN>& R_damp, MembraneMat<NN>* Ku,
                                 MembraneMat<NN>* Kv, bool rate_term = true);
 
-/// Strain energy only.
 /// The discrete gradient of the strain energy Π between two configurations xa and xb, for an
-/// energy-conserving step (Gonzalez 1996; Simo & Tarnow 1992 for St Venant–Kirchhoff). At each
-/// stiffness point, with the Green strains e_a, e_b, ē = (e_a + e_b)/2, Δe = e_b − e_a:
-///   n_alg = n(ē) + [(W(e_b) − W(e_a) − n(ē)·Δe)/(Δe·Δe)] Δe     (n(ē) where Δe ≈ 0),
-///   R = ∫ B(x_m)ᵀ n_alg √A dξ,   x_m = (xa + xb)/2.
-/// The Green strain is quadratic in x, so Δe = B(x_m)(xb − xa) exactly and R·(xb − xa) =
-/// Π(xb) − Π(xa) for any law (with the element's quadrature), across its taut/wrinkled/slack
-/// boundaries too; for St Venant–Kirchhoff (W quadratic in e) the bracket is 0 and n_alg = n(ē).
+/// energy-conserving step (docs/energy-momentum.md §2). At each stiffness point, with the Green
+/// strains e_a, e_b and Δe = e_b − e_a, the stress averaged along the strain segment (the
+/// averaged-vector-field discrete gradient),
+///   n_alg = ∫₀¹ n(e_a + s Δe) ds + c Δe,   R = ∫ B(x_m)ᵀ n_alg √A dξ,   x_m = (xa + xb)/2:
+/// where W is one quadratic form between the ends (MembraneMaterial::quadratic_between; St
+/// Venant–Kirchhoff always) the midpoint n(ē), Simo & Tarnow's stress, exact; elsewhere Gauss on
+/// the pieces between the law's state changes, with c = (W_b − W_a − n_avg·Δe)/|Δe|² the
+/// quadrature's remainder (0 where |Δe| < 1e-4 |e|). The Green strain is quadratic in x, so
+/// Δe = B(x_m)(xb − xa) exactly and R·(xb − xa) = Π(xb) − Π(xa) for any law (with the element's
+/// quadrature), across its taut/wrinkled/slack boundaries too.
 /// R is the gradient of an invariant energy evaluated at x_m with a symmetric n_alg, so
 /// Σ_N R_N = 0 and Σ_N x_m,N × R_N = 0 (linear and angular momentum). Writes R and, if non-null,
 /// K = ∂R/∂xb (overwritten; not symmetric); returns Π(xb) − Π(xa).
+/// `dissipation` α ≥ 0 adds the stress α (n(e_b) − n(e_a)) (the energy-decaying variant,
+/// docs/energy-momentum.md §7): it removes α Δe·(n(e_b) − n(e_a)) ≥ 0 per stiffness point (the
+/// laws' energies are convex, so n is monotone) and keeps both momenta.
 template <int NN>
 double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                                   const std::array<Vec3, NN>& xa, const std::array<Vec3, NN>& xb,
-                                  MembraneVec<NN>& R, MembraneMat<NN>* K);
+                                  MembraneVec<NN>& R, MembraneMat<NN>* K, double dissipation = 0);
 
 template <int NN>
 double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,

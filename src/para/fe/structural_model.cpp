@@ -737,6 +737,7 @@ Status StructuralModel::discrete_step(const DiscreteStep& step, const Vec& u_b, 
   dg_um_ = 0.5 * (*step.u_a + u_b);
   DiscreteGradient dg;
   dg.c_b = c.c_u;
+  dg.dissipation = step.dissipation;
   dg.works = works != nullptr;
   dg.t_a = step.t_a;
   dg.t_b = t_b;
@@ -843,7 +844,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
       const Vec3 x1a = dg_xa_.col(c.nodes[0]), x2a = dg_xa_.col(c.nodes[1]);
       const Vec3 x1b = dg_xb_.col(c.nodes[0]), x2b = dg_xb_.col(c.nodes[1]);
       cable_discrete_gradient(x1a, x2a, x1b, x2b, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr,
-                              prop.tension_only);
+                              prop.tension_only, out.dg->dissipation);
       carries_force = true;
       if (cable_K) K *= out.dg->c_b;
       if (out.dg->works) {
@@ -981,7 +982,8 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
     double energy = 0;
     if (out.dg) {  // discrete gradient between the step's ends, Kelvin–Voigt force at (x_m, v)
       const auto xa = gather_nodes<NN>(dg_xa_, set.nodes[e]), xb = gather_nodes<NN>(dg_xb_, set.nodes[e]);
-      membrane_discrete_gradient<NN>(set.geometry[e], *set.material[e], xa, xb, R, need_K ? &K : nullptr);
+      membrane_discrete_gradient<NN>(set.geometry[e], *set.material[e], xa, xb, R, need_K ? &K : nullptr,
+                                     out.dg->dissipation);
       if (need_K) K *= out.dg->c_b;
       if (out.dg->works)  // R̄ at prescribed components times their motion (elastic: before damping)
         for (int k = 0; k < 3 * NN; ++k)

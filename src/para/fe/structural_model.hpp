@@ -122,8 +122,9 @@ class StructuralModel final : public Model {
   };
   /// A discrete-gradient step's ends (discrete_step): positions in dg_xa_, dg_xb_.
   struct DiscreteGradient {
-    double c_b = 0;      ///< coefficient of ∂R̄/∂u_b in J
-    bool works = false;  ///< accumulate w_act (cut lengths, moving supports)
+    double c_b = 0;          ///< coefficient of ∂R̄/∂u_b in J
+    double dissipation = 0;  ///< α of the energy-decaying variant (DiscreteStep::dissipation)
+    bool works = false;      ///< accumulate w_act (cut lengths, moving supports)
     double t_a = 0, t_b = 0;
     mutable double w_act = 0;
   };
