@@ -111,14 +111,9 @@ EnergyMomentum::EnergyMomentum(Params p, std::unique_ptr<NonlinearSolver> solver
 }
 
 Status EnergyMomentum::init(const Model& model, State& s) {
-  const int n = model.n_dofs();
-  if (s.u.size() != n || s.v.size() != n)
-    throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
-                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
-                     " DOFs");
-  if (s.a.size() != n) s.a = Vec::Zero(n);
+  check_initial_state(model, s);
   system_.bind(model, s, {p_.load_stiffness, p_.length_floor, p_.predictor}, alpha_);
-  x_.setZero(n);
+  x_.setZero(model.n_dofs());
   init_note_.clear();
   StepStats stats;
   const Status st = consistent_acceleration(model, *solver_, s, stats, init_note_);
@@ -127,39 +122,7 @@ Status EnergyMomentum::init(const Model& model, State& s) {
 }
 
 StepResult EnergyMomentum::step(State& s, double h) {
-  StepResult r;
-  if (!bound_) {
-    r.status = Status::Fatal;
-    r.note = "step() before a successful init()";
-    return r;
-  }
-  if (!(std::isfinite(h) && h > 0)) {
-    r.status = Status::Fatal;
-    r.note = "step size must be finite and > 0";
-    return r;
-  }
-  if (const Status st = system_.begin_step(s, h); st != Status::Ok) {
-    r.status = st;
-    r.note = "residual could not be evaluated at the predictor";
-    r.stats.residual_evals = 1;
-    return r;
-  }
-  system_.initial_guess(x_);
-  const SolveReport rep = solver_->solve(system_, x_);
-  add_solve_report(r.stats, rep);
-  if (rep.status != Status::Ok) {
-    r.status = rep.status;
-    r.note = rep.note.empty() ? std::string("nonlinear solve failed") : rep.note;
-    return r;
-  }
-  if (!x_.allFinite()) {
-    r.status = Status::Recoverable;
-    r.note = "nonlinear solve returned a non-finite solution";
-    return r;
-  }
-  system_.finish(x_, s);
-  r.dt_taken = h;
-  return r;
+  return solve_implicit_step(system_, *solver_, bound_, s, h, x_);
 }
 
 ParamSet EnergyMomentum::describe() const {

@@ -161,6 +161,15 @@ class ConsistentAcceleration final : public NonlinearSystem {
 
 }  // namespace
 
+void check_initial_state(const Model& model, State& s) {
+  const int n = model.n_dofs();
+  if (s.u.size() != n || s.v.size() != n)
+    throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
+                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
+                     " DOFs");
+  if (s.a.size() != n) s.a = Vec::Zero(n);
+}
+
 Status consistent_acceleration(const Model& model, NonlinearSolver& solver, State& s, StepStats& stats,
                                std::string& note) {
   ConsistentAcceleration sys(model, s);
@@ -186,11 +195,7 @@ namespace para {
 Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coefficients c,
                             NewmarkSystem::Options o) {
   const int n = model.n_dofs();
-  if (s.u.size() != n || s.v.size() != n)
-    throw InputError("initial state has " + std::to_string(s.u.size()) + " displacements and " +
-                     std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
-                     " DOFs");
-  if (s.a.size() != n) s.a = Vec::Zero(n);
+  check_initial_state(model, s);
   if (!solver_) throw InputError("implicit integrator constructed without a nonlinear solver");
   system_.bind(model, s, c, o);
   model_ = &model;
@@ -206,39 +211,7 @@ Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coeffic
 }
 
 StepResult NewmarkStepper::step(State& s, double h) {
-  StepResult r;
-  if (!bound_) {
-    r.status = Status::Fatal;
-    r.note = "step() before a successful init()";
-    return r;
-  }
-  if (!(std::isfinite(h) && h > 0)) {
-    r.status = Status::Fatal;
-    r.note = "step size must be finite and > 0";
-    return r;
-  }
-  if (const Status st = system_.begin_step(s, h); st != Status::Ok) {
-    r.status = st;
-    r.note = "residual could not be evaluated at the predictor";
-    r.stats.residual_evals = 1;
-    return r;
-  }
-  system_.initial_guess(x_);
-  const SolveReport rep = solver_->solve(system_, x_);
-  add_solve_report(r.stats, rep);
-  if (rep.status != Status::Ok) {
-    r.status = rep.status;
-    r.note = rep.note.empty() ? std::string("nonlinear solve failed") : rep.note;
-    return r;
-  }
-  if (!x_.allFinite()) {  // a solver must not report Ok on this; never accept it
-    r.status = Status::Recoverable;
-    r.note = "nonlinear solve returned a non-finite solution";
-    return r;
-  }
-  system_.finish(x_, s);
-  r.dt_taken = h;
-  return r;
+  return solve_implicit_step(system_, *solver_, bound_, s, h, x_);
 }
 
 const Vec& NewmarkStepper::physical_acceleration(const State& x) const {

@@ -42,6 +42,7 @@
 /// the solver's first evaluation at x₀ reuses it. For KINSOL: uscale = 1/x_scale,
 /// fscale = 1/g_scale.
 /// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; docs/formulation.md §8.
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -130,6 +131,51 @@ class NewmarkSystem final : public NonlinearSystem {
 /// On Ok, s.a holds a₀; otherwise s is unchanged and `note` says why.
 Status consistent_acceleration(const Model& model, NonlinearSolver& solver, State& s, StepStats& stats,
                                std::string& note);
+
+/// The implicit step of a scheme whose step is one nonlinear system in x = u_{n+1} (`System`:
+/// begin_step(s, h), initial_guess(x), finish(x, s); NewmarkSystem, EnergyMomentumSystem): the
+/// checks, one solve from the system's initial guess, the update on success, `s` untouched and
+/// the reason on failure. `x` is the caller's work vector.
+template <class System>
+StepResult solve_implicit_step(System& system, NonlinearSolver& solver, bool bound, State& s, double h,
+                               Vec& x) {
+  StepResult r;
+  if (!bound) {
+    r.status = Status::Fatal;
+    r.note = "step() before a successful init()";
+    return r;
+  }
+  if (!(std::isfinite(h) && h > 0)) {
+    r.status = Status::Fatal;
+    r.note = "step size must be finite and > 0";
+    return r;
+  }
+  if (const Status st = system.begin_step(s, h); st != Status::Ok) {
+    r.status = st;
+    r.note = "residual could not be evaluated at the predictor";
+    r.stats.residual_evals = 1;
+    return r;
+  }
+  system.initial_guess(x);
+  const SolveReport rep = solver.solve(system, x);
+  add_solve_report(r.stats, rep);
+  if (rep.status != Status::Ok) {
+    r.status = rep.status;
+    r.note = rep.note.empty() ? std::string("nonlinear solve failed") : rep.note;
+    return r;
+  }
+  if (!x.allFinite()) {  // a solver must not report Ok on this; never accept it
+    r.status = Status::Recoverable;
+    r.note = "nonlinear solve returned a non-finite solution";
+    return r;
+  }
+  system.finish(x, s);
+  r.dt_taken = h;
+  return r;
+}
+
+/// Checks the initial state's sizes against the model (InputError naming both) and sizes s.a.
+void check_initial_state(const Model& model, State& s);
 
 /// The step shared by Newmark and generalized-α: predictors, one nonlinear solve of the
 /// NewmarkSystem, the update on success, the state untouched and the reason on failure.

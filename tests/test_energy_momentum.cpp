@@ -357,10 +357,10 @@ TEST(EnergyMomentum, DampedDrivenBalanceIsTheSchemesOwnWorks) {
             << ", W_damp " << em.damp << ", W_act " << em.act << " J\n";
 }
 
-TEST(EnergyMomentum, SecondOrderOnThePendulum) {
-  // Bob on an elastic line (EA = 1e4 N, stretched by the tension at release, m g cos θ₀ L/EA, so
-  // that the axial mode is not set ringing) from θ₀ = 60°: the error at t = 1 s against GSL's
-  // RK8(9) at rtol 1e-12, for h = 1/40 … 1/320 s.
+/// Errors ‖u(1 s) − u_ref‖∞ of `params` at the steps hs on the pendulum: a bob on an elastic line
+/// (EA = 1e4 N, stretched by the tension at release, m g cos θ₀ L/EA, so that the axial mode is not
+/// set ringing) from θ₀ = 60°, against GSL's RK8(9) at rtol 1e-12.
+std::vector<double> pendulum_errors(const ParamSet& params, const std::vector<double>& hs) {
   const double L = 1.0, m = 1.0, g = 9.81, EA = 1e4;
   const double stretch = 1 + m * g * std::cos(std::numbers::pi / 3) / EA;
   const Vec3 bob = L * stretch * Vec3(std::sin(std::numbers::pi / 3), 0, -std::cos(std::numbers::pi / 3));
@@ -380,13 +380,23 @@ TEST(EnergyMomentum, SecondOrderOnThePendulum) {
   };
   const Vec ref = solve("gsl", {{"rtol", "1e-12"}, {"atol", "1e-14"}}, 1.0 / 320);
   std::vector<double> err;
-  for (double h : {1.0 / 40, 1.0 / 80, 1.0 / 160, 1.0 / 320})
-    err.push_back((solve("energy_momentum", {}, h) - ref).lpNorm<Eigen::Infinity>());
+  for (double h : hs) err.push_back((solve("energy_momentum", params, h) - ref).lpNorm<Eigen::Infinity>());
+  return err;
+}
+
+/// Observed orders between successive halvings of the step, each within `tol` of `order`.
+void expect_orders(const std::vector<double>& hs, const std::vector<double>& err, double order, double tol,
+                   const std::string& what) {
   for (std::size_t k = 1; k < err.size(); ++k) {
-    const double order = std::log2(err[k - 1] / err[k]);
-    std::cout << "h = 1/" << 40 * (1 << k) << ": error " << err[k] << ", observed order " << order << "\n";
-    EXPECT_NEAR(order, 2.0, 0.2) << "h = 1/" << 40 * (1 << k) << ": errors " << err[k - 1] << " " << err[k];
+    const double observed = std::log2(err[k - 1] / err[k]);
+    std::cout << what << ", h = " << hs[k] << ": error " << err[k] << ", observed order " << observed << "\n";
+    EXPECT_NEAR(observed, order, tol) << what << ": errors " << err[k - 1] << " " << err[k];
   }
+}
+
+TEST(EnergyMomentum, SecondOrderOnThePendulum) {
+  const std::vector<double> hs = {1.0 / 40, 1.0 / 80, 1.0 / 160, 1.0 / 320};
+  expect_orders(hs, pendulum_errors({}, hs), 2.0, 0.2, "energy-momentum");
 }
 
 TEST(EnergyMomentum, DecayingVariantAmplificationMatrixIsTheClosedForm) {
@@ -456,33 +466,8 @@ TEST(EnergyMomentum, DecayingVariantLosesEnergyEveryStepAndKeepsLinearMomentum) 
 }
 
 TEST(EnergyMomentum, DecayingVariantIsFirstOrderOnThePendulum) {
-  const double L = 1.0, m = 1.0, g = 9.81, EA = 1e4;
-  const double stretch = 1 + m * g * std::cos(std::numbers::pi / 3) / EA;
-  const Vec3 bob = L * stretch * Vec3(std::sin(std::numbers::pi / 3), 0, -std::cos(std::numbers::pi / 3));
-  const StructuralModel model(test::pendulum_scene(bob, EA, m, L, g));
-  auto solve = [&](const std::string& scheme, const ParamSet& p, double h) {
-    auto integ = integrators().make(scheme, p);
-    State s;
-    s.u = Vec::Zero(model.n_dofs());
-    s.v = Vec::Zero(model.n_dofs());
-    EXPECT_EQ(integ->init(model, s), Status::Ok);
-    RunControl c;
-    c.t_end = 1.0;
-    c.dt = h;
-    c.output_every = 1.0;
-    EXPECT_EQ(run(model, *integ, s, c).status, Status::Ok);
-    return s.u;
-  };
-  const Vec ref = solve("gsl", {{"rtol", "1e-12"}, {"atol", "1e-14"}}, 1.0 / 320);
-  std::vector<double> err;
-  for (double h : {1.0 / 80, 1.0 / 160, 1.0 / 320, 1.0 / 640})
-    err.push_back((solve("energy_momentum", {{"rho_inf", "0.5"}}, h) - ref).lpNorm<Eigen::Infinity>());
-  for (std::size_t k = 1; k < err.size(); ++k) {
-    const double order = std::log2(err[k - 1] / err[k]);
-    std::cout << "rho_inf 0.5, h = 1/" << 80 * (1 << k) << ": error " << err[k] << ", observed order "
-              << order << "\n";
-    EXPECT_NEAR(order, 1.0, 0.15) << "errors " << err[k - 1] << " " << err[k];
-  }
+  const std::vector<double> hs = {1.0 / 80, 1.0 / 160, 1.0 / 320, 1.0 / 640};
+  expect_orders(hs, pendulum_errors({{"rho_inf", "0.5"}}, hs), 1.0, 0.15, "rho_inf 0.5");
 }
 
 TEST(EnergyMomentum, RefusesASymmetricLinearSolver) {
