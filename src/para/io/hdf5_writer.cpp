@@ -172,9 +172,11 @@ class Series {
   }
 
   /// Appends one row (row-major, inner dims) from `data`.
-  void append(const void* data) {
-    if (dset_.get() == H5I_INVALID_HID) return;  // not created (a zero-size row)
-    std::vector<hsize_t> dims{rows_ + 1}, start{rows_}, count{1};
+  void append(const void* data) { append_rows(data, 1); }
+  /// Appends `n` rows (row-major, inner dims) from `data` in one extension and one write.
+  void append_rows(const void* data, hsize_t n) {
+    if (dset_.get() == H5I_INVALID_HID || n == 0) return;  // not created (a zero-size row)
+    std::vector<hsize_t> dims{rows_ + n}, start{rows_}, count{n};
     for (const hsize_t n : inner_) {
       dims.push_back(n);
       start.push_back(0);
@@ -190,7 +192,7 @@ class Series {
                          H5Sclose);
     h5::check_ok(H5Dwrite(dset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
                  "cannot append to '" + name_ + "'");
-    ++rows_;
+    rows_ += n;
   }
   void append(double x) { append(static_cast<const void*>(&x)); }
   void append(int x) { append(static_cast<const void*>(&x)); }
@@ -354,6 +356,19 @@ struct Hdf5Writer::Impl {
   h5::Handle run, mesh, probes_group, snapshots_group, stats_group, energy_group;
   h5::Handle steps_group;  // adaptive runs: every step attempt (created at the first)
   Series sp_t, sp_dt, sp_error, sp_outcome;
+  // Step attempts not yet in /steps: appended in one block per series at the next flush (an
+  // adaptive run makes thousands of attempts between outputs).
+  std::vector<double> steps_t, steps_dt, steps_error;
+  std::vector<int> steps_outcome;
+  void write_pending_steps() {
+    if (steps_t.empty()) return;
+    const auto n = static_cast<hsize_t>(steps_t.size());
+    sp_t.append_rows(steps_t.data(), n);
+    sp_dt.append_rows(steps_dt.data(), n);
+    sp_error.append_rows(steps_error.data(), n);
+    sp_outcome.append_rows(steps_outcome.data(), n);
+    steps_t.clear(), steps_dt.clear(), steps_error.clear(), steps_outcome.clear();
+  }
   std::vector<Probe> probes;
   Series snap_t, snap_output, snap_u, snap_v, snap_x;
   Series st_t, st_dt;
@@ -405,7 +420,10 @@ struct Hdf5Writer::Impl {
   /// last rewrite, or 5 s after it: O(snapshots) work in all, and always a complete document
   /// listing only data already in the file.
   void update_sidecar(bool force);
-  void flush() { h5::check_ok(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "H5Fflush"); }
+  void flush() {
+    write_pending_steps();
+    h5::check_ok(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "H5Fflush");
+  }
   void write_pending_snapshot() {
     if (!pending.valid) return;
     write_snapshot(pending.state, pending.output);
@@ -1133,10 +1151,10 @@ void Hdf5Writer::attempt(const StepAttempt& a) {
       put_string(g, "error",
                  "the scaled local error E of the attempt (accepted iff E <= 1; NaN: not measured)");
     }
-    m.sp_t.append(a.t);
-    m.sp_dt.append(a.dt);
-    m.sp_error.append(a.error);
-    m.sp_outcome.append(static_cast<int>(a.outcome));
+    m.steps_t.push_back(a.t);
+    m.steps_dt.push_back(a.dt);
+    m.steps_error.push_back(a.error);
+    m.steps_outcome.push_back(static_cast<int>(a.outcome));
   } catch (const std::exception& e) {
     m.abandon();
     throw h5::Error(m.where() + ": cannot record a step attempt: " + e.what() +

@@ -125,8 +125,9 @@ class Hdf5Writer final : public RunObserver {
   /// sequence number, flushed) after, so that a kill leaves the previous checkpoint readable.
   /// Throws like output() on a write failure. Does nothing once closed.
   void checkpoint(const RunCheckpoint& cp) override;
-  /// Appends an adaptive run's step attempt to /steps (t, dt, error, outcome; docs/run-file.md),
-  /// flushed with the next output.
+  /// Records an adaptive run's step attempt for /steps (t, dt, error, outcome; docs/run-file.md):
+  /// kept in memory and appended in one block per series at the next flush (output, checkpoint,
+  /// end or interruption).
   void attempt(const StepAttempt& a) override;
   /// Adds or replaces string attributes of /run after construction (what the integrator's init()
   /// resolved, e.g. integrator.dt_crit, and the step finally used). Throws InputError on a
