@@ -36,19 +36,7 @@ Status EnergyMomentumSystem::begin_step(const State& s, double h) {
   jc_.c_u = 1;
   jc_.c_v = 1 / h;
   jc_.c_a = 1 / ((0.5 + alpha_) * h * h);
-  x_scale_ = std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
-                       h * h * s.a.lpNorm<Eigen::Infinity>(), o_.length_floor});
-  switch (o_.predictor) {
-    case NewmarkSystem::Predictor::Displacement:
-      x0_ = u_n_;
-      break;
-    case NewmarkSystem::Predictor::Velocity:
-      x0_ = u_n_ + h * v_n_;
-      break;
-    case NewmarkSystem::Predictor::Acceleration:
-      x0_ = u_n_ + h * v_n_ + (0.5 * h * h) * a_n_;
-      break;
-  }
+  x_scale_ = newton_start(o_.predictor, o_.length_floor, s, h, x0_);
   g0_fresh_ = false;
   g0_status_ = eval(x0_, g0_);
   const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;

@@ -56,19 +56,7 @@ Status NewmarkSystem::begin_step(const State& s, double h) {
   jc_.c_u = 1 - c_.alpha_f;
   jc_.c_v = (1 - c_.alpha_f) * g / (b * h);
   jc_.c_a = (1 - c_.alpha_m) / (b * h * h);
-  x_scale_ = std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
-                       h * h * s.a.lpNorm<Eigen::Infinity>(), o_.length_floor});
-  switch (o_.predictor) {
-    case Predictor::Displacement:
-      x0_ = u_n_;
-      break;
-    case Predictor::Velocity:
-      x0_ = u_n_ + h * v_n_;
-      break;
-    case Predictor::Acceleration:
-      x0_ = u_n_ + h * v_n_ + (0.5 * h * h) * a_n_;
-      break;
-  }
+  x_scale_ = newton_start(o_.predictor, o_.length_floor, s, h, x0_);
   g0_fresh_ = false;
   g0_status_ = eval(x0_, g0_);
   const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;
@@ -160,6 +148,22 @@ class ConsistentAcceleration final : public NonlinearSystem {
 };
 
 }  // namespace
+
+double newton_start(NewmarkSystem::Predictor p, double length_floor, const State& s, double h, Vec& x0) {
+  switch (p) {
+    case NewmarkSystem::Predictor::Displacement:
+      x0 = s.u;
+      break;
+    case NewmarkSystem::Predictor::Velocity:
+      x0 = s.u + h * s.v;
+      break;
+    case NewmarkSystem::Predictor::Acceleration:
+      x0 = s.u + h * s.v + (0.5 * h * h) * s.a;
+      break;
+  }
+  return std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
+                   h * h * s.a.lpNorm<Eigen::Infinity>(), length_floor});
+}
 
 void check_initial_state(const Model& model, State& s) {
   const int n = model.n_dofs();

@@ -174,6 +174,11 @@ StepResult solve_implicit_step(System& system, NonlinearSolver& solver, bool bou
   return r;
 }
 
+/// The start of Newton shared by the one-system implicit steps (NewmarkSystem, EnergyMomentumSystem):
+/// writes the predictor's x₀ (u_n, u_n + h v_n, or u_n + h v_n + ½h² a_n) and returns the length
+/// scale x_scale = max(‖u_n‖∞, h‖v_n‖∞, h²‖a_n‖∞, ℓ_floor).
+double newton_start(NewmarkSystem::Predictor p, double length_floor, const State& s, double h, Vec& x0);
+
 /// Checks the initial state's sizes against the model (InputError naming both) and sizes s.a.
 void check_initial_state(const Model& model, State& s);
 
