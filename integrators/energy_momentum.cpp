@@ -39,8 +39,7 @@ Status EnergyMomentumSystem::begin_step(const State& s, double h) {
   x_scale_ = newton_start(o_.predictor, o_.length_floor, s, h, x0_);
   g0_fresh_ = false;
   g0_status_ = eval(x0_, g0_);
-  const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;
-  g_scale_ = std::max({jc_.c_a * m_max_ * x_scale_, g0, f_ref_});
+  g_scale_ = newton_force_scale(g0_status_, g0_, jc_.c_a * m_max_ * x_scale_, f_ref_);
   g0_fresh_ = true;
   return g0_status_;
 }
@@ -69,9 +68,8 @@ Status EnergyMomentumSystem::eval_jacobian(const Vec& x, PatternMatrix& J) {
 }
 
 void EnergyMomentumSystem::finish(const Vec& x, State& s) const {
-  const Vec v_next = ((x - u_n_) / h_ - (0.5 - alpha_) * v_n_) / (0.5 + alpha_);
-  s.a = (v_next - v_n_) / h_;
-  s.v = v_next;
+  s.v = ((x - u_n_) / h_ - (0.5 - alpha_) * v_n_) / (0.5 + alpha_);
+  s.a = (s.v - v_n_) / h_;
   s.u = x;
   s.t = s.t + h_;
 }

@@ -59,8 +59,7 @@ Status NewmarkSystem::begin_step(const State& s, double h) {
   x_scale_ = newton_start(o_.predictor, o_.length_floor, s, h, x0_);
   g0_fresh_ = false;
   g0_status_ = eval(x0_, g0_);
-  const double g0 = g0_status_ == Status::Ok && g0_.allFinite() ? g0_.lpNorm<Eigen::Infinity>() : 0.0;
-  g_scale_ = std::max({jc_.c_a * m_max_ * x_scale_, g0, f_ref_});
+  g_scale_ = newton_force_scale(g0_status_, g0_, jc_.c_a * m_max_ * x_scale_, f_ref_);
   g0_fresh_ = true;
   return g0_status_;
 }
@@ -163,6 +162,11 @@ double newton_start(NewmarkSystem::Predictor p, double length_floor, const State
   }
   return std::max({s.u.lpNorm<Eigen::Infinity>(), h * s.v.lpNorm<Eigen::Infinity>(),
                    h * h * s.a.lpNorm<Eigen::Infinity>(), length_floor});
+}
+
+double newton_force_scale(Status g0_status, const Vec& g0, double inertial, double f_ref) {
+  const double g0_norm = g0_status == Status::Ok && g0.allFinite() ? g0.lpNorm<Eigen::Infinity>() : 0.0;
+  return std::max({inertial, g0_norm, f_ref});
 }
 
 void check_initial_state(const Model& model, State& s) {

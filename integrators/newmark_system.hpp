@@ -179,6 +179,10 @@ StepResult solve_implicit_step(System& system, NonlinearSolver& solver, bool bou
 /// scale x_scale = max(‖u_n‖∞, h‖v_n‖∞, h²‖a_n‖∞, ℓ_floor).
 double newton_start(NewmarkSystem::Predictor p, double length_floor, const State& s, double h, Vec& x0);
 
+/// The force scale of Newton's residual test, g_scale = max(inertial, ‖g(x₀)‖∞, f_ref), with
+/// ‖g(x₀)‖∞ taken as 0 where g(x₀) could not be evaluated or is not finite (see NewmarkSystem).
+double newton_force_scale(Status g0_status, const Vec& g0, double inertial, double f_ref);
+
 /// Checks the initial state's sizes against the model (InputError naming both) and sizes s.a.
 void check_initial_state(const Model& model, State& s);
 

@@ -120,14 +120,19 @@ TEST(EnergyMomentum, DiscreteStepJacobianMatchesCentralDifferencesWithEveryTerm)
   EXPECT_LT(gap[1], 1e-5);
 }
 
+/// The undamped linear oscillator m = 1, k = ω².
+LinearModel sdof_model(double w) {
+  MatX M(1, 1), C(0, 0), K(1, 1);
+  M << 1.0;
+  K << w * w;
+  return LinearModel(M, C, K);
+}
+
 TEST(EnergyMomentum, LinearSdofIsTheTrapezoidalRuleClosedForm) {
   // m = 1, k = ω² = 4, u0 = 1, v0 = 0: u_n = cos(n ω̃ h), v_n = −ω sin(n ω̃ h) with
   // tan(ω̃ h/2) = ω h/2 (the midpoint rule's phase; amplitude exactly 1, no dissipation).
   const double w = 2.0;
-  MatX M(1, 1), C(0, 0), K(1, 1);
-  M << 1.0;
-  K << w * w;
-  const LinearModel model(M, C, K);
+  const LinearModel model = sdof_model(w);
   for (double h : {0.05, 0.4, 2.0}) {
     auto integ = integrators().make("energy_momentum", {});
     State s;
@@ -403,10 +408,7 @@ TEST(EnergyMomentum, DecayingVariantAmplificationMatrixIsTheClosedForm) {
   // SDOF m = 1, k = ω²; with w = h v and α = (1 − ρ∞)/(2(1 + ρ∞)) one step is L [u1, w1] = R [u0, w0],
   //   L = [[1, −(½ + α)], [Ω²(½ + α), 1]],   R = [[1, ½ − α], [−Ω²(½ − α), 1]],   Ω = ωh.
   const double w = 3.0;
-  MatX M(1, 1), C(0, 0), K(1, 1);
-  M << 1.0;
-  K << w * w;
-  const LinearModel model(M, C, K);
+  const LinearModel model = sdof_model(w);
   for (double rho : {0.0, 0.5, 0.8, 1.0}) {
     const double al = (1 - rho) / (2 * (1 + rho));
     for (double Om : {0.1, 1.0, 10.0, 1e5}) {
