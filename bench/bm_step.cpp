@@ -10,6 +10,9 @@
 #include <string>
 
 #include "demo_scene.hpp"
+#include "para/energy_ledger.hpp"
+#include "para/fe/cable.hpp"
+#include "para/fe/membrane.hpp"
 #include "para/fe/structural_model.hpp"
 #include "register.hpp"
 
@@ -61,6 +64,105 @@ void BM_Step(benchmark::State& st, const std::string& integrator, const ParamSet
   if (const auto it = d.find("dt_crit"); it != d.end()) label += " dt_crit=" + it->second;
   st.SetLabel(label);
 }
+
+/// A central-difference step as a run takes it: the step and the §9 ledger's update, which
+/// takes the configuration energy parts from the step's own residual pass (one element pass per
+/// step) or, with range(0) = 0, evaluates them in a pass of its own (as before the one-pass path).
+/// Counter ns_per_element: per membrane and cable element of the scene.
+void BM_ExplicitRunStep(benchmark::State& st) {
+  const StructuralModel model(demo_scene({.cells = cells}));
+  const int n = model.n_dofs();
+  const State initial{0.0, Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+  auto integ = integrators().make("central_difference", {{"safety", "0.9"}, {"dt_policy", "cap"}});
+  State s = initial;
+  if (integ->init(model, s) != Status::Ok) {
+    st.SkipWithError("init failed");
+    return;
+  }
+  const bool one_pass = st.range(0) != 0;
+  integ->want_energy_parts(one_pass);
+  const State start = s;
+  EnergyLedger ledger;
+  ledger.start(model, s);
+  long since_restart = 0;
+  for (auto _ : st) {
+    if (integ->step(s, 1e-3).status != Status::Ok) {
+      st.SkipWithError("a step failed");
+      return;
+    }
+    ledger.update(model, s, nullptr, integ->step_energy_parts(s.t));
+    if (++since_restart == restart_every) {
+      st.PauseTiming();
+      s = start;
+      ledger.start(model, s);
+      since_restart = 0;
+      st.ResumeTiming();
+    }
+  }
+  const double elements = static_cast<double>(model.scene().membranes.size() + model.scene().cables.size());
+  st.counters["ns_per_element"] = benchmark::Counter(
+      elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ExplicitRunStep)->Arg(0)->Arg(1)->ArgName("one_pass")->Unit(benchmark::kMicrosecond);
+
+/// The floor of an explicit step's element work on the same scene: every element's kernel
+/// (membrane internal force, follower pressure, cable force) on nodes already gathered, results
+/// discarded — no gather, scatter, mass or vector work. BM_ExplicitRunStep's time over this one
+/// is the step's overhead over its kernels (docs/performance.md §4).
+void BM_ExplicitKernels(benchmark::State& st) {
+  const Scene scene = demo_scene({.cells = cells});
+  const StVenantKirchhoff fabric(0.207e9, 0.3, 3.048e-5);
+  std::vector<MembraneGeometry<3>> tri;
+  std::vector<MembraneGeometry<4>> quad;
+  std::vector<std::array<Vec3, 3>> x3;
+  std::vector<std::array<Vec3, 4>> x4;
+  auto stretched = [&](int node) {
+    return Vec3(1.001 * scene.nodes[node] + Vec3(0, 0, 1e-3 * scene.nodes[node].x()));
+  };
+  for (const auto& m : scene.membranes) {
+    if (m.nodes.size() == 3) {
+      std::array<Vec3, 3> X, x;
+      for (int k = 0; k < 3; ++k) X[k] = scene.nodes[m.nodes[k]], x[k] = stretched(m.nodes[k]);
+      tri.push_back(MembraneGeometry<3>::make(X, "bench"));
+      x3.push_back(x);
+    } else {
+      std::array<Vec3, 4> X, x;
+      for (int k = 0; k < 4; ++k) X[k] = scene.nodes[m.nodes[k]], x[k] = stretched(m.nodes[k]);
+      quad.push_back(MembraneGeometry<4>::make(X, "bench"));
+      x4.push_back(x);
+    }
+  }
+  std::vector<std::array<Vec3, 2>> xc;
+  std::vector<double> EA, L0;
+  for (const auto& c : scene.cables) {
+    xc.push_back({stretched(c.nodes[0]), stretched(c.nodes[1])});
+    EA.push_back(scene.cable_properties[c.property].axial_stiffness);
+    L0.push_back(c.cut_length);
+  }
+  MembraneVec<3> R3, F3;
+  MembraneVec<4> R4, F4;
+  CableVec Rc;
+  for (auto _ : st) {
+    double sum = 0;
+    for (std::size_t e = 0; e < tri.size(); ++e) {
+      sum += membrane_internal<3>(tri[e], fabric, x3[e], R3, nullptr);
+      membrane_pressure<3>(tri[e], 10.0, x3[e], F3, nullptr);
+      sum += R3[0] + F3[0];
+    }
+    for (std::size_t e = 0; e < quad.size(); ++e) {
+      sum += membrane_internal<4>(quad[e], fabric, x4[e], R4, nullptr);
+      membrane_pressure<4>(quad[e], 10.0, x4[e], F4, nullptr);
+      sum += R4[0] + F4[0];
+    }
+    for (std::size_t k = 0; k < xc.size(); ++k)
+      sum += cable_internal(xc[k][0], xc[k][1], EA[k], L0[k], Rc, nullptr).energy + Rc[0];
+    benchmark::DoNotOptimize(sum);
+  }
+  const double elements = static_cast<double>(scene.membranes.size() + scene.cables.size());
+  st.counters["ns_per_element"] = benchmark::Counter(
+      elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ExplicitKernels)->Unit(benchmark::kMicrosecond);
 
 struct Registration {
   Registration() {

@@ -22,6 +22,7 @@ Status CentralDifference::init(const Model& model, State& s) {
                      std::to_string(s.v.size()) + " velocities; the model has " + std::to_string(n) +
                      " DOFs");
   model_ = &model;
+  parts_valid_ = false;
   Vec m;
   model.lumped_mass(m);
   for (int i = 0; i < n; ++i)
@@ -146,7 +147,10 @@ StepResult CentralDifference::step(State& s, double dt) {
   }
   v_half_ = s.v + (0.5 * h) * s.a;
   u_new_ = s.u + h * v_half_;
-  const Status st = model_->residual(s.t + h, u_new_, v_half_, zero_, r_);
+  parts_valid_ = false;
+  const double t_new = s.t + h;
+  const Status st = want_parts_ ? model_->residual_with_energy(t_new, u_new_, v_half_, zero_, r_, parts_)
+                                : model_->residual(t_new, u_new_, v_half_, zero_, r_);
   r.stats.residual_evals = 1;
   // A non-finite force in an explicit step is a blow-up, which no smaller step repairs: Fatal.
   // Other failures of the model (e.g. a collapsed element) stay as the model reports them.
@@ -169,6 +173,8 @@ StepResult CentralDifference::step(State& s, double dt) {
   s.t += h;
   r.dt_taken = h;
   ++steps_;
+  parts_valid_ = want_parts_;
+  parts_t_ = t_new;
   return r;
 }
 

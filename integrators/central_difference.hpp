@@ -54,6 +54,11 @@ class CentralDifference final : public Integrator {
   /// keeps the estimate made at t0 instead of making a new one there.
   IntegratorState save_state() const override;
   void load_state(const IntegratorState& saved) override;
+  /// The step's residual at u_{n+1} is the ledger's configuration pass (one element pass a step).
+  void want_energy_parts(bool on) override { want_parts_ = on; }
+  const EnergyParts* step_energy_parts(double t) const override {
+    return parts_valid_ && t == parts_t_ ? &parts_ : nullptr;
+  }
 
   /// Δt_crit of the latest estimate (s); +∞ without stiffness.
   double dt_crit() const { return dt_crit_; }
@@ -78,6 +83,9 @@ class CentralDifference final : public Integrator {
   double omega_max_ = 0, omega_bound_ = 0, xi_max_ = 0, warned_dt_ = 0;
   long steps_ = 0;
   bool bound_ = false;
+  EnergyParts parts_;  ///< configuration energy parts at (parts_t_, u_{n+1}) of the last step
+  double parts_t_ = 0;
+  bool want_parts_ = false, parts_valid_ = false;
 };
 
 }  // namespace para

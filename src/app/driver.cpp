@@ -167,6 +167,8 @@ class CountingIntegrator final : public Integrator {
   void local_error(const State& before, const State& after, LocalError& e) const override {
     inner_.local_error(before, after, e);
   }
+  void want_energy_parts(bool on) override { inner_.want_energy_parts(on); }
+  const EnergyParts* step_energy_parts(double t) const override { return inner_.step_energy_parts(t); }
   long steps = 0;  ///< Ok steps (with --adaptive, also those the error test then rejects)
 
  private:

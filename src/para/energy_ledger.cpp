@@ -29,9 +29,15 @@ void EnergyLedger::resume(const Model& model, const State& s, const Sums& sums) 
   started_ = true;
 }
 
-void EnergyLedger::update(const Model& model, const State& s, const StepWorks* exact) {
+void EnergyLedger::update(const Model& model, const State& s, const StepWorks* exact,
+                          const EnergyParts* configuration) {
   std::swap(prev_, now_);
-  model.energy_parts(s.t, s.u, s.v, now_);
+  if (configuration) {
+    now_ = *configuration;  // same sizes: no allocation
+    model.velocity_energy_parts(s.t, s.u, s.v, now_);
+  } else {
+    model.energy_parts(s.t, s.u, s.v, now_);
+  }
   if (exact) {
     w_ext_ += exact->ext;
     w_drag_ += exact->drag;

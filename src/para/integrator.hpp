@@ -122,6 +122,17 @@ class Integrator {
     (void)before, (void)after, (void)w;
     return false;
   }
+  /// Asks the scheme to keep, from each step's own force evaluation at the new state, the
+  /// configuration energy parts (Model::residual_with_energy) for the ledger; schemes that
+  /// evaluate the forces elsewhere (implicit: at an intermediate point or an earlier iterate)
+  /// ignore it.
+  virtual void want_energy_parts(bool on) { (void)on; }
+  /// Those parts, if the last successful step() evaluated them at time t (the new state's);
+  /// nullptr otherwise (the ledger evaluates them itself).
+  virtual const EnergyParts* step_energy_parts(double t) const {
+    (void)t;
+    return nullptr;
+  }
   /// Whether local_error() gives an estimate (then the run loop can control the step by it).
   virtual bool has_local_error() const { return false; }
   /// The local error of the step just taken from `before` to `after` (an Ok step; the run loop

@@ -112,6 +112,21 @@ class Model {
                                JacobianCoeffs c, Vec* r, PatternMatrix* J, StepWorks* works) const;
   /// Energy parts at (t, u, v) for the §9 ledger (vectors are resized on first use only).
   virtual void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const = 0;
+  /// r(t, u, v, a) as residual() and, from the same element pass, the energy parts that depend on
+  /// the configuration alone (strain energies, f_ext, cut lengths, ∂Π/∂L0, supports) at (t, u)
+  /// in `e` (an explicit step's residual is the ledger's next state: one pass instead of two).
+  /// velocity_energy_parts(t, u, v', e) then completes e: the pair gives energy_parts(t, u, v', e)
+  /// bit for bit. The default leaves e to velocity_energy_parts.
+  virtual Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
+                                      EnergyParts& e) const {
+    (void)e;
+    return residual(t, u, v, a, r);
+  }
+  /// Completes `e` (its configuration parts from residual_with_energy at (t, u)) with the parts
+  /// at velocity v: KE, f_drag, f_damp. The default evaluates energy_parts(t, u, v, e) whole.
+  virtual void velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const {
+    energy_parts(t, u, v, e);
+  }
   /// What unknown `dof` is, for messages ("node 12 z"; the default: "DOF 7").
   virtual std::string dof_name(int dof) const { return "DOF " + std::to_string(dof); }
   /// Corners of the model's schedules (pressure, damping, cut lengths): stop times for IDA.

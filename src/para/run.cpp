@@ -83,9 +83,13 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   // The integrator's inner iterations see the same cancellation for the length of the run.
   struct CancelScope {
     Integrator& integ;
-    ~CancelScope() { integ.set_cancel({}); }
+    ~CancelScope() {
+      integ.set_cancel({});
+      integ.want_energy_parts(false);
+    }
   } cancel_scope{integ};
   integ.set_cancel(c.cancelled);
+  integ.want_energy_parts(c.energy);  // the ledger's configuration parts from the step's own pass
 
   constexpr double stretch = 1e-6;  // a step may grow by this fraction to land on a target time
   const RunCheckpoint* resume = c.resume;
@@ -371,7 +375,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     }
     if (c.energy) {
       StepWorks works;
-      ledger.update(model, s, integ.step_works(saved, s, works) ? &works : nullptr);
+      ledger.update(model, s, integ.step_works(saved, s, works) ? &works : nullptr,
+                    integ.step_energy_parts(s.t));
       sum.max_energy_error = std::max(sum.max_energy_error, ledger.energy_error());
       if (std::string why = blew_up(); !why.empty()) {
         sum.status = Status::Fatal;

@@ -731,6 +731,74 @@ void StructuralModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyP
   (void)assemble(t, u, v, v, out);
 }
 
+Status StructuralModel::residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
+                                             EnergyParts& e) const {
+  if (scene_.damping.lambda > 0) return residual(t, u, v, a, r);
+  Outputs out;
+  out.r = &r;
+  out.e = &e;  // its velocity parts (at v) are replaced by velocity_energy_parts
+  return assemble(t, u, v, a, out);
+}
+
+void StructuralModel::velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const {
+  const Scene& s = scene_;
+  if (s.damping.lambda > 0) {
+    energy_parts(t, u, v, e);
+    return;
+  }
+  // The same sums in the same order as assemble()'s energy pass: M v, then the cables' drag in
+  // cable order, then the point masses'.
+  positions(t, u, x_);
+  if (terms_.drag) dofs_.scatter(v, vel_, &prescribed_velocity_);
+  mass_energy_parts(v, s.damping.eta(t), e);
+  e.f_drag.setZero(n_dofs());
+  if (!terms_.drag) return;
+  CableVec drag;
+  for (std::size_t k = 0; k < s.cables.size(); ++k) {
+    const auto& c = s.cables[k];
+    const auto& prop = s.cable_properties[c.property];
+    if (!(prop.drag_coefficient > 0 && prop.diameter > 0)) continue;
+    const double L0 =
+        c.cut_length * (c.schedule >= 0 ? s.schedules[static_cast<std::size_t>(c.schedule)](t) : 1.0);
+    Vec3 F;
+    if (!cable_drag_force(k, L0, F, nullptr, nullptr)) continue;
+    drag << 0.5 * F, 0.5 * F;
+    add_local(e.f_drag, cable_dofs_[k], drag);
+  }
+  for (std::size_t k = 0; k < s.point_masses.size(); ++k)
+    if (s.point_masses[k].drag_area > 0)
+      add_local(e.f_drag, mass_dofs_[k], point_mass_drag_force(k, nullptr));
+}
+
+void StructuralModel::mass_energy_parts(const Vec& v, double eta, EnergyParts& e) const {
+  mass_.multiply(v, e.f_damp);
+  e.kinetic = 0.5 * v.dot(e.f_damp);
+  e.f_damp *= eta;
+  if (eta != 0)
+    for (const SupportMass& sm : support_mass_) {
+      const PrescribedMotion& p = scene_.prescribed[static_cast<std::size_t>(sm.moving)];
+      e.f_damp[sm.row] += eta * sm.m * prescribed_velocity_(p.component, p.node);
+    }
+}
+
+bool StructuralModel::cable_drag_force(std::size_t k, double L0, Vec3& F, Mat3* dF_dw, Mat3* dF_dd) const {
+  const Scene& s = scene_;
+  const auto& c = s.cables[k];
+  const auto& prop = s.cable_properties[c.property];
+  const Vec3 d = x_.col(c.nodes[1]) - x_.col(c.nodes[0]);
+  if (!(d.norm() > 1e-12 * L0)) return false;
+  const double cd = 0.5 * s.air.density * prop.drag_coefficient * prop.diameter;
+  const Vec3 w = 0.5 * (vel_.col(c.nodes[0]) + vel_.col(c.nodes[1])) - s.air.wind;
+  F = cable_drag(cd, d, w, dF_dw, dF_dd);
+  return true;
+}
+
+Vec3 StructuralModel::point_mass_drag_force(std::size_t k, Mat3* dF_dv) const {
+  const Scene& s = scene_;
+  const auto& pm = s.point_masses[k];
+  return point_drag(0.5 * s.air.density * pm.drag_area, vel_.col(pm.node) - s.air.wind, dF_dv);
+}
+
 Status StructuralModel::discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a,
                                       JacobianCoeffs c, Vec* r, PatternMatrix* J, StepWorks* works) const {
   const double t_b = step.t_a + step.h, t_m = step.t_a + 0.5 * step.h;
@@ -809,14 +877,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   }
   if (out.e) {
     EnergyParts& e = *out.e;
-    mass_.multiply(v, e.f_damp);
-    e.kinetic = 0.5 * v.dot(e.f_damp);
-    e.f_damp *= eta;
-    if (eta != 0)
-      for (const SupportMass& sm : support_mass_) {
-        const PrescribedMotion& p = s.prescribed[static_cast<std::size_t>(sm.moving)];
-        e.f_damp[sm.row] += eta * sm.m * prescribed_velocity_(p.component, p.node);
-      }
+    mass_energy_parts(v, eta, e);
     e.f_ext = lf * gravity_force_;
     for (const auto& f : s.nodal_loads) {
       const double scale = lf * (f.schedule >= 0 ? schedule_values_[f.schedule] : 1.0);
@@ -906,15 +967,12 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
       if (lambda > 0) add_local(out.e->f_damp, dofs, damp);
     }
     if (terms_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
-      const Vec3 d = x2 - x1;
-      if (!(d.norm() > 1e-12 * L0)) {
-        status = worst(status, Status::Recoverable);  // collapsed cable: its direction is undefined
+      Mat3 dF_dw, dF_dd;
+      Vec3 F;
+      if (!cable_drag_force(k, L0, F, out.J ? &dF_dw : nullptr, out.J ? &dF_dd : nullptr)) {
+        status = worst(status, Status::Recoverable);
         continue;
       }
-      const double cd = 0.5 * s.air.density * prop.drag_coefficient * prop.diameter;
-      const Vec3 w = 0.5 * (vel_.col(c.nodes[0]) + vel_.col(c.nodes[1])) - s.air.wind;
-      Mat3 dF_dw, dF_dd;
-      const Vec3 F = cable_drag(cd, d, w, out.J ? &dF_dw : nullptr, out.J ? &dF_dd : nullptr);
       drag << 0.5 * F, 0.5 * F;
       if (out.r) add_local(*out.r, dofs, drag, -1.0);
       if (out.e) add_local(out.e->f_drag, dofs, drag);
@@ -954,9 +1012,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     for (std::size_t k = 0; k < s.point_masses.size(); ++k) {
       const auto& pm = s.point_masses[k];
       if (pm.drag_area <= 0) continue;
-      const double cd = 0.5 * s.air.density * pm.drag_area;
       Mat3 dF_dv;
-      const Vec3 F = point_drag(cd, vel_.col(pm.node) - s.air.wind, out.J ? &dF_dv : nullptr);
+      const Vec3 F = point_mass_drag_force(k, out.J ? &dF_dv : nullptr);
       const auto& dofs = mass_dofs_[k];
       if (out.r) add_local(*out.r, dofs, F, -1.0);
       if (out.e) add_local(out.e->f_drag, dofs, F);

@@ -49,6 +49,13 @@ class StructuralModel final : public Model {
   Status static_residual(double t, double load_factor, const Vec& u, JacobianCoeffs c, Vec& g,
                          PatternMatrix* J) const override;
   void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
+  /// One element pass for r and the configuration parts (with Kelvin–Voigt damping, λ > 0, the
+  /// damping force λ K v needs the element pass at the ledger's velocity: r alone then).
+  Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
+                              EnergyParts& e) const override;
+  /// KE and η M v from the stored M, the drag of the cables and point masses (no membrane
+  /// pass); with λ > 0 energy_parts() whole.
+  void velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
   /// The discrete-gradient step of Model::discrete_step (docs/energy-momentum.md §2): R̄ from
   /// membrane_discrete_gradient and cable_discrete_gradient between the nodal positions x_a, x_b
   /// of the step's ends (prescribed components at t_a and t_b) at the cut lengths of t_m; every
@@ -144,6 +151,15 @@ class StructuralModel final : public Model {
   template <int NN>
   void add_membrane_reactions(const MembraneSet<NN>& set, const std::vector<int>& elements, double eta,
                               Eigen::Matrix3Xd& f) const;
+  /// e.kinetic = ½ vᵀ M v and e.f_damp = η (M v + M_fp v_p of moving supports), vel_ and
+  /// prescribed_velocity_ current.
+  void mass_energy_parts(const Vec& v, double eta, EnergyParts& e) const;
+  /// The drag force of cable k (docs/formulation.md §5; applied half to each node) at x_ and
+  /// vel_, with ∂F/∂w and ∂F/∂d if non-null; false if the cable has collapsed (|d| ≤ 1e-12 L0:
+  /// its direction is undefined).
+  bool cable_drag_force(std::size_t k, double L0, Vec3& F, Mat3* dF_dw, Mat3* dF_dd) const;
+  /// The drag force of point mass k at vel_, with ∂F/∂v if non-null.
+  Vec3 point_mass_drag_force(std::size_t k, Mat3* dF_dv) const;
   template <int NN>
   void assemble_pressure_face(const MembraneSet<NN>& set, int local, double p, const Outputs& out) const;
   /// prescribed_ and prescribed_velocity_ at time t (only the moving components change).

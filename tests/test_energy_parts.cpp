@@ -1,0 +1,170 @@
+// The energy ledger from an explicit step's own force pass: Model::residual_with_energy (the
+// configuration parts from the residual's element pass) completed by velocity_energy_parts (the
+// parts at another velocity) must be energy_parts() bit for bit, and the residual residual()'s,
+// on a scene with every term the parts carry: both membrane shapes, pressure, gravity, a nodal
+// load on a schedule, tension-only cables with drag, a cable whose cut length follows a
+// schedule, a point mass with drag, a moving support and a time-dependent η(t) (and, separately,
+// Kelvin–Voigt damping λ > 0, where the velocity parts need the element pass). A central-
+// difference run keeps the same ledger whether its model offers the one-pass path or not.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "central_difference.hpp"
+#include "delegating_model.hpp"
+#include "para/fe/structural_model.hpp"
+#include "para/io/scene_file.hpp"
+#include "para/run.hpp"
+
+namespace para {
+namespace {
+
+std::string scene_text(double lambda) {
+  return R"({
+  "nodes": [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0], [0.5, 0.5, -1.5], [1.5, 0.5, -1.5]],
+  "membrane_properties": {"fabric": {"E": 2.0e6, "nu": 0.3, "thickness": 1e-3, "density": 500}},
+  "cable_properties": {
+    "line": {"EA": 2000, "linear_density": 0.01, "diameter": 0.003, "drag_coefficient": 1.1},
+    "bare": {"EA": 500, "linear_density": 0.02}
+  },
+  "membranes": [
+    {"nodes": [0, 1, 2, 3], "property": "fabric"},
+    {"nodes": [1, 4, 5], "property": "fabric"},
+    {"nodes": [1, 5, 2], "property": "fabric"}
+  ],
+  "cables": [
+    {"nodes": [0, 6], "property": "line", "cut_length": "distance"},
+    {"nodes": [2, 6], "property": "line", "cut_length": {"factor": 0.98}, "schedule": "reel"},
+    {"nodes": [4, 7], "property": "line", "cut_length": "distance"},
+    {"nodes": [5, 7], "property": "bare", "cut_length": 1.2},
+    {"nodes": [6, 7], "property": "bare", "cut_length": "distance"}
+  ],
+  "point_masses": [{"node": 6, "mass": 2, "drag_area": 0.3}, {"node": 7, "mass": 1}],
+  "pressure_groups": [{"elements": [0, 1, 2], "pressure": 40, "factor": "ramp"}],
+  "nodal_loads": [{"node": 7, "force": [0.5, 0, -1], "schedule": "ramp"}],
+  "gravity": [0, 0, -9.81],
+  "schedules": {
+    "ramp": {"times": [0, 0.3, 1], "values": [0.2, 1, 1]},
+    "reel": {"times": [0, 1], "values": [1, 1.05]},
+    "pull": {"times": [0, 1], "values": [0, 1]}
+  },
+  "air": {"density": 1.222, "wind": [1, 0.5, 0]},
+  "damping": {"eta": {"times": [0, 1], "values": [3, 0.5]}, "lambda": )" +
+         std::to_string(lambda) + R"(},
+  "fixed": [{"node": 3}, {"node": 0, "components": "xyz", "displacement": [0.05, 0, 0.02], "schedule": "pull"}],
+  "time": {"t_end": 0.05, "dt": 1e-4}
+})";
+}
+
+Vec wobble(int n, double scale, double phase) {
+  Vec x(n);
+  for (int i = 0; i < n; ++i) x[i] = scale * std::sin(0.37 * i + phase) * (1 + 0.3 * std::cos(1.3 * i));
+  return x;
+}
+
+void expect_same(const EnergyParts& a, const EnergyParts& b) {
+  EXPECT_EQ(a.kinetic, b.kinetic);
+  EXPECT_EQ(a.strain_membrane, b.strain_membrane);
+  EXPECT_EQ(a.strain_cable, b.strain_cable);
+  EXPECT_EQ(a.f_ext, b.f_ext);
+  EXPECT_EQ(a.f_drag, b.f_drag);
+  EXPECT_EQ(a.f_damp, b.f_damp);
+  EXPECT_EQ(a.cut_length, b.cut_length);
+  EXPECT_EQ(a.dPi_dL0, b.dPi_dL0);
+  EXPECT_EQ(a.support_displacement, b.support_displacement);
+  EXPECT_EQ(a.support_force, b.support_force);
+}
+
+class OnePassEnergy : public ::testing::TestWithParam<double> {};
+
+TEST_P(OnePassEnergy, TheResidualsPassAndTheVelocityPartsAreTheWholeEnergyParts) {
+  const SceneFile f = parse_scene_file(scene_text(GetParam()), "energy_parts.json");
+  const StructuralModel model(f.scene);
+  const int n = model.n_dofs();
+  const double t = 0.41;  // between the schedules' breakpoints: every schedule away from 1
+  const Vec u = wobble(n, 0.03, 0.2), v_step = wobble(n, 2.0, 1.1), v_ledger = wobble(n, 1.5, 2.3);
+  const Vec a = wobble(n, 5.0, 0.7);
+
+  EnergyParts whole, one_pass;
+  model.energy_parts(t, u, v_ledger, whole);
+  Vec r_plain(n), r_one_pass(n);
+  ASSERT_EQ(model.residual(t, u, v_step, a, r_plain), Status::Ok);
+  ASSERT_EQ(model.residual_with_energy(t, u, v_step, a, r_one_pass, one_pass), Status::Ok);
+  model.velocity_energy_parts(t, u, v_ledger, one_pass);
+
+  EXPECT_EQ(r_one_pass, r_plain);
+  expect_same(one_pass, whole);
+  // The scene exercises what it claims: drag, damping, a moving cut length and support.
+  EXPECT_GT(whole.f_drag.norm(), 0);
+  EXPECT_GT(whole.f_damp.norm(), 0);
+  EXPECT_GT(whole.kinetic, 0);
+  EXPECT_GT(whole.strain_membrane, 0);
+  EXPECT_GT(whole.strain_cable, 0);
+  ASSERT_EQ(whole.support_displacement.size(), 2);  // the moving components: x and z of node 0
+  EXPECT_GT(whole.support_force.norm(), 0);
+  EXPECT_GT(whole.dPi_dL0.cwiseAbs().maxCoeff(), 0);
+
+  // The velocity parts replace whatever the residual's pass left at its own velocity.
+  model.velocity_energy_parts(t, u, v_step, one_pass);
+  EnergyParts at_step_velocity;
+  model.energy_parts(t, u, v_step, at_step_velocity);
+  expect_same(one_pass, at_step_velocity);
+}
+
+INSTANTIATE_TEST_SUITE_P(MassDampingAndKelvinVoigt, OnePassEnergy, ::testing::Values(0.0, 2e-3));
+
+/// The same model without the one-pass path: the ledger evaluates energy_parts() itself.
+class WholePassModel final : public test::DelegatingModel {
+ public:
+  using DelegatingModel::DelegatingModel;
+};
+
+/// Records the ledger at every output.
+struct LedgerLog final : RunObserver {
+  std::vector<double> kinetic, strain, w_ext, w_drag, w_damp, w_act, error;
+  void output(const State&, const StepResult&, const StepStats&, const EnergyLedger& e) override {
+    kinetic.push_back(e.kinetic());
+    strain.push_back(e.strain());
+    w_ext.push_back(e.w_ext());
+    w_drag.push_back(e.w_drag());
+    w_damp.push_back(e.w_damp());
+    w_act.push_back(e.w_act());
+    error.push_back(e.energy_error());
+  }
+};
+
+TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
+  const SceneFile f = parse_scene_file(scene_text(GetParam()), "energy_parts.json");
+  const StructuralModel model(f.scene);
+  const WholePassModel whole_pass(model);
+  RunControl c;
+  c.t_end = 0.02;
+  c.dt = 2e-5;
+  c.output_every = 1e-3;
+  auto run_with = [&](const Model& m, LedgerLog& log) {
+    CentralDifference cd({.safety = 0.9, .dt_policy = CentralDifference::DtPolicy::cap});
+    State s = initial_state(f, model.dofs());
+    EXPECT_EQ(cd.init(m, s), Status::Ok);
+    const RunSummary sum = run(m, cd, s, c, &log);
+    EXPECT_EQ(sum.status, Status::Ok) << sum.reason;
+    return sum;
+  };
+  LedgerLog one, two;
+  const RunSummary a = run_with(model, one), b = run_with(whole_pass, two);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_GT(a.steps, 100);
+  EXPECT_EQ(a.max_energy_error, b.max_energy_error);
+  EXPECT_EQ(one.kinetic, two.kinetic);
+  EXPECT_EQ(one.strain, two.strain);
+  EXPECT_EQ(one.w_ext, two.w_ext);
+  EXPECT_EQ(one.w_drag, two.w_drag);
+  EXPECT_EQ(one.w_damp, two.w_damp);
+  EXPECT_EQ(one.w_act, two.w_act);
+  EXPECT_EQ(one.error, two.error);
+  EXPECT_EQ(one.kinetic.size(), 21u);
+  EXPECT_NE(one.w_drag.back(), 0);  // the drag (with the wind) did work: the velocity pass has it
+}
+
+}  // namespace
+}  // namespace para
