@@ -5,9 +5,11 @@
 // load on a schedule, tension-only cables with drag, a cable whose cut length follows a
 // schedule, a point mass with drag, a moving support and a time-dependent η(t) (and, separately,
 // Kelvin–Voigt damping λ > 0, where the velocity parts need the element pass). A central-
-// difference run keeps the same ledger whether its model offers the one-pass path or not.
+// difference run keeps the same ledger whether its model offers the one-pass path or not, and
+// with it evaluates the whole energy parts once (at the start).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -114,30 +116,45 @@ TEST_P(OnePassEnergy, TheResidualsPassAndTheVelocityPartsAreTheWholeEnergyParts)
 
 INSTANTIATE_TEST_SUITE_P(MassDampingAndKelvinVoigt, OnePassEnergy, ::testing::Values(0.0, 2e-3));
 
-/// The same model without the one-pass path: the ledger evaluates energy_parts() itself.
-class WholePassModel final : public test::DelegatingModel {
+/// The same model, counting the ledger's passes; with `one_pass` false it hides the one-pass
+/// path (the defaults: the ledger evaluates energy_parts() itself).
+class CountingModel final : public test::DelegatingModel {
  public:
-  using DelegatingModel::DelegatingModel;
+  CountingModel(const Model& inner, bool one_pass) : DelegatingModel(inner), one_pass_(one_pass) {}
+  void energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
+    ++whole_passes;
+    inner_.energy_parts(t, u, v, e);
+  }
+  Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
+                              EnergyParts& e) const override {
+    return one_pass_ ? inner_.residual_with_energy(t, u, v, a, r, e)
+                     : Model::residual_with_energy(t, u, v, a, r, e);
+  }
+  void velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
+    ++velocity_passes;
+    if (one_pass_)
+      inner_.velocity_energy_parts(t, u, v, e);
+    else
+      energy_parts(t, u, v, e);
+  }
+  mutable long whole_passes = 0, velocity_passes = 0;
+
+ private:
+  bool one_pass_;
 };
 
-/// Records the ledger at every output.
+/// Records the ledger at every output: KE, SE, W_ext, W_drag, W_damp, W_act, energy error.
 struct LedgerLog final : RunObserver {
-  std::vector<double> kinetic, strain, w_ext, w_drag, w_damp, w_act, error;
+  std::vector<std::array<double, 7>> rows;
   void output(const State&, const StepResult&, const StepStats&, const EnergyLedger& e) override {
-    kinetic.push_back(e.kinetic());
-    strain.push_back(e.strain());
-    w_ext.push_back(e.w_ext());
-    w_drag.push_back(e.w_drag());
-    w_damp.push_back(e.w_damp());
-    w_act.push_back(e.w_act());
-    error.push_back(e.energy_error());
+    rows.push_back({e.kinetic(), e.strain(), e.w_ext(), e.w_drag(), e.w_damp(), e.w_act(), e.energy_error()});
   }
 };
 
 TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
   const SceneFile f = parse_scene_file(scene_text(GetParam()), "energy_parts.json");
   const StructuralModel model(f.scene);
-  const WholePassModel whole_pass(model);
+  const CountingModel one_pass(model, true), whole_pass(model, false);
   RunControl c;
   c.t_end = 0.02;
   c.dt = 2e-5;
@@ -151,19 +168,18 @@ TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
     return sum;
   };
   LedgerLog one, two;
-  const RunSummary a = run_with(model, one), b = run_with(whole_pass, two);
+  const RunSummary a = run_with(one_pass, one), b = run_with(whole_pass, two);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_GT(a.steps, 100);
+  // One pass: the ledger asks for the whole energy parts at the start only (the model itself
+  // falls back to its whole pass inside velocity_energy_parts with λ > 0).
+  EXPECT_EQ(one_pass.velocity_passes, a.steps);
+  EXPECT_EQ(one_pass.whole_passes, 1);
+  EXPECT_EQ(whole_pass.whole_passes, 1 + b.steps);
   EXPECT_EQ(a.max_energy_error, b.max_energy_error);
-  EXPECT_EQ(one.kinetic, two.kinetic);
-  EXPECT_EQ(one.strain, two.strain);
-  EXPECT_EQ(one.w_ext, two.w_ext);
-  EXPECT_EQ(one.w_drag, two.w_drag);
-  EXPECT_EQ(one.w_damp, two.w_damp);
-  EXPECT_EQ(one.w_act, two.w_act);
-  EXPECT_EQ(one.error, two.error);
-  EXPECT_EQ(one.kinetic.size(), 21u);
-  EXPECT_NE(one.w_drag.back(), 0);  // the drag (with the wind) did work: the velocity pass has it
+  EXPECT_EQ(one.rows, two.rows);
+  ASSERT_EQ(one.rows.size(), 21u);
+  EXPECT_NE(one.rows.back()[3], 0);  // the drag (with the wind) did work: the velocity pass has it
 }
 
 }  // namespace
