@@ -149,7 +149,7 @@ BENCHMARK(BM_AbsentTerms)
 /// sagging, swinging state. BM_CableNetResidual: StructuralModel::residual (inertia M a with the
 /// consistent cable mass, gravity, the cable forces); BM_CableNetBareLoop: the same state's
 /// cable forces alone, gathered from u and scattered into r by a plain loop over the cables, plus
-/// r = M a with M on the pattern of its own nonzeros (what any code must do; see
+/// r = M a − M g with M on the pattern of its own nonzeros (what any code must do; see
 /// docs/performance.md). Counter ns_per_cable.
 struct CableNet {
   Scene scene;
@@ -214,7 +214,11 @@ void BM_CableNetBareLoop(benchmark::State& st) {
   for (int c = 0; c < n; ++c)
     for (int k = mass_pattern.col_ptr()[c]; k < mass_pattern.col_ptr()[c + 1]; ++k)
       M.values()[k] = full.coeff(mass_pattern.row_idx()[k], c);
-  Vec r(n);
+  Vec r(n), gravity(n), g_acc(n);  // gravity = M g, as every code forms it once
+  for (std::size_t k = 0; k < dof.size(); ++k)
+    for (int c = 0; c < 3; ++c)
+      if (dof[k][c] >= 0) g_acc[dof[k][c]] = net.scene.gravity[c];
+  M.multiply(g_acc, gravity);
   std::vector<Vec3> pos(net.scene.nodes.size());
   CableVec R;
   for (auto _ : st) {
@@ -224,8 +228,11 @@ void BM_CableNetBareLoop(benchmark::State& st) {
         if (dof[k][c] >= 0) pos[k][c] += x.u[dof[k][c]];
     }
     M.multiply(x.a, r);
+    r -= gravity;
     for (const auto& cab : net.scene.cables) {
-      cable_internal(pos[cab.nodes[0]], pos[cab.nodes[1]], 1923.0, 0.099, R, nullptr);
+      // EA and L0 read per cable, as any code reads them (constants would fold the divisions).
+      cable_internal(pos[cab.nodes[0]], pos[cab.nodes[1]],
+                     net.scene.cable_properties[cab.property].axial_stiffness, cab.cut_length, R, nullptr);
       for (int e = 0; e < 2; ++e)
         for (int c = 0; c < 3; ++c)
           if (const int d = dof[cab.nodes[e]][c]; d >= 0) r[d] += R[3 * e + c];

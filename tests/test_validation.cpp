@@ -168,5 +168,22 @@ TEST(Validation, NonFiniteStateIsRecoverableNotACrash) {
   EXPECT_EQ(m.jacobian(0, u, v, a, {1, 0, 0}, J), Status::Recoverable);
 }
 
+TEST(Validation, NonFiniteValuesInACableSceneAreRecoverable) {
+  // A cable scene without air takes the forces-only cable loop: every non-finite input still
+  // reaches the residual's finiteness check, ±∞ as well as NaN.
+  const StructuralModel m(test::pendulum_scene(Vec3(1.01, 0, 0), 1e4, 1.0, 1.0, 9.81));
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  Vec u = Vec::Zero(m.n_dofs()), v = u, a = u, r(m.n_dofs());
+  ASSERT_EQ(m.residual(0, u, v, a, r), Status::Ok);
+  for (const double bad : {nan, inf, -inf}) {
+    for (Vec* x : {&u, &a}) {
+      (*x)[1] = bad;
+      EXPECT_EQ(m.residual(0, u, v, a, r), Status::Recoverable) << bad << (x == &u ? " in u" : " in a");
+      (*x)[1] = 0;
+    }
+  }
+  EXPECT_EQ(m.residual(0, u, v, a, r), Status::Ok);
+}
+
 }  // namespace
 }  // namespace para

@@ -26,13 +26,14 @@ struct CableResponse {
 };
 
 /// Internal force R and, if K != nullptr, the tangent (overwritten; zero while a cable is slack).
-inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA, double L0, CableVec& R,
-                                    CableMat* K, bool tension_only = true) {
+[[gnu::always_inline]] inline CableResponse cable_internal(const Vec3& x1, const Vec3& x2, double EA,
+                                                           double L0, CableVec& R, CableMat* K,
+                                                           bool tension_only = true) {
   const Vec3 d = x2 - x1;
   const double l2 = d.squaredNorm(), L02 = L0 * L0;
   CableResponse c;
   c.strain = 0.5 * (l2 - L02) / L02;
-  c.taut = c.strain > 0;
+  c.taut = !(c.strain <= 0);  // a NaN strain counts as taut: it reaches R and the residual's finiteness check
   c.carries_force = c.taut || !tension_only;
   if (!c.carries_force) {
     R.setZero();

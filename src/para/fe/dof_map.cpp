@@ -24,6 +24,15 @@ void DofMap::scatter(const Vec& free, Eigen::Matrix3Xd& nodal, const Eigen::Matr
   }
 }
 
+void DofMap::scatter_onto(const Eigen::Matrix3Xd& base, const Vec& free, Eigen::Matrix3Xd& nodal,
+                          const Eigen::Matrix3Xd* prescribed) const {
+  nodal.resize(3, n_nodes_);
+  for (int k = 0; k < 3 * n_nodes_; ++k) {
+    const int d = dof_[k];
+    nodal.data()[k] = base.data()[k] + (d >= 0 ? free[d] : (prescribed ? prescribed->data()[k] : 0.0));
+  }
+}
+
 void DofMap::gather(const Eigen::Matrix3Xd& nodal, Vec& free) const {
   free.resize(n_dofs_);
   for (int d = 0; d < n_dofs_; ++d) free[d] = nodal.data()[owner_[d]];

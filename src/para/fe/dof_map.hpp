@@ -27,6 +27,9 @@ class DofMap {
   /// nodal (3 × n_nodes, column per node) ← free vector, constrained entries from `prescribed`
   /// (same shape; zero if empty).
   void scatter(const Vec& free, Eigen::Matrix3Xd& nodal, const Eigen::Matrix3Xd* prescribed = nullptr) const;
+  /// nodal = base + the scatter above, in one pass (positions x = X + u from the reference X).
+  void scatter_onto(const Eigen::Matrix3Xd& base, const Vec& free, Eigen::Matrix3Xd& nodal,
+                    const Eigen::Matrix3Xd* prescribed = nullptr) const;
   /// free ← nodal values of the free components.
   void gather(const Eigen::Matrix3Xd& nodal, Vec& free) const;
 

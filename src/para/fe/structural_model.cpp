@@ -17,6 +17,12 @@ bool finite3(const Vec3& x) {
   return x.allFinite();
 }
 
+/// Every one of the n values finite: x·0 is 0 for a finite x and NaN for ±∞ and NaN, so their
+/// sum is 0 exactly when all are; one vectorised pass (allFinite() branches per entry).
+bool all_finite(const double* x, Eigen::Index n) {
+  return (Eigen::Map<const Eigen::ArrayXd>(x, n) * 0.0).sum() == 0.0;
+}
+
 template <int NN>
 std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<int, NN>& nodes) {
   std::array<Vec3, NN> out;
@@ -451,6 +457,8 @@ void StructuralModel::validate_and_build() {
   }
   acc_.resize(3, n_nodes);
   x_.resize(3, n_nodes);
+  reference_.resize(3, n_nodes);
+  for (int N = 0; N < n_nodes; ++N) reference_.col(N) = s.nodes[N];
   vel_ = Eigen::Matrix3Xd::Zero(3, n_nodes);
   work_.resize(n);
   schedule_values_.resize(static_cast<Eigen::Index>(s.schedules.size()));
@@ -473,8 +481,7 @@ void StructuralModel::update_prescribed(double t) const {
 
 void StructuralModel::positions(double t, const Vec& u, Eigen::Matrix3Xd& x) const {
   if (!scene_.prescribed.empty()) update_prescribed(t);
-  dofs_.scatter(u, x, &prescribed_);
-  for (int N = 0; N < n_nodes(); ++N) x.col(N) += scene_.nodes[N];
+  dofs_.scatter_onto(reference_, u, x, &prescribed_);
 }
 
 void StructuralModel::nodal_motion(double t, const Vec& u, const Vec& v, Eigen::Matrix3Xd* U,
@@ -854,8 +861,12 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   // Mass, mass damping, gravity and nodal loads (no element loop: M is stored).
   if (out.r) {
     Vec& r = *out.r;
-    work_ = a + eta * v;
-    mass_.multiply(work_, r);
+    if (eta != 0) {
+      work_ = a + eta * v;
+      mass_.multiply(work_, r);
+    } else {
+      mass_.multiply(a, r);  // a + 0 v is a (and no pass over v)
+    }
     if (eta != 0)  // η M_fp v_p of moving supports (their acceleration is 0)
       for (const SupportMass& sm : support_mass_) {
         const PrescribedMotion& p = s.prescribed[static_cast<std::size_t>(sm.moving)];
@@ -898,93 +909,109 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   const bool cable_K = out.J && (out.c->c_u != 0 || (lambda > 0 && out.c->c_v != 0));
   CableVec R, damp, drag;
   CableMat K, Kv, Jd;
-  for (std::size_t k = 0; k < s.cables.size(); ++k) {
-    const auto& c = s.cables[k];
-    const auto& prop = s.cable_properties[c.property];
-    const auto& dofs = cable_dofs_[k];
-    const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
-    const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
-    CableResponse resp;
-    bool carries_force = false;
-    if (out.dg) {  // discrete gradient at L0(t_m), Kelvin–Voigt force at (x_m, v)
-      const Vec3 x1a = dg_xa_.col(c.nodes[0]), x2a = dg_xa_.col(c.nodes[1]);
-      const Vec3 x1b = dg_xb_.col(c.nodes[0]), x2b = dg_xb_.col(c.nodes[1]);
-      cable_discrete_gradient(x1a, x2a, x1b, x2b, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr,
-                              prop.tension_only, out.dg->dissipation);
-      carries_force = true;
-      if (cable_K) K *= out.dg->c_b;
-      if (out.dg->works) {
-        if (c.schedule >= 0) {  // what the cut-length change puts in: Π(L0_b) − Π(L0_m) at x_b, …
-          const TimeFunction& f = s.schedules[static_cast<std::size_t>(c.schedule)];
-          const double L0a = c.cut_length * f(out.dg->t_a), L0b = c.cut_length * f(out.dg->t_b);
-          CableVec Rw;
-          auto Pi = [&](const Vec3& p, const Vec3& q, double L) {
-            return cable_internal(p, q, prop.axial_stiffness, L, Rw, nullptr, prop.tension_only).energy;
-          };
-          out.dg->w_act += Pi(x1b, x2b, L0b) - Pi(x1b, x2b, L0) + Pi(x1a, x2a, L0) - Pi(x1a, x2a, L0a);
-        }
-        for (int k = 0; k < 6;
-             ++k)  // R̄ at prescribed components times their motion (elastic: before damping)
-          if (dofs[k] < 0) {
-            const int node = c.nodes[k / 3], i = k % 3;
-            out.dg->w_act += R[k] * (dg_xb_(i, node) - dg_xa_(i, node));
+  // The forces alone of undamped, drag-free cables (a cable scene without air: its explicit
+  // steps and Newton's residuals) in a loop of their own: the general loop's bookkeeping costs a
+  // third more on a cable net (bench/bm_assembly.cpp, BM_CableNet*). The same sums in the same order.
+  const bool forces_only = out.r && !out.J && !out.e && !out.dg && !(lambda > 0) && !terms_.drag;
+  if (forces_only) {
+    Vec& r = *out.r;
+    for (std::size_t k = 0; k < s.cables.size(); ++k) {
+      const auto& c = s.cables[k];
+      const auto& prop = s.cable_properties[c.property];
+      const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+      cable_internal(x_.col(c.nodes[0]), x_.col(c.nodes[1]), prop.axial_stiffness, L0, R, nullptr,
+                     prop.tension_only);
+      add_local(r, cable_dofs_[k], R);
+    }
+  } else {
+    for (std::size_t k = 0; k < s.cables.size(); ++k) {
+      const auto& c = s.cables[k];
+      const auto& prop = s.cable_properties[c.property];
+      const auto& dofs = cable_dofs_[k];
+      const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+      const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
+      CableResponse resp;
+      bool carries_force = false;
+      if (out.dg) {  // discrete gradient at L0(t_m), Kelvin–Voigt force at (x_m, v)
+        const Vec3 x1a = dg_xa_.col(c.nodes[0]), x2a = dg_xa_.col(c.nodes[1]);
+        const Vec3 x1b = dg_xb_.col(c.nodes[0]), x2b = dg_xb_.col(c.nodes[1]);
+        cable_discrete_gradient(x1a, x2a, x1b, x2b, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr,
+                                prop.tension_only, out.dg->dissipation);
+        carries_force = true;
+        if (cable_K) K *= out.dg->c_b;
+        if (out.dg->works) {
+          if (c.schedule >= 0) {  // what the cut-length change puts in: Π(L0_b) − Π(L0_m) at x_b, …
+            const TimeFunction& f = s.schedules[static_cast<std::size_t>(c.schedule)];
+            const double L0a = c.cut_length * f(out.dg->t_a), L0b = c.cut_length * f(out.dg->t_b);
+            CableVec Rw;
+            auto Pi = [&](const Vec3& p, const Vec3& q, double L) {
+              return cable_internal(p, q, prop.axial_stiffness, L, Rw, nullptr, prop.tension_only).energy;
+            };
+            out.dg->w_act += Pi(x1b, x2b, L0b) - Pi(x1b, x2b, L0) + Pi(x1a, x2a, L0) - Pi(x1a, x2a, L0a);
           }
-      }
-      if (lambda > 0) {
-        CableVec R_total, R_el;
-        CableMat Ku, Kel;
-        cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0,
-                              lambda, R_total, damp, cable_K ? &Ku : nullptr, cable_K ? &Kv : nullptr,
-                              out.J && out.c->load_stiffness, prop.tension_only);
-        R += damp;
-        if (cable_K) {
-          cable_internal(x1, x2, prop.axial_stiffness, L0, R_el, &Kel, prop.tension_only);
-          K.noalias() += out.c->c_u * (Ku - Kel) + out.c->c_v * Kv;
+          for (int k = 0; k < 6;
+               ++k)  // R̄ at prescribed components times their motion (elastic: before damping)
+            if (dofs[k] < 0) {
+              const int node = c.nodes[k / 3], i = k % 3;
+              out.dg->w_act += R[k] * (dg_xb_(i, node) - dg_xa_(i, node));
+            }
         }
-        if (out.e) add_local(out.e->f_damp, dofs, damp);
+        if (lambda > 0) {
+          CableVec R_total, R_el;
+          CableMat Ku, Kel;
+          cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0,
+                                lambda, R_total, damp, cable_K ? &Ku : nullptr, cable_K ? &Kv : nullptr,
+                                out.J && out.c->load_stiffness, prop.tension_only);
+          R += damp;
+          if (cable_K) {
+            cable_internal(x1, x2, prop.axial_stiffness, L0, R_el, &Kel, prop.tension_only);
+            K.noalias() += out.c->c_u * (Ku - Kel) + out.c->c_v * Kv;
+          }
+          if (out.e) add_local(out.e->f_damp, dofs, damp);
+        }
+      } else if (lambda > 0) {
+        const DampedCableResponse d =
+            cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness,
+                                  L0, lambda, R, damp, cable_K ? &K : nullptr, cable_K ? &Kv : nullptr,
+                                  out.J && out.c->load_stiffness, prop.tension_only);
+        resp = d.elastic;
+        carries_force = d.carries_force;
+        if (cable_K && carries_force) {
+          K *= out.c->c_u;
+          K.noalias() += out.c->c_v * Kv;
+        }
+      } else {
+        resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr, prop.tension_only);
+        carries_force = resp.carries_force;
+        if (cable_K) K *= out.c->c_u;
       }
-    } else if (lambda > 0) {
-      const DampedCableResponse d = cable_internal_damped(
-          x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0, lambda, R, damp,
-          cable_K ? &K : nullptr, cable_K ? &Kv : nullptr, out.J && out.c->load_stiffness, prop.tension_only);
-      resp = d.elastic;
-      carries_force = d.carries_force;
-      if (cable_K && carries_force) {
-        K *= out.c->c_u;
-        K.noalias() += out.c->c_v * Kv;
+      if (out.r) add_local(*out.r, dofs, R);
+      if (cable_K && carries_force) out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K);
+      if (out.e && !out.dg) {
+        out.e->strain_cable += resp.energy;
+        out.e->cut_length[k] = L0;
+        out.e->dPi_dL0[k] = resp.dPi_dL0;
+        if (lambda > 0) add_local(out.e->f_damp, dofs, damp);
       }
-    } else {
-      resp = cable_internal(x1, x2, prop.axial_stiffness, L0, R, cable_K ? &K : nullptr, prop.tension_only);
-      carries_force = resp.carries_force;
-      if (cable_K) K *= out.c->c_u;
-    }
-    if (out.r) add_local(*out.r, dofs, R);
-    if (cable_K && carries_force) out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), K);
-    if (out.e && !out.dg) {
-      out.e->strain_cable += resp.energy;
-      out.e->cut_length[k] = L0;
-      out.e->dPi_dL0[k] = resp.dPi_dL0;
-      if (lambda > 0) add_local(out.e->f_damp, dofs, damp);
-    }
-    if (terms_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
-      Mat3 dF_dw, dF_dd;
-      Vec3 F;
-      if (!cable_drag_force(k, L0, F, out.J ? &dF_dw : nullptr, out.J ? &dF_dd : nullptr)) {
-        status = worst(status, Status::Recoverable);
-        continue;
-      }
-      drag << 0.5 * F, 0.5 * F;
-      if (out.r) add_local(*out.r, dofs, drag, -1.0);
-      if (out.e) add_local(out.e->f_drag, dofs, drag);
-      if (out.J) {
-        // −∂(F/2)/∂v_j = −¼ ∂F/∂w for both nodes; −∂(F/2)/∂x_j = ∓½ ∂F/∂d (x₁: −, x₂: +).
-        const Mat3 jv = -0.25 * out.c->c_v * dF_dw, ju = -0.5 * out.c->c_u * dF_dd;
-        Jd << jv - ju, jv + ju, jv - ju, jv + ju;
-        out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), Jd);
+      if (terms_.drag && prop.drag_coefficient > 0 && prop.diameter > 0) {
+        Mat3 dF_dw, dF_dd;
+        Vec3 F;
+        if (!cable_drag_force(k, L0, F, out.J ? &dF_dw : nullptr, out.J ? &dF_dd : nullptr)) {
+          status = worst(status, Status::Recoverable);
+          continue;
+        }
+        drag << 0.5 * F, 0.5 * F;
+        if (out.r) add_local(*out.r, dofs, drag, -1.0);
+        if (out.e) add_local(out.e->f_drag, dofs, drag);
+        if (out.J) {
+          // −∂(F/2)/∂v_j = −¼ ∂F/∂w for both nodes; −∂(F/2)/∂x_j = ∓½ ∂F/∂d (x₁: −, x₂: +).
+          const Mat3 jv = -0.25 * out.c->c_v * dF_dw, ju = -0.5 * out.c->c_u * dF_dd;
+          Jd << jv - ju, jv + ju, jv - ju, jv + ju;
+          out.J->scatter(cable_scatter_.slots(static_cast<int>(k)), Jd);
+        }
       }
     }
   }
-
   if (out.e && !out.dg) {  // the work of moving supports: ∂Π/∂u_p and u_p (EnergyLedger's W_act)
     EnergyParts& e = *out.e;
     e.support_displacement.resize(static_cast<Eigen::Index>(s.prescribed.size()));
@@ -1022,11 +1049,9 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     }
   }
 
-  if (out.r && !out.r->allFinite()) status = worst(status, Status::Recoverable);
-  if (out.J) {
-    for (double x : out.J->values())
-      if (!std::isfinite(x)) return worst(status, Status::Recoverable);
-  }
+  if (out.r && !all_finite(out.r->data(), out.r->size())) status = worst(status, Status::Recoverable);
+  if (out.J && !all_finite(out.J->values().data(), static_cast<Eigen::Index>(out.J->values().size())))
+    status = worst(status, Status::Recoverable);
   return status;
 }
 

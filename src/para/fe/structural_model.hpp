@@ -198,6 +198,7 @@ class StructuralModel final : public Model {
   };
   std::vector<SupportMass> support_mass_;
   std::vector<int> moving_tri_, moving_quad_, moving_cables_;  ///< elements on a moving node
+  Eigen::Matrix3Xd reference_;                                 ///< the scene's nodes, X (m)
   mutable Eigen::Matrix3Xd prescribed_;           ///< displacement of constrained components at the last t
   mutable Eigen::Matrix3Xd prescribed_velocity_;  ///< their velocity
   std::vector<double> membrane_area_;             ///< reference area per scene membrane
