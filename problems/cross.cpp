@@ -365,7 +365,7 @@ class CrossProblem final : public Problem {
   }
 
   IntegratorChoice default_integrator() const override {
-    return {"generalized_alpha", {{"rho_inf", "0"}, {"predictor", "displacement"}}, kWhyIntegrator};
+    return {"generalized_alpha", {{"rho_inf", "0"}, {"predictor", "velocity"}}, kWhyIntegrator};
   }
 
   ParamSet describe() const override {
@@ -388,9 +388,10 @@ class CrossProblem final : public Problem {
       "times the Newton iterations; with St Venant-Kirchhoff fabric, which wrinkles at the mesh scale "
       "where it is compressed, only the strongly damped gamma = 1 and rho_inf <= 0.25 open it, slowly "
       "(docs/studies.md, wrinkling study); "
-      "Newton starts from u_n (predictor = displacement): the canopy opens from rest under a pressure "
-      "impulse, where the constant-acceleration guess costs 3 times the iterations "
-      "(docs/integrators.md 2.9)";
+      "Newton starts from u_n + dt v_n (predictor = velocity): over the full 100 s run it takes a "
+      "quarter of the iterations of u_n (7 234 against 30 699: the descending canopy moves 0.3 m a step) "
+      "and the constant-acceleration guess, thrown off by the opening's pressure impulse, 3 times "
+      "those of u_n in the opening; u_n is cheaper only in the first 2 s (docs/integrators.md 2.9)";
 
  private:
   ParamSet params_;
