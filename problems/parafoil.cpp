@@ -477,9 +477,12 @@ class Parafoil final : public Problem {
   IntegratorChoice default_integrator() const override {
     // The paper's choice: Newmark with α (= γ) > ½. Slack↔taut kinks of the lines gain energy under
     // the trapezoidal rule, and the light line nodes ring after each snap; γ = 0.6 damps both.
+    // The glide is smooth between the snaps: a factorization serves many steps (docs/performance.md §3).
     return {"newmark",
-            {{"gamma", "0.6"}},
-            "lines go slack and taut: Newmark gamma = 0.6 damps the snaps (paper)"};
+            {{"gamma", "0.6"}, {"jacobian_lag", "20"}},
+            "lines go slack and taut: Newmark gamma = 0.6 damps the snaps (paper); a factorization is kept "
+            "for up to 20 steps (jacobian_lag = 20: the 60 s run factors 3 360 times instead of 13 246 and "
+            "takes 6.4 s instead of 16.6 s, its QoIs equal to 5 digits; docs/performance.md 3)"};
   }
   ParamSet describe() const override {
     ParamSet d = params_;

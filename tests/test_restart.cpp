@@ -162,6 +162,8 @@ INSTANTIATE_TEST_SUITE_P(
     Restart, OneStep,
     testing::Values(Scheme{"newmark", {"--dt", "0.00006103515625"}},
                     Scheme{"newmark", {"--dt", "0.00006103515625", "--gamma", "0.6"}},
+                    // factors kept across steps: the checkpoint carries the factored J
+                    Scheme{"newmark", {"--dt", "0.00006103515625", "--jacobian_lag", "20"}},
                     Scheme{"generalized_alpha", {"--dt", "0.00006103515625", "--rho-inf", "0.5"}},
                     Scheme{"hht", {"--dt", "0.00006103515625", "--rho-inf", "0.8"}},
                     Scheme{"central_difference", {"--safety", "0.5"}}),

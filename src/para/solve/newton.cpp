@@ -59,15 +59,29 @@ Status NewtonSolver::bind(const SparsityPattern& p, std::string& note) {
 }
 
 std::vector<double> NewtonSolver::save_state() const {
-  return {std::isfinite(carried_newton_constant_) ? carried_newton_constant_ : -1.0};
+  std::vector<double> st{std::isfinite(carried_newton_constant_) ? carried_newton_constant_ : -1.0};
+  if (opt_.jacobian_lag > 0 && lag_valid_) {
+    // The kept factorization, as the matrix it factors: a continuation factors it again.
+    st.push_back(lag_signature_);
+    st.push_back(static_cast<double>(lag_solves_));
+    const auto v = J_.values();
+    st.insert(st.end(), v.begin(), v.end());
+  }
+  return st;
 }
 
 void NewtonSolver::load_state(const std::vector<double>& saved) {
-  if (saved.size() != 1)
+  if (saved.size() != 1 && saved.size() < 4)
     throw InputError("NewtonSolver: saved state has " + std::to_string(saved.size()) +
-                     " entries, expected 1");
+                     " entries, expected 1 (the rate test's constant) or 3 + the Jacobian's nonzeros");
   carried_newton_constant_ = saved[0] >= 0 ? saved[0] : std::numeric_limits<double>::infinity();
   adopt_next_system_ = true;
+  restore_J_.clear();
+  if (saved.size() > 1) {
+    restore_signature_ = saved[1];
+    restore_solves_ = static_cast<int>(saved[2]);
+    restore_J_.assign(saved.begin() + 3, saved.end());
+  }
 }
 
 SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
@@ -90,6 +104,21 @@ SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
     carried_newton_constant_ = std::numeric_limits<double>::infinity();
   last_system_ = &sys;
   adopt_next_system_ = false;
+  if (!restore_J_.empty()) {
+    // A continuation: factor the matrix the interrupted run kept (same values, same factors),
+    // not counted as this solve's factorization (the counters stay the uninterrupted run's).
+    const auto v = J_.values();
+    if (restore_J_.size() == v.size()) {
+      std::copy(restore_J_.begin(), restore_J_.end(), v.begin());
+      const auto t0 = Clock::now();
+      lag_valid_ = linear_->factor(J_) == Status::Ok;
+      rep.t_factor += seconds_since(t0);
+      lag_system_ = &sys;
+      lag_signature_ = restore_signature_;
+      lag_solves_ = restore_solves_;
+    }
+    restore_J_.clear();
+  }
   const int linear_iters0 = linear_->stats().iterations;
   const double g_scale = sys.g_scale(), x_scale = sys.x_scale();
   const double g_tol = opt_.residual_tol * g_scale;

@@ -44,7 +44,8 @@
 /// first one is never accepted by a rate prediction, and as soon as ‖Δx_k‖/‖Δx_{k−1}‖ >
 /// jacobian_lag_rate or at iteration jacobian_lag_iters the solve refactors at its current
 /// iterate and goes on with full Newton. A failed solve drops the kept factors. A continuation
-/// (restart) factors afresh, so a lagged run is not repeated bit for bit across a restart.
+/// (restart) factors the kept J again (save_state carries it), so a lagged run is repeated bit for
+/// bit across a restart.
 /// Anything else is reported, never silent: no convergence within max_iters, a non-finite g or Δx,
 /// a Recoverable evaluation, a failed factorization or linear solve, or a failed line search give
 /// SolveReport::status = Recoverable with a note; a Fatal evaluation gives Fatal. On failure x holds
@@ -94,7 +95,9 @@ class NewtonSolver final : public NonlinearSolver {
   void set_cancel(CancelCheck check) override { cancelled_ = std::move(check); }
 
   std::string linear_solver_name() const override { return std::string(linear_->name()); }
-  /// {C} (rate_test's carried quadratic constant; −1: none).
+  /// {C} (rate_test's carried quadratic constant; −1: none) and, with jacobian_lag while factors
+  /// are kept, {signature, solves since, J's values}: load_state() makes the next solve factor
+  /// that J again, so a continuation takes the same iterations as the uninterrupted run.
   std::vector<double> save_state() const override;
   void load_state(const std::vector<double>& saved) override;
   /// The options it was built with.
@@ -124,6 +127,9 @@ class NewtonSolver final : public NonlinearSolver {
   double lag_signature_ = 0;
   int lag_solves_ = 0;
   bool adopt_next_system_ = false;  ///< after load_state(): the next system keeps C
+  std::vector<double> restore_J_;   ///< after load_state(): the kept J to factor on the next solve
+  double restore_signature_ = 0;
+  int restore_solves_ = 0;
 };
 
 }  // namespace para
