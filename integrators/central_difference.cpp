@@ -104,6 +104,7 @@ Status CentralDifference::estimate(const State& s, int iters) {
 
 StepResult CentralDifference::step(State& s, double dt) {
   StepResult r;
+  parts_valid_ = false;  // until this step succeeds
   if (!bound_) {
     r.status = Status::Fatal;
     r.note = "step() before init()";
@@ -147,10 +148,10 @@ StepResult CentralDifference::step(State& s, double dt) {
   }
   v_half_ = s.v + (0.5 * h) * s.a;
   u_new_ = s.u + h * v_half_;
-  parts_valid_ = false;
   const double t_new = s.t + h;
-  const Status st = want_parts_ ? model_->residual_with_energy(t_new, u_new_, v_half_, zero_, r_, parts_)
-                                : model_->residual(t_new, u_new_, v_half_, zero_, r_);
+  const bool fill_parts = want_parts_ && model_->residual_fills_energy();
+  const Status st = fill_parts ? model_->residual_with_energy(t_new, u_new_, v_half_, zero_, r_, parts_)
+                               : model_->residual(t_new, u_new_, v_half_, zero_, r_);
   r.stats.residual_evals = 1;
   // A non-finite force in an explicit step is a blow-up, which no smaller step repairs: Fatal.
   // Other failures of the model (e.g. a collapsed element) stay as the model reports them.
@@ -173,7 +174,7 @@ StepResult CentralDifference::step(State& s, double dt) {
   s.t += h;
   r.dt_taken = h;
   ++steps_;
-  parts_valid_ = want_parts_;
+  parts_valid_ = fill_parts;
   parts_t_ = t_new;
   return r;
 }

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -117,7 +118,7 @@ TEST_P(OnePassEnergy, TheResidualsPassAndTheVelocityPartsAreTheWholeEnergyParts)
 INSTANTIATE_TEST_SUITE_P(MassDampingAndKelvinVoigt, OnePassEnergy, ::testing::Values(0.0, 2e-3));
 
 /// The same model, counting the ledger's passes; with `one_pass` false it hides the one-pass
-/// path (the defaults: the ledger evaluates energy_parts() itself).
+/// path (Model's defaults: the step offers no parts, the ledger evaluates energy_parts() itself).
 class CountingModel final : public test::DelegatingModel {
  public:
   CountingModel(const Model& inner, bool one_pass) : DelegatingModel(inner), one_pass_(one_pass) {}
@@ -130,12 +131,13 @@ class CountingModel final : public test::DelegatingModel {
     return one_pass_ ? inner_.residual_with_energy(t, u, v, a, r, e)
                      : Model::residual_with_energy(t, u, v, a, r, e);
   }
+  bool residual_fills_energy() const override { return one_pass_ && inner_.residual_fills_energy(); }
   void velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override {
     ++velocity_passes;
     if (one_pass_)
       inner_.velocity_energy_parts(t, u, v, e);
     else
-      energy_parts(t, u, v, e);
+      Model::velocity_energy_parts(t, u, v, e);
   }
   mutable long whole_passes = 0, velocity_passes = 0;
 
@@ -150,6 +152,51 @@ struct LedgerLog final : RunObserver {
     rows.push_back({e.kinetic(), e.strain(), e.w_ext(), e.w_drag(), e.w_damp(), e.w_act(), e.energy_error()});
   }
 };
+
+TEST(OnePassEnergyCables, TheForcesOnlyCableLoopGivesTheGeneralLoopsResidual) {
+  // No air, no damping: residual() takes the forces-only cable loop, residual_with_energy() and
+  // residual_and_jacobian() the general one. Taut and slack cables, bars in tension and in
+  // compression, a cut length on a schedule, fixed and free nodes.
+  const SceneFile f = parse_scene_file(R"({
+  "nodes": [[0, 0, 0], [1, 0, 0], [2, 0.1, 0], [1, 1, 0.2], [0, 1, -0.1], [2, 1, 0]],
+  "cable_properties": {
+    "line": {"EA": 2000, "linear_density": 0.01},
+    "bar": {"EA": 800, "linear_density": 0.02, "tension_only": false}
+  },
+  "cables": [
+    {"nodes": [0, 1], "property": "line", "cut_length": {"factor": 0.97}},
+    {"nodes": [1, 2], "property": "line", "cut_length": {"factor": 1.05}},
+    {"nodes": [1, 3], "property": "line", "cut_length": {"factor": 0.99}, "schedule": "reel"},
+    {"nodes": [3, 4], "property": "bar", "cut_length": {"factor": 1.04}},
+    {"nodes": [2, 5], "property": "bar", "cut_length": {"factor": 0.97}},
+    {"nodes": [4, 0], "property": "line", "cut_length": {"factor": 1.1}}
+  ],
+  "point_masses": [{"node": 3, "mass": 0.5}],
+  "schedules": {"reel": {"times": [0, 1], "values": [1, 0.95]}},
+  "gravity": [0, 0, -9.81],
+  "fixed": [{"node": 0}, {"node": 5, "components": "xz"}],
+  "time": {"t_end": 1, "dt": 1e-3}
+})",
+                                       "cables.json");
+  const StructuralModel model(f.scene);
+  const int n = model.n_dofs();
+  const Vec u = wobble(n, 1e-3, 0.4), v = wobble(n, 1.0, 1.7), a = wobble(n, 3.0, 0.9);
+  Vec r_fast(n), r_general(n), r_with_J(n);
+  EnergyParts e;
+  PatternMatrix J(model.pattern());
+  for (const double t : {0.0, 0.37, 1.0}) {
+    ASSERT_EQ(model.residual(t, u, v, a, r_fast), Status::Ok);
+    ASSERT_EQ(model.residual_with_energy(t, u, v, a, r_general, e), Status::Ok);
+    ASSERT_EQ(model.residual_and_jacobian(t, u, v, a, {1, 0, 0, true}, r_with_J, J), Status::Ok);
+    EXPECT_EQ(r_fast, r_general) << "t = " << t;
+    EXPECT_EQ(r_fast, r_with_J) << "t = " << t;
+    // What the scene claims: slack cables (no force, ∂Π/∂L0 = 0) and force-carrying ones.
+    int slack = 0;
+    for (Eigen::Index k = 0; k < e.dPi_dL0.size(); ++k) slack += e.dPi_dL0[k] == 0;
+    EXPECT_GE(slack, 1) << "t = " << t;
+    EXPECT_LE(slack, 3) << "t = " << t;
+  }
+}
 
 TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
   const SceneFile f = parse_scene_file(scene_text(GetParam()), "energy_parts.json");
@@ -171,15 +218,41 @@ TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
   const RunSummary a = run_with(one_pass, one), b = run_with(whole_pass, two);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_GT(a.steps, 100);
-  // One pass: the ledger asks for the whole energy parts at the start only (the model itself
-  // falls back to its whole pass inside velocity_energy_parts with λ > 0).
-  EXPECT_EQ(one_pass.velocity_passes, a.steps);
-  EXPECT_EQ(one_pass.whole_passes, 1);
+  // One pass: the ledger asks for the whole energy parts at the start only; with λ > 0 the
+  // model's residual does not fill them, and the ledger makes its whole pass every step.
+  const bool kelvin_voigt = GetParam() > 0;
+  EXPECT_EQ(one_pass.velocity_passes, kelvin_voigt ? 0 : a.steps);
+  EXPECT_EQ(one_pass.whole_passes, kelvin_voigt ? 1 + a.steps : 1);
+  EXPECT_EQ(whole_pass.velocity_passes, 0);
   EXPECT_EQ(whole_pass.whole_passes, 1 + b.steps);
   EXPECT_EQ(a.max_energy_error, b.max_energy_error);
   EXPECT_EQ(one.rows, two.rows);
   ASSERT_EQ(one.rows.size(), 21u);
   EXPECT_NE(one.rows.back()[3], 0);  // the drag (with the wind) did work: the velocity pass has it
+}
+
+TEST(OnePassEnergyCentralDifference, OffersThePartsOnlyAtTheTimeOfTheStateItReached) {
+  const SceneFile f = parse_scene_file(scene_text(0.0), "energy_parts.json");
+  const StructuralModel model(f.scene);
+  CentralDifference cd({.safety = 0.9, .dt_policy = CentralDifference::DtPolicy::error});
+  State s = initial_state(f, model.dofs());
+  ASSERT_EQ(cd.init(model, s), Status::Ok);
+  EXPECT_EQ(cd.step_energy_parts(s.t), nullptr) << "before any step";
+  ASSERT_EQ(cd.step(s, 0.5 * cd.stable_step()).status, Status::Ok);
+  EXPECT_EQ(cd.step_energy_parts(s.t), nullptr) << "not asked for";
+  cd.want_energy_parts(true);
+  ASSERT_EQ(cd.step(s, 0.5 * cd.stable_step()).status, Status::Ok);
+  const EnergyParts* parts = cd.step_energy_parts(s.t);
+  ASSERT_NE(parts, nullptr);
+  EnergyParts whole;
+  model.energy_parts(s.t, s.u, s.v, whole);
+  EXPECT_EQ(parts->strain_membrane, whole.strain_membrane);
+  EXPECT_EQ(parts->f_ext, whole.f_ext);
+  // A run loop that snaps the time onto an output by an ulp gets none (and evaluates them).
+  EXPECT_EQ(cd.step_energy_parts(std::nextafter(s.t, 1.0)), nullptr);
+  // Nor after a step that failed (here: a step above the stability limit, refused).
+  EXPECT_NE(cd.step(s, 10 * cd.stable_step()).status, Status::Ok);
+  EXPECT_EQ(cd.step_energy_parts(s.t), nullptr);
 }
 
 }  // namespace

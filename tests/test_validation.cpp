@@ -169,8 +169,10 @@ TEST(Validation, NonFiniteStateIsRecoverableNotACrash) {
 }
 
 TEST(Validation, NonFiniteValuesInACableSceneAreRecoverable) {
-  // A cable scene without air takes the forces-only cable loop: every non-finite input still
-  // reaches the residual's finiteness check, ±∞ as well as NaN.
+  // A cable scene without air takes the forces-only cable loop: a non-finite position or
+  // acceleration still reaches the residual's finiteness check, ±∞ as well as NaN (the velocity
+  // enters r only through drag and damping, which this scene has none of: a non-finite v is the
+  // run loop's state check's to find).
   const StructuralModel m(test::pendulum_scene(Vec3(1.01, 0, 0), 1e4, 1.0, 1.0, 9.81));
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   Vec u = Vec::Zero(m.n_dofs()), v = u, a = u, r(m.n_dofs());

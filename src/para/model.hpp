@@ -116,12 +116,15 @@ class Model {
   /// the configuration alone (strain energies, f_ext, cut lengths, ∂Π/∂L0, supports) at (t, u)
   /// in `e` (an explicit step's residual is the ledger's next state: one pass instead of two).
   /// velocity_energy_parts(t, u, v', e) then completes e: the pair gives energy_parts(t, u, v', e)
-  /// bit for bit. The default leaves e to velocity_energy_parts.
+  /// bit for bit. The default leaves e alone (residual_fills_energy() false).
   virtual Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
                                       EnergyParts& e) const {
     (void)e;
     return residual(t, u, v, a, r);
   }
+  /// Whether residual_with_energy() fills the configuration parts (else a caller leaves the
+  /// ledger to evaluate energy_parts() itself).
+  virtual bool residual_fills_energy() const { return false; }
   /// Completes `e` (its configuration parts from residual_with_energy at (t, u)) with the parts
   /// at velocity v: KE, f_drag, f_damp. The default evaluates energy_parts(t, u, v, e) whole.
   virtual void velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const {

@@ -21,7 +21,7 @@ struct CableResponse {
   double tension = 0;          ///< S = EA ε⁺ (2nd P-K force, N); the true axial force is S l/L0
   double energy = 0;           ///< Π (J)
   double dPi_dL0 = 0;          ///< ∂Π/∂L0 at fixed x (N)
-  bool taut = false;           ///< ε > 0
+  bool taut = false;           ///< ε > 0 (or ε NaN: the NaN reaches R)
   bool carries_force = false;  ///< taut, or a bar (tension_only = false)
 };
 

@@ -740,7 +740,7 @@ void StructuralModel::energy_parts(double t, const Vec& u, const Vec& v, EnergyP
 
 Status StructuralModel::residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
                                              EnergyParts& e) const {
-  if (scene_.damping.lambda > 0) return residual(t, u, v, a, r);
+  if (!residual_fills_energy()) return residual(t, u, v, a, r);
   Outputs out;
   out.r = &r;
   out.e = &e;  // its velocity parts (at v) are replaced by velocity_energy_parts

@@ -53,6 +53,8 @@ class StructuralModel final : public Model {
   /// damping force λ K v needs the element pass at the ledger's velocity: r alone then).
   Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
                               EnergyParts& e) const override;
+  /// True unless λ > 0.
+  bool residual_fills_energy() const override { return !(scene_.damping.lambda > 0); }
   /// KE and η M v from the stored M, the drag of the cables and point masses (no membrane
   /// pass); with λ > 0 energy_parts() whole.
   void velocity_energy_parts(double t, const Vec& u, const Vec& v, EnergyParts& e) const override;
