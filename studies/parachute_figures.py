@@ -105,7 +105,8 @@ def summary_row(log):
     """The summary table's row of a parabench log: steps, rejected, newton, factor, residuals, times."""
     lines = log.splitlines()
     for i, line in enumerate(lines):
-        if line.startswith("integrator ") and "steps" in line and i + 1 < len(lines):
+        # the table's header (not the "integrator NAME: ..." parameter line, whose text may say "steps")
+        if re.match(r"integrator\s+steps\s+rejected\s", line) and i + 1 < len(lines):
             f = lines[i + 1].split()
             return {"integrator": f[0], "steps": int(f[1]), "rejected": int(f[2]), "newton": int(f[3]),
                     "factorizations": int(f[4]), "residuals": int(f[5]), "t_assembly": float(f[6]),
