@@ -481,8 +481,8 @@ class Parafoil final : public Problem {
     return {"newmark",
             {{"gamma", "0.6"}, {"jacobian_lag", "20"}},
             "lines go slack and taut: Newmark gamma = 0.6 damps the snaps (paper); a factorization is kept "
-            "for up to 20 steps (jacobian_lag = 20: the 60 s run factors 3 360 times instead of 13 246 and "
-            "takes 6.4 s instead of 16.6 s, its QoIs equal to 5 digits; docs/performance.md 3)"};
+            "for up to 20 steps (jacobian_lag = 20: the 60 s run factors 3 385 times instead of 13 246 and "
+            "takes 6.3 s instead of 16.6 s, its QoIs equal to 5 digits; docs/performance.md 3)"};
   }
   ParamSet describe() const override {
     ParamSet d = params_;

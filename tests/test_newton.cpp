@@ -291,6 +291,60 @@ TEST(Newton, RateTestEndsWhenTheRateBoundsTheErrorLeft) {
   EXPECT_EQ(r4.iterations, 2);
 }
 
+/// g(x) = k (x − target) on x > 0 (Recoverable at x ≤ 0, as an inverted element), J = k, one
+/// signature: a solve after k changed starts on factors of the old k.
+class Ray final : public NonlinearSystem {
+ public:
+  double k = 1, target = 1;
+  const SparsityPattern& pattern() const override { return pattern_; }
+  Status eval(const Vec& x, Vec& g) override {
+    g.resize(1);
+    if (!(x[0] > 0)) return Status::Recoverable;
+    g[0] = k * (x[0] - target);
+    return Status::Ok;
+  }
+  Status eval_jacobian(const Vec&, PatternMatrix& J) override {
+    J.values()[0] = k;
+    return Status::Ok;
+  }
+  double jacobian_signature() const override { return 1.0; }
+
+ private:
+  SparsityPattern pattern_ = SparsityPattern::from_elements(1, {{0}});
+};
+
+TEST(Newton, JacobianLagRetriesAFailureOnKeptFactorsWithFreshOnes) {
+  Ray sys;
+  auto lag = make_newton({.jacobian_lag = 5});
+  Vec x = Vec::Constant(1, 0.5);
+  ASSERT_EQ(lag.solve(sys, x).status, Status::Ok);  // factors J = 1, kept
+  ASSERT_NEAR(x[0], 1.0, 1e-12);
+  // Now J = 4 and the root at 2: the kept J = 1 steps from 1 to 5 (g = −4), then to −7 (g = 12),
+  // where the residual is Recoverable; from the same guess with J = 4 it is one step.
+  sys.k = 4;
+  sys.target = 2;
+  x[0] = 1.0;
+  const SolveReport r = lag.solve(sys, x);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_NEAR(x[0], 2.0, 1e-12);
+  // The failed attempt factored nothing (two steps on the kept J); the retry factors J = 4 at
+  // x = 1 and once more for the confirming iteration (the failure dropped the rate test's C).
+  EXPECT_EQ(r.factorizations, 2);
+  // Both attempts counted: 1 (the second step ended in an unevaluable residual) + 2.
+  EXPECT_EQ(r.iterations, 3);
+  ASSERT_GE(r.residual_history.size(), 3u);
+  EXPECT_EQ(r.residual_history[0], 4.0);   // |g(1)| for the first attempt ...
+  EXPECT_EQ(r.residual_history[1], 12.0);  // |g(5)| after its first step on J = 1 ...
+  EXPECT_EQ(r.residual_history[2], 4.0);   // ... and |g(1)| again: the retry starts from the same guess
+  // Without the lag there is nothing to retry: the same failure is the solve's.
+  Ray plain;
+  auto fresh = make_newton({.max_iters = 2});
+  Vec y = Vec::Constant(1, -1.0);
+  const SolveReport f = fresh.solve(plain, y);
+  EXPECT_EQ(f.status, Status::Recoverable);
+  EXPECT_EQ(f.note.find("with fresh factors"), std::string::npos) << f.note;
+}
+
 TEST(Newton, JacobianLagKeepsTheFactorsWhileTheyContractAndTheSignatureHolds) {
   CubicChain sys(40, 2.0);
   sys.signature = 1.0;

@@ -85,7 +85,32 @@ void NewtonSolver::load_state(const std::vector<double>& saved) {
 }
 
 SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
+  if (opt_.jacobian_lag == 0) return solve_once(sys, x);
+  x_start_ = x;
+  SolveReport first = solve_once(sys, x);
+  if (first.status != Status::Recoverable || !started_stale_ || cancel_requested(cancelled_)) return first;
+  // The kept factors did not carry this solve: once more from the same guess with fresh ones
+  // (the failure dropped them), before the step is given up and cut.
+  x = x_start_;
+  SolveReport again = solve_once(sys, x);
+  again.iterations += first.iterations;
+  again.residual_evals += first.residual_evals;
+  again.jacobian_evals += first.jacobian_evals;
+  again.factorizations += first.factorizations;
+  again.linear_iters += first.linear_iters;
+  again.t_assembly += first.t_assembly;
+  again.t_factor += first.t_factor;
+  again.t_solve += first.t_solve;
+  first.residual_history.insert(first.residual_history.end(), again.residual_history.begin(),
+                                again.residual_history.end());
+  again.residual_history = std::move(first.residual_history);
+  if (again.status != Status::Ok) again.note = first.note + "; with fresh factors: " + again.note;
+  return again;
+}
+
+SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   SolveReport rep;
+  started_stale_ = false;
   const SparsityPattern& p = sys.pattern();
   if (&p != pattern_ || p.col_ptr().data() != pattern_col_ptr_ || p.row_idx().data() != pattern_row_idx_ ||
       g_.size() != p.n()) {
@@ -160,6 +185,7 @@ SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
   const double signature = sys.jacobian_signature();
   bool stale = opt_.jacobian_lag > 0 && lag_valid_ && &sys == lag_system_ && signature == lag_signature_ &&
                lag_solves_ < opt_.jacobian_lag;
+  started_stale_ = stale;
   bool refactor = false;  // a stale factorization that no longer contracts enough: refactor next
   for (int k = 1; k <= opt_.max_iters; ++k) {
     if (cancel_requested(cancelled_))

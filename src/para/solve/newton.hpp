@@ -43,7 +43,9 @@
 /// across steps, as IDA and CVODE keep their Jacobian. Its iterations converge linearly, so the
 /// first one is never accepted by a rate prediction, and as soon as ‖Δx_k‖/‖Δx_{k−1}‖ >
 /// jacobian_lag_rate or at iteration jacobian_lag_iters the solve refactors at its current
-/// iterate and goes on with full Newton. A failed solve drops the kept factors. A continuation
+/// iterate and goes on with full Newton. A solve that fails on kept factors is tried once more
+/// from the same initial guess with fresh ones (its report sums both attempts), so that the step
+/// is cut only where full Newton fails too. A failed solve drops the kept factors. A continuation
 /// (restart) factors the kept J again (save_state carries it), so a lagged run is repeated bit for
 /// bit across a restart.
 /// Anything else is reported, never silent: no convergence within max_iters, a non-finite g or Δx,
@@ -108,6 +110,8 @@ class NewtonSolver final : public NonlinearSolver {
  private:
   /// (Re)analyzes the linear solver and sizes J and the work vectors for pattern p.
   Status bind(const SparsityPattern& p, std::string& note);
+  /// One attempt of solve() (solve() retries a failed attempt that started on kept factors).
+  SolveReport solve_once(NonlinearSystem& sys, Vec& x);
 
   NewtonOptions opt_;
   CancelCheck cancelled_;
@@ -128,6 +132,8 @@ class NewtonSolver final : public NonlinearSolver {
   int lag_solves_ = 0;
   bool adopt_next_system_ = false;  ///< after load_state(): the next system keeps C
   std::vector<double> restore_J_;   ///< after load_state(): the kept J to factor on the next solve
+  Vec x_start_;                     ///< jacobian_lag: the initial guess, for the retry
+  bool started_stale_ = false;      ///< the last attempt started on kept factors
   double restore_signature_ = 0;
   int restore_solves_ = 0;
 };
