@@ -219,8 +219,9 @@ class NewmarkStepper {
   const NonlinearSolver& solver() const { return *solver_; }
   /// What a step uses beyond (u, v, a): the force scale f_ref of the initial state
   /// ("force_reference") and what the nonlinear solver carries between steps ("nonlinear_solver":
-  /// Newton's rate-test constant). The linear solver's factorization is not part of it: a
-  /// continuation factorizes afresh (KLU: the pivots of a fresh factorization of the same matrices).
+  /// Newton's rate-test constant and, with jacobian_lag, the matrix of its kept factorization,
+  /// which a continuation factors again). Otherwise a continuation factorizes afresh (KLU: the
+  /// pivots of a fresh factorization of the same matrices).
   IntegratorState save_state() const { return implicit_state(system_.force_reference(), *solver_); }
   /// The local error of the step from `before` to `after` (h = after.t − before.t), from the
   /// difference of the scheme's update and the cubic that matches the accelerations at both ends

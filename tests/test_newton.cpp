@@ -336,13 +336,64 @@ TEST(Newton, JacobianLagRetriesAFailureOnKeptFactorsWithFreshOnes) {
   EXPECT_EQ(r.residual_history[0], 4.0);   // |g(1)| for the first attempt ...
   EXPECT_EQ(r.residual_history[1], 12.0);  // |g(5)| after its first step on J = 1 ...
   EXPECT_EQ(r.residual_history[2], 4.0);   // ... and |g(1)| again: the retry starts from the same guess
-  // Without the lag there is nothing to retry: the same failure is the solve's.
+  // A failure that started on fresh factors is not retried: one attempt, one evaluation.
   Ray plain;
-  auto fresh = make_newton({.max_iters = 2});
+  auto fresh = make_newton({.jacobian_lag = 5});
   Vec y = Vec::Constant(1, -1.0);
   const SolveReport f = fresh.solve(plain, y);
   EXPECT_EQ(f.status, Status::Recoverable);
+  EXPECT_EQ(f.residual_evals, 1);
   EXPECT_EQ(f.note.find("with fresh factors"), std::string::npos) << f.note;
+}
+
+TEST(Newton, JacobianLagCarriesTheLastConvergedSolvesState) {
+  Ray sys;
+  auto lag = make_newton({.jacobian_lag = 5});
+  Vec x = Vec::Constant(1, 0.5);
+  ASSERT_EQ(lag.solve(sys, x).status, Status::Ok);
+  const std::vector<double> kept = lag.save_state();
+  ASSERT_EQ(kept.size(), 4u);  // C, signature, solves since, the 1 × 1 J
+  EXPECT_EQ(kept[1], 1.0);
+  EXPECT_EQ(kept[3], 1.0);
+  // A cancelled solve — not retried — leaves the carried state as the last converged one left it.
+  lag.set_cancel([] { return true; });
+  sys.k = 4;
+  x[0] = 1.0;
+  const SolveReport c = lag.solve(sys, x);
+  EXPECT_EQ(c.status, Status::Recoverable);
+  EXPECT_NE(c.note.find("cancelled"), std::string::npos) << c.note;
+  EXPECT_EQ(c.note.find("with fresh factors"), std::string::npos) << c.note;
+  EXPECT_EQ(lag.save_state(), kept);
+  // A continuation carries it before its first solve too, and then solves as a run that was
+  // never interrupted: the same iterations to the same bits.
+  auto cont = make_newton({.jacobian_lag = 5});
+  cont.load_state(kept);
+  EXPECT_EQ(cont.save_state(), kept);
+  Ray uninterrupted_sys;
+  auto uninterrupted = make_newton({.jacobian_lag = 5});
+  Vec xu = Vec::Constant(1, 0.5);
+  ASSERT_EQ(uninterrupted.solve(uninterrupted_sys, xu).status, Status::Ok);
+  ASSERT_EQ(uninterrupted.save_state(), kept);
+  uninterrupted_sys.k = 4;
+  uninterrupted_sys.target = 2;
+  Ray continued_sys = uninterrupted_sys;
+  xu[0] = 1.0;
+  Vec xc = xu;
+  const SolveReport ru = uninterrupted.solve(uninterrupted_sys, xu), rc = cont.solve(continued_sys, xc);
+  ASSERT_EQ(ru.status, Status::Ok) << ru.note;
+  ASSERT_EQ(rc.status, Status::Ok) << rc.note;
+  EXPECT_EQ(xu, xc);
+  EXPECT_EQ(ru.iterations, rc.iterations);
+  EXPECT_EQ(ru.factorizations, rc.factorizations);
+  EXPECT_EQ(ru.residual_history, rc.residual_history);
+  EXPECT_GE(ru.iterations, 3);  // it did start on the kept J = 1 (and retried)
+  // Malformed states are refused, naming what.
+  auto fresh = make_newton({.jacobian_lag = 5});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(fresh.load_state({1.0, nan, 0, 1}), InputError);
+  EXPECT_THROW(fresh.load_state({1.0, 1.0, 5, 1}), InputError);  // solves ≥ jacobian_lag
+  EXPECT_THROW(fresh.load_state({1.0, 1.0, 0}), InputError);
+  EXPECT_THROW(lag.load_state({1.0, 1.0, 0, 1, 2}), InputError);  // 2 values, the pattern 1 nonzero
 }
 
 TEST(Newton, JacobianLagKeepsTheFactorsWhileTheyContractAndTheSignatureHolds) {

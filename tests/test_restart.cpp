@@ -154,6 +154,8 @@ TEST_P(OneStep, RunStoppedAtHalfTimeAndRestartedIsBitIdentical) {
   EXPECT_EQ(rw.slice("/snapshots/v", n_w - 1), rr.slice("/snapshots/v", n_r - 1));
   EXPECT_EQ(rw.attribute("/run", "steps"), rr.attribute("/run", "steps"));
   EXPECT_EQ(rw.attribute("/run", "rejected"), rr.attribute("/run", "rejected"));
+  EXPECT_EQ(rw.attribute("/run", "total.newton_iters"), rr.attribute("/run", "total.newton_iters"));
+  EXPECT_EQ(rw.attribute("/run", "total.factorizations"), rr.attribute("/run", "total.factorizations"));
   EXPECT_EQ(rw.attribute_real("/run", "max_energy_error"), rr.attribute_real("/run", "max_energy_error"));
   EXPECT_EQ(rr.attribute("/run", "restart.t"), "0.009765625");
 }

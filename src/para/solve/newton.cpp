@@ -59,29 +59,59 @@ Status NewtonSolver::bind(const SparsityPattern& p, std::string& note) {
 }
 
 std::vector<double> NewtonSolver::save_state() const {
-  std::vector<double> st{std::isfinite(carried_newton_constant_) ? carried_newton_constant_ : -1.0};
-  if (opt_.jacobian_lag > 0 && lag_valid_) {
+  // What the last converged solve left (or load_state() brought): a checkpoint taken after a
+  // cancelled solve, or before the first solve of a continuation, carries the same.
+  std::vector<double> st{std::isfinite(committed_C_) ? committed_C_ : -1.0};
+  if (committed_lag_) {
     // The kept factorization, as the matrix it factors: a continuation factors it again.
-    st.push_back(lag_signature_);
-    st.push_back(static_cast<double>(lag_solves_));
-    const auto v = J_.values();
-    st.insert(st.end(), v.begin(), v.end());
+    st.push_back(committed_signature_);
+    st.push_back(static_cast<double>(committed_solves_));
+    st.insert(st.end(), committed_J_.begin(), committed_J_.end());
   }
   return st;
 }
 
 void NewtonSolver::load_state(const std::vector<double>& saved) {
+  auto bad = [&](const std::string& why) {
+    return InputError("NewtonSolver: saved state of " + std::to_string(saved.size()) + " entries: " + why);
+  };
   if (saved.size() != 1 && saved.size() < 4)
-    throw InputError("NewtonSolver: saved state has " + std::to_string(saved.size()) +
-                     " entries, expected 1 (the rate test's constant) or 3 + the Jacobian's nonzeros");
+    throw bad("expected 1 (the rate test's constant) or 3 + the Jacobian's nonzeros");
+  if (std::isnan(saved[0])) throw bad("the rate test's constant is NaN");
   carried_newton_constant_ = saved[0] >= 0 ? saved[0] : std::numeric_limits<double>::infinity();
   adopt_next_system_ = true;
   restore_J_.clear();
+  committed_C_ = carried_newton_constant_;
+  committed_lag_ = false;
   if (saved.size() > 1) {
+    const double solves = saved[2];
+    if (!std::isfinite(saved[1])) throw bad("the kept factorization's signature is not finite");
+    if (!(solves >= 0 && solves < opt_.jacobian_lag && solves == std::floor(solves)))
+      throw bad("the kept factorization's solve count " + sci(solves) +
+                " is not in [0, jacobian_lag = " + std::to_string(opt_.jacobian_lag) + ")");
+    if (pattern_ && saved.size() - 3 != J_.values().size())
+      throw bad("the kept Jacobian has " + std::to_string(saved.size() - 3) + " values, the pattern " +
+                std::to_string(J_.values().size()) + " nonzeros");
     restore_signature_ = saved[1];
-    restore_solves_ = static_cast<int>(saved[2]);
+    restore_solves_ = static_cast<int>(solves);
     restore_J_.assign(saved.begin() + 3, saved.end());
+    committed_lag_ = true;
+    committed_signature_ = restore_signature_;
+    committed_solves_ = restore_solves_;
+    committed_J_ = restore_J_;
   }
+}
+
+void NewtonSolver::commit(bool factored) {
+  committed_C_ = carried_newton_constant_;
+  // Factors worth carrying: of a step system (a finite signature) with solves left on them.
+  committed_lag_ =
+      opt_.jacobian_lag > 0 && lag_valid_ && std::isfinite(lag_signature_) && lag_solves_ < opt_.jacobian_lag;
+  if (!committed_lag_) return;
+  committed_signature_ = lag_signature_;
+  committed_solves_ = lag_solves_;
+  const auto v = J_.values();
+  if (factored || committed_J_.size() != v.size()) committed_J_.assign(v.begin(), v.end());
 }
 
 SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
@@ -133,15 +163,19 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     // A continuation: factor the matrix the interrupted run kept (same values, same factors),
     // not counted as this solve's factorization (the counters stay the uninterrupted run's).
     const auto v = J_.values();
-    if (restore_J_.size() == v.size()) {
-      std::copy(restore_J_.begin(), restore_J_.end(), v.begin());
-      const auto t0 = Clock::now();
-      lag_valid_ = linear_->factor(J_) == Status::Ok;
-      rep.t_factor += seconds_since(t0);
-      lag_system_ = &sys;
-      lag_signature_ = restore_signature_;
-      lag_solves_ = restore_solves_;
+    if (restore_J_.size() != v.size()) {
+      rep.status = Status::Fatal;
+      rep.note = "Newton: the checkpoint's kept Jacobian has " + std::to_string(restore_J_.size()) +
+                 " values, the pattern " + std::to_string(v.size()) + " nonzeros";
+      return rep;
     }
+    std::copy(restore_J_.begin(), restore_J_.end(), v.begin());
+    const auto t0 = Clock::now();
+    lag_valid_ = linear_->factor(J_) == Status::Ok;
+    rep.t_factor += seconds_since(t0);
+    lag_system_ = &sys;
+    lag_signature_ = restore_signature_;
+    lag_solves_ = restore_solves_;
     restore_J_.clear();
   }
   const int linear_iters0 = linear_->stats().iterations;
@@ -153,8 +187,9 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     if (s != Status::Ok) {
       carried_newton_constant_ = std::numeric_limits<double>::infinity();
       lag_valid_ = false;
-    } else if (rep.factorizations == 0) {
-      ++lag_solves_;  // a solve on kept factors
+    } else {
+      if (rep.factorizations == 0) ++lag_solves_;  // a solve on kept factors
+      commit(rep.factorizations > 0);
     }
     rep.status = s;
     rep.note = std::move(note);

@@ -98,9 +98,14 @@ class NewtonSolver final : public NonlinearSolver {
 
   std::string linear_solver_name() const override { return std::string(linear_->name()); }
   /// {C} (rate_test's carried quadratic constant; −1: none) and, with jacobian_lag while factors
-  /// are kept, {signature, solves since, J's values}: load_state() makes the next solve factor
-  /// that J again, so a continuation takes the same iterations as the uninterrupted run.
+  /// are kept for a step system with solves left on them, {signature, solves since, J's
+  /// values}: load_state() makes the next solve factor that J again, so a continuation takes the
+  /// same iterations as the uninterrupted run. Always as the last converged solve left it (a
+  /// cancelled or failed solve does not change it), or as load_state() brought it.
   std::vector<double> save_state() const override;
+  /// Throws InputError on a malformed state (size, a NaN constant, a signature that is not
+  /// finite, a solve count outside [0, jacobian_lag), a Jacobian of another size than the bound
+  /// pattern's).
   void load_state(const std::vector<double>& saved) override;
   /// The options it was built with.
   const NewtonOptions& options() const { return opt_; }
@@ -112,6 +117,8 @@ class NewtonSolver final : public NonlinearSolver {
   Status bind(const SparsityPattern& p, std::string& note);
   /// One attempt of solve() (solve() retries a failed attempt that started on kept factors).
   SolveReport solve_once(NonlinearSystem& sys, Vec& x);
+  /// After a converged solve: what save_state() carries (`factored`: J_ holds new factors' matrix).
+  void commit(bool factored);
 
   NewtonOptions opt_;
   CancelCheck cancelled_;
@@ -133,7 +140,13 @@ class NewtonSolver final : public NonlinearSolver {
   bool adopt_next_system_ = false;  ///< after load_state(): the next system keeps C
   std::vector<double> restore_J_;   ///< after load_state(): the kept J to factor on the next solve
   Vec x_start_;                     ///< jacobian_lag: the initial guess, for the retry
-  bool started_stale_ = false;      ///< the last attempt started on kept factors
+  // save_state(): the state after the last converged solve (or as load_state() brought it).
+  double committed_C_ = std::numeric_limits<double>::infinity();
+  bool committed_lag_ = false;
+  double committed_signature_ = 0;
+  int committed_solves_ = 0;
+  std::vector<double> committed_J_;
+  bool started_stale_ = false;  ///< the last attempt started on kept factors
   double restore_signature_ = 0;
   int restore_solves_ = 0;
 };

@@ -40,8 +40,10 @@ struct SolveReport {
   double residual_norm = 0;   ///< ‖g‖∞ at exit
   double increment_norm = 0;  ///< ‖Δx‖∞ of the last iteration
   double t_assembly = 0, t_factor = 0, t_solve = 0;
-  std::vector<double> residual_history;  ///< ‖g‖∞ per iteration (first entry: the initial guess)
-  std::string note;                      ///< why it failed
+  /// ‖g‖∞ per iteration (first entry: the initial guess); a Newton solve retried after a failure
+  /// on kept factors (jacobian_lag) has one such block per attempt.
+  std::vector<double> residual_history;
+  std::string note;  ///< why it failed
 };
 
 class NonlinearSolver {
@@ -57,7 +59,8 @@ class NonlinearSolver {
   /// one chosen once a pattern was analyzed), empty if it has none of its own.
   virtual std::string linear_solver_name() const { return {}; }
   /// What the solver carries from one solve to the next and a continuation must restore to
-  /// repeat the run bit for bit (NewtonSolver: the rate test's quadratic constant); empty if none.
+  /// repeat the run bit for bit (NewtonSolver: the rate test's quadratic constant and, with
+  /// jacobian_lag, the kept factorization's matrix); empty if none.
   virtual std::vector<double> save_state() const { return {}; }
   /// Restores save_state(); the next solve, of whichever system, continues with it.
   virtual void load_state(const std::vector<double>& saved) { (void)saved; }
