@@ -535,7 +535,7 @@ void StructuralModel::cable_axial_forces(double t, const Vec& u, Vec& force) con
   force.resize(static_cast<Eigen::Index>(s.cables.size()));
   for (std::size_t k = 0; k < s.cables.size(); ++k) {
     const auto& c = s.cables[k];
-    const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+    const double L0 = cut_length_now(c);
     const double l = (x_.col(c.nodes[1]) - x_.col(c.nodes[0])).norm();
     const double strain = 0.5 * (l * l - L0 * L0) / (L0 * L0);
     const auto& prop = s.cable_properties[c.property];
@@ -600,7 +600,7 @@ void StructuralModel::support_reactions(double t, const Vec& u, const Vec& v, co
   for (const int k : reaction_cables_) {
     const auto& c = s.cables[k];
     const auto& prop = s.cable_properties[c.property];
-    const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+    const double L0 = cut_length_now(c);
     const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
     if (lambda > 0)
       cable_internal_damped(x1, x2, vel_.col(c.nodes[0]), vel_.col(c.nodes[1]), prop.axial_stiffness, L0,
@@ -757,6 +757,7 @@ void StructuralModel::velocity_energy_parts(double t, const Vec& u, const Vec& v
   // cable order, then the point masses'.
   positions(t, u, x_);
   if (terms_.drag) dofs_.scatter(v, vel_, &prescribed_velocity_);
+  for (std::size_t k = 0; k < s.schedules.size(); ++k) schedule_values_[k] = s.schedules[k](t);
   mass_energy_parts(v, s.damping.eta(t), e);
   e.f_drag.setZero(n_dofs());
   if (!terms_.drag) return;
@@ -765,8 +766,7 @@ void StructuralModel::velocity_energy_parts(double t, const Vec& u, const Vec& v
     const auto& c = s.cables[k];
     const auto& prop = s.cable_properties[c.property];
     if (!(prop.drag_coefficient > 0 && prop.diameter > 0)) continue;
-    const double L0 =
-        c.cut_length * (c.schedule >= 0 ? s.schedules[static_cast<std::size_t>(c.schedule)](t) : 1.0);
+    const double L0 = cut_length_now(c);
     Vec3 F;
     if (!cable_drag_force(k, L0, F, nullptr, nullptr)) continue;
     drag << 0.5 * F, 0.5 * F;
@@ -918,7 +918,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     for (std::size_t k = 0; k < s.cables.size(); ++k) {
       const auto& c = s.cables[k];
       const auto& prop = s.cable_properties[c.property];
-      const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+      const double L0 = cut_length_now(c);
       cable_internal(x_.col(c.nodes[0]), x_.col(c.nodes[1]), prop.axial_stiffness, L0, R, nullptr,
                      prop.tension_only);
       add_local(r, cable_dofs_[k], R);
@@ -928,7 +928,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
       const auto& c = s.cables[k];
       const auto& prop = s.cable_properties[c.property];
       const auto& dofs = cable_dofs_[k];
-      const double L0 = c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+      const double L0 = cut_length_now(c);
       const Vec3 x1 = x_.col(c.nodes[0]), x2 = x_.col(c.nodes[1]);
       CableResponse resp;
       bool carries_force = false;

@@ -153,6 +153,10 @@ class StructuralModel final : public Model {
   template <int NN>
   void add_membrane_reactions(const MembraneSet<NN>& set, const std::vector<int>& elements, double eta,
                               Eigen::Matrix3Xd& f) const;
+  /// L0(t) of cable c: its cut length times its schedule's value (schedule_values_ current).
+  double cut_length_now(const CableElement& c) const {
+    return c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
+  }
   /// e.kinetic = ½ vᵀ M v and e.f_damp = η (M v + M_fp v_p of moving supports), vel_ and
   /// prescribed_velocity_ current.
   void mass_energy_parts(const Vec& v, double eta, EnergyParts& e) const;

@@ -80,7 +80,7 @@ void NewtonSolver::load_state(const std::vector<double>& saved) {
   if (std::isnan(saved[0])) throw bad("the rate test's constant is NaN");
   carried_newton_constant_ = saved[0] >= 0 ? saved[0] : std::numeric_limits<double>::infinity();
   adopt_next_system_ = true;
-  restore_J_.clear();
+  restore_pending_ = false;
   committed_C_ = carried_newton_constant_;
   committed_lag_ = false;
   if (saved.size() > 1) {
@@ -92,13 +92,11 @@ void NewtonSolver::load_state(const std::vector<double>& saved) {
     if (pattern_ && saved.size() - 3 != J_.values().size())
       throw bad("the kept Jacobian has " + std::to_string(saved.size() - 3) + " values, the pattern " +
                 std::to_string(J_.values().size()) + " nonzeros");
-    restore_signature_ = saved[1];
-    restore_solves_ = static_cast<int>(solves);
-    restore_J_.assign(saved.begin() + 3, saved.end());
     committed_lag_ = true;
-    committed_signature_ = restore_signature_;
-    committed_solves_ = restore_solves_;
-    committed_J_ = restore_J_;
+    committed_signature_ = saved[1];
+    committed_solves_ = static_cast<int>(solves);
+    committed_J_.assign(saved.begin() + 3, saved.end());
+    restore_pending_ = true;
   }
 }
 
@@ -123,14 +121,7 @@ SolveReport NewtonSolver::solve(NonlinearSystem& sys, Vec& x) {
   // (the failure dropped them), before the step is given up and cut.
   x = x_start_;
   SolveReport again = solve_once(sys, x);
-  again.iterations += first.iterations;
-  again.residual_evals += first.residual_evals;
-  again.jacobian_evals += first.jacobian_evals;
-  again.factorizations += first.factorizations;
-  again.linear_iters += first.linear_iters;
-  again.t_assembly += first.t_assembly;
-  again.t_factor += first.t_factor;
-  again.t_solve += first.t_solve;
+  again.add_work(first);
   first.residual_history.insert(first.residual_history.end(), again.residual_history.begin(),
                                 again.residual_history.end());
   again.residual_history = std::move(first.residual_history);
@@ -159,24 +150,24 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     carried_newton_constant_ = std::numeric_limits<double>::infinity();
   last_system_ = &sys;
   adopt_next_system_ = false;
-  if (!restore_J_.empty()) {
+  if (restore_pending_) {
     // A continuation: factor the matrix the interrupted run kept (same values, same factors),
     // not counted as this solve's factorization (the counters stay the uninterrupted run's).
     const auto v = J_.values();
-    if (restore_J_.size() != v.size()) {
+    restore_pending_ = false;
+    if (committed_J_.size() != v.size()) {
       rep.status = Status::Fatal;
-      rep.note = "Newton: the checkpoint's kept Jacobian has " + std::to_string(restore_J_.size()) +
+      rep.note = "Newton: the checkpoint's kept Jacobian has " + std::to_string(committed_J_.size()) +
                  " values, the pattern " + std::to_string(v.size()) + " nonzeros";
       return rep;
     }
-    std::copy(restore_J_.begin(), restore_J_.end(), v.begin());
+    std::copy(committed_J_.begin(), committed_J_.end(), v.begin());
     const auto t0 = Clock::now();
     lag_valid_ = linear_->factor(J_) == Status::Ok;
     rep.t_factor += seconds_since(t0);
     lag_system_ = &sys;
-    lag_signature_ = restore_signature_;
-    lag_solves_ = restore_solves_;
-    restore_J_.clear();
+    lag_signature_ = committed_signature_;
+    lag_solves_ = committed_solves_;
   }
   const int linear_iters0 = linear_->stats().iterations;
   const double g_scale = sys.g_scale(), x_scale = sys.x_scale();

@@ -138,7 +138,7 @@ class NewtonSolver final : public NonlinearSolver {
   double lag_signature_ = 0;
   int lag_solves_ = 0;
   bool adopt_next_system_ = false;  ///< after load_state(): the next system keeps C
-  std::vector<double> restore_J_;   ///< after load_state(): the kept J to factor on the next solve
+  bool restore_pending_ = false;    ///< after load_state(): the next solve factors committed_J_ first
   Vec x_start_;                     ///< jacobian_lag: the initial guess, for the retry
   // save_state(): the state after the last converged solve (or as load_state() brought it).
   double committed_C_ = std::numeric_limits<double>::infinity();
@@ -147,8 +147,6 @@ class NewtonSolver final : public NonlinearSolver {
   int committed_solves_ = 0;
   std::vector<double> committed_J_;
   bool started_stale_ = false;  ///< the last attempt started on kept factors
-  double restore_signature_ = 0;
-  int restore_solves_ = 0;
 };
 
 }  // namespace para

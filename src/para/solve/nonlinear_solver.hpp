@@ -44,6 +44,18 @@ struct SolveReport {
   /// on kept factors (jacobian_lag) has one such block per attempt.
   std::vector<double> residual_history;
   std::string note;  ///< why it failed
+  /// Adds another attempt's counters and times (iterations, evaluations, factorizations,
+  /// linear iterations, seconds) to these.
+  void add_work(const SolveReport& other) {
+    iterations += other.iterations;
+    residual_evals += other.residual_evals;
+    jacobian_evals += other.jacobian_evals;
+    factorizations += other.factorizations;
+    linear_iters += other.linear_iters;
+    t_assembly += other.t_assembly;
+    t_factor += other.t_factor;
+    t_solve += other.t_solve;
+  }
 };
 
 class NonlinearSolver {
