@@ -56,6 +56,16 @@ std::vector<ParamSpec> implicit_specs(const std::string& predictor = "accelerati
           "nonlinear=newton: keep a factorization for up to this many further steps of the same "
           "size (modified Newton across steps; refactored when it contracts slower than 0.3 "
           "per iteration or at the 5th; 0: every step factors; see newton.hpp)"),
+      ParamSpec::boolean("lag_gmres", d.lag_gmres,
+                         "nonlinear=newton, jacobian_lag > 0: the kept factors precondition GMRES on the "
+                         "current Jacobian (Newton's iterates, no factorization while GMRES converges) "
+                         "instead of modified Newton on them; see newton.hpp"),
+      ParamSpec::real("lag_gmres_tol", d.lag_gmres_tol, 0, 1,
+                      "lag_gmres: GMRES converges at ||J dx + g||_2 <= lag_gmres_tol * ||g||_2")
+          .open_min()
+          .open_max(),
+      ParamSpec::integer("lag_gmres_iters", d.lag_gmres_iters, 1, 200,
+                         "lag_gmres: Krylov vectors before the current Jacobian is factored instead"),
       ParamSpec::boolean("modified_newton", false,
                          "nonlinear=kinsol only: keep the Jacobian and its factorization for up to 10 "
                          "iterations (KINSOL's modified Newton); the default is full Newton"),
@@ -93,6 +103,9 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   o.estimate_increment = r.boolean("increment_estimate");
   o.rate_test = r.boolean("rate_test");
   o.jacobian_lag = r.integer("jacobian_lag");
+  o.lag_gmres = r.boolean("lag_gmres");
+  o.lag_gmres_tol = r.real("lag_gmres_tol");
+  o.lag_gmres_iters = r.integer("lag_gmres_iters");
   const std::string& ls = r.choice("linear_solver");
   ImplicitParts parts;
   parts.length_floor = r.real("length_floor");
@@ -111,6 +124,13 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
       throw InputError(r.component() + ": increment_estimate applies to nonlinear=newton only");
     if (r.given("rate_test"))
       throw InputError(r.component() + ": rate_test applies to nonlinear=newton only");
+    // By value, not by whether given: a run's recorded configuration lists every default.
+    const NewtonOptions d;
+    if (o.jacobian_lag != d.jacobian_lag || o.lag_gmres != d.lag_gmres ||
+        o.lag_gmres_tol != d.lag_gmres_tol || o.lag_gmres_iters != d.lag_gmres_iters)
+      throw InputError(
+          r.component() +
+          ": jacobian_lag, lag_gmres, lag_gmres_tol and lag_gmres_iters apply to nonlinear=newton only");
     parts.settings["modified_newton"] = all.at("modified_newton");
     parts.settings["nonlinear_solver"] = "kinsol";
     return parts;
@@ -120,6 +140,13 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   parts.settings["increment_estimate"] = all.at("increment_estimate");
   parts.settings["rate_test"] = all.at("rate_test");
   parts.settings["jacobian_lag"] = all.at("jacobian_lag");
+  if (o.lag_gmres && o.jacobian_lag == 0)
+    throw InputError(r.component() + ": lag_gmres needs jacobian_lag > 0 (the factors it keeps)");
+  // By value (a recorded configuration lists every default).
+  if (!o.lag_gmres && (o.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
+                       o.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
+    throw InputError(r.component() + ": lag_gmres_tol and lag_gmres_iters apply to lag_gmres = true only");
+  for (const char* k : {"lag_gmres", "lag_gmres_tol", "lag_gmres_iters"}) parts.settings[k] = all.at(k);
   auto linear = make_linear_solver(ls);
   parts.load_stiffness = !linear->symmetric();
   parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));

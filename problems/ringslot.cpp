@@ -151,8 +151,15 @@ class RingSlot final : public Problem {
   }
 
   IntegratorChoice default_integrator() const override {
-    return {
-        "newmark", {{"gamma", "0.6"}}, "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks"};
+    // Newmark with α (= γ) > ½ (paper Sec. III). After the inflation every step converges in one
+    // Newton iteration, whose factorization is most of its cost: the factors of an earlier step
+    // precondition GMRES on the current Jacobian instead (docs/performance.md §3).
+    return {"newmark",
+            {{"gamma", "0.6"}, {"jacobian_lag", "20"}, {"lag_gmres", "true"}},
+            "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks; the factors of up to 20 "
+            "steps before precondition GMRES on each iteration's Jacobian (lag_gmres: the full run factors "
+            "5 145 times instead of 12 496, 86 s instead of 116 s, its QoIs equal to 10 digits; "
+            "docs/performance.md 3)"};
   }
 
   ParamSet describe() const override {

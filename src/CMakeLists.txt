@@ -23,6 +23,7 @@ add_library(para_base
   para/solve/umfpack_solver.cpp
   para/solve/auto_solver.cpp
   para/solve/iterative_solver.cpp
+  para/solve/preconditioned_gmres.cpp
   para/solve/newton.cpp
   para/solve/make_linear_solver.cpp
   para/version.cpp

@@ -200,6 +200,26 @@ TEST(Kinsol, IncrementEstimateIsTheInHouseNewtonsOnly) {
   EXPECT_NO_THROW(integrators().make("newmark", {{"increment_estimate", "true"}}));
 }
 
+TEST(Kinsol, TheJacobianLagIsTheInHouseNewtonsOnlyAndGmresNeedsIt) {
+  auto message = [](const ParamSet& p) {
+    try {
+      integrators().make("newmark", p);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({{"nonlinear", "kinsol"}, {"jacobian_lag", "5"}}).find("apply to nonlinear=newton only"),
+            std::string::npos);
+  EXPECT_NE(message({{"lag_gmres", "true"}}).find("lag_gmres needs jacobian_lag > 0"), std::string::npos);
+  EXPECT_NE(message({{"jacobian_lag", "5"}, {"lag_gmres_iters", "4"}}).find("apply to lag_gmres = true only"),
+            std::string::npos);
+  EXPECT_NE(
+      message({{"jacobian_lag", "5"}, {"lag_gmres", "true"}, {"lag_gmres_tol", "1"}}).find("lag_gmres_tol"),
+      std::string::npos);
+  EXPECT_EQ(message({{"jacobian_lag", "5"}, {"lag_gmres", "true"}, {"lag_gmres_iters", "4"}}), "no error");
+}
+
 }  // namespace
 }  // namespace para
 

@@ -451,6 +451,106 @@ TEST(Newton, JacobianLagKeepsTheFactorsWhileTheyContractAndTheSignatureHolds) {
   EXPECT_EQ(rp.factorizations, rp.iterations);
 }
 
+TEST(Newton, LagGmresIteratesAsFullNewtonWithoutFactoringOnEveryIteration) {
+  // The same sequence of solves (the root moved a little each time, then once far) with full
+  // Newton and with the kept factors preconditioning GMRES: the same iteration counts and roots
+  // (GMRES to 1e-12 makes each iteration Newton's), far fewer factorizations.
+  CubicChain full_sys(40, 2.0), gmres_sys(40, 2.0);
+  full_sys.signature = gmres_sys.signature = 1.0;
+  auto full = make_newton();
+  auto gmres =
+      make_newton({.jacobian_lag = 1000, .lag_gmres = true, .lag_gmres_tol = 1e-12, .lag_gmres_iters = 30});
+  Vec xf = Vec::Zero(40), xg = Vec::Zero(40);
+  Vec root = full_sys.root();
+  int full_factorizations = 0, gmres_factorizations = 0;
+  for (int k = 0; k < 8; ++k) {
+    if (k > 0) {
+      const double by = k == 7 ? 0.3 : 1e-3;
+      for (int i = 0; i < root.size(); ++i) root[i] += by * std::cos(0.3 * k * i);
+      full_sys.set_root(root);
+      gmres_sys.set_root(root);
+    }
+    if (k == 4) gmres_sys.signature = full_sys.signature = 2.0;  // another step size: still kept
+    const SolveReport rf = full.solve(full_sys, xf), rg = gmres.solve(gmres_sys, xg);
+    ASSERT_EQ(rf.status, Status::Ok) << rf.note;
+    ASSERT_EQ(rg.status, Status::Ok) << rg.note;
+    EXPECT_EQ(rg.iterations, rf.iterations) << "solve " << k;
+    EXPECT_LT((xg - root).lpNorm<Eigen::Infinity>(), 1e-10) << "solve " << k;
+    EXPECT_LT((xg - xf).lpNorm<Eigen::Infinity>(), 1e-10) << "solve " << k;
+    if (k > 0) {
+      EXPECT_GT(rg.linear_iters, 0) << "solve " << k;
+    }
+    if (k > 0 && k < 7) {
+      EXPECT_EQ(rg.factorizations, 0) << "solve " << k;
+    }
+    full_factorizations += rf.factorizations;
+    gmres_factorizations += rg.factorizations;
+  }
+  EXPECT_LE(gmres_factorizations, 3);
+  EXPECT_GT(full_factorizations, 12);  // every full-Newton iteration factors
+}
+
+TEST(Newton, LagGmresFactorsWhereGmresDoesNotConvergeInItsVectors) {
+  // One Krylov vector is not enough once J has moved: each iteration then factors J(x_k) and
+  // solves directly, i.e. full Newton, with the same iterates.
+  CubicChain sys(40, 2.0), ref_sys(40, 2.0);
+  sys.signature = ref_sys.signature = 1.0;
+  auto gmres =
+      make_newton({.jacobian_lag = 1000, .lag_gmres = true, .lag_gmres_tol = 1e-12, .lag_gmres_iters = 1});
+  auto full = make_newton();
+  Vec x = Vec::Zero(40), xr = Vec::Zero(40);
+  ASSERT_EQ(gmres.solve(sys, x).status, Status::Ok);
+  ASSERT_EQ(full.solve(ref_sys, xr).status, Status::Ok);
+  Vec root = sys.root();
+  for (int i = 0; i < root.size(); ++i) root[i] += 0.2 * std::cos(0.5 * i);
+  sys.set_root(root);
+  ref_sys.set_root(root);
+  const SolveReport r = gmres.solve(sys, x), rr = full.solve(ref_sys, xr);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_EQ(r.iterations, rr.iterations);
+  // The first iteration's J is the kept factors' but for one iterate of the solve before: one
+  // vector does. The second's has moved with the root: GMRES fails, J is factored, and after a
+  // failure the rest of the solve factors directly.
+  EXPECT_EQ(r.factorizations, r.iterations - 1);
+  EXPECT_EQ(r.linear_iters, 2);
+  EXPECT_GE(r.iterations, 4);
+  EXPECT_LT((x - root).lpNorm<Eigen::Infinity>(), 1e-10);
+}
+
+TEST(Newton, LagGmresContinuesBitForBitFromItsSavedState) {
+  auto opts = NewtonOptions{.jacobian_lag = 20, .lag_gmres = true};
+  CubicChain a(40, 2.0), b(40, 2.0);
+  a.signature = b.signature = 1.0;
+  auto whole = make_newton(opts);
+  Vec xw = Vec::Zero(40);
+  ASSERT_EQ(whole.solve(a, xw).status, Status::Ok);
+  const std::vector<double> saved = whole.save_state();
+  ASSERT_EQ(saved.size(), 3u + a.pattern().nnz());  // C, signature, solves since, the factored J
+  auto cont = make_newton(opts);
+  cont.load_state(saved);
+  Vec xc = xw;
+  Vec root = a.root();
+  for (int k = 1; k <= 4; ++k) {
+    for (int i = 0; i < root.size(); ++i) root[i] += 1e-3 * std::sin(0.4 * k * i);
+    a.set_root(root);
+    b.set_root(root);
+    const SolveReport rw = whole.solve(a, xw), rc = cont.solve(b, xc);
+    ASSERT_EQ(rw.status, Status::Ok) << rw.note;
+    ASSERT_EQ(rc.status, Status::Ok) << rc.note;
+    EXPECT_EQ(xw, xc) << "solve " << k;
+    EXPECT_EQ(rw.linear_iters, rc.linear_iters) << "solve " << k;
+    EXPECT_EQ(rw.factorizations, rc.factorizations) << "solve " << k;
+    EXPECT_EQ(whole.save_state(), cont.save_state()) << "solve " << k;
+  }
+}
+
+TEST(Newton, LagGmresOptionsAreChecked) {
+  EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres = true, .lag_gmres_tol = 0}), InputError);
+  EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres = true, .lag_gmres_tol = 1}), InputError);
+  EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres = true, .lag_gmres_iters = 0}), InputError);
+  EXPECT_THROW(make_newton({.lag_gmres = true}), InputError);  // nothing kept to precondition with
+}
+
 TEST(Newton, RecoverableEvaluationMakesTheSolveRecoverable) {
   {
     CubicChain sys(20, 1.0);

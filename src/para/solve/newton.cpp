@@ -35,6 +35,12 @@ NewtonSolver::NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear
                      " and increment_tol = " + sci(opt_.increment_tol) + " must be positive");
   if (opt_.max_backtracks < 0)
     throw InputError("NewtonSolver: max_backtracks = " + std::to_string(opt_.max_backtracks) + " < 0");
+  if (opt_.lag_gmres && opt_.jacobian_lag == 0)
+    throw InputError("NewtonSolver: lag_gmres needs jacobian_lag > 0 (the factors it keeps)");
+  if (opt_.lag_gmres && !(opt_.lag_gmres_tol > 0 && opt_.lag_gmres_tol < 1))
+    throw InputError("NewtonSolver: lag_gmres_tol = " + sci(opt_.lag_gmres_tol) + " is not in (0, 1)");
+  if (opt_.lag_gmres && opt_.lag_gmres_iters < 1)
+    throw InputError("NewtonSolver: lag_gmres_iters = " + std::to_string(opt_.lag_gmres_iters) + " < 1");
 }
 
 Status NewtonSolver::bind(const SparsityPattern& p, std::string& note) {
@@ -108,6 +114,10 @@ void NewtonSolver::commit(bool factored) {
   if (!committed_lag_) return;
   committed_signature_ = lag_signature_;
   committed_solves_ = lag_solves_;
+  if (opt_.lag_gmres) {
+    if (factored) committed_J_.swap(factored_J_);
+    return;
+  }
   const auto v = J_.values();
   if (factored || committed_J_.size() != v.size()) committed_J_.assign(v.begin(), v.end());
 }
@@ -184,7 +194,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     }
     rep.status = s;
     rep.note = std::move(note);
-    rep.linear_iters = linear_->stats().iterations - linear_iters0;
+    rep.linear_iters += linear_->stats().iterations - linear_iters0;
     return rep;
   };
   auto eval = [&](const Vec& xx, Vec& gg) {
@@ -211,39 +221,71 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   const double signature = sys.jacobian_signature();
   bool stale = opt_.jacobian_lag > 0 && lag_valid_ && &sys == lag_system_ && signature == lag_signature_ &&
                lag_solves_ < opt_.jacobian_lag;
-  started_stale_ = stale;
+  const bool gmres = opt_.jacobian_lag > 0 && opt_.lag_gmres;
+  started_stale_ = stale && !gmres;
+  if (gmres) stale = false;  // the iteration is Newton's whatever the factors' age
+  bool gmres_failed = false;
+  auto evaluate_jacobian = [&] {
+    const auto t0 = Clock::now();
+    const Status js = sys.eval_jacobian(x, J_);
+    rep.t_assembly += seconds_since(t0);
+    ++rep.jacobian_evals;
+    return js;
+  };
   bool refactor = false;  // a stale factorization that no longer contracts enough: refactor next
   for (int k = 1; k <= opt_.max_iters; ++k) {
     if (cancel_requested(cancelled_))
       return finish(Status::Recoverable, "Newton: cancelled before iteration " + std::to_string(k));
-    if (refactor) stale = false;
-    if ((k == 1 && !stale) || refactor || (k > 1 && !stale && !opt_.reuse_jacobian)) {
-      refactor = false;
-      lag_valid_ = false;
-      auto t0 = Clock::now();
-      s = sys.eval_jacobian(x, J_);
-      rep.t_assembly += seconds_since(t0);
-      ++rep.jacobian_evals;
-      if (s != Status::Ok)
+    bool factor_here = false, solved = false;
+    if (gmres) {
+      // Newton on J(x_k), solved by GMRES on the kept factors or, failing that, factored here.
+      // Any kept factors of this system precondition, whatever step size they were factored at
+      // (GMRES solves with J(x_k) itself); once GMRES has failed in this solve, the iterate moves
+      // faster than the factors can follow, and the rest of the solve factors directly.
+      if ((s = evaluate_jacobian()) != Status::Ok)
         return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
-      t0 = Clock::now();
+      if (!gmres_failed && lag_valid_ && lag_system_ == &sys && lag_solves_ < opt_.jacobian_lag) {
+        const auto t0 = Clock::now();
+        const auto g = gmres_.solve(J_, *linear_, g_, dx_, opt_.lag_gmres_tol, opt_.lag_gmres_iters);
+        rep.t_solve += seconds_since(t0);
+        rep.linear_iters += g.iterations;
+        solved = g.converged;
+        gmres_failed = !solved;
+      }
+      factor_here = !solved;
+    } else {
+      if (refactor) stale = false;
+      factor_here = (k == 1 && !stale) || refactor || (k > 1 && !stale && !opt_.reuse_jacobian);
+      refactor = false;
+      if (factor_here && (s = evaluate_jacobian()) != Status::Ok)
+        return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
+    }
+    if (factor_here) {
+      lag_valid_ = false;
+      const auto t0 = Clock::now();
       s = linear_->factor(J_);
       rep.t_factor += seconds_since(t0);
       ++rep.factorizations;
       if (s != Status::Ok)
         return finish(worst(s, Status::Recoverable),
                       "Newton: factorization failed " + at(k) + ": " + linear_->last_error());
+      if (gmres) {
+        const auto v = J_.values();
+        factored_J_.assign(v.begin(), v.end());  // J_ moves on with the iterate; save_state needs these
+      }
       lag_valid_ = true;
       lag_system_ = &sys;
       lag_signature_ = signature;
       lag_solves_ = 0;  // solves that reused these factors
     }
-    const auto t0 = Clock::now();
-    s = linear_->solve(g_, dx_);
-    rep.t_solve += seconds_since(t0);
-    if (s != Status::Ok)
-      return finish(worst(s, Status::Recoverable),
-                    "Newton: linear solve failed " + at(k) + ": " + linear_->last_error());
+    if (!solved) {
+      const auto t0 = Clock::now();
+      s = linear_->solve(g_, dx_);
+      rep.t_solve += seconds_since(t0);
+      if (s != Status::Ok)
+        return finish(worst(s, Status::Recoverable),
+                      "Newton: linear solve failed " + at(k) + ": " + linear_->last_error());
+    }
     dx_ *= -1.0;
     if (!dx_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite step " + at(k));
 

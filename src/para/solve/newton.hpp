@@ -48,6 +48,17 @@
 /// is cut only where full Newton fails too. A failed solve drops the kept factors. A continuation
 /// (restart) factors the kept J again (save_state carries it), so a lagged run is repeated bit for
 /// bit across a restart.
+/// With lag_gmres the kept factors only precondition: every iteration evaluates J(x_k) and solves
+/// J(x_k) Δx_k = −g(x_k) by right-preconditioned GMRES (PreconditionedGmres) to
+/// ‖J Δx_k + g‖₂ ≤ lag_gmres_tol · ‖g‖₂, so the iteration stays Newton's (an inexact Newton method
+/// with a forcing term of lag_gmres_tol: its quadratic convergence, the rate test and its constant
+/// apply unchanged); when GMRES does not get there within lag_gmres_iters vectors, J(x_k) is
+/// factored (these become the kept factors) and solved directly. A factorization then costs a
+/// few triangular solves and sparse products instead of a numeric factorization per iteration.
+/// No retry is needed: the iterates do not depend on how old the factors are.
+/// Ref: R. S. Dembo, S. C. Eisenstat, T. Steihaug (1982), "Inexact Newton methods", SIAM J. Numer.
+/// Anal. 19(2) 400–408; P. N. Brown, A. C. Hindmarsh (1989), "Reduced storage matrix methods in
+/// stiff ODE systems", Appl. Math. Comput. 31 40–91 (Newton–Krylov with a lagged preconditioner).
 /// Anything else is reported, never silent: no convergence within max_iters, a non-finite g or Δx,
 /// a Recoverable evaluation, a failed factorization or linear solve, or a failed line search give
 /// SolveReport::status = Recoverable with a note; a Fatal evaluation gives Fatal. On failure x holds
@@ -61,6 +72,7 @@
 
 #include "para/solve/linear_solver.hpp"
 #include "para/solve/nonlinear_solver.hpp"
+#include "para/solve/preconditioned_gmres.hpp"
 
 namespace para {
 
@@ -84,6 +96,13 @@ struct NewtonOptions {
   /// or at iteration jacobian_lag_iters.
   double jacobian_lag_rate = 0.3;
   int jacobian_lag_iters = 5;
+  /// With jacobian_lag: false (chord), modified Newton on the kept factors; true, J is evaluated
+  /// at every iterate and J Δx = −g solved by GMRES preconditioned with the kept factors, to
+  /// ‖J Δx + g‖₂ ≤ lag_gmres_tol ‖g‖₂ within lag_gmres_iters Krylov vectors, else J is factored
+  /// there and solved directly (class comment).
+  bool lag_gmres = false;
+  double lag_gmres_tol = 1e-8;
+  int lag_gmres_iters = 8;
 };
 
 class NewtonSolver final : public NonlinearSolver {
@@ -146,6 +165,8 @@ class NewtonSolver final : public NonlinearSolver {
   double committed_signature_ = 0;
   int committed_solves_ = 0;
   std::vector<double> committed_J_;
+  std::vector<double> factored_J_;  ///< lag_gmres: the values the kept factors factor (J_ moves on)
+  PreconditionedGmres gmres_;
   bool started_stale_ = false;  ///< the last attempt started on kept factors
 };
 
