@@ -58,10 +58,21 @@ Status NewmarkSystem::begin_step(const State& s, double h) {
   jc_.c_a = (1 - c_.alpha_m) / (b * h * h);
   x_scale_ = newton_start(o_.predictor, o_.length_floor, s, h, x0_);
   g0_fresh_ = false;
-  g0_status_ = eval(x0_, g0_);
-  g_scale_ = newton_force_scale(g0_status_, g0_, jc_.c_a * m_max_ * x_scale_, f_ref_);
+  scale_pending_ = true;
+  return Status::Ok;
+}
+
+void NewmarkSystem::set_force_scale(Status g0_status, const Vec& g0) {
+  g_scale_ = newton_force_scale(g0_status, g0, jc_.c_a * m_max_ * x_scale_, f_ref_);
+  scale_pending_ = false;
+}
+
+void NewmarkSystem::prepare_scales() {
+  if (!scale_pending_) return;
+  levels(x0_);
+  g0_status_ = model_->residual(t_eval_, u_al_, v_al_, a_al_, g0_);
+  set_force_scale(g0_status_, g0_);
   g0_fresh_ = true;
-  return g0_status_;
 }
 
 void NewmarkSystem::levels(const Vec& x) {
@@ -87,14 +98,25 @@ Status NewmarkSystem::eval(const Vec& x, Vec& g) {
       return g0_status_;
     }
   }
+  if (scale_pending_ && !(x == x0_)) prepare_scales();  // the scale is g(x₀)'s, wherever the solver starts
   levels(x);
-  return model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+  const Status st = model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+  if (scale_pending_) set_force_scale(st, g);
+  return st;
 }
 
 Status NewmarkSystem::eval_jacobian(const Vec& x, PatternMatrix& J) {
   g0_fresh_ = false;
   levels(x);
   return model_->jacobian(t_eval_, u_al_, v_al_, a_al_, jc_, J);
+}
+
+Status NewmarkSystem::eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) {
+  if (g0_fresh_ || (scale_pending_ && !(x == x0_))) return NonlinearSystem::eval_with_jacobian(x, g, J);
+  levels(x);
+  const Status st = model_->residual_and_jacobian(t_eval_, u_al_, v_al_, a_al_, jc_, g, J);
+  if (scale_pending_) set_force_scale(st, g);  // (a failed pass fails the solve: the scale is moot)
+  return st;
 }
 
 void NewmarkSystem::finish(const Vec& x, State& s) const {

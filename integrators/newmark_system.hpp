@@ -38,9 +38,11 @@
 ///  * ‖g(x₀)‖∞, the residual at the initial guess, is the force level of stiffness-dominated
 ///    (large-h) steps, where c_a is small; f_ref keeps loaded states at rest resolvable.
 /// A scale that is too loose is harmless (both tests must pass and the increment test is
-/// tight); one below round-off would reject every step. begin_step() evaluates g(x₀) once and
-/// the solver's first evaluation at x₀ reuses it. For KINSOL: uscale = 1/x_scale,
-/// fscale = 1/g_scale.
+/// tight); one below round-off would reject every step. g(x₀) is the solver's own first
+/// evaluation (Newton: with J(x₀) in the same element pass when it needs both,
+/// eval_with_jacobian), and g_scale is set from it; a solver that needs the scale before (KINSOL,
+/// prepare_scales()) has g(x₀) evaluated then and reused by its first evaluation. For KINSOL:
+/// uscale = 1/x_scale, fscale = 1/g_scale.
 /// Ref: J. Chung & G. M. Hulbert (1993), J. Appl. Mech. 60, 371–375; docs/formulation.md §8.
 #include <cmath>
 #include <limits>
@@ -77,8 +79,8 @@ class NewmarkSystem final : public NonlinearSystem {
   /// Binds to `model` at the initial state `s` (f_ref from the energy parts there) and sizes
   /// every work vector.
   void bind(const Model& model, const State& s, Coefficients c, Options o);
-  /// Predictors, the initial guess x₀, g(x₀) and the scales for a step of size h from s.
-  /// Returns the status of the evaluation of g(x₀). No allocation.
+  /// Predictors, the initial guess x₀ and x_scale for a step of size h from s; g_scale follows
+  /// from the first evaluation at x₀ (class comment). Returns Ok. No allocation.
   Status begin_step(const State& s, double h);
   /// x₀ chosen by begin_step() (Options::predictor).
   void initial_guess(Vec& x) const { x = x0_; }
@@ -88,8 +90,13 @@ class NewmarkSystem final : public NonlinearSystem {
   const SparsityPattern& pattern() const override { return model_->pattern(); }
   Status eval(const Vec& x, Vec& g) override;
   Status eval_jacobian(const Vec& x, PatternMatrix& J) override;
+  /// One element pass (Model::residual_and_jacobian).
+  Status eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) override;
   double x_scale() const override { return x_scale_; }
+  /// Valid once g(x₀) was evaluated (the first evaluation at x₀, or prepare_scales()).
   double g_scale() const override { return g_scale_; }
+  /// Evaluates g(x₀) if no evaluation at x₀ has yet set g_scale; the next eval() at x₀ reuses it.
+  void prepare_scales() override;
 
   /// The coefficients of J for the current step.
   JacobianCoeffs coeffs() const { return jc_; }
@@ -107,19 +114,22 @@ class NewmarkSystem final : public NonlinearSystem {
  private:
   /// u_α, v_α, a_α of x into the work vectors.
   void levels(const Vec& x);
+  /// g_scale from g(x₀) (its status: a failed evaluation counts as ‖g(x₀)‖ = 0).
+  void set_force_scale(Status g0_status, const Vec& g0);
 
   const Model* model_ = nullptr;
   Coefficients c_;
   JacobianCoeffs jc_;
   Options o_;
   double h_ = 0, t_eval_ = 0, x_scale_ = 1, g_scale_ = 1, f_ref_ = 0, m_max_ = 0;
-  Vec x0_, g0_;  ///< initial guess and g(x₀), reused by the first eval()
+  Vec x0_, g0_;  ///< initial guess and g(x₀) of prepare_scales(), reused by the first eval()
   Status g0_status_ = Status::Ok;
   bool g0_fresh_ = false;
-  Vec m_;                   ///< lumped mass
-  Vec u_n_, v_n_, a_n_;     ///< start of the step
-  Vec u_tilde_, v_tilde_;   ///< predictors
-  Vec u_al_, v_al_, a_al_;  ///< the α-levels at which r is evaluated
+  bool scale_pending_ = false;  ///< g_scale not yet set from g(x₀) in this step
+  Vec m_;                       ///< lumped mass
+  Vec u_n_, v_n_, a_n_;         ///< start of the step
+  Vec u_tilde_, v_tilde_;       ///< predictors
+  Vec u_al_, v_al_, a_al_;      ///< the α-levels at which r is evaluated
 };
 
 /// The consistent start of an implicit integrator: a₀ from r(t0, u0, v0, a₀) = 0, i.e.

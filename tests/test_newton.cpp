@@ -451,6 +451,58 @@ TEST(Newton, JacobianLagKeepsTheFactorsWhileTheyContractAndTheSignatureHolds) {
   EXPECT_EQ(rp.factorizations, rp.iterations);
 }
 
+/// Forwards to a CubicChain and counts which evaluations Newton asks for.
+class CountingChain final : public NonlinearSystem {
+ public:
+  explicit CountingChain(CubicChain& c) : c_(c) {}
+  const SparsityPattern& pattern() const override { return c_.pattern(); }
+  Status eval(const Vec& x, Vec& g) override {
+    ++evals;
+    return c_.eval(x, g);
+  }
+  Status eval_jacobian(const Vec& x, PatternMatrix& J) override {
+    ++jacobians;
+    return c_.eval_jacobian(x, J);
+  }
+  Status eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) override {
+    ++both;
+    return NonlinearSystem::eval_with_jacobian(x, g, J);  // counts one of each too
+  }
+  double jacobian_signature() const override { return c_.jacobian_signature(); }
+  int evals = 0, jacobians = 0, both = 0;
+
+ private:
+  CubicChain& c_;
+};
+
+TEST(Newton, AsksForTheFirstResidualAndJacobianTogetherWhenItNeedsBoth) {
+  CubicChain chain(40, 2.0);
+  chain.signature = 1.0;
+  CountingChain sys(chain);
+  // Full Newton: g(x₀) and J(x₀) in one request, then J and g once per further iteration.
+  auto full = make_newton();
+  Vec x = Vec::Zero(40);
+  const SolveReport r = full.solve(sys, x);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_EQ(sys.both, 1);
+  EXPECT_EQ(sys.jacobians, r.jacobian_evals);  // the one inside `both` included
+  EXPECT_EQ(sys.evals, r.residual_evals);
+  EXPECT_EQ(r.jacobian_evals, r.iterations);
+  // On kept factors (the chord lag) the first iteration needs no J: g(x₀) alone.
+  auto lag = make_newton({.jacobian_lag = 5});
+  Vec y = Vec::Zero(40);
+  ASSERT_EQ(lag.solve(sys, y).status, Status::Ok);
+  Vec root = chain.root();
+  root.array() += 1e-5;
+  chain.set_root(root);
+  sys.both = sys.jacobians = sys.evals = 0;
+  const SolveReport rl = lag.solve(sys, y);
+  ASSERT_EQ(rl.status, Status::Ok) << rl.note;
+  EXPECT_EQ(rl.factorizations, 0);
+  EXPECT_EQ(sys.both, 0);
+  EXPECT_EQ(sys.jacobians, 0);
+}
+
 TEST(Newton, LagGmresIteratesAsFullNewtonWithoutFactoringOnEveryIteration) {
   // The same sequence of solves (the root moved a little each time, then once far) with full
   // Newton and with the kept factors preconditioning GMRES: the same iteration counts and roots

@@ -215,5 +215,45 @@ TEST(NewtonStep, RegistryPathUsesTheChosenSolverForTheSameStep) {
   }
 }
 
+TEST(NewtonStep, OnePassResidualAndJacobianEqualTheTwoPassesAndSetTheSameForceScale) {
+  // g(x₀) and J(x₀) from one element pass (what Newton asks for at the start of a step) equal the
+  // separate evaluations bit for bit, and the force scale taken from that g(x₀) equals the one
+  // prepare_scales() (KINSOL's path) finds; at the generalized-α levels too.
+  const StructuralModel model = demo();
+  State s = at_rest(model);
+  {
+    NewtonSolver init({}, make_linear_solver("klu"));
+    StepStats st;
+    std::string note;
+    ASSERT_EQ(consistent_acceleration(model, init, s, st, note), Status::Ok) << note;
+  }
+  for (const NewmarkSystem::Coefficients c :
+       {NewmarkSystem::Coefficients{}, NewmarkSystem::Coefficients{0.6, 0.3025, 0.2, 0.3}}) {
+    NewmarkSystem one, two;
+    one.bind(model, s, c, {});
+    two.bind(model, s, c, {});
+    ASSERT_EQ(one.begin_step(s, dt), Status::Ok);
+    ASSERT_EQ(two.begin_step(s, dt), Status::Ok);
+    Vec x0(model.n_dofs()), g1, g2;
+    one.initial_guess(x0);
+    PatternMatrix J1(model.pattern()), J2(model.pattern());
+    ASSERT_EQ(one.eval_with_jacobian(x0, g1, J1), Status::Ok);
+    two.prepare_scales();
+    ASSERT_EQ(two.eval(x0, g2), Status::Ok);  // reuses prepare_scales()'s g(x₀)
+    ASSERT_EQ(two.eval_jacobian(x0, J2), Status::Ok);
+    EXPECT_EQ(g1, g2);
+    EXPECT_TRUE(std::equal(J1.values().begin(), J1.values().end(), J2.values().begin()));
+    EXPECT_EQ(one.g_scale(), two.g_scale());
+    EXPECT_GT(one.g_scale(), 0.0);
+    // Away from x₀ the one pass is the two passes too.
+    const Vec x1 = x0 + Vec::Constant(x0.size(), 1e-4);
+    ASSERT_EQ(one.eval_with_jacobian(x1, g1, J1), Status::Ok);
+    ASSERT_EQ(two.eval(x1, g2), Status::Ok);
+    ASSERT_EQ(two.eval_jacobian(x1, J2), Status::Ok);
+    EXPECT_EQ(g1, g2);
+    EXPECT_TRUE(std::equal(J1.values().begin(), J1.values().end(), J2.values().begin()));
+  }
+}
+
 }  // namespace
 }  // namespace para

@@ -127,6 +127,7 @@ SolveReport KinsolSolver::solve(NonlinearSystem& sys, Vec& x) {
   message_.clear();
   const auto t0 = std::chrono::steady_clock::now();
   Eigen::Map<Vec>(N_VGetArrayPointer(x_.get()), n_) = x;
+  sys.prepare_scales();
   N_VConst(1.0 / sys.x_scale(), uscale_.get());
   N_VConst(1.0 / sys.g_scale(), fscale_.get());
   // KINSOL resets its counters at every KINSol call.

@@ -180,10 +180,6 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     lag_solves_ = committed_solves_;
   }
   const int linear_iters0 = linear_->stats().iterations;
-  const double g_scale = sys.g_scale(), x_scale = sys.x_scale();
-  const double g_tol = opt_.residual_tol * g_scale;
-  const double x_tol = opt_.increment_tol * x_scale;
-
   auto finish = [&](Status s, std::string note) {
     if (s != Status::Ok) {
       carried_newton_constant_ = std::numeric_limits<double>::infinity();
@@ -208,15 +204,6 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     return k == 0 ? std::string("at the initial guess") : "in iteration " + std::to_string(k);
   };
 
-  Status s = eval(x, g_);
-  if (s != Status::Ok)
-    return finish(s, "Newton: residual evaluation " + at(0) + " returned " + std::string(to_string(s)));
-  if (!g_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite residual " + at(0));
-  double g_norm = g_.lpNorm<Eigen::Infinity>();
-  rep.residual_history.push_back(g_norm);
-  rep.residual_norm = g_norm;
-
-  double newton_constant = 0;  // rate_test: max ‖Δx_j‖ / ‖Δx_{j−1}‖² of this solve (scaled)
   // jacobian_lag: start from the factors of an earlier solve of this system (class comment).
   const double signature = sys.jacobian_signature();
   bool stale = opt_.jacobian_lag > 0 && lag_valid_ && &sys == lag_system_ && signature == lag_signature_ &&
@@ -224,6 +211,34 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   const bool gmres = opt_.jacobian_lag > 0 && opt_.lag_gmres;
   started_stale_ = stale && !gmres;
   if (gmres) stale = false;  // the iteration is Newton's whatever the factors' age
+
+  // The first iteration needs J(x₀) unless it starts on kept chord factors; when it does, g(x₀)
+  // and J(x₀) come from one pass.
+  const bool jacobian_at_start = gmres || !stale;
+  Status s;
+  if (jacobian_at_start) {
+    const auto t0 = Clock::now();
+    s = sys.eval_with_jacobian(x, g_, J_);
+    rep.t_assembly += seconds_since(t0);
+    ++rep.residual_evals;
+    ++rep.jacobian_evals;
+  } else {
+    s = eval(x, g_);
+  }
+  if (s != Status::Ok)
+    return finish(s, "Newton: the residual could not be evaluated " + at(0) +
+                         (jacobian_at_start ? " (with the Jacobian, " : " (") + std::string(to_string(s)) +
+                         ")");
+  if (!g_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite residual " + at(0));
+  // The scales after the first evaluation (a system may take g_scale from g(x₀)).
+  const double g_scale = sys.g_scale(), x_scale = sys.x_scale();
+  const double g_tol = opt_.residual_tol * g_scale;
+  const double x_tol = opt_.increment_tol * x_scale;
+  double g_norm = g_.lpNorm<Eigen::Infinity>();
+  rep.residual_history.push_back(g_norm);
+  rep.residual_norm = g_norm;
+
+  double newton_constant = 0;  // rate_test: max ‖Δx_j‖ / ‖Δx_{j−1}‖² of this solve (scaled)
   bool gmres_failed = false;
   auto evaluate_jacobian = [&] {
     const auto t0 = Clock::now();
@@ -242,7 +257,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
       // Any kept factors of this system precondition, whatever step size they were factored at
       // (GMRES solves with J(x_k) itself); once GMRES has failed in this solve, the iterate moves
       // faster than the factors can follow, and the rest of the solve factors directly.
-      if ((s = evaluate_jacobian()) != Status::Ok)
+      if (!(k == 1 && jacobian_at_start) && (s = evaluate_jacobian()) != Status::Ok)
         return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
       if (!gmres_failed && lag_valid_ && lag_system_ == &sys && lag_solves_ < opt_.jacobian_lag) {
         const auto t0 = Clock::now();
@@ -257,7 +272,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
       if (refactor) stale = false;
       factor_here = (k == 1 && !stale) || refactor || (k > 1 && !stale && !opt_.reuse_jacobian);
       refactor = false;
-      if (factor_here && (s = evaluate_jacobian()) != Status::Ok)
+      if (factor_here && !(k == 1 && jacobian_at_start) && (s = evaluate_jacobian()) != Status::Ok)
         return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
     }
     if (factor_here) {

@@ -20,10 +20,20 @@ class NonlinearSystem {
   virtual Status eval(const Vec& x, Vec& g) = 0;
   /// J = ∂g/∂x at x (values only; the pattern is fixed).
   virtual Status eval_jacobian(const Vec& x, PatternMatrix& J) = 0;
+  /// g(x) and J(x), in one pass where the system can (default: eval, then eval_jacobian).
+  virtual Status eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) {
+    const Status s = eval(x, g);
+    return s == Status::Ok ? eval_jacobian(x, J) : s;
+  }
   /// Scale of x (a length) and of g (a force) for the convergence tests: the solver converges when
-  /// ‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale. Systems state how they choose them.
+  /// ‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale. Systems state how they choose them. A
+  /// system may take g_scale from g at the initial guess: solvers read it after their first
+  /// evaluation there, or call prepare_scales() first.
   virtual double x_scale() const { return 1.0; }
   virtual double g_scale() const { return 1.0; }
+  /// For a solver that needs g_scale() before evaluating anything (KINSOL): a system whose force
+  /// scale comes from g(x₀) evaluates it here. Default: nothing to do.
+  virtual void prepare_scales() {}
   /// What J's coefficients depend on besides the state (an implicit step: c_a, set by the step
   /// size): a solver may keep a factorization from one solve for the next (jacobian_lag) only
   /// while this stays equal. NaN (the default): never.
