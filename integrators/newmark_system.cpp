@@ -111,11 +111,16 @@ Status NewmarkSystem::eval_jacobian(const Vec& x, PatternMatrix& J) {
   return model_->jacobian(t_eval_, u_al_, v_al_, a_al_, jc_, J);
 }
 
-Status NewmarkSystem::eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) {
+NonlinearSystem::EvalStatus NewmarkSystem::eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) {
   if (g0_fresh_ || (scale_pending_ && !(x == x0_))) return NonlinearSystem::eval_with_jacobian(x, g, J);
   levels(x);
-  const Status st = model_->residual_and_jacobian(t_eval_, u_al_, v_al_, a_al_, jc_, g, J);
-  if (scale_pending_) set_force_scale(st, g);  // (a failed pass fails the solve: the scale is moot)
+  const Status both = model_->residual_and_jacobian(t_eval_, u_al_, v_al_, a_al_, jc_, g, J);
+  EvalStatus st{both, both};
+  if (both != Status::Ok) {  // which one failed (rare: only then a second pass)
+    st.g = model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+    if (st.g != Status::Ok) st.J = Status::Ok;  // not evaluated beyond the failing g
+  }
+  if (scale_pending_) set_force_scale(st.g, g);
   return st;
 }
 

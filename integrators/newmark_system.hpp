@@ -22,7 +22,7 @@
 /// u_n or u_n + h v_n make the full ring-slot run 4× dearer, with step cuts.
 ///
 /// Scales for the convergence tests (‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale), fixed
-/// for the step in begin_step():
+/// for the step (x_scale in begin_step(), g_scale at the first evaluation at x₀):
 ///   x_scale = max(‖u_n‖∞, h ‖v_n‖∞, h² ‖a_n‖∞, ℓ_floor)                       (m)
 ///   g_scale = max(c_a m_max x_scale, ‖g(x₀)‖∞, f_ref)                         (N)
 /// with m_max the largest lumped (row-sum) mass, f_ref = ‖F_ext(t0, u0, v0)‖∞ from the Model's
@@ -90,8 +90,9 @@ class NewmarkSystem final : public NonlinearSystem {
   const SparsityPattern& pattern() const override { return model_->pattern(); }
   Status eval(const Vec& x, Vec& g) override;
   Status eval_jacobian(const Vec& x, PatternMatrix& J) override;
-  /// One element pass (Model::residual_and_jacobian).
-  Status eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) override;
+  /// One element pass (Model::residual_and_jacobian); if that pass fails, g alone is evaluated
+  /// again to tell the residual's status from the Jacobian's.
+  EvalStatus eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) override;
   double x_scale() const override { return x_scale_; }
   /// Valid once g(x₀) was evaluated (the first evaluation at x₀, or prepare_scales()).
   double g_scale() const override { return g_scale_; }

@@ -53,9 +53,10 @@ std::vector<ParamSpec> implicit_specs(const std::string& predictor = "accelerati
                          "last solve's quadratic constant; see newton.hpp)"),
       ParamSpec::integer(
           "jacobian_lag", d.jacobian_lag, 0, 1000000,
-          "nonlinear=newton: keep a factorization for up to this many further steps of the same "
-          "size (modified Newton across steps; refactored when it contracts slower than 0.3 "
-          "per iteration or at the 5th; 0: every step factors; see newton.hpp)"),
+          "nonlinear=newton: keep a factorization for up to this many further steps: modified Newton "
+          "across steps of the same size (refactored when it contracts slower than 0.3 per iteration "
+          "or at the 5th), or with lag_gmres the preconditioner of GMRES on each iteration's own "
+          "Jacobian; 0: every step factors; see newton.hpp)"),
       ParamSpec::boolean("lag_gmres", d.lag_gmres,
                          "nonlinear=newton, jacobian_lag > 0: the kept factors precondition GMRES on the "
                          "current Jacobian (Newton's iterates, no factorization while GMRES converges) "
@@ -130,7 +131,8 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
         o.lag_gmres_tol != d.lag_gmres_tol || o.lag_gmres_iters != d.lag_gmres_iters)
       throw InputError(
           r.component() +
-          ": jacobian_lag, lag_gmres, lag_gmres_tol and lag_gmres_iters apply to nonlinear=newton only");
+          ": jacobian_lag, lag_gmres, lag_gmres_tol and lag_gmres_iters apply to nonlinear=newton only "
+          "(a problem's default integrator may set them: give jacobian_lag = 0 and lag_gmres = false)");
     parts.settings["modified_newton"] = all.at("modified_newton");
     parts.settings["nonlinear_solver"] = "kinsol";
     return parts;
@@ -141,7 +143,18 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   parts.settings["rate_test"] = all.at("rate_test");
   parts.settings["jacobian_lag"] = all.at("jacobian_lag");
   if (o.lag_gmres && o.jacobian_lag == 0)
-    throw InputError(r.component() + ": lag_gmres needs jacobian_lag > 0 (the factors it keeps)");
+    throw InputError(r.component() +
+                     ": lag_gmres needs jacobian_lag > 0 (the factors it keeps; a problem's default may have "
+                     "set lag_gmres: give lag_gmres = false with jacobian_lag = 0)");
+  if (o.lag_gmres && o.estimate_increment)
+    throw InputError(
+        r.component() +
+        ": increment_estimate cannot be combined with lag_gmres (its estimate would be a chord step "
+        "on the kept factors)");
+  if (o.lag_gmres && ls == "iterative")
+    throw InputError(r.component() +
+                     ": lag_gmres needs a factorizing linear_solver (its factors precondition "
+                     "GMRES); linear_solver = iterative has none");
   // By value (a recorded configuration lists every default).
   if (!o.lag_gmres && (o.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
                        o.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
@@ -231,6 +244,11 @@ void register_integrators(Registry<Integrator>& reg) {
                                      "order); below 1 the energy-decaying variant (first order)")},
                     "displacement", false),
       [](const ResolvedParams& r) -> std::unique_ptr<Integrator> {
+        if (r.integer("jacobian_lag") != 0)
+          throw InputError(
+              r.component() +
+              ": jacobian_lag has no effect on the energy-momentum step (its system has no Jacobian "
+              "signature, so every step factors); leave it at 0");
         ImplicitParts parts = implicit_parts(r);
         EnergyMomentum::Params p;
         p.rho_inf = r.real("rho_inf");

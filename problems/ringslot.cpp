@@ -158,7 +158,7 @@ class RingSlot final : public Problem {
             {{"gamma", "0.6"}, {"jacobian_lag", "20"}, {"lag_gmres", "true"}},
             "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks; the factors of up to 20 "
             "steps before precondition GMRES on each iteration's Jacobian (lag_gmres: the full run factors "
-            "5 145 times instead of 12 496, 86 s instead of 116 s, its QoIs equal to 10 digits; "
+            "5 145 times instead of 12 496, 76 s instead of 116 s, its QoIs equal to 10 digits; "
             "docs/performance.md 3)"};
   }
 

@@ -218,6 +218,19 @@ TEST(Kinsol, TheJacobianLagIsTheInHouseNewtonsOnlyAndGmresNeedsIt) {
       message({{"jacobian_lag", "5"}, {"lag_gmres", "true"}, {"lag_gmres_tol", "1"}}).find("lag_gmres_tol"),
       std::string::npos);
   EXPECT_EQ(message({{"jacobian_lag", "5"}, {"lag_gmres", "true"}, {"lag_gmres_iters", "4"}}), "no error");
+  EXPECT_NE(message({{"jacobian_lag", "5"}, {"lag_gmres", "true"}, {"linear_solver", "iterative"}})
+                .find("factorizing linear_solver"),
+            std::string::npos);
+  EXPECT_NE(message({{"jacobian_lag", "5"}, {"lag_gmres", "true"}, {"increment_estimate", "true"}})
+                .find("increment_estimate cannot be combined"),
+            std::string::npos);
+  try {
+    integrators().make("energy_momentum", {{"jacobian_lag", "5"}});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no effect on the energy-momentum step"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -464,7 +464,7 @@ class CountingChain final : public NonlinearSystem {
     ++jacobians;
     return c_.eval_jacobian(x, J);
   }
-  Status eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) override {
+  EvalStatus eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) override {
     ++both;
     return NonlinearSystem::eval_with_jacobian(x, g, J);  // counts one of each too
   }
@@ -596,11 +596,75 @@ TEST(Newton, LagGmresContinuesBitForBitFromItsSavedState) {
   }
 }
 
+TEST(Newton, AnUnevaluableInitialGuessKeepsTheKeptFactorsAndIsNotRetried) {
+  // A step whose predictor cannot be evaluated is cut by its caller; the factors kept from the
+  // solves before and the rate test's constant stay for the next attempt (as when the step's own
+  // set-up found the guess unevaluable), in both lag modes.
+  for (const bool gmres : {false, true}) {
+    Ray sys;
+    auto lag = make_newton({.jacobian_lag = 5, .lag_gmres = gmres});
+    Vec x = Vec::Constant(1, 0.5);
+    ASSERT_EQ(lag.solve(sys, x).status, Status::Ok);
+    const std::vector<double> kept = lag.save_state();
+    ASSERT_EQ(kept.size(), 4u) << gmres;
+    Vec bad = Vec::Constant(1, -1.0);  // Ray's residual is Recoverable for x <= 0
+    const SolveReport f = lag.solve(sys, bad);
+    EXPECT_EQ(f.status, Status::Recoverable) << gmres;
+    EXPECT_NE(f.note.find("could not be evaluated at the initial guess"), std::string::npos) << f.note;
+    EXPECT_EQ(f.note.find("with fresh factors"), std::string::npos) << f.note;  // no retry
+    EXPECT_EQ(lag.save_state(), kept) << gmres;
+    // The next solve starts on the kept factors: none factored.
+    x[0] = 0.9;
+    const SolveReport r = lag.solve(sys, x);
+    ASSERT_EQ(r.status, Status::Ok) << r.note;
+    EXPECT_EQ(r.factorizations, 0) << gmres;
+  }
+}
+
+TEST(Newton, LagGmresCarriesTheMatrixItFactoredNotTheLastJacobian) {
+  // The first solve factors J(x₀) and then solves its later iterations by GMRES on those
+  // factors (J has moved little): the checkpoint must hold J(x₀), the matrix factored, not the
+  // last J evaluated.
+  CubicChain sys(40, 2.0);
+  sys.signature = 1.0;
+  auto gmres = make_newton({.jacobian_lag = 5, .lag_gmres = true});
+  const Vec x0 = sys.root() + Vec::Constant(40, 1e-3);
+  Vec x = x0;
+  const SolveReport r = gmres.solve(sys, x);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  ASSERT_EQ(r.factorizations, 1);
+  ASSERT_GE(r.iterations, 2);
+  ASSERT_GT(r.linear_iters, 0);
+  PatternMatrix J0(sys.pattern()), J_last(sys.pattern());
+  ASSERT_EQ(sys.eval_jacobian(x0, J0), Status::Ok);
+  const std::vector<double> saved = gmres.save_state();
+  ASSERT_EQ(saved.size(), 3u + J0.values().size());
+  EXPECT_TRUE(std::equal(J0.values().begin(), J0.values().end(), saved.begin() + 3));
+}
+
+TEST(Newton, LagGmresKeepsNoFactorsForASystemWithoutASignature) {
+  // jacobian_signature() NaN: never kept (a checkpoint could not carry them), so every solve
+  // factors at its first iteration, as without the lag.
+  CubicChain sys(40, 2.0);  // signature NaN by default
+  auto gmres = make_newton({.jacobian_lag = 5, .lag_gmres = true});
+  Vec x = Vec::Zero(40);
+  ASSERT_EQ(gmres.solve(sys, x).status, Status::Ok);
+  sys.set_root(sys.root() + Vec::Constant(40, 1e-4));
+  const SolveReport r = gmres.solve(sys, x);
+  ASSERT_EQ(r.status, Status::Ok) << r.note;
+  EXPECT_GE(r.factorizations, 1);
+  EXPECT_EQ(gmres.save_state().size(), 1u);
+}
+
 TEST(Newton, LagGmresOptionsAreChecked) {
   EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres = true, .lag_gmres_tol = 0}), InputError);
   EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres = true, .lag_gmres_tol = 1}), InputError);
   EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres = true, .lag_gmres_iters = 0}), InputError);
   EXPECT_THROW(make_newton({.lag_gmres = true}), InputError);  // nothing kept to precondition with
+  EXPECT_THROW(make_newton({.jacobian_lag = -1}), InputError);
+  EXPECT_THROW(make_newton({.reuse_jacobian = true, .jacobian_lag = 5, .lag_gmres = true}), InputError);
+  EXPECT_THROW(make_newton({.estimate_increment = true, .jacobian_lag = 5, .lag_gmres = true}), InputError);
+  EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres_iters = 3}), InputError);  // without lag_gmres
 }
 
 TEST(Newton, RecoverableEvaluationMakesTheSolveRecoverable) {

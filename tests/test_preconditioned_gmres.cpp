@@ -138,5 +138,22 @@ TEST(PreconditionedGmres, AZeroRightHandSideIsZeroAndANonFiniteOneIsRefused) {
   EXPECT_NE(bad.error.find("non-finite"), std::string::npos) << bad.error;
 }
 
+TEST(PreconditionedGmres, ABreakdownAndNoVectorsAreReportedNotConverged) {
+  // A = 0 with M = I: A M⁻¹ b = 0, the first Hessenberg column vanishes: a breakdown, named.
+  const int n = 8;
+  const SparsityPattern p = SparsityPattern::from_elements(n, {});
+  PatternMatrix zero(p), I(p);
+  for (int i = 0; i < n; ++i) I.values()[p.slot(i, i)] = 1.0;
+  const auto M = factors_of(I);
+  PreconditionedGmres gmres;
+  Vec x;
+  const auto broken = gmres.solve(zero, *M, rhs(n), x, 1e-10, 5);
+  EXPECT_FALSE(broken.converged);
+  EXPECT_NE(broken.error.find("breakdown"), std::string::npos) << broken.error;
+  const auto none = gmres.solve(I, *M, rhs(n), x, 0.5, 0);
+  EXPECT_FALSE(none.converged);
+  EXPECT_NE(none.error.find("max_iters"), std::string::npos) << none.error;
+}
+
 }  // namespace
 }  // namespace para

@@ -35,8 +35,17 @@ NewtonSolver::NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear
                      " and increment_tol = " + sci(opt_.increment_tol) + " must be positive");
   if (opt_.max_backtracks < 0)
     throw InputError("NewtonSolver: max_backtracks = " + std::to_string(opt_.max_backtracks) + " < 0");
+  if (opt_.jacobian_lag < 0)
+    throw InputError("NewtonSolver: jacobian_lag = " + std::to_string(opt_.jacobian_lag) + " < 0");
   if (opt_.lag_gmres && opt_.jacobian_lag == 0)
     throw InputError("NewtonSolver: lag_gmres needs jacobian_lag > 0 (the factors it keeps)");
+  if (opt_.lag_gmres && (opt_.reuse_jacobian || opt_.estimate_increment))
+    throw InputError(
+        "NewtonSolver: lag_gmres cannot be combined with reuse_jacobian or estimate_increment "
+        "(both would solve with the kept factors instead of J(x_k))");
+  if (!opt_.lag_gmres && (opt_.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
+                          opt_.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
+    throw InputError("NewtonSolver: lag_gmres_tol and lag_gmres_iters apply to lag_gmres = true only");
   if (opt_.lag_gmres && !(opt_.lag_gmres_tol > 0 && opt_.lag_gmres_tol < 1))
     throw InputError("NewtonSolver: lag_gmres_tol = " + sci(opt_.lag_gmres_tol) + " is not in (0, 1)");
   if (opt_.lag_gmres && opt_.lag_gmres_iters < 1)
@@ -215,21 +224,36 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   // The first iteration needs J(x₀) unless it starts on kept chord factors; when it does, g(x₀)
   // and J(x₀) come from one pass.
   const bool jacobian_at_start = gmres || !stale;
+  // The initial guess itself cannot be evaluated (a step's predictor where an element collapsed
+  // or a value is not finite): nothing is learnt about the kept factors or the carried constant,
+  // which stay, and no retry can help.
+  auto fail_at_start = [&](Status st, std::string note) {
+    started_stale_ = false;
+    rep.status = st;
+    rep.note = std::move(note);
+    return rep;
+  };
+  auto unevaluable = [&](Status st) {
+    return "Newton: the residual could not be evaluated " + at(0) + " (" + std::string(to_string(st)) + ")";
+  };
   Status s;
+  Status jacobian_status = Status::Ok;
   if (jacobian_at_start) {
     const auto t0 = Clock::now();
-    s = sys.eval_with_jacobian(x, g_, J_);
+    const NonlinearSystem::EvalStatus es = sys.eval_with_jacobian(x, g_, J_);
     rep.t_assembly += seconds_since(t0);
     ++rep.residual_evals;
-    ++rep.jacobian_evals;
+    if (es.g == Status::Ok) ++rep.jacobian_evals;
+    s = es.g;
+    jacobian_status = es.J;
   } else {
     s = eval(x, g_);
   }
-  if (s != Status::Ok)
-    return finish(s, "Newton: the residual could not be evaluated " + at(0) +
-                         (jacobian_at_start ? " (with the Jacobian, " : " (") + std::string(to_string(s)) +
-                         ")");
-  if (!g_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite residual " + at(0));
+  if (s != Status::Ok) return fail_at_start(s, unevaluable(s));
+  if (!g_.allFinite()) return fail_at_start(Status::Recoverable, "Newton: non-finite residual " + at(0));
+  if (jacobian_status != Status::Ok)  // as in the first iteration without the one pass
+    return finish(jacobian_status, "Newton: Jacobian evaluation " + at(1) + " returned " +
+                                       std::string(to_string(jacobian_status)));
   // The scales after the first evaluation (a system may take g_scale from g(x₀)).
   const double g_scale = sys.g_scale(), x_scale = sys.x_scale();
   const double g_tol = opt_.residual_tol * g_scale;
@@ -255,11 +279,13 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     if (gmres) {
       // Newton on J(x_k), solved by GMRES on the kept factors or, failing that, factored here.
       // Any kept factors of this system precondition, whatever step size they were factored at
-      // (GMRES solves with J(x_k) itself); once GMRES has failed in this solve, the iterate moves
-      // faster than the factors can follow, and the rest of the solve factors directly.
+      // (GMRES solves with J(x_k) itself), if the system allows keeping them at all (a finite
+      // signature: what a checkpoint carries); once GMRES has failed in this solve, the iterate
+      // moves faster than the factors can follow, and the rest of the solve factors directly.
       if (!(k == 1 && jacobian_at_start) && (s = evaluate_jacobian()) != Status::Ok)
         return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
-      if (!gmres_failed && lag_valid_ && lag_system_ == &sys && lag_solves_ < opt_.jacobian_lag) {
+      if (!gmres_failed && lag_valid_ && lag_system_ == &sys && std::isfinite(signature) &&
+          lag_solves_ < opt_.jacobian_lag) {
         const auto t0 = Clock::now();
         const auto g = gmres_.solve(J_, *linear_, g_, dx_, opt_.lag_gmres_tol, opt_.lag_gmres_iters);
         rep.t_solve += seconds_since(t0);

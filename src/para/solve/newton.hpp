@@ -50,12 +50,18 @@
 /// bit across a restart.
 /// With lag_gmres the kept factors only precondition: every iteration evaluates J(x_k) and solves
 /// J(x_k) Δx_k = −g(x_k) by right-preconditioned GMRES (PreconditionedGmres) to
-/// ‖J Δx_k + g‖₂ ≤ lag_gmres_tol · ‖g‖₂, so the iteration stays Newton's (an inexact Newton method
-/// with a forcing term of lag_gmres_tol: its quadratic convergence, the rate test and its constant
-/// apply unchanged); when GMRES does not get there within lag_gmres_iters vectors, J(x_k) is
+/// ‖J Δx_k + g‖₂ ≤ lag_gmres_tol · ‖g‖₂, so the iteration stays Newton's to that factor (an inexact
+/// Newton method with the constant forcing term lag_gmres_tol: q-linear with a rate of about
+/// lag_gmres_tol once the quadratic term has died out, at 1e-8 not to be told apart from Newton's in
+/// the increments the tests see; the rate test and its constant are used as for full Newton); when
+/// GMRES does not get there within lag_gmres_iters vectors, J(x_k) is
 /// factored (these become the kept factors) and solved directly. A factorization then costs a
 /// few triangular solves and sparse products instead of a numeric factorization per iteration.
-/// No retry is needed: the iterates do not depend on how old the factors are.
+/// No retry is needed: the iterates do not depend on how old the factors are. The kept factors are
+/// used whatever the step size (jacobian_signature()) they were factored at, but only for a system
+/// with a finite signature (what a checkpoint carries). lag_gmres excludes reuse_jacobian and
+/// estimate_increment (both would solve with the kept factors), and jacobian_lag_rate and
+/// jacobian_lag_iters (the chord iteration's refactor rule) do not apply to it.
 /// Ref: R. S. Dembo, S. C. Eisenstat, T. Steihaug (1982), "Inexact Newton methods", SIAM J. Numer.
 /// Anal. 19(2) 400–408; P. N. Brown, A. C. Hindmarsh (1989), "Reduced storage matrix methods in
 /// stiff ODE systems", Appl. Math. Comput. 31 40–91 (Newton–Krylov with a lagged preconditioner).

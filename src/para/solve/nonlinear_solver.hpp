@@ -20,10 +20,19 @@ class NonlinearSystem {
   virtual Status eval(const Vec& x, Vec& g) = 0;
   /// J = ∂g/∂x at x (values only; the pattern is fixed).
   virtual Status eval_jacobian(const Vec& x, PatternMatrix& J) = 0;
-  /// g(x) and J(x), in one pass where the system can (default: eval, then eval_jacobian).
-  virtual Status eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) {
-    const Status s = eval(x, g);
-    return s == Status::Ok ? eval_jacobian(x, J) : s;
+  /// What eval_with_jacobian() reports: the residual's status and the Jacobian's (Ok if not
+  /// evaluated because g failed).
+  struct EvalStatus {
+    Status g = Status::Ok;
+    Status J = Status::Ok;
+  };
+  /// g(x) and J(x), in one pass where the system can (default: eval, then eval_jacobian if g is
+  /// Ok), each with its own status.
+  virtual EvalStatus eval_with_jacobian(const Vec& x, Vec& g, PatternMatrix& J) {
+    EvalStatus s;
+    s.g = eval(x, g);
+    if (s.g == Status::Ok) s.J = eval_jacobian(x, J);
+    return s;
   }
   /// Scale of x (a length) and of g (a force) for the convergence tests: the solver converges when
   /// ‖g‖∞ ≤ tol_g · g_scale and ‖Δx‖∞ ≤ tol_x · x_scale. Systems state how they choose them. A

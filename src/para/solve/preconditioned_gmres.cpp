@@ -1,6 +1,7 @@
 #include "para/solve/preconditioned_gmres.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace para {
 
@@ -24,6 +25,10 @@ void PreconditionedGmres::reserve(int n, int max_iters) {
 PreconditionedGmres::Result PreconditionedGmres::solve(const PatternMatrix& A, LinearSolver& M, const Vec& b,
                                                        Vec& x, double rel_tol, int max_iters) {
   Result res;
+  if (max_iters < 1) {
+    res.error = "GMRES: max_iters = " + std::to_string(max_iters) + " < 1";
+    return res;
+  }
   const int n = static_cast<int>(b.size());
   reserve(n, max_iters);
   x.setZero(n);
@@ -40,7 +45,6 @@ PreconditionedGmres::Result PreconditionedGmres::solve(const PatternMatrix& A, L
   v_[0] = b / beta;
   gamma_.setZero();
   gamma_(0) = beta;
-  const double target = rel_tol * beta;
   int k = 0;  // Krylov vectors in the solution
   for (int j = 0; j < max_iters; ++j) {
     if (M.solve(v_[j], z_[j]) != Status::Ok) {
@@ -73,7 +77,7 @@ PreconditionedGmres::Result PreconditionedGmres::solve(const PatternMatrix& A, L
     k = j + 1;
     res.iterations = k;
     res.relative_residual = std::abs(gamma_(j + 1)) / beta;
-    if (std::abs(gamma_(j + 1)) <= target || h_next == 0) break;  // converged, or A M⁻¹'s invariant subspace
+    if (res.relative_residual <= rel_tol || h_next == 0) break;  // converged, or A M⁻¹'s invariant subspace
     v_[j + 1] = w_ / h_next;
   }
   // y = R⁻¹ γ (R: the rotated k×k Hessenberg), x = Z y.

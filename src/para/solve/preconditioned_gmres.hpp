@@ -29,10 +29,12 @@ class PreconditionedGmres {
     std::string error;               ///< a failed preconditioner solve, a non-finite value
   };
 
-  /// Work space for systems of n unknowns and up to max_iters Krylov vectors (max_iters ≥ 1).
+  /// Work space for systems of n unknowns and up to max_iters Krylov vectors.
   void reserve(int n, int max_iters);
   /// x ≈ A⁻¹ b (x is resized). Converged: the residual bound holds and x is finite; otherwise x
-  /// is left unspecified. M must hold a factorization of a matrix of A's size.
+  /// is left unspecified and `error` says why, unless there were merely too few vectors
+  /// (max_iters < 1, a non-finite b or x, a failed preconditioner solve, a breakdown). M must hold
+  /// a factorization of a matrix of A's size.
   Result solve(const PatternMatrix& A, LinearSolver& M, const Vec& b, Vec& x, double rel_tol, int max_iters);
 
  private:
