@@ -213,11 +213,16 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     return k == 0 ? std::string("at the initial guess") : "in iteration " + std::to_string(k);
   };
 
-  // jacobian_lag: start from the factors of an earlier solve of this system (class comment).
+  // jacobian_lag: start from the factors of an earlier solve of this system (class comment); the
+  // chord iteration needs them at this step's signature, GMRES at any finite one.
   const double signature = sys.jacobian_signature();
-  bool stale = opt_.jacobian_lag > 0 && lag_valid_ && &sys == lag_system_ && signature == lag_signature_ &&
-               lag_solves_ < opt_.jacobian_lag;
   const bool gmres = opt_.jacobian_lag > 0 && opt_.lag_gmres;
+  auto kept_factors_serve = [&] {
+    const bool signature_ok = gmres ? std::isfinite(signature) : signature == lag_signature_;
+    return opt_.jacobian_lag > 0 && lag_valid_ && &sys == lag_system_ && signature_ok &&
+           lag_solves_ < opt_.jacobian_lag;
+  };
+  bool stale = kept_factors_serve();
   started_stale_ = stale && !gmres;
   if (gmres) stale = false;  // the iteration is Newton's whatever the factors' age
 
@@ -284,8 +289,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
       // moves faster than the factors can follow, and the rest of the solve factors directly.
       if (!(k == 1 && jacobian_at_start) && (s = evaluate_jacobian()) != Status::Ok)
         return finish(s, "Newton: Jacobian evaluation " + at(k) + " returned " + std::string(to_string(s)));
-      if (!gmres_failed && lag_valid_ && lag_system_ == &sys && std::isfinite(signature) &&
-          lag_solves_ < opt_.jacobian_lag) {
+      if (!gmres_failed && kept_factors_serve()) {
         const auto t0 = Clock::now();
         const auto g = gmres_.solve(J_, *linear_, g_, dx_, opt_.lag_gmres_tol, opt_.lag_gmres_iters);
         rep.t_solve += seconds_since(t0);
