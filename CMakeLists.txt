@@ -65,6 +65,17 @@ target_include_directories(para_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLU
 target_link_libraries(para_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
 add_library(SuiteSparse::klu_cholmod ALIAS para_suitesparse)
 
+# MUMPS, its sequential build (Debian libmumps-seq-dev; the C header from libmumps-headers-dev).
+find_path(MUMPS_INCLUDE_DIR dmumps_c.h REQUIRED)
+foreach(lib dmumps_seq mumps_common_seq pord_seq mpiseq_seq)
+  find_library(MUMPS_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND MUMPS_LIBRARIES ${MUMPS_${lib}_LIBRARY})
+endforeach()
+add_library(para_mumps INTERFACE)
+target_include_directories(para_mumps SYSTEM INTERFACE ${MUMPS_INCLUDE_DIR})
+target_link_libraries(para_mumps INTERFACE ${MUMPS_LIBRARIES})
+add_library(MUMPS::dmumps_seq ALIAS para_mumps)
+
 # Source revision, recorded by every run: stamped at build time (src/CMakeLists.txt, cmake/version_stamp.cmake).
 
 enable_testing()
@@ -86,10 +97,10 @@ endif()
 
 # --- install: libraries, headers, parabench, and find_package(parabench) -----------------
 # The headers as include/para/... (src/para), include/para/integrators/, include/para/problems/.
-foreach(layer base fe io cli integrators problems suitesparse)  # para_fe is para::fe, ...
+foreach(layer base fe io cli integrators problems suitesparse mumps)  # para_fe is para::fe, ...
   set_target_properties(para_${layer} PROPERTIES EXPORT_NAME ${layer})
 endforeach()
-install(TARGETS para_base para_fe para_io para_cli para_integrators para_problems para_suitesparse
+install(TARGETS para_base para_fe para_io para_cli para_integrators para_problems para_suitesparse para_mumps
         EXPORT parabenchTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -7,3 +7,10 @@ foreach(lib para::integrators para::problems)
     target_link_libraries(para_bench PRIVATE ${lib})
   endif()
 endforeach()
+
+# The comparison LU code of bm_problem_solvers.cpp (comparison_solvers.hpp), benchmarks only:
+# SuperLU (Debian libsuperlu-dev, installed by scripts/setup.sh), required here.
+find_path(SUPERLU_INCLUDE_DIR slu_ddefs.h PATH_SUFFIXES superlu REQUIRED)
+find_library(SUPERLU_LIBRARY superlu REQUIRED)
+target_include_directories(para_bench SYSTEM PRIVATE ${SUPERLU_INCLUDE_DIR})
+target_link_libraries(para_bench PRIVATE ${SUPERLU_LIBRARY})

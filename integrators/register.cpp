@@ -24,10 +24,12 @@ std::vector<ParamSpec> implicit_specs(const std::string& predictor = "accelerati
       ParamSpec::choice("nonlinear", {"newton", "kinsol"}, "newton",
                         "nonlinear solver of each step: the in-house Newton, or SUNDIALS KINSOL (KLU, full "
                         "Newton, residual scaled by g_scale)"),
-      ParamSpec::choice("linear_solver", {"auto", "klu", "umfpack", "symmetric", "iterative"}, "auto",
+      ParamSpec::choice("linear_solver", {"auto", "klu", "umfpack", "mumps", "symmetric", "iterative"},
+                        "auto",
                         "linear solver of each Newton iteration: auto (KLU, or UMFPACK for a large "
                         "factorization in large fronts, docs/performance.md); KLU (sparse LU, refactor "
-                        "with the pivot order kept); UMFPACK (multifrontal sparse LU, BLAS-3); symmetric "
+                        "with the pivot order kept); UMFPACK (multifrontal sparse LU, BLAS-3); MUMPS "
+                        "(multifrontal sparse LU on the tree of A + A^T, BLAS-3); symmetric "
                         "(drops the follower-pressure load stiffness, Newton iterates on that load); "
                         "iterative (nonsymmetric Krylov with ILU)")
           .alias("linear"),

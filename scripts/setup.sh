@@ -13,11 +13,13 @@ packages=(
   libeigen3-dev          # Eigen 3.4
   libsundials-dev        # SUNDIALS 6.4: IDA, KINSOL, SUNLinSol_KLU
   libsuitesparse-dev     # KLU, UMFPACK, CHOLMOD
+  libmumps-seq-dev       # MUMPS, sequential (linear_solver = mumps)
   libopenblas0-serial    # the BLAS of UMFPACK and CHOLMOD (single-threaded: one run per core)
   libgsl-dev             # GSL: reference solutions, special functions
   libhdf5-dev            # HDF5 run files
   libgtest-dev googletest
   libbenchmark-dev       # Google Benchmark
+  libsuperlu-dev         # bench/ only: SuperLU, measured against the run's LU solvers
   python3-numpy python3-matplotlib python3-h5py   # studies/ plots (run with /usr/bin/python3)
   python3-yaml snakemake  # the study workflow (studies/Snakefile, studies/run.sh)
   python3-meshio         # the XDMF sidecar test reads it with a real reader

@@ -21,6 +21,7 @@ add_library(para_base
   para/solve/klu_solver.cpp
   para/solve/symmetric_solver.cpp
   para/solve/umfpack_solver.cpp
+  para/solve/mumps_solver.cpp
   para/solve/auto_solver.cpp
   para/solve/iterative_solver.cpp
   para/solve/preconditioned_gmres.cpp
@@ -33,8 +34,9 @@ target_include_directories(para_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(para_base PUBLIC cxx_std_20)
 target_link_libraries(para_base PUBLIC Eigen3::Eigen)
-# KLU and CHOLMOD stay behind the solver classes (pImpl): no SuiteSparse header is public.
-target_link_libraries(para_base PRIVATE SuiteSparse::klu_cholmod)
+# KLU, CHOLMOD and MUMPS stay behind the solver classes (pImpl): no SuiteSparse or MUMPS header is
+# public.
+target_link_libraries(para_base PRIVATE SuiteSparse::klu_cholmod MUMPS::dmumps_seq)
 # The version and revision live in one header generated at build time (not configure time, so a
 # new commit or an edit is stamped without reconfiguring); only version.cpp and the run-file test
 # include it.

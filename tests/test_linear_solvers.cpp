@@ -14,6 +14,7 @@
 #include "para/solve/iterative_solver.hpp"
 #include "para/solve/klu_solver.hpp"
 #include "para/solve/make_linear_solver.hpp"
+#include "para/solve/mumps_solver.hpp"
 #include "para/solve/symmetric_solver.hpp"
 #include "para/solve/umfpack_solver.hpp"
 
@@ -279,26 +280,36 @@ TEST(KluSolver, NonFiniteEntryIsRecoverable) {
 // ---------------------------------------------------------------------------------------------
 // UMFPACK
 
-TEST(UmfpackSolver, SolvesRandomNonsymmetricSystemsLikeDenseLU) {
+// ---------------------------------------------------------------------------------------------
+// The multifrontal LUs (UMFPACK, MUMPS): numeric factorizations that pivot anew on a kept analysis
+
+template <class Solver>
+class MultifrontalLu : public ::testing::Test {};
+using MultifrontalSolvers = ::testing::Types<UmfpackSolver, MumpsSolver>;
+TYPED_TEST_SUITE(MultifrontalLu, MultifrontalSolvers);
+
+TYPED_TEST(MultifrontalLu, SolvesRandomNonsymmetricSystemsLikeDenseLU) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const RandomPattern rp(150, 200, seed);
     PatternMatrix A(rp.pattern);
     fill_nonsymmetric(A, 100 + seed, 1.2, /*signed_diagonal=*/true);
     const Vec b = random_vector(rp.pattern.n(), 200 + seed);
-    UmfpackSolver umf;
-    ASSERT_EQ(umf.analyze(rp.pattern), Status::Ok);
-    ASSERT_EQ(umf.factor(A), Status::Ok) << umf.last_error();
+    TypeParam lu;
+    ASSERT_EQ(lu.analyze(rp.pattern), Status::Ok) << lu.last_error();
+    ASSERT_EQ(lu.factor(A), Status::Ok) << lu.last_error();
     Vec x;
-    ASSERT_EQ(umf.solve(b, x), Status::Ok);
+    ASSERT_EQ(lu.solve(b, x), Status::Ok);
     EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12) << "seed " << seed;
-    EXPECT_GT(umf.last_flops(), 0);
-    EXPECT_GT(umf.last_lu_nnz(), rp.pattern.n());
+    EXPECT_GT(lu.last_flops(), 0);
+    EXPECT_GT(lu.last_lu_nnz(), rp.pattern.n());
+    EXPECT_TRUE(std::isnan(lu.last_condest()));  // a healthy matrix skips the condition estimate
   }
 }
 
-TEST(UmfpackSolver, PivotsOffTheDiagonalWhereItIsZero) {
+TYPED_TEST(MultifrontalLu, PivotsOffTheDiagonalWhereItIsZero) {
   // Zero diagonal entries in every fifth column: no diagonal pivot exists there, so the
-  // factorization must pivot off the diagonal (the threshold test rejects a zero pivot).
+  // factorization must pivot off the diagonal (the threshold test rejects a zero pivot; MUMPS
+  // delays those pivots to a parent front, beyond what its analysis of the pattern planned).
   const RandomPattern rp(80, 120, 31);
   PatternMatrix A(rp.pattern);
   fill_nonsymmetric(A, 3100);
@@ -306,53 +317,65 @@ TEST(UmfpackSolver, PivotsOffTheDiagonalWhereItIsZero) {
   for (int i = 0; i < p.n(); i += 5) A.values()[p.slot(i, i)] = 0.0;
   ASSERT_GT(A.to_dense().jacobiSvd().singularValues().minCoeff(), 1e-3);  // still regular
   const Vec b = random_vector(p.n(), 3101);
-  UmfpackSolver umf;
-  ASSERT_EQ(umf.analyze(p), Status::Ok);
-  ASSERT_EQ(umf.factor(A), Status::Ok) << umf.last_error();
+  TypeParam lu;
+  ASSERT_EQ(lu.analyze(p), Status::Ok);
+  ASSERT_EQ(lu.factor(A), Status::Ok) << lu.last_error();
   Vec x;
-  ASSERT_EQ(umf.solve(b, x), Status::Ok);
+  ASSERT_EQ(lu.solve(b, x), Status::Ok);
   EXPECT_LT((A.to_dense() * x - b).lpNorm<Eigen::Infinity>(), 1e-11 * b.lpNorm<Eigen::Infinity>());
 }
 
-TEST(UmfpackSolver, NewValuesOnTheKeptAnalysis) {
+TYPED_TEST(MultifrontalLu, NewValuesOnTheKeptAnalysis) {
   const RandomPattern rp(120, 150, 37);
   PatternMatrix A(rp.pattern);
-  UmfpackSolver umf;
-  ASSERT_EQ(umf.analyze(rp.pattern), Status::Ok);
+  TypeParam lu;
+  ASSERT_EQ(lu.analyze(rp.pattern), Status::Ok);
   for (unsigned k = 0; k < 4; ++k) {
     fill_nonsymmetric(A, 3700 + k, 1.1, /*signed_diagonal=*/true);
     const Vec b = random_vector(rp.pattern.n(), 3710 + k);
-    ASSERT_EQ(umf.factor(A), Status::Ok) << umf.last_error();
+    ASSERT_EQ(lu.factor(A), Status::Ok) << lu.last_error();
     Vec x;
-    ASSERT_EQ(umf.solve(b, x), Status::Ok);
+    ASSERT_EQ(lu.solve(b, x), Status::Ok);
     EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12) << "values " << k;
   }
-  EXPECT_EQ(umf.stats().analyses, 1);
-  EXPECT_EQ(umf.stats().factorizations, 4);
-  EXPECT_EQ(umf.stats().full_factorizations, 4);  // every numeric factorization pivots anew
+  EXPECT_EQ(lu.stats().analyses, 1);
+  EXPECT_EQ(lu.stats().factorizations, 4);
+  EXPECT_EQ(lu.stats().full_factorizations, 4);  // every numeric factorization pivots anew
 }
 
-TEST(UmfpackSolver, SingularMatrixIsRecoverableAndTheSolverRecovers) {
+TYPED_TEST(MultifrontalLu, SingularMatrixIsRecoverableAndTheSolverRecovers) {
   const RandomPattern rp(60, 80, 17);
   PatternMatrix A(rp.pattern);
   fill_nonsymmetric(A, 700);
   const auto& p = rp.pattern;
   for (int k = p.col_ptr()[5]; k < p.col_ptr()[6]; ++k) A.values()[k] = 0.0;  // column 5 is zero
-  UmfpackSolver umf;
-  ASSERT_EQ(umf.analyze(p), Status::Ok);
-  EXPECT_EQ(umf.factor(A), Status::Recoverable);
-  EXPECT_NE(umf.last_error().find("singular"), std::string::npos) << umf.last_error();
+  TypeParam lu;
+  ASSERT_EQ(lu.analyze(p), Status::Ok);
+  EXPECT_EQ(lu.factor(A), Status::Recoverable);
+  EXPECT_NE(lu.last_error().find("singular"), std::string::npos) << lu.last_error();
   Vec x;
-  EXPECT_NE(umf.solve(random_vector(p.n(), 1), x), Status::Ok);  // no stale factorization is used
+  EXPECT_NE(lu.solve(random_vector(p.n(), 1), x), Status::Ok);  // no stale factorization is used
 
   fill_nonsymmetric(A, 701);
-  ASSERT_EQ(umf.factor(A), Status::Ok) << umf.last_error();
+  ASSERT_EQ(lu.factor(A), Status::Ok) << lu.last_error();
   const Vec b = random_vector(p.n(), 702);
-  ASSERT_EQ(umf.solve(b, x), Status::Ok);
+  ASSERT_EQ(lu.solve(b, x), Status::Ok);
   EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
 }
 
-TEST(UmfpackSolver, NumericallySingularMatrixIsRecoverable) {
+/// A solver that estimates the condition after every factorization.
+template <class Solver>
+Solver always_estimating();
+template <>
+UmfpackSolver always_estimating() {
+  return UmfpackSolver({.rcond_tol = 1});
+}
+template <>
+MumpsSolver always_estimating() {
+  return MumpsSolver({.always_estimate = true});
+}
+
+TYPED_TEST(MultifrontalLu, NumericallySingularMatrixIsRecoverable) {
   // Row 9 = row 8 / 3 (identical patterns): rank deficient, with a round-off pivot.
   const RandomPattern rp(60, 80, 19);
   PatternMatrix A(rp.pattern);
@@ -362,21 +385,21 @@ TEST(UmfpackSolver, NumericallySingularMatrixIsRecoverable) {
     const int s0 = p.slot(8, c), s1 = p.slot(9, c);
     if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0;
   }
-  UmfpackSolver umf;
-  ASSERT_EQ(umf.analyze(p), Status::Ok);
-  EXPECT_EQ(umf.factor(A), Status::Recoverable) << "rcond " << umf.last_rcond();
-  EXPECT_NE(umf.last_error().find("numerically singular"), std::string::npos) << umf.last_error();
-  EXPECT_GT(umf.last_condest(), 1e16);
-  // Healthy matrices skip the estimate; forced (rcond_tol = 1), it meets the exact κ₁ of a
-  // regular, ill-conditioned matrix (row 9 = row 8 / 3 but for one entry off by 1e-9).
+  TypeParam lu;
+  ASSERT_EQ(lu.analyze(p), Status::Ok);
+  EXPECT_EQ(lu.factor(A), Status::Recoverable);
+  EXPECT_NE(lu.last_error().find("numerically singular"), std::string::npos) << lu.last_error();
+  EXPECT_GT(lu.last_condest(), 1e16);
+  // Healthy matrices skip the estimate; forced, it meets the exact κ₁ of a regular,
+  // ill-conditioned matrix (row 9 = row 8 / 3 but for one entry off by 1e-9).
   fill_nonsymmetric(A, 801);
-  ASSERT_EQ(umf.factor(A), Status::Ok) << umf.last_error();
-  EXPECT_TRUE(std::isnan(umf.last_condest()));
+  ASSERT_EQ(lu.factor(A), Status::Ok) << lu.last_error();
+  EXPECT_TRUE(std::isnan(lu.last_condest()));
   for (int c = 0; c < p.n(); ++c) {
     const int s0 = p.slot(8, c), s1 = p.slot(9, c);
     if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0 * (c == 8 ? 1 + 1e-9 : 1.0);
   }
-  UmfpackSolver always({.rcond_tol = 1});
+  TypeParam always = always_estimating<TypeParam>();
   ASSERT_EQ(always.analyze(p), Status::Ok);
   ASSERT_EQ(always.factor(A), Status::Ok) << always.last_error();
   const double kappa = A.to_dense().inverse().cwiseAbs().colwise().sum().maxCoeff() *
@@ -384,6 +407,37 @@ TEST(UmfpackSolver, NumericallySingularMatrixIsRecoverable) {
   ASSERT_GT(kappa, 1e9);
   EXPECT_GT(always.last_condest(), kappa / 10);  // Higham's estimate: a lower bound, rarely far off
   EXPECT_LE(always.last_condest(), kappa * (1 + 1e-6));
+}
+
+TYPED_TEST(MultifrontalLu, TheConditionEstimateSolvesWithTheTranspose) {
+  // A = I − β u e_jᵀ (u alternating ±1, u_j = 0): A⁻¹ = I + β u e_jᵀ, whose column j alone is
+  // large, κ₁ = (1 + β (n − 1))². From x = e/n, Higham's estimate finds column j only through
+  // z = A⁻ᵀ sign(A⁻¹ x) (z_j = β (n − 1) ± 1); z computed with A instead of Aᵀ points elsewhere and
+  // leaves the estimate some 40× short.
+  const int n = 40, j = 17;
+  const double beta = 1e3;
+  std::vector<ElementDofs> pairs;
+  for (int i = 0; i < n; ++i)
+    if (i != j) pairs.push_back({i, j});
+  const SparsityPattern p = SparsityPattern::from_elements(n, pairs);
+  PatternMatrix A(p);
+  for (int i = 0; i < n; ++i) {
+    A.values()[p.slot(i, i)] = 1.0;
+    if (i != j) A.values()[p.slot(i, j)] = -beta * (i % 2 ? -1.0 : 1.0);
+  }
+  TypeParam always = always_estimating<TypeParam>();
+  ASSERT_EQ(always.analyze(p), Status::Ok);
+  ASSERT_EQ(always.factor(A), Status::Ok) << always.last_error();
+  const double kappa = std::pow(1 + beta * (n - 1), 2);
+  const MatX d = A.to_dense();
+  ASSERT_NEAR(d.inverse().cwiseAbs().colwise().sum().maxCoeff() * d.cwiseAbs().colwise().sum().maxCoeff(),
+              kappa, 1e-6 * kappa);
+  EXPECT_GT(always.last_condest(), kappa / 3);
+  EXPECT_LE(always.last_condest(), kappa * (1 + 1e-9));
+  Vec x;
+  const Vec b = random_vector(n, 901);
+  ASSERT_EQ(always.solve(b, x), Status::Ok);  // and a plain solve still solves A x = b
+  EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
 }
 
 TEST(UmfpackSolver, RejectsBadOptionsAndAMismatchedPattern) {
@@ -398,6 +452,46 @@ TEST(UmfpackSolver, RejectsBadOptionsAndAMismatchedPattern) {
   ASSERT_EQ(umf.analyze(small.pattern), Status::Ok);
   EXPECT_EQ(umf.factor(A), Status::Fatal);
   EXPECT_NE(umf.last_error().find("differs from the analyzed one"), std::string::npos) << umf.last_error();
+}
+
+TEST(MumpsSolver, FactorsDelayedPivotsWithNoWorkspaceReserve) {
+  // Every third diagonal entry zero: those pivots are delayed to parent fronts, and the
+  // factorization finds the room for them with no workspace beyond the analysis' estimate.
+  const RandomPattern rp(200, 300, 33);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 3300);
+  const auto& p = rp.pattern;
+  for (int i = 0; i < p.n(); i += 3) A.values()[p.slot(i, i)] = 0.0;
+  ASSERT_GT(A.to_dense().jacobiSvd().singularValues().minCoeff(), 1e-3);  // still regular
+  const Vec b = random_vector(p.n(), 3301);
+  MumpsSolver lean({.workspace_percent = 0});
+  ASSERT_EQ(lean.analyze(p), Status::Ok);
+  ASSERT_EQ(lean.factor(A), Status::Ok) << lean.last_error();
+  Vec x;
+  ASSERT_EQ(lean.solve(b, x), Status::Ok);
+  // Backward stable: the normwise backward error ‖A x − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞) at round-off.
+  const MatX d = A.to_dense();
+  const double backward =
+      (d * x - b).lpNorm<Eigen::Infinity>() /
+      (d.cwiseAbs().rowwise().sum().maxCoeff() * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
+  EXPECT_LT(backward, 1e-13);  // 5e-15 here
+}
+
+TEST(MumpsSolver, RejectsBadOptionsAndAMismatchedPattern) {
+  EXPECT_THROW(MumpsSolver({.pivot_tol = 1.5}), InputError);
+  EXPECT_THROW(MumpsSolver({.rcond_tol = 0}), InputError);
+  EXPECT_THROW(MumpsSolver({.singular_condest = 0.5}), InputError);
+  EXPECT_THROW(MumpsSolver({.ordering = 5}), InputError);  // METIS: not in the sequential build's list
+  EXPECT_THROW(MumpsSolver({.workspace_percent = -1}), InputError);
+  const RandomPattern small(20, 20, 3), other(30, 20, 3);
+  PatternMatrix A(other.pattern);
+  fill_nonsymmetric(A, 5);
+  MumpsSolver mumps;
+  EXPECT_EQ(mumps.factor(A), Status::Fatal);  // before analyze()
+  ASSERT_EQ(mumps.analyze(small.pattern), Status::Ok);
+  EXPECT_EQ(mumps.factor(A), Status::Fatal);
+  EXPECT_NE(mumps.last_error().find("differs from the analyzed one"), std::string::npos)
+      << mumps.last_error();
 }
 
 // ---------------------------------------------------------------------------------------------

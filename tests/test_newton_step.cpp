@@ -193,7 +193,7 @@ TEST(NewtonStep, RegistryPathUsesTheChosenSolverForTheSameStep) {
   // records the solver it chose (KLU on this small scene).
   const StructuralModel model = demo();
   std::vector<State> ends;
-  for (const std::string ls : {"klu", "umfpack", "auto", "symmetric", "iterative"}) {
+  for (const std::string ls : {"klu", "umfpack", "mumps", "auto", "symmetric", "iterative"}) {
     auto integ = integrators().make("newmark", {{"linear_solver", ls}, {"max_iters", "200"}});
     State s = at_rest(model);
     ASSERT_EQ(integ->init(model, s), Status::Ok) << ls;

@@ -204,7 +204,7 @@ TEST(Params, HelpListsEveryIntegratorAndAlias) {
     EXPECT_TRUE(contains(h, n)) << n;
   EXPECT_TRUE(contains(h, "--gamma (alias --alpha)")) << h;
   EXPECT_TRUE(contains(h, "(1/2 + gamma)^2 / 4")) << h;
-  EXPECT_TRUE(contains(h, "{auto, klu, umfpack, symmetric, iterative}")) << h;
+  EXPECT_TRUE(contains(h, "{auto, klu, umfpack, mumps, symmetric, iterative}")) << h;
 }
 
 TEST(Params, RegistryRejectsInconsistentSpecs) {

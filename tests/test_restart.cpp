@@ -162,16 +162,18 @@ TEST_P(OneStep, RunStoppedAtHalfTimeAndRestartedIsBitIdentical) {
 
 INSTANTIATE_TEST_SUITE_P(
     Restart, OneStep,
-    testing::Values(Scheme{"newmark", {"--dt", "0.00006103515625"}},
-                    Scheme{"newmark", {"--dt", "0.00006103515625", "--gamma", "0.6"}},
-                    // factors kept across steps: the checkpoint carries the factored J
-                    Scheme{"newmark", {"--dt", "0.00006103515625", "--jacobian_lag", "20"}},
-                    // the kept factors as GMRES's preconditioner: carried the same way
-                    Scheme{"newmark",
-                           {"--dt", "0.00006103515625", "--jacobian_lag", "20", "--lag_gmres", "true"}},
-                    Scheme{"generalized_alpha", {"--dt", "0.00006103515625", "--rho-inf", "0.5"}},
-                    Scheme{"hht", {"--dt", "0.00006103515625", "--rho-inf", "0.8"}},
-                    Scheme{"central_difference", {"--safety", "0.5"}}),
+    testing::Values(
+        Scheme{"newmark", {"--dt", "0.00006103515625"}},
+        Scheme{"newmark", {"--dt", "0.00006103515625", "--gamma", "0.6"}},
+        // factors kept across steps: the checkpoint carries the factored J
+        Scheme{"newmark", {"--dt", "0.00006103515625", "--jacobian_lag", "20"}},
+        // the kept factors as GMRES's preconditioner: carried the same way
+        Scheme{"newmark", {"--dt", "0.00006103515625", "--jacobian_lag", "20", "--lag_gmres", "true"}},
+        // MUMPS (deterministic, as a restart needs) refactoring the carried J
+        Scheme{"newmark", {"--dt", "0.00006103515625", "--jacobian_lag", "20", "--linear-solver", "mumps"}},
+        Scheme{"generalized_alpha", {"--dt", "0.00006103515625", "--rho-inf", "0.5"}},
+        Scheme{"hht", {"--dt", "0.00006103515625", "--rho-inf", "0.8"}},
+        Scheme{"central_difference", {"--safety", "0.5"}}),
     [](const testing::TestParamInfo<Scheme>& i) { return i.param.name + std::to_string(i.index); });
 
 TEST(Restart, ARunInTheMiddleOfACutBackContinuesBitForBit) {

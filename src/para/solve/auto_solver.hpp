@@ -10,7 +10,8 @@
 /// docs/performance.md): UMFPACK with OpenBLAS factors the 0.1 m parafoil 2.1× and the 0.05 m
 /// cross 1.4× faster than KLU refactors them; KLU wins on the ring-slot (F / N_LU = 45–49: many
 /// small fronts) and on every matrix below 10⁷ flops; the default cross (F / N_LU = 55) is a tie
-/// in a run (4 %), and stays with KLU.
+/// in a run (4 %), and stays with KLU. MUMPS, faster still on the cross and the parafoils, is not
+/// among the choices yet (docs/performance.md §2: the switch goes with a rerun of the studies).
 #include <memory>
 
 #include "para/solve/klu_solver.hpp"

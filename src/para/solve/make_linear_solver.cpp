@@ -5,6 +5,7 @@
 #include "para/solve/auto_solver.hpp"
 #include "para/solve/iterative_solver.hpp"
 #include "para/solve/klu_solver.hpp"
+#include "para/solve/mumps_solver.hpp"
 #include "para/solve/symmetric_solver.hpp"
 #include "para/solve/umfpack_solver.hpp"
 
@@ -14,6 +15,7 @@ std::unique_ptr<LinearSolver> make_linear_solver(std::string_view name) {
   if (name == "auto") return std::make_unique<AutoLinearSolver>();
   if (name == "klu") return std::make_unique<KluSolver>();
   if (name == "umfpack") return std::make_unique<UmfpackSolver>();
+  if (name == "mumps") return std::make_unique<MumpsSolver>();
   if (name == "symmetric") return std::make_unique<SymmetricSolver>();
   if (name == "iterative") return std::make_unique<IterativeSolver>();
   std::string choices;

@@ -4,6 +4,7 @@
 ///   "auto"      AutoLinearSolver: KLU or UMFPACK by the pattern's factorization size;
 ///   "klu"       KluSolver: sparse LU, analyze once, refactor with pivot checks (nonsymmetric J);
 ///   "umfpack"   UmfpackSolver: multifrontal sparse LU (BLAS-3), analyze once, pivots anew per factor;
+///   "mumps"     MumpsSolver: multifrontal sparse LU on the tree of A + Aᵀ (BLAS-3), analyze once;
 ///   "symmetric" SymmetricSolver: CHOLMOD LDLᵀ on the lower triangle (the paper's first solver);
 ///   "iterative" IterativeSolver: BiCGSTAB + ILUT (the paper's second solver).
 /// Each is built with its default options; construct the classes directly for others.
@@ -16,8 +17,8 @@
 namespace para {
 
 /// The names make_linear_solver() accepts.
-inline constexpr std::array<std::string_view, 5> linear_solver_names = {"auto", "klu", "umfpack", "symmetric",
-                                                                        "iterative"};
+inline constexpr std::array<std::string_view, 6> linear_solver_names = {"auto",  "klu",       "umfpack",
+                                                                        "mumps", "symmetric", "iterative"};
 
 /// A new solver of that name with default options. Throws InputError naming the bad value and
 /// the valid choices.

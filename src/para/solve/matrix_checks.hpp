@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 
 #include "para/sparse/sparsity.hpp"
+#include "para/types.hpp"
 
 namespace para::solver_detail {
 
@@ -48,6 +50,50 @@ inline std::optional<std::string> pattern_mismatch(const SparsityPattern& p, con
   if (&p == analyzed || (p.n() == n && p.nnz() == nnz)) return std::nullopt;
   return "factor(): matrix pattern (n = " + std::to_string(p.n()) + ", nnz = " + std::to_string(p.nnz()) +
          ") differs from the analyzed one (n = " + std::to_string(n) + ", nnz = " + std::to_string(nnz) + ")";
+}
+
+/// ‖A‖₁: the largest column sum of |a_ij|.
+inline double norm1(const PatternMatrix& A) {
+  const SparsityPattern& p = A.pattern();
+  double norm = 0;
+  for (int c = 0; c < p.n(); ++c) {
+    double sum = 0;
+    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k) sum += std::abs(A.values()[k]);
+    norm = std::max(norm, sum);
+  }
+  return norm;
+}
+
+/// An estimate of ‖A⁻¹‖₁ from at most 5 pairs of solves with the factors at hand, a lower bound
+/// that is rarely far off; solve(transposed, b, x) solves A x = b (Aᵀ x = b when transposed) and
+/// returns false on failure (then +∞). Ref: N. J. Higham (1988), "FORTRAN codes for estimating
+/// the one-norm of a real or complex matrix", ACM TOMS 14(4) 381–396, Alg. 4.1: x = e/n; y = A⁻¹x;
+/// ξ = sign(y); z = A⁻ᵀξ; stop when ‖z‖∞ ≤ zᵀx, else x = e_j at j = argmax |z_j|; finally the
+/// alternating-sign vector as a safeguard.
+template <class Solve>
+double inverse_norm1_estimate(int n, Solve&& solve) {
+  Vec x = Vec::Constant(n, 1.0 / n), y(n), xi(n), z(n);
+  auto solved = [&](bool transposed, const Vec& b, Vec& out) {
+    return solve(transposed, b, out) && out.allFinite();
+  };
+  double est = 0;
+  int j_prev = -1;
+  for (int it = 0; it < 5; ++it) {
+    if (!solved(false, x, y)) return std::numeric_limits<double>::infinity();
+    est = y.lpNorm<1>();
+    for (int i = 0; i < n; ++i) xi[i] = y[i] >= 0 ? 1.0 : -1.0;
+    if (!solved(true, xi, z)) return std::numeric_limits<double>::infinity();
+    Eigen::Index j = 0;
+    const double z_max = z.cwiseAbs().maxCoeff(&j);
+    if (z_max <= z.dot(x) || static_cast<int>(j) == j_prev) break;
+    x.setZero();
+    x[j] = 1.0;
+    j_prev = static_cast<int>(j);
+  }
+  for (int i = 0; i < n; ++i)
+    x[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + static_cast<double>(i) / std::max(1, n - 1));
+  if (!solved(false, x, y)) return std::numeric_limits<double>::infinity();
+  return std::max(est, 2.0 * y.lpNorm<1>() / (3.0 * n));
 }
 
 }  // namespace para::solver_detail

@@ -100,13 +100,7 @@ Status UmfpackSolver::factor(const PatternMatrix& A) {
   }
   condest_ = std::numeric_limits<double>::quiet_NaN();
   if (rcond_ > opt_.rcond_tol) return Status::Ok;  // the common, cheap exit
-  double norm1 = 0;                                // ‖A‖₁: the largest column sum
-  for (int c = 0; c < n_; ++c) {
-    double sum = 0;
-    for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k) sum += std::abs(A.values()[k]);
-    norm1 = std::max(norm1, sum);
-  }
-  condest_ = norm1 * inverse_norm1_estimate();
+  condest_ = solver_detail::norm1(A) * inverse_norm1_estimate();
   if (condest_ <= opt_.singular_condest) return Status::Ok;
   umf_->free_numeric();
   return fail(Status::Recoverable, "numerically singular matrix (condition estimate " + sci(condest_) +
@@ -115,32 +109,10 @@ Status UmfpackSolver::factor(const PatternMatrix& A) {
 }
 
 double UmfpackSolver::inverse_norm1_estimate() {
-  // Higham (1988), Alg. 4.1: x = e/n; y = A⁻¹x; ξ = sign(y); z = A⁻ᵀξ; stop when ‖z‖∞ ≤ zᵀx,
-  // else x = e_j at j = argmax |z_j|; finally the alternating-sign vector as a safeguard.
-  Vec x = Vec::Constant(n_, 1.0 / n_), y(n_), xi(n_), z(n_);
-  auto solve = [&](int sys, const Vec& b, Vec& out) {
-    const int st = umfpack_di_solve(sys, nullptr, nullptr, nullptr, out.data(), b.data(), umf_->numeric,
-                                    umf_->control.data(), umf_->info.data());
-    return st == UMFPACK_OK && out.allFinite();
-  };
-  double est = 0;
-  int j_prev = -1;
-  for (int it = 0; it < 5; ++it) {
-    if (!solve(UMFPACK_A, x, y)) return std::numeric_limits<double>::infinity();
-    est = y.lpNorm<1>();
-    for (int i = 0; i < n_; ++i) xi[i] = y[i] >= 0 ? 1.0 : -1.0;
-    if (!solve(UMFPACK_At, xi, z)) return std::numeric_limits<double>::infinity();
-    Eigen::Index j = 0;
-    const double z_max = z.cwiseAbs().maxCoeff(&j);
-    if (z_max <= z.dot(x) || static_cast<int>(j) == j_prev) break;
-    x.setZero();
-    x[j] = 1.0;
-    j_prev = static_cast<int>(j);
-  }
-  for (int i = 0; i < n_; ++i)
-    x[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + static_cast<double>(i) / std::max(1, n_ - 1));
-  if (!solve(UMFPACK_A, x, y)) return std::numeric_limits<double>::infinity();
-  return std::max(est, 2.0 * y.lpNorm<1>() / (3.0 * n_));
+  return solver_detail::inverse_norm1_estimate(n_, [&](bool transposed, const Vec& b, Vec& out) {
+    return umfpack_di_solve(transposed ? UMFPACK_At : UMFPACK_A, nullptr, nullptr, nullptr, out.data(),
+                            b.data(), umf_->numeric, umf_->control.data(), umf_->info.data()) == UMFPACK_OK;
+  });
 }
 
 Status UmfpackSolver::solve(const Vec& b, Vec& x) {
