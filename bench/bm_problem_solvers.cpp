@@ -81,8 +81,7 @@ const char* const matrices[] = {"cross_smoke",  "cross",        "cross@0.05",   
   return true;
 }();
 
-/// A factorization checked by its solve: the normwise backward error
-/// ‖J x − b‖∞ / (‖ |J| |x| ‖∞ + ‖b‖∞) ≤ 1e-12 (false with the value in error).
+/// x = J⁻¹ b with the factors at hand (true on success).
 bool solved(bench::SuperLu& s, const Vec& b, Vec& x) {
   return s.solve(b, x);
 }
@@ -90,6 +89,8 @@ bool solved(LinearSolver& s, const Vec& b, Vec& x) {
   return s.solve(b, x) == Status::Ok;
 }
 
+/// A factorization checked by its solve: the normwise backward error
+/// ‖J x − b‖∞ / (‖ |J| |x| ‖∞ + ‖b‖∞) ≤ 1e-12 (false with the value in error).
 template <class Solver>
 bool solves_accurately(Solver& solver, const ProblemMatrix& pm, std::string& error) {
   Vec x;
@@ -219,7 +220,10 @@ template <int ordering>
 void BM_ProblemMumpsFactor(benchmark::State& st) {
   ProblemMatrix& pm = problem_matrix(matrices[st.range(0)]);
   MumpsSolver mumps({.ordering = ordering});
-  mumps.analyze(pm.model->pattern());
+  if (mumps.analyze(pm.model->pattern()) != Status::Ok) {
+    st.SkipWithError(mumps.last_error().c_str());
+    return;
+  }
   for (auto _ : st)
     if (mumps.factor(pm.J) != Status::Ok) {
       st.SkipWithError(mumps.last_error().c_str());

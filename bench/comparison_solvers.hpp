@@ -61,7 +61,11 @@ class SuperLu {
     dgstrf(&options_, &AC, sp_ienv(2), sp_ienv(1), etree_.data(), nullptr, 0, perm_c_.data(), perm_r_.data(),
            &L_, &U_, &glu_, &stat_, &info);
     Destroy_CompCol_Permuted(&AC);
-    allocated_ = info <= n_;  // info > n: its memory ran out, no L and U; 1 ≤ info ≤ n: U singular
+    // 1 ≤ info ≤ n: U singular, L and U formed; info > n: its memory ran out, and what L and U
+    // point to may be freed already: abandoned (a leak, on a failure that ends the benchmark),
+    // and the next factorization starts afresh.
+    allocated_ = info >= 0 && info <= n_;
+    if (info > n_) factored_once_ = false;
     ok_ = info == 0;
     factored_once_ = factored_once_ || ok_;
     if (info != 0) error = "SuperLU dgstrf: info = " + std::to_string(info);

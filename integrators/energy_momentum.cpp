@@ -92,7 +92,7 @@ EnergyMomentum::EnergyMomentum(Params p, std::unique_ptr<NonlinearSolver> solver
   if (!p.load_stiffness)
     throw InputError(
         "integrator 'energy_momentum': the discrete gradient's Jacobian is not symmetric; "
-        "linear_solver=symmetric cannot be used with it (auto, klu, umfpack or iterative)");
+        "linear_solver=symmetric cannot be used with it (auto, klu, umfpack, mumps or iterative)");
   if (!solver_) throw InputError("integrator 'energy_momentum': no nonlinear solver");
 }
 

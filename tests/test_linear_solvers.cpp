@@ -390,11 +390,17 @@ TYPED_TEST(MultifrontalLu, NumericallySingularMatrixIsRecoverable) {
   EXPECT_EQ(lu.factor(A), Status::Recoverable);
   EXPECT_NE(lu.last_error().find("numerically singular"), std::string::npos) << lu.last_error();
   EXPECT_GT(lu.last_condest(), 1e16);
-  // Healthy matrices skip the estimate; forced, it meets the exact κ₁ of a regular,
-  // ill-conditioned matrix (row 9 = row 8 / 3 but for one entry off by 1e-9).
+  Vec x;
+  EXPECT_NE(lu.solve(random_vector(p.n(), 3), x), Status::Ok);  // the rejected factors are not used
+  // Healthy matrices skip the estimate, and the same instance still finds the singular one after.
+  const PatternMatrix singular = A;
   fill_nonsymmetric(A, 801);
   ASSERT_EQ(lu.factor(A), Status::Ok) << lu.last_error();
   EXPECT_TRUE(std::isnan(lu.last_condest()));
+  EXPECT_EQ(lu.factor(singular), Status::Recoverable);
+  EXPECT_NE(lu.last_error().find("numerically singular"), std::string::npos) << lu.last_error();
+  // Forced, the estimate meets the exact κ₁ of a regular, ill-conditioned matrix (row 9 = row 8 /
+  // 3 but for one entry off by 1e-9).
   for (int c = 0; c < p.n(); ++c) {
     const int s0 = p.slot(8, c), s1 = p.slot(9, c);
     if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0 * (c == 8 ? 1 + 1e-9 : 1.0);
@@ -452,6 +458,64 @@ TEST(UmfpackSolver, RejectsBadOptionsAndAMismatchedPattern) {
   ASSERT_EQ(umf.analyze(small.pattern), Status::Ok);
   EXPECT_EQ(umf.factor(A), Status::Fatal);
   EXPECT_NE(umf.last_error().find("differs from the analyzed one"), std::string::npos) << umf.last_error();
+}
+
+TEST(MumpsSolver, ANearlySingularRowTriggersTheEstimateAndTheFactorsWithoutItAreKept) {
+  // Row 9 = row 8 / 3 but for one entry off by 1e-11: a null pivot row for MUMPS' detection
+  // (below ε^{2/3} ‖A‖), yet κ₁ ≈ 2e14 < 1/ε, so the matrix is regular. The verdict is Ok, the
+  // estimate is near κ₁, and the solves use the factors without the replaced pivot (which would
+  // put the solution far off).
+  const RandomPattern rp(60, 80, 19);
+  PatternMatrix A(rp.pattern);
+  fill_nonsymmetric(A, 802);
+  const auto& p = rp.pattern;
+  for (int c = 0; c < p.n(); ++c) {
+    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
+    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0 * (c == 8 ? 1 + 1e-11 : 1.0);
+  }
+  const MatX d = A.to_dense();
+  const double kappa =
+      d.inverse().cwiseAbs().colwise().sum().maxCoeff() * d.cwiseAbs().colwise().sum().maxCoeff();
+  ASSERT_GT(kappa, 1e11);
+  ASSERT_LT(kappa, 1e15);
+  MumpsSolver mumps;
+  ASSERT_EQ(mumps.analyze(p), Status::Ok);
+  ASSERT_EQ(mumps.factor(A), Status::Ok) << mumps.last_error();
+  ASSERT_FALSE(std::isnan(mumps.last_condest())) << "the null pivot row did not trigger the estimate";
+  EXPECT_GT(mumps.last_condest(), kappa / 10);
+  EXPECT_LE(mumps.last_condest(), kappa * (1 + 1e-3));
+  const Vec b = random_vector(p.n(), 803);
+  Vec x;
+  ASSERT_EQ(mumps.solve(b, x), Status::Ok);
+  const double backward =
+      (d * x - b).lpNorm<Eigen::Infinity>() /
+      (d.cwiseAbs().rowwise().sum().maxCoeff() * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
+  EXPECT_LT(backward, 1e-13);
+}
+
+TEST(MumpsSolver, AnalyzesAnotherPatternAndRefusesAForeignOneOfTheSameSize) {
+  MumpsSolver mumps;
+  const RandomPattern first(30, 40, 5), second(90, 120, 6);
+  for (const RandomPattern* rp : {&first, &second}) {  // a larger pattern: the coordinates grow
+    PatternMatrix A(rp->pattern);
+    fill_nonsymmetric(A, 610);
+    ASSERT_EQ(mumps.analyze(rp->pattern), Status::Ok);
+    ASSERT_EQ(mumps.factor(A), Status::Ok) << mumps.last_error();
+    const Vec b = random_vector(rp->pattern.n(), 611);
+    Vec x;
+    ASSERT_EQ(mumps.solve(b, x), Status::Ok);
+    EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
+  }
+  EXPECT_EQ(mumps.stats().analyses, 2);
+  // Two 4-DOF patterns with 8 entries each, coupling (0, 1), (2, 3) and (0, 2), (1, 3).
+  const SparsityPattern a = SparsityPattern::from_elements(4, {{0, 1}, {2, 3}});
+  const SparsityPattern b = SparsityPattern::from_elements(4, {{0, 2}, {1, 3}});
+  ASSERT_EQ(a.nnz(), b.nnz());
+  PatternMatrix B(b);
+  for (int i = 0; i < 4; ++i) B.values()[b.slot(i, i)] = 4.0;
+  ASSERT_EQ(mumps.analyze(a), Status::Ok);
+  EXPECT_EQ(mumps.factor(B), Status::Fatal);
+  EXPECT_NE(mumps.last_error().find("differs"), std::string::npos) << mumps.last_error();
 }
 
 TEST(MumpsSolver, FactorsDelayedPivotsWithNoWorkspaceReserve) {

@@ -135,14 +135,28 @@ Status MumpsSolver::factor(const PatternMatrix& A) {
   const SparsityPattern& p = A.pattern();
   if (const auto bad = solver_detail::pattern_mismatch(p, pattern_, n_, nnz_))
     return fail(Status::Fatal, *bad);
+  Instance& m = *m_;
+  // MUMPS factors the coordinates it was given at analyze(): another pattern object of the same
+  // size must have the same structure.
+  if (&p != pattern_)
+    for (int c = 0; c < n_; ++c)
+      for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k)
+        if (m.jcn[static_cast<std::size_t>(k)] != c + 1 ||
+            m.irn[static_cast<std::size_t>(k)] != p.row_idx()[k] + 1)
+          return fail(Status::Fatal, "factor(): matrix pattern has entry (" + std::to_string(p.row_idx()[k]) +
+                                         ", " + std::to_string(c) + ") where the analyzed one differs (n = " +
+                                         std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
   if (const auto bad = non_finite_entry(A)) return fail(Status::Recoverable, *bad);
   ++stats_.factorizations;
   ++stats_.full_factorizations;  // MUMPS pivots anew in every numeric factorization
-  Instance& m = *m_;
   std::copy(A.values().begin(), A.values().end(), m.a.begin());
   int info = factor_numeric();
-  flops_ = m.id.rinfog[2];
-  lu_nnz_ = static_cast<double>(m.infog(29));
+  auto record_size = [&] {
+    flops_ = m.id.rinfog[2];
+    const int entries = m.infog(29);  // negative: millions of entries
+    lu_nnz_ = entries >= 0 ? static_cast<double>(entries) : -1e6 * entries;
+  };
+  record_size();
   auto failed = [&](int code) {
     if (code == -10) return fail(Status::Recoverable, "singular matrix (n = " + std::to_string(n_) + ")");
     if (workspace_too_small(code))
@@ -159,10 +173,11 @@ Status MumpsSolver::factor(const PatternMatrix& A) {
     factored_ = true;
     return Status::Ok;
   }
-  if (null_pivots > 0) {  // factors without the replaced pivots, for the estimate
+  if (null_pivots > 0) {  // factors without the replaced pivots, for the estimate (and the solves)
     m.icntl(24) = 0;
     info = factor_numeric();
     m.icntl(24) = 1;
+    record_size();
     if (info < 0) return failed(info);
   }
   factored_ = true;

@@ -16,11 +16,14 @@
 /// singular matrix, when the matrix is numerically singular, and when MUMPS fails otherwise (out
 /// of memory). Numerically singular, as for KLU and UMFPACK, means a 1-norm condition estimate
 /// κ₁ = ‖A‖₁ ‖A⁻¹‖₁ above 1/ε (Higham's estimate, solver_detail::inverse_norm1_estimate); it is
-/// computed only when MUMPS' null-pivot detection (ICNTL(24) = 1) finds a pivot below
-/// rcond_tol · ‖A_pre‖ (‖A_pre‖ the largest entry of the scaled matrix), and then on a
-/// factorization without that detection (which replaces the small pivots). Healthy matrices skip
-/// it. A workspace MUMPS finds too small is reported (Recoverable) with its INFOG codes; none was
-/// met here, even with no reserve beyond the analysis' estimate (tests: zero diagonals).
+/// computed only when MUMPS' null-pivot detection (ICNTL(24) = 1) finds a null pivot row (the
+/// pivot and the rest of its row in the front at most rcond_tol · ‖A_pre‖∞, the largest row sum
+/// of the scaled matrix: a looser trigger than KLU's and UMFPACK's pivot ratio, and the same
+/// verdict), and then on a factorization without that detection (which replaces such pivots by a
+/// large value); that factorization is the one kept. Healthy matrices skip it; one factor() is one
+/// factorization in stats() either way. A workspace MUMPS finds too small is reported
+/// (Recoverable) with its INFOG codes, not retried with more; none was met here, even with no
+/// reserve beyond the analysis' estimate (tests: zero diagonals).
 #include <limits>
 #include <memory>
 #include <string>
@@ -35,8 +38,8 @@ class MumpsSolver final : public LinearSolver {
   struct Options {
     /// Relative threshold of partial pivoting (CNTL(1); MUMPS' default for unsymmetric matrices).
     double pivot_tol = 0.01;
-    /// Pivots below rcond_tol · ‖A_pre‖ trigger the condition estimate (ε^{2/3}, the pivot-ratio
-    /// tolerance of KLU and UMFPACK).
+    /// Null pivot rows below rcond_tol · ‖A_pre‖∞ trigger the condition estimate (CNTL(3);
+    /// ε^{2/3}, the pivot-ratio tolerance of KLU and UMFPACK).
     double rcond_tol = 3.7e-11;
     /// Condition estimate above which the matrix counts as numerically singular (1/ε).
     double singular_condest = 1.0 / std::numeric_limits<double>::epsilon();
