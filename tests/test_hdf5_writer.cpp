@@ -200,7 +200,7 @@ TEST(Hdf5Writer, RunAttributesHoldParametersVersionsAndTheSummary) {
   EXPECT_EQ(a.at("integrator.gamma"), "0.5");  // Newmark defaults: γ = ½, β = ¼(½ + γ)² = ¼
   EXPECT_EQ(a.at("integrator.beta"), "0.25");
   EXPECT_EQ(a.at("integrator.linear_solver"), "auto");
-  EXPECT_EQ(a.at("integrator.linear_solver_used"), "klu");  // a 2-cell scene: far below UMFPACK's size
+  EXPECT_EQ(a.at("integrator.linear_solver_used"), "klu");  // a 2-cell scene: far below MUMPS's size
   EXPECT_EQ(a.at("run.dt"), "0.01");
   EXPECT_EQ(a.at("run.t_end"), "0.2");
   EXPECT_EQ(a.at("software.parabench"), PARA_VERSION_STRING);

@@ -578,16 +578,16 @@ TEST(AutoLinearSolver, ChoosesByTheFactorizationsSizeAndSolvesEitherWay) {
   };
   const Case cases[] = {
       {{}, "klu"},  // 300 DOFs: far below 1e7 flops
-      {{.umfpack_flops = 0, .umfpack_density = 0}, "umfpack"},
-      {{.umfpack_flops = flops, .umfpack_density = density}, "umfpack"},  // both thresholds met
-      {{.umfpack_flops = flops * 1.01, .umfpack_density = 0}, "klu"},     // too little work
-      {{.umfpack_flops = 0, .umfpack_density = density * 1.01}, "klu"},   // fronts too small
+      {{.mumps_flops = 0, .mumps_density = 0}, "mumps"},
+      {{.mumps_flops = flops, .mumps_density = density}, "mumps"},   // both thresholds met
+      {{.mumps_flops = flops * 1.01, .mumps_density = 0}, "klu"},    // too little work
+      {{.mumps_flops = 0, .mumps_density = density * 1.01}, "klu"},  // fronts too small
   };
   for (const auto& c : cases) {
     AutoLinearSolver s(c.o);
     EXPECT_EQ(s.name(), "auto");
     ASSERT_EQ(s.analyze(rp.pattern), Status::Ok);
-    EXPECT_EQ(s.name(), c.expect) << c.o.umfpack_flops << " " << c.o.umfpack_density;
+    EXPECT_EQ(s.name(), c.expect) << c.o.mumps_flops << " " << c.o.mumps_density;
     EXPECT_DOUBLE_EQ(s.estimated_flops(), flops);
     ASSERT_EQ(s.factor(A), Status::Ok) << s.last_error();
     Vec x;
@@ -595,7 +595,7 @@ TEST(AutoLinearSolver, ChoosesByTheFactorizationsSizeAndSolvesEitherWay) {
     EXPECT_LT(max_rel_error(x, ref), 1e-12);
     EXPECT_EQ(s.stats().factorizations, 1);
   }
-  EXPECT_THROW(AutoLinearSolver({.umfpack_flops = -1}), InputError);
+  EXPECT_THROW(AutoLinearSolver({.mumps_flops = -1}), InputError);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,15 +11,15 @@ AutoLinearSolver::AutoLinearSolver() : AutoLinearSolver(Options{}) {}
 
 AutoLinearSolver::AutoLinearSolver(Options o)
     : opt_(o), est_flops_(std::numeric_limits<double>::quiet_NaN()), est_density_(est_flops_) {
-  if (!(opt_.umfpack_flops >= 0) || !(opt_.umfpack_density >= 0))
-    throw InputError("AutoLinearSolver: umfpack_flops = " + solver_detail::sci(opt_.umfpack_flops) +
-                     " and umfpack_density = " + solver_detail::sci(opt_.umfpack_density) + " must be >= 0");
+  if (!(opt_.mumps_flops >= 0) || !(opt_.mumps_density >= 0))
+    throw InputError("AutoLinearSolver: mumps_flops = " + solver_detail::sci(opt_.mumps_flops) +
+                     " and mumps_density = " + solver_detail::sci(opt_.mumps_density) + " must be >= 0");
 }
 
 Status AutoLinearSolver::analyze(const SparsityPattern& p) {
   error_.clear();
   active_ = nullptr;
-  umfpack_.reset();
+  mumps_.reset();
   klu_ = std::make_unique<KluSolver>();
   const Status s = klu_->analyze(p);
   if (s != Status::Ok) {
@@ -29,19 +29,19 @@ Status AutoLinearSolver::analyze(const SparsityPattern& p) {
   }
   est_flops_ = klu_->estimated_flops();
   est_density_ = est_flops_ / klu_->estimated_lu_nnz();
-  if (!(est_flops_ >= opt_.umfpack_flops && est_density_ >= opt_.umfpack_density)) {
+  if (!(est_flops_ >= opt_.mumps_flops && est_density_ >= opt_.mumps_density)) {
     active_ = klu_.get();
     return Status::Ok;
   }
   klu_.reset();
-  umfpack_ = std::make_unique<UmfpackSolver>();
-  const Status su = umfpack_->analyze(p);
-  if (su != Status::Ok) {
-    error_ = umfpack_->last_error();
-    umfpack_.reset();
-    return su;
+  mumps_ = std::make_unique<MumpsSolver>();
+  const Status sm = mumps_->analyze(p);
+  if (sm != Status::Ok) {
+    error_ = mumps_->last_error();
+    mumps_.reset();
+    return sm;
   }
-  active_ = umfpack_.get();
+  active_ = mumps_.get();
   return Status::Ok;
 }
 

@@ -1,21 +1,23 @@
 #pragma once
-/// linear_solver = auto: KLU or UMFPACK, chosen once per pattern from its factorization's size.
+/// linear_solver = auto: KLU or MUMPS, chosen once per pattern from its factorization's size.
 /// analyze() runs klu_analyze (AMD ordering) and reads AMD's estimates of the flop count F and of
-/// the entries of L + U, N_LU. UMFPACK (multifrontal, BLAS-3) is chosen when
-///   F ≥ umfpack_flops (10⁷)  and  F / N_LU ≥ umfpack_density (60),
+/// the entries of L + U, N_LU. MUMPS (multifrontal, BLAS-3) is chosen when
+///   F ≥ mumps_flops (10⁷)  and  F / N_LU ≥ mumps_density (60),
 /// i.e. when there is enough work and it comes in large fronts (F / N_LU grows with the average
 /// front's size); otherwise KLU keeps the pattern (left-looking sparse kernels, refactor with the
 /// pivot order kept). The choice depends on the pattern only, so a run is reproducible whatever
 /// the machine's load. Measured on the problems' own Jacobians (bench/bm_problem_solvers.cpp,
-/// docs/performance.md): UMFPACK with OpenBLAS factors the 0.1 m parafoil 2.1× and the 0.05 m
-/// cross 1.4× faster than KLU refactors them; KLU wins on the ring-slot (F / N_LU = 45–49: many
-/// small fronts) and on every matrix below 10⁷ flops; the default cross (F / N_LU = 55) is a tie
-/// in a run (4 %), and stays with KLU. MUMPS, faster still on the cross and the parafoils, is not
-/// among the choices yet (docs/performance.md §2: the switch goes with a rerun of the studies).
+/// docs/performance.md §2): on every matrix past both thresholds (the 0.2, 0.1 and 0.07 m
+/// parafoils, the 0.05 m cross) MUMPS factors fastest, 1.3–1.9× faster than UMFPACK (which this
+/// branch chose before) and 1.7–3.9× faster than KLU refactors; KLU wins on the ring-slot
+/// (F / N_LU = 45–49: many small fronts) and below 10⁷ flops. MUMPS would also win on the default
+/// cross (F / N_LU = 55; −13 % in its full run) and the default parafoil's factorizations, but the
+/// thresholds that would take them in change the study problems' default runs, and the parafoil's
+/// runs lean on solves with kept factors, where KLU's are 3× cheaper (docs/performance.md §2).
 #include <memory>
 
 #include "para/solve/klu_solver.hpp"
-#include "para/solve/umfpack_solver.hpp"
+#include "para/solve/mumps_solver.hpp"
 
 namespace para {
 
@@ -23,16 +25,16 @@ class AutoLinearSolver final : public LinearSolver {
  public:
   /// The thresholds of the class comment (docs/performance.md, "The linear solvers").
   struct Options {
-    double umfpack_flops = 1e7;
-    double umfpack_density = 60;
+    double mumps_flops = 1e7;
+    double mumps_density = 60;
   };
 
   AutoLinearSolver();
   explicit AutoLinearSolver(Options o);
 
-  /// "klu" or "umfpack" once a pattern is analyzed, "auto" before.
+  /// "klu" or "mumps" once a pattern is analyzed, "auto" before.
   std::string_view name() const override { return active_ ? active_->name() : "auto"; }
-  /// klu_analyze, then the choice (UMFPACK's analysis too if it is chosen).
+  /// klu_analyze, then the choice (MUMPS' analysis too if it is chosen).
   Status analyze(const SparsityPattern& p) override;
   Status factor(const PatternMatrix& A) override;
   Status solve(const Vec& b, Vec& x) override;
@@ -48,7 +50,7 @@ class AutoLinearSolver final : public LinearSolver {
  private:
   Options opt_;
   std::unique_ptr<KluSolver> klu_;
-  std::unique_ptr<UmfpackSolver> umfpack_;
+  std::unique_ptr<MumpsSolver> mumps_;
   LinearSolver* active_ = nullptr;
   double est_flops_, est_density_;
   LinearSolverStats stats_;  ///< the zeros reported while no solver is chosen
