@@ -26,7 +26,7 @@ std::vector<ParamSpec> implicit_specs(const std::string& predictor = "accelerati
                         "Newton, residual scaled by g_scale)"),
       ParamSpec::choice("linear_solver", {"auto", "klu", "umfpack", "mumps", "symmetric", "iterative"},
                         "auto",
-                        "linear solver of each Newton iteration: auto (KLU, or UMFPACK for a large "
+                        "linear solver of each Newton iteration: auto (KLU, or MUMPS for a large "
                         "factorization in large fronts, docs/performance.md); KLU (sparse LU, refactor "
                         "with the pivot order kept); UMFPACK (multifrontal sparse LU, BLAS-3); MUMPS "
                         "(multifrontal sparse LU on the tree of A + A^T, BLAS-3); symmetric "

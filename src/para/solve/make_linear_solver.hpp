@@ -1,7 +1,7 @@
 #pragma once
 /// Run-time choice of the sparse linear solver by name (the implicit integrators' linear_solver
 /// parameter):
-///   "auto"      AutoLinearSolver: KLU or UMFPACK by the pattern's factorization size;
+///   "auto"      AutoLinearSolver: KLU or MUMPS by the pattern's factorization size;
 ///   "klu"       KluSolver: sparse LU, analyze once, refactor with pivot checks (nonsymmetric J);
 ///   "umfpack"   UmfpackSolver: multifrontal sparse LU (BLAS-3), analyze once, pivots anew per factor;
 ///   "mumps"     MumpsSolver: multifrontal sparse LU on the tree of A + Aᵀ (BLAS-3), analyze once;
