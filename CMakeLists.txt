@@ -72,7 +72,7 @@ foreach(lib dmumps_seq mumps_common_seq pord_seq mpiseq_seq)
   list(APPEND MUMPS_LIBRARIES ${MUMPS_${lib}_LIBRARY})
 endforeach()
 add_library(para_mumps INTERFACE)
-target_include_directories(para_mumps SYSTEM INTERFACE ${MUMPS_INCLUDE_DIR})
+target_include_directories(para_mumps SYSTEM INTERFACE $<BUILD_INTERFACE:${MUMPS_INCLUDE_DIR}>)
 target_link_libraries(para_mumps INTERFACE ${MUMPS_LIBRARIES})
 add_library(MUMPS::dmumps_seq ALIAS para_mumps)
 
