@@ -69,9 +69,7 @@ void NewmarkSystem::set_force_scale(Status g0_status, const Vec& g0) {
 
 void NewmarkSystem::prepare_scales() {
   if (!scale_pending_) return;
-  levels(x0_);
-  g0_status_ = model_->residual(t_eval_, u_al_, v_al_, a_al_, g0_);
-  set_force_scale(g0_status_, g0_);
+  g0_status_ = eval(x0_, g0_);  // g(x₀), and the force scale from it
   g0_fresh_ = true;
 }
 

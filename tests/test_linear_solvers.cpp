@@ -113,6 +113,28 @@ Vec dense_solve(const PatternMatrix& A, const Vec& b) {
   return A.to_dense().fullPivLu().solve(b);
 }
 
+/// Row 9 = row 8 / 3 (rows of one node: identical patterns), the entry in column 8 times
+/// (1 + off): rank deficient for off = 0, ill-conditioned otherwise.
+void make_row_9_a_third_of_row_8(PatternMatrix& A, double off = 0.0) {
+  const SparsityPattern& p = A.pattern();
+  for (int c = 0; c < p.n(); ++c) {
+    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
+    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0 * (c == 8 ? 1 + off : 1.0);
+  }
+}
+
+/// κ₁ = ‖A‖₁ ‖A⁻¹‖₁ of the dense matrix.
+double dense_kappa1(const MatX& d) {
+  return d.inverse().cwiseAbs().colwise().sum().maxCoeff() * d.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+/// The normwise backward error ‖A x − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞).
+double backward_error(const MatX& d, const Vec& x, const Vec& b) {
+  return (d * x - b).lpNorm<Eigen::Infinity>() /
+         (d.cwiseAbs().rowwise().sum().maxCoeff() * x.lpNorm<Eigen::Infinity>() +
+          b.lpNorm<Eigen::Infinity>());
+}
+
 // ---------------------------------------------------------------------------------------------
 // KLU
 
@@ -255,10 +277,7 @@ TEST(KluSolver, NumericallySingularMatrixIsRecoverable) {
   PatternMatrix A(rp.pattern);
   fill_nonsymmetric(A, 800);
   const auto& p = rp.pattern;
-  for (int c = 0; c < p.n(); ++c) {
-    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
-    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0;
-  }
+  make_row_9_a_third_of_row_8(A);
   ASSERT_LT(A.to_dense().jacobiSvd().singularValues().minCoeff(), 1e-13);
   KluSolver klu;
   ASSERT_EQ(klu.analyze(p), Status::Ok);
@@ -381,10 +400,7 @@ TYPED_TEST(MultifrontalLu, NumericallySingularMatrixIsRecoverable) {
   PatternMatrix A(rp.pattern);
   fill_nonsymmetric(A, 800);
   const auto& p = rp.pattern;
-  for (int c = 0; c < p.n(); ++c) {
-    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
-    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0;
-  }
+  make_row_9_a_third_of_row_8(A);
   TypeParam lu;
   ASSERT_EQ(lu.analyze(p), Status::Ok);
   EXPECT_EQ(lu.factor(A), Status::Recoverable);
@@ -401,15 +417,11 @@ TYPED_TEST(MultifrontalLu, NumericallySingularMatrixIsRecoverable) {
   EXPECT_NE(lu.last_error().find("numerically singular"), std::string::npos) << lu.last_error();
   // Forced, the estimate meets the exact κ₁ of a regular, ill-conditioned matrix (row 9 = row 8 /
   // 3 but for one entry off by 1e-9).
-  for (int c = 0; c < p.n(); ++c) {
-    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
-    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0 * (c == 8 ? 1 + 1e-9 : 1.0);
-  }
+  make_row_9_a_third_of_row_8(A, 1e-9);
   TypeParam always = always_estimating<TypeParam>();
   ASSERT_EQ(always.analyze(p), Status::Ok);
   ASSERT_EQ(always.factor(A), Status::Ok) << always.last_error();
-  const double kappa = A.to_dense().inverse().cwiseAbs().colwise().sum().maxCoeff() *
-                       A.to_dense().cwiseAbs().colwise().sum().maxCoeff();
+  const double kappa = dense_kappa1(A.to_dense());
   ASSERT_GT(kappa, 1e9);
   EXPECT_GT(always.last_condest(), kappa / 10);  // Higham's estimate: a lower bound, rarely far off
   EXPECT_LE(always.last_condest(), kappa * (1 + 1e-6));
@@ -436,8 +448,7 @@ TYPED_TEST(MultifrontalLu, TheConditionEstimateSolvesWithTheTranspose) {
   ASSERT_EQ(always.factor(A), Status::Ok) << always.last_error();
   const double kappa = std::pow(1 + beta * (n - 1), 2);
   const MatX d = A.to_dense();
-  ASSERT_NEAR(d.inverse().cwiseAbs().colwise().sum().maxCoeff() * d.cwiseAbs().colwise().sum().maxCoeff(),
-              kappa, 1e-6 * kappa);
+  ASSERT_NEAR(dense_kappa1(d), kappa, 1e-6 * kappa);
   EXPECT_GT(always.last_condest(), kappa / 3);
   EXPECT_LE(always.last_condest(), kappa * (1 + 1e-9));
   Vec x;
@@ -469,13 +480,9 @@ TEST(MumpsSolver, ANearlySingularRowTriggersTheEstimateAndTheFactorsWithoutItAre
   PatternMatrix A(rp.pattern);
   fill_nonsymmetric(A, 802);
   const auto& p = rp.pattern;
-  for (int c = 0; c < p.n(); ++c) {
-    const int s0 = p.slot(8, c), s1 = p.slot(9, c);
-    if (s0 >= 0) A.values()[s1] = A.values()[s0] / 3.0 * (c == 8 ? 1 + 1e-11 : 1.0);
-  }
+  make_row_9_a_third_of_row_8(A, 1e-11);
   const MatX d = A.to_dense();
-  const double kappa =
-      d.inverse().cwiseAbs().colwise().sum().maxCoeff() * d.cwiseAbs().colwise().sum().maxCoeff();
+  const double kappa = dense_kappa1(d);
   ASSERT_GT(kappa, 1e11);
   ASSERT_LT(kappa, 1e15);
   MumpsSolver mumps;
@@ -487,10 +494,7 @@ TEST(MumpsSolver, ANearlySingularRowTriggersTheEstimateAndTheFactorsWithoutItAre
   const Vec b = random_vector(p.n(), 803);
   Vec x;
   ASSERT_EQ(mumps.solve(b, x), Status::Ok);
-  const double backward =
-      (d * x - b).lpNorm<Eigen::Infinity>() /
-      (d.cwiseAbs().rowwise().sum().maxCoeff() * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
-  EXPECT_LT(backward, 1e-13);
+  EXPECT_LT(backward_error(d, x, b), 1e-13);
 }
 
 TEST(MumpsSolver, AnalyzesAnotherPatternAndRefusesAForeignOneOfTheSameSize) {
@@ -535,10 +539,7 @@ TEST(MumpsSolver, FactorsDelayedPivotsWithNoWorkspaceReserve) {
   ASSERT_EQ(lean.solve(b, x), Status::Ok);
   // Backward stable: the normwise backward error ‖A x − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞) at round-off.
   const MatX d = A.to_dense();
-  const double backward =
-      (d * x - b).lpNorm<Eigen::Infinity>() /
-      (d.cwiseAbs().rowwise().sum().maxCoeff() * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
-  EXPECT_LT(backward, 1e-13);  // 5e-15 here
+  EXPECT_LT(backward_error(d, x, b), 1e-13);  // 5e-15 here
 }
 
 TEST(MumpsSolver, RejectsBadOptionsAndAMismatchedPattern) {

@@ -635,7 +635,7 @@ TEST(Newton, LagGmresCarriesTheMatrixItFactoredNotTheLastJacobian) {
   ASSERT_EQ(r.factorizations, 1);
   ASSERT_GE(r.iterations, 2);
   ASSERT_GT(r.linear_iters, 0);
-  PatternMatrix J0(sys.pattern()), J_last(sys.pattern());
+  PatternMatrix J0(sys.pattern());
   ASSERT_EQ(sys.eval_jacobian(x0, J0), Status::Ok);
   const std::vector<double> saved = gmres.save_state();
   ASSERT_EQ(saved.size(), 3u + J0.values().size());

@@ -12,8 +12,8 @@
 namespace para {
 namespace {
 
-/// A tridiagonal nonsymmetric (convection–diffusion-like) pattern of n unknowns with a band of
-/// coupling to i ± 7; values set by the caller.
+/// A banded nonsymmetric (convection–diffusion-like) pattern of n unknowns: tridiagonal plus a
+/// coupling of i to i ± 7; values set by the caller.
 SparsityPattern banded_pattern(int n) {
   std::vector<ElementDofs> blocks;
   for (int i = 0; i + 1 < n; ++i) blocks.push_back({i, i + 1});

@@ -194,8 +194,7 @@ Status MumpsSolver::factor(const PatternMatrix& A) {
 
 bool MumpsSolver::solve_with(bool transposed, const Vec& b, Vec& x) {
   Instance& m = *m_;
-  if (x.size() != n_) x.resize(n_);
-  x = b;
+  x = b;  // MUMPS solves in place
   m.id.rhs = x.data();
   m.id.nrhs = 1;
   m.id.lrhs = n_;

@@ -216,19 +216,18 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   // jacobian_lag: start from the factors of an earlier solve of this system (class comment); the
   // chord iteration needs them at this step's signature, GMRES at any finite one.
   const double signature = sys.jacobian_signature();
-  const bool gmres = opt_.jacobian_lag > 0 && opt_.lag_gmres;
-  auto kept_factors_serve = [&] {
+  const bool gmres = opt_.lag_gmres;  // the constructor refuses it without jacobian_lag > 0
+  auto kept_factors_serve = [&] {     // false whenever jacobian_lag = 0
     const bool signature_ok = gmres ? std::isfinite(signature) : signature == lag_signature_;
-    return opt_.jacobian_lag > 0 && lag_valid_ && &sys == lag_system_ && signature_ok &&
-           lag_solves_ < opt_.jacobian_lag;
+    return lag_valid_ && &sys == lag_system_ && signature_ok && lag_solves_ < opt_.jacobian_lag;
   };
-  bool stale = kept_factors_serve();
-  started_stale_ = stale && !gmres;
-  if (gmres) stale = false;  // the iteration is Newton's whatever the factors' age
+  // With GMRES the iteration is Newton's whatever the factors' age: it never starts stale.
+  bool stale = !gmres && kept_factors_serve();
+  started_stale_ = stale;
 
   // The first iteration needs J(x₀) unless it starts on kept chord factors; when it does, g(x₀)
   // and J(x₀) come from one pass.
-  const bool jacobian_at_start = gmres || !stale;
+  const bool jacobian_at_start = !stale;
   // The initial guess itself cannot be evaluated (a step's predictor where an element collapsed
   // or a value is not finite): nothing is learnt about the kept factors or the carried constant,
   // which stay, and no retry can help.
