@@ -132,6 +132,11 @@ class RingSlot final : public Problem {
     s.t_end = t_end_;
     s.dt = kDt;
     s.output_every = 0.01;
+    // After a cut in the snaps of the inflation, double the step back only once the steps converge
+    // in at most 5 Newton iterations: without this rule the run grows back after 4 slow steps, fails
+    // at the doubled step (25 iterations spent) and cuts again, 32 times in the first 0.2 s
+    // (docs/performance.md §3).
+    s.grow_max_iters = 5;
     // Figs. 11–12: every 0.03 s over the first second; then every 0.25 s (descent, Fig. 14).
     for (int k = 0; k <= 33 && 0.03 * k <= t_end_; ++k) s.snapshot_times.push_back(0.03 * k);
     for (int k = 5; 0.25 * k <= t_end_ + 1e-9; ++k) s.snapshot_times.push_back(0.25 * k);

@@ -133,6 +133,35 @@ TEST(CliOptions, ShorthandErrorsNameTheOption) {
   EXPECT_EQ(run_parabench({"--problem", "test_knobs", "--smoke=yes", "--quiet"}).code, 2);
 }
 
+TEST(CliOptions, GrowMaxItersFromTheProblemOrTheCommandLine) {
+  // The ring-slot suggests 5 (problems/ringslot.cpp), every other problem 0; --grow-max-iters
+  // replaces it; the run header and the summary record the value used.
+  const std::filesystem::path d = test_support::fresh_dir("cli-grow-max-iters");
+  auto recorded = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"--problem", "ringslot", "--smoke",   "--max-steps",
+                                     "1",         "--quiet",  "--summary", (d / "s.json").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Result r = run_parabench(args);
+    EXPECT_EQ(r.code, 1) << r.err;  // stopped by --max-steps
+    std::ifstream in(d / "s.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    using test_support::at;
+    return at(at(json::parse(text.str(), "summary"), "parameters"), "run.grow_max_iters").as_string();
+  };
+  EXPECT_EQ(recorded({}), "5");
+  EXPECT_EQ(recorded({"--grow-max-iters", "0"}), "0");
+  EXPECT_EQ(recorded({"--grow-max-iters", "12"}), "12");
+  const Result pendulum = run_parabench({"--problem", "pendulum", "--max-steps", "1", "--quiet"});
+  EXPECT_TRUE(contains(pendulum.out, "snapshot_every")) << pendulum.out;
+  EXPECT_FALSE(contains(pendulum.out, "grow_max_iters")) << pendulum.out;  // 0: not in the header
+  for (const char* bad : {"-1", "2.5", "many"}) {
+    const Result r = run_parabench({"--problem", "pendulum", "--grow-max-iters", bad, "--quiet"});
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_TRUE(contains(r.err, "--grow-max-iters")) << r.err;
+  }
+}
+
 TEST(CliOptions, ProblemDefaultIntegratorAndOverrides) {
   register_knob_problem();
   Result r = run_parabench({"--problem", "test_knobs", "--quiet"});

@@ -149,6 +149,63 @@ TEST(RunLoop, GrowBackAfterACutLandingStepNeverExceedsTheRequestedDt) {
   for (std::size_t k = 0; k < rec.t.size(); ++k) EXPECT_EQ(rec.t[k], 0.25 * static_cast<double>(k));
 }
 
+/// Forwards to an integrator and reports `hard_iters` Newton iterations for the first `hard_steps`
+/// accepted steps below `dt_full`, then 2: the slow convergence after a cut.
+class SlowAfterCutIntegrator final : public Integrator {
+ public:
+  SlowAfterCutIntegrator(std::unique_ptr<Integrator> inner, double dt_full, int hard_steps, int hard_iters)
+      : inner_(std::move(inner)), dt_full_(dt_full), hard_steps_(hard_steps), hard_iters_(hard_iters) {}
+  std::string_view name() const override { return inner_->name(); }
+  Status init(const Model& m, State& s) override { return inner_->init(m, s); }
+  StepResult step(State& s, double dt) override {
+    StepResult r = inner_->step(s, dt);
+    if (r.status == Status::Ok) {
+      r.stats.newton_iters = dt < dt_full_ * (1 - 1e-12) && hard_steps_-- > 0 ? hard_iters_ : 2;
+      accepted.push_back(dt);
+    }
+    return r;
+  }
+  ParamSet describe() const override { return inner_->describe(); }
+  std::vector<double> accepted;
+
+ private:
+  std::unique_ptr<Integrator> inner_;
+  double dt_full_;
+  int hard_steps_, hard_iters_;
+};
+
+TEST(RunLoop, GrowMaxItersKeepsTheCutStepWhileItsStepsConvergeSlowly) {
+  // The attempt 0.5 → 0.6 fails once; the first three steps of 0.05 after it take 9 Newton
+  // iterations, the later ones 2. grow_after = 2: without grow_max_iters the step doubles after
+  // two steps of 0.05; with grow_max_iters = 5 only the steps of at most 5 iterations count, so
+  // three slow and two easy steps of 0.05 come before 0.1. A bound at the slow steps' own count
+  // (9) lets them count again.
+  struct Case {
+    int grow_max_iters, steps_at_half;
+  };
+  for (const Case k : {Case{0, 2}, Case{5, 5}, Case{9, 2}, Case{8, 5}}) {
+    const FlakyModel model(0.55, Status::Recoverable, true);
+    SlowAfterCutIntegrator integ(integrators().make("newmark", {}), 0.1, 3, 9);
+    State s = start();
+    ASSERT_EQ(integ.init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 2.0;
+    c.dt = 0.1;
+    c.grow_after = 2;
+    c.grow_max_iters = k.grow_max_iters;
+    const RunSummary sum = run(model, integ, s, c, nullptr);
+    ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
+    EXPECT_EQ(sum.rejected, 1);
+    std::vector<double> expected(5, 0.1);
+    expected.insert(expected.end(), k.steps_at_half, 0.05);
+    expected.push_back(0.1);
+    ASSERT_GE(integ.accepted.size(), expected.size());
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      EXPECT_NEAR(integ.accepted[i], expected[i], 1e-12)
+          << "grow_max_iters " << k.grow_max_iters << ", step " << i;
+  }
+}
+
 TEST(RunLoop, TooManyCutsStopsWithTheReason) {
   const FlakyModel model(0.5 + 1e-9, Status::Recoverable, false);  // fails for every t > 0.5
   auto integ = integrators().make("newmark", {});
@@ -352,6 +409,9 @@ TEST(RunLoop, BadControlIsAnInputError) {
   EXPECT_THROW(run(model, *integ, s, c), InputError);
   c.t_end = 1.0;
   c.output_every = -1;
+  EXPECT_THROW(run(model, *integ, s, c), InputError);
+  c.output_every = 0;
+  c.grow_max_iters = -1;
   EXPECT_THROW(run(model, *integ, s, c), InputError);
 }
 

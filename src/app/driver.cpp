@@ -669,6 +669,7 @@ std::string resolved_config(const CommandLine& cl, const Setup& su, const std::s
   if (cl.min_dt) run.emplace_back("min_dt", json::number_text(*cl.min_dt));
   if (cl.max_steps) run.emplace_back("max_steps", std::to_string(*cl.max_steps));
   if (cl.max_newton) run.emplace_back("max_newton", std::to_string(*cl.max_newton));
+  run.emplace_back("grow_max_iters", std::to_string(c.grow_max_iters));
   if (cl.max_wall) run.emplace_back("max_wall", json::number_text(*cl.max_wall));
   run.emplace_back("adaptive", cl.adaptive ? "true" : "false");
   if (cl.adaptive) {
@@ -925,6 +926,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   c.t_end = cl.t_end.value_or(su.span.t_end);
   c.dt = cl.dt.value_or(su.span.dt);
   c.output_every = cl.output_every.value_or(su.span.output_every);
+  c.grow_max_iters = cl.grow_max_iters.value_or(su.span.grow_max_iters);
   if (static_solve) {
     // Increments, not time steps: a tenth of the run by default, an output after each.
     c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);
@@ -1011,6 +1013,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
          << "run: t0 = " << format_param(su.state.t) << " s, t_end = " << format_param(c.t_end)
          << " s, dt = " << format_param(c.dt) << " s, output_every = " << format_param(c.output_every)
          << " s, snapshot_every = " << su.snapshots.every
+         << (c.grow_max_iters > 0 ? ", grow_max_iters = " + std::to_string(c.grow_max_iters) : std::string())
          << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
          << ", summary = " << (summary_file.empty() ? "(none)" : summary_file) << "\n"
          << std::flush;  // a log shows the run header before the run starts

@@ -25,6 +25,8 @@ struct TimeSpan {
   double output_every = 0;  ///< s
   std::vector<double> snapshot_times;
   int snapshot_every = 1;  ///< also a snapshot at every K-th output (0: only snapshot_times)
+  /// Suggested RunControl::grow_max_iters (0: every accepted step counts towards growing back).
+  int grow_max_iters = 0;
 };
 
 /// A node whose position and velocity are recorded at every output ("payload", "node_A").

@@ -49,6 +49,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     throw InputError("run: output_every must be >= 0 (got " + fmt(c.output_every) + ")");
   if (c.max_cuts < 0) throw InputError("run: max_cuts must be >= 0");
   if (c.grow_after < 1) throw InputError("run: grow_after must be >= 1");
+  if (c.grow_max_iters < 0) throw InputError("run: grow_max_iters must be >= 0");
   if (c.max_steps < 0) throw InputError("run: max_steps must be >= 0");
   if (c.max_newton < 0) throw InputError("run: max_newton must be >= 0");
   if (!(std::isfinite(c.min_dt) && c.min_dt >= 0 && c.min_dt <= c.dt))
@@ -368,7 +369,9 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     if (adaptive) {
       h = h_next;
     } else if (h < c.dt) {
-      if (++good_in_row >= c.grow_after) {
+      if (c.grow_max_iters > 0 && r.stats.newton_iters > c.grow_max_iters) {
+        good_in_row = 0;  // still hard: not yet back to the doubled step
+      } else if (++good_in_row >= c.grow_after) {
         h = std::min(2 * h, c.dt);
         good_in_row = 0;
       }

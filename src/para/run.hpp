@@ -3,7 +3,9 @@
 ///
 ///   t_{k+1} = t_k + h_k,  h_k = min(h, next output time − t_k)   (h the current step)
 ///   Recoverable step → h ← h/2 and retry from the same state (at most max_cuts in a row);
-///   after grow_after accepted steps in a row at a reduced h → h ← min(2h, dt);
+///   after grow_after accepted steps in a row at a reduced h → h ← min(2h, dt), where with
+///   grow_max_iters = N > 0 only a step of at most N Newton iterations counts (a harder one
+///   starts the count again);
 ///   Fatal, or more than max_cuts cuts in a row, or a cut below min_dt, or more than
 ///   max_cuts_in_window cuts among the last cut_window attempts → stop with the reason;
 ///   max_steps accepted steps, max_newton Newton iterations or max_wall seconds of wall time →
@@ -80,7 +82,13 @@ struct RunControl {
   double output_every = 0;  ///< output interval (s); 0 = after every accepted step
   int max_cuts = 10;        ///< halvings of the step in a row before the run stops
   int grow_after = 4;       ///< accepted steps in a row at a reduced step before it doubles
-  long max_steps = 0;       ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
+  /// > 0: a step at a reduced h counts towards grow_after only if it took at most this many
+  /// Newton iterations, and a harder one starts the count again, so that a step that needed a cut
+  /// is not doubled back while the steps after it still converge slowly (they would fail at the
+  /// doubled step and cut again: the ring-slot's snaps, docs/performance.md §3). 0: every
+  /// accepted step counts. Time incrementation by iteration counts as in Abaqus (its I_G).
+  int grow_max_iters = 0;
+  long max_steps = 0;  ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
   /// Newton-iteration limit over the whole run (0 = none): a bound on the work that, unlike
   /// max_wall or a CPU-time limit, does not depend on the machine or its load (Fatal).
   long max_newton = 0;

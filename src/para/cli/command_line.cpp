@@ -130,6 +130,9 @@ std::string command_line_usage() {
          "                        error (default 1e-3, 1e-6); without it --rtol is IDA's own\n"
          "  --error-per W         with --adaptive: the error per 'unit_step' (default: the global error\n"
          "                        follows the tolerance) or per 'step' (as IDA)\n"
+         "  --grow-max-iters N    after a cut, only steps of at most N Newton iterations count towards\n"
+         "                        doubling the step back (0: every accepted step); default from the\n"
+         "                        problem (ringslot 5, else 0)\n"
          "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
          "  --max-newton N        stop the run (exit 1) once it has taken N Newton iterations (a work\n"
          "                        bound independent of the machine); default none\n"
@@ -280,6 +283,8 @@ class OptionParser {
     } else if (k == "max_steps") {
       c_.max_steps = parse_count(opt, value);
       if (*c_.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
+    } else if (k == "grow_max_iters") {
+      c_.grow_max_iters = parse_count(opt, value);
     } else if (k == "max_newton") {
       c_.max_newton = parse_count(opt, value);
       if (*c_.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");

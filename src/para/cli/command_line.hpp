@@ -32,8 +32,10 @@ struct CommandLine {
   std::optional<double> max_wall;                 ///< --max-wall S: wall-time limit (default none)
   std::optional<int> max_steps;                   ///< --max-steps N: accepted-step limit (default none)
   std::optional<int> max_newton;                  ///< --max-newton N: Newton-iteration limit (default none)
-  std::optional<int> max_snapshots;               ///< --max-snapshots N: snapshot bound (default 10000)
-  std::string out;                                ///< --out FILE.h5 (empty: no run file)
+  std::optional<int>
+      grow_max_iters;  ///< --grow-max-iters N: RunControl::grow_max_iters (default: the problem's)
+  std::optional<int> max_snapshots;  ///< --max-snapshots N: snapshot bound (default 10000)
+  std::string out;                   ///< --out FILE.h5 (empty: no run file)
   std::string summary;  ///< --summary FILE.json (empty: RUN.summary.json beside --out RUN.h5, else none)
   bool force = false;   ///< --force: --out may replace an existing parabench run file (only that)
   bool quiet = false;

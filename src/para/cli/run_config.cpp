@@ -17,6 +17,7 @@ const std::vector<RunConfigKey>& run_config_keys() {
       {"min_dt", K::Real},
       {"max_steps", K::Count},
       {"max_newton", K::Count},
+      {"grow_max_iters", K::Count},
       {"max_wall", K::Real},
       {"max_snapshots", K::Count},
       {"checkpoint_every", K::Real},

@@ -292,6 +292,7 @@ ParamSet describe_run_control(const RunControl& c) {
              {"run.output_every", format_param(c.output_every)},
              {"run.max_cuts", std::to_string(c.max_cuts)},
              {"run.grow_after", std::to_string(c.grow_after)},
+             {"run.grow_max_iters", std::to_string(c.grow_max_iters)},
              {"run.max_steps", std::to_string(c.max_steps)},
              {"run.max_newton", std::to_string(c.max_newton)},
              {"run.min_dt", format_param(resolved_min_dt(c))},
