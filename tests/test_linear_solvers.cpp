@@ -519,7 +519,7 @@ TEST(MumpsSolver, AnalyzesAnotherPatternAndRefusesAForeignOneOfTheSameSize) {
   for (int i = 0; i < 4; ++i) B.values()[b.slot(i, i)] = 4.0;
   ASSERT_EQ(mumps.analyze(a), Status::Ok);
   EXPECT_EQ(mumps.factor(B), Status::Fatal);
-  EXPECT_NE(mumps.last_error().find("differs"), std::string::npos) << mumps.last_error();
+  EXPECT_NE(mumps.last_error().find("where the analyzed one"), std::string::npos) << mumps.last_error();
 }
 
 TEST(MumpsSolver, FactorsDelayedPivotsWithNoWorkspaceReserve) {
@@ -876,6 +876,42 @@ TEST_P(LinearSolverConformance, NonFiniteEntryIsRecoverableAndNamed) {
   EXPECT_NE(s->solve(random_vector(p.n(), 2101), x), Status::Ok);  // no factorization to solve with
   A.values()[p.slot(row, col)] = good;                             // and it recovers
   EXPECT_EQ(s->factor(A), Status::Ok) << s->last_error();
+}
+
+TEST_P(LinearSolverConformance, AForeignPatternOfTheAnalyzedSizeIsRefusedAndACopyAccepted) {
+  // Two 4-DOF patterns with 8 entries each, coupling (0, 1), (2, 3) and (0, 2), (1, 3), and a
+  // second object with a's structure. A direct solver's analysis holds for a's structure only; the
+  // iterative solver builds its preconditioner from each matrix and takes any pattern.
+  const SparsityPattern a = SparsityPattern::from_elements(4, {{0, 1}, {2, 3}});
+  const SparsityPattern b = SparsityPattern::from_elements(4, {{0, 2}, {1, 3}});
+  const SparsityPattern a_copy = SparsityPattern::from_elements(4, {{2, 3}, {0, 1}});
+  ASSERT_EQ(a.nnz(), b.nnz());
+  auto diagonally_dominant = [](const SparsityPattern& p) {
+    PatternMatrix M(p);
+    for (int c = 0; c < p.n(); ++c)
+      for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k)
+        M.values()[k] = p.row_idx()[k] == c ? 4.0 : -1.0;
+    return M;
+  };
+  const PatternMatrix B = diagonally_dominant(b), A_copy = diagonally_dominant(a_copy);
+  auto s = make_linear_solver(GetParam());
+  ASSERT_EQ(s->analyze(a), Status::Ok);
+  const Vec rhs = random_vector(4, 2200);
+  Vec x;
+  ASSERT_EQ(s->factor(A_copy), Status::Ok) << s->last_error();
+  ASSERT_EQ(s->solve(rhs, x), Status::Ok) << s->last_error();
+  EXPECT_LT(max_rel_error(x, dense_solve(A_copy, rhs)), 1e-8);
+  if (GetParam() == "iterative") {
+    ASSERT_EQ(s->factor(B), Status::Ok) << s->last_error();
+    ASSERT_EQ(s->solve(rhs, x), Status::Ok) << s->last_error();
+    EXPECT_LT(max_rel_error(x, dense_solve(B, rhs)), 1e-8);
+  } else {
+    EXPECT_EQ(s->factor(B), Status::Fatal);
+    // The first entry of b's column 0 below the diagonal is (2, 0), a's (1, 0).
+    EXPECT_NE(s->last_error().find("entry (2, 0) where the analyzed one"), std::string::npos)
+        << s->last_error();
+    EXPECT_NE(s->solve(rhs, x), Status::Ok);  // nothing factored to solve with
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(LinearSolvers, LinearSolverConformance, ::testing::ValuesIn(linear_solver_names),

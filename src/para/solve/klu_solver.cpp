@@ -70,6 +70,7 @@ Status KluSolver::analyze(const SparsityPattern& p) {
   est_flops_ = klu_->symbolic->est_flops;
   est_lu_nnz_ = klu_->symbolic->lnz + klu_->symbolic->unz;
   pattern_ = &p;
+  structure_.record(p);
   return Status::Ok;
 }
 
@@ -84,8 +85,7 @@ Status KluSolver::factor_impl(const PatternMatrix& A) {
   rcond_ = condest_ = std::numeric_limits<double>::quiet_NaN();
   if (!klu_->symbolic) return fail(Status::Fatal, "factor() before a successful analyze()");
   const SparsityPattern& p = A.pattern();
-  if (const auto bad = solver_detail::pattern_mismatch(p, pattern_, n_, nnz_))
-    return fail(Status::Fatal, *bad);
+  if (const auto bad = structure_.mismatch(p)) return fail(Status::Fatal, *bad);
   if (const auto bad = non_finite_entry(A)) return fail(Status::Recoverable, *bad);
   int* ap = const_cast<int*>(p.col_ptr().data());
   int* ai = const_cast<int*>(p.row_idx().data());

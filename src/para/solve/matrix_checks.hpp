@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "para/sparse/sparsity.hpp"
 #include "para/types.hpp"
@@ -43,14 +44,52 @@ inline std::optional<std::string> non_finite_entry(const PatternMatrix& A, bool 
   return std::nullopt;
 }
 
-/// "factor(): matrix pattern (n = …, nnz = …) differs from the analyzed one (…)" when p is not
-/// the analyzed pattern object and its size differs from the analyzed (n, nnz); nothing otherwise.
-inline std::optional<std::string> pattern_mismatch(const SparsityPattern& p, const SparsityPattern* analyzed,
-                                                   int n, int nnz) {
-  if (&p == analyzed || (p.n() == n && p.nnz() == nnz)) return std::nullopt;
-  return "factor(): matrix pattern (n = " + std::to_string(p.n()) + ", nnz = " + std::to_string(p.nnz()) +
-         ") differs from the analyzed one (n = " + std::to_string(n) + ", nnz = " + std::to_string(nnz) + ")";
-}
+/// The structure a direct solver analyzed, whose symbolic factorization (ordering, elimination
+/// tree, MUMPS' coordinates) holds for it alone: a copy of its column pointers and row indices.
+/// mismatch(p) accepts the analyzed pattern object itself (patterns are immutable; its arrays are
+/// compared by address, so a new pattern at the old address is still checked) and any other
+/// pattern of the same structure, entry by entry (O(nnz), only for another object), and names the
+/// difference otherwise: a same-size pattern with other entries would be factored silently wrong.
+class AnalyzedStructure {
+ public:
+  void record(const SparsityPattern& p) {
+    pattern_ = &p;
+    col_ptr_data_ = p.col_ptr().data();
+    row_idx_data_ = p.row_idx().data();
+    col_ptr_.assign(p.col_ptr().begin(), p.col_ptr().end());
+    row_idx_.assign(p.row_idx().begin(), p.row_idx().end());
+  }
+  /// "factor(): matrix pattern … differs from the analyzed one (…)", or nothing.
+  std::optional<std::string> mismatch(const SparsityPattern& p) const {
+    if (&p == pattern_ && p.col_ptr().data() == col_ptr_data_ && p.row_idx().data() == row_idx_data_)
+      return std::nullopt;
+    const int n = static_cast<int>(col_ptr_.size()) - 1, nnz = static_cast<int>(row_idx_.size());
+    const std::string analyzed =
+        "the analyzed one (n = " + std::to_string(n) + ", nnz = " + std::to_string(nnz) + ")";
+    if (p.n() != n || p.nnz() != nnz)
+      return "factor(): matrix pattern (n = " + std::to_string(p.n()) + ", nnz = " + std::to_string(p.nnz()) +
+             ") differs from " + analyzed;
+    const auto cp = p.col_ptr();
+    const auto ri = p.row_idx();
+    for (int c = 0; c < n; ++c)
+      if (cp[c + 1] - cp[c] != col_ptr_[c + 1] - col_ptr_[c])
+        return "factor(): matrix pattern has " + std::to_string(cp[c + 1] - cp[c]) + " entries in column " +
+               std::to_string(c) + " where " + analyzed + " has " +
+               std::to_string(col_ptr_[c + 1] - col_ptr_[c]);
+    for (int k = 0; k < nnz; ++k)
+      if (ri[k] != row_idx_[k])
+        return "factor(): matrix pattern has entry (" + std::to_string(ri[k]) + ", " +
+               std::to_string(column_of_slot(p, k)) + ") where " + analyzed + " has (" +
+               std::to_string(row_idx_[k]) + ", " + std::to_string(column_of_slot(p, k)) + ")";
+    return std::nullopt;
+  }
+
+ private:
+  const SparsityPattern* pattern_ = nullptr;
+  const int* col_ptr_data_ = nullptr;
+  const int* row_idx_data_ = nullptr;
+  std::vector<int> col_ptr_, row_idx_;
+};
 
 /// ‖A‖₁: the largest column sum of |a_ij|.
 inline double norm1(const PatternMatrix& A) {

@@ -118,6 +118,7 @@ Status MumpsSolver::analyze(const SparsityPattern& p) {
                                    ", INFOG(2) = " + std::to_string(m.infog(2)) +
                                    ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
   pattern_ = &p;
+  structure_.record(p);
   return Status::Ok;
 }
 
@@ -133,19 +134,10 @@ Status MumpsSolver::factor(const PatternMatrix& A) {
   condest_ = std::numeric_limits<double>::quiet_NaN();
   if (!pattern_) return fail(Status::Fatal, "factor() before a successful analyze()");
   const SparsityPattern& p = A.pattern();
-  if (const auto bad = solver_detail::pattern_mismatch(p, pattern_, n_, nnz_))
-    return fail(Status::Fatal, *bad);
+  // MUMPS factors the coordinates it was given at analyze(): another structure of the same size
+  // would be factored silently wrong.
+  if (const auto bad = structure_.mismatch(p)) return fail(Status::Fatal, *bad);
   Instance& m = *m_;
-  // MUMPS factors the coordinates it was given at analyze(): another pattern object of the same
-  // size must have the same structure.
-  if (&p != pattern_)
-    for (int c = 0; c < n_; ++c)
-      for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k)
-        if (m.jcn[static_cast<std::size_t>(k)] != c + 1 ||
-            m.irn[static_cast<std::size_t>(k)] != p.row_idx()[k] + 1)
-          return fail(Status::Fatal, "factor(): matrix pattern has entry (" + std::to_string(p.row_idx()[k]) +
-                                         ", " + std::to_string(c) + ") where the analyzed one differs (n = " +
-                                         std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
   if (const auto bad = non_finite_entry(A)) return fail(Status::Recoverable, *bad);
   ++stats_.factorizations;
   ++stats_.full_factorizations;  // MUMPS pivots anew in every numeric factorization

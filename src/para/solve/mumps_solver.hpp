@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "para/solve/linear_solver.hpp"
+#include "para/solve/matrix_checks.hpp"
 
 namespace para {
 
@@ -87,6 +88,7 @@ class MumpsSolver final : public LinearSolver {
   Options opt_;
   std::unique_ptr<Instance> m_;
   const SparsityPattern* pattern_ = nullptr;
+  solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
   int n_ = 0, nnz_ = 0;
   bool factored_ = false;
   double condest_ = std::numeric_limits<double>::quiet_NaN();

@@ -92,6 +92,7 @@ Status SymmetricSolver::analyze(const SparsityPattern& p) {
     return fail(Status::Fatal, "cholmod_analyze failed (status " + std::to_string(chol_->c.status) +
                                    ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
   pattern_ = &p;
+  structure_.record(p);
   return Status::Ok;
 }
 
@@ -108,8 +109,7 @@ Status SymmetricSolver::factor_impl(const PatternMatrix& A) {
   negative_pivots_ = 0;
   if (!chol_->L) return fail(Status::Fatal, "factor() before a successful analyze()");
   const SparsityPattern& p = A.pattern();
-  if (const auto bad = solver_detail::pattern_mismatch(p, pattern_, n_, nnz_))
-    return fail(Status::Fatal, *bad);
+  if (const auto bad = structure_.mismatch(p)) return fail(Status::Fatal, *bad);
   const auto val = A.values();
   if (const auto bad = non_finite_entry(A, /*lower_only=*/true)) return fail(Status::Recoverable, *bad);
   ++stats_.factorizations;

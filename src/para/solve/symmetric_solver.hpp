@@ -29,6 +29,7 @@
 #include <string>
 
 #include "para/solve/linear_solver.hpp"
+#include "para/solve/matrix_checks.hpp"
 
 namespace para {
 
@@ -81,6 +82,7 @@ class SymmetricSolver final : public LinearSolver {
   Options opt_;
   std::unique_ptr<Chol> chol_;
   const SparsityPattern* pattern_ = nullptr;
+  solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
   int n_ = 0, nnz_ = 0;
   bool factored_ = false;
   double pivot_ratio_ = std::numeric_limits<double>::quiet_NaN();

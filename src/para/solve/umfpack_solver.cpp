@@ -70,6 +70,7 @@ Status UmfpackSolver::analyze(const SparsityPattern& p) {
     return fail(Status::Fatal, "umfpack_di_symbolic failed (status " + std::to_string(status) +
                                    ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
   pattern_ = &p;
+  structure_.record(p);
   return Status::Ok;
 }
 
@@ -79,8 +80,7 @@ Status UmfpackSolver::factor(const PatternMatrix& A) {
   umf_->free_numeric();  // never solve with a stale or partial factorization
   if (!umf_->symbolic) return fail(Status::Fatal, "factor() before a successful analyze()");
   const SparsityPattern& p = A.pattern();
-  if (const auto bad = solver_detail::pattern_mismatch(p, pattern_, n_, nnz_))
-    return fail(Status::Fatal, *bad);
+  if (const auto bad = structure_.mismatch(p)) return fail(Status::Fatal, *bad);
   if (const auto bad = non_finite_entry(A)) return fail(Status::Recoverable, *bad);
   ++stats_.factorizations;
   ++stats_.full_factorizations;  // UMFPACK pivots anew in every numeric factorization

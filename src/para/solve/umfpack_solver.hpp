@@ -25,6 +25,7 @@
 #include <string>
 
 #include "para/solve/linear_solver.hpp"
+#include "para/solve/matrix_checks.hpp"
 
 namespace para {
 
@@ -81,6 +82,7 @@ class UmfpackSolver final : public LinearSolver {
   Options opt_;
   std::unique_ptr<Umf> umf_;
   const SparsityPattern* pattern_ = nullptr;
+  solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
   int n_ = 0, nnz_ = 0;
   double rcond_ = std::numeric_limits<double>::quiet_NaN();
   double condest_ = std::numeric_limits<double>::quiet_NaN();
