@@ -926,7 +926,9 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   c.t_end = cl.t_end.value_or(su.span.t_end);
   c.dt = cl.dt.value_or(su.span.dt);
   c.output_every = cl.output_every.value_or(su.span.output_every);
-  c.grow_max_iters = cl.grow_max_iters.value_or(su.span.grow_max_iters);
+  // A written configuration lists it; one that does not (a run file from before the option)
+  // is continued as that run grew its steps, with every accepted step counting.
+  c.grow_max_iters = cl.grow_max_iters.value_or(cp ? 0 : su.span.grow_max_iters);
   if (static_solve) {
     // Increments, not time steps: a tenth of the run by default, an output after each.
     c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);
