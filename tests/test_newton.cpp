@@ -514,7 +514,7 @@ TEST(Newton, LagGmresIteratesAsFullNewtonWithoutFactoringOnEveryIteration) {
       make_newton({.jacobian_lag = 1000, .lag_gmres = true, .lag_gmres_tol = 1e-12, .lag_gmres_iters = 30});
   Vec xf = Vec::Zero(40), xg = Vec::Zero(40);
   Vec root = full_sys.root();
-  int full_factorizations = 0, gmres_factorizations = 0;
+  int full_factorizations = 0, full_iterations = 0, gmres_factorizations = 0;
   for (int k = 0; k < 8; ++k) {
     if (k > 0) {
       const double by = k == 7 ? 0.3 : 1e-3;
@@ -536,10 +536,11 @@ TEST(Newton, LagGmresIteratesAsFullNewtonWithoutFactoringOnEveryIteration) {
       EXPECT_EQ(rg.factorizations, 0) << "solve " << k;
     }
     full_factorizations += rf.factorizations;
+    full_iterations += rf.iterations;
     gmres_factorizations += rg.factorizations;
   }
   EXPECT_LE(gmres_factorizations, 3);
-  EXPECT_GT(full_factorizations, 12);  // every full-Newton iteration factors
+  EXPECT_EQ(full_factorizations, full_iterations);  // every full-Newton iteration factors
 }
 
 TEST(Newton, LagGmresFactorsWhereGmresDoesNotConvergeInItsVectors) {
@@ -563,9 +564,11 @@ TEST(Newton, LagGmresFactorsWhereGmresDoesNotConvergeInItsVectors) {
   // The first iteration's J is the kept factors' but for one iterate of the solve before: one
   // vector does. The second's has moved with the root: GMRES fails, J is factored, and after a
   // failure the rest of the solve factors directly.
+  // A third iteration must exist for "the rest factors directly" to be exercised: it factors
+  // without trying GMRES (linear_iters stays 2).
+  ASSERT_GE(r.iterations, 3);
   EXPECT_EQ(r.factorizations, r.iterations - 1);
   EXPECT_EQ(r.linear_iters, 2);
-  EXPECT_GE(r.iterations, 4);
   EXPECT_LT((x - root).lpNorm<Eigen::Infinity>(), 1e-10);
 }
 
