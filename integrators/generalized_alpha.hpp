@@ -46,6 +46,7 @@ class GeneralizedAlpha final : public Integrator {
   IntegratorState save_state() const override { return stepper_.save_state(); }
   void load_state(const IntegratorState& saved) override { stepper_.load_state(saved, name()); }
   bool has_local_error() const override { return true; }
+  bool step_is_one_solve() const override { return true; }
   void local_error(const State& before, const State& after, LocalError& e) const override {
     stepper_.local_error(before, after, e);
   }

@@ -152,6 +152,27 @@ TEST(CliOptions, GrowMaxItersFromTheProblemOrTheCommandLine) {
   EXPECT_EQ(recorded({}), "5");
   EXPECT_EQ(recorded({"--grow-max-iters", "0"}), "0");
   EXPECT_EQ(recorded({"--grow-max-iters", "12"}), "12");
+  // Not for IDA, whose steps are many internal steps each (the problem's suggestion is for the
+  // one-step schemes), unless given.
+  EXPECT_EQ(recorded({"--integrator", "ida"}), "0");
+  EXPECT_EQ(recorded({"--integrator", "ida", "--grow-max-iters", "3"}), "3");
+  // A restart continues with the value its run used, given or suggested.
+  for (const std::string given : {"", "7"}) {
+    const std::string first = (d / ("first" + given + ".h5")).string();
+    std::vector<std::string> args = {"--problem", "ringslot", "--smoke", "--max-steps",
+                                     "1",         "--quiet",  "--out",   first};
+    if (!given.empty()) args.insert(args.end(), {"--grow-max-iters", given});
+    ASSERT_EQ(run_parabench(args).code, 1);
+    const std::string second = (d / ("second" + given + ".h5")).string();
+    const Result r = run_parabench({"--restart", first, "--max-steps", "2", "--quiet", "--out", second});
+    EXPECT_EQ(r.code, 1) << r.err;
+    std::ifstream in(d / ("second" + given + ".summary.json"));
+    std::stringstream text;
+    text << in.rdbuf();
+    using test_support::at;
+    EXPECT_EQ(at(at(json::parse(text.str(), "summary"), "parameters"), "run.grow_max_iters").as_string(),
+              given.empty() ? "5" : given);
+  }
   const Result pendulum = run_parabench({"--problem", "pendulum", "--max-steps", "1", "--quiet"});
   EXPECT_TRUE(contains(pendulum.out, "snapshot_every")) << pendulum.out;
   EXPECT_FALSE(contains(pendulum.out, "grow_max_iters")) << pendulum.out;  // 0: not in the header

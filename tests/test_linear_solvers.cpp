@@ -885,7 +885,10 @@ TEST_P(LinearSolverConformance, AForeignPatternOfTheAnalyzedSizeIsRefusedAndACop
   const SparsityPattern a = SparsityPattern::from_elements(4, {{0, 1}, {2, 3}});
   const SparsityPattern b = SparsityPattern::from_elements(4, {{0, 2}, {1, 3}});
   const SparsityPattern a_copy = SparsityPattern::from_elements(4, {{2, 3}, {0, 1}});
+  // (0, 1), (0, 2): 8 entries too, but 3, 2, 2, 1 per column against a's 2 in each.
+  const SparsityPattern c = SparsityPattern::from_elements(4, {{0, 1}, {0, 2}});
   ASSERT_EQ(a.nnz(), b.nnz());
+  ASSERT_EQ(a.nnz(), c.nnz());
   auto diagonally_dominant = [](const SparsityPattern& p) {
     PatternMatrix M(p);
     for (int c = 0; c < p.n(); ++c)
@@ -893,7 +896,8 @@ TEST_P(LinearSolverConformance, AForeignPatternOfTheAnalyzedSizeIsRefusedAndACop
         M.values()[k] = p.row_idx()[k] == c ? 4.0 : -1.0;
     return M;
   };
-  const PatternMatrix B = diagonally_dominant(b), A_copy = diagonally_dominant(a_copy);
+  const PatternMatrix B = diagonally_dominant(b), C = diagonally_dominant(c),
+                      A_copy = diagonally_dominant(a_copy);
   auto s = make_linear_solver(GetParam());
   ASSERT_EQ(s->analyze(a), Status::Ok);
   const Vec rhs = random_vector(4, 2200);
@@ -911,6 +915,9 @@ TEST_P(LinearSolverConformance, AForeignPatternOfTheAnalyzedSizeIsRefusedAndACop
     EXPECT_NE(s->last_error().find("entry (2, 0) where the analyzed one"), std::string::npos)
         << s->last_error();
     EXPECT_NE(s->solve(rhs, x), Status::Ok);  // nothing factored to solve with
+    EXPECT_EQ(s->factor(C), Status::Fatal);
+    EXPECT_NE(s->last_error().find("3 entries in column 0 where the analyzed one"), std::string::npos)
+        << s->last_error();
   }
 }
 

@@ -926,9 +926,22 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   c.t_end = cl.t_end.value_or(su.span.t_end);
   c.dt = cl.dt.value_or(su.span.dt);
   c.output_every = cl.output_every.value_or(su.span.output_every);
-  // A written configuration lists it; one that does not (a run file from before the option)
-  // is continued as that run grew its steps, with every accepted step counting.
-  c.grow_max_iters = cl.grow_max_iters.value_or(cp ? 0 : su.span.grow_max_iters);
+  // The problem's suggestion holds for the one-step implicit schemes (an IDA step or a static
+  // increment takes many iterations by design). A restart continues with the value its run used:
+  // from the recorded command line if it gave one, else from /run (0 in a run file from before
+  // the option, as that run grew its steps).
+  if (cl.grow_max_iters) {
+    c.grow_max_iters = *cl.grow_max_iters;
+  } else if (restart) {
+    const auto it = restart->recorded.find("run.grow_max_iters");
+    const std::optional<long long> n = it == restart->recorded.end() ? 0 : parse_decimal_integer(it->second);
+    if (!n || *n < 0 || *n > 1000000000)
+      throw InputError("--restart " + excerpt(restart->from) + ": run.grow_max_iters '" +
+                       excerpt(it->second) + "' is not a count");
+    c.grow_max_iters = static_cast<int>(*n);
+  } else {
+    c.grow_max_iters = integ->step_is_one_solve() ? su.span.grow_max_iters : 0;
+  }
   if (static_solve) {
     // Increments, not time steps: a tenth of the run by default, an output after each.
     c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);

@@ -135,6 +135,10 @@ class Integrator {
   }
   /// Whether local_error() gives an estimate (then the run loop can control the step by it).
   virtual bool has_local_error() const { return false; }
+  /// Whether a step is one nonlinear solve whose iterations StepStats::newton_iters counts (the
+  /// one-step implicit schemes): what RunControl::grow_max_iters compares. False for schemes
+  /// without Newton, with internal steps of their own (IDA) or with load increments (static).
+  virtual bool step_is_one_solve() const { return false; }
   /// The local error of the step just taken from `before` to `after` (an Ok step; the run loop
   /// may still reject it and restart from `before`, so a scheme that has this keeps no state of
   /// its own from step to step beyond the State). e.order = 0: no estimate.

@@ -86,7 +86,9 @@ struct RunControl {
   /// Newton iterations, and a harder one starts the count again, so that a step that needed a cut
   /// is not doubled back while the steps after it still converge slowly (they would fail at the
   /// doubled step and cut again: the ring-slot's snaps, docs/performance.md §3). 0: every
-  /// accepted step counts. Time incrementation by iteration counts as in Abaqus (its I_G). Like
+  /// accepted step counts. Time incrementation by iteration counts, as Abaqus grows its increment
+  /// only after two consecutive increments converged in fewer than I_G iterations (Abaqus
+  /// Analysis User's Guide, "Commonly used control parameters"; here grow_after steps). Like
   /// grow_after, it does not apply to adaptive steps (their controller sets every step).
   int grow_max_iters = 0;
   long max_steps = 0;  ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)

@@ -56,7 +56,6 @@ Status KluSolver::analyze(const SparsityPattern& p) {
   error_.clear();
   klu_->free_numeric();
   if (klu_->symbolic) klu_free_symbolic(&klu_->symbolic, &klu_->common);
-  pattern_ = nullptr;
   est_flops_ = est_lu_nnz_ = std::numeric_limits<double>::quiet_NaN();
   n_ = p.n();
   nnz_ = p.nnz();
@@ -69,7 +68,6 @@ Status KluSolver::analyze(const SparsityPattern& p) {
                                    ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
   est_flops_ = klu_->symbolic->est_flops;
   est_lu_nnz_ = klu_->symbolic->lnz + klu_->symbolic->unz;
-  pattern_ = &p;
   structure_.record(p);
   return Status::Ok;
 }

@@ -103,7 +103,6 @@ class KluSolver final : public LinearSolver {
 
   Options opt_;
   std::unique_ptr<Klu> klu_;
-  const SparsityPattern* pattern_ = nullptr;
   solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
   int n_ = 0, nnz_ = 0;
   double rcond_ = std::numeric_limits<double>::quiet_NaN();

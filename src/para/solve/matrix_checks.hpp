@@ -46,10 +46,11 @@ inline std::optional<std::string> non_finite_entry(const PatternMatrix& A, bool 
 
 /// The structure a direct solver analyzed, whose symbolic factorization (ordering, elimination
 /// tree, MUMPS' coordinates) holds for it alone: a copy of its column pointers and row indices.
-/// mismatch(p) accepts the analyzed pattern object itself (patterns are immutable; its arrays are
-/// compared by address, so a new pattern at the old address is still checked) and any other
-/// pattern of the same structure, entry by entry (O(nnz), only for another object), and names the
-/// difference otherwise: a same-size pattern with other entries would be factored silently wrong.
+/// mismatch(p) accepts the analyzed pattern object itself, by its address and its arrays'
+/// addresses (the caller's contract, as for NewtonSolver: an analyzed pattern is not assigned to
+/// while it is in use), and any other pattern of the same structure, entry by entry (O(nnz), only
+/// for another object); it names the difference otherwise: a same-size pattern with other entries
+/// would be factored silently wrong.
 class AnalyzedStructure {
  public:
   void record(const SparsityPattern& p) {

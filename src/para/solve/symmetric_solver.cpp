@@ -82,7 +82,6 @@ Status SymmetricSolver::analyze(const SparsityPattern& p) {
   error_.clear();
   factored_ = false;
   chol_->free_factor();
-  pattern_ = nullptr;
   n_ = p.n();
   nnz_ = p.nnz();
   cholmod_sparse A = lower_view(p, nullptr);
@@ -91,7 +90,6 @@ Status SymmetricSolver::analyze(const SparsityPattern& p) {
   if (!chol_->L)
     return fail(Status::Fatal, "cholmod_analyze failed (status " + std::to_string(chol_->c.status) +
                                    ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
-  pattern_ = &p;
   structure_.record(p);
   return Status::Ok;
 }

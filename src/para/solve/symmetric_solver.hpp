@@ -81,7 +81,6 @@ class SymmetricSolver final : public LinearSolver {
 
   Options opt_;
   std::unique_ptr<Chol> chol_;
-  const SparsityPattern* pattern_ = nullptr;
   solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
   int n_ = 0, nnz_ = 0;
   bool factored_ = false;

@@ -59,7 +59,6 @@ Status UmfpackSolver::analyze(const SparsityPattern& p) {
   error_.clear();
   umf_->free_numeric();
   if (umf_->symbolic) umfpack_di_free_symbolic(&umf_->symbolic);
-  pattern_ = nullptr;
   n_ = p.n();
   nnz_ = p.nnz();
   // Pattern-only analysis (Ax = null): the ordering does not depend on the values.
@@ -69,7 +68,6 @@ Status UmfpackSolver::analyze(const SparsityPattern& p) {
   if (status != UMFPACK_OK)
     return fail(Status::Fatal, "umfpack_di_symbolic failed (status " + std::to_string(status) +
                                    ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
-  pattern_ = &p;
   structure_.record(p);
   return Status::Ok;
 }
