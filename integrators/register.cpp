@@ -46,7 +46,7 @@ std::vector<ParamSpec> implicit_specs(const std::string& predictor = "accelerati
           .open_min()
           .open_max(),
       ParamSpec::boolean("line_search", d.line_search, "backtracking line search in Newton"),
-      ParamSpec::boolean("increment_estimate", d.estimate_increment,
+      ParamSpec::boolean("increment_estimate", d.increment_estimate,
                          "nonlinear=newton: once ||g|| is small, estimate the next increment with the "
                          "factors at hand instead of a confirming factorization (see newton.hpp)"),
       ParamSpec::boolean("rate_test", rate_test,
@@ -103,7 +103,7 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   o.increment_tol = r.real("increment_tol");
   o.line_search = r.boolean("line_search");
   o.max_backtracks = r.integer("max_backtracks");
-  o.estimate_increment = r.boolean("increment_estimate");
+  o.increment_estimate = r.boolean("increment_estimate");
   o.rate_test = r.boolean("rate_test");
   o.jacobian_lag = r.integer("jacobian_lag");
   o.lag_gmres = r.boolean("lag_gmres");
@@ -144,27 +144,26 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   parts.settings["increment_estimate"] = all.at("increment_estimate");
   parts.settings["rate_test"] = all.at("rate_test");
   parts.settings["jacobian_lag"] = all.at("jacobian_lag");
-  if (o.lag_gmres && o.jacobian_lag == 0)
-    throw InputError(r.component() +
-                     ": lag_gmres needs jacobian_lag > 0 (the factors it keeps; a problem's default may have "
-                     "set lag_gmres: give lag_gmres = false with jacobian_lag = 0)");
-  if (o.lag_gmres && o.estimate_increment)
-    throw InputError(
-        r.component() +
-        ": increment_estimate cannot be combined with lag_gmres (its estimate would be a chord step "
-        "on the kept factors)");
   if (o.lag_gmres && ls == "iterative")
     throw InputError(r.component() +
                      ": lag_gmres needs a factorizing linear_solver (its factors precondition "
                      "GMRES); linear_solver = iterative has none");
-  // By value (a recorded configuration lists every default).
-  if (!o.lag_gmres && (o.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
-                       o.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
-    throw InputError(r.component() + ": lag_gmres_tol and lag_gmres_iters apply to lag_gmres = true only");
   for (const char* k : {"lag_gmres", "lag_gmres_tol", "lag_gmres_iters"}) parts.settings[k] = all.at(k);
   auto linear = make_linear_solver(ls);
   parts.load_stiffness = !linear->symmetric();
-  parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));
+  try {
+    // The Newton options' combinations are the solver's to check (newton.hpp); named here for
+    // the integrator, with the hint that a problem's default may have set the lag options.
+    parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));
+  } catch (const InputError& e) {
+    std::string what = e.what();
+    if (const std::string prefix = "NewtonSolver: "; what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());
+    throw InputError(r.component() + ": " + what +
+                     (o.jacobian_lag != NewtonOptions{}.jacobian_lag || o.lag_gmres
+                          ? "; a problem's default integrator may set jacobian_lag and lag_gmres: give "
+                            "jacobian_lag = 0 and lag_gmres = false to turn them off"
+                          : ""));
+  }
   parts.settings["nonlinear_solver"] = "newton";
   return parts;
 }

@@ -204,7 +204,7 @@ TEST(Newton, ConvergenceNeedsBothTheResidualAndTheIncrement) {
 TEST(Newton, IncrementEstimateSavesTheConfirmingFactorization) {
   {
     TinyLinear sys;  // linear: the estimate with the factors at hand is exactly the next step, 0
-    auto newton = make_newton({.estimate_increment = true});
+    auto newton = make_newton({.increment_estimate = true});
     Vec x = Vec::Zero(1);
     const SolveReport r = newton.solve(sys, x);
     ASSERT_EQ(r.status, Status::Ok) << r.note;
@@ -215,7 +215,7 @@ TEST(Newton, IncrementEstimateSavesTheConfirmingFactorization) {
   }
   CubicChain full_sys(40, 2.0), est_sys(40, 2.0);
   auto full = make_newton();
-  auto est = make_newton({.estimate_increment = true});
+  auto est = make_newton({.increment_estimate = true});
   Vec xf = Vec::Zero(40), xe = Vec::Zero(40);
   const SolveReport rf = full.solve(full_sys, xf);
   const SolveReport re = est.solve(est_sys, xe);
@@ -666,7 +666,7 @@ TEST(Newton, LagGmresOptionsAreChecked) {
   EXPECT_THROW(make_newton({.lag_gmres = true}), InputError);  // nothing kept to precondition with
   EXPECT_THROW(make_newton({.jacobian_lag = -1}), InputError);
   EXPECT_THROW(make_newton({.reuse_jacobian = true, .jacobian_lag = 5, .lag_gmres = true}), InputError);
-  EXPECT_THROW(make_newton({.estimate_increment = true, .jacobian_lag = 5, .lag_gmres = true}), InputError);
+  EXPECT_THROW(make_newton({.increment_estimate = true, .jacobian_lag = 5, .lag_gmres = true}), InputError);
   EXPECT_THROW(make_newton({.jacobian_lag = 5, .lag_gmres_iters = 3}), InputError);  // without lag_gmres
 }
 

@@ -39,10 +39,14 @@ NewtonSolver::NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear
     throw InputError("NewtonSolver: jacobian_lag = " + std::to_string(opt_.jacobian_lag) + " < 0");
   if (opt_.lag_gmres && opt_.jacobian_lag == 0)
     throw InputError("NewtonSolver: lag_gmres needs jacobian_lag > 0 (the factors it keeps)");
-  if (opt_.lag_gmres && (opt_.reuse_jacobian || opt_.estimate_increment))
+  if (opt_.lag_gmres && opt_.increment_estimate)
     throw InputError(
-        "NewtonSolver: lag_gmres cannot be combined with reuse_jacobian or estimate_increment "
-        "(both would solve with the kept factors instead of J(x_k))");
+        "NewtonSolver: increment_estimate cannot be combined with lag_gmres (its estimate would be a "
+        "chord step on the kept factors)");
+  if (opt_.lag_gmres && opt_.reuse_jacobian)
+    throw InputError(
+        "NewtonSolver: reuse_jacobian cannot be combined with lag_gmres (it would solve with the kept "
+        "factors instead of J(x_k))");
   if (!opt_.lag_gmres && (opt_.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
                           opt_.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
     throw InputError("NewtonSolver: lag_gmres_tol and lag_gmres_iters apply to lag_gmres = true only");
@@ -397,7 +401,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
         return finish(Status::Ok, {});
       }
     }
-    if (g_norm <= g_tol && opt_.estimate_increment) {
+    if (g_norm <= g_tol && opt_.increment_estimate) {
       // The next increment with the factors at hand: δ = J(x_k)⁻¹ g(x_{k+1}), x ← x − δ (class comment).
       const auto t1 = Clock::now();
       s = linear_->solve(g_, dx_);

@@ -13,7 +13,7 @@
 /// Convergence requires BOTH  ‖g(x_{k+1})‖∞ ≤ residual_tol · sys.g_scale()  AND
 /// ‖λ_k Δx_k‖∞ ≤ increment_tol · sys.x_scale(): the system supplies the scales (e.g. a force scale
 /// and a length scale), so the tolerances are relative and unit-free. Hence at least one iteration
-/// is always done. With estimate_increment (default off), when ‖g(x_{k+1})‖ is small but the step
+/// is always done. With increment_estimate (default off), when ‖g(x_{k+1})‖ is small but the step
 /// that led there was not (quadratic convergence: the last step is large, the next one tiny), the
 /// next increment is estimated with the factors already at hand, δ = J(x_k)⁻¹ g(x_{k+1}) (one
 /// solve, no factorization); when ‖δ‖∞ ≤ increment_tol · x_scale the solve ends at x_{k+1} − δ,
@@ -60,7 +60,7 @@
 /// No retry is needed: the iterates do not depend on how old the factors are. The kept factors are
 /// used whatever the step size (jacobian_signature()) they were factored at, but only for a system
 /// with a finite signature (what a checkpoint carries). lag_gmres excludes reuse_jacobian and
-/// estimate_increment (both would solve with the kept factors), and jacobian_lag_rate and
+/// increment_estimate (both would solve with the kept factors), and jacobian_lag_rate and
 /// jacobian_lag_iters (the chord iteration's refactor rule) do not apply to it.
 /// Ref: R. S. Dembo, S. C. Eisenstat, T. Steihaug (1982), "Inexact Newton methods", SIAM J. Numer.
 /// Anal. 19(2) 400–408; P. N. Brown, A. C. Hindmarsh (1989), "Reduced storage matrix methods in
@@ -91,7 +91,7 @@ struct NewtonOptions {
   bool reuse_jacobian = false;  ///< modified Newton: factor once per solve
   /// Accept x_{k+1} − δ when ‖g‖ is small and the next increment δ, estimated with the current
   /// factors, is small (no confirming factorization); off: a full confirming Newton step.
-  bool estimate_increment = false;
+  bool increment_estimate = false;
   /// Also accept when the rate estimate bounds the remaining error (class comment); off: the
   /// increment itself must be below the tolerance.
   bool rate_test = true;
