@@ -497,7 +497,7 @@ TEST(MumpsSolver, ANearlySingularRowTriggersTheEstimateAndTheFactorsWithoutItAre
   EXPECT_LT(backward_error(d, x, b), 1e-13);
 }
 
-TEST(MumpsSolver, AnalyzesAnotherPatternAndRefusesAForeignOneOfTheSameSize) {
+TEST(MumpsSolver, AnalyzesAnotherPattern) {
   MumpsSolver mumps;
   const RandomPattern first(30, 40, 5), second(90, 120, 6);
   for (const RandomPattern* rp : {&first, &second}) {  // a larger pattern: the coordinates grow
@@ -511,15 +511,7 @@ TEST(MumpsSolver, AnalyzesAnotherPatternAndRefusesAForeignOneOfTheSameSize) {
     EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12);
   }
   EXPECT_EQ(mumps.stats().analyses, 2);
-  // Two 4-DOF patterns with 8 entries each, coupling (0, 1), (2, 3) and (0, 2), (1, 3).
-  const SparsityPattern a = SparsityPattern::from_elements(4, {{0, 1}, {2, 3}});
-  const SparsityPattern b = SparsityPattern::from_elements(4, {{0, 2}, {1, 3}});
-  ASSERT_EQ(a.nnz(), b.nnz());
-  PatternMatrix B(b);
-  for (int i = 0; i < 4; ++i) B.values()[b.slot(i, i)] = 4.0;
-  ASSERT_EQ(mumps.analyze(a), Status::Ok);
-  EXPECT_EQ(mumps.factor(B), Status::Fatal);
-  EXPECT_NE(mumps.last_error().find("where the analyzed one"), std::string::npos) << mumps.last_error();
+  // A foreign pattern of the analyzed size: LinearSolverConformance.AForeignPattern… (every solver).
 }
 
 TEST(MumpsSolver, FactorsDelayedPivotsWithNoWorkspaceReserve) {

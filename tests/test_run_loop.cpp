@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -106,14 +107,18 @@ TEST(RunLoop, RecoverableStepIsCutAndTheRunSucceeds) {
   }
 }
 
-/// Forwards to an integrator and records the size of every attempted and accepted step.
+/// Forwards to an integrator and records the size of every attempted and accepted step. With
+/// newton_iters set, an accepted step reports the Newton iterations it returns for the step's dt.
 class RecordingIntegrator final : public Integrator {
  public:
-  explicit RecordingIntegrator(std::unique_ptr<Integrator> inner) : inner_(std::move(inner)) {}
+  explicit RecordingIntegrator(std::unique_ptr<Integrator> inner,
+                               std::function<int(double dt)> newton_iters = nullptr)
+      : inner_(std::move(inner)), newton_iters_(std::move(newton_iters)) {}
   std::string_view name() const override { return inner_->name(); }
   Status init(const Model& m, State& s) override { return inner_->init(m, s); }
   StepResult step(State& s, double dt) override {
     StepResult r = inner_->step(s, dt);
+    if (r.status == Status::Ok && newton_iters_) r.stats.newton_iters = newton_iters_(dt);
     (r.status == Status::Ok ? accepted : rejected).push_back(dt);
     return r;
   }
@@ -122,6 +127,7 @@ class RecordingIntegrator final : public Integrator {
 
  private:
   std::unique_ptr<Integrator> inner_;
+  std::function<int(double)> newton_iters_;
 };
 
 TEST(RunLoop, GrowBackAfterACutLandingStepNeverExceedsTheRequestedDt) {
@@ -149,31 +155,6 @@ TEST(RunLoop, GrowBackAfterACutLandingStepNeverExceedsTheRequestedDt) {
   for (std::size_t k = 0; k < rec.t.size(); ++k) EXPECT_EQ(rec.t[k], 0.25 * static_cast<double>(k));
 }
 
-/// Forwards to an integrator and reports `hard_iters` Newton iterations for the first `hard_steps`
-/// accepted steps below `dt_full`, then 2: the slow convergence after a cut.
-class SlowAfterCutIntegrator final : public Integrator {
- public:
-  SlowAfterCutIntegrator(std::unique_ptr<Integrator> inner, double dt_full, int hard_steps, int hard_iters)
-      : inner_(std::move(inner)), dt_full_(dt_full), hard_steps_(hard_steps), hard_iters_(hard_iters) {}
-  std::string_view name() const override { return inner_->name(); }
-  Status init(const Model& m, State& s) override { return inner_->init(m, s); }
-  StepResult step(State& s, double dt) override {
-    StepResult r = inner_->step(s, dt);
-    if (r.status == Status::Ok) {
-      r.stats.newton_iters = dt < dt_full_ * (1 - 1e-12) && hard_steps_-- > 0 ? hard_iters_ : 2;
-      accepted.push_back(dt);
-    }
-    return r;
-  }
-  ParamSet describe() const override { return inner_->describe(); }
-  std::vector<double> accepted;
-
- private:
-  std::unique_ptr<Integrator> inner_;
-  double dt_full_;
-  int hard_steps_, hard_iters_;
-};
-
 TEST(RunLoop, GrowMaxItersKeepsTheCutStepWhileItsStepsConvergeSlowly) {
   // The attempt 0.5 → 0.6 fails once; the first three steps of 0.05 after it take 9 Newton
   // iterations, the later ones 2. grow_after = 2: without grow_max_iters the step doubles after
@@ -185,7 +166,10 @@ TEST(RunLoop, GrowMaxItersKeepsTheCutStepWhileItsStepsConvergeSlowly) {
   };
   for (const Case k : {Case{0, 2}, Case{5, 5}, Case{9, 2}, Case{8, 5}}) {
     const FlakyModel model(0.55, Status::Recoverable, true);
-    SlowAfterCutIntegrator integ(integrators().make("newmark", {}), 0.1, 3, 9);
+    // 9 iterations for the first three accepted steps below 0.1, 2 for every other one.
+    int hard_steps = 3;
+    RecordingIntegrator integ(integrators().make("newmark", {}),
+                              [&](double dt) { return dt < 0.1 * (1 - 1e-12) && hard_steps-- > 0 ? 9 : 2; });
     State s = start();
     ASSERT_EQ(integ.init(model, s), Status::Ok);
     RunControl c;

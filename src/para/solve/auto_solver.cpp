@@ -20,13 +20,17 @@ Status AutoLinearSolver::analyze(const SparsityPattern& p) {
   error_.clear();
   active_ = nullptr;
   mumps_.reset();
-  klu_ = std::make_unique<KluSolver>();
-  const Status s = klu_->analyze(p);
-  if (s != Status::Ok) {
-    error_ = klu_->last_error();
-    klu_.reset();
+  // A new solver analyzes p; on failure its error is kept and the solver dropped.
+  auto analyzed = [&]<class Solver>(std::unique_ptr<Solver>& solver) {
+    solver = std::make_unique<Solver>();
+    const Status s = solver->analyze(p);
+    if (s != Status::Ok) {
+      error_ = solver->last_error();
+      solver.reset();
+    }
     return s;
-  }
+  };
+  if (const Status s = analyzed(klu_); s != Status::Ok) return s;
   est_flops_ = klu_->estimated_flops();
   est_density_ = est_flops_ / klu_->estimated_lu_nnz();
   if (!(est_flops_ >= opt_.mumps_flops && est_density_ >= opt_.mumps_density)) {
@@ -34,13 +38,7 @@ Status AutoLinearSolver::analyze(const SparsityPattern& p) {
     return Status::Ok;
   }
   klu_.reset();
-  mumps_ = std::make_unique<MumpsSolver>();
-  const Status sm = mumps_->analyze(p);
-  if (sm != Status::Ok) {
-    error_ = mumps_->last_error();
-    mumps_.reset();
-    return sm;
-  }
+  if (const Status s = analyzed(mumps_); s != Status::Ok) return s;
   active_ = mumps_.get();
   return Status::Ok;
 }

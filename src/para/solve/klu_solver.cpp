@@ -58,14 +58,14 @@ Status KluSolver::analyze(const SparsityPattern& p) {
   if (klu_->symbolic) klu_free_symbolic(&klu_->symbolic, &klu_->common);
   est_flops_ = est_lu_nnz_ = std::numeric_limits<double>::quiet_NaN();
   n_ = p.n();
-  nnz_ = p.nnz();
   // KLU takes non-const pointers but does not modify the pattern.
   klu_->symbolic = klu_analyze(n_, const_cast<int*>(p.col_ptr().data()), const_cast<int*>(p.row_idx().data()),
                                &klu_->common);
   ++stats_.analyses;
   if (!klu_->symbolic)
     return fail(Status::Fatal, "klu_analyze failed (status " + std::to_string(klu_->common.status) +
-                                   ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
+                                   ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(p.nnz()) +
+                                   ")");
   est_flops_ = klu_->symbolic->est_flops;
   est_lu_nnz_ = klu_->symbolic->lnz + klu_->symbolic->unz;
   structure_.record(p);

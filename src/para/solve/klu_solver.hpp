@@ -104,7 +104,7 @@ class KluSolver final : public LinearSolver {
   Options opt_;
   std::unique_ptr<Klu> klu_;
   solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
-  int n_ = 0, nnz_ = 0;
+  int n_ = 0;
   double rcond_ = std::numeric_limits<double>::quiet_NaN();
   double condest_ = std::numeric_limits<double>::quiet_NaN();
   double est_flops_ = std::numeric_limits<double>::quiet_NaN();

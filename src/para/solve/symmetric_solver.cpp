@@ -83,13 +83,13 @@ Status SymmetricSolver::analyze(const SparsityPattern& p) {
   factored_ = false;
   chol_->free_factor();
   n_ = p.n();
-  nnz_ = p.nnz();
   cholmod_sparse A = lower_view(p, nullptr);
   chol_->L = cholmod_analyze(&A, &chol_->c);
   ++stats_.analyses;
   if (!chol_->L)
     return fail(Status::Fatal, "cholmod_analyze failed (status " + std::to_string(chol_->c.status) +
-                                   ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
+                                   ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(p.nnz()) +
+                                   ")");
   structure_.record(p);
   return Status::Ok;
 }

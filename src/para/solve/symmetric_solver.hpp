@@ -82,7 +82,7 @@ class SymmetricSolver final : public LinearSolver {
   Options opt_;
   std::unique_ptr<Chol> chol_;
   solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
-  int n_ = 0, nnz_ = 0;
+  int n_ = 0;
   bool factored_ = false;
   double pivot_ratio_ = std::numeric_limits<double>::quiet_NaN();
   int negative_pivots_ = 0;

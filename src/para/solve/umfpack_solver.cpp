@@ -60,14 +60,13 @@ Status UmfpackSolver::analyze(const SparsityPattern& p) {
   umf_->free_numeric();
   if (umf_->symbolic) umfpack_di_free_symbolic(&umf_->symbolic);
   n_ = p.n();
-  nnz_ = p.nnz();
   // Pattern-only analysis (Ax = null): the ordering does not depend on the values.
   const int status = umfpack_di_symbolic(n_, n_, p.col_ptr().data(), p.row_idx().data(), nullptr,
                                          &umf_->symbolic, umf_->control.data(), umf_->info.data());
   ++stats_.analyses;
   if (status != UMFPACK_OK)
-    return fail(Status::Fatal, "umfpack_di_symbolic failed (status " + std::to_string(status) +
-                                   ", n = " + std::to_string(n_) + ", nnz = " + std::to_string(nnz_) + ")");
+    return fail(Status::Fatal, "umfpack_di_symbolic failed (status " + std::to_string(status) + ", n = " +
+                                   std::to_string(n_) + ", nnz = " + std::to_string(p.nnz()) + ")");
   structure_.record(p);
   return Status::Ok;
 }

@@ -82,7 +82,7 @@ class UmfpackSolver final : public LinearSolver {
   Options opt_;
   std::unique_ptr<Umf> umf_;
   solver_detail::AnalyzedStructure structure_;  ///< what analyze() was given
-  int n_ = 0, nnz_ = 0;
+  int n_ = 0;
   double rcond_ = std::numeric_limits<double>::quiet_NaN();
   double condest_ = std::numeric_limits<double>::quiet_NaN();
   double flops_ = 0, lu_nnz_ = 0;
