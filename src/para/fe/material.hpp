@@ -50,7 +50,10 @@ class StVenantKirchhoff final : public MembraneMaterial {
   double thickness() const { return h_; }
 
  private:
+  /// Writes the tangent into D (evaluate's hot path: no temporary).
+  void fill_tangent(const Mat2& A_contra, Mat3& D) const;
   double E_, nu_, h_;
+  double lambda_h_, mu_h_;  ///< hEν/(1−ν²) and hE/(2(1+ν))
 };
 
 /// Tension-field (wrinkling) membrane: Pipkin's relaxed energy of the St Venant–Kirchhoff law

@@ -89,6 +89,19 @@ void strain_variation(const Dh& dH, const Vec3& a1, const Vec3& a2, Eigen::Matri
   }
 }
 
+/// K += w (L R) for L = Bᵀ D (3NN × 3) and R = B (3 × 3NN). The quadrilateral's 12 × 3 · 3 × 12
+/// product is coefficient-based (GEMM's packing costs more than its 432 multiply–adds; the sums are
+/// the same, bit for bit). The triangle keeps GEMM: its 9-row blocking sums in another order, and
+/// the coefficient-based product would move its runs at round-off level.
+template <int NN>
+void add_scaled_product(const Eigen::Matrix<double, 3 * NN, 3>& L, const Eigen::Matrix<double, 3, 3 * NN>& R,
+                        double w, MembraneMat<NN>& K) {
+  if constexpr (NN == 4)
+    K.noalias() += w * L.lazyProduct(R);
+  else
+    K.noalias() += w * (L * R);
+}
+
 /// K_NM += w n^αβ H_N,α H_M,β I₃: the geometric stiffness of the stress resultant n.
 template <int NN, typename Dh>
 void add_geometric_stiffness(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K) {
@@ -117,7 +130,8 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
     strain_variation<NN>(p.dH, g1, g2, B);
     R.noalias() += p.w_sqrtA * (B.transpose() * n);
     if (K) {
-      K->noalias() += p.w_sqrtA * (B.transpose() * D * B);
+      const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
+      add_scaled_product<NN>(BtD, B, p.w_sqrtA, *K);
       add_geometric_stiffness<NN>(p.dH, n, p.w_sqrtA, *K);
     }
   }
@@ -155,12 +169,12 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
     R_damp.noalias() += p.w_sqrtA * (B.transpose() * (n - n_el));
     if (Ku || Kv) {
       const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
-      if (Kv) Kv->noalias() += (p.w_sqrtA * lambda) * (BtD * B);
+      if (Kv) add_scaled_product<NN>(BtD, B, p.w_sqrtA * lambda, *Kv);
       if (Ku) {
         if (rate_term)
-          Ku->noalias() += p.w_sqrtA * (BtD * (B + lambda * Bv));
+          add_scaled_product<NN>(BtD, B + lambda * Bv, p.w_sqrtA, *Ku);
         else
-          Ku->noalias() += p.w_sqrtA * (BtD * B);
+          add_scaled_product<NN>(BtD, B, p.w_sqrtA, *Ku);
         add_geometric_stiffness<NN>(p.dH, n, p.w_sqrtA, *Ku);
       }
     }
@@ -290,7 +304,10 @@ template <int NN>
 void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std::array<Vec3, NN>& x,
                        MembraneVec<NN>& F, MembraneMat<NN>* Kp) {
   F.setZero();
-  if (Kp) Kp->setZero();
+  // ∂F_N/∂x_M = Σ_q p w_q H_N [H_M,2 g_1 − H_M,1 g_2]× = [k_NM]×: the skew vectors k_NM are summed
+  // over the points, and each block written once.
+  std::array<Vec3, NN * NN> k;
+  if (Kp) k.fill(Vec3::Zero());
   Vec3 g1, g2;
   for (const auto& p : g.load) {
     base_vectors<NN>(p.dH, x, g1, g2);
@@ -298,12 +315,17 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
     const double pw = pressure * p.w;
     for (int N = 0; N < NN; ++N) F.template segment<3>(3 * N) += (pw * p.H[N]) * nrm;
     if (Kp) {
-      const Mat3 s1 = skew(g1), s2 = skew(g2);
-      for (int N = 0; N < NN; ++N)
-        for (int M = 0; M < NN; ++M)
-          Kp->template block<3, 3>(3 * N, 3 * M) += (pw * p.H[N]) * (p.dH(M, 1) * s1 - p.dH(M, 0) * s2);
+      std::array<Vec3, NN> c;  // H_M,2 g_1 − H_M,1 g_2
+      for (int M = 0; M < NN; ++M) c[M] = p.dH(M, 1) * g1 - p.dH(M, 0) * g2;
+      for (int N = 0; N < NN; ++N) {
+        const double pwH = pw * p.H[N];
+        for (int M = 0; M < NN; ++M) k[N * NN + M] += pwH * c[M];
+      }
     }
   }
+  if (Kp)
+    for (int N = 0; N < NN; ++N)
+      for (int M = 0; M < NN; ++M) Kp->template block<3, 3>(3 * N, 3 * M) = skew(k[N * NN + M]);
 }
 
 namespace {
@@ -442,7 +464,8 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
         dn.diagonal().array() += c;
       }
       strain_variation<NN>(p.dH, b1, b2, Bb);
-      K->noalias() += p.w_sqrtA * (Bm.transpose() * dn * Bb);
+      const Eigen::Matrix<double, 3 * NN, 3> BmtDn = Bm.transpose() * dn;
+      add_scaled_product<NN>(BmtDn, Bb, p.w_sqrtA, *K);
       add_geometric_stiffness<NN>(p.dH, n_alg, 0.5 * p.w_sqrtA, *K);
     }
   }
