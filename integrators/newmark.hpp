@@ -35,6 +35,11 @@ class Newmark final : public Integrator {
   void load_state(const IntegratorState& saved) override { stepper_.load_state(saved, name()); }
   bool has_local_error() const override { return true; }
   bool step_is_one_solve() const override { return true; }
+  void want_energy_parts(bool on) override { stepper_.system().want_energy_parts(on); }
+  const EnergyParts* step_energy_parts(double t) const override {
+    return stepper_.system().step_energy_parts(t);
+  }
+  bool step_energy_parts_whole() const override { return stepper_.system().step_energy_parts_whole(); }
   void local_error(const State& before, const State& after, LocalError& e) const override {
     stepper_.local_error(before, after, e);
   }

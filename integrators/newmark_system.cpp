@@ -57,6 +57,7 @@ Status NewmarkSystem::begin_step(const State& s, double h) {
   jc_.c_v = (1 - c_.alpha_f) * g / (b * h);
   jc_.c_a = (1 - c_.alpha_m) / (b * h * h);
   x_scale_ = newton_start(o_.predictor, o_.length_floor, s, h, x0_);
+  forget_energy_parts();
   g0_fresh_ = false;
   scale_pending_ = true;
   return Status::Ok;
@@ -98,7 +99,19 @@ Status NewmarkSystem::eval(const Vec& x, Vec& g) {
   }
   if (scale_pending_ && !(x == x0_)) prepare_scales();  // the scale is g(x₀)'s, wherever the solver starts
   levels(x);
-  const Status st = model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+  const bool fill = want_parts_ && c_.alpha_f == 0 && model_->residual_fills_energy();
+  if (!fill) {
+    const Status st = model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+    if (scale_pending_) set_force_scale(st, g);
+    return st;
+  }
+  parts_filled_ = false;
+  const Status st = model_->residual_with_energy(t_eval_, u_al_, v_al_, a_al_, g, parts_);
+  if (st == Status::Ok) {
+    parts_x_ = x;
+    parts_v_ = v_al_;
+    parts_filled_ = true;
+  }
   if (scale_pending_) set_force_scale(st, g);
   return st;
 }
@@ -122,12 +135,16 @@ NonlinearSystem::EvalStatus NewmarkSystem::eval_with_jacobian(const Vec& x, Vec&
   return st;
 }
 
-void NewmarkSystem::finish(const Vec& x, State& s) const {
+void NewmarkSystem::finish(const Vec& x, State& s) {
   const double ia = 1.0 / (c_.beta * h_ * h_);
   s.a = ia * (x - u_tilde_);
   s.v = v_tilde_ + (c_.gamma * h_) * s.a;
   s.u = x;
   s.t = s.t + h_;
+  // The parts were filled at (t_eval_, u_al_ = x): the new state's own if x is the accepted one.
+  parts_valid_ = parts_filled_ && t_eval_ == s.t && parts_x_ == x;
+  parts_whole_ = parts_valid_ && parts_v_ == s.v;
+  parts_t_ = s.t;
 }
 
 }  // namespace para
@@ -264,6 +281,7 @@ Status NewmarkStepper::init(const Model& model, State& s, NewmarkSystem::Coeffic
 }
 
 StepResult NewmarkStepper::step(State& s, double h) {
+  system_.forget_energy_parts();
   return solve_implicit_step(system_, *solver_, bound_, s, h, x_);
 }
 

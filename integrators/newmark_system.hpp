@@ -85,7 +85,24 @@ class NewmarkSystem final : public NonlinearSystem {
   /// x₀ chosen by begin_step() (Options::predictor).
   void initial_guess(Vec& x) const { x = x0_; }
   /// Writes the step's end state for the solution x: u = x, a = a(x), v = v(x), t = t_n + h.
-  void finish(const Vec& x, State& s) const;
+  void finish(const Vec& x, State& s);
+
+  /// The ledger's configuration energy parts from the step's own residual (Integrator::
+  /// want_energy_parts). Where g is r at t_{n+1} and u_{n+1} = x itself (α_f = 0: Newmark; HHT and
+  /// generalized-α evaluate at an intermediate level) and the model offers the one-pass path
+  /// (Model::residual_fills_energy), every eval() fills them from its element pass, and they
+  /// are kept if the solver accepts that very x. The residual is the same bit for bit.
+  void want_energy_parts(bool on) { want_parts_ = on; }
+  /// Those parts if the last finish() accepted the x of an eval() that filled them and t is the
+  /// new state's time; nullptr otherwise (the ledger evaluates them itself).
+  const EnergyParts* step_energy_parts(double t) const {
+    return parts_valid_ && t == parts_t_ ? &parts_ : nullptr;
+  }
+  /// Drops them (a step that fails before begin_step() offers none either).
+  void forget_energy_parts() { parts_filled_ = parts_valid_ = parts_whole_ = false; }
+  /// Whether those parts were evaluated at the new state's v too (v(x) = v_{n+1}: Newmark's
+  /// residual is at the end state itself), so their velocity parts are the state's.
+  bool step_energy_parts_whole() const { return parts_whole_; }
 
   const SparsityPattern& pattern() const override { return model_->pattern(); }
   Status eval(const Vec& x, Vec& g) override;
@@ -131,6 +148,13 @@ class NewmarkSystem final : public NonlinearSystem {
   Vec u_n_, v_n_, a_n_;         ///< start of the step
   Vec u_tilde_, v_tilde_;       ///< predictors
   Vec u_al_, v_al_, a_al_;      ///< the α-levels at which r is evaluated
+  bool want_parts_ = false;
+  EnergyParts parts_;      ///< configuration energy parts of the last eval() that filled them, at parts_x_
+  Vec parts_x_, parts_v_;  ///< x and the velocity v_α at which parts_ were filled
+  bool parts_filled_ = false;  ///< parts_, parts_x_ and parts_v_ belong to this step
+  bool parts_valid_ = false;   ///< the last accepted x is parts_x_ (at time parts_t_)
+  bool parts_whole_ = false;   ///< ... and its v is parts_v_
+  double parts_t_ = 0;
 };
 
 /// The consistent start of an implicit integrator: a₀ from r(t0, u0, v0, a₀) = 0, i.e.
@@ -225,6 +249,7 @@ class NewmarkStepper {
   bool bound() const { return bound_; }
   /// The step's nonlinear system (tests, benchmarks, a KINSOL solver's scaling).
   NewmarkSystem& system() { return system_; }
+  const NewmarkSystem& system() const { return system_; }
   /// The nonlinear solver the step uses.
   NonlinearSolver& solver() { return *solver_; }
   const NonlinearSolver& solver() const { return *solver_; }

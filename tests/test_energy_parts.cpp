@@ -13,12 +13,14 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include "central_difference.hpp"
 #include "delegating_model.hpp"
 #include "para/fe/structural_model.hpp"
 #include "para/io/scene_file.hpp"
 #include "para/run.hpp"
+#include "register.hpp"
 
 namespace para {
 namespace {
@@ -128,6 +130,7 @@ class CountingModel final : public test::DelegatingModel {
   }
   Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
                               EnergyParts& e) const override {
+    if (one_pass_ && inner_.residual_fills_energy()) ++fills;
     return one_pass_ ? inner_.residual_with_energy(t, u, v, a, r, e)
                      : Model::residual_with_energy(t, u, v, a, r, e);
   }
@@ -139,7 +142,7 @@ class CountingModel final : public test::DelegatingModel {
     else
       Model::velocity_energy_parts(t, u, v, e);
   }
-  mutable long whole_passes = 0, velocity_passes = 0;
+  mutable long whole_passes = 0, velocity_passes = 0, fills = 0;
 
  private:
   bool one_pass_;
@@ -152,6 +155,22 @@ struct LedgerLog final : RunObserver {
     rows.push_back({e.kinetic(), e.strain(), e.w_ext(), e.w_drag(), e.w_damp(), e.w_act(), e.energy_error()});
   }
 };
+
+RunControl run_control(double t_end, double dt, double output_every) {
+  RunControl c;
+  c.t_end = t_end;
+  c.dt = dt;
+  c.output_every = output_every;
+  return c;
+}
+
+/// A run of `integ` from `s` on `m`, its ledger logged at every output; expects it to succeed.
+RunSummary run_logged(const Model& m, Integrator& integ, State s, const RunControl& c, LedgerLog& log) {
+  EXPECT_EQ(integ.init(m, s), Status::Ok);
+  const RunSummary sum = run(m, integ, s, c, &log);
+  EXPECT_EQ(sum.status, Status::Ok) << sum.reason;
+  return sum;
+}
 
 TEST(OnePassEnergyCables, TheForcesOnlyCableLoopGivesTheGeneralLoopsResidual) {
   // No air, no damping: residual() takes the forces-only cable loop, residual_with_energy() and
@@ -202,17 +221,10 @@ TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
   const SceneFile f = parse_scene_file(scene_text(GetParam()), "energy_parts.json");
   const StructuralModel model(f.scene);
   const CountingModel one_pass(model, true), whole_pass(model, false);
-  RunControl c;
-  c.t_end = 0.02;
-  c.dt = 2e-5;
-  c.output_every = 1e-3;
+  const RunControl c = run_control(0.02, 2e-5, 1e-3);
   auto run_with = [&](const Model& m, LedgerLog& log) {
     CentralDifference cd({.safety = 0.9, .dt_policy = CentralDifference::DtPolicy::cap});
-    State s = initial_state(f, model.dofs());
-    EXPECT_EQ(cd.init(m, s), Status::Ok);
-    const RunSummary sum = run(m, cd, s, c, &log);
-    EXPECT_EQ(sum.status, Status::Ok) << sum.reason;
-    return sum;
+    return run_logged(m, cd, initial_state(f, model.dofs()), c, log);
   };
   LedgerLog one, two;
   const RunSummary a = run_with(one_pass, one), b = run_with(whole_pass, two);
@@ -229,6 +241,77 @@ TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
   EXPECT_EQ(one.rows, two.rows);
   ASSERT_EQ(one.rows.size(), 21u);
   EXPECT_NE(one.rows.back()[3], 0);  // the drag (with the wind) did work: the velocity pass has it
+}
+
+/// An implicit run keeps the same ledger with the one-pass path: Newmark (r at t_{n+1}, u_{n+1})
+/// takes the parts of each step whose accepted iterate was a residual evaluation; generalized-α
+/// (r at an intermediate level) never offers them.
+class OnePassEnergyImplicit : public ::testing::TestWithParam<std::tuple<double, const char*>> {};
+
+TEST_P(OnePassEnergyImplicit, KeepsTheSameLedgerAndTakesThePartsOnlyAtTheNewState) {
+  const auto [lambda, scheme] = GetParam();
+  const SceneFile f = parse_scene_file(scene_text(lambda), "energy_parts.json");
+  const StructuralModel model(f.scene);
+  const CountingModel one_pass(model, true), whole_pass(model, false);
+  const RunControl c = run_control(0.05, 1e-3, 5e-3);
+  const bool newmark = std::string(scheme) == "newmark";
+  const ParamSet params = newmark ? ParamSet{{"gamma", "0.6"}} : ParamSet{{"rho_inf", "0.5"}};
+  auto run_with = [&](const Model& m, LedgerLog& log) {
+    return run_logged(m, *integrators().make(scheme, params), initial_state(f, model.dofs()), c, log);
+  };
+  LedgerLog one, two;
+  const RunSummary a = run_with(one_pass, one), b = run_with(whole_pass, two);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.totals.newton_iters, b.totals.newton_iters);
+  EXPECT_EQ(a.max_energy_error, b.max_energy_error);
+  EXPECT_EQ(one.rows, two.rows);
+  ASSERT_EQ(one.rows.size(), 11u);
+  // Newmark's residual is at the new state's t, u and v: a step whose accepted iterate was a
+  // residual evaluation hands the ledger its whole parts (no velocity pass), each saved pass
+  // from one of those evaluations. Generalized-α's r is at t_{n+1−α_f}; with λ > 0 the residual
+  // does not fill the parts: a whole pass every step.
+  EXPECT_EQ(whole_pass.velocity_passes, 0);
+  EXPECT_EQ(one_pass.velocity_passes, 0);
+  EXPECT_EQ(whole_pass.fills, 0);
+  if (newmark && lambda == 0) {
+    EXPECT_LT(one_pass.whole_passes, whole_pass.whole_passes);
+    EXPECT_GE(one_pass.fills, whole_pass.whole_passes - one_pass.whole_passes);
+  } else {
+    EXPECT_EQ(one_pass.whole_passes, whole_pass.whole_passes);
+    EXPECT_EQ(one_pass.fills, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(NewmarkAndGeneralizedAlpha, OnePassEnergyImplicit,
+                         ::testing::Combine(::testing::Values(0.0, 2e-3),
+                                            ::testing::Values("newmark", "generalized_alpha")));
+
+TEST(OnePassEnergyNewmark, OffersThePartsOfTheAcceptedIterateOnly) {
+  const SceneFile f = parse_scene_file(scene_text(0.0), "energy_parts.json");
+  const StructuralModel model(f.scene);
+  auto integ = integrators().make("newmark", {{"gamma", "0.6"}});
+  State s = initial_state(f, model.dofs());
+  ASSERT_EQ(integ->init(model, s), Status::Ok);
+  ASSERT_EQ(integ->step(s, 1e-3).status, Status::Ok);
+  EXPECT_EQ(integ->step_energy_parts(s.t), nullptr) << "not asked for";
+  integ->want_energy_parts(true);
+  int offered = 0;
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_EQ(integ->step(s, 1e-3).status, Status::Ok);
+    const EnergyParts* parts = integ->step_energy_parts(s.t);
+    if (!parts) continue;
+    ++offered;
+    EXPECT_TRUE(integ->step_energy_parts_whole()) << "step " << k;  // r at v_{n+1} itself
+    EnergyParts whole;
+    model.energy_parts(s.t, s.u, s.v, whole);
+    SCOPED_TRACE("step " + std::to_string(k));
+    expect_same(*parts, whole);
+    EXPECT_EQ(integ->step_energy_parts(std::nextafter(s.t, 1.0)), nullptr);
+  }
+  EXPECT_GT(offered, 0);
+  // Not after a step that failed (a step of negative size is refused before any evaluation).
+  EXPECT_NE(integ->step(s, -1e-3).status, Status::Ok);
+  EXPECT_EQ(integ->step_energy_parts(s.t), nullptr);
 }
 
 TEST(OnePassEnergyCentralDifference, OffersThePartsOnlyAtTheTimeOfTheStateItReached) {

@@ -30,11 +30,11 @@ void EnergyLedger::resume(const Model& model, const State& s, const Sums& sums) 
 }
 
 void EnergyLedger::update(const Model& model, const State& s, const StepWorks* exact,
-                          const EnergyParts* configuration) {
+                          const EnergyParts* configuration, bool whole) {
   std::swap(prev_, now_);
   if (configuration) {
     now_ = *configuration;  // same sizes: no allocation
-    model.velocity_energy_parts(s.t, s.u, s.v, now_);
+    if (!whole) model.velocity_energy_parts(s.t, s.u, s.v, now_);
   } else {
     model.energy_parts(s.t, s.u, s.v, now_);
   }

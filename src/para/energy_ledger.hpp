@@ -30,10 +30,11 @@ class EnergyLedger {
   /// above, or, if `exact` is given, the scheme's own works of the step (Integrator::step_works;
   /// a discrete-gradient scheme). `configuration`, if given, holds the energy parts at (s.t, s.u)
   /// that depend on the configuration alone (Integrator::step_energy_parts: the step's own force
-  /// pass); the ledger then adds only the velocity parts (Model::velocity_energy_parts), with
-  /// the same result as without. No allocation.
+  /// pass); the ledger then adds only the velocity parts (Model::velocity_energy_parts), or
+  /// none if `whole` (they were evaluated at s.v: Integrator::step_energy_parts_whole), with the
+  /// same result as without. No allocation.
   void update(const Model& model, const State& s, const StepWorks* exact = nullptr,
-              const EnergyParts* configuration = nullptr);
+              const EnergyParts* configuration = nullptr, bool whole = false);
 
   double kinetic() const { return now_.kinetic; }  ///< KE (J)
   double strain() const { return now_.strain(); }  ///< SE (J)

@@ -124,8 +124,9 @@ class Integrator {
   }
   /// Asks the scheme to keep, from each step's own force evaluation at the new state, the
   /// configuration energy parts (Model::residual_with_energy) for the ledger; schemes that
-  /// evaluate the forces elsewhere (implicit: at an intermediate point or an earlier iterate)
-  /// ignore it.
+  /// evaluate the forces elsewhere (generalized-α, HHT: at an intermediate level) ignore it.
+  /// Central difference evaluates them at the new state with v_{n+½}; Newmark at its accepted
+  /// iterate, if that was a residual evaluation.
   virtual void want_energy_parts(bool on) { (void)on; }
   /// Those parts, if the last successful step() evaluated them at time t (the new state's);
   /// nullptr otherwise (the ledger evaluates them itself).
@@ -133,6 +134,11 @@ class Integrator {
     (void)t;
     return nullptr;
   }
+  /// Whether the parts step_energy_parts() offers were evaluated at the new state's velocity
+  /// itself, so that their velocity parts (KE, f_drag, f_damp) are the state's too (Newmark:
+  /// r at v_{n+1}); false where the step's force pass had another velocity (central difference:
+  /// v_{n+½}) and the ledger adds the velocity parts itself.
+  virtual bool step_energy_parts_whole() const { return false; }
   /// Whether local_error() gives an estimate (then the run loop can control the step by it).
   virtual bool has_local_error() const { return false; }
   /// Whether a step is one nonlinear solve whose iterations StepStats::newton_iters counts (the

@@ -378,8 +378,9 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     }
     if (c.energy) {
       StepWorks works;
-      ledger.update(model, s, integ.step_works(saved, s, works) ? &works : nullptr,
-                    integ.step_energy_parts(s.t));
+      const EnergyParts* parts = integ.step_energy_parts(s.t);
+      ledger.update(model, s, integ.step_works(saved, s, works) ? &works : nullptr, parts,
+                    parts && integ.step_energy_parts_whole());
       sum.max_energy_error = std::max(sum.max_energy_error, ledger.energy_error());
       if (std::string why = blew_up(); !why.empty()) {
         sum.status = Status::Fatal;
