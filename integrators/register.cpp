@@ -151,19 +151,15 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   for (const char* k : {"lag_gmres", "lag_gmres_tol", "lag_gmres_iters"}) parts.settings[k] = all.at(k);
   auto linear = make_linear_solver(ls);
   parts.load_stiffness = !linear->symmetric();
-  try {
-    // The Newton options' combinations are the solver's to check (newton.hpp); named here for
-    // the integrator, with the hint that a problem's default may have set the lag options.
-    parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));
-  } catch (const InputError& e) {
-    std::string what = e.what();
-    if (const std::string prefix = "NewtonSolver: "; what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());
-    throw InputError(r.component() + ": " + what +
+  // The Newton options' combinations are the solver's to check (newton.hpp); named here for the
+  // integrator, with the hint that a problem's default may have set the lag options.
+  if (const std::string problem = NewtonSolver::options_problem(o); !problem.empty())
+    throw InputError(r.component() + ": " + problem +
                      (o.jacobian_lag != NewtonOptions{}.jacobian_lag || o.lag_gmres
                           ? "; a problem's default integrator may set jacobian_lag and lag_gmres: give "
                             "jacobian_lag = 0 and lag_gmres = false to turn them off"
                           : ""));
-  }
+  parts.solver = std::make_unique<NewtonSolver>(o, std::move(linear));
   parts.settings["nonlinear_solver"] = "newton";
   return parts;
 }

@@ -910,6 +910,17 @@ TEST_P(LinearSolverConformance, AForeignPatternOfTheAnalyzedSizeIsRefusedAndACop
     EXPECT_EQ(s->factor(C), Status::Fatal);
     EXPECT_NE(s->last_error().find("3 entries in column 0 where the analyzed one"), std::string::npos)
         << s->last_error();
+    // The analyzed object itself, assigned another structure of its size (its arrays keep their
+    // buffers, so neither the object's nor the arrays' addresses tell): refused too.
+    SparsityPattern reused = a;
+    ASSERT_EQ(s->analyze(reused), Status::Ok);
+    ASSERT_EQ(s->factor(A_copy), Status::Ok) << s->last_error();
+    const int* buffer = reused.row_idx().data();
+    reused = b;
+    ASSERT_EQ(reused.row_idx().data(), buffer);
+    EXPECT_EQ(s->factor(diagonally_dominant(reused)), Status::Fatal);
+    EXPECT_NE(s->last_error().find("entry (2, 0) where the analyzed one"), std::string::npos)
+        << s->last_error();
   }
 }
 

@@ -30,6 +30,24 @@ TEST(Sparsity, PatternEqualsTripletUnionOfElementBlocks) {
   EXPECT_EQ(p.slot(0, 3), -1);
 }
 
+TEST(Sparsity, AnIdentityTravelsWithTheStructureAndEachBuiltPatternHasItsOwn) {
+  const SparsityPattern a = SparsityPattern::from_elements(4, {{0, 1}, {2, 3}});
+  const SparsityPattern same = SparsityPattern::from_elements(4, {{2, 3}, {0, 1}});
+  const SparsityPattern other = SparsityPattern::from_elements(4, {{0, 2}, {1, 3}});
+  EXPECT_EQ(a, same);  // equal structures, built apart: equal, with identities of their own
+  EXPECT_NE(a.identity(), same.identity());
+  EXPECT_NE(a.identity(), other.identity());
+  SparsityPattern copy = a;  // a copy carries the identity, an assignment the assigned one's
+  EXPECT_EQ(copy.identity(), a.identity());
+  copy = other;
+  EXPECT_EQ(copy.identity(), other.identity());
+  EXPECT_EQ(copy, other);
+  PatternMatrix M(a);
+  const SparsityPattern nonzeros = SparsityPattern::nonzeros_of(M);
+  EXPECT_NE(nonzeros.identity(), a.identity());
+  EXPECT_NE(SparsityPattern().identity(), a.identity());
+}
+
 TEST(Sparsity, ScatterAddsIntoTheRightSlotsAndSkipsConstrained) {
   const std::vector<ElementDofs> elements = {{0, -1, 1}, {1, 2}};
   const auto p = SparsityPattern::from_elements(3, elements);

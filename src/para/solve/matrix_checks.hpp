@@ -46,24 +46,21 @@ inline std::optional<std::string> non_finite_entry(const PatternMatrix& A, bool 
 
 /// The structure a direct solver analyzed, whose symbolic factorization (ordering, elimination
 /// tree, MUMPS' coordinates) holds for it alone: a copy of its column pointers and row indices.
-/// mismatch(p) accepts the analyzed pattern object itself, by its address and its arrays'
-/// addresses (the caller's contract, as for NewtonSolver: an analyzed pattern is not assigned to
-/// while it is in use), and any other pattern of the same structure, entry by entry (O(nnz), only
-/// for another object); it names the difference otherwise: a same-size pattern with other entries
-/// would be factored silently wrong.
+/// mismatch(p) accepts the analyzed pattern, a copy of it, or one assigned from it by its
+/// identity (SparsityPattern::identity, O(1)), and any other pattern of the same structure entry by
+/// entry (O(nnz), only for a pattern built apart); it names the difference otherwise: a same-size
+/// pattern with other entries would be factored silently wrong. A pattern object assigned another
+/// structure after the analysis carries that structure's identity, so it is compared too.
 class AnalyzedStructure {
  public:
   void record(const SparsityPattern& p) {
-    pattern_ = &p;
-    col_ptr_data_ = p.col_ptr().data();
-    row_idx_data_ = p.row_idx().data();
+    identity_ = p.identity();
     col_ptr_.assign(p.col_ptr().begin(), p.col_ptr().end());
     row_idx_.assign(p.row_idx().begin(), p.row_idx().end());
   }
   /// "factor(): matrix pattern … differs from the analyzed one (…)", or nothing.
   std::optional<std::string> mismatch(const SparsityPattern& p) const {
-    if (&p == pattern_ && p.col_ptr().data() == col_ptr_data_ && p.row_idx().data() == row_idx_data_)
-      return std::nullopt;
+    if (p.identity() == identity_) return std::nullopt;  // the analyzed structure or a copy of it
     const int n = static_cast<int>(col_ptr_.size()) - 1, nnz = static_cast<int>(row_idx_.size());
     const std::string analyzed =
         "the analyzed one (n = " + std::to_string(n) + ", nnz = " + std::to_string(nnz) + ")";
@@ -86,9 +83,7 @@ class AnalyzedStructure {
   }
 
  private:
-  const SparsityPattern* pattern_ = nullptr;
-  const int* col_ptr_data_ = nullptr;
-  const int* row_idx_data_ = nullptr;
+  std::uint64_t identity_ = ~std::uint64_t{0};  ///< no pattern has it: nothing recorded yet
   std::vector<int> col_ptr_, row_idx_;
 };
 

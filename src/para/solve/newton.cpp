@@ -25,35 +25,35 @@ constexpr double armijo_c = 1e-4;
 
 }  // namespace
 
+std::string NewtonSolver::options_problem(const NewtonOptions& o) {
+  if (o.max_iters < 1) return "max_iters = " + std::to_string(o.max_iters) + " < 1";
+  if (!(o.residual_tol > 0) || !(o.increment_tol > 0))
+    return "residual_tol = " + sci(o.residual_tol) + " and increment_tol = " + sci(o.increment_tol) +
+           " must be positive";
+  if (o.max_backtracks < 0) return "max_backtracks = " + std::to_string(o.max_backtracks) + " < 0";
+  if (o.jacobian_lag < 0) return "jacobian_lag = " + std::to_string(o.jacobian_lag) + " < 0";
+  if (o.lag_gmres && o.jacobian_lag == 0) return "lag_gmres needs jacobian_lag > 0 (the factors it keeps)";
+  if (o.lag_gmres && o.increment_estimate)
+    return "increment_estimate cannot be combined with lag_gmres (its estimate would be a "
+           "chord step on the kept factors)";
+  if (o.lag_gmres && o.reuse_jacobian)
+    return "reuse_jacobian cannot be combined with lag_gmres (it would solve with the kept "
+           "factors instead of J(x_k))";
+  if (!o.lag_gmres && (o.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
+                       o.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
+    return "lag_gmres_tol and lag_gmres_iters apply to lag_gmres = true only";
+  if (o.lag_gmres && !(o.lag_gmres_tol > 0 && o.lag_gmres_tol < 1))
+    return "lag_gmres_tol = " + sci(o.lag_gmres_tol) + " is not in (0, 1)";
+  if (o.lag_gmres && o.lag_gmres_iters < 1)
+    return "lag_gmres_iters = " + std::to_string(o.lag_gmres_iters) + " < 1";
+  return {};
+}
+
 NewtonSolver::NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear)
     : opt_(o), linear_(std::move(linear)) {
   if (!linear_) throw InputError("NewtonSolver: no linear solver given");
-  if (opt_.max_iters < 1)
-    throw InputError("NewtonSolver: max_iters = " + std::to_string(opt_.max_iters) + " < 1");
-  if (!(opt_.residual_tol > 0) || !(opt_.increment_tol > 0))
-    throw InputError("NewtonSolver: residual_tol = " + sci(opt_.residual_tol) +
-                     " and increment_tol = " + sci(opt_.increment_tol) + " must be positive");
-  if (opt_.max_backtracks < 0)
-    throw InputError("NewtonSolver: max_backtracks = " + std::to_string(opt_.max_backtracks) + " < 0");
-  if (opt_.jacobian_lag < 0)
-    throw InputError("NewtonSolver: jacobian_lag = " + std::to_string(opt_.jacobian_lag) + " < 0");
-  if (opt_.lag_gmres && opt_.jacobian_lag == 0)
-    throw InputError("NewtonSolver: lag_gmres needs jacobian_lag > 0 (the factors it keeps)");
-  if (opt_.lag_gmres && opt_.increment_estimate)
-    throw InputError(
-        "NewtonSolver: increment_estimate cannot be combined with lag_gmres (its estimate would be a "
-        "chord step on the kept factors)");
-  if (opt_.lag_gmres && opt_.reuse_jacobian)
-    throw InputError(
-        "NewtonSolver: reuse_jacobian cannot be combined with lag_gmres (it would solve with the kept "
-        "factors instead of J(x_k))");
-  if (!opt_.lag_gmres && (opt_.lag_gmres_tol != NewtonOptions{}.lag_gmres_tol ||
-                          opt_.lag_gmres_iters != NewtonOptions{}.lag_gmres_iters))
-    throw InputError("NewtonSolver: lag_gmres_tol and lag_gmres_iters apply to lag_gmres = true only");
-  if (opt_.lag_gmres && !(opt_.lag_gmres_tol > 0 && opt_.lag_gmres_tol < 1))
-    throw InputError("NewtonSolver: lag_gmres_tol = " + sci(opt_.lag_gmres_tol) + " is not in (0, 1)");
-  if (opt_.lag_gmres && opt_.lag_gmres_iters < 1)
-    throw InputError("NewtonSolver: lag_gmres_iters = " + std::to_string(opt_.lag_gmres_iters) + " < 1");
+  if (const std::string problem = options_problem(opt_); !problem.empty())
+    throw InputError("NewtonSolver: " + problem);
 }
 
 Status NewtonSolver::bind(const SparsityPattern& p, std::string& note) {

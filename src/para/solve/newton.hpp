@@ -75,6 +75,7 @@
 /// per iteration. The pattern must outlive its use by the solver.
 #include <limits>
 #include <memory>
+#include <string>
 
 #include "para/solve/linear_solver.hpp"
 #include "para/solve/nonlinear_solver.hpp"
@@ -113,8 +114,13 @@ struct NewtonOptions {
 
 class NewtonSolver final : public NonlinearSolver {
  public:
-  /// Takes ownership of the linear solver; throws InputError on a null solver or bad options.
+  /// Takes ownership of the linear solver; throws InputError on a null solver or bad options
+  /// ("NewtonSolver: " and options_problem()).
   NewtonSolver(NewtonOptions o, std::unique_ptr<LinearSolver> linear);
+  /// What is wrong with the options (a value out of range, or a combination that cannot work,
+  /// named by the options' names), or empty: the constructor's check, for callers that name the
+  /// options their own way (the integrator registry).
+  static std::string options_problem(const NewtonOptions& o);
 
   /// Solves g(x) = 0 in place from the initial guess x (see the class comment for the outcomes).
   SolveReport solve(NonlinearSystem& sys, Vec& x) override;

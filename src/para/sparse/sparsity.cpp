@@ -1,9 +1,18 @@
 #include "para/sparse/sparsity.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
 
 namespace para {
+
+namespace {
+/// The next SparsityPattern::identity(): 1, 2, … (0 is the default-constructed empty pattern).
+std::uint64_t new_identity() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
 
 SparsityPattern SparsityPattern::from_elements(int n_dofs, const std::vector<ElementDofs>& element_dofs) {
   // Collect the (row) lists per column, then sort and unique: done once at set-up.
@@ -27,6 +36,7 @@ SparsityPattern SparsityPattern::from_elements(int n_dofs, const std::vector<Ele
   }
   p.row_idx_.reserve(p.col_ptr_[n_dofs]);
   for (const auto& col : cols) p.row_idx_.insert(p.row_idx_.end(), col.begin(), col.end());
+  p.identity_ = new_identity();
   return p;
 }
 
@@ -45,6 +55,7 @@ SparsityPattern SparsityPattern::nonzeros_of(const PatternMatrix& A, std::vector
     }
     p.col_ptr_[c + 1] = static_cast<int>(p.row_idx_.size());
   }
+  p.identity_ = new_identity();
   return p;
 }
 

@@ -3,6 +3,7 @@
 /// Built once from element connectivity and never changed afterwards: slack cables and
 /// zero load-stiffness blocks keep their slots (no allocation after set-up).
 #include <Eigen/SparseCore>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -31,12 +32,21 @@ class SparsityPattern {
   std::span<const int> row_idx() const { return row_idx_; }  ///< nnz entries
   /// Index of (row, col) into the value array, -1 if absent. Binary search: set-up and tests only.
   int slot(int row, int col) const;
-  bool operator==(const SparsityPattern& o) const = default;
+  /// Equal structure (the identity aside).
+  bool operator==(const SparsityPattern& o) const {
+    return n_ == o.n_ && col_ptr_ == o.col_ptr_ && row_idx_ == o.row_idx_;
+  }
+  /// A token of the structure: each pattern the factories build gets a new one, and a copy or an
+  /// assignment carries it with the structure, so equal identities mean equal structures (the
+  /// converse need not hold). What a solver's analysis checks first (solver_detail::
+  /// AnalyzedStructure), in O(1).
+  std::uint64_t identity() const { return identity_; }
 
  private:
   int n_ = 0;
   std::vector<int> col_ptr_{0};
   std::vector<int> row_idx_;
+  std::uint64_t identity_ = 0;  ///< 0: the empty pattern of the default constructor
 };
 
 /// Element-local (a, b) -> value slot, computed once (row-major n_e x n_e per element;
