@@ -87,11 +87,13 @@ class NewmarkSystem final : public NonlinearSystem {
   /// Writes the step's end state for the solution x: u = x, a = a(x), v = v(x), t = t_n + h.
   void finish(const Vec& x, State& s);
 
-  /// The ledger's configuration energy parts from the step's own residual (Integrator::
-  /// want_energy_parts). Where g is r at t_{n+1} and u_{n+1} = x itself (α_f = 0: Newmark; HHT and
-  /// generalized-α evaluate at an intermediate level) and the model offers the one-pass path
-  /// (Model::residual_fills_energy), every eval() fills them from its element pass, and they
-  /// are kept if the solver accepts that very x. The residual is the same bit for bit.
+  /// The ledger's energy parts from the step's own residual (Integrator::want_energy_parts).
+  /// Where g is r at t_{n+1}, u_{n+1} = x and v_{n+1} = v(x) itself (α_f = 0: Newmark,
+  /// generalized-α at ρ∞ = 0, HHT at ρ∞ = 1; otherwise r is at an intermediate level) and the
+  /// model offers the one-pass path (Model::residual_fills_energy), every eval() fills them from
+  /// its element pass, and they are kept if the solver accepts that very x. The residual is the
+  /// same bit for bit; the cost is the parts' bookkeeping in each evaluation (and, on a scene
+  /// without drag or damping, the general cable loop instead of the forces-only one).
   void want_energy_parts(bool on) { want_parts_ = on; }
   /// Those parts if the last finish() accepted the x of an eval() that filled them and t is the
   /// new state's time; nullptr otherwise (the ledger evaluates them itself).
@@ -154,7 +156,7 @@ class NewmarkSystem final : public NonlinearSystem {
   bool parts_filled_ = false;  ///< parts_, parts_x_ and parts_v_ belong to this step
   bool parts_valid_ = false;   ///< the last accepted x is parts_x_ (at time parts_t_)
   bool parts_whole_ = false;   ///< ... and its v is parts_v_
-  double parts_t_ = 0;
+  double parts_t_ = 0;         ///< the time of the state they were accepted for
 };
 
 /// The consistent start of an implicit integrator: a₀ from r(t0, u0, v0, a₀) = 0, i.e.

@@ -130,7 +130,6 @@ class CountingModel final : public test::DelegatingModel {
   }
   Status residual_with_energy(double t, const Vec& u, const Vec& v, const Vec& a, Vec& r,
                               EnergyParts& e) const override {
-    if (one_pass_ && inner_.residual_fills_energy()) ++fills;
     return one_pass_ ? inner_.residual_with_energy(t, u, v, a, r, e)
                      : Model::residual_with_energy(t, u, v, a, r, e);
   }
@@ -142,7 +141,7 @@ class CountingModel final : public test::DelegatingModel {
     else
       Model::velocity_energy_parts(t, u, v, e);
   }
-  mutable long whole_passes = 0, velocity_passes = 0, fills = 0;
+  mutable long whole_passes = 0, velocity_passes = 0;
 
  private:
   bool one_pass_;
@@ -243,21 +242,30 @@ TEST_P(OnePassEnergy, ACentralDifferenceRunKeepsTheSameLedgerWithOnePass) {
   EXPECT_NE(one.rows.back()[3], 0);  // the drag (with the wind) did work: the velocity pass has it
 }
 
-/// An implicit run keeps the same ledger with the one-pass path: Newmark (r at t_{n+1}, u_{n+1})
-/// takes the parts of each step whose accepted iterate was a residual evaluation; generalized-α
-/// (r at an intermediate level) never offers them.
-class OnePassEnergyImplicit : public ::testing::TestWithParam<std::tuple<double, const char*>> {};
+/// An implicit run keeps the same ledger with the one-pass path. Where r is at t_{n+1}, u_{n+1}
+/// and v_{n+1} (α_f = 0: Newmark, generalized-α at ρ∞ = 0), a step whose accepted iterate was a
+/// residual evaluation hands the ledger that evaluation's parts whole (no pass of its own, no
+/// velocity pass): every step with this Newton, which ends on the residual of the iterate it
+/// accepts, but not the steps that increment_estimate accepts on an estimate whose residual is
+/// not evaluated. Generalized-α at ρ∞ = 0.5 (r at t_{n+1−α_f}) and Kelvin–Voigt damping (the
+/// residual does not fill the parts) make the ledger's pass every step.
+struct ImplicitCase {
+  const char* label;
+  const char* scheme;
+  ParamSet params;
+  enum class Offered { every_step, some_steps, none } offered;
+};
+
+class OnePassEnergyImplicit : public ::testing::TestWithParam<std::tuple<double, ImplicitCase>> {};
 
 TEST_P(OnePassEnergyImplicit, KeepsTheSameLedgerAndTakesThePartsOnlyAtTheNewState) {
-  const auto [lambda, scheme] = GetParam();
+  const auto& [lambda, cs] = GetParam();
   const SceneFile f = parse_scene_file(scene_text(lambda), "energy_parts.json");
   const StructuralModel model(f.scene);
   const CountingModel one_pass(model, true), whole_pass(model, false);
   const RunControl c = run_control(0.05, 1e-3, 5e-3);
-  const bool newmark = std::string(scheme) == "newmark";
-  const ParamSet params = newmark ? ParamSet{{"gamma", "0.6"}} : ParamSet{{"rho_inf", "0.5"}};
   auto run_with = [&](const Model& m, LedgerLog& log) {
-    return run_logged(m, *integrators().make(scheme, params), initial_state(f, model.dofs()), c, log);
+    return run_logged(m, *integrators().make(cs.scheme, cs.params), initial_state(f, model.dofs()), c, log);
   };
   LedgerLog one, two;
   const RunSummary a = run_with(one_pass, one), b = run_with(whole_pass, two);
@@ -266,25 +274,44 @@ TEST_P(OnePassEnergyImplicit, KeepsTheSameLedgerAndTakesThePartsOnlyAtTheNewStat
   EXPECT_EQ(a.max_energy_error, b.max_energy_error);
   EXPECT_EQ(one.rows, two.rows);
   ASSERT_EQ(one.rows.size(), 11u);
-  // Newmark's residual is at the new state's t, u and v: a step whose accepted iterate was a
-  // residual evaluation hands the ledger its whole parts (no velocity pass), each saved pass
-  // from one of those evaluations. Generalized-α's r is at t_{n+1−α_f}; with λ > 0 the residual
-  // does not fill the parts: a whole pass every step.
   EXPECT_EQ(whole_pass.velocity_passes, 0);
-  EXPECT_EQ(one_pass.velocity_passes, 0);
-  EXPECT_EQ(whole_pass.fills, 0);
-  if (newmark && lambda == 0) {
-    EXPECT_LT(one_pass.whole_passes, whole_pass.whole_passes);
-    EXPECT_GE(one_pass.fills, whole_pass.whole_passes - one_pass.whole_passes);
-  } else {
-    EXPECT_EQ(one_pass.whole_passes, whole_pass.whole_passes);
-    EXPECT_EQ(one_pass.fills, 0);
+  EXPECT_EQ(one_pass.velocity_passes, 0);  // the parts a step offers are whole
+  // The whole model makes its pass at every step (and a fixed number besides: the ledger's
+  // start, the step's force scale); the one-pass model skips it at the steps that offer parts.
+  const long saved = whole_pass.whole_passes - one_pass.whole_passes;
+  const auto offered = lambda > 0 ? ImplicitCase::Offered::none : cs.offered;
+  switch (offered) {
+    case ImplicitCase::Offered::every_step:
+      EXPECT_EQ(saved, a.steps);
+      break;
+    case ImplicitCase::Offered::some_steps:
+      EXPECT_GT(saved, 0);
+      EXPECT_LT(saved, a.steps);
+      break;
+    case ImplicitCase::Offered::none:
+      EXPECT_EQ(saved, 0);
+      break;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(NewmarkAndGeneralizedAlpha, OnePassEnergyImplicit,
-                         ::testing::Combine(::testing::Values(0.0, 2e-3),
-                                            ::testing::Values("newmark", "generalized_alpha")));
+INSTANTIATE_TEST_SUITE_P(
+    Schemes, OnePassEnergyImplicit,
+    ::testing::Combine(
+        ::testing::Values(0.0, 2e-3),
+        ::testing::Values(
+            ImplicitCase{"newmark", "newmark", {{"gamma", "0.6"}}, ImplicitCase::Offered::every_step},
+            ImplicitCase{"newmark_increment_estimate",
+                         "newmark",
+                         {{"gamma", "0.6"}, {"increment_estimate", "true"}},
+                         ImplicitCase::Offered::some_steps},
+            ImplicitCase{
+                "genalpha_rho0", "generalized_alpha", {{"rho_inf", "0"}}, ImplicitCase::Offered::every_step},
+            ImplicitCase{
+                "genalpha_rho05", "generalized_alpha", {{"rho_inf", "0.5"}}, ImplicitCase::Offered::none})),
+    [](const auto& info) {
+      return std::string(std::get<1>(info.param).label) +
+             (std::get<0>(info.param) > 0 ? "_kelvin_voigt" : "");
+    });
 
 TEST(OnePassEnergyNewmark, OffersThePartsOfTheAcceptedIterateOnly) {
   const SceneFile f = parse_scene_file(scene_text(0.0), "energy_parts.json");
@@ -295,23 +322,21 @@ TEST(OnePassEnergyNewmark, OffersThePartsOfTheAcceptedIterateOnly) {
   ASSERT_EQ(integ->step(s, 1e-3).status, Status::Ok);
   EXPECT_EQ(integ->step_energy_parts(s.t), nullptr) << "not asked for";
   integ->want_energy_parts(true);
-  int offered = 0;
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < 20; ++k) {  // Newton ends on the residual of the iterate it accepts
+    SCOPED_TRACE("step " + std::to_string(k));
     ASSERT_EQ(integ->step(s, 1e-3).status, Status::Ok);
     const EnergyParts* parts = integ->step_energy_parts(s.t);
-    if (!parts) continue;
-    ++offered;
-    EXPECT_TRUE(integ->step_energy_parts_whole()) << "step " << k;  // r at v_{n+1} itself
+    ASSERT_NE(parts, nullptr);
+    EXPECT_TRUE(integ->step_energy_parts_whole());  // r at v_{n+1} itself
     EnergyParts whole;
     model.energy_parts(s.t, s.u, s.v, whole);
-    SCOPED_TRACE("step " + std::to_string(k));
     expect_same(*parts, whole);
     EXPECT_EQ(integ->step_energy_parts(std::nextafter(s.t, 1.0)), nullptr);
   }
-  EXPECT_GT(offered, 0);
   // Not after a step that failed (a step of negative size is refused before any evaluation).
   EXPECT_NE(integ->step(s, -1e-3).status, Status::Ok);
   EXPECT_EQ(integ->step_energy_parts(s.t), nullptr);
+  EXPECT_FALSE(integ->step_energy_parts_whole());
 }
 
 TEST(OnePassEnergyCentralDifference, OffersThePartsOnlyAtTheTimeOfTheStateItReached) {

@@ -1,6 +1,8 @@
 // The fixed sparsity pattern, its scatter map and the zero-copy view.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <Eigen/SparseCore>
 #include <random>
 
@@ -42,6 +44,11 @@ TEST(Sparsity, AnIdentityTravelsWithTheStructureAndEachBuiltPatternHasItsOwn) {
   copy = other;
   EXPECT_EQ(copy.identity(), other.identity());
   EXPECT_EQ(copy, other);
+  SparsityPattern moved_from = other;  // a move takes the identity along and leaves the empty pattern
+  const SparsityPattern moved_to = std::move(moved_from);
+  EXPECT_EQ(moved_to.identity(), other.identity());
+  EXPECT_EQ(moved_from, SparsityPattern());  // NOLINT(bugprone-use-after-move): what a move leaves
+  EXPECT_EQ(moved_from.identity(), SparsityPattern().identity());
   PatternMatrix M(a);
   const SparsityPattern nonzeros = SparsityPattern::nonzeros_of(M);
   EXPECT_NE(nonzeros.identity(), a.identity());

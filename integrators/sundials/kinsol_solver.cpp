@@ -53,7 +53,7 @@ KinsolSolver::~KinsolSolver() {
 
 void KinsolSolver::bind(NonlinearSystem& sys) {
   const SparsityPattern& p = sys.pattern();
-  if (mem_ && pattern_ == &p && n_ == p.n()) return;
+  if (mem_ && pattern_ == &p && pattern_identity_ == p.identity()) return;  // the same structure
   if (mem_) KINFree(&mem_);
   ls_.reset();
   J_.reset();
@@ -62,6 +62,7 @@ void KinsolSolver::bind(NonlinearSystem& sys) {
   fscale_.reset();
   ctx_ = sundials::make_context();
   pattern_ = &p;
+  pattern_identity_ = p.identity();
   n_ = p.n();
   x_.reset(N_VNew_Serial(n_, ctx_.get()));
   uscale_.reset(N_VNew_Serial(n_, ctx_.get()));

@@ -47,6 +47,7 @@ class KinsolSolver final : public NonlinearSolver {
   KinsolOptions opt_;
   NonlinearSystem* sys_ = nullptr;
   const SparsityPattern* pattern_ = nullptr;
+  std::uint64_t pattern_identity_ = 0;  ///< SparsityPattern::identity of the bound structure
   int n_ = 0;
   sundials::Context ctx_;
   sundials::Vector x_, uscale_, fscale_;

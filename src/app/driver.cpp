@@ -169,6 +169,8 @@ class CountingIntegrator final : public Integrator {
   }
   void want_energy_parts(bool on) override { inner_.want_energy_parts(on); }
   const EnergyParts* step_energy_parts(double t) const override { return inner_.step_energy_parts(t); }
+  bool step_energy_parts_whole() const override { return inner_.step_energy_parts_whole(); }
+  bool step_is_one_solve() const override { return inner_.step_is_one_solve(); }
   long steps = 0;  ///< Ok steps (with --adaptive, also those the error test then rejects)
 
  private:

@@ -28,11 +28,11 @@ class EnergyLedger {
   void start(const Model& model, const State& s);
   /// Adds the works of the step from the previous accepted state to `s`: the trapezoidal rule
   /// above, or, if `exact` is given, the scheme's own works of the step (Integrator::step_works;
-  /// a discrete-gradient scheme). `configuration`, if given, holds the energy parts at (s.t, s.u)
-  /// that depend on the configuration alone (Integrator::step_energy_parts: the step's own force
-  /// pass); the ledger then adds only the velocity parts (Model::velocity_energy_parts), or
-  /// none if `whole` (they were evaluated at s.v: Integrator::step_energy_parts_whole), with the
-  /// same result as without. No allocation.
+  /// a discrete-gradient scheme). `configuration`, if given, holds energy parts from the step's
+  /// own force pass (Integrator::step_energy_parts): those that depend on the configuration alone
+  /// at (s.t, s.u), to which the ledger adds the velocity parts (Model::velocity_energy_parts),
+  /// or, if `whole`, all of them, evaluated at s.v too (Integrator::step_energy_parts_whole).
+  /// The same result as without. No allocation.
   void update(const Model& model, const State& s, const StepWorks* exact = nullptr,
               const EnergyParts* configuration = nullptr, bool whole = false);
 

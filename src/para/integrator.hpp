@@ -123,10 +123,10 @@ class Integrator {
     return false;
   }
   /// Asks the scheme to keep, from each step's own force evaluation at the new state, the
-  /// configuration energy parts (Model::residual_with_energy) for the ledger; schemes that
-  /// evaluate the forces elsewhere (generalized-α, HHT: at an intermediate level) ignore it.
-  /// Central difference evaluates them at the new state with v_{n+½}; Newmark at its accepted
-  /// iterate, if that was a residual evaluation.
+  /// configuration energy parts (Model::residual_with_energy) for the ledger. Central difference
+  /// evaluates them at the new state with v_{n+½}; the Newmark family, where its residual is at
+  /// the new state (α_f = 0: Newmark, generalized-α at ρ∞ = 0, HHT at ρ∞ = 1), at its accepted
+  /// iterate if that was a residual evaluation; other schemes and settings ignore it.
   virtual void want_energy_parts(bool on) { (void)on; }
   /// Those parts, if the last successful step() evaluated them at time t (the new state's);
   /// nullptr otherwise (the ledger evaluates them itself).

@@ -28,12 +28,6 @@ StVenantKirchhoff::StVenantKirchhoff(double E, double nu, double h, std::string_
   if (!std::isfinite(h) || h <= 0) throw InputError(w + ": thickness h must be > 0 (got " + fmt(h) + ")");
 }
 
-Mat3 StVenantKirchhoff::tangent(const Mat2& Ac) const {
-  Mat3 D;
-  fill_tangent(Ac, D);
-  return D;
-}
-
 void StVenantKirchhoff::fill_tangent(const Mat2& Ac, Mat3& D) const {
   // C^{αβλμ} in Voigt pairs I=(αβ) ∈ {11, 22, 12}; strains carry 2γ12, so D_IJ = C^{I J}.
   constexpr int ia[3] = {0, 1, 0}, ib[3] = {0, 1, 1};

@@ -15,7 +15,8 @@ class MembraneMaterial {
   virtual ~MembraneMaterial() = default;
   virtual std::string_view name() const = 0;
   /// Stress resultant n (N/m), tangent D = dn/de and strain energy per unit reference area
-  /// (J/m²) at Green strain e, for the reference contravariant metric A^αβ.
+  /// (J/m²) at Green strain e, for the reference contravariant metric A^αβ (n and D must not alias
+  /// A^αβ or e).
   virtual double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const = 0;
   /// The law's own state at e, 0 taut, 1 wrinkled, 2 slack, or −1 if it has none (then the
   /// outputs flag the state from the principal stresses).
@@ -43,14 +44,12 @@ class StVenantKirchhoff final : public MembraneMaterial {
   std::string_view name() const override { return "stvk"; }
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
   bool quadratic_between(const Mat2&, const Vec3&, const Vec3&) const override { return true; }
-  /// The tangent D(A^αβ) in Voigt form (constant for this law).
-  Mat3 tangent(const Mat2& A_contra) const;
   double youngs_modulus() const { return E_; }
   double poisson_ratio() const { return nu_; }
   double thickness() const { return h_; }
 
  private:
-  /// Writes the tangent into D (evaluate's hot path: no temporary).
+  /// The tangent D(A^αβ) in Voigt form (constant in e for this law), written into D.
   void fill_tangent(const Mat2& A_contra, Mat3& D) const;
   double E_, nu_, h_;
   double lambda_h_, mu_h_;  ///< hEν/(1−ν²) and hE/(2(1+ν))

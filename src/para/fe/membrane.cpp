@@ -90,9 +90,11 @@ void strain_variation(const Dh& dH, const Vec3& a1, const Vec3& a2, Eigen::Matri
 }
 
 /// K += w (L R) for L = Bᵀ D (3NN × 3) and R = B (3 × 3NN). The quadrilateral's 12 × 3 · 3 × 12
-/// product is coefficient-based (GEMM's packing costs more than its 432 multiply–adds; the sums are
-/// the same, bit for bit). The triangle keeps GEMM: its 9-row blocking sums in another order, and
-/// the coefficient-based product would move its runs at round-off level.
+/// product is coefficient-based (GEMM's packing costs more than its 432 multiply–adds): it runs the
+/// rows in SIMD packets with the same sequential multiply–adds as GEMM's kernel, so the sums are
+/// the same bit for bit in the portable build (SSE2, no FMA; with -march=native GEMM fuses the
+/// scaling by w and the two may round differently). The triangle keeps GEMM: of its 9 rows the
+/// last is outside the packets and summed as p₀ + (p₁ + p₂), which moved its runs at round-off.
 template <int NN>
 void add_scaled_product(const Eigen::Matrix<double, 3 * NN, 3>& L, const Eigen::Matrix<double, 3, 3 * NN>& R,
                         double w, MembraneMat<NN>& K) {

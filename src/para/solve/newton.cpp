@@ -72,8 +72,7 @@ Status NewtonSolver::bind(const SparsityPattern& p, std::string& note) {
   carried_newton_constant_ = std::numeric_limits<double>::infinity();
   lag_valid_ = false;
   pattern_ = &p;
-  pattern_col_ptr_ = p.col_ptr().data();
-  pattern_row_idx_ = p.row_idx().data();
+  pattern_identity_ = p.identity();
   return Status::Ok;
 }
 
@@ -156,8 +155,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   SolveReport rep;
   started_stale_ = false;
   const SparsityPattern& p = sys.pattern();
-  if (&p != pattern_ || p.col_ptr().data() != pattern_col_ptr_ || p.row_idx().data() != pattern_row_idx_ ||
-      g_.size() != p.n()) {
+  if (&p != pattern_ || p.identity() != pattern_identity_ || g_.size() != p.n()) {
     if (const Status s = bind(p, rep.note); s != Status::Ok) {
       rep.status = s;
       return rep;

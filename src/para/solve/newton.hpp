@@ -73,6 +73,7 @@
 /// The linear solver is analyzed on the system's pattern on first use and again whenever a system
 /// with another pattern object comes; J and the work vectors are allocated then, not per solve or
 /// per iteration. The pattern must outlive its use by the solver.
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -155,8 +156,7 @@ class NewtonSolver final : public NonlinearSolver {
   CancelCheck cancelled_;
   std::unique_ptr<LinearSolver> linear_;
   const SparsityPattern* pattern_ = nullptr;
-  const int* pattern_col_ptr_ = nullptr;  ///< with pattern_: detects a new pattern at the same address
-  const int* pattern_row_idx_ = nullptr;
+  std::uint64_t pattern_identity_ = 0;  ///< with pattern_: detects another structure at the same address
   PatternMatrix J_;
   Vec g_, dx_, x_trial_, g_trial_;
   /// C of the last converged solve (rate_test, class comment), in units of 1/x_scale; infinite:

@@ -5,6 +5,7 @@
 #include <Eigen/SparseCore>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "para/types.hpp"
@@ -19,6 +20,19 @@ class PatternMatrix;
 class SparsityPattern {
  public:
   SparsityPattern() = default;
+  SparsityPattern(const SparsityPattern&) = default;
+  SparsityPattern& operator=(const SparsityPattern&) = default;
+  /// A move leaves the source the empty default pattern (identity 0), not a structure that lost
+  /// its arrays but kept its identity.
+  SparsityPattern(SparsityPattern&& o) noexcept { swap(o); }
+  SparsityPattern& operator=(SparsityPattern&& o) noexcept {
+    if (this != &o) {
+      SparsityPattern empty;
+      swap(empty);
+      swap(o);
+    }
+    return *this;
+  }
   /// Union of the dense blocks element_dofs[e] x element_dofs[e] plus the full diagonal.
   /// Entries equal to -1 are skipped. Rows within a column are sorted.
   static SparsityPattern from_elements(int n_dofs, const std::vector<ElementDofs>& element_dofs);
@@ -43,6 +57,12 @@ class SparsityPattern {
   std::uint64_t identity() const { return identity_; }
 
  private:
+  void swap(SparsityPattern& o) noexcept {
+    std::swap(n_, o.n_);
+    col_ptr_.swap(o.col_ptr_);
+    row_idx_.swap(o.row_idx_);
+    std::swap(identity_, o.identity_);
+  }
   int n_ = 0;
   std::vector<int> col_ptr_{0};
   std::vector<int> row_idx_;
