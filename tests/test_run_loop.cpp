@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -109,26 +110,108 @@ TEST(RunLoop, RecoverableStepIsCutAndTheRunSucceeds) {
 
 /// Forwards to an integrator and records the size of every attempted and accepted step. With
 /// newton_iters set, an accepted step reports the Newton iterations it returns for the step's dt.
-class RecordingIntegrator final : public Integrator {
+class RecordingIntegrator final : public ForwardingIntegrator {
  public:
   explicit RecordingIntegrator(std::unique_ptr<Integrator> inner,
                                std::function<int(double dt)> newton_iters = nullptr)
-      : inner_(std::move(inner)), newton_iters_(std::move(newton_iters)) {}
-  std::string_view name() const override { return inner_->name(); }
-  Status init(const Model& m, State& s) override { return inner_->init(m, s); }
+      : ForwardingIntegrator(*inner), owned_(std::move(inner)), newton_iters_(std::move(newton_iters)) {}
   StepResult step(State& s, double dt) override {
-    StepResult r = inner_->step(s, dt);
+    StepResult r = inner().step(s, dt);
     if (r.status == Status::Ok && newton_iters_) r.stats.newton_iters = newton_iters_(dt);
     (r.status == Status::Ok ? accepted : rejected).push_back(dt);
     return r;
   }
-  ParamSet describe() const override { return inner_->describe(); }
   std::vector<double> accepted, rejected;
 
  private:
-  std::unique_ptr<Integrator> inner_;
+  std::unique_ptr<Integrator> owned_;  ///< the inner scheme (the base holds a reference to it)
   std::function<int(double)> newton_iters_;
 };
+
+/// Answers every Integrator call with something of its own, and counts the calls.
+class SpyIntegrator final : public Integrator {
+ public:
+  std::string_view name() const override { return count("name"), "spy"; }
+  Status init(const Model&, State&) override { return count("init"), Status::Recoverable; }
+  std::string init_note() const override { return count("init_note"), "spy note"; }
+  void set_cancel(CancelCheck check) override { count(check && check() ? "set_cancel" : "set_cancel?"); }
+  StepResult step(State&, double dt) override {
+    count("step");
+    StepResult r;
+    r.dt_taken = 0.5 * dt;
+    return r;
+  }
+  ParamSet describe() const override { return count("describe"), ParamSet{{"spy", "1"}}; }
+  double stable_step() const override { return count("stable_step"), 0.125; }
+  IntegratorState save_state() const override { return count("save_state"), IntegratorState{{"k", {7}}}; }
+  void load_state(const IntegratorState& saved) override { count(saved.count("k") ? "load_state" : "?"); }
+  bool step_works(const State&, const State&, StepWorks& w) const override {
+    w.ext = 3;
+    return count("step_works"), true;
+  }
+  void want_energy_parts(bool on) override { count(on ? "want_energy_parts" : "?"); }
+  const EnergyParts* step_energy_parts(double t) const override {
+    return count("step_energy_parts"), t == 2 ? &parts_ : nullptr;
+  }
+  bool step_energy_parts_whole() const override { return count("step_energy_parts_whole"), true; }
+  bool has_local_error() const override { return count("has_local_error"), true; }
+  bool step_is_one_solve() const override { return count("step_is_one_solve"), true; }
+  void local_error(const State&, const State&, LocalError& e) const override {
+    count("local_error");
+    e.order = 5;
+  }
+  mutable std::map<std::string, int> calls;
+
+ private:
+  void count(const std::string& what) const { ++calls[what]; }
+  EnergyParts parts_;
+};
+
+TEST(ForwardingIntegrator, ForwardsEveryCallToTheInnerScheme) {
+  SpyIntegrator spy;
+  ForwardingIntegrator fwd(spy);
+  const MatX one = MatX::Ones(1, 1);
+  const LinearModel model(one, MatX(), one);
+  State s = start(), t = start();
+  EXPECT_EQ(fwd.name(), "spy");
+  EXPECT_EQ(fwd.init(model, s), Status::Recoverable);
+  EXPECT_EQ(fwd.init_note(), "spy note");
+  fwd.set_cancel([] { return true; });
+  EXPECT_EQ(fwd.step(s, 0.5).dt_taken, 0.25);
+  EXPECT_EQ(fwd.describe().at("spy"), "1");
+  EXPECT_EQ(fwd.stable_step(), 0.125);
+  EXPECT_EQ(fwd.save_state().at("k")[0], 7);
+  fwd.load_state({{"k", {1}}});
+  StepWorks w;
+  EXPECT_TRUE(fwd.step_works(s, t, w));
+  EXPECT_EQ(w.ext, 3);
+  fwd.want_energy_parts(true);
+  EXPECT_NE(fwd.step_energy_parts(2), nullptr);
+  EXPECT_EQ(fwd.step_energy_parts(1), nullptr);
+  EXPECT_TRUE(fwd.step_energy_parts_whole());
+  EXPECT_TRUE(fwd.has_local_error());
+  EXPECT_TRUE(fwd.step_is_one_solve());
+  LocalError e;
+  fwd.local_error(s, t, e);
+  EXPECT_EQ(e.order, 5);
+  const std::map<std::string, int> expected{{"name", 1},
+                                            {"init", 1},
+                                            {"init_note", 1},
+                                            {"set_cancel", 1},
+                                            {"step", 1},
+                                            {"describe", 1},
+                                            {"stable_step", 1},
+                                            {"save_state", 1},
+                                            {"load_state", 1},
+                                            {"step_works", 1},
+                                            {"want_energy_parts", 1},
+                                            {"step_energy_parts", 2},
+                                            {"step_energy_parts_whole", 1},
+                                            {"has_local_error", 1},
+                                            {"step_is_one_solve", 1},
+                                            {"local_error", 1}};
+  EXPECT_EQ(spy.calls, expected);
+}
 
 TEST(RunLoop, GrowBackAfterACutLandingStepNeverExceedsTheRequestedDt) {
   // The failing attempt is the shortened step 0.2 → 0.25 that lands on an output time: it is

@@ -140,15 +140,11 @@ std::string fmt(const char* f, ...) {
 /// Forwards to an integrator and counts the accepted steps (for the progress line).
 /// Counts accepted steps and prints the warnings an integrator attaches to accepted steps
 /// (StepResult::note on an Ok step, e.g. central difference above Δt_crit), each text once.
-class CountingIntegrator final : public Integrator {
+class CountingIntegrator final : public ForwardingIntegrator {
  public:
-  CountingIntegrator(Integrator& inner, std::ostream& warn) : inner_(inner), warn_(warn) {}
-  std::string_view name() const override { return inner_.name(); }
-  Status init(const Model& model, State& s) override { return inner_.init(model, s); }
-  std::string init_note() const override { return inner_.init_note(); }
-  void set_cancel(CancelCheck check) override { inner_.set_cancel(std::move(check)); }
+  CountingIntegrator(Integrator& inner, std::ostream& warn) : ForwardingIntegrator(inner), warn_(warn) {}
   StepResult step(State& s, double dt) override {
-    StepResult r = inner_.step(s, dt);
+    StepResult r = inner().step(s, dt);
     if (r.status == Status::Ok) {
       ++steps;
       if (!r.note.empty() && warned_.size() < 20 && warned_.insert(r.note).second)
@@ -156,25 +152,9 @@ class CountingIntegrator final : public Integrator {
     }
     return r;
   }
-  ParamSet describe() const override { return inner_.describe(); }
-  double stable_step() const override { return inner_.stable_step(); }
-  IntegratorState save_state() const override { return inner_.save_state(); }
-  void load_state(const IntegratorState& saved) override { inner_.load_state(saved); }
-  bool step_works(const State& before, const State& after, StepWorks& w) const override {
-    return inner_.step_works(before, after, w);
-  }
-  bool has_local_error() const override { return inner_.has_local_error(); }
-  void local_error(const State& before, const State& after, LocalError& e) const override {
-    inner_.local_error(before, after, e);
-  }
-  void want_energy_parts(bool on) override { inner_.want_energy_parts(on); }
-  const EnergyParts* step_energy_parts(double t) const override { return inner_.step_energy_parts(t); }
-  bool step_energy_parts_whole() const override { return inner_.step_energy_parts_whole(); }
-  bool step_is_one_solve() const override { return inner_.step_is_one_solve(); }
   long steps = 0;  ///< Ok steps (with --adaptive, also those the error test then rejects)
 
  private:
-  Integrator& inner_;
   std::ostream& warn_;
   std::set<std::string> warned_;
 };

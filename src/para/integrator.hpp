@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "para/model.hpp"
@@ -152,6 +153,42 @@ class Integrator {
     (void)before, (void)after;
     e.order = 0;
   }
+};
+
+/// An integrator that forwards every call to another: the base of wrappers that observe or adjust
+/// steps (the command line's step counter, tests' recorders). A wrapper overrides what it changes;
+/// everything else, including what a scheme offers the run loop (its energy parts, its local
+/// error, whether a step is one solve), stays the inner scheme's. A virtual added to Integrator is
+/// forwarded here once, not in each wrapper.
+class ForwardingIntegrator : public Integrator {
+ public:
+  explicit ForwardingIntegrator(Integrator& inner) : inner_(inner) {}
+  std::string_view name() const override { return inner_.name(); }
+  Status init(const Model& model, State& s) override { return inner_.init(model, s); }
+  std::string init_note() const override { return inner_.init_note(); }
+  void set_cancel(CancelCheck check) override { inner_.set_cancel(std::move(check)); }
+  StepResult step(State& s, double dt) override { return inner_.step(s, dt); }
+  ParamSet describe() const override { return inner_.describe(); }
+  double stable_step() const override { return inner_.stable_step(); }
+  IntegratorState save_state() const override { return inner_.save_state(); }
+  void load_state(const IntegratorState& saved) override { inner_.load_state(saved); }
+  bool step_works(const State& before, const State& after, StepWorks& w) const override {
+    return inner_.step_works(before, after, w);
+  }
+  void want_energy_parts(bool on) override { inner_.want_energy_parts(on); }
+  const EnergyParts* step_energy_parts(double t) const override { return inner_.step_energy_parts(t); }
+  bool step_energy_parts_whole() const override { return inner_.step_energy_parts_whole(); }
+  bool has_local_error() const override { return inner_.has_local_error(); }
+  bool step_is_one_solve() const override { return inner_.step_is_one_solve(); }
+  void local_error(const State& before, const State& after, LocalError& e) const override {
+    inner_.local_error(before, after, e);
+  }
+
+ protected:
+  Integrator& inner() const { return inner_; }
+
+ private:
+  Integrator& inner_;
 };
 
 /// The entry `name` of `saved` with `size` values; throws InputError naming the integrator and the
