@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 
+#include "paired_cubics.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
 #include "sundials/kinsol_solver.hpp"
@@ -77,6 +78,15 @@ TEST(Kinsol, FindsTheKnownRootLikeTheInHouseNewton) {
   const SolveReport again = kin.solve(sys, xk);
   EXPECT_EQ(again.status, Status::Ok);
   EXPECT_LE(again.iterations, 1);
+}
+
+TEST(Kinsol, RebindsWhenItsSystemsPatternObjectIsAssignedAnotherStructure) {
+  // KINSOL copies the structure into its own sparse matrix when it binds: a pattern object that
+  // keeps its address and buffers but is assigned another structure must be bound again (its
+  // identity tells), or the recoupled system would be solved with the old structure's Jacobian.
+  KinsolSolver kin({.residual_tol = 1e-12});
+  const SolveReport r = test::solve_before_and_after_recoupling(kin, 1e-10);
+  EXPECT_LE(r.iterations, 12);  // Newton's rate on the right Jacobian, not a crawl on a wrong one
 }
 
 TEST(Kinsol, RecoverableEvaluationIsRecoverable) {

@@ -132,7 +132,10 @@ class RecordingIntegrator final : public ForwardingIntegrator {
 class SpyIntegrator final : public Integrator {
  public:
   std::string_view name() const override { return count("name"), "spy"; }
-  Status init(const Model&, State&) override { return count("init"), Status::Recoverable; }
+  Status init(const Model& m, State& s) override {
+    count(m.n_dofs() == 1 && s.t == 0.25 ? "init" : "init?");
+    return Status::Recoverable;
+  }
   std::string init_note() const override { return count("init_note"), "spy note"; }
   void set_cancel(CancelCheck check) override { count(check && check() ? "set_cancel" : "set_cancel?"); }
   StepResult step(State&, double dt) override {
@@ -145,19 +148,19 @@ class SpyIntegrator final : public Integrator {
   double stable_step() const override { return count("stable_step"), 0.125; }
   IntegratorState save_state() const override { return count("save_state"), IntegratorState{{"k", {7}}}; }
   void load_state(const IntegratorState& saved) override { count(saved.count("k") ? "load_state" : "?"); }
-  bool step_works(const State&, const State&, StepWorks& w) const override {
+  bool step_works(const State& before, const State& after, StepWorks& w) const override {
     w.ext = 3;
-    return count("step_works"), true;
+    return count(before.t < after.t ? "step_works" : "step_works?"), true;
   }
-  void want_energy_parts(bool on) override { count(on ? "want_energy_parts" : "?"); }
+  void want_energy_parts(bool on) override { count(on ? "want_energy_parts" : "want_energy_parts(false)"); }
   const EnergyParts* step_energy_parts(double t) const override {
     return count("step_energy_parts"), t == 2 ? &parts_ : nullptr;
   }
   bool step_energy_parts_whole() const override { return count("step_energy_parts_whole"), true; }
   bool has_local_error() const override { return count("has_local_error"), true; }
   bool step_is_one_solve() const override { return count("step_is_one_solve"), true; }
-  void local_error(const State&, const State&, LocalError& e) const override {
-    count("local_error");
+  void local_error(const State& before, const State& after, LocalError& e) const override {
+    count(before.t < after.t ? "local_error" : "local_error?");
     e.order = 5;
   }
   mutable std::map<std::string, int> calls;
@@ -172,7 +175,9 @@ TEST(ForwardingIntegrator, ForwardsEveryCallToTheInnerScheme) {
   ForwardingIntegrator fwd(spy);
   const MatX one = MatX::Ones(1, 1);
   const LinearModel model(one, MatX(), one);
-  State s = start(), t = start();
+  State s = start(), t = start();  // before and after: told apart by their times
+  s.t = 0.25;
+  t.t = 0.5;
   EXPECT_EQ(fwd.name(), "spy");
   EXPECT_EQ(fwd.init(model, s), Status::Recoverable);
   EXPECT_EQ(fwd.init_note(), "spy note");
@@ -186,6 +191,7 @@ TEST(ForwardingIntegrator, ForwardsEveryCallToTheInnerScheme) {
   EXPECT_TRUE(fwd.step_works(s, t, w));
   EXPECT_EQ(w.ext, 3);
   fwd.want_energy_parts(true);
+  fwd.want_energy_parts(false);
   EXPECT_NE(fwd.step_energy_parts(2), nullptr);
   EXPECT_EQ(fwd.step_energy_parts(1), nullptr);
   EXPECT_TRUE(fwd.step_energy_parts_whole());
@@ -205,6 +211,7 @@ TEST(ForwardingIntegrator, ForwardsEveryCallToTheInnerScheme) {
                                             {"load_state", 1},
                                             {"step_works", 1},
                                             {"want_energy_parts", 1},
+                                            {"want_energy_parts(false)", 1},
                                             {"step_energy_parts", 2},
                                             {"step_energy_parts_whole", 1},
                                             {"has_local_error", 1},

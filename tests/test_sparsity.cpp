@@ -44,11 +44,23 @@ TEST(Sparsity, AnIdentityTravelsWithTheStructureAndEachBuiltPatternHasItsOwn) {
   copy = other;
   EXPECT_EQ(copy.identity(), other.identity());
   EXPECT_EQ(copy, other);
-  SparsityPattern moved_from = other;  // a move takes the identity along and leaves the empty pattern
+  // A move (construction or assignment) takes the identity along; the source is left with no
+  // structure under an identity no other pattern has.
+  SparsityPattern moved_from = other;
   const SparsityPattern moved_to = std::move(moved_from);
   EXPECT_EQ(moved_to.identity(), other.identity());
-  EXPECT_EQ(moved_from, SparsityPattern());  // NOLINT(bugprone-use-after-move): what a move leaves
-  EXPECT_EQ(moved_from.identity(), SparsityPattern().identity());
+  EXPECT_EQ(moved_to, other);
+  EXPECT_EQ(moved_from.n(), 0);  // NOLINT(bugprone-use-after-move): what a move leaves
+  EXPECT_EQ(moved_from.nnz(), 0);
+  for (const auto id : {a.identity(), same.identity(), other.identity(), SparsityPattern().identity()})
+    EXPECT_NE(moved_from.identity(), id);
+  SparsityPattern assigned = a, source = other;
+  assigned = std::move(source);
+  EXPECT_EQ(assigned.identity(), other.identity());
+  EXPECT_EQ(assigned, other);
+  EXPECT_EQ(source.nnz(), 0);  // NOLINT(bugprone-use-after-move)
+  EXPECT_NE(source.identity(), other.identity());
+
   PatternMatrix M(a);
   const SparsityPattern nonzeros = SparsityPattern::nonzeros_of(M);
   EXPECT_NE(nonzeros.identity(), a.identity());

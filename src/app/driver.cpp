@@ -137,9 +137,9 @@ std::string fmt(const char* f, ...) {
   return buf;
 }
 
-/// Forwards to an integrator and counts the accepted steps (for the progress line).
-/// Counts accepted steps and prints the warnings an integrator attaches to accepted steps
-/// (StepResult::note on an Ok step, e.g. central difference above Δt_crit), each text once.
+/// Forwards to an integrator, counts the accepted steps (for the progress line) and prints the
+/// warnings an integrator attaches to accepted steps (StepResult::note on an Ok step, e.g.
+/// central difference above Δt_crit), each text once.
 class CountingIntegrator final : public ForwardingIntegrator {
  public:
   CountingIntegrator(Integrator& inner, std::ostream& warn) : ForwardingIntegrator(inner), warn_(warn) {}

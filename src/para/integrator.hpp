@@ -89,7 +89,8 @@ struct StepResult {
 /// (scalars as arrays of one), written and read back bit for bit (docs/run-file.md, /checkpoint).
 using IntegratorState = std::map<std::string, std::vector<double>, std::less<>>;
 
-/// Advances a State of a Model.
+/// Advances a State of a Model. A virtual added here is forwarded in ForwardingIntegrator (and
+/// checked by the SpyIntegrator test of tests/test_run_loop.cpp).
 class Integrator {
  public:
   virtual ~Integrator() = default;
@@ -163,6 +164,9 @@ class Integrator {
 class ForwardingIntegrator : public Integrator {
  public:
   explicit ForwardingIntegrator(Integrator& inner) : inner_(inner) {}
+  /// Not copyable: a copy would forward to the original's inner scheme, not wrap the original.
+  ForwardingIntegrator(const ForwardingIntegrator&) = delete;
+  ForwardingIntegrator& operator=(const ForwardingIntegrator&) = delete;
   std::string_view name() const override { return inner_.name(); }
   Status init(const Model& model, State& s) override { return inner_.init(model, s); }
   std::string init_note() const override { return inner_.init_note(); }

@@ -6,13 +6,11 @@
 
 namespace para {
 
-namespace {
 /// The next SparsityPattern::identity(): 1, 2, … (0 is the default-constructed empty pattern).
-std::uint64_t new_identity() {
+std::uint64_t SparsityPattern::new_identity() noexcept {
   static std::atomic<std::uint64_t> next{1};
   return next.fetch_add(1, std::memory_order_relaxed);
 }
-}  // namespace
 
 SparsityPattern SparsityPattern::from_elements(int n_dofs, const std::vector<ElementDofs>& element_dofs) {
   // Collect the (row) lists per column, then sort and unique: done once at set-up.

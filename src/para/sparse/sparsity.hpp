@@ -22,14 +22,20 @@ class SparsityPattern {
   SparsityPattern() = default;
   SparsityPattern(const SparsityPattern&) = default;
   SparsityPattern& operator=(const SparsityPattern&) = default;
-  /// A move leaves the source the empty default pattern (identity 0), not a structure that lost
-  /// its arrays but kept its identity.
-  SparsityPattern(SparsityPattern&& o) noexcept { swap(o); }
+  /// A move takes the structure and its identity along; the source is left with no structure
+  /// (n = 0, no arrays: fit only to be assigned or destroyed) under an identity of its own, so
+  /// that equal identities still mean equal structures. No allocation.
+  SparsityPattern(SparsityPattern&& o) noexcept
+      : n_(o.n_), col_ptr_(std::move(o.col_ptr_)), row_idx_(std::move(o.row_idx_)), identity_(o.identity_) {
+    o.left_behind();
+  }
   SparsityPattern& operator=(SparsityPattern&& o) noexcept {
     if (this != &o) {
-      SparsityPattern empty;
-      swap(empty);
-      swap(o);
+      n_ = o.n_;
+      col_ptr_ = std::move(o.col_ptr_);
+      row_idx_ = std::move(o.row_idx_);
+      identity_ = o.identity_;
+      o.left_behind();
     }
     return *this;
   }
@@ -57,12 +63,14 @@ class SparsityPattern {
   std::uint64_t identity() const { return identity_; }
 
  private:
-  void swap(SparsityPattern& o) noexcept {
-    std::swap(n_, o.n_);
-    col_ptr_.swap(o.col_ptr_);
-    row_idx_.swap(o.row_idx_);
-    std::swap(identity_, o.identity_);
+  /// The state a move leaves: no structure, a new identity.
+  void left_behind() noexcept {
+    n_ = 0;
+    col_ptr_.clear();
+    row_idx_.clear();
+    identity_ = new_identity();
   }
+  static std::uint64_t new_identity() noexcept;
   int n_ = 0;
   std::vector<int> col_ptr_{0};
   std::vector<int> row_idx_;
