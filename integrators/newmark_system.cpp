@@ -100,16 +100,11 @@ Status NewmarkSystem::eval(const Vec& x, Vec& g) {
   if (scale_pending_ && !(x == x0_)) prepare_scales();  // the scale is g(x₀)'s, wherever the solver starts
   levels(x);
   const bool fill = want_parts_ && c_.alpha_f == 0 && model_->residual_fills_energy();
-  if (!fill) {
-    const Status st = model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
-    if (scale_pending_) set_force_scale(st, g);
-    return st;
-  }
   parts_filled_ = false;
-  const Status st = model_->residual_with_energy(t_eval_, u_al_, v_al_, a_al_, g, parts_);
-  if (st == Status::Ok) {
+  const Status st = fill ? model_->residual_with_energy(t_eval_, u_al_, v_al_, a_al_, g, parts_)
+                         : model_->residual(t_eval_, u_al_, v_al_, a_al_, g);
+  if (fill && st == Status::Ok) {
     parts_x_ = x;
-    parts_v_ = v_al_;
     parts_filled_ = true;
   }
   if (scale_pending_) set_force_scale(st, g);
@@ -143,7 +138,6 @@ void NewmarkSystem::finish(const Vec& x, State& s) {
   s.t = s.t + h_;
   // The parts were filled at (t_eval_, u_al_ = x): the new state's own if x is the accepted one.
   parts_valid_ = parts_filled_ && t_eval_ == s.t && parts_x_ == x;
-  parts_whole_ = parts_valid_ && parts_v_ == s.v;
   parts_t_ = s.t;
 }
 

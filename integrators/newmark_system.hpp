@@ -101,10 +101,11 @@ class NewmarkSystem final : public NonlinearSystem {
     return parts_valid_ && t == parts_t_ ? &parts_ : nullptr;
   }
   /// Drops them (a step that fails before begin_step() offers none either).
-  void forget_energy_parts() { parts_filled_ = parts_valid_ = parts_whole_ = false; }
-  /// Whether those parts were evaluated at the new state's v too (v(x) = v_{n+1}: Newmark's
-  /// residual is at the end state itself), so their velocity parts are the state's.
-  bool step_energy_parts_whole() const { return parts_whole_; }
+  void forget_energy_parts() { parts_filled_ = parts_valid_ = false; }
+  /// Whether those parts were evaluated at the new state's v too: whenever they are offered, as
+  /// levels() and finish() compute v(x) = ṽ + γh a(x) by the same expression (α_f = 0 leaves v
+  /// unblended), so their velocity parts are the state's.
+  bool step_energy_parts_whole() const { return parts_valid_; }
 
   const SparsityPattern& pattern() const override { return model_->pattern(); }
   Status eval(const Vec& x, Vec& g) override;
@@ -151,11 +152,10 @@ class NewmarkSystem final : public NonlinearSystem {
   Vec u_tilde_, v_tilde_;       ///< predictors
   Vec u_al_, v_al_, a_al_;      ///< the α-levels at which r is evaluated
   bool want_parts_ = false;
-  EnergyParts parts_;      ///< configuration energy parts of the last eval() that filled them, at parts_x_
-  Vec parts_x_, parts_v_;  ///< x and the velocity v_α at which parts_ were filled
-  bool parts_filled_ = false;  ///< parts_, parts_x_ and parts_v_ belong to this step
+  EnergyParts parts_;  ///< configuration energy parts of the last eval() that filled them, at parts_x_
+  Vec parts_x_;        ///< the x at which parts_ were filled
+  bool parts_filled_ = false;  ///< parts_ and parts_x_ belong to this step's last evaluation
   bool parts_valid_ = false;   ///< the last accepted x is parts_x_ (at time parts_t_)
-  bool parts_whole_ = false;   ///< ... and its v is parts_v_
   double parts_t_ = 0;         ///< the time of the state they were accepted for
 };
 

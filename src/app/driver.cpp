@@ -916,11 +916,10 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
     c.grow_max_iters = *cl.grow_max_iters;
   } else if (restart) {
     const auto it = restart->recorded.find("run.grow_max_iters");
-    const std::optional<long long> n = it == restart->recorded.end() ? 0 : parse_decimal_integer(it->second);
-    if (!n || *n < 0 || *n > 1000000000)
-      throw InputError("--restart " + excerpt(restart->from) + ": run.grow_max_iters '" +
-                       excerpt(it->second) + "' is not a count");
-    c.grow_max_iters = static_cast<int>(*n);
+    c.grow_max_iters =
+        it == restart->recorded.end()
+            ? 0
+            : parse_count("--restart " + excerpt(restart->from) + ": run.grow_max_iters", it->second);
   } else {
     c.grow_max_iters = integ->step_is_one_solve() ? su.span.grow_max_iters : 0;
   }

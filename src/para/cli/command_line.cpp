@@ -31,14 +31,6 @@ double parse_nonnegative(const std::string& opt, const std::string& text) {
   return x;
 }
 
-int parse_count(const std::string& opt, const std::string& text) {
-  const std::optional<long long> v = parse_decimal_integer(text);
-  if (!v) throw InputError(opt + ": '" + excerpt(text) + "' is not an integer");
-  if (*v < 0 || *v > 1000000000)
-    throw InputError(opt + ": " + excerpt(text) + " is out of range (expected 0 .. 1e9)");
-  return static_cast<int>(*v);
-}
-
 bool is_flag(const std::string& k) {
   return k == "quiet" || k == "help" || k == "steady" || k == "smoke" || k == "force" ||
          k == "no_stability_check" || k == "static" || k == "version" || k == "adaptive";
@@ -494,5 +486,13 @@ CommandLine parse(const std::vector<std::string>& args, const RunConfig* given_c
 }
 
 }  // namespace
+
+int parse_count(const std::string& opt, const std::string& text) {
+  const std::optional<long long> v = parse_decimal_integer(text);
+  if (!v) throw InputError(opt + ": '" + excerpt(text) + "' is not an integer");
+  if (*v < 0 || *v > 1000000000)
+    throw InputError(opt + ": " + excerpt(text) + " is out of range (expected 0 .. 1e9)");
+  return static_cast<int>(*v);
+}
 
 }  // namespace para

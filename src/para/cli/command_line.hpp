@@ -96,6 +96,10 @@ std::vector<std::string> without_options(const std::vector<std::string>& args,
 /// The usage line and the run options, for --help.
 std::string command_line_usage();
 
+/// A count 0 … 10⁹ in decimal; InputError naming `what` (an option, or a recorded setting and its
+/// file) if the text is no integer or out of that range.
+int parse_count(const std::string& what, const std::string& text);
+
 /// Parses `args` (without the program name). `--key=VALUE` equals `--key VALUE`; '-' and '_'
 /// are the same in option names. Throws InputError naming the option on a missing, unparsable
 /// or out-of-range value, an option given twice, or both --problem and --scene.
