@@ -175,6 +175,43 @@ TEST(KluSolver, RefactorKeepsTheAnalysisAndStaysAccurate) {
   EXPECT_EQ(klu.pivot_recoveries(), 0);
 }
 
+/// Rows of A scaled by 10^(span·(2i/n − 1)) (defined with the iterative solvers' tests below).
+PatternMatrix row_scaled(const PatternMatrix& A, double span);
+
+TEST(KluSolver, RowsSpanningTwelveDecadesSolveToRoundOffWithRowScaling) {
+  // Rows spanning 10^±6 (a scene's heavy payload row beside light fabric rows spans ~10^5): with
+  // KLU's row scaling (sums or maxima; maxima is the default) the threshold pivoting compares
+  // like with like, and every row is satisfied to round-off on the first factor and on a
+  // refactor. (Without scaling, scale = 0, the same systems left componentwise backward errors
+  // of 1e-10 and took a second full factorization: docs/performance.md §2.)
+  const RandomPattern rp(150, 200, 23);
+  PatternMatrix A0(rp.pattern);
+  EXPECT_EQ(KluSolver::Options{}.scale, 2);
+  for (int scale : {1, 2}) {
+    KluSolver klu({.scale = scale});
+    ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+    for (unsigned round = 0; round < 2; ++round) {
+      fill_nonsymmetric(A0, 500 + round, 1.2, /*signed_diagonal=*/true);
+      const PatternMatrix A = row_scaled(A0, 6.0);
+      const Vec b = random_vector(rp.pattern.n(), 600 + round);
+      ASSERT_EQ(klu.factor(A), Status::Ok) << klu.last_error();
+      Vec x;
+      ASSERT_EQ(klu.solve(b, x), Status::Ok);
+      // Componentwise backward error max_i |A x − b|_i / (|A| |x| + |b|)_i: every row, small or
+      // large (the normwise one would only see the largest rows).
+      const MatX d = A.to_dense();
+      const Vec row_bound = d.cwiseAbs() * x.cwiseAbs() + b.cwiseAbs();
+      EXPECT_LT((d * x - b).cwiseAbs().cwiseQuotient(row_bound).maxCoeff(), 1e-14)
+          << "scale " << scale << ", round " << round;
+      // Row scaling leaves the solution's conditioning (that of A0, diagonally dominant) alone.
+      EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12) << "scale " << scale << ", round " << round;
+    }
+    EXPECT_EQ(klu.stats().full_factorizations, 1) << "scale " << scale;
+  }
+  EXPECT_THROW(KluSolver({.scale = 3}), InputError);
+  EXPECT_THROW(KluSolver({.scale = -1}), InputError);
+}
+
 /// A1: diagonally dominant (KLU pivots on the diagonal). A2 = A1 with the two rows of every node
 /// swapped and the in-node coupling made tiny: as well conditioned as A1 (same singular values up
 /// to the tiny coupling), but the old diagonal pivots are now ~1e-12 of their column.

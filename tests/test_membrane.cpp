@@ -7,6 +7,8 @@
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"
 #include "para/fe/jacobian_check.hpp"
+#include "para/fe/material.hpp"
+#include "para/fe/membrane.hpp"
 #include "scenes.hpp"
 
 namespace para {
@@ -565,6 +567,64 @@ TEST(Cable, ABarCarriesCompressionWithItsExactTangent) {
   v << 0.3, -1.2, 0.7, -0.4, 0.9, 1.1;
   expect_damped_cable_ok(x1, x2, v, EA, 1.02 * l, 1e-3, true, "bar, compressed", false);
   expect_damped_cable_ok(x1, x2, CableVec(-v), EA, 1.02 * l, 1e-3, true, "bar, compressed, reversed", false);
+}
+
+/// One element, reference corners Y in a tilted plane, deformed by F plus a random displacement of
+/// `jitter` (out of plane too): K == Kᵀ bit for bit (the upper triangle is computed and mirrored,
+/// docs/performance.md §4) and K = ∂R/∂x against central differences.
+template <int NN>
+void expect_element_tangent_symmetric_and_exact(const MembraneMaterial& law, const Mat3& F, double jitter,
+                                                unsigned seed, const char* what) {
+  std::array<Vec3, NN> Y;
+  if constexpr (NN == 4)
+    Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.32, 0.25, -0.02), Vec3(-0.01, 0.27, 0.0)};
+  else
+    Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.05, 0.26, -0.02)};
+  const auto g = MembraneGeometry<NN>::make(Y, what);
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> nd;
+  std::array<Vec3, NN> x;
+  for (int a = 0; a < NN; ++a) x[a] = F * Y[a] + jitter * Vec3(nd(gen), nd(gen), nd(gen));
+  MembraneVec<NN> R, Rp, Rm;
+  MembraneMat<NN> K, K_fd;
+  membrane_internal<NN>(g, law, x, R, &K);
+  EXPECT_TRUE(K == K.transpose()) << what;
+  const double h = 1e-7;
+  for (int j = 0; j < 3 * NN; ++j) {
+    std::array<Vec3, NN> xp = x, xm = x;
+    xp[j / 3][j % 3] += h;
+    xm[j / 3][j % 3] -= h;
+    membrane_internal<NN>(g, law, xp, Rp, nullptr);
+    membrane_internal<NN>(g, law, xm, Rm, nullptr);
+    K_fd.col(j) = (Rp - Rm) / (2 * h);
+  }
+  EXPECT_LE((K - K_fd).cwiseAbs().maxCoeff(), 1e-6 * K.cwiseAbs().maxCoeff()) << what << "\n" << K - K_fd;
+}
+
+TEST(Membrane, ElementTangentIsExactlySymmetricAndIsTheDerivativeOfTheForce) {
+  // Stretched (taut), sheared with lateral compression (SVK compressed; tension field wrinkled)
+  // and shrunk (slack), each with a random out-of-plane jitter: the material part Bᵀ D B needs a
+  // symmetric D, the geometric part is symmetric by construction.
+  const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
+  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH);
+  Mat3 taut = Mat3::Identity(), wrinkled = Mat3::Identity(), slack = 0.98 * Mat3::Identity();
+  taut(0, 0) = 1.02, taut(1, 1) = 1.01, taut(0, 1) = 0.004;
+  wrinkled(0, 0) = 1.02, wrinkled(1, 1) = 0.97, wrinkled(0, 1) = 0.01;
+  unsigned seed = 1;
+  for (const MembraneMaterial* law :
+       {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf)})
+    for (const Mat3& F : {taut, wrinkled, slack}) {
+      expect_element_tangent_symmetric_and_exact<4>(*law, F, 1e-3, ++seed, "quad4");
+      expect_element_tangent_symmetric_and_exact<3>(*law, F, 1e-3, ++seed, "tri3");
+      // D itself: symmetric to round-off (its mirror image is what the element assumes).
+      const Mat2 Ac = Mat2::Identity();
+      const Vec3 e(0.5 * (F.col(0).squaredNorm() - 1), 0.5 * (F.col(1).squaredNorm() - 1),
+                   F.col(0).dot(F.col(1)));
+      Vec3 n;
+      Mat3 D;
+      law->evaluate(Ac, e, n, D);
+      EXPECT_LE((D - D.transpose()).cwiseAbs().maxCoeff(), 1e-12 * D.cwiseAbs().maxCoeff()) << law->name();
+    }
 }
 
 }  // namespace

@@ -89,12 +89,10 @@ void strain_variation(const Dh& dH, const Vec3& a1, const Vec3& a2, Eigen::Matri
   }
 }
 
-/// K += w (L R) for L = Bᵀ D (3NN × 3) and R = B (3 × 3NN). The quadrilateral's 12 × 3 · 3 × 12
-/// product is coefficient-based (GEMM's packing costs more than its 432 multiply–adds): it runs the
-/// rows in SIMD packets with the same sequential multiply–adds as GEMM's kernel, so the sums are
-/// the same bit for bit in the portable build (SSE2, no FMA; with -march=native GEMM fuses the
-/// scaling by w and the two may round differently). The triangle keeps GEMM: of its 9 rows the
-/// last is outside the packets and summed as p₀ + (p₁ + p₂), which moved its runs at round-off.
+/// K += w (L R) for L (3NN × 3) and R (3 × 3NN): the tangents that are not symmetric (the
+/// Kelvin–Voigt law's, the discrete gradient's B_mᵀ dn B_b). The quadrilateral's 12 × 3 · 3 × 12
+/// product is coefficient-based (GEMM's packing costs more than its 432 multiply–adds); the
+/// triangle's is GEMM.
 template <int NN>
 void add_scaled_product(const Eigen::Matrix<double, 3 * NN, 3>& L, const Eigen::Matrix<double, 3, 3 * NN>& R,
                         double w, MembraneMat<NN>& K) {
@@ -104,11 +102,39 @@ void add_scaled_product(const Eigen::Matrix<double, 3 * NN, 3>& L, const Eigen::
     K.noalias() += w * (L * R);
 }
 
+/// The upper triangle of K += w Bᵀ D B for a symmetric D (BtD = Bᵀ D): 78 of the 144 (quad4) or
+/// 45 of the 81 (tri3) coefficients, each the same 3-term sum as the full product's; the lower
+/// triangle is mirrored once per element (mirror_upper). Every law's D is symmetric (the Hessian
+/// of its energy; tested), so the tangent is exactly symmetric instead of up to round-off.
+template <int NN>
+void add_symmetric_product(const Eigen::Matrix<double, 3 * NN, 3>& BtD,
+                           const Eigen::Matrix<double, 3, 3 * NN>& B, double w, MembraneMat<NN>& K) {
+  K.template triangularView<Eigen::Upper>() += w * BtD.lazyProduct(B);
+}
+
+/// K's strictly lower triangle from its upper one.
+template <int NN>
+void mirror_upper(MembraneMat<NN>& K) {
+  for (int j = 0; j < 3 * NN; ++j)
+    for (int i = j + 1; i < 3 * NN; ++i) K(i, j) = K(j, i);
+}
+
 /// K_NM += w n^αβ H_N,α H_M,β I₃: the geometric stiffness of the stress resultant n.
 template <int NN, typename Dh>
 void add_geometric_stiffness(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K) {
   for (int N = 0; N < NN; ++N)
     for (int M = 0; M < NN; ++M) {
+      const double s = n[0] * dH(N, 0) * dH(M, 0) + n[1] * dH(N, 1) * dH(M, 1) +
+                       n[2] * (dH(N, 0) * dH(M, 1) + dH(N, 1) * dH(M, 0));
+      K.template block<3, 3>(3 * N, 3 * M).diagonal().array() += w * s;
+    }
+}
+
+/// add_geometric_stiffness on the blocks N ≤ M only (the upper triangle with add_symmetric_product).
+template <int NN, typename Dh>
+void add_geometric_stiffness_upper(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K) {
+  for (int N = 0; N < NN; ++N)
+    for (int M = N; M < NN; ++M) {
       const double s = n[0] * dH(N, 0) * dH(M, 0) + n[1] * dH(N, 1) * dH(M, 1) +
                        n[2] * (dH(N, 0) * dH(M, 1) + dH(N, 1) * dH(M, 0));
       K.template block<3, 3>(3 * N, 3 * M).diagonal().array() += w * s;
@@ -133,10 +159,11 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
     R.noalias() += p.w_sqrtA * (B.transpose() * n);
     if (K) {
       const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
-      add_scaled_product<NN>(BtD, B, p.w_sqrtA, *K);
-      add_geometric_stiffness<NN>(p.dH, n, p.w_sqrtA, *K);
+      add_symmetric_product<NN>(BtD, B, p.w_sqrtA, *K);
+      add_geometric_stiffness_upper<NN>(p.dH, n, p.w_sqrtA, *K);
     }
   }
+  if (K) mirror_upper<NN>(*K);
   return energy;
 }
 

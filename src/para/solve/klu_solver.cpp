@@ -40,8 +40,12 @@ double KluSolver::Options::default_rgrowth_tol() {
 KluSolver::KluSolver() : KluSolver(Options{}) {}
 
 KluSolver::KluSolver(Options o) : opt_(o), klu_(std::make_unique<Klu>()) {
+  if (opt_.scale < 0 || opt_.scale > 2)
+    throw InputError("KluSolver: scale = " + std::to_string(opt_.scale) +
+                     " is not 0 (none), 1 (row sums) or 2 (row maxima)");
   klu_->common.tol = opt_.pivot_tol;
   klu_->common.ordering = opt_.ordering;
+  klu_->common.scale = opt_.scale;
   klu_->common.halt_if_singular = 1;  // KLU's default; stated because the singular path relies on it
 }
 

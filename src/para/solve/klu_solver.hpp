@@ -48,6 +48,11 @@ class KluSolver final : public LinearSolver {
     /// Fill-reducing ordering of each BTF block: 0 = AMD on A + Aᵀ (KLU's default, suited to the
     /// structurally symmetric structural Jacobians), 1 = COLAMD (SUNDIALS' default).
     int ordering = 0;
+    /// KLU's row scaling R: 0 none, 1 row sums, 2 row maxima (KLU's default). Without it the
+    /// threshold pivoting compares unscaled rows: on the ring-slot's Jacobian a refactor is 11 %
+    /// faster and its run the same to 10 digits, but on rows spanning 10^±6 the solve loses four
+    /// digits (docs/performance.md §2), so the default scales.
+    int scale = 2;
     /// false: every factor() is a full klu_factor (for benchmarks and comparisons).
     bool reuse_pivots = true;
 
