@@ -33,6 +33,11 @@ std::vector<ParamSpec> implicit_specs(const std::string& predictor = "accelerati
                         "(drops the follower-pressure load stiffness, Newton iterates on that load); "
                         "iterative (nonsymmetric Krylov with ILU)")
           .alias("linear"),
+      ParamSpec::choice("klu_scaling", {"max", "sum", "none"}, "max",
+                        "row scaling of KLU's factorizations (linear_solver klu, or auto where it takes "
+                        "KLU): by the rows' largest entries (KLU's default), by their sums, or none "
+                        "(a faster refactor; threshold pivoting then compares unscaled rows, so keep it "
+                        "for Jacobians whose rows differ by orders of magnitude; docs/performance.md 2)"),
       ParamSpec::integer(
           "max_iters", d.max_iters, 2, 1000,
           "Newton iteration limit per step (>= 2: with increment_estimate=false the increment test "
@@ -110,6 +115,13 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
   o.lag_gmres_tol = r.real("lag_gmres_tol");
   o.lag_gmres_iters = r.integer("lag_gmres_iters");
   const std::string& ls = r.choice("linear_solver");
+  const std::string& klu_scaling = r.choice("klu_scaling");
+  KluSolver::Options klu;
+  klu.scale = klu_scaling == "none" ? 0 : klu_scaling == "sum" ? 1 : 2;
+  if (klu_scaling != "max" && ls != "klu" && ls != "auto")
+    throw InputError(r.component() + ": klu_scaling = " + klu_scaling +
+                     " applies to linear_solver = klu or auto only (linear_solver = " + ls +
+                     "; a problem's default integrator may set it: give klu_scaling = max)");
   ImplicitParts parts;
   parts.length_floor = r.real("length_floor");
   parts.predictor = NewmarkSystem::predictor_from_name(r.choice("predictor"));
@@ -125,6 +137,11 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
                                                                 o.line_search, r.boolean("modified_newton")});
     if (r.given("increment_estimate"))
       throw InputError(r.component() + ": increment_estimate applies to nonlinear=newton only");
+    if (klu_scaling != "max")
+      throw InputError(r.component() +
+                       ": klu_scaling applies to nonlinear=newton only (KINSOL factors "
+                       "with SUNDIALS' KLU at its default scaling; a problem's default integrator "
+                       "may set it: give klu_scaling = max)");
     if (r.given("rate_test"))
       throw InputError(r.component() + ": rate_test applies to nonlinear=newton only");
     // By value, not by whether given: a run's recorded configuration lists every default.
@@ -148,8 +165,9 @@ ImplicitParts implicit_parts(const ResolvedParams& r) {
     throw InputError(r.component() +
                      ": lag_gmres needs a factorizing linear_solver (its factors precondition "
                      "GMRES); linear_solver = iterative has none");
-  for (const char* k : {"lag_gmres", "lag_gmres_tol", "lag_gmres_iters"}) parts.settings[k] = all.at(k);
-  auto linear = make_linear_solver(ls);
+  for (const char* k : {"lag_gmres", "lag_gmres_tol", "lag_gmres_iters", "klu_scaling"})
+    parts.settings[k] = all.at(k);
+  auto linear = make_linear_solver(ls, klu);
   parts.load_stiffness = !linear->symmetric();
   // The Newton options' combinations are the solver's to check (newton.hpp); named here for the
   // integrator, with the hint that a problem's default may have set the lag options.

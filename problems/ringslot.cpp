@@ -158,13 +158,16 @@ class RingSlot final : public Problem {
   IntegratorChoice default_integrator() const override {
     // Newmark with α (= γ) > ½ (paper Sec. III). After the inflation every step converges in one
     // Newton iteration, whose factorization is most of its cost: the factors of an earlier step
-    // precondition GMRES on the current Jacobian instead (docs/performance.md §3).
+    // precondition GMRES on the current Jacobian instead (docs/performance.md §3). KLU without
+    // row scaling: every row is dominated by its own mass and stiffness, and the refactors that
+    // are most of the inflation's cost run 11 % faster (docs/performance.md §2).
     return {"newmark",
-            {{"gamma", "0.6"}, {"jacobian_lag", "20"}, {"lag_gmres", "true"}},
+            {{"gamma", "0.6"}, {"jacobian_lag", "20"}, {"lag_gmres", "true"}, {"klu_scaling", "none"}},
             "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks; the factors of up to 20 "
             "steps before precondition GMRES on each iteration's Jacobian (lag_gmres: the full run factors "
-            "5 145 times instead of 12 496, 76 s instead of 116 s, its QoIs equal to 10 digits; "
-            "docs/performance.md 3)"};
+            "5 145 times instead of 12 496, 76 s instead of 116 s, its QoIs equal to 10 digits); KLU "
+            "without row scaling (its refactors 11 % faster, the run's QoIs equal to 10 digits; "
+            "docs/performance.md 2, 3)"};
   }
 
   ParamSet describe() const override {

@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "paired_cubics.hpp"
+#include "para/solve/auto_solver.hpp"
+#include "para/solve/klu_solver.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
 #include "sundials/kinsol_solver.hpp"
@@ -210,15 +212,41 @@ TEST(Kinsol, IncrementEstimateIsTheInHouseNewtonsOnly) {
   EXPECT_NO_THROW(integrators().make("newmark", {{"increment_estimate", "true"}}));
 }
 
+/// The InputError a Newmark integrator with parameters p throws, or "no error".
+std::string newmark_error(const ParamSet& p) {
+  try {
+    integrators().make("newmark", p);
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
+TEST(Kinsol, KluScalingIsTheInHouseNewtonsKlusOnly) {
+  const auto message = newmark_error;
+  EXPECT_NE(message({{"nonlinear", "kinsol"}, {"klu_scaling", "none"}})
+                .find("klu_scaling applies to nonlinear=newton"),
+            std::string::npos);
+  EXPECT_NE(
+      message({{"linear_solver", "umfpack"}, {"klu_scaling", "sum"}})
+          .find("klu_scaling = sum applies to linear_solver = klu or auto only (linear_solver = umfpack;"),
+      std::string::npos);
+  EXPECT_NE(message({{"klu_scaling", "rows"}}).find("klu_scaling"), std::string::npos);
+  for (const char* ls : {"klu", "auto"})
+    for (const char* scaling : {"none", "sum", "max"})
+      EXPECT_EQ(message({{"linear_solver", ls}, {"klu_scaling", scaling}}), "no error")
+          << ls << " " << scaling;
+  EXPECT_EQ(message({{"nonlinear", "kinsol"}, {"klu_scaling", "max"}}), "no error");
+  // The setting reaches the KLU that factors: make_linear_solver passes it to KLU and to auto's KLU.
+  const auto klu = make_linear_solver("klu", {.scale = 0});
+  EXPECT_EQ(dynamic_cast<const KluSolver&>(*klu).options().scale, 0);
+  const auto automatic = make_linear_solver("auto", {.scale = 1});
+  EXPECT_EQ(dynamic_cast<const AutoLinearSolver&>(*automatic).options().klu.scale, 1);
+  EXPECT_EQ(dynamic_cast<const KluSolver&>(*make_linear_solver("klu")).options().scale, 2);
+}
+
 TEST(Kinsol, TheJacobianLagIsTheInHouseNewtonsOnlyAndGmresNeedsIt) {
-  auto message = [](const ParamSet& p) {
-    try {
-      integrators().make("newmark", p);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = newmark_error;
   EXPECT_NE(message({{"nonlinear", "kinsol"}, {"jacobian_lag", "5"}}).find("apply to nonlinear=newton only"),
             std::string::npos);
   EXPECT_NE(message({{"lag_gmres", "true"}}).find("lag_gmres needs jacobian_lag > 0"), std::string::npos);

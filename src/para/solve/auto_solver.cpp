@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "para/solve/matrix_checks.hpp"
 
@@ -22,7 +23,10 @@ Status AutoLinearSolver::analyze(const SparsityPattern& p) {
   mumps_.reset();
   // A new solver analyzes p; on failure its error is kept and the solver dropped.
   auto analyzed = [&]<class Solver>(std::unique_ptr<Solver>& solver) {
-    solver = std::make_unique<Solver>();
+    if constexpr (std::is_same_v<Solver, KluSolver>)
+      solver = std::make_unique<KluSolver>(opt_.klu);
+    else
+      solver = std::make_unique<Solver>();
     const Status s = solver->analyze(p);
     if (s != Status::Ok) {
       error_ = solver->last_error();

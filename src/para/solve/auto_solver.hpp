@@ -27,6 +27,7 @@ class AutoLinearSolver final : public LinearSolver {
   struct Options {
     double mumps_flops = 1e7;
     double mumps_density = 60;
+    KluSolver::Options klu{};  ///< the options of the KLU it analyzes with (and factors with, if chosen)
   };
 
   AutoLinearSolver();
@@ -34,6 +35,7 @@ class AutoLinearSolver final : public LinearSolver {
 
   /// "klu" or "mumps" once a pattern is analyzed, "auto" before.
   std::string_view name() const override { return active_ ? active_->name() : "auto"; }
+  const Options& options() const { return opt_; }
   /// klu_analyze, then the choice (MUMPS' analysis too if it is chosen).
   Status analyze(const SparsityPattern& p) override;
   Status factor(const PatternMatrix& A) override;

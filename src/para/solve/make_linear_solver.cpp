@@ -11,9 +11,9 @@
 
 namespace para {
 
-std::unique_ptr<LinearSolver> make_linear_solver(std::string_view name) {
-  if (name == "auto") return std::make_unique<AutoLinearSolver>();
-  if (name == "klu") return std::make_unique<KluSolver>();
+std::unique_ptr<LinearSolver> make_linear_solver(std::string_view name, const KluSolver::Options& klu) {
+  if (name == "auto") return std::make_unique<AutoLinearSolver>(AutoLinearSolver::Options{.klu = klu});
+  if (name == "klu") return std::make_unique<KluSolver>(klu);
   if (name == "umfpack") return std::make_unique<UmfpackSolver>();
   if (name == "mumps") return std::make_unique<MumpsSolver>();
   if (name == "symmetric") return std::make_unique<SymmetricSolver>();
