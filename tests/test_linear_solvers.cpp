@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/IterativeLinearSolvers>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -179,37 +180,52 @@ TEST(KluSolver, RefactorKeepsTheAnalysisAndStaysAccurate) {
 PatternMatrix row_scaled(const PatternMatrix& A, double span);
 
 TEST(KluSolver, RowsSpanningTwelveDecadesSolveToRoundOffWithRowScaling) {
-  // Rows spanning 10^±6 (a scene's heavy payload row beside light fabric rows spans ~10^5): with
-  // KLU's row scaling (sums or maxima; maxima is the default) the threshold pivoting compares
-  // like with like, and every row is satisfied to round-off on the first factor and on a
-  // refactor. (Without scaling, scale = 0, the same systems left componentwise backward errors
-  // of 1e-10 and took a second full factorization: docs/performance.md §2.)
+  // Rows spanning 10^±6, scaled so that the large rows' off-diagonal entries dominate the columns
+  // of the small ones: with KLU's row scaling (sums or maxima; maxima is the default) the
+  // threshold pivoting compares like with like, and every row is satisfied to round-off on the
+  // first factor and on a refactor. Without it (scale = 0) the same systems lose digits.
   const RandomPattern rp(150, 200, 23);
   PatternMatrix A0(rp.pattern);
   EXPECT_EQ(KluSolver::Options{}.scale, 2);
-  for (int scale : {1, 2}) {
+  struct Outcome {
+    double worst_backward = 0, worst_forward = 0;
+    int full_factorizations = 0;
+  };
+  auto solve_rounds = [&](int scale) {
     KluSolver klu({.scale = scale});
-    ASSERT_EQ(klu.analyze(rp.pattern), Status::Ok);
+    Outcome o;
+    EXPECT_EQ(klu.analyze(rp.pattern), Status::Ok);
     for (unsigned round = 0; round < 2; ++round) {
       fill_nonsymmetric(A0, 500 + round, 1.2, /*signed_diagonal=*/true);
       const PatternMatrix A = row_scaled(A0, 6.0);
       const Vec b = random_vector(rp.pattern.n(), 600 + round);
-      ASSERT_EQ(klu.factor(A), Status::Ok) << klu.last_error();
+      EXPECT_EQ(klu.factor(A), Status::Ok) << klu.last_error();
       Vec x;
-      ASSERT_EQ(klu.solve(b, x), Status::Ok);
+      EXPECT_EQ(klu.solve(b, x), Status::Ok);
       // Componentwise backward error max_i |A x − b|_i / (|A| |x| + |b|)_i: every row, small or
       // large (the normwise one would only see the largest rows).
       const MatX d = A.to_dense();
       const Vec row_bound = d.cwiseAbs() * x.cwiseAbs() + b.cwiseAbs();
-      EXPECT_LT((d * x - b).cwiseAbs().cwiseQuotient(row_bound).maxCoeff(), 1e-14)
-          << "scale " << scale << ", round " << round;
-      // Row scaling leaves the solution's conditioning (that of A0, diagonally dominant) alone.
-      EXPECT_LT(max_rel_error(x, dense_solve(A, b)), 1e-12) << "scale " << scale << ", round " << round;
+      o.worst_backward =
+          std::max(o.worst_backward, (d * x - b).cwiseAbs().cwiseQuotient(row_bound).maxCoeff());
+      o.worst_forward = std::max(o.worst_forward, max_rel_error(x, dense_solve(A, b)));
     }
-    EXPECT_EQ(klu.stats().full_factorizations, 1) << "scale " << scale;
+    o.full_factorizations = klu.stats().full_factorizations;
+    return o;
+  };
+  for (int scale : {1, 2}) {
+    const Outcome o = solve_rounds(scale);
+    EXPECT_LT(o.worst_backward, 1e-14) << "scale " << scale;
+    // Row scaling leaves the solution's conditioning (that of A0, diagonally dominant) alone.
+    EXPECT_LT(o.worst_forward, 1e-12) << "scale " << scale;
+    EXPECT_EQ(o.full_factorizations, 1) << "scale " << scale;  // the refactor kept its pivots
   }
+  // The control (and the proof that the option reaches KLU): unscaled, the pivots chosen from the
+  // large rows leave backward errors of ~1e-10 (docs/performance.md §2).
+  EXPECT_GT(solve_rounds(0).worst_backward, 1e-12);
   EXPECT_THROW(KluSolver({.scale = 3}), InputError);
   EXPECT_THROW(KluSolver({.scale = -1}), InputError);
+  EXPECT_THROW(AutoLinearSolver({.klu = {.scale = 3}}), InputError);
 }
 
 /// A1: diagonally dominant (KLU pivots on the diagonal). A2 = A1 with the two rows of every node

@@ -570,11 +570,11 @@ TEST(Cable, ABarCarriesCompressionWithItsExactTangent) {
 }
 
 /// One element, reference corners Y in a tilted plane, deformed by F plus a random displacement of
-/// `jitter` (out of plane too): K == Kᵀ bit for bit (the upper triangle is computed and mirrored,
-/// docs/performance.md §4) and K = ∂R/∂x against central differences.
+/// `jitter` (out of plane too): K = ∂R/∂x against central differences, so the tangent built from
+/// its upper triangle (mirrored, docs/performance.md §4) is the derivative in both triangles.
 template <int NN>
-void expect_element_tangent_symmetric_and_exact(const MembraneMaterial& law, const Mat3& F, double jitter,
-                                                unsigned seed, const char* what) {
+void expect_element_tangent_from_upper_triangle_exact(const MembraneMaterial& law, const Mat3& F,
+                                                      double jitter, unsigned seed, const char* what) {
   std::array<Vec3, NN> Y;
   if constexpr (NN == 4)
     Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.32, 0.25, -0.02), Vec3(-0.01, 0.27, 0.0)};
@@ -588,7 +588,7 @@ void expect_element_tangent_symmetric_and_exact(const MembraneMaterial& law, con
   MembraneVec<NN> R, Rp, Rm;
   MembraneMat<NN> K, K_fd;
   membrane_internal<NN>(g, law, x, R, &K);
-  EXPECT_TRUE(K == K.transpose()) << what;
+  ASSERT_GT(K.cwiseAbs().maxCoeff(), 0.0) << what;
   const double h = 1e-7;
   for (int j = 0; j < 3 * NN; ++j) {
     std::array<Vec3, NN> xp = x, xm = x;
@@ -601,29 +601,33 @@ void expect_element_tangent_symmetric_and_exact(const MembraneMaterial& law, con
   EXPECT_LE((K - K_fd).cwiseAbs().maxCoeff(), 1e-6 * K.cwiseAbs().maxCoeff()) << what << "\n" << K - K_fd;
 }
 
-TEST(Membrane, ElementTangentIsExactlySymmetricAndIsTheDerivativeOfTheForce) {
+TEST(Membrane, ElementTangentFromItsUpperTriangleIsTheDerivativeOfTheForce) {
   // Stretched (taut), sheared with lateral compression (SVK compressed; tension field wrinkled)
   // and shrunk (slack), each with a random out-of-plane jitter: the material part Bᵀ D B needs a
   // symmetric D, the geometric part is symmetric by construction.
   const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
-  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH);
+  // With a residual stiffness the slack state has a tangent too (without it K = 0 there).
+  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH),
+      tf_residual(test::kE, test::kNu, test::kH, 0.1);
   Mat3 taut = Mat3::Identity(), wrinkled = Mat3::Identity(), slack = 0.98 * Mat3::Identity();
   taut(0, 0) = 1.02, taut(1, 1) = 1.01, taut(0, 1) = 0.004;
   wrinkled(0, 0) = 1.02, wrinkled(1, 1) = 0.97, wrinkled(0, 1) = 0.01;
   unsigned seed = 1;
   for (const MembraneMaterial* law :
-       {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf)})
-    for (const Mat3& F : {taut, wrinkled, slack}) {
-      expect_element_tangent_symmetric_and_exact<4>(*law, F, 1e-3, ++seed, "quad4");
-      expect_element_tangent_symmetric_and_exact<3>(*law, F, 1e-3, ++seed, "tri3");
-      // D itself: symmetric to round-off (its mirror image is what the element assumes).
-      const Mat2 Ac = Mat2::Identity();
-      const Vec3 e(0.5 * (F.col(0).squaredNorm() - 1), 0.5 * (F.col(1).squaredNorm() - 1),
-                   F.col(0).dot(F.col(1)));
+       {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf),
+        static_cast<const MembraneMaterial*>(&tf_residual)})
+    for (const Mat3* F : {&taut, &wrinkled, &slack}) {
+      if (law == &tf && F == &slack) continue;  // no stiffness at all: tf_residual covers it
+      expect_element_tangent_from_upper_triangle_exact<4>(*law, *F, 1e-3, ++seed, "quad4");
+      expect_element_tangent_from_upper_triangle_exact<3>(*law, *F, 1e-3, ++seed, "tri3");
+      // D itself, bit for bit: the element mirrors Bᵀ D B's upper triangle.
+      const Vec3 e(0.5 * (F->col(0).squaredNorm() - 1), 0.5 * (F->col(1).squaredNorm() - 1),
+                   F->col(0).dot(F->col(1)));
       Vec3 n;
       Mat3 D;
-      law->evaluate(Ac, e, n, D);
-      EXPECT_LE((D - D.transpose()).cwiseAbs().maxCoeff(), 1e-12 * D.cwiseAbs().maxCoeff()) << law->name();
+      law->evaluate(Mat2::Identity(), e, n, D);
+      EXPECT_GT(D.cwiseAbs().maxCoeff(), 0.0) << law->name();
+      EXPECT_TRUE(D == D.transpose()) << law->name() << "\n" << D;
     }
 }
 

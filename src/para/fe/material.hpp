@@ -16,7 +16,8 @@ class MembraneMaterial {
   virtual std::string_view name() const = 0;
   /// Stress resultant n (N/m), tangent D = dn/de and strain energy per unit reference area
   /// (J/m²) at Green strain e, for the reference contravariant metric A^αβ (n and D must not alias
-  /// A^αβ or e).
+  /// A^αβ or e). D must be symmetric (the Hessian of the energy): the membrane elements compute
+  /// the upper triangle of Bᵀ D B and mirror it.
   virtual double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const = 0;
   /// The law's own state at e, 0 taut, 1 wrinkled, 2 slack, or −1 if it has none (then the
   /// outputs flag the state from the principal stresses).

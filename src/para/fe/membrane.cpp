@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -89,8 +90,9 @@ void strain_variation(const Dh& dH, const Vec3& a1, const Vec3& a2, Eigen::Matri
   }
 }
 
-/// K += w (L R) for L (3NN × 3) and R (3 × 3NN): the tangents that are not symmetric (the
-/// Kelvin–Voigt law's, the discrete gradient's B_mᵀ dn B_b). The quadrilateral's 12 × 3 · 3 × 12
+/// K += w (L R) for L (3NN × 3) and R (3 × 3NN): the full product, for the Kelvin–Voigt element
+/// (its Ku with the rate term and the discrete gradient's B_mᵀ dn B_b are not symmetric; its Kv
+/// is, but shares the loop). The quadrilateral's 12 × 3 · 3 × 12
 /// product is coefficient-based (GEMM's packing costs more than its 432 multiply–adds); the
 /// triangle's is GEMM.
 template <int NN>
@@ -158,6 +160,7 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
     strain_variation<NN>(p.dH, g1, g2, B);
     R.noalias() += p.w_sqrtA * (B.transpose() * n);
     if (K) {
+      assert(D == D.transpose() && "MembraneMaterial::evaluate: D must be symmetric");
       const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
       add_symmetric_product<NN>(BtD, B, p.w_sqrtA, *K);
       add_geometric_stiffness_upper<NN>(p.dH, n, p.w_sqrtA, *K);

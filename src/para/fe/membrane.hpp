@@ -85,8 +85,9 @@ using MembraneVec = Eigen::Matrix<double, 3 * NN, 1>;
 template <int NN>
 using MembraneMat = Eigen::Matrix<double, 3 * NN, 3 * NN>;
 
-/// Internal force R (3NN) and strain energy; adds the tangent into K if K != nullptr (K is
-/// overwritten). x holds the current nodal positions.
+/// Internal force R (3NN) and strain energy; writes the tangent into K if K != nullptr (exactly
+/// symmetric: its upper triangle, mirrored; the law's D must be symmetric). x holds the current
+/// nodal positions.
 template <int NN>
 double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& mat,
                          const std::array<Vec3, NN>& x, MembraneVec<NN>& R, MembraneMat<NN>* K);

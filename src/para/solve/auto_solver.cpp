@@ -15,6 +15,7 @@ AutoLinearSolver::AutoLinearSolver(Options o)
   if (!(opt_.mumps_flops >= 0) || !(opt_.mumps_density >= 0))
     throw InputError("AutoLinearSolver: mumps_flops = " + solver_detail::sci(opt_.mumps_flops) +
                      " and mumps_density = " + solver_detail::sci(opt_.mumps_density) + " must be >= 0");
+  opt_.klu.validate();
 }
 
 Status AutoLinearSolver::analyze(const SparsityPattern& p) {

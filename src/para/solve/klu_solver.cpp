@@ -37,12 +37,16 @@ double KluSolver::Options::default_rgrowth_tol() {
   return std::cbrt(std::numeric_limits<double>::epsilon());
 }
 
+void KluSolver::Options::validate() const {
+  if (scale < 0 || scale > 2)
+    throw InputError("KluSolver: scale = " + std::to_string(scale) +
+                     " is not 0 (none), 1 (row sums) or 2 (row maxima)");
+}
+
 KluSolver::KluSolver() : KluSolver(Options{}) {}
 
 KluSolver::KluSolver(Options o) : opt_(o), klu_(std::make_unique<Klu>()) {
-  if (opt_.scale < 0 || opt_.scale > 2)
-    throw InputError("KluSolver: scale = " + std::to_string(opt_.scale) +
-                     " is not 0 (none), 1 (row sums) or 2 (row maxima)");
+  opt_.validate();
   klu_->common.tol = opt_.pivot_tol;
   klu_->common.ordering = opt_.ordering;
   klu_->common.scale = opt_.scale;

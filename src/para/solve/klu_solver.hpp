@@ -49,9 +49,10 @@ class KluSolver final : public LinearSolver {
     /// structurally symmetric structural Jacobians), 1 = COLAMD (SUNDIALS' default).
     int ordering = 0;
     /// KLU's row scaling R: 0 none, 1 row sums, 2 row maxima (KLU's default). Without it the
-    /// threshold pivoting compares unscaled rows: on the ring-slot's Jacobian a refactor is 11 %
-    /// faster and its run the same to 10 digits, but on rows spanning 10^±6 the solve loses four
-    /// digits (docs/performance.md §2), so the default scales.
+    /// threshold pivoting compares unscaled rows: on the ring-slot's Jacobian (each row dominated
+    /// by its diagonal) a refactor is 11 % faster and its run the same to 10 digits, but where
+    /// large rows' off-diagonals dominate small rows' columns the solve loses digits
+    /// (docs/performance.md §2), so the default scales.
     int scale = 2;
     /// false: every factor() is a full klu_factor (for benchmarks and comparisons).
     bool reuse_pivots = true;
@@ -60,6 +61,8 @@ class KluSolver final : public LinearSolver {
     static double default_rcond_tol();
     /// ε^{1/3} ≈ 6.1e-6.
     static double default_rgrowth_tol();
+    /// Throws InputError naming the option unless scale is 0, 1 or 2.
+    void validate() const;
   };
 
   /// KLU with the default Options.
