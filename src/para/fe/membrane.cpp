@@ -121,22 +121,13 @@ void mirror_upper(MembraneMat<NN>& K) {
     for (int i = j + 1; i < 3 * NN; ++i) K(i, j) = K(j, i);
 }
 
-/// K_NM += w n^αβ H_N,α H_M,β I₃: the geometric stiffness of the stress resultant n.
+/// K_NM += w n^αβ H_N,α H_M,β I₃: the geometric stiffness of the stress resultant n (with
+/// `upper_only`, the blocks N ≤ M only: the upper triangle with add_symmetric_product).
 template <int NN, typename Dh>
-void add_geometric_stiffness(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K) {
+void add_geometric_stiffness(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K,
+                             bool upper_only = false) {
   for (int N = 0; N < NN; ++N)
-    for (int M = 0; M < NN; ++M) {
-      const double s = n[0] * dH(N, 0) * dH(M, 0) + n[1] * dH(N, 1) * dH(M, 1) +
-                       n[2] * (dH(N, 0) * dH(M, 1) + dH(N, 1) * dH(M, 0));
-      K.template block<3, 3>(3 * N, 3 * M).diagonal().array() += w * s;
-    }
-}
-
-/// add_geometric_stiffness on the blocks N ≤ M only (the upper triangle with add_symmetric_product).
-template <int NN, typename Dh>
-void add_geometric_stiffness_upper(const Dh& dH, const Vec3& n, double w, MembraneMat<NN>& K) {
-  for (int N = 0; N < NN; ++N)
-    for (int M = N; M < NN; ++M) {
+    for (int M = upper_only ? N : 0; M < NN; ++M) {
       const double s = n[0] * dH(N, 0) * dH(M, 0) + n[1] * dH(N, 1) * dH(M, 1) +
                        n[2] * (dH(N, 0) * dH(M, 1) + dH(N, 1) * dH(M, 0));
       K.template block<3, 3>(3 * N, 3 * M).diagonal().array() += w * s;
@@ -163,7 +154,7 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
       assert(D == D.transpose() && "MembraneMaterial::evaluate: D must be symmetric");
       const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
       add_symmetric_product<NN>(BtD, B, p.w_sqrtA, *K);
-      add_geometric_stiffness_upper<NN>(p.dH, n, p.w_sqrtA, *K);
+      add_geometric_stiffness<NN>(p.dH, n, p.w_sqrtA, *K, /*upper_only=*/true);
     }
   }
   if (K) mirror_upper<NN>(*K);
