@@ -484,19 +484,36 @@ class CountingChain final : public NonlinearSystem {
   CubicChain& c_;
 };
 
-TEST(Newton, AsksForTheFirstResidualAndJacobianTogetherWhenItNeedsBoth) {
+TEST(Newton, AsksForTheResidualAndJacobianTogetherWhenItNeedsBoth) {
   CubicChain chain(40, 2.0);
   chain.signature = 1.0;
   CountingChain sys(chain);
-  // Full Newton: g(x₀) and J(x₀) in one request, then J and g once per further iteration.
+  // Full Newton: g(x₀) and J(x₀) in one request, and g(x_k) with J(x_k) in one request after
+  // every iteration whose increment cannot pass the increment test (the next one needs J(x_k));
+  // g alone only where the solve may end, here the last iterate.
   auto full = make_newton();
-  Vec x = Vec::Zero(40);
+  const Vec x0 = 0.7 * chain.root();
+  Vec x = x0;
   const SolveReport r = full.solve(sys, x);
   ASSERT_EQ(r.status, Status::Ok) << r.note;
-  EXPECT_EQ(sys.both, 1);
-  EXPECT_EQ(sys.jacobians, r.jacobian_evals);  // the one inside `both` included
+  ASSERT_GE(r.iterations, 4);
+  EXPECT_EQ(sys.both, r.iterations);
+  EXPECT_EQ(sys.jacobians, r.jacobian_evals);  // the ones inside `both` included
   EXPECT_EQ(sys.evals, r.residual_evals);
+  EXPECT_EQ(sys.evals - sys.both, 1);  // g alone: the last iterate's
   EXPECT_EQ(r.jacobian_evals, r.iterations);
+  // The same iterates as separate requests give: the line search asks for g alone at every
+  // trial point, and takes the full step here at every iteration.
+  CountingChain separate_sys(chain);
+  auto separate = make_newton({.line_search = true});
+  Vec xs = x0;
+  const SolveReport rs = separate.solve(separate_sys, xs);
+  ASSERT_EQ(rs.status, Status::Ok) << rs.note;
+  EXPECT_EQ(rs.residual_evals, rs.iterations + 1);  // no backtracking
+  EXPECT_EQ(separate_sys.both, 1);
+  EXPECT_EQ(rs.iterations, r.iterations);
+  EXPECT_EQ(rs.residual_history, r.residual_history);
+  EXPECT_EQ(xs, x);
   // On kept factors (the chord lag) the first iteration needs no J: g(x₀) alone.
   auto lag = make_newton({.jacobian_lag = 5});
   Vec y = Vec::Zero(40);

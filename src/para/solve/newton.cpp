@@ -270,7 +270,14 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
 
   double newton_constant = 0;  // rate_test: max ‖Δx_j‖ / ‖Δx_{j−1}‖² of this solve (scaled)
   bool gmres_failed = false;
+  // A Jacobian at the current iterate that the residual's pass already assembled (below).
+  bool jacobian_ready = false;
+  Status jacobian_ready_status = Status::Ok;
   auto evaluate_jacobian = [&] {
+    if (jacobian_ready) {
+      jacobian_ready = false;
+      return jacobian_ready_status;
+    }
     const auto t0 = Clock::now();
     const Status js = sys.eval_jacobian(x, J_);
     rep.t_assembly += seconds_since(t0);
@@ -335,10 +342,44 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     dx_ *= -1.0;
     if (!dx_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite step " + at(k));
 
+    // rate_test: the rate ρ of this iteration's increment `inc` after one of `inc_prev` (0: none),
+    // measured from the second iteration on, predicted as C ‖Δx_1‖ in the first (with stale
+    // factors there is no prediction: their convergence is linear).
+    auto rate = [&](double inc, double inc_prev) {
+      const double d = inc / x_scale, d_prev = inc_prev / x_scale;
+      return k > 1 ? (d_prev > 0 ? d / d_prev : 1.0)
+                   : (stale ? std::numeric_limits<double>::infinity() : carried_newton_constant_ * d);
+    };
+    auto rate_bound_met = [&](double inc, double inc_prev) {
+      const double rho = rate(inc, inc_prev);
+      return rho < 1 && rho / (1 - rho) * inc <= x_tol;
+    };
+    // The increment half of the convergence test below.
+    auto increment_converges = [&](double inc, double inc_prev) {
+      return inc <= x_tol || (opt_.rate_test && rate_bound_met(inc, inc_prev));
+    };
     double lambda = 1.0;
     if (!opt_.line_search) {
       x += dx_;
-      s = eval(x, g_);
+      // When this increment cannot pass the test, the next iteration surely evaluates J(x) (full
+      // Newton, or GMRES on its Jacobian): g(x) and J(x) then come from one pass, as at the start.
+      const bool next_needs_jacobian =
+          (gmres || (!stale && !opt_.reuse_jacobian)) && !opt_.increment_estimate;
+      if (next_needs_jacobian && k < opt_.max_iters &&
+          !increment_converges(dx_.lpNorm<Eigen::Infinity>(), rep.increment_norm)) {
+        const auto t0 = Clock::now();
+        const NonlinearSystem::EvalStatus es = sys.eval_with_jacobian(x, g_, J_);
+        rep.t_assembly += seconds_since(t0);
+        ++rep.residual_evals;
+        s = es.g;
+        if (es.g == Status::Ok) {
+          ++rep.jacobian_evals;
+          jacobian_ready = true;
+          jacobian_ready_status = es.J;
+        }
+      } else {
+        s = eval(x, g_);
+      }
       if (s != Status::Ok)
         return finish(s, "Newton: residual evaluation " + at(k) + " returned " + std::string(to_string(s)));
       if (!g_.allFinite()) return finish(Status::Recoverable, "Newton: non-finite residual " + at(k));
@@ -389,12 +430,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
       return finish(Status::Ok, {});
     }
     if (opt_.rate_test) {
-      // The rate ρ: measured from the second iteration on, predicted as C ‖Δx_1‖ in the first
-      // (with stale factors there is no prediction: their convergence is linear).
-      const double rho =
-          k > 1 ? (dx_prev > 0 ? dx / dx_prev : 1.0)
-                : (stale ? std::numeric_limits<double>::infinity() : carried_newton_constant_ * dx);
-      if (g_norm <= g_tol && rho < 1 && rho / (1 - rho) * rep.increment_norm <= x_tol) {
+      if (g_norm <= g_tol && rate_bound_met(rep.increment_norm, previous_increment)) {
         if (k > 1 && newton_constant > 0) carried_newton_constant_ = newton_constant;
         return finish(Status::Ok, {});
       }

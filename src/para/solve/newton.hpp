@@ -70,6 +70,14 @@
 /// SolveReport::status = Recoverable with a note; a Fatal evaluation gives Fatal. On failure x holds
 /// the last iterate (callers keep their own copy of the state).
 ///
+/// One pass for g and J: the first iteration asks for g(x₀) and J(x₀) together
+/// (sys.eval_with_jacobian) unless it starts on kept chord factors, and so does every later one
+/// without line search whose increment cannot pass the increment test (the next iteration then
+/// needs J(x_{k+1}): full Newton, or lag_gmres; not the chord iteration, not increment_estimate).
+/// The iterates are those of separate requests (a system's one pass gives the g its eval gives);
+/// g alone is asked for where the solve may end. Measured on the default runs (side by side,
+/// same iterates): the ring-slot's assembly −6 %, the cross's −18 % (docs/performance.md §3).
+///
 /// The linear solver is analyzed on the system's pattern on first use and again whenever a system
 /// with another pattern object comes; J and the work vectors are allocated then, not per solve or
 /// per iteration. The pattern must outlive its use by the solver.
