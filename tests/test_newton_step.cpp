@@ -17,8 +17,10 @@
 #include "generalized_alpha.hpp"
 #include "newmark_system.hpp"
 #include "para/fe/structural_model.hpp"
+#include "para/solve/auto_solver.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
+#include "problem_registry.hpp"
 #include "register.hpp"
 
 namespace para {
@@ -184,6 +186,20 @@ TEST(NewtonStep, EveryPredictorReachesTheSameStepSolution) {
     ADD_FAILURE() << "an unknown predictor was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("acceleration"), std::string::npos) << e.what();
+  }
+}
+
+TEST(NewtonStep, AutoGivesTheDefaultProblemsTheSolverMeasuredFastestOnTheirJacobians) {
+  // docs/performance.md §2 (bench/bm_problem_solvers.cpp): MUMPS on the default cross (AMD's
+  // F / N_LU = 55 above the threshold 50), KLU on the default parafoil (F = 3·10⁶ flops, below 10⁷)
+  // and on the ring-slot (F / N_LU = 45: many small fronts), from their patterns alone.
+  for (const auto& [name, expect] : {std::pair{"cross", "mumps"}, {"parafoil", "klu"}, {"ringslot", "klu"}}) {
+    const auto problem = problems().make(name, {});
+    const auto model = problem->make_model();
+    AutoLinearSolver solver;
+    ASSERT_EQ(solver.analyze(model->pattern()), Status::Ok) << name;
+    EXPECT_EQ(solver.name(), expect) << name << ": F = " << solver.estimated_flops()
+                                     << ", F / N_LU = " << solver.estimated_density();
   }
 }
 

@@ -2,18 +2,18 @@
 /// linear_solver = auto: KLU or MUMPS, chosen once per pattern from its factorization's size.
 /// analyze() runs klu_analyze (AMD ordering) and reads AMD's estimates of the flop count F and of
 /// the entries of L + U, N_LU. MUMPS (multifrontal, BLAS-3) is chosen when
-///   F ≥ mumps_flops (10⁷)  and  F / N_LU ≥ mumps_density (60),
+///   F ≥ mumps_flops (10⁷)  and  F / N_LU ≥ mumps_density (50),
 /// i.e. when there is enough work and it comes in large fronts (F / N_LU grows with the average
 /// front's size); otherwise KLU keeps the pattern (left-looking sparse kernels, refactor with the
 /// pivot order kept). The choice depends on the pattern only, so a run is reproducible whatever
 /// the machine's load. Measured on the problems' own Jacobians (bench/bm_problem_solvers.cpp,
-/// docs/performance.md §2): on every matrix past both thresholds (the 0.2, 0.1 and 0.07 m
-/// parafoils, the 0.05 m cross) MUMPS factors fastest, 1.3–1.9× faster than UMFPACK (which this
-/// branch chose before) and 1.7–3.9× faster than KLU refactors; KLU wins on the ring-slot
-/// (F / N_LU = 45–49: many small fronts) and below 10⁷ flops. MUMPS would also win on the default
-/// cross (F / N_LU = 55; −13 % in its full run) and the default parafoil's factorizations, but the
-/// thresholds that would take them in change the study problems' default runs, and the parafoil's
-/// runs lean on solves with kept factors, where KLU's are 3× cheaper (docs/performance.md §2).
+/// docs/performance.md §2): on every matrix past both thresholds (the default cross, the 0.05 m
+/// cross, the 0.2, 0.1 and 0.07 m parafoils) MUMPS factors fastest, 1.3–1.9× faster than UMFPACK
+/// (which this branch chose before) and 1.7–3.9× faster than KLU refactors (the default cross's
+/// full run −11 %, the same iterates to 10 digits); KLU wins on the ring-slot (F / N_LU = 45–49:
+/// many small fronts) and below 10⁷ flops. MUMPS would also factor the default parafoil's
+/// Jacobian (3·10⁶ flops) faster, but its runs lean on solves with kept factors, where KLU's are
+/// 3× cheaper (docs/performance.md §2).
 #include <memory>
 
 #include "para/solve/klu_solver.hpp"
@@ -26,7 +26,7 @@ class AutoLinearSolver final : public LinearSolver {
   /// The thresholds of the class comment (docs/performance.md, "The linear solvers").
   struct Options {
     double mumps_flops = 1e7;
-    double mumps_density = 60;
+    double mumps_density = 50;
     KluSolver::Options klu{};  ///< the options of the KLU it analyzes with (and factors with, if chosen)
   };
 
