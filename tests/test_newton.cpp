@@ -514,6 +514,30 @@ TEST(Newton, AsksForTheResidualAndJacobianTogetherWhenItNeedsBoth) {
   EXPECT_EQ(rs.iterations, r.iterations);
   EXPECT_EQ(rs.residual_history, r.residual_history);
   EXPECT_EQ(xs, x);
+  // An iteration whose increment passes while its residual does not asks for g alone, and the
+  // next one assembles J afresh: again the iterates of separate requests.
+  const NewtonOptions loose{.residual_tol = 1e-8, .increment_tol = 1e-3, .rate_test = false};
+  CountingChain sys_loose(chain), separate_loose(chain);
+  auto fused = make_newton(loose);
+  auto apart =
+      make_newton({.residual_tol = 1e-8, .increment_tol = 1e-3, .line_search = true, .rate_test = false});
+  Vec xl = x0, xa = x0;
+  const SolveReport rloose = fused.solve(sys_loose, xl), ra = apart.solve(separate_loose, xa);
+  ASSERT_EQ(rloose.status, Status::Ok) << rloose.note;
+  ASSERT_EQ(ra.status, Status::Ok) << ra.note;
+  EXPECT_GE(sys_loose.evals - sys_loose.both, 2);  // g alone before the last iterate too
+  EXPECT_EQ(sys_loose.jacobians, rloose.iterations);
+  EXPECT_EQ(ra.residual_history, rloose.residual_history);
+  EXPECT_EQ(xa, xl);
+  // With lag_gmres every iteration evaluates J(x_k): one pass each, g alone at the last iterate.
+  CountingChain sys_gmres(chain);
+  auto gmres = make_newton({.jacobian_lag = 5, .lag_gmres = true});
+  Vec xg = x0;
+  const SolveReport rg = gmres.solve(sys_gmres, xg);
+  ASSERT_EQ(rg.status, Status::Ok) << rg.note;
+  EXPECT_GT(rg.linear_iters, 0);  // GMRES on the first iteration's factors
+  EXPECT_EQ(sys_gmres.both, rg.iterations);
+  EXPECT_EQ(sys_gmres.evals - sys_gmres.both, 1);
   // On kept factors (the chord lag) the first iteration needs no J: g(x₀) alone.
   auto lag = make_newton({.jacobian_lag = 5});
   Vec y = Vec::Zero(40);

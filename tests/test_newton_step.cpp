@@ -189,10 +189,11 @@ TEST(NewtonStep, EveryPredictorReachesTheSameStepSolution) {
   }
 }
 
-TEST(NewtonStep, AutoGivesTheDefaultProblemsTheSolverMeasuredFastestOnTheirJacobians) {
-  // docs/performance.md §2 (bench/bm_problem_solvers.cpp): MUMPS on the default cross (AMD's
-  // F / N_LU = 55 above the threshold 50), KLU on the default parafoil (F = 3·10⁶ flops, below 10⁷)
-  // and on the ring-slot (F / N_LU = 45: many small fronts), from their patterns alone.
+TEST(NewtonStep, AutoGivesTheDefaultProblemsTheSolverTheirMeasurementsChose) {
+  // docs/performance.md §2 (bench/bm_problem_solvers.cpp and the runs): MUMPS on the default
+  // cross (AMD's F / N_LU = 55, above the threshold 50: its run −11 %), KLU on the default
+  // parafoil (F = 3·10⁶ flops, below 10⁷: its runs lean on KLU's cheaper solves with kept
+  // factors) and on the ring-slot (F / N_LU = 45: many small fronts), from their patterns alone.
   for (const auto& [name, expect] : {std::pair{"cross", "mumps"}, {"parafoil", "klu"}, {"ringslot", "klu"}}) {
     const auto problem = problems().make(name, {});
     const auto model = problem->make_model();

@@ -75,8 +75,10 @@
 /// without line search whose increment cannot pass the increment test (the next iteration then
 /// needs J(x_{k+1}): full Newton, or lag_gmres; not the chord iteration, not increment_estimate).
 /// The iterates are those of separate requests (a system's one pass gives the g its eval gives);
-/// g alone is asked for where the solve may end. Measured on the default runs (side by side,
-/// same iterates): the ring-slot's assembly −6 %, the cross's −18 % (docs/performance.md §3).
+/// g alone is asked for where the solve may end, and in the last allowed iteration. Only the
+/// counters of a failed or cancelled attempt may differ (a J assembled for an iteration that
+/// does not come). Measured on the default runs (side by side, the same iterates): the
+/// ring-slot's assembly −7 %, the cross's −22 % (docs/performance.md §5).
 ///
 /// The linear solver is analyzed on the system's pattern on first use and again whenever a system
 /// with another pattern object comes; J and the work vectors are allocated then, not per solve or
