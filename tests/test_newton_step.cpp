@@ -15,9 +15,11 @@
 
 #include "demo_scene.hpp"
 #include "generalized_alpha.hpp"
+#include "newmark.hpp"
 #include "newmark_system.hpp"
 #include "para/fe/structural_model.hpp"
 #include "para/solve/auto_solver.hpp"
+#include "para/solve/klu_solver.hpp"
 #include "para/solve/make_linear_solver.hpp"
 #include "para/solve/newton.hpp"
 #include "problem_registry.hpp"
@@ -202,6 +204,22 @@ TEST(NewtonStep, AutoGivesTheDefaultProblemsTheSolverTheirMeasurementsChose) {
     EXPECT_EQ(solver.name(), expect) << name << ": F = " << solver.estimated_flops()
                                      << ", F / N_LU = " << solver.estimated_density();
   }
+}
+
+TEST(NewtonStep, KluScalingNamesReachTheKluThatFactors) {
+  // klu_scaling's names are KLU's own scale codes (klu.h, Common.scale: 0 none, 1 sum, 2 max),
+  // through the registry to the KLU inside Newton, alone or inside auto.
+  const std::pair<const char*, int> codes[] = {{"none", 0}, {"sum", 1}, {"max", 2}};
+  for (const std::string ls : {"klu", "auto"})
+    for (const auto& [name, code] : codes) {
+      auto integ = integrators().make("newmark", {{"linear_solver", ls}, {"klu_scaling", name}});
+      auto& newmark = dynamic_cast<Newmark&>(*integ);
+      const auto& newton = dynamic_cast<const NewtonSolver&>(newmark.stepper().solver());
+      const LinearSolver& linear = newton.linear_solver();
+      const int scale = ls == "klu" ? dynamic_cast<const KluSolver&>(linear).options().scale
+                                    : dynamic_cast<const AutoLinearSolver&>(linear).options().klu.scale;
+      EXPECT_EQ(scale, code) << ls << ", klu_scaling = " << name;
+    }
 }
 
 TEST(NewtonStep, RegistryPathUsesTheChosenSolverForTheSameStep) {
