@@ -211,6 +211,15 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     ++rep.residual_evals;
     return s;
   };
+  // g(xx) and J(xx) in one pass (sys.eval_with_jacobian); J counted when g could be evaluated.
+  auto eval_both = [&](const Vec& xx) {
+    const auto t0 = Clock::now();
+    const NonlinearSystem::EvalStatus es = sys.eval_with_jacobian(xx, g_, J_);
+    rep.t_assembly += seconds_since(t0);
+    ++rep.residual_evals;
+    if (es.g == Status::Ok) ++rep.jacobian_evals;
+    return es;
+  };
   auto at = [](int k) {
     return k == 0 ? std::string("at the initial guess") : "in iteration " + std::to_string(k);
   };
@@ -245,11 +254,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
   Status s;
   Status jacobian_status = Status::Ok;
   if (jacobian_at_start) {
-    const auto t0 = Clock::now();
-    const NonlinearSystem::EvalStatus es = sys.eval_with_jacobian(x, g_, J_);
-    rep.t_assembly += seconds_since(t0);
-    ++rep.residual_evals;
-    if (es.g == Status::Ok) ++rep.jacobian_evals;
+    const NonlinearSystem::EvalStatus es = eval_both(x);
     s = es.g;
     jacobian_status = es.J;
   } else {
@@ -358,6 +363,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     auto increment_converges = [&](double inc, double inc_prev) {
       return inc <= x_tol || (opt_.rate_test && rate_bound_met(inc, inc_prev));
     };
+    const double dx_norm = dx_.lpNorm<Eigen::Infinity>();
     double lambda = 1.0;
     if (!opt_.line_search) {
       x += dx_;
@@ -365,18 +371,11 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
       // Newton, or GMRES on its Jacobian): g(x) and J(x) then come from one pass, as at the start.
       const bool next_needs_jacobian =
           (gmres || (!stale && !opt_.reuse_jacobian)) && !opt_.increment_estimate;
-      if (next_needs_jacobian && k < opt_.max_iters &&
-          !increment_converges(dx_.lpNorm<Eigen::Infinity>(), rep.increment_norm)) {
-        const auto t0 = Clock::now();
-        const NonlinearSystem::EvalStatus es = sys.eval_with_jacobian(x, g_, J_);
-        rep.t_assembly += seconds_since(t0);
-        ++rep.residual_evals;
+      if (next_needs_jacobian && k < opt_.max_iters && !increment_converges(dx_norm, rep.increment_norm)) {
+        const NonlinearSystem::EvalStatus es = eval_both(x);
         s = es.g;
-        if (es.g == Status::Ok) {
-          ++rep.jacobian_evals;
-          jacobian_ready = true;
-          jacobian_ready_status = es.J;
-        }
+        jacobian_ready = es.g == Status::Ok;
+        jacobian_ready_status = es.J;
       } else {
         s = eval(x, g_);
       }
@@ -410,7 +409,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
 
     rep.iterations = k;
     const double previous_increment = rep.increment_norm;
-    rep.increment_norm = lambda * dx_.lpNorm<Eigen::Infinity>();
+    rep.increment_norm = lambda * dx_norm;
     g_norm = g_.lpNorm<Eigen::Infinity>();
     rep.residual_history.push_back(g_norm);
     rep.residual_norm = g_norm;
