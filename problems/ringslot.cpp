@@ -137,6 +137,10 @@ class RingSlot final : public Problem {
     // at the doubled step (25 iterations spent) and cuts again, 32 times in the first 0.2 s
     // (docs/performance.md §3).
     s.grow_max_iters = 5;
+    // But not for longer than 48 steps at one size: the full mesh's holds last at most 41 steps, and
+    // with Newton started from u + dt v the smoke mesh's steps take 8 iterations at any size, which
+    // would hold it at dt/8 from 0.17 s to its end (31 s instead of 7.3 s; docs/performance.md §3).
+    s.grow_hold_max = 48;
     // Figs. 11–12: every 0.03 s over the first second; then every 0.25 s (descent, Fig. 14).
     for (int k = 0; k <= 33 && 0.03 * k <= t_end_; ++k) s.snapshot_times.push_back(0.03 * k);
     for (int k = 5; 0.25 * k <= t_end_ + 1e-9; ++k) s.snapshot_times.push_back(0.25 * k);
@@ -160,14 +164,21 @@ class RingSlot final : public Problem {
     // Newton iteration, whose factorization is most of its cost: the factors of an earlier step
     // precondition GMRES on the current Jacobian instead (docs/performance.md §3). KLU without
     // row scaling: every row is dominated by its own mass and stiffness, and the refactors that
-    // are most of the inflation's cost run 11 % faster (docs/performance.md §2).
+    // are most of the inflation's cost run 11 % faster (docs/performance.md §2). Newton from
+    // u + Δt v: the acceleration's Taylor term is a worse guess where the line nodes' accelerations
+    // jump at the snaps (docs/performance.md §3).
     return {"newmark",
-            {{"gamma", "0.6"}, {"jacobian_lag", "20"}, {"lag_gmres", "true"}, {"klu_scaling", "none"}},
+            {{"gamma", "0.6"},
+             {"jacobian_lag", "20"},
+             {"lag_gmres", "true"},
+             {"klu_scaling", "none"},
+             {"predictor", "velocity"}},
             "paper Sec. III: Newmark alpha > 1/2 damps the slack/taut line kinks; the factors of up to 20 "
             "steps before precondition GMRES on each iteration's Jacobian (lag_gmres: the full run factors "
             "5 145 times instead of 12 496, 76 s instead of 116 s, its QoIs equal to 10 digits); KLU "
-            "without row scaling (its refactors 11 % faster, the run's QoIs equal to 10 digits; "
-            "docs/performance.md 2, 3)"};
+            "without row scaling (its refactors 11 % faster, the run's QoIs equal to 10 digits); Newton "
+            "from u + dt v (predictor velocity: the full run 10 577 iterations and 2 920 factorizations "
+            "instead of 11 451 and 4 126, 55.6 s instead of 66.1 s; docs/performance.md 2, 3)"};
   }
 
   ParamSet describe() const override {

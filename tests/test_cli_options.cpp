@@ -183,6 +183,54 @@ TEST(CliOptions, GrowMaxItersFromTheProblemOrTheCommandLine) {
   }
 }
 
+TEST(CliOptions, GrowHoldMaxFromTheProblemOrTheCommandLine) {
+  // The ring-slot suggests 48 (problems/ringslot.cpp), every other problem 0; resolved, recorded
+  // and continued on a restart as grow_max_iters is.
+  const std::filesystem::path d = test_support::fresh_dir("cli-grow-hold-max");
+  auto summary_value = [](const std::filesystem::path& file) {
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    using test_support::at;
+    return at(at(json::parse(text.str(), "summary"), "parameters"), "run.grow_hold_max").as_string();
+  };
+  auto recorded = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"--problem", "ringslot", "--smoke",   "--max-steps",
+                                     "1",         "--quiet",  "--summary", (d / "s.json").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Result r = run_parabench(args);
+    EXPECT_EQ(r.code, 1) << r.err;  // stopped by --max-steps
+    return summary_value(d / "s.json");
+  };
+  EXPECT_EQ(recorded({}), "48");
+  EXPECT_EQ(recorded({"--grow-hold-max", "0"}), "0");
+  EXPECT_EQ(recorded({"--grow-hold-max", "9"}), "9");
+  EXPECT_EQ(recorded({"--integrator", "ida"}), "0");
+  for (const std::string given : {"", "7"}) {
+    const std::string first = (d / ("first" + given + ".h5")).string();
+    std::vector<std::string> args = {"--problem", "ringslot", "--smoke", "--max-steps",
+                                     "1",         "--quiet",  "--out",   first};
+    if (!given.empty()) args.insert(args.end(), {"--grow-hold-max", given});
+    ASSERT_EQ(run_parabench(args).code, 1);
+    const std::string second = (d / ("second" + given + ".h5")).string();
+    const Result r = run_parabench({"--restart", first, "--max-steps", "2", "--quiet", "--out", second});
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_EQ(summary_value(d / ("second" + given + ".summary.json")), given.empty() ? "48" : given);
+  }
+  const Result ring = run_parabench({"--problem", "ringslot", "--smoke", "--max-steps", "1", "--quiet"});
+  EXPECT_TRUE(contains(ring.out, "grow_hold_max = 48")) << ring.out;
+  const Result pendulum = run_parabench({"--problem", "pendulum", "--max-steps", "1", "--quiet"});
+  EXPECT_FALSE(contains(pendulum.out, "grow_hold_max")) << pendulum.out;  // 0: not in the header
+  // Out of range: negative, not a count, or a bound below grow_after (4), which would double the
+  // step sooner than the rule it bounds.
+  for (const char* bad : {"-1", "2.5", "many", "3"}) {
+    const Result r = run_parabench({"--problem", "pendulum", "--grow-hold-max", bad, "--quiet"});
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_TRUE(contains(r.err, "grow_hold_max") || contains(r.err, "--grow-hold-max"))
+        << bad << ": " << r.err;
+  }
+}
+
 TEST(CliOptions, ProblemDefaultIntegratorAndOverrides) {
   register_knob_problem();
   Result r = run_parabench({"--problem", "test_knobs", "--quiet"});

@@ -201,6 +201,36 @@ TEST(Restart, ARunInTheMiddleOfACutBackContinuesBitForBit) {
   EXPECT_EQ(whole.attribute("/run", "rejected"), rr.attribute("/run", "rejected"));
 }
 
+TEST(Restart, ARunInTheMiddleOfABoundedHoldContinuesBitForBit) {
+  // As above, and every step of 2 iterations counts as hard (grow_max_iters 1), so a cut step is
+  // held until grow_hold_max = 6 accepted steps at its size double it. At T/2 the run is part-way
+  // through such a hold: the continuation must take the saved count (steps_at_h) to double at the
+  // same step as the uninterrupted run.
+  const Scheme s{"newmark",
+                 {"--dt", "0.000244140625", "--max-iters", "2", "--rate-test", "false", "--grow-max-iters",
+                  "1", "--grow-hold-max", "6"}};
+  TempDir dir;
+  ASSERT_EQ(run_parabench(args_for(s, kT, dir / "whole.h5")).code, 0);
+  ASSERT_EQ(run_parabench(args_for(s, kHalf, dir / "half.h5")).code, 0);
+  const Result rest = run_parabench(
+      {"--restart", dir / "half.h5", "--t-end", "0.01953125", "--out", dir / "rest.h5", "--quiet"});
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const Hdf5Reader half(dir / "half.h5"), whole(dir / "whole.h5"), rr(dir / "rest.h5");
+  double steps_at_h = 0, h_at_half = 0;
+  for (const char* slot : {"/checkpoint/slot0", "/checkpoint/slot1"})
+    if (half.attribute_real(slot, "t") == kHalf) {
+      steps_at_h = half.attribute_real(slot, "steps_at_h");
+      h_at_half = half.attribute_real(slot, "h");
+    }
+  EXPECT_LT(h_at_half, 0.000244140625) << "the case must stop on a cut step";
+  EXPECT_GT(steps_at_h, 0) << "the case must stop part-way through a hold";
+  EXPECT_EQ(rr.attribute("/run", "run.grow_hold_max"), "6");
+  const Rows w = read_rows(dir / "whole.h5"), r = read_rows(dir / "rest.h5");
+  expect_same_rows(w, r, 0, "the restarted half");
+  EXPECT_EQ(whole.attribute("/run", "steps"), rr.attribute("/run", "steps"));
+  EXPECT_EQ(whole.attribute("/run", "rejected"), rr.attribute("/run", "rejected"));
+}
+
 TEST(Restart, ARestartedRunCanItselfBeRestarted) {
   // T/4 → T/2 → T in two restarts: the same rows as one run to T (the counters carry over twice).
   const Scheme s{"newmark", {"--dt", "0.00006103515625", "--gamma", "0.6"}};

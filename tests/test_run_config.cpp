@@ -61,11 +61,17 @@ std::string parameter(const json::Value& summary, const std::string& key) {
 TEST(RunConfig, RunIsRepeatedFromTheConfigurationItsRunFileRecords) {
   const fs::path d = fresh_dir("run-config-repeat");
   // Newmark's gamma by its alias, a derived beta, a problem parameter, a step and a limit.
-  const Result first =
-      run_parabench({"--problem",        "cross",   "--smoke", "--t-end",      "1",
-                     "--integrator",     "newmark", "--alpha", "0.6",          "--set",
-                     "pressure=20",      "--dt",    "0.025",   "--max-newton", "100000",
-                     "--grow-max-iters", "3",       "--quiet", "--out",        (d / "a.h5").string()});
+  const Result first = run_parabench({"--problem",   "cross",
+                                      "--smoke",     "--t-end",
+                                      "1",           "--integrator",
+                                      "newmark",     "--alpha",
+                                      "0.6",         "--set",
+                                      "pressure=20", "--dt",
+                                      "0.025",       "--max-newton",
+                                      "100000",      "--grow-max-iters",
+                                      "3",           "--grow-hold-max",
+                                      "5",           "--quiet",
+                                      "--out",       (d / "a.h5").string()});
   ASSERT_EQ(first.code, 0) << first.err;
   const Result extracted = run_parabench({"--write-config", (d / "a.h5").string()});
   ASSERT_EQ(extracted.code, 0) << extracted.err;
@@ -84,6 +90,7 @@ TEST(RunConfig, RunIsRepeatedFromTheConfigurationItsRunFileRecords) {
   EXPECT_EQ(at(at(cfg, "run"), "t_end").as_number(), 1);
   EXPECT_EQ(at(at(cfg, "run"), "max_newton").as_number(), 100000);
   EXPECT_EQ(at(at(cfg, "run"), "grow_max_iters").as_number(), 3);
+  EXPECT_EQ(at(at(cfg, "run"), "grow_hold_max").as_number(), 5);
 
   const Result again =
       run_parabench({"--config", (d / "run.json").string(), "--quiet", "--out", (d / "b.h5").string()});
@@ -92,8 +99,9 @@ TEST(RunConfig, RunIsRepeatedFromTheConfigurationItsRunFileRecords) {
   expect_same_results(a, b);
   EXPECT_GT(at(at(a, "counters"), "steps").as_number(), 0);
   // Every resolved parameter is the same; the repeat records its configuration file.
-  for (const auto* key : {"integrator.gamma", "integrator.beta", "problem.pressure", "problem.mesh_size",
-                          "run.dt", "run.max_newton", "run.min_dt", "run.grow_max_iters"})
+  for (const auto* key :
+       {"integrator.gamma", "integrator.beta", "problem.pressure", "problem.mesh_size", "run.dt",
+        "run.max_newton", "run.min_dt", "run.grow_max_iters", "run.grow_hold_max"})
     EXPECT_EQ(parameter(a, key), parameter(b, key)) << key;
   EXPECT_EQ(parameter(b, "input.config_file"), fs::absolute(d / "run.json").string());
   // ... and records the same resolved configuration (but for nothing).

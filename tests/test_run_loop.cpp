@@ -280,6 +280,39 @@ TEST(RunLoop, GrowMaxItersKeepsTheCutStepWhileItsStepsConvergeSlowly) {
   }
 }
 
+TEST(RunLoop, GrowHoldMaxBoundsTheHoldOfStepsThatStayHard) {
+  // The attempt 0.5 → 0.6 fails once; every step below 0.1 after it takes 9 Newton iterations,
+  // more than grow_max_iters = 5 at any size, so without a bound the run stays at 0.05 to its end;
+  // with grow_hold_max = M the step doubles after M accepted steps of 0.05 (grow_after = 2 alone
+  // would after 2).
+  for (const int hold : {0, 4, 7}) {
+    const FlakyModel model(0.55, Status::Recoverable, true);
+    RecordingIntegrator integ(integrators().make("newmark", {}),
+                              [](double dt) { return dt < 0.1 * (1 - 1e-12) ? 9 : 2; });
+    State s = start();
+    ASSERT_EQ(integ.init(model, s), Status::Ok);
+    RunControl c;
+    c.t_end = 2.0;
+    c.dt = 0.1;
+    c.grow_after = 2;
+    c.grow_max_iters = 5;
+    c.grow_hold_max = hold;
+    const RunSummary sum = run(model, integ, s, c, nullptr);
+    ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
+    EXPECT_EQ(sum.rejected, 1);
+    std::vector<double> expected(5, 0.1);
+    if (hold == 0) {
+      expected.resize(5 + 30, 0.05);  // 1.5 s left at 0.05
+    } else {
+      expected.insert(expected.end(), hold, 0.05);
+      expected.resize(expected.size() + 3, 0.1);
+    }
+    ASSERT_GE(integ.accepted.size(), expected.size()) << "grow_hold_max " << hold;
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      EXPECT_NEAR(integ.accepted[i], expected[i], 1e-12) << "grow_hold_max " << hold << ", step " << i;
+  }
+}
+
 TEST(RunLoop, TooManyCutsStopsWithTheReason) {
   const FlakyModel model(0.5 + 1e-9, Status::Recoverable, false);  // fails for every t > 0.5
   auto integ = integrators().make("newmark", {});
@@ -486,6 +519,11 @@ TEST(RunLoop, BadControlIsAnInputError) {
   EXPECT_THROW(run(model, *integ, s, c), InputError);
   c.output_every = 0;
   c.grow_max_iters = -1;
+  EXPECT_THROW(run(model, *integ, s, c), InputError);
+  c.grow_max_iters = 0;
+  c.grow_hold_max = -1;
+  EXPECT_THROW(run(model, *integ, s, c), InputError);
+  c.grow_hold_max = c.grow_after - 1;  // a bound below grow_after would grow faster than the rule
   EXPECT_THROW(run(model, *integ, s, c), InputError);
 }
 

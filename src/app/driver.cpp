@@ -652,6 +652,7 @@ std::string resolved_config(const CommandLine& cl, const Setup& su, const std::s
   if (cl.max_steps) run.emplace_back("max_steps", std::to_string(*cl.max_steps));
   if (cl.max_newton) run.emplace_back("max_newton", std::to_string(*cl.max_newton));
   run.emplace_back("grow_max_iters", std::to_string(c.grow_max_iters));
+  run.emplace_back("grow_hold_max", std::to_string(c.grow_hold_max));
   if (cl.max_wall) run.emplace_back("max_wall", json::number_text(*cl.max_wall));
   run.emplace_back("adaptive", cl.adaptive ? "true" : "false");
   if (cl.adaptive) {
@@ -923,6 +924,18 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   } else {
     c.grow_max_iters = integ->step_is_one_solve() ? su.span.grow_max_iters : 0;
   }
+  // The bound on that hold, resolved the same way (0 in a run file from before the option).
+  if (cl.grow_hold_max) {
+    c.grow_hold_max = *cl.grow_hold_max;
+  } else if (restart) {
+    const auto it = restart->recorded.find("run.grow_hold_max");
+    c.grow_hold_max =
+        it == restart->recorded.end()
+            ? 0
+            : parse_count("--restart " + excerpt(restart->from) + ": run.grow_hold_max", it->second);
+  } else {
+    c.grow_hold_max = integ->step_is_one_solve() ? su.span.grow_hold_max : 0;
+  }
   if (static_solve) {
     // Increments, not time steps: a tenth of the run by default, an output after each.
     c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);
@@ -1010,6 +1023,7 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
          << " s, dt = " << format_param(c.dt) << " s, output_every = " << format_param(c.output_every)
          << " s, snapshot_every = " << su.snapshots.every
          << (c.grow_max_iters > 0 ? ", grow_max_iters = " + std::to_string(c.grow_max_iters) : std::string())
+         << (c.grow_hold_max > 0 ? ", grow_hold_max = " + std::to_string(c.grow_hold_max) : std::string())
          << ", out = " << (cl.out.empty() ? "(none)" : cl.out)
          << ", summary = " << (summary_file.empty() ? "(none)" : summary_file) << "\n"
          << std::flush;  // a log shows the run header before the run starts

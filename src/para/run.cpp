@@ -50,6 +50,9 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   if (c.max_cuts < 0) throw InputError("run: max_cuts must be >= 0");
   if (c.grow_after < 1) throw InputError("run: grow_after must be >= 1");
   if (c.grow_max_iters < 0) throw InputError("run: grow_max_iters must be >= 0");
+  if (c.grow_hold_max < 0 || (c.grow_hold_max > 0 && c.grow_hold_max < c.grow_after))
+    throw InputError("run: grow_hold_max must be 0 or >= grow_after = " + std::to_string(c.grow_after) +
+                     " (got " + std::to_string(c.grow_hold_max) + ")");
   if (c.max_steps < 0) throw InputError("run: max_steps must be >= 0");
   if (c.max_newton < 0) throw InputError("run: max_newton must be >= 0");
   if (!(std::isfinite(c.min_dt) && c.min_dt >= 0 && c.min_dt <= c.dt))
@@ -146,6 +149,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   };
   double h = resume ? resume->h : c.dt;  // current step size
   int cuts_in_row = resume ? resume->cuts_in_row : 0, good_in_row = resume ? resume->good_in_row : 0;
+  int steps_at_h = resume ? resume->steps_at_h : 0;
   std::deque<char> window;  // 1 per rejected, 0 per accepted attempt, the last cut_window of them
   int cuts_in_window = 0;
   if (resume) {
@@ -215,6 +219,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     cp.h = h;
     cp.cuts_in_row = cuts_in_row;
     cp.good_in_row = good_in_row;
+    cp.steps_at_h = steps_at_h;
     cp.window.assign(window.begin(), window.end());
     cp.e_in = e_in;
     cp.steps = sum.steps;
@@ -354,6 +359,7 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
         break;
       }
       h = 0.5 * h_try;
+      steps_at_h = 0;
       continue;
     }
 
@@ -369,11 +375,12 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
     if (adaptive) {
       h = h_next;
     } else if (h < c.dt) {
-      if (c.grow_max_iters > 0 && r.stats.newton_iters > c.grow_max_iters) {
-        good_in_row = 0;  // still hard: not yet back to the doubled step
-      } else if (++good_in_row >= c.grow_after) {
+      const bool hard = c.grow_max_iters > 0 && r.stats.newton_iters > c.grow_max_iters;
+      good_in_row = hard ? 0 : good_in_row + 1;  // a hard step: not yet back to the doubled step
+      if (good_in_row >= c.grow_after || (c.grow_hold_max > 0 && ++steps_at_h >= c.grow_hold_max)) {
         h = std::min(2 * h, c.dt);
         good_in_row = 0;
+        steps_at_h = 0;
       }
     }
     if (c.energy) {

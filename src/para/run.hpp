@@ -5,7 +5,8 @@
 ///   Recoverable step → h ← h/2 and retry from the same state (at most max_cuts in a row);
 ///   after grow_after accepted steps in a row at a reduced h → h ← min(2h, dt), where with
 ///   grow_max_iters = N > 0 only a step of at most N Newton iterations counts (a harder one
-///   starts the count again);
+///   starts the count again), and with grow_hold_max = M > 0 the step doubles anyway after M
+///   accepted steps at the same reduced h;
 ///   Fatal, or more than max_cuts cuts in a row, or a cut below min_dt, or more than
 ///   max_cuts_in_window cuts among the last cut_window attempts → stop with the reason;
 ///   max_steps accepted steps, max_newton Newton iterations or max_wall seconds of wall time →
@@ -64,6 +65,7 @@ struct RunCheckpoint {
   double h = 0;                ///< the current step size (s)
   int cuts_in_row = 0;         ///< rejected attempts in a row before this state
   int good_in_row = 0;         ///< accepted steps in a row at a reduced step
+  int steps_at_h = 0;          ///< accepted steps since h last changed (at a reduced step)
   std::vector<double> window;  ///< the cut window, oldest first: 1 rejected, 0 accepted attempt
   double e_in = 0;             ///< blow-up detection: the energy supplied so far (J)
   long steps = 0, rejected = 0, outputs = 0;
@@ -91,6 +93,14 @@ struct RunControl {
   /// Analysis User's Guide, "Commonly used control parameters"; here grow_after steps). Like
   /// grow_after, it does not apply to adaptive steps (their controller sets every step).
   int grow_max_iters = 0;
+  /// > 0: the bound on that hold — after this many accepted steps at the same reduced h, h
+  /// doubles whatever their iterations (a cut or a doubling starts the count again). A snap that
+  /// needed the cut passes in a bounded time; a run held far longer than that is held because
+  /// its steps take more than grow_max_iters iterations at any size (the ring-slot's smoke mesh
+  /// with Newton started from u + Δt v: 8 iterations a step at Δt/8 as at Δt, held from 0.17 s
+  /// to the end, docs/performance.md §3). If the doubled step fails, the cut comes back. 0: no
+  /// bound; otherwise at least grow_after (a bound below it would grow faster than the rule).
+  int grow_hold_max = 0;
   long max_steps = 0;  ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)
   /// Newton-iteration limit over the whole run (0 = none): a bound on the work that, unlike
   /// max_wall or a CPU-time limit, does not depend on the machine or its load (Fatal).

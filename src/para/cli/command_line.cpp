@@ -126,6 +126,10 @@ std::string command_line_usage() {
          "                        doubling the step back (0: every accepted step); default: the\n"
          "                        problem's suggestion for the one-step implicit schemes (ringslot 5),\n"
          "                        else 0\n"
+         "  --grow-hold-max M     after a cut, the step doubles anyway after M accepted steps at the\n"
+         "                        same reduced size, whatever their Newton iterations (0: no bound;\n"
+         "                        else >= 4, the steps a doubling needs); default: the problem's\n"
+         "                        suggestion for the one-step implicit schemes (ringslot 48), else 0\n"
          "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
          "  --max-newton N        stop the run (exit 1) once it has taken N Newton iterations (a work\n"
          "                        bound independent of the machine); default none\n"
@@ -278,6 +282,8 @@ class OptionParser {
       if (*c_.max_steps == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
     } else if (k == "grow_max_iters") {
       c_.grow_max_iters = parse_count(opt, value);
+    } else if (k == "grow_hold_max") {
+      c_.grow_hold_max = parse_count(opt, value);
     } else if (k == "max_newton") {
       c_.max_newton = parse_count(opt, value);
       if (*c_.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");

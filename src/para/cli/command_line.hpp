@@ -34,6 +34,8 @@ struct CommandLine {
   std::optional<int> max_newton;                  ///< --max-newton N: Newton-iteration limit (default none)
   std::optional<int>
       grow_max_iters;  ///< --grow-max-iters N: RunControl::grow_max_iters (default: the problem's)
+  std::optional<int>
+      grow_hold_max;  ///< --grow-hold-max M: RunControl::grow_hold_max (default: the problem's)
   std::optional<int> max_snapshots;  ///< --max-snapshots N: snapshot bound (default 10000)
   std::string out;                   ///< --out FILE.h5 (empty: no run file)
   std::string summary;  ///< --summary FILE.json (empty: RUN.summary.json beside --out RUN.h5, else none)

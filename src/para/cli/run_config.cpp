@@ -18,6 +18,7 @@ const std::vector<RunConfigKey>& run_config_keys() {
       {"max_steps", K::Count},
       {"max_newton", K::Count},
       {"grow_max_iters", K::Count},
+      {"grow_hold_max", K::Count},
       {"max_wall", K::Real},
       {"max_snapshots", K::Count},
       {"checkpoint_every", K::Real},

@@ -293,6 +293,7 @@ ParamSet describe_run_control(const RunControl& c) {
              {"run.max_cuts", std::to_string(c.max_cuts)},
              {"run.grow_after", std::to_string(c.grow_after)},
              {"run.grow_max_iters", std::to_string(c.grow_max_iters)},
+             {"run.grow_hold_max", std::to_string(c.grow_hold_max)},
              {"run.max_steps", std::to_string(c.max_steps)},
              {"run.max_newton", std::to_string(c.max_newton)},
              {"run.min_dt", format_param(resolved_min_dt(c))},
@@ -1182,6 +1183,7 @@ void Hdf5Writer::checkpoint(const RunCheckpoint& given) {
     put_int(slot.get(), "next_output", cp.next_output);
     put_int(slot.get(), "cuts_in_row", cp.cuts_in_row);
     put_int(slot.get(), "good_in_row", cp.good_in_row);
+    put_int(slot.get(), "steps_at_h", cp.steps_at_h);
     put_real(slot.get(), "error_prev", cp.error_prev);
     put_int(slot.get(), "error_rejected", cp.error_rejected ? 1 : 0);
     put_int(slot.get(), "steps", cp.steps);
@@ -1233,6 +1235,8 @@ std::optional<RunCheckpoint> read_checkpoint(const Hdf5Reader& r) {
   cp.next_output = static_cast<long>(r.attribute_real(best, "next_output"));
   cp.cuts_in_row = static_cast<int>(r.attribute_real(best, "cuts_in_row"));
   cp.good_in_row = static_cast<int>(r.attribute_real(best, "good_in_row"));
+  if (r.has_attribute(best, "steps_at_h"))  // absent before grow_hold_max, whose runs did not count
+    cp.steps_at_h = static_cast<int>(r.attribute_real(best, "steps_at_h"));
   if (r.has_attribute(best, "error_prev")) {  // absent in checkpoints written before adaptive steps
     cp.error_prev = r.attribute_real(best, "error_prev");
     cp.error_rejected = r.attribute_real(best, "error_rejected") != 0;
