@@ -551,6 +551,19 @@ TEST(Newton, AsksForTheResidualAndJacobianTogetherWhenItNeedsBoth) {
   EXPECT_EQ(rl.factorizations, 0);
   EXPECT_EQ(sys.both, 0);
   EXPECT_EQ(sys.jacobians, 0);
+  // Moved far, the kept factors contract too slowly and the solve refactors part-way: whether it
+  // will is known from the increment before g(x_k), so that J(x_k) comes with g(x_k) too — every
+  // J of the solve in a pass with its residual.
+  root.array() += 0.3;
+  chain.set_root(root);
+  sys.both = sys.jacobians = sys.evals = 0;
+  const SolveReport rr = lag.solve(sys, y);
+  ASSERT_EQ(rr.status, Status::Ok) << rr.note;
+  ASSERT_GE(rr.factorizations, 1);
+  EXPECT_GE(rr.iterations, 3);  // chord iterations before the refactor
+  EXPECT_EQ(sys.jacobians, rr.jacobian_evals);
+  EXPECT_EQ(sys.both, sys.jacobians);
+  EXPECT_LT((y - chain.root()).lpNorm<Eigen::Infinity>(), 1e-8);
 }
 
 TEST(Newton, LagGmresIteratesAsFullNewtonWithoutFactoringOnEveryIteration) {

@@ -363,14 +363,22 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     auto increment_converges = [&](double inc, double inc_prev) {
       return inc <= x_tol || (opt_.rate_test && rate_bound_met(inc, inc_prev));
     };
+    // jacobian_lag: modified Newton on old factors converges linearly; refactor when it is slow
+    // (the rate of increment `inc` after `inc_prev` above jacobian_lag_rate) or long.
+    auto stale_refactor_due = [&](double inc, double inc_prev) {
+      return stale && k > 1 && inc_prev > 0 &&
+             (inc / inc_prev > opt_.jacobian_lag_rate || k >= opt_.jacobian_lag_iters);
+    };
     const double dx_norm = dx_.lpNorm<Eigen::Infinity>();
     double lambda = 1.0;
     if (!opt_.line_search) {
       x += dx_;
       // When this increment cannot pass the test, the next iteration surely evaluates J(x) (full
-      // Newton, or GMRES on its Jacobian): g(x) and J(x) then come from one pass, as at the start.
+      // Newton, GMRES on its Jacobian, or a refactor of stale factors): g(x) and J(x) then come
+      // from one pass, as at the start.
       const bool next_needs_jacobian =
-          (gmres || (!stale && !opt_.reuse_jacobian)) && !opt_.increment_estimate;
+          (gmres || (!stale && !opt_.reuse_jacobian) || stale_refactor_due(dx_norm, rep.increment_norm)) &&
+          !opt_.increment_estimate;
       if (next_needs_jacobian && k < opt_.max_iters && !increment_converges(dx_norm, rep.increment_norm)) {
         const NonlinearSystem::EvalStatus es = eval_both(x);
         s = es.g;
@@ -419,11 +427,7 @@ SolveReport NewtonSolver::solve_once(NonlinearSystem& sys, Vec& x) {
     const double dx = rep.increment_norm / x_scale, dx_prev = previous_increment / x_scale;
     if (opt_.rate_test && measured && !stale)
       newton_constant = std::max(newton_constant, dx / (dx_prev * dx_prev));
-    if (stale && measured) {
-      // Modified Newton on old factors converges linearly; refactor when it is slow or long.
-      const double rho = rep.increment_norm / previous_increment;
-      if (rho > opt_.jacobian_lag_rate || k >= opt_.jacobian_lag_iters) refactor = true;
-    }
+    if (stale_refactor_due(rep.increment_norm, previous_increment)) refactor = true;
     if (g_norm <= g_tol && rep.increment_norm <= x_tol) {
       if (opt_.rate_test && measured && !stale) carried_newton_constant_ = newton_constant;
       return finish(Status::Ok, {});

@@ -73,7 +73,9 @@
 /// One pass for g and J: the first iteration asks for g(x₀) and J(x₀) together
 /// (sys.eval_with_jacobian) unless it starts on kept chord factors, and so does every later one
 /// without line search whose increment cannot pass the increment test (the next iteration then
-/// needs J(x_{k+1}): full Newton, or lag_gmres; not the chord iteration, not increment_estimate).
+/// needs J(x_{k+1}): full Newton, lag_gmres, or a chord iteration whose rate already calls for a
+/// refactor — known from the increment before g; not another chord iteration, not
+/// increment_estimate).
 /// The iterates are those of separate requests (a system's one pass gives the g its eval gives);
 /// g alone is asked for where the solve may end, and in the last allowed iteration. Only the
 /// counters of a failed or cancelled attempt may differ (a J assembled for an iteration that
