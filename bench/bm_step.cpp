@@ -3,13 +3,15 @@
 // as the command line makes it) and its init() are outside the timed loop. The run steps on
 // from the state it reached; every `restart_every` steps the state is reset to the initial one,
 // untimed, so the benchmark stays on the first 0.1 s of the demo's inflation.
-// Counters (per step): newton_iters, factorizations, residual_evals, linear_iters.
+// Counters (per step): newton_iters, factorizations, residual_evals, linear_iters; for the explicit
+// step also flops and x_flop_bound (its time over its kernels' operations at the scalar peak).
 #include <benchmark/benchmark.h>
 
 #include <memory>
 #include <string>
 
 #include "demo_scene.hpp"
+#include "flop_bound.hpp"
 #include "para/energy_ledger.hpp"
 #include "para/fe/cable.hpp"
 #include "para/fe/membrane.hpp"
@@ -20,6 +22,21 @@ namespace para {
 namespace {
 
 constexpr int cells = 40;
+
+/// Counters flops (the element kernels' operations in one residual pass: flop_bound.hpp),
+/// x_flop_bound (the time per iteration over those operations at this machine's scalar peak) and
+/// peak_gflops (that peak). With one_pass = 0 the run step makes two element passes, still counted
+/// as one: its x_flop_bound is the step's time over one pass's bound.
+void count_flop_bound(benchmark::State& st, const Scene& scene) {
+  std::size_t tri = 0, quad = 0;
+  for (const auto& m : scene.membranes) (m.nodes.size() == 3 ? tri : quad) += 1;
+  const double flops = bench::explicit_kernel_flops(tri, quad, scene.cables.size());
+  st.counters["flops"] = flops;
+  st.counters["peak_gflops"] = 1e-9 * bench::scalar_peak_flops();
+  st.counters["x_flop_bound"] =
+      benchmark::Counter(flops / bench::scalar_peak_flops(),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
 constexpr int restart_every = 100;
 
 void BM_Step(benchmark::State& st, const std::string& integrator, const ParamSet& params, double dt) {
@@ -59,6 +76,7 @@ void BM_Step(benchmark::State& st, const std::string& integrator, const ParamSet
   st.counters["failed_steps"] = static_cast<double>(failures);
   st.counters["dofs"] = n;
   st.counters["nnz"] = model.pattern().nnz();
+  if (integrator == "central_difference") count_flop_bound(st, model.scene());  // one residual a step
   const ParamSet d = integ->describe();
   std::string label = d.at("integrator") + " dt=" + format_param(dt);
   if (const auto it = d.find("dt_crit"); it != d.end()) label += " dt_crit=" + it->second;
@@ -102,6 +120,7 @@ void BM_ExplicitRunStep(benchmark::State& st) {
   const double elements = static_cast<double>(model.scene().membranes.size() + model.scene().cables.size());
   st.counters["ns_per_element"] = benchmark::Counter(
       elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  count_flop_bound(st, model.scene());
 }
 BENCHMARK(BM_ExplicitRunStep)->Arg(0)->Arg(1)->ArgName("one_pass")->Unit(benchmark::kMicrosecond);
 
@@ -161,6 +180,7 @@ void BM_ExplicitKernels(benchmark::State& st) {
   const double elements = static_cast<double>(scene.membranes.size() + scene.cables.size());
   st.counters["ns_per_element"] = benchmark::Counter(
       elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  count_flop_bound(st, scene);
 }
 BENCHMARK(BM_ExplicitKernels)->Unit(benchmark::kMicrosecond);
 

@@ -137,10 +137,6 @@ class RingSlot final : public Problem {
     // at the doubled step (25 iterations spent) and cuts again, 32 times in the first 0.2 s
     // (docs/performance.md §3).
     s.grow_max_iters = 5;
-    // But not for longer than 48 steps at one size: the full mesh's holds last at most 41 steps, and
-    // with Newton started from u + dt v the smoke mesh's steps take 8 iterations at any size, which
-    // would hold it at dt/8 from 0.17 s to its end (31 s instead of 7.3 s; docs/performance.md §3).
-    s.grow_hold_max = 48;
     // Figs. 11–12: every 0.03 s over the first second; then every 0.25 s (descent, Fig. 14).
     for (int k = 0; k <= 33 && 0.03 * k <= t_end_; ++k) s.snapshot_times.push_back(0.03 * k);
     for (int k = 5; 0.25 * k <= t_end_ + 1e-9; ++k) s.snapshot_times.push_back(0.25 * k);
@@ -178,7 +174,13 @@ class RingSlot final : public Problem {
             "5 145 times instead of 12 496, 76 s instead of 116 s, its QoIs equal to 10 digits); KLU "
             "without row scaling (its refactors 11 % faster, the run's QoIs equal to 10 digits); Newton "
             "from u + dt v (predictor velocity: the full run 10 577 iterations and 2 920 factorizations "
-            "instead of 11 451 and 4 126, 55.6 s instead of 66.1 s; docs/performance.md 2, 3)"};
+            "instead of 11 451 and 4 126, 54.7 s instead of 66.2 s; docs/performance.md 2, 3)",
+            // With that guess the cut steps are held (grow_max_iters) for at most 48 steps at one
+            // size: the full mesh's holds last at most 41 steps, while the smoke mesh's steps take
+            // 7-10 iterations at dt/8, which would hold it there from 0.17 s to its end (31 s
+            // instead of 7.3 s; docs/performance.md §3). Not for a named integrator: with the
+            // extrapolated guess the bound costs the studies' windows rejected steps.
+            48};
   }
 
   ParamSet describe() const override {

@@ -184,8 +184,9 @@ TEST(CliOptions, GrowMaxItersFromTheProblemOrTheCommandLine) {
 }
 
 TEST(CliOptions, GrowHoldMaxFromTheProblemOrTheCommandLine) {
-  // The ring-slot suggests 48 (problems/ringslot.cpp), every other problem 0; resolved, recorded
-  // and continued on a restart as grow_max_iters is.
+  // The ring-slot's default integrator comes with 48 (problems/ringslot.cpp), every other problem's
+  // with 0, and a named integrator with 0 (the bound was measured for the default's Newton guess);
+  // resolved, recorded and continued on a restart as grow_max_iters is.
   const std::filesystem::path d = test_support::fresh_dir("cli-grow-hold-max");
   auto summary_value = [](const std::filesystem::path& file) {
     std::ifstream in(file);
@@ -206,6 +207,8 @@ TEST(CliOptions, GrowHoldMaxFromTheProblemOrTheCommandLine) {
   EXPECT_EQ(recorded({"--grow-hold-max", "0"}), "0");
   EXPECT_EQ(recorded({"--grow-hold-max", "9"}), "9");
   EXPECT_EQ(recorded({"--integrator", "ida"}), "0");
+  EXPECT_EQ(recorded({"--integrator", "newmark"}), "0");
+  EXPECT_EQ(recorded({"--integrator", "newmark", "--grow-hold-max", "6"}), "6");
   for (const std::string given : {"", "7"}) {
     const std::string first = (d / ("first" + given + ".h5")).string();
     std::vector<std::string> args = {"--problem", "ringslot", "--smoke", "--max-steps",

@@ -560,7 +560,9 @@ TEST(Newton, AsksForTheResidualAndJacobianTogetherWhenItNeedsBoth) {
   const SolveReport rr = lag.solve(sys, y);
   ASSERT_EQ(rr.status, Status::Ok) << rr.note;
   ASSERT_GE(rr.factorizations, 1);
-  EXPECT_GE(rr.iterations, 3);  // chord iterations before the refactor
+  EXPECT_EQ(rr.residual_history.size(),
+            static_cast<std::size_t>(rr.iterations) + 1);  // one attempt, no retry
+  EXPECT_GE(rr.iterations, 3);                             // chord iterations before the refactor
   EXPECT_EQ(sys.jacobians, rr.jacobian_evals);
   EXPECT_EQ(sys.both, sys.jacobians);
   EXPECT_LT((y - chain.root()).lpNorm<Eigen::Infinity>(), 1e-8);

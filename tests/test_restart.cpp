@@ -205,7 +205,7 @@ TEST(Restart, ARunInTheMiddleOfABoundedHoldContinuesBitForBit) {
   // As above, and every step of 2 iterations counts as hard (grow_max_iters 1), so a cut step is
   // held until grow_hold_max = 6 accepted steps at its size double it. At T/2 the run is part-way
   // through such a hold: the continuation must take the saved count (steps_at_h) to double at the
-  // same step as the uninterrupted run.
+  // same step as the uninterrupted run (one that starts the count at 0 differs from row 6 on).
   const Scheme s{"newmark",
                  {"--dt", "0.000244140625", "--max-iters", "2", "--rate-test", "false", "--grow-max-iters",
                   "1", "--grow-hold-max", "6"}};

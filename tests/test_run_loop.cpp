@@ -116,12 +116,20 @@ class RecordingIntegrator final : public ForwardingIntegrator {
                                std::function<int(double dt)> newton_iters = nullptr)
       : ForwardingIntegrator(*inner), owned_(std::move(inner)), newton_iters_(std::move(newton_iters)) {}
   StepResult step(State& s, double dt) override {
+    if (fails && fails(s.t, dt)) {  // a scripted failure: the state is not touched
+      rejected.push_back(dt);
+      StepResult f;
+      f.status = Status::Recoverable;
+      f.note = "scripted failure";
+      return f;
+    }
     StepResult r = inner().step(s, dt);
     if (r.status == Status::Ok && newton_iters_) r.stats.newton_iters = newton_iters_(dt);
     (r.status == Status::Ok ? accepted : rejected).push_back(dt);
     return r;
   }
   std::vector<double> accepted, rejected;
+  std::function<bool(double t, double dt)> fails;  ///< if set and true: the attempt fails (Recoverable)
 
  private:
   std::unique_ptr<Integrator> owned_;  ///< the inner scheme (the base holds a reference to it)
@@ -281,14 +289,24 @@ TEST(RunLoop, GrowMaxItersKeepsTheCutStepWhileItsStepsConvergeSlowly) {
 }
 
 TEST(RunLoop, GrowHoldMaxBoundsTheHoldOfStepsThatStayHard) {
-  // The attempt 0.5 → 0.6 fails once; every step below 0.1 after it takes 9 Newton iterations,
-  // more than grow_max_iters = 5 at any size, so without a bound the run stays at 0.05 to its end;
-  // with grow_hold_max = M the step doubles after M accepted steps of 0.05 (grow_after = 2 alone
-  // would after 2).
-  for (const int hold : {0, 4, 7}) {
-    const FlakyModel model(0.55, Status::Recoverable, true);
+  // Two cuts: the attempt 0.5 → 0.6 fails, two steps of 0.05 pass, the attempt 0.6 → 0.65 fails.
+  // Every step below 0.1 takes 9 Newton iterations, more than grow_max_iters = 5 at any size, so
+  // without a bound the run stays at 0.025 to its end; with grow_hold_max = M the step doubles
+  // after M accepted steps of 0.025, and again after M of 0.05 (grow_after = 2 alone would after
+  // 2). The count starts again at the second cut (the two steps of 0.05 before it do not count)
+  // and at the first doubling.
+  for (const int hold : {0, 3, 4, 7}) {  // from 3: at 0.6 the step is still 0.05
+    const MatX one = MatX::Ones(1, 1);
+    const LinearModel model(one, MatX(), one);
+    bool first_failed = false, second_failed = false;
     RecordingIntegrator integ(integrators().make("newmark", {}),
                               [](double dt) { return dt < 0.1 * (1 - 1e-12) ? 9 : 2; });
+    integ.fails = [&](double t, double dt) {
+      if (!first_failed && std::abs(t - 0.5) < 1e-9) return first_failed = true;
+      if (!second_failed && std::abs(t - 0.6) < 1e-9 && std::abs(dt - 0.05) < 1e-9)
+        return second_failed = true;
+      return false;
+    };
     State s = start();
     ASSERT_EQ(integ.init(model, s), Status::Ok);
     RunControl c;
@@ -299,13 +317,15 @@ TEST(RunLoop, GrowHoldMaxBoundsTheHoldOfStepsThatStayHard) {
     c.grow_hold_max = hold;
     const RunSummary sum = run(model, integ, s, c, nullptr);
     ASSERT_EQ(sum.status, Status::Ok) << sum.reason;
-    EXPECT_EQ(sum.rejected, 1);
+    EXPECT_EQ(sum.rejected, 2);
     std::vector<double> expected(5, 0.1);
+    expected.insert(expected.end(), 2, 0.05);
     if (hold == 0) {
-      expected.resize(5 + 30, 0.05);  // 1.5 s left at 0.05
+      expected.insert(expected.end(), 56, 0.025);  // 1.4 s left at 0.025
     } else {
+      expected.insert(expected.end(), hold, 0.025);
       expected.insert(expected.end(), hold, 0.05);
-      expected.resize(expected.size() + 3, 0.1);
+      expected.insert(expected.end(), 3, 0.1);
     }
     ASSERT_GE(integ.accepted.size(), expected.size()) << "grow_hold_max " << hold;
     for (std::size_t i = 0; i < expected.size(); ++i)
@@ -525,6 +545,8 @@ TEST(RunLoop, BadControlIsAnInputError) {
   EXPECT_THROW(run(model, *integ, s, c), InputError);
   c.grow_hold_max = c.grow_after - 1;  // a bound below grow_after would grow faster than the rule
   EXPECT_THROW(run(model, *integ, s, c), InputError);
+  c.grow_hold_max = c.grow_after;  // the smallest bound allowed
+  EXPECT_NO_THROW(run(model, *integ, s, c));
 }
 
 }  // namespace

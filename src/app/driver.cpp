@@ -862,10 +862,12 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   std::string integrator = cl.integrator;
   ParamSet choice_params;
   std::string integrator_origin;
+  int choice_grow_hold_max = 0;
   if (const IntegratorChoice choice = su.problem ? su.problem->default_integrator() : IntegratorChoice{};
       !cl.integrator_given && !choice.name.empty()) {
     integrator = choice.name;
     choice_params = choice.params;
+    choice_grow_hold_max = choice.grow_hold_max;
     integrator_origin = " [problem " + su.name + "'s default: " + choice.why + "]";
   }
   if (!integrators().contains(integrator))
@@ -924,7 +926,9 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   } else {
     c.grow_max_iters = integ->step_is_one_solve() ? su.span.grow_max_iters : 0;
   }
-  // The bound on that hold, resolved the same way (0 in a run file from before the option).
+  // The bound on that hold, resolved the same way (0 in a run file from before the option), but
+  // suggested with the problem's default integrator, for which it was measured (its Newton guess
+  // decides how long cut steps are held), not for an integrator the run names.
   if (cl.grow_hold_max) {
     c.grow_hold_max = *cl.grow_hold_max;
   } else if (restart) {
@@ -934,8 +938,12 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
             ? 0
             : parse_count("--restart " + excerpt(restart->from) + ": run.grow_hold_max", it->second);
   } else {
-    c.grow_hold_max = integ->step_is_one_solve() ? su.span.grow_hold_max : 0;
+    c.grow_hold_max = choice_grow_hold_max;
   }
+  if (c.grow_hold_max > 0 &&
+      c.grow_hold_max < c.grow_after)  // a suggestion or record: before the run file exists
+    throw InputError("run.grow_hold_max: " + std::to_string(c.grow_hold_max) +
+                     " is out of range (0, or at least grow_after = " + std::to_string(c.grow_after) + ")");
   if (static_solve) {
     // Increments, not time steps: a tenth of the run by default, an output after each.
     c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);

@@ -27,8 +27,6 @@ struct TimeSpan {
   int snapshot_every = 1;  ///< also a snapshot at every K-th output (0: only snapshot_times)
   /// Suggested RunControl::grow_max_iters (0: every accepted step counts towards growing back).
   int grow_max_iters = 0;
-  /// Suggested RunControl::grow_hold_max (0: a hold by grow_max_iters has no bound).
-  int grow_hold_max = 0;
 };
 
 /// A node whose position and velocity are recorded at every output ("payload", "node_A").
@@ -52,6 +50,9 @@ struct IntegratorChoice {
   std::string name;
   ParamSet params;  ///< key → value text, as on the command line
   std::string why;  ///< printed with the run
+  /// RunControl::grow_hold_max measured for this choice (its Newton guess decides how long the
+  /// cut steps are held); like `params`, it does not apply when the run names its integrator.
+  int grow_hold_max = 0;
 };
 
 class Problem {

@@ -57,15 +57,15 @@ struct RunSummary;
 /// Everything a run needs to continue bit for bit from an accepted state (docs/run-file.md,
 /// /checkpoint). The schedules ψ(t), η(t), L0(t) are functions of t alone and need no state.
 struct RunCheckpoint {
-  State state;                 ///< t, u, v, a
-  double dt = 0;               ///< RunControl::dt as used (the largest step, s)
-  double output_every = 0;     ///< RunControl::output_every (s)
-  double grid_t0 = 0;          ///< origin of the output grid t0 + k·output_every (s)
-  long next_output = 1;        ///< k of the next scheduled output
-  double h = 0;                ///< the current step size (s)
-  int cuts_in_row = 0;         ///< rejected attempts in a row before this state
-  int good_in_row = 0;         ///< accepted steps in a row at a reduced step
-  int steps_at_h = 0;          ///< accepted steps since h last changed (at a reduced step)
+  State state;              ///< t, u, v, a
+  double dt = 0;            ///< RunControl::dt as used (the largest step, s)
+  double output_every = 0;  ///< RunControl::output_every (s)
+  double grid_t0 = 0;       ///< origin of the output grid t0 + k·output_every (s)
+  long next_output = 1;     ///< k of the next scheduled output
+  double h = 0;             ///< the current step size (s)
+  int cuts_in_row = 0;      ///< rejected attempts in a row before this state
+  int good_in_row = 0;      ///< accepted steps in a row at a reduced step
+  int steps_at_h = 0;  ///< accepted steps since h last changed (at a reduced step; 0 without grow_hold_max)
   std::vector<double> window;  ///< the cut window, oldest first: 1 rejected, 0 accepted attempt
   double e_in = 0;             ///< blow-up detection: the energy supplied so far (J)
   long steps = 0, rejected = 0, outputs = 0;
@@ -96,9 +96,9 @@ struct RunControl {
   /// > 0: the bound on that hold — after this many accepted steps at the same reduced h, h
   /// doubles whatever their iterations (a cut or a doubling starts the count again). A snap that
   /// needed the cut passes in a bounded time; a run held far longer than that is held because
-  /// its steps take more than grow_max_iters iterations at any size (the ring-slot's smoke mesh
-  /// with Newton started from u + Δt v: 8 iterations a step at Δt/8 as at Δt, held from 0.17 s
-  /// to the end, docs/performance.md §3). If the doubled step fails, the cut comes back. 0: no
+  /// its steps keep taking more than grow_max_iters iterations (the ring-slot's smoke mesh with
+  /// Newton started from u + Δt v: at Δt/8 from 0.17 s to its end, 7–10 iterations a step,
+  /// docs/performance.md §3). If the doubled step fails, the cut comes back. 0: no
   /// bound; otherwise at least grow_after (a bound below it would grow faster than the rule).
   int grow_hold_max = 0;
   long max_steps = 0;  ///< accepted-step limit (0 = none); reaching it stops the run (Fatal)

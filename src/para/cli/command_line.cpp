@@ -7,6 +7,7 @@
 
 #include "para/cli/run_config.hpp"
 #include "para/excerpt.hpp"
+#include "para/run.hpp"
 
 namespace para {
 
@@ -128,8 +129,8 @@ std::string command_line_usage() {
          "                        else 0\n"
          "  --grow-hold-max M     after a cut, the step doubles anyway after M accepted steps at the\n"
          "                        same reduced size, whatever their Newton iterations (0: no bound;\n"
-         "                        else >= 4, the steps a doubling needs); default: the problem's\n"
-         "                        suggestion for the one-step implicit schemes (ringslot 48), else 0\n"
+         "                        else >= 4, the steps a doubling needs); default: with the problem's\n"
+         "                        default integrator its suggestion (ringslot 48), else 0\n"
          "  --max-steps N         stop the run (exit 1) after N accepted steps; default none\n"
          "  --max-newton N        stop the run (exit 1) once it has taken N Newton iterations (a work\n"
          "                        bound independent of the machine); default none\n"
@@ -284,6 +285,12 @@ class OptionParser {
       c_.grow_max_iters = parse_count(opt, value);
     } else if (k == "grow_hold_max") {
       c_.grow_hold_max = parse_count(opt, value);
+      if (const int grow_after = RunControl{}.grow_after;
+          *c_.grow_hold_max > 0 && *c_.grow_hold_max < grow_after)
+        throw InputError(
+            opt + ": " + value + " is out of range (0, or at least " + std::to_string(grow_after) +
+            ", the steps a doubling needs: a smaller bound would double the step sooner than the "
+            "rule it bounds)");
     } else if (k == "max_newton") {
       c_.max_newton = parse_count(opt, value);
       if (*c_.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");

@@ -1,0 +1,46 @@
+#pragma once
+/// The flop bound of an explicit step's element work: the floating-point operations its kernels
+/// perform as written, over this machine's scalar peak (docs/performance.md §4).
+///
+/// Counted from the source as written (src/para/fe/membrane.cpp, material.cpp, cable.hpp),
+/// residual only (no tangent), in the portable build (no FMA: a multiply and an add are two
+/// operations; with PARA_NATIVE they fuse), with NN the element's nodes:
+///   membrane internal force, per stiffness point: base vectors g_α = Σ H_N,α x_N 12 NN; Green
+///   strain 20; St Venant–Kirchhoff 84 (its D: 9 entries × 7, n = D e 15, ½ n·e 6; the compiler
+///   may share the repeated A^αβ products of D, ≈ 8 fewer); the energy 2; B 15 NN;
+///   R += w (Bᵀ n) 27 NN (Eigen evaluates it as (w Bᵀ) n: per row 3 × w, 3 × n, 2 adds and the
+///   +=)  → 54 NN + 106;
+///   follower pressure, per load point: base vectors 12 NN; g₁ × g₂ 9; p w 1; F_N += (p w H_N) n
+///   7 NN  → 19 NN + 10;
+///   a taut cable: d, |d|², L0², ε, S, Π, ∂Π/∂L0, f = (S/L0) d  → 28 (12 when slack).
+/// tri3: 1 stiffness and 3 load points, 268 + 201 = 469; quad4: 4 and 4, 1 288 + 344 = 1 632.
+#include <cstddef>
+
+namespace para::bench {
+
+constexpr double membrane_internal_flops(int nodes, int points) {
+  return points * (54.0 * nodes + 106);
+}
+constexpr double membrane_pressure_flops(int nodes, int points) {
+  return points * (19.0 * nodes + 10);
+}
+constexpr double kTri3Flops = membrane_internal_flops(3, 1) + membrane_pressure_flops(3, 3);
+constexpr double kQuad4Flops = membrane_internal_flops(4, 4) + membrane_pressure_flops(4, 4);
+constexpr double kTautCableFlops = 28;
+static_assert(kTri3Flops == 469 && kQuad4Flops == 1632);
+
+/// The element kernels' operations of one residual pass over a scene of these elements (every
+/// cable taut: the upper bound).
+constexpr double explicit_kernel_flops(std::size_t tri3, std::size_t quad4, std::size_t cables) {
+  return static_cast<double>(tri3) * kTri3Flops + static_cast<double>(quad4) * kQuad4Flops +
+         static_cast<double>(cables) * kTautCableFlops;
+}
+
+/// This machine's scalar double-precision peak (flop/s of thread CPU time, as the benchmarks
+/// count theirs), measured once per process: fourteen independent chains x ← x·m + c (a multiply
+/// and an add each), each kept in its own register by an empty asm so that the compiler neither
+/// packs them into SIMD nor shortens the loop; twelve chains cover the 3 + 3 cycles of a chain
+/// step on two multiply and two add pipes. The best of 5.
+double scalar_peak_flops();
+
+}  // namespace para::bench
