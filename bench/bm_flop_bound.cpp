@@ -7,7 +7,6 @@
 #include <time.h>
 
 #include <algorithm>
-#include <array>
 
 #include "flop_bound.hpp"
 
@@ -16,22 +15,38 @@ namespace {
 
 constexpr int kChains = 14, kRounds = 1000;
 
-/// kRounds rounds of x ← x·m + c on each of kChains chains: 2 kChains kRounds operations.
+/// kRounds rounds of x ← x·m + c on each of kChains chains: 2 kChains kRounds operations. The
+/// chains are named scalars, not an array: GCC keeps an array in memory across the asm barriers,
+/// and a store and a load in every chain measured 6.8 instead of 14.2 GFLOP/s here.
 [[gnu::noinline]] double chains(double seed) {
-  std::array<double, kChains> x;
-#pragma GCC unroll 14
-  for (int k = 0; k < kChains; ++k) x[k] = seed + 0.01 * k;
+  double x0 = seed, x1 = seed + 0.01, x2 = seed + 0.02, x3 = seed + 0.03, x4 = seed + 0.04, x5 = seed + 0.05,
+         x6 = seed + 0.06, x7 = seed + 0.07, x8 = seed + 0.08, x9 = seed + 0.09, x10 = seed + 0.10,
+         x11 = seed + 0.11, x12 = seed + 0.12, x13 = seed + 0.13;
   const double m = 0.999999, c = 1e-7;
+  // One scalar register per chain (the empty asm): no packing into SIMD, no folding of the loop.
+#define PARA_CHAIN_STEP(v)      \
+  do {                          \
+    v = v * m + c;              \
+    asm volatile("" : "+x"(v)); \
+  } while (false)
   for (int r = 0; r < kRounds; ++r) {
-#pragma GCC unroll 14
-    for (int k = 0; k < kChains; ++k) {
-      x[k] = x[k] * m + c;
-      asm volatile("" : "+x"(x[k]));  // one scalar register per chain: no packing, no folding
-    }
+    PARA_CHAIN_STEP(x0);
+    PARA_CHAIN_STEP(x1);
+    PARA_CHAIN_STEP(x2);
+    PARA_CHAIN_STEP(x3);
+    PARA_CHAIN_STEP(x4);
+    PARA_CHAIN_STEP(x5);
+    PARA_CHAIN_STEP(x6);
+    PARA_CHAIN_STEP(x7);
+    PARA_CHAIN_STEP(x8);
+    PARA_CHAIN_STEP(x9);
+    PARA_CHAIN_STEP(x10);
+    PARA_CHAIN_STEP(x11);
+    PARA_CHAIN_STEP(x12);
+    PARA_CHAIN_STEP(x13);
   }
-  double s = 0;
-  for (double v : x) s += v;
-  return s;
+#undef PARA_CHAIN_STEP
+  return x0 + x1 + x2 + x3 + x4 + x5 + x6 + x7 + x8 + x9 + x10 + x11 + x12 + x13;
 }
 
 constexpr double kChainFlops = 2.0 * kChains * kRounds;

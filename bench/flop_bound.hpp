@@ -39,8 +39,8 @@ constexpr double explicit_kernel_flops(std::size_t tri3, std::size_t quad4, std:
 /// This machine's scalar double-precision peak (flop/s of thread CPU time, as the benchmarks
 /// count theirs), measured once per process: fourteen independent chains x ← x·m + c (a multiply
 /// and an add each), each kept in its own register by an empty asm so that the compiler neither
-/// packs them into SIMD nor shortens the loop; twelve chains cover the 3 + 3 cycles of a chain
-/// step on two multiply and two add pipes. The best of 5.
+/// packs them into SIMD nor shortens the loop (8 chains reach 9.6 GFLOP/s here, 14 chains 14.2:
+/// about four operations a cycle, two multiply and two add pipes). The best of 5.
 double scalar_peak_flops();
 
 }  // namespace para::bench

@@ -911,35 +911,24 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   c.t_end = cl.t_end.value_or(su.span.t_end);
   c.dt = cl.dt.value_or(su.span.dt);
   c.output_every = cl.output_every.value_or(su.span.output_every);
-  // The problem's suggestion holds for the one-step implicit schemes (an IDA step or a static
-  // increment takes many iterations by design). A restart continues with the value its run used:
+  // A step-control count as the command line gives it, else, on a restart, as the run used it:
   // from the recorded command line if it gave one, else from /run (0 in a run file from before
-  // the option, as that run grew its steps).
-  if (cl.grow_max_iters) {
-    c.grow_max_iters = *cl.grow_max_iters;
-  } else if (restart) {
-    const auto it = restart->recorded.find("run.grow_max_iters");
-    c.grow_max_iters =
-        it == restart->recorded.end()
-            ? 0
-            : parse_count("--restart " + excerpt(restart->from) + ": run.grow_max_iters", it->second);
-  } else {
-    c.grow_max_iters = integ->step_is_one_solve() ? su.span.grow_max_iters : 0;
-  }
-  // The bound on that hold, resolved the same way (0 in a run file from before the option), but
-  // suggested with the problem's default integrator, for which it was measured (its Newton guess
-  // decides how long cut steps are held), not for an integrator the run names.
-  if (cl.grow_hold_max) {
-    c.grow_hold_max = *cl.grow_hold_max;
-  } else if (restart) {
-    const auto it = restart->recorded.find("run.grow_hold_max");
-    c.grow_hold_max =
-        it == restart->recorded.end()
-            ? 0
-            : parse_count("--restart " + excerpt(restart->from) + ": run.grow_hold_max", it->second);
-  } else {
-    c.grow_hold_max = choice_grow_hold_max;
-  }
+  // the option, as that run grew its steps), else the suggestion.
+  auto resolve_count = [&](const std::optional<int>& given, const std::string& key, int suggested) {
+    if (given) return *given;
+    if (!restart) return suggested;
+    const auto it = restart->recorded.find(key);
+    return it == restart->recorded.end()
+               ? 0
+               : parse_count("--restart " + excerpt(restart->from) + ": " + key, it->second);
+  };
+  // The problem's suggestion holds for the one-step implicit schemes (an IDA step or a static
+  // increment takes many iterations by design).
+  c.grow_max_iters = resolve_count(cl.grow_max_iters, "run.grow_max_iters",
+                                   integ->step_is_one_solve() ? su.span.grow_max_iters : 0);
+  // The bound on that hold comes with the problem's default integrator, for which it was measured
+  // (its Newton guess decides how long cut steps are held), not with an integrator the run names.
+  c.grow_hold_max = resolve_count(cl.grow_hold_max, "run.grow_hold_max", choice_grow_hold_max);
   if (c.grow_hold_max > 0 &&
       c.grow_hold_max < c.grow_after)  // a suggestion or record: before the run file exists
     throw InputError("run.grow_hold_max: " + std::to_string(c.grow_hold_max) +
