@@ -174,7 +174,8 @@ class RingSlot final : public Problem {
             "5 145 times instead of 12 496, 76 s instead of 116 s, its QoIs equal to 10 digits); KLU "
             "without row scaling (its refactors 11 % faster, the run's QoIs equal to 10 digits); Newton "
             "from u + dt v (predictor velocity: the full run 10 577 iterations and 2 920 factorizations "
-            "instead of 11 451 and 4 126, 54.7 s instead of 66.2 s; docs/performance.md 2, 3)",
+            "instead of 11 451 and 4 126, 54.7-55.0 s instead of 66.2-73.6 s in pinned pairs; "
+            "docs/performance.md 2, 3)",
             // With that guess the cut steps are held (grow_max_iters) for at most 48 steps at one
             // size: the full mesh's holds last at most 41 steps, while the smoke mesh's steps take
             // 7-10 iterations at dt/8, which would hold it there from 0.17 s to its end (31 s
