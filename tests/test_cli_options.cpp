@@ -133,21 +133,46 @@ TEST(CliOptions, ShorthandErrorsNameTheOption) {
   EXPECT_EQ(run_parabench({"--problem", "test_knobs", "--smoke=yes", "--quiet"}).code, 2);
 }
 
+/// The value of a resolved parameter (`run.<name>`) in a run summary.
+std::string summary_parameter(const std::filesystem::path& summary, const std::string& key) {
+  std::ifstream in(summary);
+  std::stringstream text;
+  text << in.rdbuf();
+  using test_support::at;
+  return at(at(json::parse(text.str(), "summary"), "parameters"), key).as_string();
+}
+
+/// `key` as the ring-slot smoke run records it, stopped after one step, with `extra` options.
+std::string recorded_by_ringslot(const std::filesystem::path& d, const std::string& key,
+                                 const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {"--problem", "ringslot", "--smoke",   "--max-steps",
+                                   "1",         "--quiet",  "--summary", (d / "s.json").string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const Result r = run_parabench(args);
+  EXPECT_EQ(r.code, 1) << r.err;  // stopped by --max-steps
+  return summary_parameter(d / "s.json", key);
+}
+
+/// `key` as a restart records it, of a ring-slot smoke run given `option given` (none if empty).
+std::string recorded_after_restart(const std::filesystem::path& d, const std::string& key,
+                                   const std::string& option, const std::string& given) {
+  const std::string first = (d / ("first" + given + ".h5")).string();
+  std::vector<std::string> args = {"--problem", "ringslot", "--smoke", "--max-steps",
+                                   "1",         "--quiet",  "--out",   first};
+  if (!given.empty()) args.insert(args.end(), {option, given});
+  EXPECT_EQ(run_parabench(args).code, 1);
+  const std::string second = (d / ("second" + given + ".h5")).string();
+  const Result r = run_parabench({"--restart", first, "--max-steps", "2", "--quiet", "--out", second});
+  EXPECT_EQ(r.code, 1) << r.err;
+  return summary_parameter(d / ("second" + given + ".summary.json"), key);
+}
+
 TEST(CliOptions, GrowMaxItersFromTheProblemOrTheCommandLine) {
   // The ring-slot suggests 5 (problems/ringslot.cpp), every other problem 0; --grow-max-iters
   // replaces it; the run header and the summary record the value used.
   const std::filesystem::path d = test_support::fresh_dir("cli-grow-max-iters");
   auto recorded = [&](const std::vector<std::string>& extra) {
-    std::vector<std::string> args = {"--problem", "ringslot", "--smoke",   "--max-steps",
-                                     "1",         "--quiet",  "--summary", (d / "s.json").string()};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const Result r = run_parabench(args);
-    EXPECT_EQ(r.code, 1) << r.err;  // stopped by --max-steps
-    std::ifstream in(d / "s.json");
-    std::stringstream text;
-    text << in.rdbuf();
-    using test_support::at;
-    return at(at(json::parse(text.str(), "summary"), "parameters"), "run.grow_max_iters").as_string();
+    return recorded_by_ringslot(d, "run.grow_max_iters", extra);
   };
   EXPECT_EQ(recorded({}), "5");
   EXPECT_EQ(recorded({"--grow-max-iters", "0"}), "0");
@@ -157,22 +182,9 @@ TEST(CliOptions, GrowMaxItersFromTheProblemOrTheCommandLine) {
   EXPECT_EQ(recorded({"--integrator", "ida"}), "0");
   EXPECT_EQ(recorded({"--integrator", "ida", "--grow-max-iters", "3"}), "3");
   // A restart continues with the value its run used, given or suggested.
-  for (const std::string given : {"", "7"}) {
-    const std::string first = (d / ("first" + given + ".h5")).string();
-    std::vector<std::string> args = {"--problem", "ringslot", "--smoke", "--max-steps",
-                                     "1",         "--quiet",  "--out",   first};
-    if (!given.empty()) args.insert(args.end(), {"--grow-max-iters", given});
-    ASSERT_EQ(run_parabench(args).code, 1);
-    const std::string second = (d / ("second" + given + ".h5")).string();
-    const Result r = run_parabench({"--restart", first, "--max-steps", "2", "--quiet", "--out", second});
-    EXPECT_EQ(r.code, 1) << r.err;
-    std::ifstream in(d / ("second" + given + ".summary.json"));
-    std::stringstream text;
-    text << in.rdbuf();
-    using test_support::at;
-    EXPECT_EQ(at(at(json::parse(text.str(), "summary"), "parameters"), "run.grow_max_iters").as_string(),
+  for (const std::string given : {"", "7"})
+    EXPECT_EQ(recorded_after_restart(d, "run.grow_max_iters", "--grow-max-iters", given),
               given.empty() ? "5" : given);
-  }
   const Result pendulum = run_parabench({"--problem", "pendulum", "--max-steps", "1", "--quiet"});
   EXPECT_TRUE(contains(pendulum.out, "snapshot_every")) << pendulum.out;
   EXPECT_FALSE(contains(pendulum.out, "grow_max_iters")) << pendulum.out;  // 0: not in the header
@@ -188,20 +200,8 @@ TEST(CliOptions, GrowHoldMaxFromTheProblemOrTheCommandLine) {
   // with 0, and a named integrator with 0 (the bound was measured for the default's Newton guess);
   // resolved, recorded and continued on a restart as grow_max_iters is.
   const std::filesystem::path d = test_support::fresh_dir("cli-grow-hold-max");
-  auto summary_value = [](const std::filesystem::path& file) {
-    std::ifstream in(file);
-    std::stringstream text;
-    text << in.rdbuf();
-    using test_support::at;
-    return at(at(json::parse(text.str(), "summary"), "parameters"), "run.grow_hold_max").as_string();
-  };
   auto recorded = [&](const std::vector<std::string>& extra) {
-    std::vector<std::string> args = {"--problem", "ringslot", "--smoke",   "--max-steps",
-                                     "1",         "--quiet",  "--summary", (d / "s.json").string()};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const Result r = run_parabench(args);
-    EXPECT_EQ(r.code, 1) << r.err;  // stopped by --max-steps
-    return summary_value(d / "s.json");
+    return recorded_by_ringslot(d, "run.grow_hold_max", extra);
   };
   EXPECT_EQ(recorded({}), "48");
   EXPECT_EQ(recorded({"--grow-hold-max", "0"}), "0");
@@ -209,17 +209,9 @@ TEST(CliOptions, GrowHoldMaxFromTheProblemOrTheCommandLine) {
   EXPECT_EQ(recorded({"--integrator", "ida"}), "0");
   EXPECT_EQ(recorded({"--integrator", "newmark"}), "0");
   EXPECT_EQ(recorded({"--integrator", "newmark", "--grow-hold-max", "6"}), "6");
-  for (const std::string given : {"", "7"}) {
-    const std::string first = (d / ("first" + given + ".h5")).string();
-    std::vector<std::string> args = {"--problem", "ringslot", "--smoke", "--max-steps",
-                                     "1",         "--quiet",  "--out",   first};
-    if (!given.empty()) args.insert(args.end(), {"--grow-hold-max", given});
-    ASSERT_EQ(run_parabench(args).code, 1);
-    const std::string second = (d / ("second" + given + ".h5")).string();
-    const Result r = run_parabench({"--restart", first, "--max-steps", "2", "--quiet", "--out", second});
-    EXPECT_EQ(r.code, 1) << r.err;
-    EXPECT_EQ(summary_value(d / ("second" + given + ".summary.json")), given.empty() ? "48" : given);
-  }
+  for (const std::string given : {"", "7"})
+    EXPECT_EQ(recorded_after_restart(d, "run.grow_hold_max", "--grow-hold-max", given),
+              given.empty() ? "48" : given);
   const Result ring = run_parabench({"--problem", "ringslot", "--smoke", "--max-steps", "1", "--quiet"});
   EXPECT_TRUE(contains(ring.out, "grow_hold_max = 48")) << ring.out;
   const Result pendulum = run_parabench({"--problem", "pendulum", "--max-steps", "1", "--quiet"});
