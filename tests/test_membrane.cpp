@@ -631,5 +631,55 @@ TEST(Membrane, ElementTangentFromItsUpperTriangleIsTheDerivativeOfTheForce) {
     }
 }
 
+TEST(Membrane, ResidualWithAndWithoutItsTangentAgreeBitForBit) {
+  // The residual path asks the law for n alone (MembraneMaterial::stress) and the tangent path for
+  // n and D (evaluate): the same force and energy, bit for bit, in every state of every law, with
+  // and without Kelvin–Voigt damping (a Newton iteration that asks for g alone must see the g of
+  // the iteration that asked for both).
+  const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
+  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH),
+      tf_residual(test::kE, test::kNu, test::kH, 0.1);
+  Mat3 taut = Mat3::Identity(), wrinkled = Mat3::Identity(), slack = 0.98 * Mat3::Identity();
+  taut(0, 0) = 1.02, taut(1, 1) = 1.01, taut(0, 1) = 0.004;
+  wrinkled(0, 0) = 1.02, wrinkled(1, 1) = 0.97, wrinkled(0, 1) = 0.01;
+  auto check = [&]<int NN>(std::integral_constant<int, NN>, const MembraneMaterial& law, const Mat3& F,
+                           unsigned seed) {
+    std::array<Vec3, NN> Y;
+    if constexpr (NN == 4)
+      Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.32, 0.25, -0.02), Vec3(-0.01, 0.27, 0.0)};
+    else
+      Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.05, 0.26, -0.02)};
+    const auto g = MembraneGeometry<NN>::make(Y, "element");
+    std::mt19937 gen(seed);
+    std::normal_distribution<double> nd;
+    std::array<Vec3, NN> x;
+    MembraneVec<NN> v;
+    for (int a = 0; a < NN; ++a) x[a] = F * Y[a] + 1e-3 * Vec3(nd(gen), nd(gen), nd(gen));
+    for (int k = 0; k < 3 * NN; ++k) v[k] = 0.1 * nd(gen);
+    MembraneVec<NN> R_K, R, damp_K, damp;
+    MembraneMat<NN> K, Kv;
+    const double W_K = membrane_internal<NN>(g, law, x, R_K, &K),
+                 W = membrane_internal<NN>(g, law, x, R, nullptr);
+    if (&law != &tf || &F != &slack) {  // the tension field carries nothing when slack
+      EXPECT_GT(R.norm() + std::abs(W), 0.0) << law.name();
+    }
+    EXPECT_EQ(W_K, W) << law.name() << " NN " << NN;
+    EXPECT_TRUE(R_K == R) << law.name() << " NN " << NN << ": " << (R_K - R).transpose();
+    EXPECT_EQ(W, membrane_energy<NN>(g, law, x)) << law.name();
+    const double Wd_K = membrane_internal_damped<NN>(g, law, x, v, 0.01, R_K, damp_K, &K, &Kv, true);
+    const double Wd = membrane_internal_damped<NN>(g, law, x, v, 0.01, R, damp, nullptr, nullptr, true);
+    EXPECT_EQ(Wd_K, Wd) << law.name();
+    EXPECT_TRUE(R_K == R && damp_K == damp) << law.name() << " NN " << NN << " damped";
+  };
+  unsigned seed = 11;
+  for (const MembraneMaterial* law :
+       {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf),
+        static_cast<const MembraneMaterial*>(&tf_residual)})
+    for (const Mat3* F : {&taut, &wrinkled, &slack}) {
+      check(std::integral_constant<int, 3>{}, *law, *F, ++seed);
+      check(std::integral_constant<int, 4>{}, *law, *F, ++seed);
+    }
+}
+
 }  // namespace
 }  // namespace para

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "para/fe/jacobian_check.hpp"
+#include "para/fe/membrane.hpp"
 #include "scenes.hpp"
 
 namespace para {
@@ -156,6 +157,34 @@ TEST(Pressure, FlatPatchTotalLoadIsPAn) {
   for (int d = 0; d < m.n_dofs(); ++d) total[m.dofs().owner(d)[1]] += e.f_ext[d];
   const Vec3 expected = -80.0 * 0.5 * A * (R * Vec3(0, 0, 1));
   EXPECT_LE((total - expected).norm(), 1e-12 * expected.norm());
+}
+
+TEST(Pressure, TriangleLoadIsAThirdOfPAnAtEachNodeWithItsDerivative) {
+  // A skewed, tilted triangle: F_N = p (x₁ − x₀) × (x₂ − x₀) / 6 at every node (the constant normal
+  // of a linear triangle), and ∂F/∂x against central differences of F.
+  const std::array<Vec3, 3> Y{Vec3(0.1, -0.2, 0.05), Vec3(1.3, 0.1, -0.2), Vec3(0.4, 0.9, 0.3)};
+  const auto g = MembraneGeometry<3>::make(Y, "triangle");
+  std::array<Vec3, 3> x{Vec3(0.12, -0.18, 0.07), Vec3(1.35, 0.08, -0.1), Vec3(0.38, 0.95, 0.41)};
+  const double p = 137.0;
+  MembraneVec<3> F, Fp, Fm;
+  MembraneMat<3> Kp, K_fd;
+  membrane_pressure<3>(g, p, x, F, &Kp);
+  const Vec3 expected = p * (x[1] - x[0]).cross(x[2] - x[0]) / 6;
+  for (int N = 0; N < 3; ++N)
+    EXPECT_LE((F.segment<3>(3 * N) - expected).norm(), 1e-14 * expected.norm()) << "node " << N;
+  const double h = 1e-6;
+  for (int j = 0; j < 9; ++j) {
+    auto xp = x, xm = x;
+    xp[j / 3][j % 3] += h;
+    xm[j / 3][j % 3] -= h;
+    membrane_pressure<3>(g, p, xp, Fp, nullptr);
+    membrane_pressure<3>(g, p, xm, Fm, nullptr);
+    K_fd.col(j) = (Fp - Fm) / (2 * h);
+  }
+  EXPECT_LE((Kp - K_fd).cwiseAbs().maxCoeff(), 1e-8 * Kp.cwiseAbs().maxCoeff()) << Kp - K_fd;
+  // The force without the derivative is the same force, bit for bit.
+  membrane_pressure<3>(g, p, x, Fp, nullptr);
+  EXPECT_EQ(F, Fp);
 }
 
 }  // namespace

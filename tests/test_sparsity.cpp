@@ -145,6 +145,32 @@ TEST(Sparsity, TheModelsMassOnItsOwnPatternIsTheConsistentMass) {
   EXPECT_LT(nonzero, p.nnz() / 2);
 }
 
+TEST(Sparsity, TheMassIsExactlySymmetricAndItsRowProductIsTheColumnProductBitForBit) {
+  // multiply_symmetric reads column c as row c: exact only for bitwise-symmetric values, which
+  // the consistent mass (H Hᵀ summed element by element) and the lumped one both are.
+  for (const bool lumped : {false, true}) {
+    Scene scene = demo_scene({.cells = 4});
+    scene.lumped_mass = lumped;
+    const StructuralModel model(scene);
+    PatternMatrix M(model.pattern());
+    model.mass(M);
+    const auto& p = model.pattern();
+    for (int c = 0; c < p.n(); ++c)
+      for (int k = p.col_ptr()[c]; k < p.col_ptr()[c + 1]; ++k)
+        ASSERT_EQ(M.values()[k], M.coeff(c, p.row_idx()[k]))
+            << "lumped " << lumped << " at " << model.dof_name(p.row_idx()[k]) << ", " << model.dof_name(c);
+    std::mt19937 gen(7);
+    std::normal_distribution<double> nd;
+    Vec x(p.n());
+    for (int i = 0; i < p.n(); ++i) x[i] = nd(gen);
+    Vec by_columns, by_rows;
+    M.multiply(x, by_columns);
+    M.multiply_symmetric(x, by_rows);
+    EXPECT_GT(by_columns.norm(), 0.0);
+    EXPECT_TRUE(by_rows == by_columns) << "lumped " << lumped << ": " << (by_rows - by_columns).norm();
+  }
+}
+
 TEST(Sparsity, JacobianStorageNeverMovesOverRepeatedAssembly) {
   const StructuralModel model(demo_scene({.cells = 4}));
   PatternMatrix J(model.pattern());

@@ -96,6 +96,34 @@ TEST(TensionField, StressAndTangentMatchFiniteDifferencesInEveryState) {
   }
 }
 
+TEST(TensionField, StressAloneIsEvaluatesStressAndEnergyBitForBit) {
+  // stress() (the residual's path, no D) against evaluate() in every state, for both laws; and
+  // St Venant–Kirchhoff's n, formed without D, against D e (round-off: a different sum).
+  const StVenantKirchhoff svk(kE, kNu, kH);
+  const TensionFieldMembrane tf(kE, kNu, kH), tf_residual(kE, kNu, kH, 0.1);
+  const Frame f = frame(1.1, 0.03, 0.05);
+  const double cases[][3] = {{0.02, 0.01, 0.3},    {0.02, -0.001, 2.0},  {0.02, -0.01, 0.7},
+                             {0.001, -0.05, -0.4}, {-0.001, -0.02, 1.3}, {-0.01, -0.01, 0.0}};
+  for (const auto& c : cases) {
+    const Vec3 e = strain(f, c[0], c[1], c[2]);
+    for (const MembraneMaterial* law :
+         {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf),
+          static_cast<const MembraneMaterial*>(&tf_residual)}) {
+      Vec3 n_alone, n;
+      Mat3 D;
+      const double W_alone = law->stress(f.A_contra, e, n_alone), W = law->evaluate(f.A_contra, e, n, D);
+      EXPECT_EQ(W_alone, W) << law->name() << " at " << e.transpose();
+      EXPECT_TRUE(n_alone == n) << law->name() << ": " << n_alone.transpose() << " vs " << n.transpose();
+    }
+    Vec3 n;
+    Mat3 D;
+    const double W = svk.evaluate(f.A_contra, e, n, D);
+    const Vec3 De = D * e;
+    EXPECT_LE((n - De).cwiseAbs().maxCoeff(), 1e-14 * De.cwiseAbs().maxCoeff()) << n.transpose();
+    EXPECT_NEAR(W, 0.5 * De.dot(e), 1e-14 * std::abs(W));
+  }
+}
+
 TEST(TensionField, TangentOnEachSideOfTheStateBoundaries) {
   // Just inside each state, 1e-4 (relative) from a boundary, with a finite-difference step 100
   // times smaller, so that the differences see one state only: the tangent of each side is exact.

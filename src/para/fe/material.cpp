@@ -38,10 +38,27 @@ void StVenantKirchhoff::fill_tangent(const Mat2& Ac, Mat3& D) const {
     }
 }
 
+double StVenantKirchhoff::stress_resultant(const Mat2& Ac, const Vec3& e, Vec3& n) const {
+  // With a = A^11, b = A^12, c = A^22 and γ12 = ½ e[2]: P = A⁻¹γ, M = P A⁻¹ (symmetric).
+  const double a = Ac(0, 0), b = Ac(0, 1), c = Ac(1, 1), g12 = 0.5 * e[2];
+  const double trace = a * e[0] + c * e[1] + b * e[2];  // A^λμ γ_λμ
+  const double p11 = a * e[0] + b * g12, p12 = a * g12 + b * e[1];
+  const double p21 = b * e[0] + c * g12, p22 = b * g12 + c * e[1];
+  const double m11 = p11 * a + p12 * b, m22 = p21 * b + p22 * c, m12 = p11 * b + p12 * c;
+  const double lt = lambda_h_ * trace, two_mu = 2 * mu_h_;
+  n[0] = lt * a + two_mu * m11;
+  n[1] = lt * c + two_mu * m22;
+  n[2] = lt * b + two_mu * m12;
+  return 0.5 * n.dot(e);
+}
+
 double StVenantKirchhoff::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3& D) const {
   fill_tangent(Ac, D);
-  n.noalias() = D * e;
-  return 0.5 * n.dot(e);
+  return stress_resultant(Ac, e, n);
+}
+
+double StVenantKirchhoff::stress(const Mat2& Ac, const Vec3& e, Vec3& n) const {
+  return stress_resultant(Ac, e, n);
 }
 
 void principal_green_strains(const Mat2& Ac, const Vec3& e, double& E1, double& E2) {
@@ -72,10 +89,18 @@ TensionFieldMembrane::State TensionFieldMembrane::state(const Mat2& Ac, const Ve
 }
 
 double TensionFieldMembrane::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3& D) const {
+  return respond(Ac, e, n, &D);
+}
+
+double TensionFieldMembrane::stress(const Mat2& Ac, const Vec3& e, Vec3& n) const {
+  return respond(Ac, e, n, nullptr);
+}
+
+double TensionFieldMembrane::respond(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3* D) const {
   double E1, E2;
   principal_green_strains(Ac, e, E1, E2);
   const double nu = svk_.poisson_ratio();
-  if (E1 > 0 && E2 + nu * E1 > 0) return svk_.evaluate(Ac, e, n, D);  // taut: W = W_SVK
+  if (E1 > 0 && E2 + nu * E1 > 0) return D ? svk_.evaluate(Ac, e, n, *D) : svk_.stress(Ac, e, n);  // taut
   double W = 0;
   if (E1 > 0) {
     // Wrinkled: W = ½ hE E1², E1 = ½ I1 + r, r² = ¼ I1² − I2 (Voigt e = [γ11, γ22, 2γ12]):
@@ -87,24 +112,26 @@ double TensionFieldMembrane::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Ma
     const Vec3 a(Ac(0, 0), Ac(1, 1), Ac(0, 1));
     const Vec3 q = 0.5 * I1 * a - detA * Vec3(e[1], e[0], -0.5 * e[2]);
     const Vec3 dE1 = 0.5 * a + q / (2 * r);
-    Mat3 H;
-    H << 0, 1, 0, 1, 0, 0, 0, 0, -0.5;
-    const Mat3 d2E1 = (0.5 * a * a.transpose() - detA * H) / (2 * r) - q * q.transpose() / (4 * r * r * r);
     W = 0.5 * hE * E1 * E1;
     n = hE * E1 * dE1;
-    D = hE * (dE1 * dE1.transpose() + E1 * d2E1);
+    if (D) {
+      Mat3 H;
+      H << 0, 1, 0, 1, 0, 0, 0, 0, -0.5;
+      const Mat3 d2E1 = (0.5 * a * a.transpose() - detA * H) / (2 * r) - q * q.transpose() / (4 * r * r * r);
+      *D = hE * (dE1 * dE1.transpose() + E1 * d2E1);
+    }
   } else {
     n.setZero();
-    D.setZero();
+    if (D) D->setZero();
   }
   if (rho_ > 0) {
     // W_ρ = (1 − ρ) W + ρ W_SVK and its derivatives.
     Vec3 n_svk;
     Mat3 D_svk;
-    const double W_svk = svk_.evaluate(Ac, e, n_svk, D_svk);
+    const double W_svk = D ? svk_.evaluate(Ac, e, n_svk, D_svk) : svk_.stress(Ac, e, n_svk);
     W = (1 - rho_) * W + rho_ * W_svk;
     n = (1 - rho_) * n + rho_ * n_svk;
-    D = (1 - rho_) * D + rho_ * D_svk;
+    if (D) *D = (1 - rho_) * *D + rho_ * D_svk;
   }
   return W;
 }

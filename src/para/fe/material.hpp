@@ -19,6 +19,12 @@ class MembraneMaterial {
   /// A^αβ or e). D must be symmetric (the Hessian of the energy): the membrane elements compute
   /// the upper triangle of Bᵀ D B and mirror it.
   virtual double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const = 0;
+  /// The stress resultant and energy alone (the residual's path, which needs no D): the n and
+  /// energy of evaluate() bit for bit, so that a residual with its tangent and one without agree.
+  virtual double stress(const Mat2& A_contra, const Vec3& e, Vec3& n) const {
+    Mat3 D;
+    return evaluate(A_contra, e, n, D);
+  }
   /// The law's own state at e, 0 taut, 1 wrinkled, 2 slack, or −1 if it has none (then the
   /// outputs flag the state from the principal stresses).
   virtual int state_code(const Mat2& A_contra, const Vec3& e) const {
@@ -44,6 +50,7 @@ class StVenantKirchhoff final : public MembraneMaterial {
                     std::string_view where = "membrane material");
   std::string_view name() const override { return "stvk"; }
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
+  double stress(const Mat2& A_contra, const Vec3& e, Vec3& n) const override;
   bool quadratic_between(const Mat2&, const Vec3&, const Vec3&) const override { return true; }
   double youngs_modulus() const { return E_; }
   double poisson_ratio() const { return nu_; }
@@ -52,6 +59,9 @@ class StVenantKirchhoff final : public MembraneMaterial {
  private:
   /// The tangent D(A^αβ) in Voigt form (constant in e for this law), written into D.
   void fill_tangent(const Mat2& A_contra, Mat3& D) const;
+  /// n^αβ = hEν/(1−ν²) (A^λμ γ_λμ) A^αβ + hE/(1+ν) A^αλ γ_λμ A^μβ: D e without forming D
+  /// (38 operations instead of D's 63 and D e's 15). Returns ½ n·e.
+  double stress_resultant(const Mat2& A_contra, const Vec3& e, Vec3& n) const;
   double E_, nu_, h_;
   double lambda_h_, mu_h_;  ///< hEν/(1−ν²) and hE/(2(1+ν))
 };
@@ -83,6 +93,7 @@ class TensionFieldMembrane final : public MembraneMaterial {
                        double residual_stiffness = 0, std::string_view where = "membrane material");
   std::string_view name() const override { return "tension_field"; }
   double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const override;
+  double stress(const Mat2& A_contra, const Vec3& e, Vec3& n) const override;
   /// The state at Green strain e (taut: E2 + ν E1 > 0; slack: E1 ≤ 0; else wrinkled).
   State state(const Mat2& A_contra, const Vec3& e) const;
   int state_code(const Mat2& A_contra, const Vec3& e) const override {
@@ -98,6 +109,8 @@ class TensionFieldMembrane final : public MembraneMaterial {
   const StVenantKirchhoff& taut_law() const { return svk_; }
 
  private:
+  /// n, W and (if D is not null) D: evaluate() and stress() in one body.
+  double respond(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3* D) const;
   StVenantKirchhoff svk_;
   double rho_;
 };

@@ -15,7 +15,8 @@ namespace para {
 namespace {
 
 template <int NN>
-void base_vectors(const Eigen::Matrix<double, NN, 2>& dH, const std::array<Vec3, NN>& x, Vec3& g1, Vec3& g2) {
+[[gnu::always_inline]] inline void base_vectors(const Eigen::Matrix<double, NN, 2>& dH,
+                                                const std::array<Vec3, NN>& x, Vec3& g1, Vec3& g2) {
   g1.setZero();
   g2.setZero();
   for (int N = 0; N < NN; ++N) {
@@ -65,6 +66,7 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
     const double sqrtA = G1.cross(G2).norm();
     check(sqrtA, "a quadrature point");
     g.load[q] = {H, dH, pt[2], pt[2] * sqrtA / s2};
+    g.load_weight += pt[2] * H;
     g.area += pt[2] * sqrtA / s2;
   }
   if constexpr (NN == 4) {
@@ -87,6 +89,17 @@ void strain_variation(const Dh& dH, const Vec3& a1, const Vec3& a2, Eigen::Matri
     B.template block<1, 3>(0, 3 * N) = dH(N, 0) * a1.transpose();
     B.template block<1, 3>(1, 3 * N) = dH(N, 1) * a2.transpose();
     B.template block<1, 3>(2, 3 * N) = (dH(N, 0) * a2 + dH(N, 1) * a1).transpose();
+  }
+}
+
+/// R_N += (s^11 H_N,1 + s^12 H_N,2) a_1 + (s^22 H_N,2 + s^12 H_N,1) a_2 for s = w n: the product
+/// Bᵀ s of strain_variation's B(a_1, a_2) without forming B (18 operations a node instead of 42).
+template <int NN, typename Dh>
+[[gnu::always_inline]] inline void add_internal_force(const Dh& dH, const Vec3& a1, const Vec3& a2,
+                                                      const Vec3& s, MembraneVec<NN>& R) {
+  for (int N = 0; N < NN; ++N) {
+    const double c1 = s[0] * dH(N, 0) + s[2] * dH(N, 1), c2 = s[1] * dH(N, 1) + s[2] * dH(N, 0);
+    R.template segment<3>(3 * N) += c1 * a1 + c2 * a2;
   }
 }
 
@@ -147,10 +160,10 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
     base_vectors<NN>(p.dH, x, g1, g2);
     // Green strain against the stored reference metric A_αβ.
     e = green_strain(p.A, g1, g2);
-    energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
-    strain_variation<NN>(p.dH, g1, g2, B);
-    R.noalias() += p.w_sqrtA * (B.transpose() * n);
+    energy += p.w_sqrtA * (K ? mat.evaluate(p.A_contra, e, n, D) : mat.stress(p.A_contra, e, n));
+    add_internal_force<NN>(p.dH, g1, g2, p.w_sqrtA * n, R);
     if (K) {
+      strain_variation<NN>(p.dH, g1, g2, B);
       assert(D == D.transpose() && "MembraneMaterial::evaluate: D must be symmetric");
       const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
       add_symmetric_product<NN>(BtD, B, p.w_sqrtA, *K);
@@ -173,7 +186,7 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
   double energy = 0;
   Eigen::Matrix<double, 3, 3 * NN> B, Bv;
   Vec3 g1, g2, h1, h2, e, n, n_el;
-  Mat3 D, D_el;
+  Mat3 D;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
     h1.setZero();
@@ -184,13 +197,16 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
     }
     e = green_strain(p.A, g1, g2);
     const Vec3 e_rate(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // ė = B v
-    energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n_el, D_el);
-    mat.evaluate(p.A_contra, e + lambda * e_rate, n, D);
-    strain_variation<NN>(p.dH, g1, g2, B);
-    strain_variation<NN>(p.dH, h1, h2, Bv);
-    R.noalias() += p.w_sqrtA * (B.transpose() * n);
-    R_damp.noalias() += p.w_sqrtA * (B.transpose() * (n - n_el));
+    energy += p.w_sqrtA * mat.stress(p.A_contra, e, n_el);
+    if (Ku || Kv)
+      mat.evaluate(p.A_contra, e + lambda * e_rate, n, D);
+    else
+      mat.stress(p.A_contra, e + lambda * e_rate, n);
+    add_internal_force<NN>(p.dH, g1, g2, p.w_sqrtA * n, R);
+    add_internal_force<NN>(p.dH, g1, g2, p.w_sqrtA * (n - n_el), R_damp);
     if (Ku || Kv) {
+      strain_variation<NN>(p.dH, g1, g2, B);
+      strain_variation<NN>(p.dH, h1, h2, Bv);
       const Eigen::Matrix<double, 3 * NN, 3> BtD = B.transpose() * D;
       if (Kv) add_scaled_product<NN>(BtD, B, p.w_sqrtA * lambda, *Kv);
       if (Ku) {
@@ -210,11 +226,10 @@ double membrane_energy(const MembraneGeometry<NN>& g, const MembraneMaterial& ma
                        const std::array<Vec3, NN>& x) {
   double energy = 0;
   Vec3 g1, g2, e, n;
-  Mat3 D;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
     e = green_strain(p.A, g1, g2);
-    energy += p.w_sqrtA * mat.evaluate(p.A_contra, e, n, D);
+    energy += p.w_sqrtA * mat.stress(p.A_contra, e, n);
   }
   return energy;
 }
@@ -243,12 +258,11 @@ std::array<Mat3, MembraneRule<NN>::kStiffness> membrane_stress(const MembraneGeo
                                                                const std::array<Vec3, NN>& x) {
   std::array<Mat3, MembraneRule<NN>::kStiffness> S;
   Vec3 g1, g2, e, n;
-  Mat3 D;
   for (int q = 0; q < MembraneRule<NN>::kStiffness; ++q) {
     const auto& p = g.stiffness[q];
     base_vectors<NN>(p.dH, x, g1, g2);
     e = green_strain(p.A, g1, g2);
-    mat.evaluate(p.A_contra, e, n, D);
+    mat.stress(p.A_contra, e, n);
     S[q] = n[0] * p.G1 * p.G1.transpose() + n[1] * p.G2 * p.G2.transpose() +
            n[2] * (p.G1 * p.G2.transpose() + p.G2 * p.G1.transpose());
   }
@@ -281,13 +295,12 @@ MembraneStressState membrane_stress_state(const MembraneGeometry<NN>& g, const M
   Mat3 sigma = Mat3::Zero(), green = Mat3::Zero();
   Vec3 g1, g2, e, n, mean_g1 = Vec3::Zero(), mean_g2 = Vec3::Zero(), mean_G1 = Vec3::Zero(),
                      mean_G2 = Vec3::Zero();
-  Mat3 D;
   double area = 0, ref_area = 0, state_area[3] = {0, 0, 0};
   bool has_state = true;
   for (const auto& p : g.stiffness) {
     base_vectors<NN>(p.dH, x, g1, g2);
     e = green_strain(p.A, g1, g2);
-    mat.evaluate(p.A_contra, e, n, D);
+    mat.stress(p.A_contra, e, n);
     const double w = p.w_sqrtA;  // w_q √A
     const int st = mat.state_code(p.A_contra, e);
     if (st >= 0 && st < 3)
@@ -319,13 +332,34 @@ MembraneStressState membrane_stress_state(const MembraneGeometry<NN>& g, const M
 template <int NN>
 Eigen::Matrix<double, NN, NN> membrane_mass(const MembraneGeometry<NN>& g, double rho_h) {
   Eigen::Matrix<double, NN, NN> m = Eigen::Matrix<double, NN, NN>::Zero();
-  for (const auto& p : g.load) m.noalias() += (rho_h * p.w_sqrtA) * (p.H * p.H.transpose());
+  // s (H_N H_M), not (s H_N) H_M: exactly symmetric, as PatternMatrix::multiply_symmetric needs.
+  for (const auto& p : g.load) {
+    const double s = rho_h * p.w_sqrtA;
+    for (int N = 0; N < NN; ++N)
+      for (int M = 0; M < NN; ++M) m(N, M) += s * (p.H[N] * p.H[M]);
+  }
   return m;
 }
 
 template <int NN>
 void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std::array<Vec3, NN>& x,
                        MembraneVec<NN>& F, MembraneMat<NN>* Kp) {
+  if constexpr (NN == 3) {
+    // Linear shape functions: g₁, g₂ and so g₁ × g₂ are constant, F_N = p (Σ_q w_q H_N) g₁ × g₂ and
+    // ∂F_N/∂x_M = p (Σ_q w_q H_N) [H_M,2 g₁ − H_M,1 g₂]×.
+    Vec3 g1, g2;
+    const auto& dH = g.load[0].dH;
+    base_vectors<NN>(dH, x, g1, g2);
+    const Vec3 nrm = g1.cross(g2);
+    for (int N = 0; N < NN; ++N) F.template segment<3>(3 * N) = (pressure * g.load_weight[N]) * nrm;
+    if (Kp)
+      for (int M = 0; M < NN; ++M) {
+        const Vec3 c = dH(M, 1) * g1 - dH(M, 0) * g2;
+        for (int N = 0; N < NN; ++N)
+          Kp->template block<3, 3>(3 * N, 3 * M) = skew((pressure * g.load_weight[N]) * c);
+      }
+    return;
+  }
   F.setZero();
   // ∂F_N/∂x_M = Σ_q p w_q H_N [H_M,2 g_1 − H_M,1 g_2]× = [k_NM]×: the skew vectors k_NM are summed
   // over the points, and each block written once.
@@ -475,9 +509,9 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
     const double c = correct ? (Wb - Wa - n_avg.dot(de)) / de2 : 0.0;
     // The energy-decaying variant's stress α (n_b − n_a) (docs/energy-momentum.md §7).
     const Vec3 n_alg = n_avg + c * de + dissipation * (nb - na);
-    strain_variation<NN>(p.dH, m1, m2, Bm);
-    R.noalias() += p.w_sqrtA * (Bm.transpose() * n_alg);
+    add_internal_force<NN>(p.dH, m1, m2, p.w_sqrtA * n_alg, R);
     if (K) {
+      strain_variation<NN>(p.dH, m1, m2, Bm);
       // ∂R/∂x_b = ∫ [B_mᵀ (J_avg + α D_b) B_b + ½ G(n_alg)] √A dξ (the state changes' motion with
       // e_b does not enter: n is continuous across them).
       Mat3 dn = J_avg + dissipation * Db;

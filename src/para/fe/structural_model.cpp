@@ -23,6 +23,13 @@ bool all_finite(const double* x, Eigen::Index n) {
   return (Eigen::Map<const Eigen::ArrayXd>(x, n) * 0.0).sum() == 0.0;
 }
 
+/// Whether every entry of x is zero (stops at the first that is not).
+bool is_zero(const Vec& x) {
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    if (x[i] != 0) return false;
+  return true;
+}
+
 template <int NN>
 std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<int, NN>& nodes) {
   std::array<Vec3, NN> out;
@@ -778,7 +785,7 @@ void StructuralModel::velocity_energy_parts(double t, const Vec& u, const Vec& v
 }
 
 void StructuralModel::mass_energy_parts(const Vec& v, double eta, EnergyParts& e) const {
-  mass_.multiply(v, e.f_damp);
+  mass_.multiply_symmetric(v, e.f_damp);
   e.kinetic = 0.5 * v.dot(e.f_damp);
   e.f_damp *= eta;
   if (eta != 0)
@@ -863,9 +870,11 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     Vec& r = *out.r;
     if (eta != 0) {
       work_ = a + eta * v;
-      mass_.multiply(work_, r);
+      mass_.multiply_symmetric(work_, r);
+    } else if (is_zero(a)) {
+      r.setZero(n);  // M 0, exactly (the central difference's a = 0: no pass over M)
     } else {
-      mass_.multiply(a, r);  // a + 0 v is a (and no pass over v)
+      mass_.multiply_symmetric(a, r);  // a + 0 v is a (and no pass over v)
     }
     if (eta != 0)  // η M_fp v_p of moving supports (their acceleration is 0)
       for (const SupportMass& sm : support_mass_) {

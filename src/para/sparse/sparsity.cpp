@@ -94,6 +94,18 @@ void PatternMatrix::multiply(const Vec& x, Vec& y) const {
     for (int k = cp[c]; k < cp[c + 1]; ++k) y[ri[k]] += values_[k] * x[c];
 }
 
+void PatternMatrix::multiply_symmetric(const Vec& x, Vec& y) const {
+  const auto& p = *pattern_;
+  y.resize(p.n());
+  const auto cp = p.col_ptr();
+  const auto ri = p.row_idx();
+  for (int c = 0; c < p.n(); ++c) {
+    double sum = 0.0;
+    for (int k = cp[c]; k < cp[c + 1]; ++k) sum += values_[k] * x[ri[k]];
+    y[c] = sum;
+  }
+}
+
 MatX PatternMatrix::to_dense() const {
   const auto& p = *pattern_;
   MatX d = MatX::Zero(p.n(), p.n());

@@ -119,6 +119,10 @@ class PatternMatrix {
   EigenView view() const;
   /// y = A x.
   void multiply(const Vec& x, Vec& y) const;
+  /// y = A x for an A whose pattern and values are exactly symmetric (the mass matrix): column c
+  /// read as row c, y_c = Σ_j A_jc x_j, a gather with no read-modify-write of y. The products and
+  /// their order are multiply()'s (y_r sums A_rj x_j over ascending j in both), so are the bits.
+  void multiply_symmetric(const Vec& x, Vec& y) const;
   /// Dense copy (tests and small problems only).
   MatX to_dense() const;
   /// (row, col) value; 0 if outside the pattern (set-up and tests only).
