@@ -97,8 +97,9 @@ TEST(TensionField, StressAndTangentMatchFiniteDifferencesInEveryState) {
 }
 
 TEST(TensionField, StressAloneIsEvaluatesStressAndEnergyBitForBit) {
-  // stress() (the residual's path, no D) against evaluate() in every state, for both laws; and
-  // St Venant–Kirchhoff's n, formed without D, against D e (round-off: a different sum).
+  // stress() (the residual's path, no D asked for) against evaluate() in every state, for both
+  // laws; and St Venant–Kirchhoff's D, written from its six distinct entries, against the sum
+  // C^IJ = λ A^αβ A^λμ + μ (A^αλ A^βμ + A^αμ A^βλ) over the Voigt pairs.
   const StVenantKirchhoff svk(kE, kNu, kH);
   const TensionFieldMembrane tf(kE, kNu, kH), tf_residual(kE, kNu, kH, 0.1);
   const Frame f = frame(1.1, 0.03, 0.05);
@@ -115,12 +116,23 @@ TEST(TensionField, StressAloneIsEvaluatesStressAndEnergyBitForBit) {
       EXPECT_EQ(W_alone, W) << law->name() << " at " << e.transpose();
       EXPECT_TRUE(n_alone == n) << law->name() << ": " << n_alone.transpose() << " vs " << n.transpose();
     }
+  }
+  const double lambda = kE * kH * kNu / (1 - kNu * kNu), mu = kE * kH / (2 * (1 + kNu));
+  constexpr int ia[3] = {0, 1, 0}, ib[3] = {0, 1, 1};
+  for (const Frame& fr : {f, frame(0.4, 0.07, 0.02), frame(1.9, 1.0, 1.0)}) {
+    const Mat2& A = fr.A_contra;
+    Mat3 expected;
+    for (int I = 0; I < 3; ++I)
+      for (int J = 0; J < 3; ++J) {
+        const int a = ia[I], b = ib[I], l = ia[J], m = ib[J];
+        expected(I, J) = lambda * A(a, b) * A(l, m) + mu * (A(a, l) * A(b, m) + A(a, m) * A(b, l));
+      }
     Vec3 n;
     Mat3 D;
-    const double W = svk.evaluate(f.A_contra, e, n, D);
-    const Vec3 De = D * e;
-    EXPECT_LE((n - De).cwiseAbs().maxCoeff(), 1e-14 * De.cwiseAbs().maxCoeff()) << n.transpose();
-    EXPECT_NEAR(W, 0.5 * De.dot(e), 1e-14 * std::abs(W));
+    svk.evaluate(A, Vec3(0.01, 0.02, -0.005), n, D);
+    EXPECT_LE((D - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff()) << D << "\n"
+                                                                                            << expected;
+    EXPECT_TRUE(D == D.transpose());
   }
 }
 

@@ -29,36 +29,29 @@ StVenantKirchhoff::StVenantKirchhoff(double E, double nu, double h, std::string_
 }
 
 void StVenantKirchhoff::fill_tangent(const Mat2& Ac, Mat3& D) const {
-  // C^{αβλμ} in Voigt pairs I=(αβ) ∈ {11, 22, 12}; strains carry 2γ12, so D_IJ = C^{I J}.
-  constexpr int ia[3] = {0, 1, 0}, ib[3] = {0, 1, 1};
-  for (int I = 0; I < 3; ++I)
-    for (int J = 0; J < 3; ++J) {
-      const int a = ia[I], b = ib[I], l = ia[J], m = ib[J];
-      D(I, J) = lambda_h_ * Ac(a, b) * Ac(l, m) + mu_h_ * (Ac(a, l) * Ac(b, m) + Ac(a, m) * Ac(b, l));
-    }
-}
-
-double StVenantKirchhoff::stress_resultant(const Mat2& Ac, const Vec3& e, Vec3& n) const {
-  // With a = A^11, b = A^12, c = A^22 and γ12 = ½ e[2]: P = A⁻¹γ, M = P A⁻¹ (symmetric).
-  const double a = Ac(0, 0), b = Ac(0, 1), c = Ac(1, 1), g12 = 0.5 * e[2];
-  const double trace = a * e[0] + c * e[1] + b * e[2];  // A^λμ γ_λμ
-  const double p11 = a * e[0] + b * g12, p12 = a * g12 + b * e[1];
-  const double p21 = b * e[0] + c * g12, p22 = b * g12 + c * e[1];
-  const double m11 = p11 * a + p12 * b, m22 = p21 * b + p22 * c, m12 = p11 * b + p12 * c;
-  const double lt = lambda_h_ * trace, two_mu = 2 * mu_h_;
-  n[0] = lt * a + two_mu * m11;
-  n[1] = lt * c + two_mu * m22;
-  n[2] = lt * b + two_mu * m12;
-  return 0.5 * n.dot(e);
+  // C^{αβλμ} in Voigt pairs I = (αβ) ∈ {11, 22, 12}; strains carry 2γ12, so D_IJ = C^{I J}. With
+  // a = A^11, b = A^12, c = A^22 its six distinct entries are
+  //   D11 = (λ+2μ) a², D22 = (λ+2μ) c², D13 = (λ+2μ) ab, D23 = (λ+2μ) bc,
+  //   D12 = λ ac + 2μ b², D33 = λ b² + μ (ac + b²)   (λ, μ: the thickness-integrated moduli).
+  const double a = Ac(0, 0), b = Ac(0, 1), c = Ac(1, 1);
+  const double l2m = lambda_h_ + 2 * mu_h_, b2 = b * b, ac = a * c;
+  D(0, 0) = l2m * (a * a);
+  D(1, 1) = l2m * (c * c);
+  D(0, 2) = D(2, 0) = l2m * (a * b);
+  D(1, 2) = D(2, 1) = l2m * (b * c);
+  D(0, 1) = D(1, 0) = lambda_h_ * ac + 2 * mu_h_ * b2;
+  D(2, 2) = lambda_h_ * b2 + mu_h_ * (ac + b2);
 }
 
 double StVenantKirchhoff::evaluate(const Mat2& Ac, const Vec3& e, Vec3& n, Mat3& D) const {
   fill_tangent(Ac, D);
-  return stress_resultant(Ac, e, n);
+  n.noalias() = D * e;
+  return 0.5 * n.dot(e);
 }
 
 double StVenantKirchhoff::stress(const Mat2& Ac, const Vec3& e, Vec3& n) const {
-  return stress_resultant(Ac, e, n);
+  Mat3 D;  // the law's n is D e (D: 20 operations, D e: 15, fewer than n formed without D)
+  return StVenantKirchhoff::evaluate(Ac, e, n, D);
 }
 
 void principal_green_strains(const Mat2& Ac, const Vec3& e, double& E1, double& E2) {

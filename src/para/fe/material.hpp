@@ -57,11 +57,9 @@ class StVenantKirchhoff final : public MembraneMaterial {
   double thickness() const { return h_; }
 
  private:
-  /// The tangent D(A^αβ) in Voigt form (constant in e for this law), written into D.
+  /// The tangent D(A^αβ) in Voigt form (constant in e for this law), written into D: its six
+  /// distinct entries in closed form (20 operations).
   void fill_tangent(const Mat2& A_contra, Mat3& D) const;
-  /// n^αβ = hEν/(1−ν²) (A^λμ γ_λμ) A^αβ + hE/(1+ν) A^αλ γ_λμ A^μβ: D e without forming D
-  /// (38 operations instead of D's 63 and D e's 15). Returns ½ n·e.
-  double stress_resultant(const Mat2& A_contra, const Vec3& e, Vec3& n) const;
   double E_, nu_, h_;
   double lambda_h_, mu_h_;  ///< hEν/(1−ν²) and hE/(2(1+ν))
 };
