@@ -227,7 +227,7 @@ void BM_CableNetBareLoop(benchmark::State& st) {
       for (int c = 0; c < 3; ++c)
         if (dof[k][c] >= 0) pos[k][c] += x.u[dof[k][c]];
     }
-    M.multiply(x.a, r);
+    M.multiply_symmetric(x.a, r);  // the mass is symmetric: its rows are its columns
     r -= gravity;
     for (const auto& cab : net.scene.cables) {
       // EA and L0 read per cable, as any code reads them (constants would fold the divisions).

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <random>
+#include <type_traits>
 
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"

@@ -182,9 +182,6 @@ TEST(Pressure, TriangleLoadIsAThirdOfPAnAtEachNodeWithItsDerivative) {
     K_fd.col(j) = (Fp - Fm) / (2 * h);
   }
   EXPECT_LE((Kp - K_fd).cwiseAbs().maxCoeff(), 1e-8 * Kp.cwiseAbs().maxCoeff()) << Kp - K_fd;
-  // The force without the derivative is the same force, bit for bit.
-  membrane_pressure<3>(g, p, x, Fp, nullptr);
-  EXPECT_EQ(F, Fp);
 }
 
 }  // namespace

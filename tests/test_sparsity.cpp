@@ -4,6 +4,7 @@
 #include <utility>
 
 #include <Eigen/SparseCore>
+#include <limits>
 #include <random>
 
 #include "demo_scene.hpp"
@@ -169,6 +170,28 @@ TEST(Sparsity, TheMassIsExactlySymmetricAndItsRowProductIsTheColumnProductBitFor
     EXPECT_GT(by_columns.norm(), 0.0);
     EXPECT_TRUE(by_rows == by_columns) << "lumped " << lumped << ": " << (by_rows - by_columns).norm();
   }
+}
+
+TEST(Sparsity, TheResidualAtZeroAccelerationIsTheResidualLessItsMassProduct) {
+  // At a = 0 (the central difference's residual) the model skips M a: r(a = 0) = r(a) − M a to
+  // round-off for a random a, whatever r held before (it is written, not added to); η = 0 there.
+  Scene scene = demo_scene({.cells = 4});
+  scene.damping.eta = TimeFunction(0.0);
+  const StructuralModel model(scene);
+  const int n = model.n_dofs();
+  std::mt19937 gen(3);
+  std::normal_distribution<double> nd;
+  Vec u(n), v(n), a(n);
+  for (int i = 0; i < n; ++i) u[i] = 1e-3 * nd(gen), v[i] = 0.1 * nd(gen), a[i] = nd(gen);
+  Vec r_a(n), r_0 = Vec::Constant(n, std::numeric_limits<double>::quiet_NaN()), Ma;
+  ASSERT_EQ(model.residual(0.1, u, v, a, r_a), Status::Ok);
+  ASSERT_EQ(model.residual(0.1, u, v, Vec::Zero(n), r_0), Status::Ok);
+  PatternMatrix M(model.pattern());
+  model.mass(M);
+  M.multiply(a, Ma);
+  ASSERT_TRUE(r_0.allFinite());
+  EXPECT_GT(Ma.norm(), 0.0);
+  EXPECT_LE((r_0 - (r_a - Ma)).cwiseAbs().maxCoeff(), 1e-12 * r_a.cwiseAbs().maxCoeff());
 }
 
 TEST(Sparsity, JacobianStorageNeverMovesOverRepeatedAssembly) {

@@ -20,7 +20,8 @@ class MembraneMaterial {
   /// the upper triangle of Bᵀ D B and mirror it.
   virtual double evaluate(const Mat2& A_contra, const Vec3& e, Vec3& n, Mat3& D) const = 0;
   /// The stress resultant and energy alone (the residual's path, which needs no D): the n and
-  /// energy of evaluate() bit for bit, so that a residual with its tangent and one without agree.
+  /// energy of evaluate() bit for bit, so that a residual with its tangent and one without agree
+  /// (in the portable build; PARA_NATIVE's FMA contraction may fuse the two paths differently).
   virtual double stress(const Mat2& A_contra, const Vec3& e, Vec3& n) const {
     Mat3 D;
     return evaluate(A_contra, e, n, D);

@@ -358,31 +358,31 @@ void membrane_pressure(const MembraneGeometry<NN>& g, double pressure, const std
         for (int N = 0; N < NN; ++N)
           Kp->template block<3, 3>(3 * N, 3 * M) = skew((pressure * g.load_weight[N]) * c);
       }
-    return;
-  }
-  F.setZero();
-  // ∂F_N/∂x_M = Σ_q p w_q H_N [H_M,2 g_1 − H_M,1 g_2]× = [k_NM]×: the skew vectors k_NM are summed
-  // over the points, and each block written once.
-  std::array<Vec3, NN * NN> k;
-  if (Kp) k.fill(Vec3::Zero());
-  Vec3 g1, g2;
-  for (const auto& p : g.load) {
-    base_vectors<NN>(p.dH, x, g1, g2);
-    const Vec3 nrm = g1.cross(g2);
-    const double pw = pressure * p.w;
-    for (int N = 0; N < NN; ++N) F.template segment<3>(3 * N) += (pw * p.H[N]) * nrm;
-    if (Kp) {
-      std::array<Vec3, NN> c;  // H_M,2 g_1 − H_M,1 g_2
-      for (int M = 0; M < NN; ++M) c[M] = p.dH(M, 1) * g1 - p.dH(M, 0) * g2;
-      for (int N = 0; N < NN; ++N) {
-        const double pwH = pw * p.H[N];
-        for (int M = 0; M < NN; ++M) k[N * NN + M] += pwH * c[M];
+  } else {
+    F.setZero();
+    // ∂F_N/∂x_M = Σ_q p w_q H_N [H_M,2 g_1 − H_M,1 g_2]× = [k_NM]×: the skew vectors k_NM are summed
+    // over the points, and each block written once.
+    std::array<Vec3, NN * NN> k;
+    if (Kp) k.fill(Vec3::Zero());
+    Vec3 g1, g2;
+    for (const auto& p : g.load) {
+      base_vectors<NN>(p.dH, x, g1, g2);
+      const Vec3 nrm = g1.cross(g2);
+      const double pw = pressure * p.w;
+      for (int N = 0; N < NN; ++N) F.template segment<3>(3 * N) += (pw * p.H[N]) * nrm;
+      if (Kp) {
+        std::array<Vec3, NN> c;  // H_M,2 g_1 − H_M,1 g_2
+        for (int M = 0; M < NN; ++M) c[M] = p.dH(M, 1) * g1 - p.dH(M, 0) * g2;
+        for (int N = 0; N < NN; ++N) {
+          const double pwH = pw * p.H[N];
+          for (int M = 0; M < NN; ++M) k[N * NN + M] += pwH * c[M];
+        }
       }
     }
+    if (Kp)
+      for (int N = 0; N < NN; ++N)
+        for (int M = 0; M < NN; ++M) Kp->template block<3, 3>(3 * N, 3 * M) = skew(k[N * NN + M]);
   }
-  if (Kp)
-    for (int N = 0; N < NN; ++N)
-      for (int M = 0; M < NN; ++M) Kp->template block<3, 3>(3 * N, 3 * M) = skew(k[N * NN + M]);
 }
 
 namespace {
@@ -473,8 +473,12 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
     base_vectors<NN>(p.dH, xm, m1, m2);
     const Vec3 ea = green_strain(p.A, a1, a2), eb = green_strain(p.A, b1, b2);
     const Vec3 de = eb - ea;
-    const double Wa = mat.evaluate(p.A_contra, ea, na, Da);
-    const double Wb = mat.evaluate(p.A_contra, eb, nb, Db);
+    // D at the ends and at the midpoint only for the tangent (stress() is evaluate()'s n and W).
+    auto respond = [&](const Vec3& e, Vec3& n, Mat3& D) {
+      return K ? mat.evaluate(p.A_contra, e, n, D) : mat.stress(p.A_contra, e, n);
+    };
+    const double Wa = respond(ea, na, Da);
+    const double Wb = respond(eb, nb, Db);
     energy_change += p.w_sqrtA * (Wb - Wa);
     // The stress averaged along the strain segment (the averaged-vector-field discrete gradient,
     // Quispel & McLaren 2008), n_avg = ∫₀¹ n(e_a + s Δe) ds, whose work on Δe is W_b − W_a, and
@@ -490,8 +494,8 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
     Mat3 J_avg = Mat3::Zero();
     const bool quadratic = mat.quadratic_between(p.A_contra, ea, eb);
     if (quadratic) {
-      mat.evaluate(p.A_contra, ea + 0.5 * de, n_avg, Dq);
-      J_avg = 0.5 * Dq;
+      respond(ea + 0.5 * de, n_avg, Dq);
+      if (K) J_avg = 0.5 * Dq;
     } else {
       const int n_breaks = state_breaks(mat, p.A_contra, ea, de, breaks);
       const double work_scale = std::abs(na.dot(de)) + std::abs(nb.dot(de)) + std::abs(Wa) + std::abs(Wb);
