@@ -5,6 +5,7 @@
 #include <map>
 #include <random>
 #include <type_traits>
+#include <utility>
 
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"
@@ -571,22 +572,48 @@ TEST(Cable, ABarCarriesCompressionWithItsExactTangent) {
   expect_damped_cable_ok(x1, x2, CableVec(-v), EA, 1.02 * l, 1e-3, true, "bar, compressed, reversed", false);
 }
 
-/// One element, reference corners Y in a tilted plane, deformed by F plus a random displacement of
-/// `jitter` (out of plane too): K = ∂R/∂x against central differences, so the tangent built from
-/// its upper triangle (mirrored, docs/performance.md §4) is the derivative in both triangles.
+/// The laws every element state is checked with (St Venant–Kirchhoff; the tension field without
+/// and with a residual stiffness, which gives the slack state a tangent) and three deformation
+/// gradients: stretched (taut), sheared with lateral compression (SVK compressed; tension field
+/// wrinkled) and shrunk (slack).
+struct LawsAndStates {
+  const StVenantKirchhoff svk{test::kE, test::kNu, test::kH};
+  const TensionFieldMembrane tf{test::kE, test::kNu, test::kH},
+      tf_residual{test::kE, test::kNu, test::kH, 0.1};
+  Mat3 taut = Mat3::Identity(), wrinkled = Mat3::Identity(), slack = 0.98 * Mat3::Identity();
+  LawsAndStates() {
+    taut(0, 0) = 1.02, taut(1, 1) = 1.01, taut(0, 1) = 0.004;
+    wrinkled(0, 0) = 1.02, wrinkled(1, 1) = 0.97, wrinkled(0, 1) = 0.01;
+  }
+  std::array<const MembraneMaterial*, 3> laws() const { return {&svk, &tf, &tf_residual}; }
+  std::array<const Mat3*, 3> states() const { return {&taut, &wrinkled, &slack}; }
+  /// The tension field without residual stiffness, slack: no force, no stiffness at all.
+  bool carries_nothing(const MembraneMaterial* law, const Mat3* F) const { return law == &tf && F == &slack; }
+};
+
+/// One element, reference corners Y in a tilted plane (a non-rectangular quad4 or a scalene tri3),
+/// deformed by F plus a random displacement of `jitter` (out of plane too) drawn from `gen`.
 template <int NN>
-void expect_element_tangent_from_upper_triangle_exact(const MembraneMaterial& law, const Mat3& F,
-                                                      double jitter, unsigned seed, const char* what) {
+std::pair<MembraneGeometry<NN>, std::array<Vec3, NN>> tilted_element(const Mat3& F, double jitter,
+                                                                     std::mt19937& gen, const char* what) {
   std::array<Vec3, NN> Y;
   if constexpr (NN == 4)
     Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.32, 0.25, -0.02), Vec3(-0.01, 0.27, 0.0)};
   else
     Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.05, 0.26, -0.02)};
-  const auto g = MembraneGeometry<NN>::make(Y, what);
-  std::mt19937 gen(seed);
   std::normal_distribution<double> nd;
   std::array<Vec3, NN> x;
   for (int a = 0; a < NN; ++a) x[a] = F * Y[a] + jitter * Vec3(nd(gen), nd(gen), nd(gen));
+  return {MembraneGeometry<NN>::make(Y, what), x};
+}
+
+/// K = ∂R/∂x of tilted_element against central differences, so the tangent built from its upper
+/// triangle (mirrored, docs/performance.md §4) is the derivative in both triangles.
+template <int NN>
+void expect_element_tangent_from_upper_triangle_exact(const MembraneMaterial& law, const Mat3& F,
+                                                      double jitter, unsigned seed, const char* what) {
+  std::mt19937 gen(seed);
+  const auto [g, x] = tilted_element<NN>(F, jitter, gen, what);
   MembraneVec<NN> R, Rp, Rm;
   MembraneMat<NN> K, K_fd;
   membrane_internal<NN>(g, law, x, R, &K);
@@ -604,22 +631,13 @@ void expect_element_tangent_from_upper_triangle_exact(const MembraneMaterial& la
 }
 
 TEST(Membrane, ElementTangentFromItsUpperTriangleIsTheDerivativeOfTheForce) {
-  // Stretched (taut), sheared with lateral compression (SVK compressed; tension field wrinkled)
-  // and shrunk (slack), each with a random out-of-plane jitter: the material part Bᵀ D B needs a
-  // symmetric D, the geometric part is symmetric by construction.
-  const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
-  // With a residual stiffness the slack state has a tangent too (without it K = 0 there).
-  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH),
-      tf_residual(test::kE, test::kNu, test::kH, 0.1);
-  Mat3 taut = Mat3::Identity(), wrinkled = Mat3::Identity(), slack = 0.98 * Mat3::Identity();
-  taut(0, 0) = 1.02, taut(1, 1) = 1.01, taut(0, 1) = 0.004;
-  wrinkled(0, 0) = 1.02, wrinkled(1, 1) = 0.97, wrinkled(0, 1) = 0.01;
+  // Every law in every state (LawsAndStates), each with a random out-of-plane jitter: the
+  // material part Bᵀ D B needs a symmetric D, the geometric part is symmetric by construction.
+  const LawsAndStates cases;
   unsigned seed = 1;
-  for (const MembraneMaterial* law :
-       {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf),
-        static_cast<const MembraneMaterial*>(&tf_residual)})
-    for (const Mat3* F : {&taut, &wrinkled, &slack}) {
-      if (law == &tf && F == &slack) continue;  // no stiffness at all: tf_residual covers it
+  for (const MembraneMaterial* law : cases.laws())
+    for (const Mat3* F : cases.states()) {
+      if (cases.carries_nothing(law, F)) continue;  // tf_residual covers the slack state
       expect_element_tangent_from_upper_triangle_exact<4>(*law, *F, 1e-3, ++seed, "quad4");
       expect_element_tangent_from_upper_triangle_exact<3>(*law, *F, 1e-3, ++seed, "tri3");
       // D itself, bit for bit: the element mirrors Bᵀ D B's upper triangle.
@@ -638,31 +656,19 @@ TEST(Membrane, ResidualWithAndWithoutItsTangentAgreeBitForBit) {
   // n and D (evaluate): the same force and energy, bit for bit, in every state of every law, with
   // and without Kelvin–Voigt damping (a Newton iteration that asks for g alone must see the g of
   // the iteration that asked for both).
-  const StVenantKirchhoff svk(test::kE, test::kNu, test::kH);
-  const TensionFieldMembrane tf(test::kE, test::kNu, test::kH),
-      tf_residual(test::kE, test::kNu, test::kH, 0.1);
-  Mat3 taut = Mat3::Identity(), wrinkled = Mat3::Identity(), slack = 0.98 * Mat3::Identity();
-  taut(0, 0) = 1.02, taut(1, 1) = 1.01, taut(0, 1) = 0.004;
-  wrinkled(0, 0) = 1.02, wrinkled(1, 1) = 0.97, wrinkled(0, 1) = 0.01;
+  const LawsAndStates cases;
   auto check = [&]<int NN>(std::integral_constant<int, NN>, const MembraneMaterial& law, const Mat3& F,
                            unsigned seed) {
-    std::array<Vec3, NN> Y;
-    if constexpr (NN == 4)
-      Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.32, 0.25, -0.02), Vec3(-0.01, 0.27, 0.0)};
-    else
-      Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.05, 0.26, -0.02)};
-    const auto g = MembraneGeometry<NN>::make(Y, "element");
     std::mt19937 gen(seed);
+    const auto [g, x] = tilted_element<NN>(F, 1e-3, gen, "element");
     std::normal_distribution<double> nd;
-    std::array<Vec3, NN> x;
     MembraneVec<NN> v;
-    for (int a = 0; a < NN; ++a) x[a] = F * Y[a] + 1e-3 * Vec3(nd(gen), nd(gen), nd(gen));
     for (int k = 0; k < 3 * NN; ++k) v[k] = 0.1 * nd(gen);
     MembraneVec<NN> R_K, R, damp_K, damp;
     MembraneMat<NN> K, Kv;
     const double W_K = membrane_internal<NN>(g, law, x, R_K, &K),
                  W = membrane_internal<NN>(g, law, x, R, nullptr);
-    if (&law != &tf || &F != &slack) {  // the tension field carries nothing when slack
+    if (!cases.carries_nothing(&law, &F)) {
       EXPECT_GT(R.norm() + std::abs(W), 0.0) << law.name();
     }
     EXPECT_EQ(W_K, W) << law.name() << " NN " << NN;
@@ -674,10 +680,8 @@ TEST(Membrane, ResidualWithAndWithoutItsTangentAgreeBitForBit) {
     EXPECT_TRUE(R_K == R && damp_K == damp) << law.name() << " NN " << NN << " damped";
   };
   unsigned seed = 11;
-  for (const MembraneMaterial* law :
-       {static_cast<const MembraneMaterial*>(&svk), static_cast<const MembraneMaterial*>(&tf),
-        static_cast<const MembraneMaterial*>(&tf_residual)})
-    for (const Mat3* F : {&taut, &wrinkled, &slack}) {
+  for (const MembraneMaterial* law : cases.laws())
+    for (const Mat3* F : cases.states()) {
       check(std::integral_constant<int, 3>{}, *law, *F, ++seed);
       check(std::integral_constant<int, 4>{}, *law, *F, ++seed);
     }
