@@ -189,7 +189,8 @@ class ForwardingIntegrator : public Integrator {
   }
 
  protected:
-  Integrator& inner() const { return inner_; }
+  Integrator& inner() { return inner_; }
+  const Integrator& inner() const { return inner_; }
 
  private:
   Integrator& inner_;
