@@ -25,6 +25,13 @@ template <int NN>
   }
 }
 
+/// The law's n and W at e, and its D only when a tangent is wanted (stress() is evaluate()'s n
+/// and W bit for bit, so the two paths give one residual).
+double respond(const MembraneMaterial& mat, const Mat2& A_contra, const Vec3& e, bool tangent, Vec3& n,
+               Mat3& D) {
+  return tangent ? mat.evaluate(A_contra, e, n, D) : mat.stress(A_contra, e, n);
+}
+
 /// Green strain in Voigt form [γ11, γ22, 2γ12], γ_αβ = ½(g_α·g_β − A_αβ).
 Vec3 green_strain(const Mat2& A, const Vec3& g1, const Vec3& g2) {
   return {0.5 * (g1.dot(g1) - A(0, 0)), 0.5 * (g2.dot(g2) - A(1, 1)), g1.dot(g2) - A(0, 1)};
@@ -160,7 +167,7 @@ double membrane_internal(const MembraneGeometry<NN>& g, const MembraneMaterial& 
     base_vectors<NN>(p.dH, x, g1, g2);
     // Green strain against the stored reference metric A_αβ.
     e = green_strain(p.A, g1, g2);
-    energy += p.w_sqrtA * (K ? mat.evaluate(p.A_contra, e, n, D) : mat.stress(p.A_contra, e, n));
+    energy += p.w_sqrtA * respond(mat, p.A_contra, e, K != nullptr, n, D);
     add_internal_force<NN>(p.dH, g1, g2, p.w_sqrtA * n, R);
     if (K) {
       strain_variation<NN>(p.dH, g1, g2, B);
@@ -198,10 +205,7 @@ double membrane_internal_damped(const MembraneGeometry<NN>& g, const MembraneMat
     e = green_strain(p.A, g1, g2);
     const Vec3 e_rate(g1.dot(h1), g2.dot(h2), g1.dot(h2) + g2.dot(h1));  // ė = B v
     energy += p.w_sqrtA * mat.stress(p.A_contra, e, n_el);
-    if (Ku || Kv)
-      mat.evaluate(p.A_contra, e + lambda * e_rate, n, D);
-    else
-      mat.stress(p.A_contra, e + lambda * e_rate, n);
+    respond(mat, p.A_contra, e + lambda * e_rate, Ku || Kv, n, D);
     add_internal_force<NN>(p.dH, g1, g2, p.w_sqrtA * n, R);
     add_internal_force<NN>(p.dH, g1, g2, p.w_sqrtA * (n - n_el), R_damp);
     if (Ku || Kv) {
@@ -473,12 +477,9 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
     base_vectors<NN>(p.dH, xm, m1, m2);
     const Vec3 ea = green_strain(p.A, a1, a2), eb = green_strain(p.A, b1, b2);
     const Vec3 de = eb - ea;
-    // D at the ends and at the midpoint only for the tangent (stress() is evaluate()'s n and W).
-    auto respond = [&](const Vec3& e, Vec3& n, Mat3& D) {
-      return K ? mat.evaluate(p.A_contra, e, n, D) : mat.stress(p.A_contra, e, n);
-    };
-    const double Wa = respond(ea, na, Da);
-    const double Wb = respond(eb, nb, Db);
+    // D at the ends and at the midpoint only for the tangent.
+    const double Wa = respond(mat, p.A_contra, ea, K != nullptr, na, Da);
+    const double Wb = respond(mat, p.A_contra, eb, K != nullptr, nb, Db);
     energy_change += p.w_sqrtA * (Wb - Wa);
     // The stress averaged along the strain segment (the averaged-vector-field discrete gradient,
     // Quispel & McLaren 2008), n_avg = ∫₀¹ n(e_a + s Δe) ds, whose work on Δe is W_b − W_a, and
@@ -494,7 +495,7 @@ double membrane_discrete_gradient(const MembraneGeometry<NN>& g, const MembraneM
     Mat3 J_avg = Mat3::Zero();
     const bool quadratic = mat.quadratic_between(p.A_contra, ea, eb);
     if (quadratic) {
-      respond(ea + 0.5 * de, n_avg, Dq);
+      respond(mat, p.A_contra, ea + 0.5 * de, K != nullptr, n_avg, Dq);
       if (K) J_avg = 0.5 * Dq;
     } else {
       const int n_breaks = state_breaks(mat, p.A_contra, ea, de, breaks);

@@ -23,13 +23,6 @@ bool all_finite(const double* x, Eigen::Index n) {
   return (Eigen::Map<const Eigen::ArrayXd>(x, n) * 0.0).sum() == 0.0;
 }
 
-/// Whether every entry of x is zero (stops at the first that is not).
-bool is_zero(const Vec& x) {
-  for (Eigen::Index i = 0; i < x.size(); ++i)
-    if (x[i] != 0) return false;
-  return true;
-}
-
 template <int NN>
 std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<int, NN>& nodes) {
   std::array<Vec3, NN> out;
@@ -871,7 +864,7 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     if (eta != 0) {
       work_ = a + eta * v;
       mass_.multiply_symmetric(work_, r);
-    } else if (is_zero(a)) {
+    } else if ((a.array() == 0.0).all()) {
       r.setZero(n);  // M 0, exactly (the central difference's a = 0: no pass over M)
     } else {
       mass_.multiply_symmetric(a, r);  // a + 0 v is a (and no pass over v)
