@@ -30,12 +30,14 @@ std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<in
   return out;
 }
 
-/// r[dofs[k]] += scale · f[k] for the unconstrained local DOFs.
+/// r[dofs[k]] += scale · f[k] for the unconstrained local DOFs. Through r's data pointer read
+/// once: Vec's operator[] has it read again after every store (7 % of a cable net's residual).
 template <std::size_t K, class Derived>
 void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<Derived>& f,
                double scale = 1.0) {
+  double* const out = r.data();
   for (std::size_t k = 0; k < K; ++k)
-    if (dofs[k] >= 0) r[dofs[k]] += scale * f[static_cast<Eigen::Index>(k)];
+    if (dofs[k] >= 0) out[dofs[k]] += scale * f[static_cast<Eigen::Index>(k)];
 }
 
 /// Runs `f`; an InputError from it becomes a SceneError about `subject`, keeping what a SceneError
