@@ -5,7 +5,9 @@
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"
 #include "para/fe/membrane.hpp"
+#include "para/fe/nodal_mass.hpp"
 #include "para/fe/structural_model.hpp"
+#include "problem_registry.hpp"
 
 namespace para {
 namespace {
@@ -245,6 +247,47 @@ void BM_CableNetBareLoop(benchmark::State& st) {
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["mass_nnz"] = static_cast<double>(mass_pattern.nnz());
 }
+/// M x alone, per DOF (PatternMatrix::multiply_symmetric on M's own pattern) against per pair of
+/// nodes (NodalMass, M = m ⊗ I₃; the same bits): range(0) = scene (0: the demo canopy at 40 cells,
+/// consistent membrane mass; 1: the 60 × 60 cable net, a diagonal mass), range(1) = form (0 per
+/// DOF, 1 per pair of nodes).
+void BM_MassProduct(benchmark::State& st) {
+  std::unique_ptr<Model> owner;
+  if (st.range(0) == 2) owner = problems().make("ringslot", {})->make_model();
+  const Scene scene = st.range(0) == 0   ? demo_scene({.cells = 40})
+                      : st.range(0) == 1 ? CableNet(60).scene
+                                         : dynamic_cast<const StructuralModel&>(*owner).scene();
+  const StructuralModel model(scene);
+  const int n = model.n_dofs();
+  PatternMatrix full(model.pattern());
+  model.mass(full);
+  const SparsityPattern pattern = SparsityPattern::nonzeros_of(full);
+  PatternMatrix M(pattern);
+  for (int c = 0; c < n; ++c)
+    for (int k = pattern.col_ptr()[c]; k < pattern.col_ptr()[c + 1]; ++k)
+      M.values()[k] = full.coeff(pattern.row_idx()[k], c);
+  const DofMap dofs(static_cast<int>(scene.nodes.size()), scene.fixed);
+  const std::optional<NodalMass> nodal = NodalMass::from(M, dofs);
+  if (!nodal) throw std::runtime_error("bench: the mass is not m ⊗ I3");
+  Vec x(n), y(n);
+  for (int i = 0; i < n; ++i) x[i] = std::sin(0.05 * i);
+  const bool per_node = st.range(1) != 0;
+  for (auto _ : st) {
+    if (per_node)
+      nodal->multiply(x, y);
+    else
+      M.multiply_symmetric(x, y);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  st.counters["mass_nnz"] = static_cast<double>(pattern.nnz());
+  st.counters["node_pairs"] = nodal->pairs();
+}
+BENCHMARK(BM_MassProduct)
+    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgNames({"scene", "per_node"})
+    ->Unit(benchmark::kMicrosecond);
+
 BENCHMARK(BM_CableNetResidual)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CableNetBareLoop)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
 

@@ -4,10 +4,13 @@
 #include <utility>
 
 #include <Eigen/SparseCore>
+#include <cstring>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "demo_scene.hpp"
+#include "para/fe/nodal_mass.hpp"
 #include "para/fe/structural_model.hpp"
 #include "para/sparse/sparsity.hpp"
 
@@ -192,6 +195,134 @@ TEST(Sparsity, TheResidualAtZeroAccelerationIsTheResidualLessItsMassProduct) {
   ASSERT_TRUE(r_0.allFinite());
   EXPECT_GT(Ma.norm(), 0.0);
   EXPECT_LE((r_0 - (r_a - Ma)).cwiseAbs().maxCoeff(), 1e-12 * r_a.cwiseAbs().maxCoeff());
+}
+
+/// M on the pattern of its own nonzeros, as the model holds it.
+PatternMatrix compact(const PatternMatrix& full, SparsityPattern& pattern) {
+  pattern = SparsityPattern::nonzeros_of(full);
+  PatternMatrix M(pattern);
+  for (int c = 0; c < pattern.n(); ++c)
+    for (int k = pattern.col_ptr()[c]; k < pattern.col_ptr()[c + 1]; ++k)
+      M.values()[k] = full.coeff(pattern.row_idx()[k], c);
+  return M;
+}
+
+bool same_bits(const Vec& a, const Vec& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+TEST(NodalMass, ItsProductIsThePerDofProductBitForBit) {
+  // Consistent membrane mass with lumped or consistent cables, and the lumped (diagonal) mass;
+  // nodes with one, two or three components constrained; x with exact zeros of both signs,
+  // subnormals whose products underflow to ±0, and a NaN.
+  struct Variant {
+    bool lumped, lumped_cables;
+  };
+  for (const Variant var : {Variant{false, true}, Variant{false, false}, Variant{true, true}}) {
+    Scene scene = demo_scene({.cells = 4});
+    scene.lumped_mass = var.lumped;
+    scene.lumped_cable_mass = var.lumped_cables;
+    scene.fixed.assign(scene.nodes.size(), {false, false, false});
+    scene.fixed[0] = {true, true, true};
+    scene.fixed[3] = {false, true, false};
+    scene.fixed[7] = {true, false, true};
+    scene.fixed[12] = {false, false, true};
+    const StructuralModel model(scene);
+    ASSERT_NE(model.nodal_mass(), nullptr) << "lumped " << var.lumped;
+    PatternMatrix full(model.pattern());
+    model.mass(full);
+    SparsityPattern pattern;
+    const PatternMatrix M = compact(full, pattern);
+    const DofMap dofs(static_cast<int>(scene.nodes.size()), scene.fixed);
+    const std::optional<NodalMass> nodal = NodalMass::from(M, dofs);
+    ASSERT_TRUE(nodal.has_value()) << "lumped " << var.lumped << ", lumped cables " << var.lumped_cables;
+    const int n = model.n_dofs();
+    std::mt19937 gen(11);
+    std::normal_distribution<double> nd;
+    Vec x(n);
+    for (int i = 0; i < n; ++i) x[i] = nd(gen);
+    for (int i = 0; i < n; i += 7) x[i] = i % 2 ? -0.0 : 0.0;
+    for (int i = 3; i < n; i += 11) x[i] = (i % 2 ? -1.0 : 1.0) * 4e-320;
+    Vec per_dof, per_node;
+    M.multiply_symmetric(x, per_dof);
+    nodal->multiply(x, per_node);
+    EXPECT_GT(per_dof.norm(), 0.0);
+    EXPECT_TRUE(same_bits(per_node, per_dof)) << "lumped " << var.lumped << ", lumped cables "
+                                              << var.lumped_cables << ": " << (per_node - per_dof).norm();
+    // A NaN reaches the same entries either way.
+    x[5] = std::numeric_limits<double>::quiet_NaN();
+    M.multiply_symmetric(x, per_dof);
+    nodal->multiply(x, per_node);
+    for (int i = 0; i < n; ++i)
+      ASSERT_EQ(std::isnan(per_node[i]), std::isnan(per_dof[i])) << model.dof_name(i);
+    EXPECT_TRUE(std::isnan(per_dof[5]));
+  }
+}
+
+TEST(NodalMass, RefusesAMassThatIsNotMTimesTheIdentity) {
+  // Two nodes, every component free: m = [[2, 1], [1, 3]] ⊗ I₃ is taken; a coupling of x to y,
+  // an m_IJ that differs in z, or a pair coupled in x and y but not in z is refused.
+  const DofMap dofs(2, {});
+  const SparsityPattern dense = SparsityPattern::from_elements(6, {{0, 1, 2, 3, 4, 5}});
+  const double m[2][2] = {{2, 1}, {1, 3}};
+  auto kron = [&] {
+    PatternMatrix A(dense);
+    for (int I = 0; I < 2; ++I)
+      for (int J = 0; J < 2; ++J)
+        for (int c = 0; c < 3; ++c) A.values()[dense.slot(3 * I + c, 3 * J + c)] = m[I][J];
+    return A;
+  };
+  auto set_pair = [&](PatternMatrix& A, int i, int j, double value) {
+    A.values()[dense.slot(i, j)] = value;
+    A.values()[dense.slot(j, i)] = value;
+  };
+  SparsityPattern p;
+  {
+    const PatternMatrix M = compact(kron(), p);
+    const auto nodal = NodalMass::from(M, dofs);
+    ASSERT_TRUE(nodal.has_value());
+    EXPECT_EQ(nodal->pairs(), 4);
+    const Vec x = (Vec(6) << 1.0, -2.0, 0.5, 3.0, 0.25, -1.0).finished();
+    Vec y;
+    nodal->multiply(x, y);
+    const Vec expected = (Vec(6) << 2 * 1.0 + 3.0, 2 * -2.0 + 0.25, 2 * 0.5 - 1.0, 1.0 + 3 * 3.0,
+                          -2.0 + 3 * 0.25, 0.5 + 3 * -1.0)
+                             .finished();
+    EXPECT_TRUE(same_bits(y, expected)) << y.transpose();
+  }
+  {
+    PatternMatrix A = kron();
+    set_pair(A, 0, 1, 0.5);  // x of node 0 with its own y
+    EXPECT_FALSE(NodalMass::from(compact(A, p), dofs).has_value());
+  }
+  {
+    PatternMatrix A = kron();
+    set_pair(A, 2, 5, 1.5);  // m_01 in z differs from x and y
+    EXPECT_FALSE(NodalMass::from(compact(A, p), dofs).has_value());
+  }
+  {
+    PatternMatrix A = kron();
+    set_pair(A, 2, 5, 0.0);  // nodes 0 and 1 coupled in x and y only
+    EXPECT_FALSE(NodalMass::from(compact(A, p), dofs).has_value());
+  }
+  {  // the same pair with z of node 1 constrained: nothing left to couple in z, taken
+    const DofMap partial(2, {{false, false, false}, {false, false, true}});
+    PatternMatrix A = kron();
+    set_pair(A, 2, 5, 0.0);
+    const SparsityPattern dense5 = SparsityPattern::from_elements(5, {{0, 1, 2, 3, 4}});
+    PatternMatrix B(dense5);
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j) B.values()[dense5.slot(i, j)] = A.coeff(i, j);
+    SparsityPattern q;
+    const auto nodal = NodalMass::from(compact(B, q), partial);
+    ASSERT_TRUE(nodal.has_value());
+    const PatternMatrix C = compact(B, q);
+    const Vec x = (Vec(5) << 1.0, -2.0, 0.5, 3.0, 0.25).finished();
+    Vec per_dof, per_node;
+    C.multiply_symmetric(x, per_dof);
+    nodal->multiply(x, per_node);
+    EXPECT_TRUE(same_bits(per_node, per_dof)) << per_node.transpose() << " vs " << per_dof.transpose();
+  }
 }
 
 TEST(Sparsity, JacobianStorageNeverMovesOverRepeatedAssembly) {

@@ -365,6 +365,7 @@ void StructuralModel::validate_and_build() {
   mass_pattern_ = SparsityPattern::nonzeros_of(full_mass, &mass_slots_);
   mass_ = PatternMatrix(mass_pattern_);
   for (std::size_t k = 0; k < mass_slots_.size(); ++k) mass_.values()[k] = full_mass.values()[mass_slots_[k]];
+  nodal_mass_ = NodalMass::from(mass_, dofs_);
 
   terms_ = {};
   terms_.pressure = !pressure_faces_.empty();
@@ -779,8 +780,15 @@ void StructuralModel::velocity_energy_parts(double t, const Vec& u, const Vec& v
       add_local(e.f_drag, mass_dofs_[k], point_mass_drag_force(k, nullptr));
 }
 
+void StructuralModel::mass_product(const Vec& x, Vec& y) const {
+  if (nodal_mass_)
+    nodal_mass_->multiply(x, y);
+  else
+    mass_.multiply_symmetric(x, y);
+}
+
 void StructuralModel::mass_energy_parts(const Vec& v, double eta, EnergyParts& e) const {
-  mass_.multiply_symmetric(v, e.f_damp);
+  mass_product(v, e.f_damp);
   e.kinetic = 0.5 * v.dot(e.f_damp);
   e.f_damp *= eta;
   if (eta != 0)
@@ -865,11 +873,11 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
     Vec& r = *out.r;
     if (eta != 0) {
       work_ = a + eta * v;
-      mass_.multiply_symmetric(work_, r);
+      mass_product(work_, r);
     } else if ((a.array() == 0.0).all()) {
       r.setZero(n);  // M 0, exactly (the central difference's a = 0: no pass over M)
     } else {
-      mass_.multiply_symmetric(a, r);  // a + 0 v is a (and no pass over v)
+      mass_product(a, r);  // a + 0 v is a (and no pass over v)
     }
     if (eta != 0)  // η M_fp v_p of moving supports (their acceleration is 0)
       for (const SupportMass& sm : support_mass_) {
