@@ -148,11 +148,11 @@ BENCHMARK(BM_AbsentTerms)
 /// A cable-only scene against the bare cable loop (issue: the model's residual ≤ 1.1× the loop).
 /// A K × K net of nodes 0.1 m apart joined by cables along its rows and columns (2K(K−1) cables,
 /// the tape property of the demo), its four corners fixed, under gravity, stretched 1 % with a
-/// sagging, swinging state. BM_CableNetResidual: StructuralModel::residual (inertia M a with the
-/// consistent cable mass, gravity, the cable forces); BM_CableNetBareLoop: the same state's
-/// cable forces alone, gathered from u and scattered into r by a plain loop over the cables, plus
-/// r = M a − M g with M on the pattern of its own nonzeros (what any code must do; see
-/// docs/performance.md). Counter ns_per_cable.
+/// sagging, swinging state. BM_CableNetResidual: StructuralModel::residual (inertia M a with the cable
+/// mass lumped half to each node, the scenes' default; gravity, the cable forces); BM_CableNetBareLoop: the
+/// same state's cable forces alone, gathered from u and scattered into r by a plain loop over the cables,
+/// plus r = M a − M g with M on the pattern of its own nonzeros, entry by entry when M is diagonal (what any
+/// code must do; see docs/performance.md). Counter ns_per_cable.
 struct CableNet {
   Scene scene;
   explicit CableNet(int K) {
@@ -221,6 +221,10 @@ void BM_CableNetBareLoop(benchmark::State& st) {
     for (int c = 0; c < 3; ++c)
       if (dof[k][c] >= 0) g_acc[dof[k][c]] = net.scene.gravity[c];
   M.multiply(g_acc, gravity);
+  const bool diagonal = mass_pattern.nnz() == n;  // only the diagonal (always in the pattern)
+  Vec mass_diagonal(n);
+  if (diagonal)
+    for (int c = 0; c < n; ++c) mass_diagonal[c] = M.values()[mass_pattern.col_ptr()[c]];
   std::vector<Vec3> pos(net.scene.nodes.size());
   CableVec R;
   for (auto _ : st) {
@@ -229,7 +233,10 @@ void BM_CableNetBareLoop(benchmark::State& st) {
       for (int c = 0; c < 3; ++c)
         if (dof[k][c] >= 0) pos[k][c] += x.u[dof[k][c]];
     }
-    M.multiply_symmetric(x.a, r);  // the mass is symmetric: its rows are its columns
+    if (diagonal)
+      r = mass_diagonal.cwiseProduct(x.a);  // a lumped mass: M a entry by entry
+    else
+      M.multiply_symmetric(x.a, r);  // the mass is symmetric: its rows are its columns
     r -= gravity;
     for (const auto& cab : net.scene.cables) {
       // EA and L0 read per cable, as any code reads them (constants would fold the divisions).
