@@ -184,6 +184,23 @@ struct CableNetState {
   }
 };
 
+/// The model's mass as compact CSC, its nonzeros only (as any code would store it).
+struct CompactMass {
+  SparsityPattern pattern;
+  PatternMatrix M;
+  explicit CompactMass(const StructuralModel& model) {
+    PatternMatrix full(model.pattern());
+    model.mass(full);
+    pattern = SparsityPattern::nonzeros_of(full);
+    M = PatternMatrix(pattern);
+    for (int c = 0; c < pattern.n(); ++c)
+      for (int k = pattern.col_ptr()[c]; k < pattern.col_ptr()[c + 1]; ++k)
+        M.values()[k] = full.coeff(pattern.row_idx()[k], c);
+  }
+  CompactMass(const CompactMass&) = delete;  // M points at pattern
+  CompactMass& operator=(const CompactMass&) = delete;
+};
+
 void BM_CableNetResidual(benchmark::State& st) {
   const CableNet net(static_cast<int>(st.range(0)));
   const StructuralModel model(net.scene);
@@ -209,13 +226,9 @@ void BM_CableNetBareLoop(benchmark::State& st) {
   for (std::size_t k = 0; k < dof.size(); ++k)
     for (int c = 0; c < 3; ++c) dof[k][c] = net.scene.fixed[k][c] ? -1 : next++;
   if (next != n) throw std::runtime_error("bench: DOF numbering differs from the model's");
-  PatternMatrix full(model.pattern());
-  model.mass(full);
-  const SparsityPattern mass_pattern = SparsityPattern::nonzeros_of(full);
-  PatternMatrix M(mass_pattern);
-  for (int c = 0; c < n; ++c)
-    for (int k = mass_pattern.col_ptr()[c]; k < mass_pattern.col_ptr()[c + 1]; ++k)
-      M.values()[k] = full.coeff(mass_pattern.row_idx()[k], c);
+  const CompactMass compact(model);
+  const SparsityPattern& mass_pattern = compact.pattern;
+  const PatternMatrix& M = compact.M;
   Vec r(n), gravity(n), g_acc(n);  // gravity = M g, as every code forms it once
   for (std::size_t k = 0; k < dof.size(); ++k)
     for (int c = 0; c < 3; ++c)
@@ -256,8 +269,8 @@ void BM_CableNetBareLoop(benchmark::State& st) {
 }
 /// M x alone, per DOF (PatternMatrix::multiply_symmetric on M's own pattern) against per pair of
 /// nodes (NodalMass, M = m ⊗ I₃; the same bits): range(0) = scene (0: the demo canopy at 40 cells,
-/// consistent membrane mass; 1: the 60 × 60 cable net, a diagonal mass), range(1) = form (0 per
-/// DOF, 1 per pair of nodes).
+/// consistent membrane mass; 1: the 60 × 60 cable net, a diagonal mass; 2: the default ring-slot),
+/// range(1) = form (0 per DOF, 1 per pair of nodes).
 void BM_MassProduct(benchmark::State& st) {
   std::unique_ptr<Model> owner;
   if (st.range(0) == 2) owner = problems().make("ringslot", {})->make_model();
@@ -266,13 +279,9 @@ void BM_MassProduct(benchmark::State& st) {
                                          : dynamic_cast<const StructuralModel&>(*owner).scene();
   const StructuralModel model(scene);
   const int n = model.n_dofs();
-  PatternMatrix full(model.pattern());
-  model.mass(full);
-  const SparsityPattern pattern = SparsityPattern::nonzeros_of(full);
-  PatternMatrix M(pattern);
-  for (int c = 0; c < n; ++c)
-    for (int k = pattern.col_ptr()[c]; k < pattern.col_ptr()[c + 1]; ++k)
-      M.values()[k] = full.coeff(pattern.row_idx()[k], c);
+  const CompactMass compact(model);
+  const SparsityPattern& pattern = compact.pattern;
+  const PatternMatrix& M = compact.M;
   const DofMap dofs(static_cast<int>(scene.nodes.size()), scene.fixed);
   const std::optional<NodalMass> nodal = NodalMass::from(M, dofs);
   if (!nodal) throw std::runtime_error("bench: the mass is not m ⊗ I3");
