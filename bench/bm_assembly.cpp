@@ -5,7 +5,7 @@
 #include "demo_scene.hpp"
 #include "para/fe/cable.hpp"
 #include "para/fe/membrane.hpp"
-#include "para/fe/nodal_mass.hpp"
+#include "para/fe/node_pair_mass.hpp"
 #include "para/fe/structural_model.hpp"
 #include "problem_registry.hpp"
 
@@ -267,10 +267,13 @@ void BM_CableNetBareLoop(benchmark::State& st) {
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["mass_nnz"] = static_cast<double>(mass_pattern.nnz());
 }
+BENCHMARK(BM_CableNetResidual)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CableNetBareLoop)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
+
 /// M x alone, per DOF (PatternMatrix::multiply_symmetric on M's own pattern) against per pair of
-/// nodes (NodalMass, M = m ⊗ I₃; the same bits): range(0) = scene (0: the demo canopy at 40 cells,
-/// consistent membrane mass; 1: the 60 × 60 cable net, a diagonal mass; 2: the default ring-slot),
-/// range(1) = form (0 per DOF, 1 per pair of nodes).
+/// nodes (NodePairMass, M = m ⊗ I₃; the same bits; a diagonal M entry by entry): range(0) = scene (0: the
+/// demo canopy at 40 cells, consistent membrane mass; 1: the 60 × 60 cable net, a diagonal mass; 2: the
+/// default ring-slot), range(1) = form (0 per DOF, 1 per pair of nodes).
 void BM_MassProduct(benchmark::State& st) {
   std::unique_ptr<Model> owner;
   if (st.range(0) == 2) owner = problems().make("ringslot", {})->make_model();
@@ -283,7 +286,7 @@ void BM_MassProduct(benchmark::State& st) {
   const SparsityPattern& pattern = compact.pattern;
   const PatternMatrix& M = compact.M;
   const DofMap dofs(static_cast<int>(scene.nodes.size()), scene.fixed);
-  const std::optional<NodalMass> nodal = NodalMass::from(M, dofs);
+  const std::optional<NodePairMass> nodal = NodePairMass::from(M, dofs);
   if (!nodal) throw std::runtime_error("bench: the mass is not m ⊗ I3");
   Vec x(n), y(n);
   for (int i = 0; i < n; ++i) x[i] = std::sin(0.05 * i);
@@ -303,9 +306,6 @@ BENCHMARK(BM_MassProduct)
     ->ArgsProduct({{0, 1, 2}, {0, 1}})
     ->ArgNames({"scene", "per_node"})
     ->Unit(benchmark::kMicrosecond);
-
-BENCHMARK(BM_CableNetResidual)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CableNetBareLoop)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace para

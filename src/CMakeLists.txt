@@ -54,7 +54,7 @@ set(PARA_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/generated PARENT_SCOPE)
 add_library(para_fe
   para/fe/time_function.cpp
   para/fe/dof_map.cpp
-  para/fe/nodal_mass.cpp
+  para/fe/node_pair_mass.cpp
   para/fe/material.cpp
   para/fe/membrane.cpp
   para/fe/structural_model.cpp

@@ -10,9 +10,10 @@
 #include <random>
 
 #include "demo_scene.hpp"
-#include "para/fe/nodal_mass.hpp"
+#include "para/fe/node_pair_mass.hpp"
 #include "para/fe/structural_model.hpp"
 #include "para/sparse/sparsity.hpp"
+#include "problem_registry.hpp"
 
 namespace para {
 namespace {
@@ -211,14 +212,17 @@ bool same_bits(const Vec& a, const Vec& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
 }
 
-TEST(NodalMass, ItsProductIsThePerDofProductBitForBit) {
+TEST(NodePairMass, ItsProductIsThePerDofProductBitForBit) {
   // Consistent membrane mass with lumped or consistent cables, and the lumped (diagonal) mass;
-  // nodes with one, two or three components constrained; x with exact zeros of both signs,
-  // subnormals whose products underflow to ±0, and a NaN.
+  // nodes with one, two or three components constrained, one of them displaced. x: random with exact zeros of
+  // both signs and subnormals; all −0 (every sum of ±0 products, which must stay −0 free: it starts at +0);
+  // all −denorm_min (every product underflows to −0); then a NaN, which must reach the same entries. The
+  // model's own instance and one built here from the compact M.
   struct Variant {
     bool lumped, lumped_cables;
   };
   for (const Variant var : {Variant{false, true}, Variant{false, false}, Variant{true, true}}) {
+    SCOPED_TRACE(testing::Message() << "lumped " << var.lumped << ", lumped cables " << var.lumped_cables);
     Scene scene = demo_scene({.cells = 4});
     scene.lumped_mass = var.lumped;
     scene.lumped_cable_mass = var.lumped_cables;
@@ -227,41 +231,64 @@ TEST(NodalMass, ItsProductIsThePerDofProductBitForBit) {
     scene.fixed[3] = {false, true, false};
     scene.fixed[7] = {true, false, true};
     scene.fixed[12] = {false, false, true};
+    scene.prescribed.push_back({3, 1, 0.01, -1});  // a support displaced (its M_fp stays apart)
     const StructuralModel model(scene);
-    ASSERT_NE(model.nodal_mass(), nullptr) << "lumped " << var.lumped;
+    ASSERT_NE(model.node_pair_mass(), nullptr);
     PatternMatrix full(model.pattern());
     model.mass(full);
     SparsityPattern pattern;
     const PatternMatrix M = compact(full, pattern);
     const DofMap dofs(static_cast<int>(scene.nodes.size()), scene.fixed);
-    const std::optional<NodalMass> nodal = NodalMass::from(M, dofs);
-    ASSERT_TRUE(nodal.has_value()) << "lumped " << var.lumped << ", lumped cables " << var.lumped_cables;
+    const std::optional<NodePairMass> built = NodePairMass::from(M, dofs);
+    ASSERT_TRUE(built.has_value());
     const int n = model.n_dofs();
     std::mt19937 gen(11);
     std::normal_distribution<double> nd;
-    Vec x(n);
-    for (int i = 0; i < n; ++i) x[i] = nd(gen);
-    for (int i = 0; i < n; i += 7) x[i] = i % 2 ? -0.0 : 0.0;
-    for (int i = 3; i < n; i += 11) x[i] = (i % 2 ? -1.0 : 1.0) * 4e-320;
-    Vec per_dof, per_node;
-    M.multiply_symmetric(x, per_dof);
-    nodal->multiply(x, per_node);
+    Vec random(n);
+    for (int i = 0; i < n; ++i) random[i] = nd(gen);
+    for (int i = 0; i < n; i += 7) random[i] = i % 2 ? -0.0 : 0.0;
+    for (int i = 3; i < n; i += 11) random[i] = (i % 2 ? -1.0 : 1.0) * 4e-320;
+    const Vec minus_zero = Vec::Constant(n, -0.0);
+    const Vec minus_tiny = Vec::Constant(n, -std::numeric_limits<double>::denorm_min());
+    for (const Vec* x : std::initializer_list<const Vec*>{&random, &minus_zero, &minus_tiny}) {
+      Vec per_dof, per_pair, per_pair_model;
+      M.multiply_symmetric(*x, per_dof);
+      built->multiply(*x, per_pair);
+      model.node_pair_mass()->multiply(*x, per_pair_model);
+      EXPECT_TRUE(same_bits(per_pair, per_dof)) << (per_pair - per_dof).norm();
+      EXPECT_TRUE(same_bits(per_pair_model, per_dof)) << (per_pair_model - per_dof).norm();
+    }
+    Vec per_dof, per_pair;
+    M.multiply_symmetric(random, per_dof);
     EXPECT_GT(per_dof.norm(), 0.0);
-    EXPECT_TRUE(same_bits(per_node, per_dof)) << "lumped " << var.lumped << ", lumped cables "
-                                              << var.lumped_cables << ": " << (per_node - per_dof).norm();
-    // A NaN reaches the same entries either way.
+    M.multiply_symmetric(minus_zero, per_dof);
+    EXPECT_FALSE(std::signbit(per_dof[1])) << "a sum from +0 is never −0";
+    Vec x = random;
     x[5] = std::numeric_limits<double>::quiet_NaN();
     M.multiply_symmetric(x, per_dof);
-    nodal->multiply(x, per_node);
+    model.node_pair_mass()->multiply(x, per_pair);
     for (int i = 0; i < n; ++i)
-      ASSERT_EQ(std::isnan(per_node[i]), std::isnan(per_dof[i])) << model.dof_name(i);
+      ASSERT_EQ(std::isnan(per_pair[i]), std::isnan(per_dof[i])) << model.dof_name(i);
     EXPECT_TRUE(std::isnan(per_dof[5]));
   }
 }
 
-TEST(NodalMass, RefusesAMassThatIsNotMTimesTheIdentity) {
-  // Two nodes, every component free: m = [[2, 1], [1, 3]] ⊗ I₃ is taken; a coupling of x to y,
-  // an m_IJ that differs in z, or a pair coupled in x and y but not in z is refused.
+TEST(NodePairMass, TheParachuteProblemsTakeIt) {
+  // The cross, parafoil and ring-slot masses are m ⊗ I₃: a mass the set-up refused would fall
+  // back to the per-DOF product silently, at half as much again.
+  for (const char* problem : {"cross", "parafoil", "ringslot"}) {
+    SCOPED_TRACE(problem);
+    const auto p = problems().make(problem, ParamSet{{"smoke", "true"}});
+    const auto model = p->make_model();
+    const auto& structural = dynamic_cast<const StructuralModel&>(*model);
+    EXPECT_NE(structural.node_pair_mass(), nullptr);
+  }
+}
+
+TEST(NodePairMass, RefusesAMassThatIsNotMTimesTheIdentity) {
+  // Two nodes, every component free: m = [[2, 1], [1, 3]] ⊗ I₃ is taken; a coupling of x to y
+  // (within a node, or across the pair), an m_IJ that differs in z, or a pair coupled in x and y
+  // but not in z is refused.
   const DofMap dofs(2, {});
   const SparsityPattern dense = SparsityPattern::from_elements(6, {{0, 1, 2, 3, 4, 5}});
   const double m[2][2] = {{2, 1}, {1, 3}};
@@ -279,7 +306,7 @@ TEST(NodalMass, RefusesAMassThatIsNotMTimesTheIdentity) {
   SparsityPattern p;
   {
     const PatternMatrix M = compact(kron(), p);
-    const auto nodal = NodalMass::from(M, dofs);
+    const auto nodal = NodePairMass::from(M, dofs);
     ASSERT_TRUE(nodal.has_value());
     EXPECT_EQ(nodal->pairs(), 4);
     const Vec x = (Vec(6) << 1.0, -2.0, 0.5, 3.0, 0.25, -1.0).finished();
@@ -293,17 +320,27 @@ TEST(NodalMass, RefusesAMassThatIsNotMTimesTheIdentity) {
   {
     PatternMatrix A = kron();
     set_pair(A, 0, 1, 0.5);  // x of node 0 with its own y
-    EXPECT_FALSE(NodalMass::from(compact(A, p), dofs).has_value());
+    EXPECT_FALSE(NodePairMass::from(compact(A, p), dofs).has_value());
+  }
+  {
+    PatternMatrix A = kron();
+    // x of node 0 with y of node 1 and y of node 0 with x of node 1, in place of x–x and y–y, by
+    // the same m_01: every order, count and value would pass, the components do not.
+    set_pair(A, 0, 3, 0.0);
+    set_pair(A, 1, 4, 0.0);
+    set_pair(A, 0, 4, 1.0);
+    set_pair(A, 1, 3, 1.0);
+    EXPECT_FALSE(NodePairMass::from(compact(A, p), dofs).has_value());
   }
   {
     PatternMatrix A = kron();
     set_pair(A, 2, 5, 1.5);  // m_01 in z differs from x and y
-    EXPECT_FALSE(NodalMass::from(compact(A, p), dofs).has_value());
+    EXPECT_FALSE(NodePairMass::from(compact(A, p), dofs).has_value());
   }
   {
     PatternMatrix A = kron();
     set_pair(A, 2, 5, 0.0);  // nodes 0 and 1 coupled in x and y only
-    EXPECT_FALSE(NodalMass::from(compact(A, p), dofs).has_value());
+    EXPECT_FALSE(NodePairMass::from(compact(A, p), dofs).has_value());
   }
   {  // the same pair with z of node 1 constrained: nothing left to couple in z, taken
     const DofMap partial(2, {{false, false, false}, {false, false, true}});
@@ -314,7 +351,7 @@ TEST(NodalMass, RefusesAMassThatIsNotMTimesTheIdentity) {
     for (int i = 0; i < 5; ++i)
       for (int j = 0; j < 5; ++j) B.values()[dense5.slot(i, j)] = A.coeff(i, j);
     SparsityPattern q;
-    const auto nodal = NodalMass::from(compact(B, q), partial);
+    const auto nodal = NodePairMass::from(compact(B, q), partial);
     ASSERT_TRUE(nodal.has_value());
     const PatternMatrix C = compact(B, q);
     const Vec x = (Vec(5) << 1.0, -2.0, 0.5, 3.0, 0.25).finished();

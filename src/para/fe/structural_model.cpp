@@ -30,8 +30,9 @@ std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<in
   return out;
 }
 
-/// r[dofs[k]] += scale · f[k] for the unconstrained local DOFs. Through r's data pointer read
-/// once: Vec's operator[] has it read again after every store (7 % of a cable net's residual).
+/// r[dofs[k]] += scale · f[k] for the unconstrained local DOFs, through r's data pointer read
+/// once: with Vec's operator[] the compiled loop loaded it again in each `dofs[k] >= 0` branch
+/// (−3 % on a cable net's residual; docs/performance.md §5).
 template <std::size_t K, class Derived>
 void add_local(Vec& r, const std::array<int, K>& dofs, const Eigen::MatrixBase<Derived>& f,
                double scale = 1.0) {
@@ -365,7 +366,7 @@ void StructuralModel::validate_and_build() {
   mass_pattern_ = SparsityPattern::nonzeros_of(full_mass, &mass_slots_);
   mass_ = PatternMatrix(mass_pattern_);
   for (std::size_t k = 0; k < mass_slots_.size(); ++k) mass_.values()[k] = full_mass.values()[mass_slots_[k]];
-  nodal_mass_ = NodalMass::from(mass_, dofs_);
+  pair_mass_ = NodePairMass::from(mass_, dofs_);
 
   terms_ = {};
   terms_.pressure = !pressure_faces_.empty();
@@ -781,8 +782,8 @@ void StructuralModel::velocity_energy_parts(double t, const Vec& u, const Vec& v
 }
 
 void StructuralModel::mass_product(const Vec& x, Vec& y) const {
-  if (nodal_mass_)
-    nodal_mass_->multiply(x, y);
+  if (pair_mass_)
+    pair_mass_->multiply(x, y);
   else
     mass_.multiply_symmetric(x, y);
 }

@@ -19,7 +19,7 @@
 
 #include "para/fe/dof_map.hpp"
 #include "para/fe/membrane.hpp"
-#include "para/fe/nodal_mass.hpp"
+#include "para/fe/node_pair_mass.hpp"
 #include "para/fe/scene.hpp"
 #include "para/model.hpp"
 
@@ -98,7 +98,7 @@ class StructuralModel final : public Model {
   /// Σ of all mass (membranes, cables, point masses), kg.
   double total_mass() const { return total_mass_; }
   /// M per pair of nodes, which M x uses when M is m ⊗ I₃ exactly (null otherwise).
-  const NodalMass* nodal_mass() const { return nodal_mass_ ? &*nodal_mass_ : nullptr; }
+  const NodePairMass* node_pair_mass() const { return pair_mass_ ? &*pair_mass_ : nullptr; }
   /// Cut length of every cable element at time t.
   void cut_lengths(double t, Vec& L0) const;
   /// True axial force of every cable element, in scene order (docs/formulation.md §4):
@@ -161,10 +161,10 @@ class StructuralModel final : public Model {
   double cut_length_now(const CableElement& c) const {
     return c.cut_length * (c.schedule >= 0 ? schedule_values_[c.schedule] : 1.0);
   }
-  /// e.kinetic = ½ vᵀ M v and e.f_damp = η (M v + M_fp v_p of moving supports), vel_ and
-  /// prescribed_velocity_ current.
   /// y = M x: per pair of nodes if M is m ⊗ I₃, else per DOF (the same bits either way).
   void mass_product(const Vec& x, Vec& y) const;
+  /// e.kinetic = ½ vᵀ M v and e.f_damp = η (M v + M_fp v_p of moving supports), vel_ and
+  /// prescribed_velocity_ current.
   void mass_energy_parts(const Vec& v, double eta, EnergyParts& e) const;
   /// The drag force of cable k (docs/formulation.md §5; applied half to each node) at x_ and
   /// vel_, with ∂F/∂w and ∂F/∂d if non-null; false if the cable has collapsed (|d| ≤ 1e-12 L0:
@@ -199,7 +199,7 @@ class StructuralModel final : public Model {
   PatternMatrix mass_;
   std::vector<int> mass_slots_;
   /// The same M per pair of nodes (m ⊗ I₃), when it is that exactly: M x by mass_product().
-  std::optional<NodalMass> nodal_mass_;
+  std::optional<NodePairMass> pair_mass_;
   Vec lumped_;         ///< row sums of the consistent mass (free DOFs)
   Vec gravity_force_;  ///< F_g on the free DOFs
   double total_mass_ = 0;

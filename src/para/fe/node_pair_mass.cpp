@@ -1,17 +1,17 @@
-#include "para/fe/nodal_mass.hpp"
+#include "para/fe/node_pair_mass.hpp"
 
 #include <cstring>
 #include <map>
 
 namespace para {
 
-std::optional<NodalMass> NodalMass::from(const PatternMatrix& M, const DofMap& dofs) {
+std::optional<NodePairMass> NodePairMass::from(const PatternMatrix& M, const DofMap& dofs) {
   const SparsityPattern& p = M.pattern();
   if (p.n() != dofs.n_dofs()) return std::nullopt;
   const auto cp = p.col_ptr();
   const auto ri = p.row_idx();
   const auto values = M.values();
-  NodalMass nm;
+  NodePairMass nm;
   nm.dofs_ = &dofs;
   std::vector<std::vector<std::pair<int, double>>> rows(static_cast<std::size_t>(dofs.n_nodes()));
   for (int I = 0; I < dofs.n_nodes(); ++I) {
@@ -54,10 +54,11 @@ std::optional<NodalMass> NodalMass::from(const PatternMatrix& M, const DofMap& d
     nm.diagonal_.resize(p.n());
     for (int d = 0; d < p.n(); ++d) nm.diagonal_[d] = values[static_cast<std::size_t>(cp[d])];
   }
+  nm.nodal_.resize(3, dofs.n_nodes());
   return nm;
 }
 
-void NodalMass::multiply(const Vec& x, Vec& y) const {
+void NodePairMass::multiply(const Vec& x, Vec& y) const {
   if (diagonal_.size() > 0) {  // 0 + m x: the sum of one product from +0, as per DOF
     y = 0.0 + (diagonal_.array() * x.array());
     return;
