@@ -929,10 +929,9 @@ int run_configured(const CommandLine& cl, const std::vector<std::string>& args, 
   // The bound on that hold comes with the problem's default integrator, for which it was measured
   // (its Newton guess decides how long cut steps are held), not with an integrator the run names.
   c.grow_hold_max = resolve_count(cl.grow_hold_max, "run.grow_hold_max", choice_grow_hold_max);
-  if (c.grow_hold_max > 0 &&
-      c.grow_hold_max < c.grow_after)  // a suggestion or record: before the run file exists
-    throw InputError("run.grow_hold_max: " + std::to_string(c.grow_hold_max) +
-                     " is out of range (0, or at least grow_after = " + std::to_string(c.grow_after) + ")");
+  // A suggestion or a record: checked before the run file exists.
+  if (const std::string why = grow_hold_max_range_error(c.grow_hold_max, c.grow_after); !why.empty())
+    throw InputError("run.grow_hold_max: " + why);
   if (static_solve) {
     // Increments, not time steps: a tenth of the run by default, an output after each.
     c.dt = cl.dt.value_or((c.t_end - su.state.t) / 10);

@@ -37,6 +37,14 @@ std::string status_name(const RunSummary& s) {
   return std::string(to_string(s.status));
 }
 
+std::string grow_hold_max_range_error(int hold, int grow_after) {
+  if (hold == 0 || hold >= grow_after) return {};
+  return std::to_string(hold) +
+         " is out of range (0, or at least grow_after = " + std::to_string(grow_after) +
+         ", the steps a doubling needs: a smaller bound would double the step sooner than the rule it "
+         "bounds)";
+}
+
 double resolved_min_dt(const RunControl& c) {
   return c.min_dt > 0 ? c.min_dt : std::ldexp(c.dt, c.adaptive.enabled ? -30 : -10);
 }
@@ -50,9 +58,8 @@ RunSummary run(const Model& model, Integrator& integ, State& s, const RunControl
   if (c.max_cuts < 0) throw InputError("run: max_cuts must be >= 0");
   if (c.grow_after < 1) throw InputError("run: grow_after must be >= 1");
   if (c.grow_max_iters < 0) throw InputError("run: grow_max_iters must be >= 0");
-  if (c.grow_hold_max < 0 || (c.grow_hold_max > 0 && c.grow_hold_max < c.grow_after))
-    throw InputError("run: grow_hold_max must be 0 or >= grow_after = " + std::to_string(c.grow_after) +
-                     " (got " + std::to_string(c.grow_hold_max) + ")");
+  if (const std::string why = grow_hold_max_range_error(c.grow_hold_max, c.grow_after); !why.empty())
+    throw InputError("run: grow_hold_max = " + why);
   if (c.max_steps < 0) throw InputError("run: max_steps must be >= 0");
   if (c.max_newton < 0) throw InputError("run: max_newton must be >= 0");
   if (!(std::isfinite(c.min_dt) && c.min_dt >= 0 && c.min_dt <= c.dt))

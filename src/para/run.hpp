@@ -146,6 +146,10 @@ struct StepAttempt {
 /// RunControl::min_dt as used: the given value, or dt·2⁻¹⁰ (adaptive: dt·2⁻³⁰) if 0.
 double resolved_min_dt(const RunControl& c);
 
+/// Empty if grow_hold_max = `hold` is in range for `grow_after` (0, or at least grow_after);
+/// otherwise why not, for the caller to prefix with what it names (an option, a record).
+std::string grow_hold_max_range_error(int hold, int grow_after);
+
 struct RunSummary {
   /// Ok; Fatal (a step returned Fatal, or the step limit); Recoverable (more than max_cuts cuts
   /// in a row: the run stopped at the last accepted state).

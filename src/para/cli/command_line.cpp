@@ -285,12 +285,9 @@ class OptionParser {
       c_.grow_max_iters = parse_count(opt, value);
     } else if (k == "grow_hold_max") {
       c_.grow_hold_max = parse_count(opt, value);
-      if (const int grow_after = RunControl{}.grow_after;
-          *c_.grow_hold_max > 0 && *c_.grow_hold_max < grow_after)
-        throw InputError(
-            opt + ": " + value + " is out of range (0, or at least " + std::to_string(grow_after) +
-            ", the steps a doubling needs: a smaller bound would double the step sooner than the "
-            "rule it bounds)");
+      if (const std::string why = grow_hold_max_range_error(*c_.grow_hold_max, RunControl{}.grow_after);
+          !why.empty())
+        throw InputError(opt + ": " + why);
     } else if (k == "max_newton") {
       c_.max_newton = parse_count(opt, value);
       if (*c_.max_newton == 0) throw InputError(opt + ": 0 is out of range (expected 1 .. 1e9)");
