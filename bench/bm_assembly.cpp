@@ -152,7 +152,9 @@ BENCHMARK(BM_AbsentTerms)
 /// mass lumped half to each node, the scenes' default; gravity, the cable forces); BM_CableNetBareLoop: the
 /// same state's cable forces alone, gathered from u and scattered into r by a plain loop over the cables,
 /// plus r = M a − M g with M on the pattern of its own nonzeros, entry by entry when M is diagonal (what any
-/// code must do; see docs/performance.md). Counter ns_per_cable.
+/// code must do; see docs/performance.md), the positions X + u either per node with a branch per
+/// component (positions:0, the plain loop) or as the model forms them, a flat add per run of free
+/// components (positions:1, DofMap::scatter_onto: no code can do less). Counter ns_per_cable.
 struct CableNet {
   Scene scene;
   explicit CableNet(int K) {
@@ -238,14 +240,22 @@ void BM_CableNetBareLoop(benchmark::State& st) {
   Vec mass_diagonal(n);
   if (diagonal)
     for (int c = 0; c < n; ++c) mass_diagonal[c] = M.values()[mass_pattern.col_ptr()[c]];
-  std::vector<Vec3> pos(net.scene.nodes.size());
+  const bool flat_positions = st.range(1) != 0;
+  const DofMap dof_map(static_cast<int>(net.scene.nodes.size()), net.scene.fixed);
+  Eigen::Matrix3Xd pos(3, static_cast<Eigen::Index>(net.scene.nodes.size())), reference = pos;
+  for (std::size_t k = 0; k < net.scene.nodes.size(); ++k)
+    reference.col(static_cast<Eigen::Index>(k)) = net.scene.nodes[k];
   CableVec R;
   for (auto _ : st) {
-    for (std::size_t k = 0; k < pos.size(); ++k) {
-      pos[k] = net.scene.nodes[k];
-      for (int c = 0; c < 3; ++c)
-        if (dof[k][c] >= 0) pos[k][c] += x.u[dof[k][c]];
-    }
+    if (flat_positions)
+      dof_map.scatter_onto(reference, x.u, pos);
+    else
+      for (std::size_t k = 0; k < net.scene.nodes.size(); ++k) {
+        auto p = pos.col(static_cast<Eigen::Index>(k));
+        p = net.scene.nodes[k];
+        for (int c = 0; c < 3; ++c)
+          if (dof[k][c] >= 0) p[c] += x.u[dof[k][c]];
+      }
     if (diagonal)
       r = mass_diagonal.cwiseProduct(x.a);  // a lumped mass: M a entry by entry
     else
@@ -253,7 +263,7 @@ void BM_CableNetBareLoop(benchmark::State& st) {
     r -= gravity;
     for (const auto& cab : net.scene.cables) {
       // EA and L0 read per cable, as any code reads them (constants would fold the divisions).
-      cable_internal(pos[cab.nodes[0]], pos[cab.nodes[1]],
+      cable_internal(pos.col(cab.nodes[0]), pos.col(cab.nodes[1]),
                      net.scene.cable_properties[cab.property].axial_stiffness, cab.cut_length, R, nullptr);
       for (int e = 0; e < 2; ++e)
         for (int c = 0; c < 3; ++c)
@@ -268,7 +278,10 @@ void BM_CableNetBareLoop(benchmark::State& st) {
   st.counters["mass_nnz"] = static_cast<double>(mass_pattern.nnz());
 }
 BENCHMARK(BM_CableNetResidual)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CableNetBareLoop)->Arg(60)->ArgName("K")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CableNetBareLoop)
+    ->ArgsProduct({{60}, {0, 1}})
+    ->ArgNames({"K", "positions"})
+    ->Unit(benchmark::kMicrosecond);
 
 /// M x alone, per DOF (PatternMatrix::multiply_symmetric on M's own pattern) against per pair of
 /// nodes (NodePairMass, M = m ⊗ I₃; the same bits; a diagonal M entry by entry): range(0) = scene (0: the

@@ -35,8 +35,15 @@ class DofMap {
 
  private:
   int n_nodes_ = 0, n_dofs_ = 0;
-  std::vector<int> dof_;    ///< 3 per node
-  std::vector<int> owner_;  ///< 3N+i per free DOF
+  /// Free components k = begin … end−1 (3N+i) hold the unknowns first_dof … in order: scatter and
+  /// scatter_onto copy and add them as contiguous blocks (no branch per entry), then the constrained.
+  struct FreeRun {
+    int begin, end, first_dof;
+  };
+  std::vector<int> dof_;          ///< 3 per node
+  std::vector<int> owner_;        ///< 3N+i per free DOF
+  std::vector<FreeRun> runs_;     ///< the free components, maximal runs of consecutive unknowns
+  std::vector<int> constrained_;  ///< 3N+i per constrained component
 };
 
 }  // namespace para
