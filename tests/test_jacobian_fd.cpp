@@ -146,6 +146,46 @@ TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
             1e-12 * K.to_dense().cwiseAbs().maxCoeff());
 }
 
+// A face's pressure is taken in its element's pass (one gather, one scatter with the element's
+// own force and tangent); an element in a second group takes that group's in a pass of its own.
+// Element 0 in two groups (120 and −50 Pa) must load and stiffen as one group of 70 Pa, the
+// Jacobian of both passes must match finite differences, and with Kelvin–Voigt damping (the
+// element pass's damped branch) and a Jacobian scaled by c_u ≠ 1 the two scenes must agree too.
+TEST(JacobianFd, FacePressureInTwoGroupsIsTheirSum) {
+  Scene two = test::bare_scene(
+      {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.32, 0.3, 0.04), Vec3(0, 0.28, 0), Vec3(0.55, 0.12, 0.02)});
+  two.membranes.push_back({{0, 1, 2, 3}, 0});
+  two.membranes.push_back({{1, 4, 2}, 0});
+  two.pressure_groups.push_back({"both", {0, 1}, 120.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
+  two.pressure_groups.push_back({"quad", {0}, -50.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
+  Scene one = two;
+  one.pressure_groups = {{"quad", {0}, 70.0, TimeFunction::ramp(0, 0.2, 1, 1.0)},
+                         {"triangle", {1}, 120.0, TimeFunction::ramp(0, 0.2, 1, 1.0)}};
+  for (const double lambda : {0.0, 0.02}) {
+    two.damping.lambda = one.damping.lambda = lambda;
+    const StructuralModel m_two(two), m_one(one);
+    std::mt19937 gen(31);
+    const Probe p = random_state(m_two, gen, stretch(1.03, 0.98, 0.05), 0.9, 1.0, 0.03);
+    expect_jacobian_ok(m_two, 0.6, p, "pressure in two groups");
+    Vec r_two(m_two.n_dofs()), r_one(m_one.n_dofs());
+    m_two.residual(0.6, p.u, p.v, p.a, r_two);
+    m_one.residual(0.6, p.u, p.v, p.a, r_one);
+    EXPECT_LE((r_two - r_one).cwiseAbs().maxCoeff(), 1e-12 * r_one.cwiseAbs().maxCoeff())
+        << "lambda " << lambda;
+    Scene no_p = one;
+    no_p.pressure_groups.clear();
+    Vec r_bare(m_one.n_dofs());
+    StructuralModel(no_p).residual(0.6, p.u, p.v, p.a, r_bare);
+    EXPECT_GT((r_one - r_bare).cwiseAbs().maxCoeff(), 1.0);  // the pressure is there
+    PatternMatrix J_two(m_two.pattern()), J_one(m_one.pattern());
+    m_two.jacobian(0.6, p.u, p.v, p.a, {2.5, 0.7, 0.3, true}, J_two);
+    m_one.jacobian(0.6, p.u, p.v, p.a, {2.5, 0.7, 0.3, true}, J_one);
+    EXPECT_LE((J_two.to_dense() - J_one.to_dense()).cwiseAbs().maxCoeff(),
+              1e-12 * J_one.to_dense().cwiseAbs().maxCoeff())
+        << "lambda " << lambda;
+  }
+}
+
 TEST(JacobianFd, DragOnPointMassAndCables) {
   Scene s = test::bare_scene({Vec3(0, 0, 0), Vec3(0.4, 0.1, -0.9), Vec3(0.1, -0.2, -2.0)});
   s.cable_properties[0] = test::tape(0.004, 1.1);

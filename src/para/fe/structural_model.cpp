@@ -283,6 +283,18 @@ void StructuralModel::validate_and_build() {
           {static_cast<int>(s.membranes[m].nodes.size()), membrane_slot[m], static_cast<int>(g)});
     }
   }
+  // Each face's load in its element's pass, but for a second or later group of one element.
+  tri_.pressure_group.assign(tri_.geometry.size(), -1);
+  quad_.pressure_group.assign(quad_.geometry.size(), -1);
+  separate_faces_.clear();
+  for (const PressureFace& f : pressure_faces_) {
+    int& group =
+        (f.corners == 3 ? tri_.pressure_group : quad_.pressure_group)[static_cast<std::size_t>(f.local)];
+    if (group < 0)
+      group = f.group;
+    else
+      separate_faces_.push_back(f);
+  }
   require(std::isfinite(s.air.density) && s.air.density >= 0, "air", "density must be >= 0", s.air.density);
   if (!finite3(s.air.wind)) throw InputError("air: wind is not finite");
   if (!finite3(s.gravity)) throw InputError("gravity: not finite");
@@ -1037,8 +1049,8 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
       support_elastic_forces(e.cut_length, e.support_force);
   }
 
-  // Follower pressure per face group (docs/formulation.md §3).
-  for (const auto& f : pressure_faces_) {
+  // Follower pressure (docs/formulation.md §3) of the faces not taken in their element's pass.
+  for (const auto& f : separate_faces_) {
     const double p = pressure_values_[f.group];
     if (p == 0) continue;
     if (f.corners == 3)
@@ -1075,8 +1087,21 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   (void)v;
   const double lambda = scene_.damping.lambda;
   const bool need_K = out.J && (out.c->c_u != 0 || (lambda > 0 && out.c->c_v != 0));
-  MembraneVec<NN> R, damp, ve;
-  MembraneMat<NN> K, Kv;
+  const bool pressure_K = out.J && out.c->c_u != 0 && out.c->load_stiffness;  // implies need_K
+  MembraneVec<NN> R, damp, ve, F;
+  MembraneMat<NN> K, Kv, Kp;
+  // The follower pressure on the element's face (docs/formulation.md §3), at the same positions:
+  // R − F and K − c_u K_p, added and scattered once with the element's own force and tangent.
+  auto add_pressure = [&](std::size_t e, const std::array<Vec3, NN>& x) {
+    const int g = set.pressure_group[e];
+    if (g < 0) return;
+    const double p = pressure_values_[g];
+    if (p == 0) return;
+    membrane_pressure<NN>(set.geometry[e], p, x, F, pressure_K ? &Kp : nullptr);
+    R -= F;
+    if (pressure_K) K.noalias() -= out.c->c_u * Kp;
+    if (out.e) add_local(out.e->f_ext, set.dofs[e], F);
+  };
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     const auto x = gather_nodes<NN>(x_, set.nodes[e]);
     double energy = 0;
@@ -1102,6 +1127,7 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
         }
         if (out.e) add_local(out.e->f_damp, set.dofs[e], damp);
       }
+      add_pressure(e, x);
       if (out.r) add_local(*out.r, set.dofs[e], R);
       if (need_K) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K);
       continue;
@@ -1119,6 +1145,7 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
       energy = membrane_internal<NN>(set.geometry[e], *set.material[e], x, R, need_K ? &K : nullptr);
       if (need_K) K *= out.c->c_u;
     }
+    add_pressure(e, x);
     if (out.r) add_local(*out.r, set.dofs[e], R);
     if (need_K) out.J->scatter(set.scatter.slots(static_cast<int>(e)), K);
     if (out.e) {

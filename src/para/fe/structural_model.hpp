@@ -126,6 +126,10 @@ class StructuralModel final : public Model {
     std::vector<std::array<int, 3 * NN>> dofs;
     std::vector<const MembraneMaterial*> material;
     std::vector<int> scene_index;
+    /// Per element: the pressure group whose load it takes in the element pass (with its own
+    /// force and tangent: one gather, one scatter), or −1. An element in more than one group takes
+    /// the others' in the pass over separate_faces_.
+    std::vector<int> pressure_group;
     ScatterMap scatter;
   };
   struct PressureFace {
@@ -187,6 +191,7 @@ class StructuralModel final : public Model {
   std::vector<StVenantKirchhoff> own_materials_;  ///< default laws, one per property
   std::vector<const MembraneMaterial*> property_material_;
   std::vector<PressureFace> pressure_faces_;
+  std::vector<PressureFace> separate_faces_;  ///< the faces not taken in their element's pass
   std::vector<std::array<int, 6>> cable_dofs_;
   ScatterMap cable_scatter_, mass_scatter_;
   std::vector<std::array<int, 3>> mass_dofs_;
