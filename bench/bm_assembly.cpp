@@ -154,7 +154,8 @@ BENCHMARK(BM_AbsentTerms)
 /// plus r = M a − M g with M on the pattern of its own nonzeros, entry by entry when M is diagonal (what any
 /// code must do; see docs/performance.md), the positions X + u either per node with a branch per
 /// component (positions:0, the plain loop) or as the model forms them, a flat add per run of free
-/// components (positions:1, DofMap::scatter_onto: no code can do less). Counter ns_per_cable.
+/// components (positions:1, DofMap::scatter_onto: the least a code that forms the positions can do).
+/// Counter ns_per_cable.
 struct CableNet {
   Scene scene;
   explicit CableNet(int K) {
@@ -242,7 +243,8 @@ void BM_CableNetBareLoop(benchmark::State& st) {
     for (int c = 0; c < n; ++c) mass_diagonal[c] = M.values()[mass_pattern.col_ptr()[c]];
   const bool flat_positions = st.range(1) != 0;
   const DofMap dof_map(static_cast<int>(net.scene.nodes.size()), net.scene.fixed);
-  Eigen::Matrix3Xd pos(3, static_cast<Eigen::Index>(net.scene.nodes.size())), reference = pos;
+  const auto n_nodes = static_cast<Eigen::Index>(net.scene.nodes.size());
+  Eigen::Matrix3Xd pos(3, n_nodes), reference(3, n_nodes);
   for (std::size_t k = 0; k < net.scene.nodes.size(); ++k)
     reference.col(static_cast<Eigen::Index>(k)) = net.scene.nodes[k];
   CableVec R;

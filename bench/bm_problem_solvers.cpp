@@ -187,6 +187,14 @@ void BM_ProblemSuperluFactor(benchmark::State& st) {
   st.counters["lu_nnz"] = slu.lu_nnz();
 }
 
+/// The solve loop on factors already computed (KLU, UMFPACK, MUMPS or SuperLU: solve(b, x)).
+template <class Factors>
+void time_solves(benchmark::State& st, ProblemMatrix& pm, Factors& factors) {
+  Vec x;
+  for (auto _ : st) benchmark::DoNotOptimize(factors.solve(pm.b, x));
+  counters(st, pm);
+}
+
 void BM_ProblemSuperluSolve(benchmark::State& st) {
   ProblemMatrix& pm = problem_matrix(matrices[st.range(0)]);
   bench::SuperLu slu(pm.model->pattern(), MMD_AT_PLUS_A, SamePattern_SameRowPerm, 1e-3);
@@ -195,9 +203,7 @@ void BM_ProblemSuperluSolve(benchmark::State& st) {
     st.SkipWithError(error.c_str());
     return;
   }
-  Vec x;
-  for (auto _ : st) benchmark::DoNotOptimize(slu.solve(pm.b, x));
-  counters(st, pm);
+  time_solves(st, pm, slu);
 }
 
 /// A solve with the factors of the problem's matrix (KLU, UMFPACK or MUMPS).
@@ -210,9 +216,7 @@ void BM_ProblemSolve(benchmark::State& st) {
     st.SkipWithError(solver.last_error().c_str());
     return;
   }
-  Vec x;
-  for (auto _ : st) benchmark::DoNotOptimize(solver.solve(pm.b, x));
-  counters(st, pm);
+  time_solves(st, pm, solver);
 }
 
 /// MUMPS' numeric factorization on a kept analysis, with ICNTL(7) = ordering.

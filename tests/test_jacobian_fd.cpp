@@ -118,11 +118,17 @@ TEST(JacobianFd, CablesTautAndSlack) {
   EXPECT_EQ(J.to_dense().cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
+/// A slightly warped quadrilateral (element 0) beside a triangle (element 1), no pressure yet.
+Scene quad_and_triangle() {
   Scene s = test::bare_scene(
       {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.32, 0.3, 0.04), Vec3(0, 0.28, 0), Vec3(0.55, 0.12, 0.02)});
   s.membranes.push_back({{0, 1, 2, 3}, 0});
   s.membranes.push_back({{1, 4, 2}, 0});
+  return s;
+}
+
+TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
+  Scene s = quad_and_triangle();
   s.pressure_groups.push_back({"canopy", {0, 1}, 120.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
   const StructuralModel m(s);
   std::mt19937 gen(14);
@@ -152,10 +158,7 @@ TEST(JacobianFd, FollowerPressureTriangleAndQuad) {
 // Jacobian of both passes must match finite differences, and with Kelvin–Voigt damping (the
 // element pass's damped branch) and a Jacobian scaled by c_u ≠ 1 the two scenes must agree too.
 TEST(JacobianFd, FacePressureInTwoGroupsIsTheirSum) {
-  Scene two = test::bare_scene(
-      {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.32, 0.3, 0.04), Vec3(0, 0.28, 0), Vec3(0.55, 0.12, 0.02)});
-  two.membranes.push_back({{0, 1, 2, 3}, 0});
-  two.membranes.push_back({{1, 4, 2}, 0});
+  Scene two = quad_and_triangle();
   two.pressure_groups.push_back({"both", {0, 1}, 120.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
   two.pressure_groups.push_back({"quad", {0}, -50.0, TimeFunction::ramp(0, 0.2, 1, 1.0)});
   Scene one = two;
@@ -176,13 +179,17 @@ TEST(JacobianFd, FacePressureInTwoGroupsIsTheirSum) {
     no_p.pressure_groups.clear();
     Vec r_bare(m_one.n_dofs());
     StructuralModel(no_p).residual(0.6, p.u, p.v, p.a, r_bare);
-    EXPECT_GT((r_one - r_bare).cwiseAbs().maxCoeff(), 1.0);  // the pressure is there
-    PatternMatrix J_two(m_two.pattern()), J_one(m_one.pattern());
-    m_two.jacobian(0.6, p.u, p.v, p.a, {2.5, 0.7, 0.3, true}, J_two);
-    m_one.jacobian(0.6, p.u, p.v, p.a, {2.5, 0.7, 0.3, true}, J_one);
-    EXPECT_LE((J_two.to_dense() - J_one.to_dense()).cwiseAbs().maxCoeff(),
-              1e-12 * J_one.to_dense().cwiseAbs().maxCoeff())
-        << "lambda " << lambda;
+    // The pressure is there: ψ p A / 4 ≈ 0.68 · 120 Pa · 0.09 m² / 4 ≈ 1.8 N a node (its largest
+    // component here 1.28 N).
+    EXPECT_GT((r_one - r_bare).cwiseAbs().maxCoeff(), 0.5);
+    for (const bool load_stiffness : {true, false}) {
+      PatternMatrix J_two(m_two.pattern()), J_one(m_one.pattern());
+      m_two.jacobian(0.6, p.u, p.v, p.a, {2.5, 0.7, 0.3, load_stiffness}, J_two);
+      m_one.jacobian(0.6, p.u, p.v, p.a, {2.5, 0.7, 0.3, load_stiffness}, J_one);
+      EXPECT_LE((J_two.to_dense() - J_one.to_dense()).cwiseAbs().maxCoeff(),
+                1e-12 * J_one.to_dense().cwiseAbs().maxCoeff())
+          << "lambda " << lambda << ", load stiffness " << load_stiffness;
+    }
   }
 }
 

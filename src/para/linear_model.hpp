@@ -29,6 +29,10 @@ class LinearModel final : public Model {
               const std::vector<Triplet>& K, Load f = {});
   /// Rayleigh damping C = η M + λ K (docs/formulation.md §6) from dense M and K.
   static LinearModel rayleigh(const MatX& M, const MatX& K, double eta, double lambda, Load f = {});
+  /// M_, C_ and K_ point at pattern_: a copy or a move would leave them pointing at the source's.
+  /// Returned by value as prvalues only (guaranteed elision).
+  LinearModel(const LinearModel&) = delete;
+  LinearModel& operator=(const LinearModel&) = delete;
 
   int n_dofs() const override { return pattern_.n(); }
   const SparsityPattern& pattern() const override { return pattern_; }

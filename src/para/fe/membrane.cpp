@@ -73,7 +73,7 @@ MembraneGeometry<NN> MembraneGeometry<NN>::make(const std::array<Vec3, NN>& Y, c
     const double sqrtA = G1.cross(G2).norm();
     check(sqrtA, "a quadrature point");
     g.load[q] = {H, dH, pt[2], pt[2] * sqrtA / s2};
-    g.load_weight += pt[2] * H;
+    if constexpr (NN == 3) g.load_weight += pt[2] * H;  // only the triangle's g₁ × g₂ is constant
     g.area += pt[2] * sqrtA / s2;
   }
   if constexpr (NN == 4) {

@@ -70,6 +70,7 @@ struct MembraneGeometry {
   std::array<LoadPoint, Rule::kLoad> load;
   /// Σ_q w_q H_N(ξ_q): the follower pressure's nodal weights where g₁ × g₂ is constant over the
   /// element (the linear triangle: F_N = p (Σ_q w_q H_N) g₁ × g₂, one cross product instead of three).
+  /// Zero for the quadrilateral, whose pressure is summed point by point.
   VecN load_weight = VecN::Zero();
   double area = 0;  ///< reference area ∫ √A dξ
 

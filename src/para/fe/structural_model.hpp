@@ -5,8 +5,10 @@
 /// its strain advanced by λ times the strain rate, §6: cable_internal_damped,
 /// membrane_internal_damped). J = c_u ∂r/∂u + c_v ∂r/∂v + c_a M, exact: it includes the
 /// follower-pressure load stiffness, the cable-drag dependence on the cable's direction and
-/// length, and both derivatives of the damping force. Terms a scene lacks cost nothing: no
-/// pressure groups, no pressure loop; no air, no drag; λ = 0, the undamped element kernels.
+/// length, and both derivatives of the damping force. Terms a scene lacks cost (next to) nothing:
+/// no pressure groups, no pressure kernel (a face's pressure is taken in its element's pass, an
+/// element in a second group in a face loop of its own); no air, no drag; λ = 0, the undamped
+/// element kernels.
 /// Prescribed motions of fixed components (Scene::prescribed) enter through the positions and
 /// velocities of their nodes, and through the mass coupling η M_fp v_p of the damping (their
 /// acceleration is 0 between breakpoints: a piecewise-linear motion's velocity jumps there, and
