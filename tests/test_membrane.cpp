@@ -2,6 +2,8 @@
 // gradient of the strain energy, rigid-motion invariance, patch tests, mass totals, cable law.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 #include <type_traits>
@@ -12,6 +14,7 @@
 #include "para/fe/jacobian_check.hpp"
 #include "para/fe/material.hpp"
 #include "para/fe/membrane.hpp"
+#include "para/fe/membrane_lanes.hpp"
 #include "scenes.hpp"
 
 namespace para {
@@ -685,6 +688,88 @@ TEST(Membrane, ResidualWithAndWithoutItsTangentAgreeBitForBit) {
       check(std::integral_constant<int, 3>{}, *law, *F, ++seed);
       check(std::integral_constant<int, 4>{}, *law, *F, ++seed);
     }
+}
+
+}  // namespace
+}  // namespace para
+
+namespace para {
+namespace {
+
+/// Two elements' scalar R − F (membrane_internal, then membrane_pressure subtracted where loaded),
+/// against membrane_lanes_residual's two lanes, bit for bit: the lane kernel repeats the scalar
+/// kernels' IEEE operations in their order.
+template <int NN>
+void expect_lanes_are_the_scalar_kernels(const StVenantKirchhoff& law0, const StVenantKirchhoff& law1,
+                                         const std::array<std::array<Vec3, NN>, 2>& x,
+                                         const std::array<MembraneGeometry<NN>, 2>& g,
+                                         std::array<double, 2> p, std::array<bool, 2> loaded,
+                                         const std::string& what) {
+  const MembraneLaneRule<NN> rule = MembraneLaneRule<NN>::of(g[0]);
+  ASSERT_TRUE(rule.matches(g[0]) && rule.matches(g[1])) << what;
+  const auto pair = MembraneLanePair<NN>::of(g[0], law0, g[1], law1);
+  std::array<std::array<Lanes, 3>, NN> xl;
+  for (int N = 0; N < NN; ++N)
+    for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{x[0][N][i], x[1][N][i]};
+  std::array<Lanes, 3 * NN> RL, FL, RL_W, FL_W;
+  Lanes W;
+  const LaneMask mask = {loaded[0] ? -1L : 0L, loaded[1] ? -1L : 0L};
+  membrane_lanes_residual<NN>(rule, pair, xl, Lanes{p[0], p[1]}, mask, RL, FL);
+  membrane_lanes_residual<NN, true>(rule, pair, xl, Lanes{p[0], p[1]}, mask, RL_W, FL_W, &W);
+  const StVenantKirchhoff* law[2] = {&law0, &law1};
+  for (int k = 0; k < 2; ++k) {
+    MembraneVec<NN> R, F;
+    const double energy = membrane_internal<NN>(g[k], *law[k], x[k], R, nullptr);
+    if (loaded[k]) {
+      membrane_pressure<NN>(g[k], p[k], x[k], F, nullptr);
+      R -= F;
+    }
+    auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; };
+    const std::string at = what + " NN " + std::to_string(NN) + " lane " + std::to_string(k);
+    for (int j = 0; j < 3 * NN; ++j) {
+      EXPECT_TRUE(same(RL[j][k], R[j])) << at << " R " << j << ": " << RL[j][k] << " vs " << R[j];
+      EXPECT_TRUE(same(RL_W[j][k], R[j])) << at << " R with W " << j;
+      if (loaded[k]) {
+        EXPECT_TRUE(same(FL[j][k], F[j]) && same(FL_W[j][k], F[j])) << at << " F " << j;
+      }
+    }
+    EXPECT_TRUE(same(W[k], energy)) << at << " W: " << W[k] << " vs " << energy;
+  }
+}
+
+TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
+  // Random shapes and states, two laws (different E, ν, h), a loaded and an unloaded lane, a
+  // pressure of either sign, an element at rest with −0 in its force; a NaN position in one lane
+  // stays in that lane.
+  const StVenantKirchhoff a(2.0e6, 0.3, 1e-3), b(0.207e9, 0.14, 3.048e-5);
+  std::mt19937 gen(7);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-0.3, 0.3);
+  auto run = [&]<int NN>(std::integral_constant<int, NN>) {
+    for (int trial = 0; trial < 200; ++trial) {
+      std::array<MembraneGeometry<NN>, 2> g;
+      std::array<std::array<Vec3, NN>, 2> x;
+      for (int k = 0; k < 2; ++k) {
+        std::array<Vec3, NN> Y;
+        if constexpr (NN == 4)
+          Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.32, 0.25, -0.02), Vec3(-0.01, 0.27, 0.0)};
+        else
+          Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.05, 0.26, -0.02)};
+        for (auto& y : Y) y += 0.03 * Vec3(nd(gen), nd(gen), nd(gen));
+        g[k] = MembraneGeometry<NN>::make(Y, "element", trial % 3 == 0 ? 1.0 : 1.0 + 0.01 * trial);
+        Mat3 F = Mat3::Identity() + 0.05 * Mat3::NullaryExpr([&] { return ud(gen); });
+        for (int N = 0; N < NN; ++N)
+          x[k][N] = (trial == 5 ? Y[N] : Vec3(F * Y[N] + 1e-3 * Vec3(nd(gen), nd(gen), nd(gen))));
+      }
+      if (trial == 7) x[1][2][1] = std::numeric_limits<double>::quiet_NaN();
+      const std::array<double, 2> p = {trial % 2 ? 40.0 * nd(gen) : 0.0, 250.0 * nd(gen)};
+      const std::array<bool, 2> loaded = {trial % 4 != 1, trial % 4 != 2};
+      expect_lanes_are_the_scalar_kernels<NN>(trial % 2 ? a : b, trial % 3 ? b : a, x, g, p, loaded,
+                                              "trial " + std::to_string(trial));
+    }
+  };
+  run(std::integral_constant<int, 3>{});
+  run(std::integral_constant<int, 4>{});
 }
 
 }  // namespace

@@ -56,6 +56,8 @@ class StVenantKirchhoff final : public MembraneMaterial {
   double youngs_modulus() const { return E_; }
   double poisson_ratio() const { return nu_; }
   double thickness() const { return h_; }
+  double lambda_h() const { return lambda_h_; }  ///< hEν/(1−ν²)
+  double mu_h() const { return mu_h_; }          ///< hE/(2(1+ν))
 
  private:
   /// The tangent D(A^αβ) in Voigt form (constant in e for this law), written into D: its six

@@ -295,6 +295,8 @@ void StructuralModel::validate_and_build() {
     else
       separate_faces_.push_back(f);
   }
+  pair_lanes(tri_);
+  pair_lanes(quad_);
   require(std::isfinite(s.air.density) && s.air.density >= 0, "air", "density must be >= 0", s.air.density);
   if (!finite3(s.air.wind)) throw InputError("air: wind is not finite");
   if (!finite3(s.gravity)) throw InputError("gravity: not finite");
@@ -1081,6 +1083,25 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
 }
 
 template <int NN>
+void StructuralModel::pair_lanes(MembraneSet<NN>& set) {
+  set.lane_pairs.clear();
+  set.lane_pair.assign(set.geometry.size(), -1);
+  if (set.geometry.empty()) return;
+  set.lane_rule = MembraneLaneRule<NN>::of(set.geometry[0]);
+  auto svk = [&](std::size_t e) -> const StVenantKirchhoff* {
+    return set.lane_rule.matches(set.geometry[e]) ? dynamic_cast<const StVenantKirchhoff*>(set.material[e])
+                                                  : nullptr;
+  };
+  for (std::size_t e = 0; e + 1 < set.geometry.size(); ++e) {
+    const StVenantKirchhoff *m0 = svk(e), *m1 = m0 ? svk(e + 1) : nullptr;
+    if (!m1) continue;
+    set.lane_pair[e] = static_cast<int>(set.lane_pairs.size());
+    set.lane_pairs.push_back(MembraneLanePair<NN>::of(set.geometry[e], *m0, set.geometry[e + 1], *m1));
+    ++e;
+  }
+}
+
+template <int NN>
 Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec& v,
                                            const Outputs& out) const {
   if (set.geometry.empty()) return Status::Ok;
@@ -1102,7 +1123,46 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
     if (pressure_K) K.noalias() -= out.c->c_u * Kp;
     if (out.e) add_local(out.e->f_ext, set.dofs[e], F);
   };
+  // The residual (and its energy parts) without a tangent or Kelvin–Voigt damping: St Venant–Kirchhoff
+  // pairs in two lanes, each lane the scalar kernels' result bit for bit (membrane_lanes.hpp).
+  const bool lanes = out.r && !out.J && !out.dg && !(lambda > 0) && !set.lane_pairs.empty();
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
+    if (lanes && set.lane_pair[e] >= 0) {
+      std::array<std::array<Lanes, 3>, NN> xl;
+      for (int N = 0; N < NN; ++N) {
+        const double *a = x_.col(set.nodes[e][N]).data(), *b = x_.col(set.nodes[e + 1][N]).data();
+        for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{a[i], b[i]};
+      }
+      Lanes p = {0.0, 0.0};
+      LaneMask loaded = {0, 0};
+      for (int k = 0; k < 2; ++k)
+        if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values_[g] != 0)
+          p[k] = pressure_values_[g], loaded[k] = -1;
+      std::array<Lanes, 3 * NN> RL, FL;
+      const MembraneLanePair<NN>& pair = set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])];
+      Lanes W;
+      if (out.e)
+        membrane_lanes_residual<NN, true>(set.lane_rule, pair, xl, p, loaded, RL, FL, &W);
+      else
+        membrane_lanes_residual<NN>(set.lane_rule, pair, xl, p, loaded, RL, FL);
+      // Scattered element by element, e before e + 1, as the scalar pass adds them.
+      double* const r = out.r->data();
+      for (int k = 0; k < 2; ++k) {
+        const auto& dofs = set.dofs[e + k];
+        for (int j = 0; j < 3 * NN; ++j)
+          if (dofs[j] >= 0) r[dofs[j]] += RL[j][k];
+        if (out.e) {
+          if (loaded[k]) {
+            double* const f_ext = out.e->f_ext.data();
+            for (int j = 0; j < 3 * NN; ++j)
+              if (dofs[j] >= 0) f_ext[dofs[j]] += FL[j][k];
+          }
+          out.e->strain_membrane += W[k];
+        }
+      }
+      ++e;
+      continue;
+    }
     const auto x = gather_nodes<NN>(x_, set.nodes[e]);
     double energy = 0;
     if (out.dg) {  // discrete gradient between the step's ends, Kelvin–Voigt force at (x_m, v)

@@ -21,6 +21,7 @@
 
 #include "para/fe/dof_map.hpp"
 #include "para/fe/membrane.hpp"
+#include "para/fe/membrane_lanes.hpp"
 #include "para/fe/node_pair_mass.hpp"
 #include "para/fe/scene.hpp"
 #include "para/model.hpp"
@@ -133,6 +134,11 @@ class StructuralModel final : public Model {
     /// the others' in the pass over separate_faces_.
     std::vector<int> pressure_group;
     ScatterMap scatter;
+    /// Consecutive St Venant–Kirchhoff elements e, e + 1 paired for the explicit residual in two SIMD
+    /// lanes (membrane_lanes.hpp): lane_pair[e] indexes lane_pairs for the first of a pair, else −1.
+    MembraneLaneRule<NN> lane_rule;
+    std::vector<MembraneLanePair<NN>> lane_pairs;
+    std::vector<int> lane_pair;
   };
   struct PressureFace {
     int corners;  ///< 3 or 4
@@ -158,6 +164,9 @@ class StructuralModel final : public Model {
 
   void validate_and_build();
   Status assemble(double t, const Vec& u, const Vec& v, const Vec& a, const Outputs& out) const;
+  /// Pairs consecutive St Venant–Kirchhoff elements of `set` for the two-lane residual.
+  template <int NN>
+  void pair_lanes(MembraneSet<NN>& set);
   template <int NN>
   Status assemble_membranes(const MembraneSet<NN>& set, const Vec& v, const Outputs& out) const;
   template <int NN>
