@@ -7,8 +7,12 @@
 // Pass: max |J_fd − J| ≤ 1e-6 max |J_fd|, and every FD entry above 1e-9 max |J_fd| has a slot.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <memory>
+
 #include "demo_scene.hpp"
 #include "para/fe/jacobian_check.hpp"
+#include "para/fe/material.hpp"
 #include "scenes.hpp"
 
 namespace para {
@@ -331,6 +335,67 @@ TEST(JacobianFd, AssembledModelMixingEveryTerm) {
   // Keep the lines clear of the slack/taut kink: jitter small relative to the line slack.
   Probe p = random_state(m, gen, stretch(1.004, 0.998, 0.001), 0.0, 3.0, 0.001);
   expect_jacobian_ok(m, 0.35, p, "assembled");
+}
+
+}  // namespace
+}  // namespace para
+
+namespace para {
+namespace {
+
+TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
+  // residual() and residual_with_energy() take consecutive St Venant–Kirchhoff elements two at a time
+  // in SIMD lanes (membrane_lanes.hpp); residual_and_jacobian() and energy_parts() take the scalar
+  // element pass. The same r, strain energy and f_ext, bit for bit, on the demo canopy with a
+  // tension-field law on some elements (pairs, lone St Venant–Kirchhoff elements and elements of
+  // another law mixed), elements outside any pressure group, a group at zero pressure, a second
+  // group on some elements (their separate face pass) and the supports' constrained components.
+  Scene s = demo_scene({.cells = 6, .line_segments = 2});
+  const auto& fabric = s.membrane_properties[0];
+  MembraneProperties wrinkling = fabric;
+  wrinkling.name = "wrinkling";
+  wrinkling.material =
+      std::make_shared<TensionFieldMembrane>(fabric.youngs_modulus, fabric.poisson_ratio, fabric.thickness);
+  s.membrane_properties.push_back(wrinkling);
+  const int n_membranes = static_cast<int>(s.membranes.size());
+  for (int k = 0; k < n_membranes; ++k)
+    if (k % 7 == 2 || k % 11 == 5) s.membranes[k].property = 1;
+  ASSERT_EQ(s.pressure_groups.size(), 1u);
+  std::vector<int> loaded, unloaded_zero, second;
+  for (int k = 0; k < n_membranes; ++k) {
+    if (k % 5 != 1) loaded.push_back(k);
+    if (k % 5 == 1 && k % 2 == 0) unloaded_zero.push_back(k);
+    if (k % 9 == 4) second.push_back(k);
+  }
+  s.pressure_groups[0].membranes = loaded;
+  s.pressure_groups.push_back({"zero", unloaded_zero, 0.0, TimeFunction(1.0)});
+  s.pressure_groups.push_back({"second", second, -7.0, TimeFunction(1.0)});
+  const StructuralModel m(s);
+  const auto pairs = m.membrane_lane_pairs();
+  ASSERT_GE(pairs[0], 5);
+  ASSERT_GE(pairs[1], 5);
+  std::mt19937 gen(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Probe p = random_state(m, gen, stretch(1.02, 0.97 + 0.02 * trial, 0.04), 0.7, 0.5, 0.02);
+    Vec r_lanes(m.n_dofs()), r_scalar(m.n_dofs()), r_with_energy(m.n_dofs());
+    PatternMatrix J(m.pattern());
+    ASSERT_EQ(m.residual(0.3, p.u, p.v, p.a, r_lanes), Status::Ok);
+    ASSERT_EQ(m.residual_and_jacobian(0.3, p.u, p.v, p.a, {1, 0, 0, true}, r_scalar, J), Status::Ok);
+    EnergyParts e_lanes, e_scalar;
+    ASSERT_EQ(m.residual_with_energy(0.3, p.u, p.v, p.a, r_with_energy, e_lanes), Status::Ok);
+    m.energy_parts(0.3, p.u, p.v, e_scalar);
+    ASSERT_GT(r_scalar.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ(std::memcmp(r_lanes.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
+        << "trial " << trial << ": max |Δr| " << (r_lanes - r_scalar).cwiseAbs().maxCoeff();
+    EXPECT_EQ(std::memcmp(r_with_energy.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
+        << "trial " << trial;
+    EXPECT_GT(e_scalar.strain_membrane, 0.0);
+    EXPECT_EQ(std::memcmp(&e_lanes.strain_membrane, &e_scalar.strain_membrane, sizeof(double)), 0)
+        << e_lanes.strain_membrane << " vs " << e_scalar.strain_membrane;
+    EXPECT_EQ(std::memcmp(e_lanes.f_ext.data(), e_scalar.f_ext.data(), sizeof(double) * e_lanes.f_ext.size()),
+              0)
+        << "trial " << trial << ": max |Δf_ext| " << (e_lanes.f_ext - e_scalar.f_ext).cwiseAbs().maxCoeff();
+  }
 }
 
 }  // namespace

@@ -739,8 +739,8 @@ void expect_lanes_are_the_scalar_kernels(const StVenantKirchhoff& law0, const St
 
 TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
   // Random shapes and states, two laws (different E, ν, h), a loaded and an unloaded lane, a
-  // pressure of either sign, an element at rest with −0 in its force; a NaN position in one lane
-  // stays in that lane.
+  // pressure of either sign, an element at its mesh positions; a NaN position in one lane stays in
+  // that lane, and an unloaded lane whose force overflows keeps it (R, not R − 0 · ∞).
   const StVenantKirchhoff a(2.0e6, 0.3, 1e-3), b(0.207e9, 0.14, 3.048e-5);
   std::mt19937 gen(7);
   std::normal_distribution<double> nd;
@@ -762,6 +762,8 @@ TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
           x[k][N] = (trial == 5 ? Y[N] : Vec3(F * Y[N] + 1e-3 * Vec3(nd(gen), nd(gen), nd(gen))));
       }
       if (trial == 7) x[1][2][1] = std::numeric_limits<double>::quiet_NaN();
+      if (trial == 9)  // an unloaded lane whose force overflows to ±∞ and whose normal to ∞ (0 · ∞ = NaN)
+        for (auto& xN : x[0]) xN *= 1e160;
       const std::array<double, 2> p = {trial % 2 ? 40.0 * nd(gen) : 0.0, 250.0 * nd(gen)};
       const std::array<bool, 2> loaded = {trial % 4 != 1, trial % 4 != 2};
       expect_lanes_are_the_scalar_kernels<NN>(trial % 2 ? a : b, trial % 3 ? b : a, x, g, p, loaded,

@@ -73,6 +73,10 @@ class StructuralModel final : public Model {
   Status discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a, JacobianCoeffs c,
                        Vec* r, PatternMatrix* J, StepWorks* works) const override;
   /// "node N x|y|z" (N: the scene's node index).
+  /// Element pairs of the two-lane explicit residual (membrane_lanes.hpp): triangles, quadrilaterals.
+  std::array<int, 2> membrane_lane_pairs() const {
+    return {static_cast<int>(tri_.lane_pairs.size()), static_cast<int>(quad_.lane_pairs.size())};
+  }
   std::string dof_name(int dof) const override;
   std::vector<double> schedule_breakpoints() const override;
 
