@@ -347,9 +347,9 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
   // residual() and residual_with_energy() take consecutive St Venant–Kirchhoff elements two at a time
   // in SIMD lanes (membrane_lanes.hpp); residual_and_jacobian() and energy_parts() take the scalar
   // element pass. The same r, strain energy and f_ext, bit for bit, on the demo canopy with a
-  // tension-field law on some elements (pairs, lone St Venant–Kirchhoff elements and elements of
-  // another law mixed), elements outside any pressure group, a group at zero pressure, a second
-  // group on some elements (their separate face pass) and the supports' constrained components.
+  // tension-field law on some elements (pairs of either law, and lone elements of either law beside
+  // the other's), taut, wrinkled and slack, elements outside any pressure group, a group at zero pressure, a
+  // second group on some elements (their separate face pass) and the supports' constrained components.
   Scene s = demo_scene({.cells = 6, .line_segments = 2});
   const auto& fabric = s.membrane_properties[0];
   MembraneProperties wrinkling = fabric;
@@ -359,7 +359,7 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
   s.membrane_properties.push_back(wrinkling);
   const int n_membranes = static_cast<int>(s.membranes.size());
   for (int k = 0; k < n_membranes; ++k)
-    if (k % 7 == 2 || k % 11 == 5) s.membranes[k].property = 1;
+    if ((k / 6) % 3 == 1 || k % 11 == 5) s.membranes[k].property = 1;  // runs of six, and lone ones
   ASSERT_EQ(s.pressure_groups.size(), 1u);
   std::vector<int> loaded, unloaded_zero, second;
   for (int k = 0; k < n_membranes; ++k) {

@@ -696,11 +696,11 @@ TEST(Membrane, ResidualWithAndWithoutItsTangentAgreeBitForBit) {
 namespace para {
 namespace {
 
-/// Two elements' scalar R − F (membrane_internal, then membrane_pressure subtracted where loaded),
-/// against membrane_lanes_residual's two lanes, bit for bit: the lane kernel repeats the scalar
-/// kernels' IEEE operations in their order.
+/// Two elements' scalar R − F (membrane_internal, then membrane_pressure subtracted where loaded)
+/// and strain energy, against membrane_lanes_residual's two lanes, bit for bit: the lane kernel
+/// repeats the scalar kernels' IEEE operations in their order.
 template <int NN>
-void expect_lanes_are_the_scalar_kernels(const StVenantKirchhoff& law0, const StVenantKirchhoff& law1,
+void expect_lanes_are_the_scalar_kernels(const MembraneMaterial& law0, const MembraneMaterial& law1,
                                          const std::array<std::array<Vec3, NN>, 2>& x,
                                          const std::array<MembraneGeometry<NN>, 2>& g,
                                          std::array<double, 2> p, std::array<bool, 2> loaded,
@@ -708,15 +708,23 @@ void expect_lanes_are_the_scalar_kernels(const StVenantKirchhoff& law0, const St
   const MembraneLaneRule<NN> rule = MembraneLaneRule<NN>::of(g[0]);
   ASSERT_TRUE(rule.matches(g[0]) && rule.matches(g[1])) << what;
   const auto pair = MembraneLanePair<NN>::of(g[0], law0, g[1], law1);
+  ASSERT_TRUE(pair) << what;
+  EXPECT_EQ(pair->tension_field, law0.name() == "tension_field") << what;
   std::array<std::array<Lanes, 3>, NN> xl;
   for (int N = 0; N < NN; ++N)
     for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{x[0][N][i], x[1][N][i]};
   std::array<Lanes, 3 * NN> RL, FL, RL_W, FL_W;
   Lanes W;
   const LaneMask mask = {loaded[0] ? -1L : 0L, loaded[1] ? -1L : 0L};
-  membrane_lanes_residual<NN>(rule, pair, xl, Lanes{p[0], p[1]}, mask, RL, FL);
-  membrane_lanes_residual<NN, true>(rule, pair, xl, Lanes{p[0], p[1]}, mask, RL_W, FL_W, &W);
-  const StVenantKirchhoff* law[2] = {&law0, &law1};
+  const Lanes pl = {p[0], p[1]};
+  if (pair->tension_field) {
+    membrane_lanes_residual<NN, false, true>(rule, *pair, xl, pl, mask, RL, FL);
+    membrane_lanes_residual<NN, true, true>(rule, *pair, xl, pl, mask, RL_W, FL_W, &W);
+  } else {
+    membrane_lanes_residual<NN>(rule, *pair, xl, pl, mask, RL, FL);
+    membrane_lanes_residual<NN, true>(rule, *pair, xl, pl, mask, RL_W, FL_W, &W);
+  }
+  const MembraneMaterial* law[2] = {&law0, &law1};
   for (int k = 0; k < 2; ++k) {
     MembraneVec<NN> R, F;
     const double energy = membrane_internal<NN>(g[k], *law[k], x[k], R, nullptr);
@@ -738,15 +746,22 @@ void expect_lanes_are_the_scalar_kernels(const StVenantKirchhoff& law0, const St
 }
 
 TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
-  // Random shapes and states, two laws (different E, ν, h), a loaded and an unloaded lane, a
-  // pressure of either sign, an element at its mesh positions; a NaN position in one lane stays in
-  // that lane, and an unloaded lane whose force overflows keeps it (R, not R − 0 · ∞).
+  // Random shapes and states for St Venant–Kirchhoff pairs and tension-field pairs (with and
+  // without residual stiffness; two sets of E, ν, h per kind, the two lanes' laws differing): taut,
+  // wrinkled and slack elements, lanes in different states, prestretched meshes, a loaded and an
+  // unloaded lane, a pressure of either sign, an element at its mesh positions; a NaN position in
+  // one lane stays in that lane, and an unloaded lane whose force overflows keeps it (R, not
+  // R − 0 · ∞). A St Venant–Kirchhoff element and a tension-field element make no pair.
   const StVenantKirchhoff a(2.0e6, 0.3, 1e-3), b(0.207e9, 0.14, 3.048e-5);
+  const TensionFieldMembrane tf_a(2.0e6, 0.3, 1e-3), tf_b(0.207e9, 0.14, 3.048e-5, 0.1);
+  const std::array<std::pair<const MembraneMaterial*, const MembraneMaterial*>, 4> laws = {
+      {{&a, &b}, {&b, &b}, {&tf_a, &tf_b}, {&tf_b, &tf_b}}};
   std::mt19937 gen(7);
   std::normal_distribution<double> nd;
-  std::uniform_real_distribution<double> ud(-0.3, 0.3);
+  std::uniform_real_distribution<double> ud(-1.0, 1.0);
+  int states[3] = {0, 0, 0};  // tension-field lanes seen taut, wrinkled, slack
   auto run = [&]<int NN>(std::integral_constant<int, NN>) {
-    for (int trial = 0; trial < 200; ++trial) {
+    for (int trial = 0; trial < 400; ++trial) {
       std::array<MembraneGeometry<NN>, 2> g;
       std::array<std::array<Vec3, NN>, 2> x;
       for (int k = 0; k < 2; ++k) {
@@ -756,22 +771,53 @@ TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
         else
           Y = {Vec3(0, 0, 0), Vec3(0.3, 0.02, 0.01), Vec3(0.05, 0.26, -0.02)};
         for (auto& y : Y) y += 0.03 * Vec3(nd(gen), nd(gen), nd(gen));
-        g[k] = MembraneGeometry<NN>::make(Y, "element", trial % 3 == 0 ? 1.0 : 1.0 + 0.01 * trial);
-        Mat3 F = Mat3::Identity() + 0.05 * Mat3::NullaryExpr([&] { return ud(gen); });
+        // Stretched equally in every direction (x = λ Q Y, or a prestretched element at its mesh
+        // positions): E1 = E2 up to round-off.
+        const bool at_mesh = trial == 5, equibiaxial = trial >= 10 && trial < 200 && trial % 4 >= 2;
+        const double prestretch = trial % 3 == 0 || at_mesh ? 1.0 + 0.002 * (trial % 7 + 1) : 1.0;
+        g[k] = MembraneGeometry<NN>::make(Y, "element", prestretch);
+        // In-plane stretches of either sign: both > 1 (taut), one < 1 (wrinkled), both < 1 (slack).
+        Mat3 F = Mat3::Identity();
+        F(0, 0) += 0.03 * ud(gen), F(1, 1) += 0.03 * ud(gen), F(0, 1) += 0.01 * ud(gen);
+        F(2, 0) += 0.01 * ud(gen);
+        if (equibiaxial)
+          F = (1.001 + 0.01 * (ud(gen) + 1)) *
+              Eigen::AngleAxisd(3 * ud(gen), Vec3(nd(gen), nd(gen), nd(gen)).normalized()).toRotationMatrix();
         for (int N = 0; N < NN; ++N)
-          x[k][N] = (trial == 5 ? Y[N] : Vec3(F * Y[N] + 1e-3 * Vec3(nd(gen), nd(gen), nd(gen))));
+          x[k][N] = (at_mesh       ? Y[N]
+                     : equibiaxial ? Vec3(F * Y[N])
+                                   : Vec3(F * Y[N] + 1e-4 * Vec3(nd(gen), nd(gen), nd(gen))));
       }
-      if (trial == 7) x[1][2][1] = std::numeric_limits<double>::quiet_NaN();
+      // A NaN position: in a tension-field lane without residual stiffness (trial 6: n = 0 there, not
+      // (1 − 0) 0 + 0 · NaN) and in one with it (trial 7).
+      if (trial == 6 || trial == 7) x[trial - 6][2][1] = std::numeric_limits<double>::quiet_NaN();
       if (trial == 9)  // an unloaded lane whose force overflows to ±∞ and whose normal to ∞ (0 · ∞ = NaN)
         for (auto& xN : x[0]) xN *= 1e160;
       const std::array<double, 2> p = {trial % 2 ? 40.0 * nd(gen) : 0.0, 250.0 * nd(gen)};
       const std::array<bool, 2> loaded = {trial % 4 != 1, trial % 4 != 2};
-      expect_lanes_are_the_scalar_kernels<NN>(trial % 2 ? a : b, trial % 3 ? b : a, x, g, p, loaded,
+      const auto [law0, law1] = laws[static_cast<std::size_t>(trial % 4)];
+      if (law0->name() == "tension_field")
+        for (int k = 0; k < 2; ++k) {
+          const auto& tf = dynamic_cast<const TensionFieldMembrane&>(k == 0 ? *law0 : *law1);
+          const auto& pt = g[k].stiffness[0];
+          Vec3 g1 = Vec3::Zero(), g2 = Vec3::Zero();
+          for (int N = 0; N < NN; ++N) g1 += pt.dH(N, 0) * x[k][N], g2 += pt.dH(N, 1) * x[k][N];
+          const Vec3 e(0.5 * (g1.dot(g1) - pt.A(0, 0)), 0.5 * (g2.dot(g2) - pt.A(1, 1)),
+                       g1.dot(g2) - pt.A(0, 1));
+          const auto state = tf.state(pt.A_contra, e);
+          ++states[state == TensionFieldMembrane::State::taut       ? 0
+                   : state == TensionFieldMembrane::State::wrinkled ? 1
+                                                                    : 2];
+        }
+      expect_lanes_are_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded,
                                               "trial " + std::to_string(trial));
     }
+    std::array<MembraneGeometry<NN>, 2> g;
+    EXPECT_FALSE((MembraneLanePair<NN>::of(g[0], a, g[1], tf_a))) << "a mixed pair";
   };
   run(std::integral_constant<int, 3>{});
   run(std::integral_constant<int, 4>{});
+  for (int k = 0; k < 3; ++k) EXPECT_GE(states[k], 40) << "state " << k;
 }
 
 }  // namespace

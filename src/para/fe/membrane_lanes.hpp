@@ -9,7 +9,9 @@
 /// MembraneLanesAreTheScalarKernelsBitForBit). The quadrilateral's load points are its stiffness
 /// points, so its pressure takes the base vectors the internal force formed: the same values.
 #include <array>
+#include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "para/fe/material.hpp"
 #include "para/fe/membrane.hpp"
@@ -59,13 +61,27 @@ struct MembraneLanePair {
   struct Point {
     Lanes A11, A22, A12;  ///< A_αβ (the stress-free metric)
     Lanes a, b, c;        ///< A^11, A^12, A^22
+    Lanes b21;            ///< A^21 (A^12 as the inverse stores it)
     Lanes w_sqrtA;
   };
   std::array<Point, MembraneRule<NN>::kStiffness> point;
-  Lanes lambda_h, mu_h, l2m, two_mu_h;  ///< the laws' λh, μh, λh + 2μh, 2μh (as StVenantKirchhoff forms them)
+  /// Both lanes St Venant–Kirchhoff, or both the tension field (TensionFieldMembrane) on its taut law.
+  bool tension_field = false;
+  Lanes lambda_h, mu_h, l2m,
+      two_mu_h;  ///< the (taut) laws' λh, μh, λh + 2μh, 2μh (as StVenantKirchhoff forms them)
+  Lanes nu, hE, rho, one_minus_rho;  ///< the tension field's ν, hE, residual stiffness ρ and 1 − ρ
+  LaneMask mixes = {0, 0};           ///< ρ > 0: W = (1 − ρ) W + ρ W_SVK where not taut
 
-  static MembraneLanePair of(const MembraneGeometry<NN>& g0, const StVenantKirchhoff& m0,
-                             const MembraneGeometry<NN>& g1, const StVenantKirchhoff& m1) {
+  /// The pair of elements g0 (lane 0) and g1 (lane 1), or nothing unless both laws are St
+  /// Venant–Kirchhoff or both the tension field.
+  static std::optional<MembraneLanePair> of(const MembraneGeometry<NN>& g0, const MembraneMaterial& law0,
+                                            const MembraneGeometry<NN>& g1, const MembraneMaterial& law1) {
+    const auto *tf0 = dynamic_cast<const TensionFieldMembrane*>(&law0),
+               *tf1 = dynamic_cast<const TensionFieldMembrane*>(&law1);
+    const auto *svk0 = tf0 ? &tf0->taut_law() : dynamic_cast<const StVenantKirchhoff*>(&law0),
+               *svk1 = tf1 ? &tf1->taut_law() : dynamic_cast<const StVenantKirchhoff*>(&law1);
+    if (!svk0 || !svk1 || !tf0 != !tf1) return std::nullopt;
+    const StVenantKirchhoff &m0 = *svk0, &m1 = *svk1;
     MembraneLanePair p;
     for (int q = 0; q < MembraneRule<NN>::kStiffness; ++q) {
       const auto& s0 = g0.stiffness[q];
@@ -77,21 +93,40 @@ struct MembraneLanePair {
       pt.a = Lanes{s0.A_contra(0, 0), s1.A_contra(0, 0)};
       pt.b = Lanes{s0.A_contra(0, 1), s1.A_contra(0, 1)};
       pt.c = Lanes{s0.A_contra(1, 1), s1.A_contra(1, 1)};
+      pt.b21 = Lanes{s0.A_contra(1, 0), s1.A_contra(1, 0)};
       pt.w_sqrtA = Lanes{s0.w_sqrtA, s1.w_sqrtA};
     }
     p.lambda_h = Lanes{m0.lambda_h(), m1.lambda_h()};
     p.mu_h = Lanes{m0.mu_h(), m1.mu_h()};
     p.l2m = Lanes{m0.lambda_h() + 2 * m0.mu_h(), m1.lambda_h() + 2 * m1.mu_h()};
     p.two_mu_h = Lanes{2 * m0.mu_h(), 2 * m1.mu_h()};
+    if (tf0) {
+      p.tension_field = true;
+      p.nu = Lanes{m0.poisson_ratio(), m1.poisson_ratio()};
+      p.hE = Lanes{m0.youngs_modulus() * m0.thickness(), m1.youngs_modulus() * m1.thickness()};
+      const double rho0 = tf0->residual_stiffness(), rho1 = tf1->residual_stiffness();
+      p.rho = Lanes{rho0, rho1};
+      p.one_minus_rho = Lanes{1 - rho0, 1 - rho1};
+      p.mixes = LaneMask{rho0 > 0 ? -1L : 0L, rho1 > 0 ? -1L : 0L};
+    }
     return p;
   }
 };
 
+/// Lane by lane: a where m, b elsewhere (bitwise).
+inline Lanes select(LaneMask m, Lanes a, Lanes b) {
+  return (Lanes)(((LaneMask)a & m) | ((LaneMask)b & ~m));
+}
+
 /// R = internal force − follower pressure of the pair at nodal positions x[N][i] (lane k: element
 /// k), the pressure p of each lane applied where `loaded` (as membrane_pressure's caller skips an
 /// unloaded face: R itself, not R − 0, which would turn −0 into +0); F the pressure force (valid
-/// where loaded). With kEnergy, W = the strain energy Σ_q w√A ½ n·e (membrane_internal's return).
-template <int NN, bool kEnergy = false>
+/// where loaded). With kEnergy, W = the strain energy Σ_q w√A W(e) (membrane_internal's return).
+/// kTensionField: the pair's law is the tension field (TensionFieldMembrane::respond: its taut,
+/// wrinkled and slack stresses each formed and the lane's own selected; the selects for
+/// std::max(0, r²) and for ρ > 0 mirror the scalar law's branches where no test input tells them
+/// apart: r² below 0 by round-off, or (1 − 0) n + 0 · n_SVK with n_SVK not finite).
+template <int NN, bool kEnergy = false, bool kTensionField = false>
 [[gnu::always_inline]] inline void membrane_lanes_residual(const MembraneLaneRule<NN>& rule,
                                                            const MembraneLanePair<NN>& pair,
                                                            const std::array<std::array<Lanes, 3>, NN>& x,
@@ -115,7 +150,8 @@ template <int NN, bool kEnergy = false>
         g1[i] = g1[i] + dH(N, 0) * x[N][i];
         g2[i] = g2[i] + dH(N, 1) * x[N][i];
       }
-    // Green strain (Voigt, 2γ12) and St Venant–Kirchhoff's D(A^αβ) e (StVenantKirchhoff::evaluate).
+    // Green strain (Voigt, 2γ12) and St Venant–Kirchhoff's D(A^αβ) e (StVenantKirchhoff::evaluate;
+    // the tension field's taut stress).
     const Lanes e0 = 0.5 * (dot(g1, g1) - pt.A11), e1 = 0.5 * (dot(g2, g2) - pt.A22),
                 e2 = dot(g1, g2) - pt.A12;
     const Lanes b2 = pt.b * pt.b, ac = pt.a * pt.c;
@@ -124,9 +160,41 @@ template <int NN, bool kEnergy = false>
     const Lanes D01 = pair.lambda_h * ac + pair.two_mu_h * b2;
     const Lanes D22 = pair.lambda_h * b2 + pair.mu_h * (ac + b2);
     // n = D e in Eigen's order: its first two rows left to right, the last (D₃₂e₂ + D₃₃e₃) + D₃₁e₁.
-    const Lanes n0 = D00 * e0 + D01 * e1 + D02 * e2, n1 = D01 * e0 + D11 * e1 + D12 * e2,
-                n2 = (D12 * e1 + D22 * e2) + D02 * e0;
-    if constexpr (kEnergy) energy = energy + pt.w_sqrtA * (0.5 * (n0 * e0 + n1 * e1 + n2 * e2));
+    Lanes n0 = D00 * e0 + D01 * e1 + D02 * e2, n1 = D01 * e0 + D11 * e1 + D12 * e2,
+          n2 = (D12 * e1 + D22 * e2) + D02 * e0;
+    Lanes W_point = zero;
+    if constexpr (kEnergy) W_point = 0.5 * (n0 * e0 + n1 * e1 + n2 * e2);
+    if constexpr (kTensionField) {
+      // Principal strains E1 ≥ E2 of γ^α_β (principal_green_strains), then the state's stress.
+      const Lanes g12 = 0.5 * e2;
+      const Lanes m11 = pt.a * e0 + pt.b * g12, m12 = pt.a * g12 + pt.b * e1;
+      const Lanes m21 = pt.b21 * e0 + pt.c * g12, m22 = pt.b21 * g12 + pt.c * e1;
+      const Lanes half_diff = 0.5 * (m11 - m22);
+      const Lanes r2 = half_diff * half_diff + m12 * m21;
+      const Lanes r2_plus = select(zero < r2, r2, zero);  // std::max(0.0, r²)
+      const Lanes r = {std::sqrt(r2_plus[0]), std::sqrt(r2_plus[1])};
+      const Lanes mean = 0.5 * (m11 + m22);
+      const Lanes E1 = mean + r, E2 = mean - r;
+      const LaneMask stretched = E1 > zero, taut = stretched & (E2 + pair.nu * E1 > zero);
+      // Wrinkled: n = hE E1 (½ a + q/(2r)), q = ½ I1 a − det(A^αβ) [γ22, γ11, −γ12], W = ½ hE E1².
+      const Lanes half_diff_E = 0.5 * (E1 - E2), I1 = E1 + E2, detA = pt.a * pt.c - pt.b21 * pt.b;
+      const Lanes av[3] = {pt.a, pt.c, pt.b}, ev[3] = {e1, e0, -0.5 * e2};
+      const Lanes half_I1 = 0.5 * I1, two_r = 2 * half_diff_E, hE_E1 = pair.hE * E1;
+      const Lanes n_svk[3] = {n0, n1, n2};
+      Lanes n_state[3];
+      for (int i = 0; i < 3; ++i) {
+        const Lanes qi = half_I1 * av[i] - detA * ev[i];
+        n_state[i] = select(stretched, hE_E1 * (0.5 * av[i] + qi / two_r), zero);  // slack: 0
+        n_state[i] = select(pair.mixes, pair.one_minus_rho * n_state[i] + pair.rho * n_svk[i], n_state[i]);
+      }
+      n0 = select(taut, n0, n_state[0]), n1 = select(taut, n1, n_state[1]), n2 = select(taut, n2, n_state[2]);
+      if constexpr (kEnergy) {
+        Lanes W_state = select(stretched, 0.5 * pair.hE * E1 * E1, zero);
+        W_state = select(pair.mixes, pair.one_minus_rho * W_state + pair.rho * W_point, W_state);
+        W_point = select(taut, W_point, W_state);
+      }
+    }
+    if constexpr (kEnergy) energy = energy + pt.w_sqrtA * W_point;
     const Lanes s0 = pt.w_sqrtA * n0, s1 = pt.w_sqrtA * n1, s2 = pt.w_sqrtA * n2;
     for (int N = 0; N < NN; ++N) {
       const Lanes c1 = s0 * dH(N, 0) + s2 * dH(N, 1), c2 = s1 * dH(N, 1) + s2 * dH(N, 0);

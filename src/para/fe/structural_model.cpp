@@ -1088,15 +1088,13 @@ void StructuralModel::pair_lanes(MembraneSet<NN>& set) {
   set.lane_pair.assign(set.geometry.size(), -1);
   if (set.geometry.empty()) return;
   set.lane_rule = MembraneLaneRule<NN>::of(set.geometry[0]);
-  auto svk = [&](std::size_t e) -> const StVenantKirchhoff* {
-    return set.lane_rule.matches(set.geometry[e]) ? dynamic_cast<const StVenantKirchhoff*>(set.material[e])
-                                                  : nullptr;
-  };
   for (std::size_t e = 0; e + 1 < set.geometry.size(); ++e) {
-    const StVenantKirchhoff *m0 = svk(e), *m1 = m0 ? svk(e + 1) : nullptr;
-    if (!m1) continue;
+    if (!set.lane_rule.matches(set.geometry[e]) || !set.lane_rule.matches(set.geometry[e + 1])) continue;
+    auto pair = MembraneLanePair<NN>::of(set.geometry[e], *set.material[e], set.geometry[e + 1],
+                                         *set.material[e + 1]);
+    if (!pair) continue;
     set.lane_pair[e] = static_cast<int>(set.lane_pairs.size());
-    set.lane_pairs.push_back(MembraneLanePair<NN>::of(set.geometry[e], *m0, set.geometry[e + 1], *m1));
+    set.lane_pairs.push_back(*pair);
     ++e;
   }
 }
@@ -1123,8 +1121,9 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
     if (pressure_K) K.noalias() -= out.c->c_u * Kp;
     if (out.e) add_local(out.e->f_ext, set.dofs[e], F);
   };
-  // The residual (and its energy parts) without a tangent or Kelvin–Voigt damping: St Venant–Kirchhoff
-  // pairs in two lanes, each lane the scalar kernels' result bit for bit (membrane_lanes.hpp).
+  // The residual (and its energy parts) without a tangent or Kelvin–Voigt damping: pairs of St
+  // Venant–Kirchhoff or tension-field elements in two lanes, each lane the scalar kernels' result bit
+  // for bit (membrane_lanes.hpp).
   const bool lanes = out.r && !out.J && !out.dg && !(lambda > 0) && !set.lane_pairs.empty();
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     if (lanes && set.lane_pair[e] >= 0) {
@@ -1141,10 +1140,16 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
       std::array<Lanes, 3 * NN> RL, FL;
       const MembraneLanePair<NN>& pair = set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])];
       Lanes W;
-      if (out.e)
+      if (pair.tension_field) {
+        if (out.e)
+          membrane_lanes_residual<NN, true, true>(set.lane_rule, pair, xl, p, loaded, RL, FL, &W);
+        else
+          membrane_lanes_residual<NN, false, true>(set.lane_rule, pair, xl, p, loaded, RL, FL);
+      } else if (out.e) {
         membrane_lanes_residual<NN, true>(set.lane_rule, pair, xl, p, loaded, RL, FL, &W);
-      else
+      } else {
         membrane_lanes_residual<NN>(set.lane_rule, pair, xl, p, loaded, RL, FL);
+      }
       // Scattered element by element, e before e + 1, as the scalar pass adds them.
       double* const r = out.r->data();
       for (int k = 0; k < 2; ++k) {

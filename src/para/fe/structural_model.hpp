@@ -138,8 +138,9 @@ class StructuralModel final : public Model {
     /// the others' in the pass over separate_faces_.
     std::vector<int> pressure_group;
     ScatterMap scatter;
-    /// Consecutive St Venant–Kirchhoff elements e, e + 1 paired for the explicit residual in two SIMD
-    /// lanes (membrane_lanes.hpp): lane_pair[e] indexes lane_pairs for the first of a pair, else −1.
+    /// Consecutive elements e, e + 1 of one law kind (St Venant–Kirchhoff or the tension field)
+    /// paired for the explicit residual in two SIMD lanes (membrane_lanes.hpp): lane_pair[e] indexes
+    /// lane_pairs for the first of a pair, else −1.
     MembraneLaneRule<NN> lane_rule;
     std::vector<MembraneLanePair<NN>> lane_pairs;
     std::vector<int> lane_pair;
@@ -168,7 +169,8 @@ class StructuralModel final : public Model {
 
   void validate_and_build();
   Status assemble(double t, const Vec& u, const Vec& v, const Vec& a, const Outputs& out) const;
-  /// Pairs consecutive St Venant–Kirchhoff elements of `set` for the two-lane residual.
+  /// Pairs consecutive elements of `set` for the two-lane residual (both St Venant–Kirchhoff or both the
+  /// tension field).
   template <int NN>
   void pair_lanes(MembraneSet<NN>& set);
   template <int NN>
