@@ -15,6 +15,7 @@
 #include "para/energy_ledger.hpp"
 #include "para/fe/cable.hpp"
 #include "para/fe/membrane.hpp"
+#include "para/fe/membrane_lanes.hpp"
 #include "para/fe/structural_model.hpp"
 #include "register.hpp"
 
@@ -124,10 +125,28 @@ void BM_ExplicitRunStep(benchmark::State& st) {
 }
 BENCHMARK(BM_ExplicitRunStep)->Arg(0)->Arg(1)->ArgName("one_pass")->Unit(benchmark::kMicrosecond);
 
+/// Consecutive elements paired for membrane_lanes_residual, their positions packed once.
+template <int NN>
+std::pair<std::vector<MembraneLanePair<NN>>, std::vector<std::array<std::array<Lanes, 3>, NN>>> lane_pairs(
+    const std::vector<MembraneGeometry<NN>>& geometry, const std::vector<std::array<Vec3, NN>>& x,
+    const MembraneMaterial& law) {
+  std::vector<MembraneLanePair<NN>> pairs;
+  std::vector<std::array<std::array<Lanes, 3>, NN>> xl;
+  for (std::size_t e = 0; e + 1 < geometry.size(); e += 2) {
+    pairs.push_back(*MembraneLanePair<NN>::of(geometry[e], law, geometry[e + 1], law));
+    auto& xe = xl.emplace_back();
+    for (int N = 0; N < NN; ++N)
+      for (int i = 0; i < 3; ++i) xe[N][i] = Lanes{x[e][N][i], x[e + 1][N][i]};
+  }
+  return {pairs, xl};
+}
+
 /// The floor of an explicit step's element work on the same scene: every element's kernel
 /// (membrane internal force, follower pressure, cable force) on nodes already gathered, results
 /// discarded — no gather, scatter, mass or vector work. BM_ExplicitRunStep's time over this one
-/// is the step's overhead over its kernels (docs/performance.md §4).
+/// is the step's overhead over its kernels (docs/performance.md §4). lanes:0 the scalar kernels
+/// (membrane_internal, membrane_pressure), lanes:1 the membranes two at a time in SIMD lanes
+/// (membrane_lanes_residual, what the model's residual runs; an odd last element scalar).
 void BM_ExplicitKernels(benchmark::State& st) {
   const Scene scene = demo_scene({.cells = cells});
   const StVenantKirchhoff fabric(0.207e9, 0.3, 3.048e-5);
@@ -161,14 +180,45 @@ void BM_ExplicitKernels(benchmark::State& st) {
   MembraneVec<3> R3, F3;
   MembraneVec<4> R4, F4;
   CableVec Rc;
+  const bool lanes = st.range(0) != 0;
+  const auto [pairs3, xl3] = lane_pairs<3>(tri, x3, fabric);
+  const auto [pairs4, xl4] = lane_pairs<4>(quad, x4, fabric);
+  const auto rule3 = MembraneLaneRule<3>::of(tri[0]);
+  const auto rule4 = MembraneLaneRule<4>::of(quad[0]);
+  const Lanes p = {10.0, 10.0};
+  const LaneMask loaded = {-1, -1};
+  std::array<Lanes, 9> RL3, FL3;
+  std::array<Lanes, 12> RL4, FL4;
   for (auto _ : st) {
     double sum = 0;
-    for (std::size_t e = 0; e < tri.size(); ++e) {
+    if (lanes) {
+      Lanes lane_sum = {0.0, 0.0};
+      for (std::size_t k = 0; k < pairs3.size(); ++k) {
+        membrane_lanes_residual<3>(rule3, pairs3[k], xl3[k], p, loaded, RL3, FL3);
+        benchmark::DoNotOptimize(RL3);  // every entry formed (the kernel is inlined here)
+        lane_sum += RL3[0];
+      }
+      for (std::size_t k = 0; k < pairs4.size(); ++k) {
+        membrane_lanes_residual<4>(rule4, pairs4[k], xl4[k], p, loaded, RL4, FL4);
+        benchmark::DoNotOptimize(RL4);  // every entry formed (the kernel is inlined here)
+        lane_sum += RL4[0];
+      }
+      sum += lane_sum[0] + lane_sum[1];
+      if (tri.size() % 2) {
+        sum += membrane_internal<3>(tri.back(), fabric, x3.back(), R3, nullptr);
+        membrane_pressure<3>(tri.back(), 10.0, x3.back(), F3, nullptr);
+      }
+      if (quad.size() % 2) {
+        sum += membrane_internal<4>(quad.back(), fabric, x4.back(), R4, nullptr);
+        membrane_pressure<4>(quad.back(), 10.0, x4.back(), F4, nullptr);
+      }
+    }
+    for (std::size_t e = 0; e < (lanes ? 0 : tri.size()); ++e) {
       sum += membrane_internal<3>(tri[e], fabric, x3[e], R3, nullptr);
       membrane_pressure<3>(tri[e], 10.0, x3[e], F3, nullptr);
       sum += R3[0] + F3[0];
     }
-    for (std::size_t e = 0; e < quad.size(); ++e) {
+    for (std::size_t e = 0; e < (lanes ? 0 : quad.size()); ++e) {
       sum += membrane_internal<4>(quad[e], fabric, x4[e], R4, nullptr);
       membrane_pressure<4>(quad[e], 10.0, x4[e], F4, nullptr);
       sum += R4[0] + F4[0];
@@ -182,7 +232,7 @@ void BM_ExplicitKernels(benchmark::State& st) {
       elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   count_flop_bound(st, scene);
 }
-BENCHMARK(BM_ExplicitKernels)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ExplicitKernels)->Arg(0)->Arg(1)->ArgName("lanes")->Unit(benchmark::kMicrosecond);
 
 struct Registration {
   Registration() {
