@@ -349,7 +349,8 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
   // element pass. The same r, strain energy and f_ext, bit for bit, on the demo canopy with a
   // tension-field law on some elements (pairs of either law, and lone elements of either law beside
   // the other's), taut, wrinkled and slack, elements outside any pressure group, a group at zero pressure, a
-  // second group on some elements (their separate face pass) and the supports' constrained components.
+  // second group on some elements (their separate face pass) and the supports' constrained components;
+  // without and with Kelvin–Voigt damping (whose residual pass carries no energy parts).
   Scene s = demo_scene({.cells = 6, .line_segments = 2});
   const auto& fabric = s.membrane_properties[0];
   MembraneProperties wrinkling = fabric;
@@ -370,31 +371,37 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
   s.pressure_groups[0].membranes = loaded;
   s.pressure_groups.push_back({"zero", unloaded_zero, 0.0, TimeFunction(1.0)});
   s.pressure_groups.push_back({"second", second, -7.0, TimeFunction(1.0)});
-  const StructuralModel m(s);
-  const auto pairs = m.membrane_lane_pairs();
-  ASSERT_GE(pairs[0], 5);
-  ASSERT_GE(pairs[1], 5);
-  std::mt19937 gen(5);
-  for (int trial = 0; trial < 3; ++trial) {
-    const Probe p = random_state(m, gen, stretch(1.02, 0.97 + 0.02 * trial, 0.04), 0.7, 0.5, 0.02);
-    Vec r_lanes(m.n_dofs()), r_scalar(m.n_dofs()), r_with_energy(m.n_dofs());
-    PatternMatrix J(m.pattern());
-    ASSERT_EQ(m.residual(0.3, p.u, p.v, p.a, r_lanes), Status::Ok);
-    ASSERT_EQ(m.residual_and_jacobian(0.3, p.u, p.v, p.a, {1, 0, 0, true}, r_scalar, J), Status::Ok);
-    EnergyParts e_lanes, e_scalar;
-    ASSERT_EQ(m.residual_with_energy(0.3, p.u, p.v, p.a, r_with_energy, e_lanes), Status::Ok);
-    m.energy_parts(0.3, p.u, p.v, e_scalar);
-    ASSERT_GT(r_scalar.cwiseAbs().maxCoeff(), 0.0);
-    EXPECT_EQ(std::memcmp(r_lanes.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
-        << "trial " << trial << ": max |Δr| " << (r_lanes - r_scalar).cwiseAbs().maxCoeff();
-    EXPECT_EQ(std::memcmp(r_with_energy.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
-        << "trial " << trial;
-    EXPECT_GT(e_scalar.strain_membrane, 0.0);
-    EXPECT_EQ(std::memcmp(&e_lanes.strain_membrane, &e_scalar.strain_membrane, sizeof(double)), 0)
-        << e_lanes.strain_membrane << " vs " << e_scalar.strain_membrane;
-    EXPECT_EQ(std::memcmp(e_lanes.f_ext.data(), e_scalar.f_ext.data(), sizeof(double) * e_lanes.f_ext.size()),
-              0)
-        << "trial " << trial << ": max |Δf_ext| " << (e_lanes.f_ext - e_scalar.f_ext).cwiseAbs().maxCoeff();
+  for (const double lambda : {0.0, 3e-3}) {  // and with Kelvin–Voigt damping
+    s.damping.lambda = lambda;
+    const StructuralModel m(s);
+    const auto pairs = m.membrane_lane_pairs();
+    ASSERT_GE(pairs[0], 5);
+    ASSERT_GE(pairs[1], 5);
+    std::mt19937 gen(5);
+    for (int trial = 0; trial < 3; ++trial) {
+      const Probe p = random_state(m, gen, stretch(1.02, 0.97 + 0.02 * trial, 0.04), 0.7, 0.5, 0.02);
+      Vec r_lanes(m.n_dofs()), r_scalar(m.n_dofs()), r_with_energy(m.n_dofs());
+      PatternMatrix J(m.pattern());
+      ASSERT_EQ(m.residual(0.3, p.u, p.v, p.a, r_lanes), Status::Ok);
+      ASSERT_EQ(m.residual_and_jacobian(0.3, p.u, p.v, p.a, {1, 0, 0, true}, r_scalar, J), Status::Ok);
+      EnergyParts e_lanes, e_scalar;
+      ASSERT_EQ(m.residual_with_energy(0.3, p.u, p.v, p.a, r_with_energy, e_lanes), Status::Ok);
+      m.energy_parts(0.3, p.u, p.v, e_scalar);
+      ASSERT_GT(r_scalar.cwiseAbs().maxCoeff(), 0.0);
+      EXPECT_EQ(std::memcmp(r_lanes.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
+          << "trial " << trial << ": max |Δr| " << (r_lanes - r_scalar).cwiseAbs().maxCoeff();
+      EXPECT_EQ(std::memcmp(r_with_energy.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
+          << "trial " << trial;
+      EXPECT_GT(e_scalar.strain_membrane, 0.0);
+      // With λ > 0 the residual's pass carries no energy parts (they need the ledger's velocity).
+      ASSERT_EQ(m.residual_fills_energy(), lambda == 0);
+      if (lambda > 0) continue;
+      EXPECT_EQ(std::memcmp(&e_lanes.strain_membrane, &e_scalar.strain_membrane, sizeof(double)), 0)
+          << e_lanes.strain_membrane << " vs " << e_scalar.strain_membrane;
+      EXPECT_EQ(
+          std::memcmp(e_lanes.f_ext.data(), e_scalar.f_ext.data(), sizeof(double) * e_lanes.f_ext.size()), 0)
+          << "trial " << trial << ": max |Δf_ext| " << (e_lanes.f_ext - e_scalar.f_ext).cwiseAbs().maxCoeff();
+    }
   }
 }
 

@@ -704,7 +704,7 @@ void expect_lanes_are_the_scalar_kernels(const MembraneMaterial& law0, const Mem
                                          const std::array<std::array<Vec3, NN>, 2>& x,
                                          const std::array<MembraneGeometry<NN>, 2>& g,
                                          std::array<double, 2> p, std::array<bool, 2> loaded,
-                                         const std::string& what) {
+                                         const std::array<MembraneVec<NN>, 2>& v, const std::string& what) {
   const MembraneLaneRule<NN> rule = MembraneLaneRule<NN>::of(g[0]);
   ASSERT_TRUE(rule.matches(g[0]) && rule.matches(g[1])) << what;
   const auto pair = MembraneLanePair<NN>::of(g[0], law0, g[1], law1);
@@ -717,31 +717,51 @@ void expect_lanes_are_the_scalar_kernels(const MembraneMaterial& law0, const Mem
   Lanes W;
   const LaneMask mask = {loaded[0] ? -1L : 0L, loaded[1] ? -1L : 0L};
   const Lanes pl = {p[0], p[1]};
+  // Kelvin–Voigt damping (λ = 0.01 s), with and without the energy: R, R_damp, F and W.
+  std::array<std::array<Lanes, 3>, NN> vl;
+  for (int N = 0; N < NN; ++N)
+    for (int i = 0; i < 3; ++i) vl[N][i] = Lanes{v[0][3 * N + i], v[1][3 * N + i]};
+  const double lambda = 0.01;
+  std::array<Lanes, 3 * NN> RD, FD, RD_W, FD_W, damp_L, damp_L_W;
+  Lanes WD;
+  const LaneDamping<NN> damping{&vl, lambda, &damp_L}, damping_W{&vl, lambda, &damp_L_W};
   if (pair->tension_field) {
     membrane_lanes_residual<NN, false, true>(rule, *pair, xl, pl, mask, RL, FL);
     membrane_lanes_residual<NN, true, true>(rule, *pair, xl, pl, mask, RL_W, FL_W, &W);
+    membrane_lanes_residual<NN, false, true, true>(rule, *pair, xl, pl, mask, RD, FD, nullptr, damping);
+    membrane_lanes_residual<NN, true, true, true>(rule, *pair, xl, pl, mask, RD_W, FD_W, &WD, damping_W);
   } else {
     membrane_lanes_residual<NN>(rule, *pair, xl, pl, mask, RL, FL);
     membrane_lanes_residual<NN, true>(rule, *pair, xl, pl, mask, RL_W, FL_W, &W);
+    membrane_lanes_residual<NN, false, false, true>(rule, *pair, xl, pl, mask, RD, FD, nullptr, damping);
+    membrane_lanes_residual<NN, true, false, true>(rule, *pair, xl, pl, mask, RD_W, FD_W, &WD, damping_W);
   }
   const MembraneMaterial* law[2] = {&law0, &law1};
   for (int k = 0; k < 2; ++k) {
-    MembraneVec<NN> R, F;
+    MembraneVec<NN> R, F, Rd, damp;
     const double energy = membrane_internal<NN>(g[k], *law[k], x[k], R, nullptr);
+    const double energy_d =
+        membrane_internal_damped<NN>(g[k], *law[k], x[k], v[k], lambda, Rd, damp, nullptr, nullptr, true);
     if (loaded[k]) {
       membrane_pressure<NN>(g[k], p[k], x[k], F, nullptr);
       R -= F;
+      Rd -= F;
     }
     auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; };
     const std::string at = what + " NN " + std::to_string(NN) + " lane " + std::to_string(k);
     for (int j = 0; j < 3 * NN; ++j) {
       EXPECT_TRUE(same(RL[j][k], R[j])) << at << " R " << j << ": " << RL[j][k] << " vs " << R[j];
       EXPECT_TRUE(same(RL_W[j][k], R[j])) << at << " R with W " << j;
+      EXPECT_TRUE(same(RD[j][k], Rd[j]) && same(RD_W[j][k], Rd[j]))
+          << at << " damped R " << j << ": " << RD[j][k] << " vs " << Rd[j];
+      EXPECT_TRUE(same(damp_L[j][k], damp[j]) && same(damp_L_W[j][k], damp[j])) << at << " R_damp " << j;
       if (loaded[k]) {
-        EXPECT_TRUE(same(FL[j][k], F[j]) && same(FL_W[j][k], F[j])) << at << " F " << j;
+        EXPECT_TRUE(same(FL[j][k], F[j]) && same(FL_W[j][k], F[j]) && same(FD[j][k], F[j]))
+            << at << " F " << j;
       }
     }
     EXPECT_TRUE(same(W[k], energy)) << at << " W: " << W[k] << " vs " << energy;
+    EXPECT_TRUE(same(WD[k], energy_d)) << at << " damped W";
   }
 }
 
@@ -751,7 +771,8 @@ TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
   // wrinkled and slack elements, lanes in different states, prestretched meshes, a loaded and an
   // unloaded lane, a pressure of either sign, an element at its mesh positions; a NaN position in
   // one lane stays in that lane, and an unloaded lane whose force overflows keeps it (R, not
-  // R − 0 · ∞). A St Venant–Kirchhoff element and a tension-field element make no pair.
+  // R − 0 · ∞); each also with Kelvin–Voigt damping. A St Venant–Kirchhoff element and a
+  // tension-field element make no pair.
   const StVenantKirchhoff a(2.0e6, 0.3, 1e-3), b(0.207e9, 0.14, 3.048e-5);
   const TensionFieldMembrane tf_a(2.0e6, 0.3, 1e-3), tf_b(0.207e9, 0.14, 3.048e-5, 0.1);
   const std::array<std::pair<const MembraneMaterial*, const MembraneMaterial*>, 4> laws = {
@@ -809,7 +830,10 @@ TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
                    : state == TensionFieldMembrane::State::wrinkled ? 1
                                                                     : 2];
         }
-      expect_lanes_are_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded,
+      std::array<MembraneVec<NN>, 2>
+          v;  // velocities for the Kelvin–Voigt variant: strain rates of either sign
+      for (auto& vk : v) vk = MembraneVec<NN>::NullaryExpr([&] { return 0.5 * nd(gen); });
+      expect_lanes_are_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded, v,
                                               "trial " + std::to_string(trial));
     }
     std::array<MembraneGeometry<NN>, 2> g;

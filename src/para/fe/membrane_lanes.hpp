@@ -118,21 +118,77 @@ inline Lanes select(LaneMask m, Lanes a, Lanes b) {
   return (Lanes)(((LaneMask)a & m) | ((LaneMask)b & ~m));
 }
 
-/// R = internal force − follower pressure of the pair at nodal positions x[N][i] (lane k: element
-/// k), the pressure p of each lane applied where `loaded` (as membrane_pressure's caller skips an
-/// unloaded face: R itself, not R − 0, which would turn −0 into +0); F the pressure force (valid
-/// where loaded). With kEnergy, W = the strain energy Σ_q w√A W(e) (membrane_internal's return).
-/// kTensionField: the pair's law is the tension field (TensionFieldMembrane::respond: its taut,
-/// wrinkled and slack stresses each formed and the lane's own selected; the selects for
+/// The law's n (and, with kEnergy, W) at Voigt strain e for both lanes: St Venant–Kirchhoff's
+/// D(A^αβ) e (StVenantKirchhoff::evaluate, in Eigen's order: D e's first two rows left to right, the
+/// last (D₃₂e₂ + D₃₃e₃) + D₃₁e₁), or with kTensionField TensionFieldMembrane::respond: its taut,
+/// wrinkled and slack stresses each formed and the lane's own selected (the selects for
 /// std::max(0, r²) and for ρ > 0 mirror the scalar law's branches where no test input tells them
 /// apart: r² below 0 by round-off, or (1 − 0) n + 0 · n_SVK with n_SVK not finite).
-template <int NN, bool kEnergy = false, bool kTensionField = false>
-[[gnu::always_inline]] inline void membrane_lanes_residual(const MembraneLaneRule<NN>& rule,
-                                                           const MembraneLanePair<NN>& pair,
-                                                           const std::array<std::array<Lanes, 3>, NN>& x,
-                                                           Lanes p, LaneMask loaded,
-                                                           std::array<Lanes, 3 * NN>& R,
-                                                           std::array<Lanes, 3 * NN>& F, Lanes* W = nullptr) {
+template <int NN, bool kEnergy, bool kTensionField>
+[[gnu::always_inline]] inline void lane_stress(const MembraneLanePair<NN>& pair,
+                                               const typename MembraneLanePair<NN>::Point& pt, Lanes e0,
+                                               Lanes e1, Lanes e2, Lanes n[3], Lanes& W) {
+  const Lanes zero = {0.0, 0.0};
+  const Lanes b2 = pt.b * pt.b, ac = pt.a * pt.c;
+  const Lanes D00 = pair.l2m * (pt.a * pt.a), D11 = pair.l2m * (pt.c * pt.c);
+  const Lanes D02 = pair.l2m * (pt.a * pt.b), D12 = pair.l2m * (pt.b * pt.c);
+  const Lanes D01 = pair.lambda_h * ac + pair.two_mu_h * b2;
+  const Lanes D22 = pair.lambda_h * b2 + pair.mu_h * (ac + b2);
+  n[0] = D00 * e0 + D01 * e1 + D02 * e2;
+  n[1] = D01 * e0 + D11 * e1 + D12 * e2;
+  n[2] = (D12 * e1 + D22 * e2) + D02 * e0;
+  W = zero;
+  if constexpr (kEnergy) W = 0.5 * (n[0] * e0 + n[1] * e1 + n[2] * e2);
+  if constexpr (kTensionField) {
+    // Principal strains E1 ≥ E2 of γ^α_β (principal_green_strains), then the state's stress.
+    const Lanes g12 = 0.5 * e2;
+    const Lanes m11 = pt.a * e0 + pt.b * g12, m12 = pt.a * g12 + pt.b * e1;
+    const Lanes m21 = pt.b21 * e0 + pt.c * g12, m22 = pt.b21 * g12 + pt.c * e1;
+    const Lanes half_diff = 0.5 * (m11 - m22);
+    const Lanes r2 = half_diff * half_diff + m12 * m21;
+    const Lanes r2_plus = select(zero < r2, r2, zero);  // std::max(0.0, r²)
+    const Lanes r = {std::sqrt(r2_plus[0]), std::sqrt(r2_plus[1])};
+    const Lanes mean = 0.5 * (m11 + m22);
+    const Lanes E1 = mean + r, E2 = mean - r;
+    const LaneMask stretched = E1 > zero, taut = stretched & (E2 + pair.nu * E1 > zero);
+    // Wrinkled: n = hE E1 (½ a + q/(2r)), q = ½ I1 a − det(A^αβ) [γ22, γ11, −γ12], W = ½ hE E1².
+    const Lanes half_diff_E = 0.5 * (E1 - E2), I1 = E1 + E2, detA = pt.a * pt.c - pt.b21 * pt.b;
+    const Lanes av[3] = {pt.a, pt.c, pt.b}, ev[3] = {e1, e0, -0.5 * e2};
+    const Lanes half_I1 = 0.5 * I1, two_r = 2 * half_diff_E, hE_E1 = pair.hE * E1;
+    for (int i = 0; i < 3; ++i) {
+      const Lanes qi = half_I1 * av[i] - detA * ev[i];
+      Lanes n_state = select(stretched, hE_E1 * (0.5 * av[i] + qi / two_r), zero);  // slack: 0
+      n_state = select(pair.mixes, pair.one_minus_rho * n_state + pair.rho * n[i], n_state);
+      n[i] = select(taut, n[i], n_state);
+    }
+    if constexpr (kEnergy) {
+      Lanes W_state = select(stretched, 0.5 * pair.hE * E1 * E1, zero);
+      W_state = select(pair.mixes, pair.one_minus_rho * W_state + pair.rho * W, W_state);
+      W = select(taut, W, W_state);
+    }
+  }
+}
+
+/// What membrane_lanes_residual reads besides positions with kDamped: the lanes' nodal velocities
+/// v[N][i] and λ (Kelvin–Voigt, membrane_internal_damped: the law at e + λ ė, ė = B v).
+template <int NN>
+struct LaneDamping {
+  const std::array<std::array<Lanes, 3>, NN>* v = nullptr;
+  double lambda = 0;
+  std::array<Lanes, 3 * NN>* R_damp = nullptr;  ///< written: R − the force of n(e) alone
+};
+
+/// R = internal force − follower pressure of the pair at nodal positions x[N][i] (lane k: element
+/// k), the pressure p of each lane applied where `loaded` (R itself elsewhere, not R − 0 · F, which
+/// is NaN where F is not finite); F the pressure force (valid where loaded). With kEnergy, W = the
+/// strain energy Σ_q w√A W(e) (membrane_internal's return). kTensionField: the pair's law is the
+/// tension field (lane_stress). kDamped: Kelvin–Voigt damping (LaneDamping; the ordering of
+/// membrane_internal_damped, its R_damp too).
+template <int NN, bool kEnergy = false, bool kTensionField = false, bool kDamped = false>
+[[gnu::always_inline]] inline void membrane_lanes_residual(
+    const MembraneLaneRule<NN>& rule, const MembraneLanePair<NN>& pair,
+    const std::array<std::array<Lanes, 3>, NN>& x, Lanes p, LaneMask loaded, std::array<Lanes, 3 * NN>& R,
+    std::array<Lanes, 3 * NN>& F, Lanes* W = nullptr, const LaneDamping<NN>& damping = {}) {
   using Rule = MembraneRule<NN>;
   static_assert(NN == 3 || Rule::kLoad == Rule::kStiffness,
                 "the quadrilateral's load points are its stiffness points");
@@ -140,6 +196,7 @@ template <int NN, bool kEnergy = false, bool kTensionField = false>
   Lanes energy = zero;
   R.fill(zero);
   F.fill(zero);
+  if constexpr (kDamped) damping.R_damp->fill(zero);
   auto dot = [](const Lanes* a, const Lanes* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   for (int q = 0; q < Rule::kStiffness; ++q) {
     const auto& dH = rule.dH[q];
@@ -150,55 +207,41 @@ template <int NN, bool kEnergy = false, bool kTensionField = false>
         g1[i] = g1[i] + dH(N, 0) * x[N][i];
         g2[i] = g2[i] + dH(N, 1) * x[N][i];
       }
-    // Green strain (Voigt, 2γ12) and St Venant–Kirchhoff's D(A^αβ) e (StVenantKirchhoff::evaluate;
-    // the tension field's taut stress).
+    // Green strain (Voigt, 2γ12) and the law's n there.
     const Lanes e0 = 0.5 * (dot(g1, g1) - pt.A11), e1 = 0.5 * (dot(g2, g2) - pt.A22),
                 e2 = dot(g1, g2) - pt.A12;
-    const Lanes b2 = pt.b * pt.b, ac = pt.a * pt.c;
-    const Lanes D00 = pair.l2m * (pt.a * pt.a), D11 = pair.l2m * (pt.c * pt.c);
-    const Lanes D02 = pair.l2m * (pt.a * pt.b), D12 = pair.l2m * (pt.b * pt.c);
-    const Lanes D01 = pair.lambda_h * ac + pair.two_mu_h * b2;
-    const Lanes D22 = pair.lambda_h * b2 + pair.mu_h * (ac + b2);
-    // n = D e in Eigen's order: its first two rows left to right, the last (D₃₂e₂ + D₃₃e₃) + D₃₁e₁.
-    Lanes n0 = D00 * e0 + D01 * e1 + D02 * e2, n1 = D01 * e0 + D11 * e1 + D12 * e2,
-          n2 = (D12 * e1 + D22 * e2) + D02 * e0;
-    Lanes W_point = zero;
-    if constexpr (kEnergy) W_point = 0.5 * (n0 * e0 + n1 * e1 + n2 * e2);
-    if constexpr (kTensionField) {
-      // Principal strains E1 ≥ E2 of γ^α_β (principal_green_strains), then the state's stress.
-      const Lanes g12 = 0.5 * e2;
-      const Lanes m11 = pt.a * e0 + pt.b * g12, m12 = pt.a * g12 + pt.b * e1;
-      const Lanes m21 = pt.b21 * e0 + pt.c * g12, m22 = pt.b21 * g12 + pt.c * e1;
-      const Lanes half_diff = 0.5 * (m11 - m22);
-      const Lanes r2 = half_diff * half_diff + m12 * m21;
-      const Lanes r2_plus = select(zero < r2, r2, zero);  // std::max(0.0, r²)
-      const Lanes r = {std::sqrt(r2_plus[0]), std::sqrt(r2_plus[1])};
-      const Lanes mean = 0.5 * (m11 + m22);
-      const Lanes E1 = mean + r, E2 = mean - r;
-      const LaneMask stretched = E1 > zero, taut = stretched & (E2 + pair.nu * E1 > zero);
-      // Wrinkled: n = hE E1 (½ a + q/(2r)), q = ½ I1 a − det(A^αβ) [γ22, γ11, −γ12], W = ½ hE E1².
-      const Lanes half_diff_E = 0.5 * (E1 - E2), I1 = E1 + E2, detA = pt.a * pt.c - pt.b21 * pt.b;
-      const Lanes av[3] = {pt.a, pt.c, pt.b}, ev[3] = {e1, e0, -0.5 * e2};
-      const Lanes half_I1 = 0.5 * I1, two_r = 2 * half_diff_E, hE_E1 = pair.hE * E1;
-      const Lanes n_svk[3] = {n0, n1, n2};
-      Lanes n_state[3];
-      for (int i = 0; i < 3; ++i) {
-        const Lanes qi = half_I1 * av[i] - detA * ev[i];
-        n_state[i] = select(stretched, hE_E1 * (0.5 * av[i] + qi / two_r), zero);  // slack: 0
-        n_state[i] = select(pair.mixes, pair.one_minus_rho * n_state[i] + pair.rho * n_svk[i], n_state[i]);
-      }
-      n0 = select(taut, n0, n_state[0]), n1 = select(taut, n1, n_state[1]), n2 = select(taut, n2, n_state[2]);
-      if constexpr (kEnergy) {
-        Lanes W_state = select(stretched, 0.5 * pair.hE * E1 * E1, zero);
-        W_state = select(pair.mixes, pair.one_minus_rho * W_state + pair.rho * W_point, W_state);
-        W_point = select(taut, W_point, W_state);
-      }
+    Lanes n[3], W_point;
+    lane_stress<NN, kEnergy, kTensionField>(pair, pt, e0, e1, e2, n, W_point);
+    Lanes n_damp[3] = {zero, zero, zero};
+    if constexpr (kDamped) {  // n at e + λ ė, ė = (g₁·v,₁, g₂·v,₂, g₁·v,₂ + g₂·v,₁); n − n(e) the damping
+                              // part
+      const auto& v = *damping.v;
+      Lanes h1[3] = {zero, zero, zero}, h2[3] = {zero, zero, zero};
+      for (int N = 0; N < NN; ++N)
+        for (int i = 0; i < 3; ++i) {
+          h1[i] = h1[i] + dH(N, 0) * v[N][i];
+          h2[i] = h2[i] + dH(N, 1) * v[N][i];
+        }
+      const double lambda = damping.lambda;
+      const Lanes r0 = dot(g1, h1), r1 = dot(g2, h2), r2 = dot(g1, h2) + dot(g2, h1);
+      Lanes n_total[3], W_unused;
+      lane_stress<NN, false, kTensionField>(pair, pt, e0 + lambda * r0, e1 + lambda * r1, e2 + lambda * r2,
+                                            n_total, W_unused);
+      for (int i = 0; i < 3; ++i) n_damp[i] = n_total[i] - n[i], n[i] = n_total[i];
     }
     if constexpr (kEnergy) energy = energy + pt.w_sqrtA * W_point;
-    const Lanes s0 = pt.w_sqrtA * n0, s1 = pt.w_sqrtA * n1, s2 = pt.w_sqrtA * n2;
+    const Lanes s0 = pt.w_sqrtA * n[0], s1 = pt.w_sqrtA * n[1], s2 = pt.w_sqrtA * n[2];
     for (int N = 0; N < NN; ++N) {
       const Lanes c1 = s0 * dH(N, 0) + s2 * dH(N, 1), c2 = s1 * dH(N, 1) + s2 * dH(N, 0);
       for (int i = 0; i < 3; ++i) R[3 * N + i] = R[3 * N + i] + (c1 * g1[i] + c2 * g2[i]);
+    }
+    if constexpr (kDamped) {
+      auto& Rd = *damping.R_damp;
+      const Lanes d0 = pt.w_sqrtA * n_damp[0], d1 = pt.w_sqrtA * n_damp[1], d2 = pt.w_sqrtA * n_damp[2];
+      for (int N = 0; N < NN; ++N) {
+        const Lanes c1 = d0 * dH(N, 0) + d2 * dH(N, 1), c2 = d1 * dH(N, 1) + d2 * dH(N, 0);
+        for (int i = 0; i < 3; ++i) Rd[3 * N + i] = Rd[3 * N + i] + (c1 * g1[i] + c2 * g2[i]);
+      }
     }
     {  // the load at this point (the triangle: its one normal; the quadrilateral: its load point q)
       const Lanes nrm[3] = {g1[1] * g2[2] - g1[2] * g2[1], g1[2] * g2[0] - g1[0] * g2[2],
@@ -214,7 +257,7 @@ template <int NN, bool kEnergy = false, bool kTensionField = false>
     }
   }
   for (int k = 0; k < 3 * NN; ++k)  // bitwise select: R − F where loaded, R elsewhere
-    R[k] = (Lanes)(((LaneMask)(R[k] - F[k]) & loaded) | ((LaneMask)R[k] & ~loaded));
+    R[k] = select(loaded, R[k] - F[k], R[k]);
   if constexpr (kEnergy) *W = energy;
 }
 

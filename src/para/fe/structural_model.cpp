@@ -1082,6 +1082,63 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
   return status;
 }
 
+namespace {
+
+/// One pair of a MembraneSet's two-lane residual (membrane_lanes.hpp), elements e and e + 1: positions
+/// (and velocities with kDamped) packed, the kernel, then each element's R − F added into r, e before
+/// e + 1, as the scalar pass adds them, and with kEnergy its pressure force into f_ext, its strain
+/// energy and its Kelvin–Voigt force into f_damp.
+template <int NN, bool kEnergy, bool kTensionField, bool kDamped, class Set>
+void lane_pair_pass(const Set& set, std::size_t e, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& vel,
+                    const Vec& pressure_values, double lambda, Vec& r_vec, EnergyParts* parts) {
+  auto pack = [&](const Eigen::Matrix3Xd& nodal) {
+    std::array<std::array<Lanes, 3>, NN> lanes;
+    for (int N = 0; N < NN; ++N) {
+      const double *a = nodal.col(set.nodes[e][N]).data(), *b = nodal.col(set.nodes[e + 1][N]).data();
+      for (int i = 0; i < 3; ++i) lanes[N][i] = Lanes{a[i], b[i]};
+    }
+    return lanes;
+  };
+  const auto xl = pack(x);
+  Lanes p = {0.0, 0.0};
+  LaneMask loaded = {0, 0};
+  for (int k = 0; k < 2; ++k)
+    if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values[g] != 0)
+      p[k] = pressure_values[g], loaded[k] = -1;
+  std::array<Lanes, 3 * NN> R, F, R_damp;
+  Lanes W;
+  LaneDamping<NN> damping;
+  std::array<std::array<Lanes, 3>, NN> vl;
+  if constexpr (kDamped) {
+    vl = pack(vel);
+    damping = {&vl, lambda, &R_damp};
+  }
+  membrane_lanes_residual<NN, kEnergy, kTensionField, kDamped>(
+      set.lane_rule, set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])], xl, p, loaded, R, F, &W,
+      damping);
+  double* const r = r_vec.data();
+  for (int k = 0; k < 2; ++k) {
+    const auto& dofs = set.dofs[e + k];
+    for (int j = 0; j < 3 * NN; ++j)
+      if (dofs[j] >= 0) r[dofs[j]] += R[j][k];
+    if constexpr (kEnergy) {
+      if (loaded[k]) {
+        double* const f_ext = parts->f_ext.data();
+        for (int j = 0; j < 3 * NN; ++j)
+          if (dofs[j] >= 0) f_ext[dofs[j]] += F[j][k];
+      }
+      parts->strain_membrane += W[k];
+      if constexpr (kDamped) {
+        double* const f_damp = parts->f_damp.data();
+        for (int j = 0; j < 3 * NN; ++j)
+          if (dofs[j] >= 0) f_damp[dofs[j]] += R_damp[j][k];
+      }
+    }
+  }
+}
+
+}  // namespace
+
 template <int NN>
 void StructuralModel::pair_lanes(MembraneSet<NN>& set) {
   set.lane_pairs.clear();
@@ -1124,47 +1181,25 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   // The residual (and its energy parts) without a tangent or Kelvin–Voigt damping: pairs of St
   // Venant–Kirchhoff or tension-field elements in two lanes, each lane the scalar kernels' result bit
   // for bit (membrane_lanes.hpp).
-  const bool lanes = out.r && !out.J && !out.dg && !(lambda > 0) && !set.lane_pairs.empty();
+  const bool lanes = out.r && !out.J && !out.dg && !set.lane_pairs.empty();
+  // The eight kernels (energy parts or not, law kind, Kelvin–Voigt or not), chosen per pair.
+  using PairPass = void (*)(const MembraneSet<NN>&, std::size_t, const Eigen::Matrix3Xd&,
+                            const Eigen::Matrix3Xd&, const Vec&, double, Vec&, EnergyParts*);
+  const bool damped = lambda > 0;
+  using Set = MembraneSet<NN>;
+  const PairPass svk_pass = out.e ? (damped ? lane_pair_pass<NN, true, false, true, Set>
+                                            : lane_pair_pass<NN, true, false, false, Set>)
+                                  : (damped ? lane_pair_pass<NN, false, false, true, Set>
+                                            : lane_pair_pass<NN, false, false, false, Set>);
+  const PairPass tf_pass =
+      out.e
+          ? (damped ? lane_pair_pass<NN, true, true, true, Set> : lane_pair_pass<NN, true, true, false, Set>)
+          : (damped ? lane_pair_pass<NN, false, true, true, Set>
+                    : lane_pair_pass<NN, false, true, false, Set>);
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     if (lanes && set.lane_pair[e] >= 0) {
-      std::array<std::array<Lanes, 3>, NN> xl;
-      for (int N = 0; N < NN; ++N) {
-        const double *a = x_.col(set.nodes[e][N]).data(), *b = x_.col(set.nodes[e + 1][N]).data();
-        for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{a[i], b[i]};
-      }
-      Lanes p = {0.0, 0.0};
-      LaneMask loaded = {0, 0};
-      for (int k = 0; k < 2; ++k)
-        if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values_[g] != 0)
-          p[k] = pressure_values_[g], loaded[k] = -1;
-      std::array<Lanes, 3 * NN> RL, FL;
-      const MembraneLanePair<NN>& pair = set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])];
-      Lanes W;
-      if (pair.tension_field) {
-        if (out.e)
-          membrane_lanes_residual<NN, true, true>(set.lane_rule, pair, xl, p, loaded, RL, FL, &W);
-        else
-          membrane_lanes_residual<NN, false, true>(set.lane_rule, pair, xl, p, loaded, RL, FL);
-      } else if (out.e) {
-        membrane_lanes_residual<NN, true>(set.lane_rule, pair, xl, p, loaded, RL, FL, &W);
-      } else {
-        membrane_lanes_residual<NN>(set.lane_rule, pair, xl, p, loaded, RL, FL);
-      }
-      // Scattered element by element, e before e + 1, as the scalar pass adds them.
-      double* const r = out.r->data();
-      for (int k = 0; k < 2; ++k) {
-        const auto& dofs = set.dofs[e + k];
-        for (int j = 0; j < 3 * NN; ++j)
-          if (dofs[j] >= 0) r[dofs[j]] += RL[j][k];
-        if (out.e) {
-          if (loaded[k]) {
-            double* const f_ext = out.e->f_ext.data();
-            for (int j = 0; j < 3 * NN; ++j)
-              if (dofs[j] >= 0) f_ext[dofs[j]] += FL[j][k];
-          }
-          out.e->strain_membrane += W[k];
-        }
-      }
+      const bool tf = set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])].tension_field;
+      (tf ? tf_pass : svk_pass)(set, e, x_, vel_, pressure_values_, lambda, *out.r, out.e);
       ++e;
       continue;
     }
