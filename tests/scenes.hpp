@@ -1,5 +1,7 @@
 #pragma once
 // Small scenes for the FE tests, in the paper's material (docs/formulation.md; docs/problems.md).
+#include <cstring>
+
 #include "para/fe/scene.hpp"
 
 namespace para::test {
@@ -34,6 +36,17 @@ inline Scene pendulum_scene(const Vec3& bob, double EA, double m, double L, doub
   s.point_masses.push_back({1, m, 0.0});
   s.gravity = Vec3(0, 0, -g);
   return s;
+}
+
+/// a and b the same bytes (−0 ≠ +0; a NaN equals only the same NaN).
+inline bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+inline bool same_bits(const Vec& a, const Vec& b) {
+  if (a.size() != b.size()) return false;
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (!same_bits(a[i], b[i])) return false;
+  return true;
 }
 
 }  // namespace para::test

@@ -344,13 +344,17 @@ namespace para {
 namespace {
 
 TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
-  // residual() and residual_with_energy() take consecutive St Venant–Kirchhoff elements two at a time
+#ifdef __FMA__
+  GTEST_SKIP() << "bit for bit only without FMA contraction (the portable build): PARA_NATIVE contracts the "
+                  "scalar and the lane paths differently";
+#endif
+  // residual() and residual_with_energy() take consecutive elements of one law kind two at a time
   // in SIMD lanes (membrane_lanes.hpp); residual_and_jacobian() and energy_parts() take the scalar
   // element pass. The same r, strain energy and f_ext, bit for bit, on the demo canopy with a
-  // tension-field law on some elements (pairs of either law, and lone elements of either law beside
-  // the other's), taut, wrinkled and slack, elements outside any pressure group, a group at zero pressure, a
-  // second group on some elements (their separate face pass) and the supports' constrained components;
-  // without and with Kelvin–Voigt damping (whose residual pass carries no energy parts).
+  // tension-field law on some elements, ρ = 0 and 0.1 (pairs of either law, and lone elements of either law
+  // beside the other's), taut, wrinkled and slack, elements outside any pressure group, a group at zero
+  // pressure, a second group on some elements (their separate face pass) and the supports' constrained
+  // components; without and with Kelvin–Voigt damping (whose residual pass carries no energy parts).
   Scene s = demo_scene({.cells = 6, .line_segments = 2});
   const auto& fabric = s.membrane_properties[0];
   MembraneProperties wrinkling = fabric;
@@ -358,9 +362,15 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
   wrinkling.material =
       std::make_shared<TensionFieldMembrane>(fabric.youngs_modulus, fabric.poisson_ratio, fabric.thickness);
   s.membrane_properties.push_back(wrinkling);
+  MembraneProperties wrinkling_residual = wrinkling;  // with residual stiffness ρ = 0.1
+  wrinkling_residual.name = "wrinkling_residual";
+  wrinkling_residual.material = std::make_shared<TensionFieldMembrane>(
+      fabric.youngs_modulus, fabric.poisson_ratio, fabric.thickness, 0.1);
+  s.membrane_properties.push_back(wrinkling_residual);
   const int n_membranes = static_cast<int>(s.membranes.size());
   for (int k = 0; k < n_membranes; ++k)
-    if ((k / 6) % 3 == 1 || k % 11 == 5) s.membranes[k].property = 1;  // runs of six, and lone ones
+    if ((k / 6) % 3 == 1 || k % 11 == 5)
+      s.membranes[k].property = (k / 18) % 2 ? 2 : 1;  // runs of six, lone ones
   ASSERT_EQ(s.pressure_groups.size(), 1u);
   std::vector<int> loaded, unloaded_zero, second;
   for (int k = 0; k < n_membranes; ++k) {
@@ -388,18 +398,16 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
       ASSERT_EQ(m.residual_with_energy(0.3, p.u, p.v, p.a, r_with_energy, e_lanes), Status::Ok);
       m.energy_parts(0.3, p.u, p.v, e_scalar);
       ASSERT_GT(r_scalar.cwiseAbs().maxCoeff(), 0.0);
-      EXPECT_EQ(std::memcmp(r_lanes.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
+      EXPECT_TRUE(test::same_bits(r_lanes, r_scalar))
           << "trial " << trial << ": max |Δr| " << (r_lanes - r_scalar).cwiseAbs().maxCoeff();
-      EXPECT_EQ(std::memcmp(r_with_energy.data(), r_scalar.data(), sizeof(double) * r_lanes.size()), 0)
-          << "trial " << trial;
+      EXPECT_TRUE(test::same_bits(r_with_energy, r_scalar)) << "trial " << trial;
       EXPECT_GT(e_scalar.strain_membrane, 0.0);
       // With λ > 0 the residual's pass carries no energy parts (they need the ledger's velocity).
       ASSERT_EQ(m.residual_fills_energy(), lambda == 0);
       if (lambda > 0) continue;
-      EXPECT_EQ(std::memcmp(&e_lanes.strain_membrane, &e_scalar.strain_membrane, sizeof(double)), 0)
+      EXPECT_TRUE(test::same_bits(e_lanes.strain_membrane, e_scalar.strain_membrane))
           << e_lanes.strain_membrane << " vs " << e_scalar.strain_membrane;
-      EXPECT_EQ(
-          std::memcmp(e_lanes.f_ext.data(), e_scalar.f_ext.data(), sizeof(double) * e_lanes.f_ext.size()), 0)
+      EXPECT_TRUE(test::same_bits(e_lanes.f_ext, e_scalar.f_ext))
           << "trial " << trial << ": max |Δf_ext| " << (e_lanes.f_ext - e_scalar.f_ext).cwiseAbs().maxCoeff();
     }
   }

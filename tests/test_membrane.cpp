@@ -747,7 +747,7 @@ void expect_lanes_are_the_scalar_kernels(const MembraneMaterial& law0, const Mem
       R -= F;
       Rd -= F;
     }
-    auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; };
+    auto same = [](double a, double b) { return test::same_bits(a, b); };
     const std::string at = what + " NN " + std::to_string(NN) + " lane " + std::to_string(k);
     for (int j = 0; j < 3 * NN; ++j) {
       EXPECT_TRUE(same(RL[j][k], R[j])) << at << " R " << j << ": " << RL[j][k] << " vs " << R[j];
@@ -766,6 +766,10 @@ void expect_lanes_are_the_scalar_kernels(const MembraneMaterial& law0, const Mem
 }
 
 TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
+#ifdef __FMA__
+  GTEST_SKIP() << "bit for bit only without FMA contraction (the portable build): PARA_NATIVE contracts the "
+                  "scalar and the lane paths differently";
+#endif
   // Random shapes and states for St Venant–Kirchhoff pairs and tension-field pairs (with and
   // without residual stiffness; two sets of E, ν, h per kind, the two lanes' laws differing): taut,
   // wrinkled and slack elements, lanes in different states, prestretched meshes, a loaded and an

@@ -1,15 +1,19 @@
 #pragma once
-/// The explicit residual of two St Venant–Kirchhoff membrane elements at once, one element in each
-/// lane of an SSE2 register (docs/performance.md §4, "Two elements in the two lanes"): per lane
+/// The residual of two membrane elements at once (St Venant–Kirchhoff or the tension field, with or
+/// without Kelvin–Voigt damping), one element in each lane of an SSE2 register (docs/performance.md
+/// §4, "Two elements in the two lanes"): per lane
 /// the internal force of membrane_internal less the follower pressure of membrane_pressure,
 ///   R_N = Σ_q w√A (s¹¹H_N,1 + s¹²H_N,2) g₁ + (s²²H_N,2 + s¹²H_N,1) g₂,   n = D(A^αβ) e,  s = w√A n,
 ///   F_N = Σ_q p w_q H_N (g₁ × g₂)   (the triangle: p (Σ_q w_q H_N) g₁ × g₂, its normal constant),
 /// with each lane doing the scalar kernels' IEEE operations in their order (no FMA in the portable
-/// build), so each lane's R − F is the scalar R − F bit for bit (tests: JacobianFd's
-/// MembraneLanesAreTheScalarKernelsBitForBit). The quadrilateral's load points are its stiffness
-/// points, so its pressure takes the base vectors the internal force formed: the same values.
+/// build), so each lane's R − F is the scalar R − F bit for bit (tests:
+/// Membrane.TwoLanesAreTheScalarKernelsBitForBit, JacobianFd.TwoLaneResidualIsTheScalarElementPassBitForBit;
+/// skipped with -march=native, whose FMA contracts the two paths differently). The quadrilateral's load
+/// points are its stiffness points, so its pressure takes the base vectors the internal force formed: the
+/// same values.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <optional>
 
@@ -20,7 +24,7 @@ namespace para {
 
 /// Two doubles, one per element: GCC's vector extension, SSE2's packed double operations.
 using Lanes = double __attribute__((vector_size(16)));
-using LaneMask = long __attribute__((vector_size(16)));
+using LaneMask = std::int64_t __attribute__((vector_size(16)));
 
 /// The rule's shape functions at its points, the same for every element of NN nodes (MembraneGeometry
 /// stores its own copy per element; MembraneLaneRule::matches checks that they are these).
@@ -67,10 +71,10 @@ struct MembraneLanePair {
   std::array<Point, MembraneRule<NN>::kStiffness> point;
   /// Both lanes St Venant–Kirchhoff, or both the tension field (TensionFieldMembrane) on its taut law.
   bool tension_field = false;
-  Lanes lambda_h, mu_h, l2m,
-      two_mu_h;  ///< the (taut) laws' λh, μh, λh + 2μh, 2μh (as StVenantKirchhoff forms them)
-  Lanes nu, hE, rho, one_minus_rho;  ///< the tension field's ν, hE, residual stiffness ρ and 1 − ρ
-  LaneMask mixes = {0, 0};           ///< ρ > 0: W = (1 − ρ) W + ρ W_SVK where not taut
+  Lanes lambda_h{}, mu_h{}, l2m{},
+      two_mu_h{};  ///< the (taut) laws' λh, μh, λh + 2μh, 2μh (as StVenantKirchhoff forms them)
+  Lanes nu{}, hE{}, rho{}, one_minus_rho{};  ///< the tension field's ν, hE, residual stiffness ρ and 1 − ρ
+  LaneMask mixes = {0, 0};                   ///< ρ > 0: W = (1 − ρ) W + ρ W_SVK where not taut
 
   /// The pair of elements g0 (lane 0) and g1 (lane 1), or nothing unless both laws are St
   /// Venant–Kirchhoff or both the tension field.

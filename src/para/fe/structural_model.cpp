@@ -1178,9 +1178,9 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
     if (pressure_K) K.noalias() -= out.c->c_u * Kp;
     if (out.e) add_local(out.e->f_ext, set.dofs[e], F);
   };
-  // The residual (and its energy parts) without a tangent or Kelvin–Voigt damping: pairs of St
-  // Venant–Kirchhoff or tension-field elements in two lanes, each lane the scalar kernels' result bit
-  // for bit (membrane_lanes.hpp).
+  // The residual (and its energy parts) without a tangent, with or without Kelvin–Voigt damping:
+  // pairs of St Venant–Kirchhoff or tension-field elements in two lanes, each lane the scalar
+  // kernels' result bit for bit (membrane_lanes.hpp).
   const bool lanes = out.r && !out.J && !out.dg && !set.lane_pairs.empty();
   // The eight kernels (energy parts or not, law kind, Kelvin–Voigt or not), chosen per pair.
   using PairPass = void (*)(const MembraneSet<NN>&, std::size_t, const Eigen::Matrix3Xd&,
