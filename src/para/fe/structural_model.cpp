@@ -1116,23 +1116,19 @@ void lane_pair_pass(const Set& set, std::size_t e, const Eigen::Matrix3Xd& x, co
   membrane_lanes_residual<NN, kEnergy, kTensionField, kDamped>(
       set.lane_rule, set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])], xl, p, loaded, R, F, &W,
       damping);
-  double* const r = r_vec.data();
+  // out[dofs[j]] += lane k of `lanes` for the unconstrained local DOFs (add_local for one lane).
+  auto add_lane = [](Vec& out, const auto& dofs, const std::array<Lanes, 3 * NN>& lanes, int k) {
+    double* const o = out.data();
+    for (int j = 0; j < 3 * NN; ++j)
+      if (dofs[j] >= 0) o[dofs[j]] += lanes[j][k];
+  };
   for (int k = 0; k < 2; ++k) {
     const auto& dofs = set.dofs[e + k];
-    for (int j = 0; j < 3 * NN; ++j)
-      if (dofs[j] >= 0) r[dofs[j]] += R[j][k];
+    add_lane(r_vec, dofs, R, k);
     if constexpr (kEnergy) {
-      if (loaded[k]) {
-        double* const f_ext = parts->f_ext.data();
-        for (int j = 0; j < 3 * NN; ++j)
-          if (dofs[j] >= 0) f_ext[dofs[j]] += F[j][k];
-      }
+      if (loaded[k]) add_lane(parts->f_ext, dofs, F, k);
       parts->strain_membrane += W[k];
-      if constexpr (kDamped) {
-        double* const f_damp = parts->f_damp.data();
-        for (int j = 0; j < 3 * NN; ++j)
-          if (dofs[j] >= 0) f_damp[dofs[j]] += R_damp[j][k];
-      }
+      if constexpr (kDamped) add_lane(parts->f_damp, dofs, R_damp, k);
     }
   }
 }
