@@ -343,14 +343,15 @@ TEST(JacobianFd, AssembledModelMixingEveryTerm) {
 namespace para {
 namespace {
 
-TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
+TEST(JacobianFd, TwoLanePassesAreTheScalarElementPassBitForBit) {
 #ifdef __FMA__
   GTEST_SKIP() << "bit for bit only without FMA contraction (the portable build): PARA_NATIVE contracts the "
                   "scalar and the lane paths differently";
 #endif
-  // residual() and residual_with_energy() take consecutive elements of one law kind two at a time
-  // in SIMD lanes (membrane_lanes.hpp); residual_and_jacobian() and energy_parts() take the scalar
-  // element pass. The same r, strain energy and f_ext, bit for bit, on the demo canopy with a
+  // residual(), residual_with_energy() and residual_and_jacobian() take consecutive elements of one
+  // law kind two at a time in SIMD lanes (membrane_lanes.hpp; the tangent without Kelvin–Voigt
+  // damping); energy_parts() and a model with set_membrane_lanes(false) take the scalar element
+  // pass. The same r, J, strain energy and f_ext, bit for bit, on the demo canopy with a
   // tension-field law on some elements, ρ = 0 and 0.1 (pairs of either law, and lone elements of either law
   // beside the other's), taut, wrinkled and slack, elements outside any pressure group, a group at zero
   // pressure, a second group on some elements (their separate face pass) and the supports' constrained
@@ -384,16 +385,32 @@ TEST(JacobianFd, TwoLaneResidualIsTheScalarElementPassBitForBit) {
   for (const double lambda : {0.0, 3e-3}) {  // and with Kelvin–Voigt damping
     s.damping.lambda = lambda;
     const StructuralModel m(s);
+    StructuralModel m_scalar(s);
+    m_scalar.set_membrane_lanes(false);
     const auto pairs = m.membrane_lane_pairs();
     ASSERT_GE(pairs[0], 5);
     ASSERT_GE(pairs[1], 5);
     std::mt19937 gen(5);
     for (int trial = 0; trial < 3; ++trial) {
       const Probe p = random_state(m, gen, stretch(1.02, 0.97 + 0.02 * trial, 0.04), 0.7, 0.5, 0.02);
-      Vec r_lanes(m.n_dofs()), r_scalar(m.n_dofs()), r_with_energy(m.n_dofs());
-      PatternMatrix J(m.pattern());
+      Vec r_lanes(m.n_dofs()), r_scalar(m.n_dofs()), r_with_energy(m.n_dofs()), r_both(m.n_dofs()),
+          r_both_scalar(m.n_dofs());
+      PatternMatrix J(m.pattern()), J_scalar(m.pattern());
       ASSERT_EQ(m.residual(0.3, p.u, p.v, p.a, r_lanes), Status::Ok);
-      ASSERT_EQ(m.residual_and_jacobian(0.3, p.u, p.v, p.a, {1, 0, 0, true}, r_scalar, J), Status::Ok);
+      ASSERT_EQ(m_scalar.residual(0.3, p.u, p.v, p.a, r_scalar), Status::Ok);
+      // c_u, c_v, c_a as an implicit step's (Newmark at Δt = 2 ms), with and without the load stiffness.
+      for (const bool load_stiffness : {true, false}) {
+        const JacobianCoeffs c{0.97, 620.0, 2.4e5, load_stiffness};
+        ASSERT_EQ(m.residual_and_jacobian(0.3, p.u, p.v, p.a, c, r_both, J), Status::Ok);
+        ASSERT_EQ(m_scalar.residual_and_jacobian(0.3, p.u, p.v, p.a, c, r_both_scalar, J_scalar), Status::Ok);
+        EXPECT_TRUE(test::same_bits(r_both, r_scalar)) << "trial " << trial;
+        EXPECT_TRUE(test::same_bits(r_both_scalar, r_scalar)) << "trial " << trial;
+        const Eigen::Map<const Vec> jl(J.values().data(), static_cast<Eigen::Index>(J.values().size())),
+            js(J_scalar.values().data(), static_cast<Eigen::Index>(J_scalar.values().size()));
+        EXPECT_TRUE(test::same_bits(Vec(jl), Vec(js)))
+            << "trial " << trial << " load stiffness " << load_stiffness << ": max |ΔJ| "
+            << (jl - js).cwiseAbs().maxCoeff();
+      }
       EnergyParts e_lanes, e_scalar;
       ASSERT_EQ(m.residual_with_energy(0.3, p.u, p.v, p.a, r_with_energy, e_lanes), Status::Ok);
       m.energy_parts(0.3, p.u, p.v, e_scalar);

@@ -765,6 +765,57 @@ void expect_lanes_are_the_scalar_kernels(const MembraneMaterial& law0, const Mem
   }
 }
 
+/// Two elements' scalar R − F and K = c_u (K_int − K_p) as the model's element pass forms them
+/// (membrane_internal with K, K *= c_u, then membrane_pressure subtracted where loaded: R − F, K −
+/// c_u K_p with the load stiffness), against membrane_lanes_tangent's two lanes, bit for bit.
+template <int NN>
+void expect_lane_tangent_is_the_scalar_kernels(const MembraneMaterial& law0, const MembraneMaterial& law1,
+                                               const std::array<std::array<Vec3, NN>, 2>& x,
+                                               const std::array<MembraneGeometry<NN>, 2>& g,
+                                               std::array<double, 2> p, std::array<bool, 2> loaded,
+                                               double c_u, bool load_stiffness, const std::string& what) {
+  const MembraneLaneRule<NN> rule = MembraneLaneRule<NN>::of(g[0]);
+  const auto pair = MembraneLanePair<NN>::of(g[0], law0, g[1], law1);
+  ASSERT_TRUE(pair) << what;
+  std::array<std::array<Lanes, 3>, NN> xl;
+  for (int N = 0; N < NN; ++N)
+    for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{x[0][N][i], x[1][N][i]};
+  std::array<Lanes, 3 * NN> RL, FL;
+  std::array<Lanes, 9 * NN * NN> KL;
+  Lanes W;
+  const LaneMask mask = {loaded[0] ? -1L : 0L, loaded[1] ? -1L : 0L};
+  membrane_lanes_tangent<NN>(rule, *pair, {&law0, &law1}, xl, Lanes{p[0], p[1]}, mask, c_u, load_stiffness,
+                             RL, FL, KL, &W);
+  const MembraneMaterial* law[2] = {&law0, &law1};
+  for (int k = 0; k < 2; ++k) {
+    MembraneVec<NN> R, F;
+    MembraneMat<NN> K, Kp;
+    const double energy = membrane_internal<NN>(g[k], *law[k], x[k], R, &K);
+    K *= c_u;
+    if (loaded[k]) {
+      membrane_pressure<NN>(g[k], p[k], x[k], F, load_stiffness ? &Kp : nullptr);
+      R -= F;
+      if (load_stiffness) K.noalias() -= c_u * Kp;
+    }
+    // A NaN's sign is not compared: which NaN operand a product of two propagates is the compiler's
+    // choice of operand order (commutative operations may be swapped), not the kernel's arithmetic.
+    auto same = [](double a, double b) { return test::same_bits(a, b) || (std::isnan(a) && std::isnan(b)); };
+    const std::string at = what + " NN " + std::to_string(NN) + " lane " + std::to_string(k) +
+                           (load_stiffness ? "" : " without the load stiffness");
+    for (int j = 0; j < 3 * NN; ++j) {
+      EXPECT_TRUE(same(RL[j][k], R[j])) << at << " R " << j << ": " << RL[j][k] << " vs " << R[j];
+      if (loaded[k]) {
+        EXPECT_TRUE(same(FL[j][k], F[j])) << at << " F " << j;
+      }
+      for (int i = 0; i < 3 * NN; ++i)
+        EXPECT_TRUE(same(KL[static_cast<std::size_t>(i + 3 * NN * j)][k], K(i, j)))
+            << at << " K " << i << ", " << j << ": " << KL[static_cast<std::size_t>(i + 3 * NN * j)][k]
+            << " vs " << K(i, j);
+    }
+    EXPECT_TRUE(same(W[k], energy)) << at << " W: " << W[k] << " vs " << energy;
+  }
+}
+
 TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
 #ifdef __FMA__
   GTEST_SKIP() << "bit for bit only without FMA contraction (the portable build): PARA_NATIVE contracts the "
@@ -839,6 +890,8 @@ TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
       for (auto& vk : v) vk = MembraneVec<NN>::NullaryExpr([&] { return 0.5 * nd(gen); });
       expect_lanes_are_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded, v,
                                               "trial " + std::to_string(trial));
+      expect_lane_tangent_is_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded, 0.25 + ud(gen) * ud(gen),
+                                                    trial % 8 != 3, "trial " + std::to_string(trial));
     }
     std::array<MembraneGeometry<NN>, 2> g;
     EXPECT_FALSE((MembraneLanePair<NN>::of(g[0], a, g[1], tf_a))) << "a mixed pair";

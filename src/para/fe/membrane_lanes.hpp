@@ -265,4 +265,134 @@ template <int NN, bool kEnergy = false, bool kTensionField = false, bool kDamped
   if constexpr (kEnergy) *W = energy;
 }
 
+/// The residual R − F of membrane_lanes_residual with its tangent, both lanes at once:
+///   K = c_u (K_int − K_p),  K_int = Σ_q w√A (Bᵀ D B + n^αβ H_N,α H_M,β I₃),  (K_p)_NM = [k_NM]×,
+/// what StructuralModel's element pass forms from membrane_internal (K), `K *= c_u` and
+/// membrane_pressure (K − c_u K_p where loaded, with `load_stiffness`). The law is each lane's own
+/// (`law[k]->evaluate`, scalar: n, D and W); every product is formed in both lanes in the scalar
+/// kernels' order: Bᵀ D's coefficients (B₀ᵢD₀ⱼ + B₁ᵢD₁ⱼ) + B₂ᵢD₂ⱼ (Eigen's vectorized redux of a
+/// contiguous row), the upper triangle's w ((BᵀD)ᵢ₀B₀ⱼ + ((BᵀD)ᵢ₁B₁ⱼ + (BᵀD)ᵢ₂B₂ⱼ)) (its scalar
+/// redux of a strided row), mirrored once (tests: Membrane.TwoLaneTangentIsTheScalarKernelsBitForBit).
+/// K is column-major, 3NN × 3NN; W (if asked) the strain energy Σ_q w√A W(e).
+template <int NN>
+void membrane_lanes_tangent(const MembraneLaneRule<NN>& rule, const MembraneLanePair<NN>& pair,
+                            const std::array<const MembraneMaterial*, 2>& law,
+                            const std::array<std::array<Lanes, 3>, NN>& x, Lanes p, LaneMask loaded,
+                            double c_u, bool load_stiffness, std::array<Lanes, 3 * NN>& R,
+                            std::array<Lanes, 3 * NN>& F, std::array<Lanes, 9 * NN * NN>& K,
+                            Lanes* W = nullptr) {
+  using Rule = MembraneRule<NN>;
+  static_assert(NN == 3 || Rule::kLoad == Rule::kStiffness,
+                "the quadrilateral's load points are its stiffness points");
+  constexpr int n = 3 * NN;
+  const Lanes zero = {0.0, 0.0};
+  Lanes energy = zero;
+  R.fill(zero);
+  F.fill(zero);
+  K.fill(zero);
+  std::array<std::array<Lanes, 3>, NN * NN> kp;  // the load stiffness' skew vectors k_NM
+  if (load_stiffness) kp.fill({zero, zero, zero});
+  auto dot = [](const Lanes* a, const Lanes* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  for (int q = 0; q < Rule::kStiffness; ++q) {
+    const auto& dH = rule.dH[q];
+    const auto& pt = pair.point[q];
+    Lanes g1[3] = {zero, zero, zero}, g2[3] = {zero, zero, zero};
+    for (int N = 0; N < NN; ++N)
+      for (int i = 0; i < 3; ++i) {
+        g1[i] = g1[i] + dH(N, 0) * x[N][i];
+        g2[i] = g2[i] + dH(N, 1) * x[N][i];
+      }
+    const Lanes e0 = 0.5 * (dot(g1, g1) - pt.A11), e1 = 0.5 * (dot(g2, g2) - pt.A22),
+                e2 = dot(g1, g2) - pt.A12;
+    // Each lane's law, scalar: n, D and W at its strain.
+    Lanes nl[3], D[3][3], W_point;
+    for (int k = 0; k < 2; ++k) {
+      Mat2 A_contra;
+      A_contra << pt.a[k], pt.b[k], pt.b21[k], pt.c[k];
+      Vec3 nk;
+      Mat3 Dk;
+      W_point[k] = law[static_cast<std::size_t>(k)]->evaluate(A_contra, Vec3(e0[k], e1[k], e2[k]), nk, Dk);
+      for (int i = 0; i < 3; ++i) {
+        nl[i][k] = nk[i];
+        for (int j = 0; j < 3; ++j) D[i][j][k] = Dk(i, j);
+      }
+    }
+    energy = energy + pt.w_sqrtA * W_point;
+    const Lanes w = pt.w_sqrtA;
+    const Lanes s0 = w * nl[0], s1 = w * nl[1], s2 = w * nl[2];
+    for (int N = 0; N < NN; ++N) {
+      const Lanes c1 = s0 * dH(N, 0) + s2 * dH(N, 1), c2 = s1 * dH(N, 1) + s2 * dH(N, 0);
+      for (int i = 0; i < 3; ++i) R[3 * N + i] = R[3 * N + i] + (c1 * g1[i] + c2 * g2[i]);
+    }
+    // B (strain_variation) and Bᵀ D.
+    Lanes B[3][n], BtD[n][3];
+    for (int N = 0; N < NN; ++N)
+      for (int i = 0; i < 3; ++i) {
+        B[0][3 * N + i] = dH(N, 0) * g1[i];
+        B[1][3 * N + i] = dH(N, 1) * g2[i];
+        B[2][3 * N + i] = dH(N, 0) * g2[i] + dH(N, 1) * g1[i];
+      }
+    for (int r = 0; r < n; ++r)
+      for (int j = 0; j < 3; ++j) BtD[r][j] = (B[0][r] * D[0][j] + B[1][r] * D[1][j]) + B[2][r] * D[2][j];
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= j; ++i) {
+        Lanes& kij = K[static_cast<std::size_t>(i + n * j)];
+        kij = kij + w * (BtD[i][0] * B[0][j] + (BtD[i][1] * B[1][j] + BtD[i][2] * B[2][j]));
+      }
+    // The geometric stiffness, blocks N ≤ M (add_geometric_stiffness).
+    for (int N = 0; N < NN; ++N)
+      for (int M = N; M < NN; ++M) {
+        const Lanes s = nl[0] * dH(N, 0) * dH(M, 0) + nl[1] * dH(N, 1) * dH(M, 1) +
+                        nl[2] * (dH(N, 0) * dH(M, 1) + dH(N, 1) * dH(M, 0));
+        for (int d = 0; d < 3; ++d) {
+          Lanes& kij = K[static_cast<std::size_t>(3 * N + d + n * (3 * M + d))];
+          kij = kij + w * s;
+        }
+      }
+    // The follower pressure at this point (membrane_pressure).
+    const Lanes nrm[3] = {g1[1] * g2[2] - g1[2] * g2[1], g1[2] * g2[0] - g1[0] * g2[2],
+                          g1[0] * g2[1] - g1[1] * g2[0]};
+    Lanes c[NN][3];  // H_M,2 g_1 − H_M,1 g_2
+    if (load_stiffness)
+      for (int M = 0; M < NN; ++M)
+        for (int i = 0; i < 3; ++i) c[M][i] = dH(M, 1) * g1[i] - dH(M, 0) * g2[i];
+    if constexpr (NN == 3) {
+      for (int N = 0; N < NN; ++N) {
+        const Lanes pwN = p * rule.load_weight[N];
+        for (int i = 0; i < 3; ++i) F[3 * N + i] = pwN * nrm[i];
+        if (load_stiffness)
+          for (int M = 0; M < NN; ++M)
+            for (int i = 0; i < 3; ++i) kp[N * NN + M][i] = pwN * c[M][i];
+      }
+    } else {
+      const Lanes pw = p * rule.w[q];
+      for (int N = 0; N < NN; ++N) {
+        const Lanes pwH = pw * rule.H[q][N];
+        for (int i = 0; i < 3; ++i) F[3 * N + i] = F[3 * N + i] + pwH * nrm[i];
+        if (load_stiffness)
+          for (int M = 0; M < NN; ++M)
+            for (int i = 0; i < 3; ++i) kp[N * NN + M][i] = kp[N * NN + M][i] + pwH * c[M][i];
+      }
+    }
+  }
+  for (int j = 0; j < n; ++j)  // mirror_upper, then K *= c_u
+    for (int i = j + 1; i < n; ++i)
+      K[static_cast<std::size_t>(i + n * j)] = K[static_cast<std::size_t>(j + n * i)];
+  for (auto& kij : K) kij = kij * c_u;
+  for (int k = 0; k < n; ++k)  // bitwise select: R − F where loaded, R elsewhere
+    R[k] = select(loaded, R[k] - F[k], R[k]);
+  if (load_stiffness)  // K − c_u [k_NM]× where loaded
+    for (int N = 0; N < NN; ++N)
+      for (int M = 0; M < NN; ++M) {
+        const auto& v = kp[N * NN + M];
+        const Lanes skew[3][3] = {{zero, -v[2], v[1]}, {v[2], zero, -v[0]}, {-v[1], v[0], zero}};
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) {
+            Lanes& kij = K[static_cast<std::size_t>(3 * N + a + n * (3 * M + b))];
+            kij = select(loaded, kij - c_u * skew[a][b], kij);
+          }
+      }
+  if (W) *W = energy;
+}
+
 }  // namespace para

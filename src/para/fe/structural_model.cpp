@@ -1133,6 +1133,47 @@ void lane_pair_pass(const Set& set, std::size_t e, const Eigen::Matrix3Xd& x, co
   }
 }
 
+/// Elements e and e + 1 of `set` (a lane pair) with their tangent, without Kelvin–Voigt damping:
+/// membrane_lanes_tangent's R − F added to r (if asked) and c_u (K_int − K_p) scattered into J,
+/// element by element in the scalar pass's order.
+template <int NN, typename Set>
+void lane_pair_tangent_pass(const Set& set, std::size_t e, const Eigen::Matrix3Xd& x,
+                            const Vec& pressure_values, double c_u, bool load_stiffness, Vec* r_vec,
+                            PatternMatrix& J) {
+  std::array<std::array<Lanes, 3>, NN> xl;
+  for (int N = 0; N < NN; ++N) {
+    const double *a = x.col(set.nodes[e][N]).data(), *b = x.col(set.nodes[e + 1][N]).data();
+    for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{a[i], b[i]};
+  }
+  Lanes p = {0.0, 0.0};
+  LaneMask loaded = {0, 0};
+  for (int k = 0; k < 2; ++k)
+    if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values[g] != 0)
+      p[k] = pressure_values[g], loaded[k] = -1;
+  std::array<Lanes, 3 * NN> R, F;
+  std::array<Lanes, 9 * NN * NN> K;
+  membrane_lanes_tangent<NN>(set.lane_rule, set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])],
+                             {set.material[e], set.material[e + 1]}, xl, p, loaded, c_u, load_stiffness, R, F,
+                             K);
+  auto add_lane = [](Vec& out, const auto& dofs, const std::array<Lanes, 3 * NN>& lanes, int k) {
+    double* const o = out.data();
+    for (int j = 0; j < 3 * NN; ++j)
+      if (dofs[j] >= 0) o[dofs[j]] += lanes[j][k];
+  };
+  constexpr int n = 3 * NN;
+  double* const values = J.values().data();
+  for (int k = 0; k < 2; ++k) {
+    const auto& dofs = set.dofs[e + k];
+    if (r_vec) add_lane(*r_vec, dofs, R, k);
+    // PatternMatrix::scatter of lane k (its slots row by row; 1.0 · K_ij = K_ij).
+    const auto slots = set.scatter.slots(static_cast<int>(e + k));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (const int s = slots[static_cast<std::size_t>(i * n + j)]; s >= 0)
+          values[s] += K[static_cast<std::size_t>(i + n * j)][k];
+  }
+}
+
 }  // namespace
 
 template <int NN>
@@ -1177,7 +1218,7 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   // The residual (and its energy parts) without a tangent, with or without Kelvin–Voigt damping:
   // pairs of St Venant–Kirchhoff or tension-field elements in two lanes, each lane the scalar
   // kernels' result bit for bit (membrane_lanes.hpp).
-  const bool lanes = out.r && !out.J && !out.dg && !set.lane_pairs.empty();
+  const bool lanes = membrane_lanes_ && out.r && !out.J && !out.dg && !set.lane_pairs.empty();
   // The eight kernels (energy parts or not, law kind, Kelvin–Voigt or not), chosen per pair.
   using PairPass = void (*)(const MembraneSet<NN>&, std::size_t, const Eigen::Matrix3Xd&,
                             const Eigen::Matrix3Xd&, const Vec&, double, Vec&, EnergyParts*);
@@ -1192,7 +1233,16 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
           ? (damped ? lane_pair_pass<NN, true, true, true, Set> : lane_pair_pass<NN, true, true, false, Set>)
           : (damped ? lane_pair_pass<NN, false, true, true, Set>
                     : lane_pair_pass<NN, false, true, false, Set>);
+  // With the tangent (no Kelvin–Voigt damping, no discrete gradient, no energy parts): the same
+  // pairs, each lane the scalar pass's R − F and c_u (K − K_p) bit for bit (membrane_lanes_tangent).
+  const bool tangent_lanes =
+      membrane_lanes_ && need_K && !out.dg && !out.e && lambda == 0 && !set.lane_pairs.empty();
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
+    if (tangent_lanes && set.lane_pair[e] >= 0) {
+      lane_pair_tangent_pass<NN>(set, e, x_, pressure_values_, out.c->c_u, pressure_K, out.r, *out.J);
+      ++e;
+      continue;
+    }
     if (lanes && set.lane_pair[e] >= 0) {
       const bool tf = set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])].tension_field;
       (tf ? tf_pass : svk_pass)(set, e, x_, vel_, pressure_values_, lambda, *out.r, out.e);

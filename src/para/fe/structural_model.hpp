@@ -72,11 +72,15 @@ class StructuralModel final : public Model {
   /// + Π(x_a, L0_m) − Π(x_a, L0_a)] + Σ R̄·Δx at the prescribed components.
   Status discrete_step(const DiscreteStep& step, const Vec& u_b, const Vec& v, const Vec& a, JacobianCoeffs c,
                        Vec* r, PatternMatrix* J, StepWorks* works) const override;
-  /// "node N x|y|z" (N: the scene's node index).
-  /// Element pairs of the two-lane explicit residual (membrane_lanes.hpp): triangles, quadrilaterals.
+  /// Element pairs of the two-lane passes (membrane_lanes.hpp): triangles, quadrilaterals.
   std::array<int, 2> membrane_lane_pairs() const {
     return {static_cast<int>(tri_.lane_pairs.size()), static_cast<int>(quad_.lane_pairs.size())};
   }
+  /// Whether the membranes' passes take their pairs in two lanes (default) or every element alone
+  /// in the scalar kernels: the same bits either way (the bitwise tests compare the two; benchmarks
+  /// measure both).
+  void set_membrane_lanes(bool on) { membrane_lanes_ = on; }
+  /// "node N x|y|z" (N: the scene's node index).
   std::string dof_name(int dof) const override;
   std::vector<double> schedule_breakpoints() const override;
 
@@ -235,6 +239,7 @@ class StructuralModel final : public Model {
   std::vector<SupportMass> support_mass_;
   std::vector<int> moving_tri_, moving_quad_, moving_cables_;  ///< elements on a moving node
   Eigen::Matrix3Xd reference_;                                 ///< the scene's nodes, X (m)
+  bool membrane_lanes_ = true;                                 ///< set_membrane_lanes
   mutable Eigen::Matrix3Xd prescribed_;           ///< displacement of constrained components at the last t
   mutable Eigen::Matrix3Xd prescribed_velocity_;  ///< their velocity
   std::vector<double> membrane_area_;             ///< reference area per scene membrane
