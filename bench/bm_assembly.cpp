@@ -92,10 +92,12 @@ BENCHMARK(BM_MembranePressure);
 
 enum class What { Residual, Jacobian, Both };
 
-/// Whole-model assembly on the demo scene; state.range(0) = cells per side.
+/// Whole-model assembly on the demo scene; state.range(0) = cells per side, state.range(1) = 1 for
+/// the membranes' pairs in two lanes (the default), 0 for every element in the scalar kernels.
 template <What what>
 void BM_ModelAssembly(benchmark::State& st) {
-  const StructuralModel model(demo_scene({.cells = static_cast<int>(st.range(0)), .lambda = 0.0}));
+  StructuralModel model(demo_scene({.cells = static_cast<int>(st.range(0)), .lambda = 0.0}));
+  model.set_membrane_lanes(st.range(1) != 0);
   const int n = model.n_dofs();
   Vec u = Vec::Zero(n), v = Vec::Constant(n, 0.1), a = Vec::Zero(n), r(n);
   for (int i = 0; i < n; ++i) u[i] = 1e-3 * std::sin(0.37 * i);
@@ -115,9 +117,18 @@ void BM_ModelAssembly(benchmark::State& st) {
   st.counters["ns_per_element"] = benchmark::Counter(
       elements, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_ModelAssembly<What::Residual>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ModelAssembly<What::Jacobian>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ModelAssembly<What::Both>)->Arg(8)->Arg(40)->ArgName("cells")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ModelAssembly<What::Residual>)
+    ->ArgsProduct({{8, 40}, {0, 1}})
+    ->ArgNames({"cells", "lanes"})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ModelAssembly<What::Jacobian>)
+    ->ArgsProduct({{8, 40}, {0, 1}})
+    ->ArgNames({"cells", "lanes"})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ModelAssembly<What::Both>)
+    ->ArgsProduct({{8, 40}, {0, 1}})
+    ->ArgNames({"cells", "lanes"})
+    ->Unit(benchmark::kMicrosecond);
 
 /// Terms a scene lacks cost nothing: the same structure with pressure, air and damping removed
 /// (state.range(1) = 0) against the full demo (1). Compare with BM_ModelAssembly at equal cells.

@@ -17,12 +17,6 @@ bool finite3(const Vec3& x) {
   return x.allFinite();
 }
 
-/// Every one of the n values finite: x·0 is 0 for a finite x and NaN for ±∞ and NaN, so their
-/// sum is 0 exactly when all are; one vectorised pass (allFinite() branches per entry).
-bool all_finite(const double* x, Eigen::Index n) {
-  return (Eigen::Map<const Eigen::ArrayXd>(x, n) * 0.0).sum() == 0.0;
-}
-
 template <int NN>
 std::array<Vec3, NN> gather_nodes(const Eigen::Matrix3Xd& x, const std::array<int, NN>& nodes) {
   std::array<Vec3, NN> out;

@@ -33,6 +33,7 @@ inline int column_of_slot(const SparsityPattern& p, int k) {
 inline std::optional<std::string> non_finite_entry(const PatternMatrix& A, bool lower_only = false) {
   const SparsityPattern& p = A.pattern();
   const auto v = A.values();
+  if (all_finite(v.data(), static_cast<Eigen::Index>(v.size()))) return std::nullopt;  // one vectorised pass
   const auto ri = p.row_idx();
   for (int k = 0; k < p.nnz(); ++k) {
     if (std::isfinite(v[k])) continue;
