@@ -410,6 +410,9 @@ TEST(JacobianFd, TwoLanePassesAreTheScalarElementPassBitForBit) {
         EXPECT_TRUE(test::same_bits(Vec(jl), Vec(js)))
             << "trial " << trial << " load stiffness " << load_stiffness << ": max |ΔJ| "
             << (jl - js).cwiseAbs().maxCoeff();
+        // J alone (no residual asked for).
+        ASSERT_EQ(m.jacobian(0.3, p.u, p.v, p.a, c, J), Status::Ok);
+        EXPECT_TRUE(test::same_bits(Vec(jl), Vec(js))) << "trial " << trial << ": jacobian() alone";
       }
       EnergyParts e_lanes, e_scalar;
       ASSERT_EQ(m.residual_with_energy(0.3, p.u, p.v, p.a, r_with_energy, e_lanes), Status::Ok);

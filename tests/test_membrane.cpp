@@ -797,9 +797,13 @@ void expect_lane_tangent_is_the_scalar_kernels(const MembraneMaterial& law0, con
       R -= F;
       if (load_stiffness) K.noalias() -= c_u * Kp;
     }
-    // A NaN's sign is not compared: which NaN operand a product of two propagates is the compiler's
-    // choice of operand order (commutative operations may be swapped), not the kernel's arithmetic.
-    auto same = [](double a, double b) { return test::same_bits(a, b) || (std::isnan(a) && std::isnan(b)); };
+    // K's NaNs are compared as NaN, not by sign: K − c_u (−v) may be compiled as K + c_u v and an
+    // operation on two NaNs passes on the one its machine instruction takes first, which is the
+    // compiler's choice (the kernels' arithmetic is the same). R, F and W are compared bit for bit.
+    auto same = [](double a, double b) { return test::same_bits(a, b); };
+    auto same_K = [](double a, double b) {
+      return test::same_bits(a, b) || (std::isnan(a) && std::isnan(b));
+    };
     const std::string at = what + " NN " + std::to_string(NN) + " lane " + std::to_string(k) +
                            (load_stiffness ? "" : " without the load stiffness");
     for (int j = 0; j < 3 * NN; ++j) {
@@ -808,7 +812,7 @@ void expect_lane_tangent_is_the_scalar_kernels(const MembraneMaterial& law0, con
         EXPECT_TRUE(same(FL[j][k], F[j])) << at << " F " << j;
       }
       for (int i = 0; i < 3 * NN; ++i)
-        EXPECT_TRUE(same(KL[static_cast<std::size_t>(i + 3 * NN * j)][k], K(i, j)))
+        EXPECT_TRUE(same_K(KL[static_cast<std::size_t>(i + 3 * NN * j)][k], K(i, j)))
             << at << " K " << i << ", " << j << ": " << KL[static_cast<std::size_t>(i + 3 * NN * j)][k]
             << " vs " << K(i, j);
     }
@@ -891,7 +895,7 @@ TEST(Membrane, TwoLanesAreTheScalarKernelsBitForBit) {
       expect_lanes_are_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded, v,
                                               "trial " + std::to_string(trial));
       expect_lane_tangent_is_the_scalar_kernels<NN>(*law0, *law1, x, g, p, loaded, 0.25 + ud(gen) * ud(gen),
-                                                    trial % 8 != 3, "trial " + std::to_string(trial));
+                                                    trial % 3 != 1, "trial " + std::to_string(trial));
     }
     std::array<MembraneGeometry<NN>, 2> g;
     EXPECT_FALSE((MembraneLanePair<NN>::of(g[0], a, g[1], tf_a))) << "a mixed pair";

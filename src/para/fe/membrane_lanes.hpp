@@ -1,13 +1,13 @@
 #pragma once
-/// The residual of two membrane elements at once (St Venant–Kirchhoff or the tension field, with or
-/// without Kelvin–Voigt damping), one element in each lane of an SSE2 register (docs/performance.md
-/// §4, "Two elements in the two lanes"): per lane
+/// The residual (St Venant–Kirchhoff or the tension field, with or without Kelvin–Voigt damping) and
+/// the tangent (without it) of two membrane elements at once, one element in each lane of an SSE2
+/// register (docs/performance.md §4, "Two elements in the two lanes"; membrane_lanes_tangent below): per lane
 /// the internal force of membrane_internal less the follower pressure of membrane_pressure,
 ///   R_N = Σ_q w√A (s¹¹H_N,1 + s¹²H_N,2) g₁ + (s²²H_N,2 + s¹²H_N,1) g₂,   n = D(A^αβ) e,  s = w√A n,
 ///   F_N = Σ_q p w_q H_N (g₁ × g₂)   (the triangle: p (Σ_q w_q H_N) g₁ × g₂, its normal constant),
 /// with each lane doing the scalar kernels' IEEE operations in their order (no FMA in the portable
 /// build), so each lane's R − F is the scalar R − F bit for bit (tests:
-/// Membrane.TwoLanesAreTheScalarKernelsBitForBit, JacobianFd.TwoLaneResidualIsTheScalarElementPassBitForBit;
+/// Membrane.TwoLanesAreTheScalarKernelsBitForBit, JacobianFd.TwoLanePassesAreTheScalarElementPassBitForBit;
 /// skipped with -march=native, whose FMA contracts the two paths differently). The quadrilateral's load
 /// points are its stiffness points, so its pressure takes the base vectors the internal force formed: the
 /// same values.
@@ -173,6 +173,29 @@ template <int NN, bool kEnergy, bool kTensionField>
   }
 }
 
+/// a · b of two 3-vectors, both lanes, summed left to right (Eigen's Vector3d::dot).
+inline Lanes lane_dot(const Lanes* a, const Lanes* b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/// g_α = Σ_N H_N,α x_N and the Green strain (Voigt, 2γ12) against the pair's A_αβ at one point, both
+/// lanes (base_vectors and green_strain of membrane.cpp, in their order).
+template <int NN>
+[[gnu::always_inline]] inline void lane_base_vectors_and_strain(
+    const Eigen::Matrix<double, NN, 2>& dH, const typename MembraneLanePair<NN>::Point& pt,
+    const std::array<std::array<Lanes, 3>, NN>& x, Lanes g1[3], Lanes g2[3], Lanes& e0, Lanes& e1,
+    Lanes& e2) {
+  const Lanes zero = {0.0, 0.0};
+  for (int i = 0; i < 3; ++i) g1[i] = zero, g2[i] = zero;
+  for (int N = 0; N < NN; ++N)
+    for (int i = 0; i < 3; ++i) {
+      g1[i] = g1[i] + dH(N, 0) * x[N][i];
+      g2[i] = g2[i] + dH(N, 1) * x[N][i];
+    }
+  e0 = 0.5 * (lane_dot(g1, g1) - pt.A11), e1 = 0.5 * (lane_dot(g2, g2) - pt.A22),
+  e2 = lane_dot(g1, g2) - pt.A12;
+}
+
 /// What membrane_lanes_residual reads besides positions with kDamped: the lanes' nodal velocities
 /// v[N][i] and λ (Kelvin–Voigt, membrane_internal_damped: the law at e + λ ė, ė = B v).
 template <int NN>
@@ -201,19 +224,11 @@ template <int NN, bool kEnergy = false, bool kTensionField = false, bool kDamped
   R.fill(zero);
   F.fill(zero);
   if constexpr (kDamped) damping.R_damp->fill(zero);
-  auto dot = [](const Lanes* a, const Lanes* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   for (int q = 0; q < Rule::kStiffness; ++q) {
     const auto& dH = rule.dH[q];
     const auto& pt = pair.point[q];
-    Lanes g1[3] = {zero, zero, zero}, g2[3] = {zero, zero, zero};
-    for (int N = 0; N < NN; ++N)
-      for (int i = 0; i < 3; ++i) {
-        g1[i] = g1[i] + dH(N, 0) * x[N][i];
-        g2[i] = g2[i] + dH(N, 1) * x[N][i];
-      }
-    // Green strain (Voigt, 2γ12) and the law's n there.
-    const Lanes e0 = 0.5 * (dot(g1, g1) - pt.A11), e1 = 0.5 * (dot(g2, g2) - pt.A22),
-                e2 = dot(g1, g2) - pt.A12;
+    Lanes g1[3], g2[3], e0, e1, e2;  // the law's n at the Green strain
+    lane_base_vectors_and_strain<NN>(dH, pt, x, g1, g2, e0, e1, e2);
     Lanes n[3], W_point;
     lane_stress<NN, kEnergy, kTensionField>(pair, pt, e0, e1, e2, n, W_point);
     Lanes n_damp[3] = {zero, zero, zero};
@@ -227,7 +242,7 @@ template <int NN, bool kEnergy = false, bool kTensionField = false, bool kDamped
           h2[i] = h2[i] + dH(N, 1) * v[N][i];
         }
       const double lambda = damping.lambda;
-      const Lanes r0 = dot(g1, h1), r1 = dot(g2, h2), r2 = dot(g1, h2) + dot(g2, h1);
+      const Lanes r0 = lane_dot(g1, h1), r1 = lane_dot(g2, h2), r2 = lane_dot(g1, h2) + lane_dot(g2, h1);
       Lanes n_total[3], W_unused;
       lane_stress<NN, false, kTensionField>(pair, pt, e0 + lambda * r0, e1 + lambda * r1, e2 + lambda * r2,
                                             n_total, W_unused);
@@ -270,9 +285,11 @@ template <int NN, bool kEnergy = false, bool kTensionField = false, bool kDamped
 /// what StructuralModel's element pass forms from membrane_internal (K), `K *= c_u` and
 /// membrane_pressure (K − c_u K_p where loaded, with `load_stiffness`). The law is each lane's own
 /// (`law[k]->evaluate`, scalar: n, D and W); every product is formed in both lanes in the scalar
-/// kernels' order: Bᵀ D's coefficients (B₀ᵢD₀ⱼ + B₁ᵢD₁ⱼ) + B₂ᵢD₂ⱼ (Eigen's vectorized redux of a
-/// contiguous row), the upper triangle's w ((BᵀD)ᵢ₀B₀ⱼ + ((BᵀD)ᵢ₁B₁ⱼ + (BᵀD)ᵢ₂B₂ⱼ)) (its scalar
-/// redux of a strided row), mirrored once (tests: Membrane.TwoLaneTangentIsTheScalarKernelsBitForBit).
+/// kernels' order: Bᵀ D's coefficients (B₀ᵢD₀ⱼ + B₁ᵢD₁ⱼ) + B₂ᵢD₂ⱼ (Eigen's SSE2-vectorised sum of a
+/// contiguous row of three), the upper triangle's w ((BᵀD)ᵢ₀B₀ⱼ + ((BᵀD)ᵢ₁B₁ⱼ + (BᵀD)ᵢ₂B₂ⱼ)) (its
+/// unvectorised sum of a strided row), mirrored once. Those orders are the portable SSE2 build's
+/// (a build that vectorises otherwise sums the first differently: the tests would fail there, as
+/// they skip under FMA; Membrane.TwoLanesAreTheScalarKernelsBitForBit, JacobianFd.TwoLanePasses…).
 /// K is column-major, 3NN × 3NN; W (if asked) the strain energy Σ_q w√A W(e).
 template <int NN>
 void membrane_lanes_tangent(const MembraneLaneRule<NN>& rule, const MembraneLanePair<NN>& pair,
@@ -290,20 +307,13 @@ void membrane_lanes_tangent(const MembraneLaneRule<NN>& rule, const MembraneLane
   R.fill(zero);
   F.fill(zero);
   K.fill(zero);
-  std::array<std::array<Lanes, 3>, NN * NN> kp;  // the load stiffness' skew vectors k_NM
-  if (load_stiffness) kp.fill({zero, zero, zero});
-  auto dot = [](const Lanes* a, const Lanes* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  std::array<std::array<Lanes, 3>, NN * NN> kp;                // the load stiffness' skew vectors k_NM
+  if (NN == 4 && load_stiffness) kp.fill({zero, zero, zero});  // summed over the points (the triangle: set)
   for (int q = 0; q < Rule::kStiffness; ++q) {
     const auto& dH = rule.dH[q];
     const auto& pt = pair.point[q];
-    Lanes g1[3] = {zero, zero, zero}, g2[3] = {zero, zero, zero};
-    for (int N = 0; N < NN; ++N)
-      for (int i = 0; i < 3; ++i) {
-        g1[i] = g1[i] + dH(N, 0) * x[N][i];
-        g2[i] = g2[i] + dH(N, 1) * x[N][i];
-      }
-    const Lanes e0 = 0.5 * (dot(g1, g1) - pt.A11), e1 = 0.5 * (dot(g2, g2) - pt.A22),
-                e2 = dot(g1, g2) - pt.A12;
+    Lanes g1[3], g2[3], e0, e1, e2;
+    lane_base_vectors_and_strain<NN>(dH, pt, x, g1, g2, e0, e1, e2);
     // Each lane's law, scalar: n, D and W at its strain.
     Lanes nl[3], D[3][3], W_point;
     for (int k = 0; k < 2; ++k) {

@@ -1078,6 +1078,36 @@ Status StructuralModel::assemble(double t, const Vec& u, const Vec& v, const Vec
 
 namespace {
 
+/// The nodal values (positions or velocities) of elements e (lane 0) and e + 1 (lane 1) of `set`.
+template <int NN, class Set>
+std::array<std::array<Lanes, 3>, NN> pack_pair(const Set& set, std::size_t e, const Eigen::Matrix3Xd& nodal) {
+  std::array<std::array<Lanes, 3>, NN> lanes;
+  for (int N = 0; N < NN; ++N) {
+    const double *a = nodal.col(set.nodes[e][N]).data(), *b = nodal.col(set.nodes[e + 1][N]).data();
+    for (int i = 0; i < 3; ++i) lanes[N][i] = Lanes{a[i], b[i]};
+  }
+  return lanes;
+}
+
+/// Each lane's face pressure p, and whether it is loaded: in a pressure group, at p ≠ 0 (the test of
+/// the scalar pass's add_pressure).
+template <class Set>
+void pair_pressure(const Set& set, std::size_t e, const Vec& pressure_values, Lanes& p, LaneMask& loaded) {
+  p = Lanes{0.0, 0.0};
+  loaded = LaneMask{0, 0};
+  for (int k = 0; k < 2; ++k)
+    if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values[g] != 0)
+      p[k] = pressure_values[g], loaded[k] = -1;
+}
+
+/// out[dofs[j]] += lane k of `lanes` for the unconstrained local DOFs (add_local for one lane).
+template <std::size_t M, class Dofs>
+void add_lane(Vec& out, const Dofs& dofs, const std::array<Lanes, M>& lanes, int k) {
+  double* const o = out.data();
+  for (std::size_t j = 0; j < M; ++j)
+    if (dofs[j] >= 0) o[dofs[j]] += lanes[j][k];
+}
+
 /// One pair of a MembraneSet's two-lane residual (membrane_lanes.hpp), elements e and e + 1: positions
 /// (and velocities with kDamped) packed, the kernel, then each element's R − F added into r, e before
 /// e + 1, as the scalar pass adds them, and with kEnergy its pressure force into f_ext, its strain
@@ -1085,37 +1115,21 @@ namespace {
 template <int NN, bool kEnergy, bool kTensionField, bool kDamped, class Set>
 void lane_pair_pass(const Set& set, std::size_t e, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& vel,
                     const Vec& pressure_values, double lambda, Vec& r_vec, EnergyParts* parts) {
-  auto pack = [&](const Eigen::Matrix3Xd& nodal) {
-    std::array<std::array<Lanes, 3>, NN> lanes;
-    for (int N = 0; N < NN; ++N) {
-      const double *a = nodal.col(set.nodes[e][N]).data(), *b = nodal.col(set.nodes[e + 1][N]).data();
-      for (int i = 0; i < 3; ++i) lanes[N][i] = Lanes{a[i], b[i]};
-    }
-    return lanes;
-  };
-  const auto xl = pack(x);
-  Lanes p = {0.0, 0.0};
-  LaneMask loaded = {0, 0};
-  for (int k = 0; k < 2; ++k)
-    if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values[g] != 0)
-      p[k] = pressure_values[g], loaded[k] = -1;
+  const auto xl = pack_pair<NN>(set, e, x);
+  Lanes p;
+  LaneMask loaded;
+  pair_pressure(set, e, pressure_values, p, loaded);
   std::array<Lanes, 3 * NN> R, F, R_damp;
   Lanes W;
   LaneDamping<NN> damping;
   std::array<std::array<Lanes, 3>, NN> vl;
   if constexpr (kDamped) {
-    vl = pack(vel);
+    vl = pack_pair<NN>(set, e, vel);
     damping = {&vl, lambda, &R_damp};
   }
   membrane_lanes_residual<NN, kEnergy, kTensionField, kDamped>(
       set.lane_rule, set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])], xl, p, loaded, R, F, &W,
       damping);
-  // out[dofs[j]] += lane k of `lanes` for the unconstrained local DOFs (add_local for one lane).
-  auto add_lane = [](Vec& out, const auto& dofs, const std::array<Lanes, 3 * NN>& lanes, int k) {
-    double* const o = out.data();
-    for (int j = 0; j < 3 * NN; ++j)
-      if (dofs[j] >= 0) o[dofs[j]] += lanes[j][k];
-  };
   for (int k = 0; k < 2; ++k) {
     const auto& dofs = set.dofs[e + k];
     add_lane(r_vec, dofs, R, k);
@@ -1134,26 +1148,15 @@ template <int NN, typename Set>
 void lane_pair_tangent_pass(const Set& set, std::size_t e, const Eigen::Matrix3Xd& x,
                             const Vec& pressure_values, double c_u, bool load_stiffness, Vec* r_vec,
                             PatternMatrix& J) {
-  std::array<std::array<Lanes, 3>, NN> xl;
-  for (int N = 0; N < NN; ++N) {
-    const double *a = x.col(set.nodes[e][N]).data(), *b = x.col(set.nodes[e + 1][N]).data();
-    for (int i = 0; i < 3; ++i) xl[N][i] = Lanes{a[i], b[i]};
-  }
-  Lanes p = {0.0, 0.0};
-  LaneMask loaded = {0, 0};
-  for (int k = 0; k < 2; ++k)
-    if (const int g = set.pressure_group[e + k]; g >= 0 && pressure_values[g] != 0)
-      p[k] = pressure_values[g], loaded[k] = -1;
+  const auto xl = pack_pair<NN>(set, e, x);
+  Lanes p;
+  LaneMask loaded;
+  pair_pressure(set, e, pressure_values, p, loaded);
   std::array<Lanes, 3 * NN> R, F;
   std::array<Lanes, 9 * NN * NN> K;
   membrane_lanes_tangent<NN>(set.lane_rule, set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])],
                              {set.material[e], set.material[e + 1]}, xl, p, loaded, c_u, load_stiffness, R, F,
                              K);
-  auto add_lane = [](Vec& out, const auto& dofs, const std::array<Lanes, 3 * NN>& lanes, int k) {
-    double* const o = out.data();
-    for (int j = 0; j < 3 * NN; ++j)
-      if (dofs[j] >= 0) o[dofs[j]] += lanes[j][k];
-  };
   constexpr int n = 3 * NN;
   double* const values = J.values().data();
   for (int k = 0; k < 2; ++k) {

@@ -77,7 +77,8 @@ class StructuralModel final : public Model {
     return {static_cast<int>(tri_.lane_pairs.size()), static_cast<int>(quad_.lane_pairs.size())};
   }
   /// Whether the membranes' passes take their pairs in two lanes (default) or every element alone
-  /// in the scalar kernels: the same bits either way (the bitwise tests compare the two; benchmarks
+  /// in the scalar kernels: the same bits either way in the portable build (the bitwise tests compare
+  /// the two; benchmarks
   /// measure both).
   void set_membrane_lanes(bool on) { membrane_lanes_ = on; }
   /// "node N x|y|z" (N: the scene's node index).
@@ -143,7 +144,7 @@ class StructuralModel final : public Model {
     std::vector<int> pressure_group;
     ScatterMap scatter;
     /// Consecutive elements e, e + 1 of one law kind (St Venant–Kirchhoff or the tension field)
-    /// paired for the explicit residual in two SIMD lanes (membrane_lanes.hpp): lane_pair[e] indexes
+    /// paired for the residual and the tangent in two SIMD lanes (membrane_lanes.hpp): lane_pair[e] indexes
     /// lane_pairs for the first of a pair, else −1.
     MembraneLaneRule<NN> lane_rule;
     std::vector<MembraneLanePair<NN>> lane_pairs;
@@ -173,7 +174,7 @@ class StructuralModel final : public Model {
 
   void validate_and_build();
   Status assemble(double t, const Vec& u, const Vec& v, const Vec& a, const Outputs& out) const;
-  /// Pairs consecutive elements of `set` for the two-lane residual (both St Venant–Kirchhoff or both the
+  /// Pairs consecutive elements of `set` for the two-lane passes (both St Venant–Kirchhoff or both the
   /// tension field).
   template <int NN>
   void pair_lanes(MembraneSet<NN>& set);
