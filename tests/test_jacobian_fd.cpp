@@ -398,10 +398,18 @@ TEST(JacobianFd, TwoLanePassesAreTheScalarElementPassBitForBit) {
       PatternMatrix J(m.pattern()), J_scalar(m.pattern());
       ASSERT_EQ(m.residual(0.3, p.u, p.v, p.a, r_lanes), Status::Ok);
       ASSERT_EQ(m_scalar.residual(0.3, p.u, p.v, p.a, r_scalar), Status::Ok);
+      // Each call takes every pair once in the lanes: residual() and residual_with_energy() the
+      // residual's pass (two a trial), residual_and_jacobian() the tangent's at λ = 0; none with the
+      // lanes off.
+      const long long n_pairs = pairs[0] + pairs[1];
+      EXPECT_EQ(m.lane_pair_passes()[0], (2 * trial + 1) * n_pairs);
+      EXPECT_EQ(m_scalar.lane_pair_passes(), (std::array<long long, 2>{0, 0}));
       // c_u, c_v, c_a as an implicit step's (Newmark at Δt = 2 ms), with and without the load stiffness.
       for (const bool load_stiffness : {true, false}) {
         const JacobianCoeffs c{0.97, 620.0, 2.4e5, load_stiffness};
+        const long long tangent_passes = m.lane_pair_passes()[1];
         ASSERT_EQ(m.residual_and_jacobian(0.3, p.u, p.v, p.a, c, r_both, J), Status::Ok);
+        EXPECT_EQ(m.lane_pair_passes()[1] - tangent_passes, lambda == 0 ? n_pairs : 0);
         ASSERT_EQ(m_scalar.residual_and_jacobian(0.3, p.u, p.v, p.a, c, r_both_scalar, J_scalar), Status::Ok);
         EXPECT_TRUE(test::same_bits(r_both, r_scalar)) << "trial " << trial;
         EXPECT_TRUE(test::same_bits(r_both_scalar, r_scalar)) << "trial " << trial;

@@ -1237,12 +1237,14 @@ Status StructuralModel::assemble_membranes(const MembraneSet<NN>& set, const Vec
   for (std::size_t e = 0; e < set.geometry.size(); ++e) {
     if (tangent_lanes && set.lane_pair[e] >= 0) {
       lane_pair_tangent_pass<NN>(set, e, x_, pressure_values_, out.c->c_u, pressure_K, out.r, *out.J);
+      ++lane_pair_passes_[1];
       ++e;
       continue;
     }
     if (lanes && set.lane_pair[e] >= 0) {
       const bool tf = set.lane_pairs[static_cast<std::size_t>(set.lane_pair[e])].tension_field;
       (tf ? tf_pass : svk_pass)(set, e, x_, vel_, pressure_values_, lambda, *out.r, out.e);
+      ++lane_pair_passes_[0];
       ++e;
       continue;
     }

@@ -81,6 +81,8 @@ class StructuralModel final : public Model {
   /// the two; benchmarks
   /// measure both).
   void set_membrane_lanes(bool on) { membrane_lanes_ = on; }
+  /// Pairs evaluated in the lanes since construction: by the residual's pass, by the tangent's.
+  std::array<long long, 2> lane_pair_passes() const { return lane_pair_passes_; }
   /// "node N x|y|z" (N: the scene's node index).
   std::string dof_name(int dof) const override;
   std::vector<double> schedule_breakpoints() const override;
@@ -240,6 +242,7 @@ class StructuralModel final : public Model {
   std::vector<SupportMass> support_mass_;
   std::vector<int> moving_tri_, moving_quad_, moving_cables_;  ///< elements on a moving node
   Eigen::Matrix3Xd reference_;                                 ///< the scene's nodes, X (m)
+  mutable std::array<long long, 2> lane_pair_passes_{};        ///< lane_pair_passes
   bool membrane_lanes_ = true;                                 ///< set_membrane_lanes
   mutable Eigen::Matrix3Xd prescribed_;           ///< displacement of constrained components at the last t
   mutable Eigen::Matrix3Xd prescribed_velocity_;  ///< their velocity
