@@ -78,8 +78,7 @@ class StructuralModel final : public Model {
   }
   /// Whether the membranes' passes take their pairs in two lanes (default) or every element alone
   /// in the scalar kernels: the same bits either way in the portable build (the bitwise tests compare
-  /// the two; benchmarks
-  /// measure both).
+  /// the two; benchmarks measure both).
   void set_membrane_lanes(bool on) { membrane_lanes_ = on; }
   /// Pairs evaluated in the lanes since construction: by the residual's pass, by the tangent's.
   std::array<long long, 2> lane_pair_passes() const { return lane_pair_passes_; }
